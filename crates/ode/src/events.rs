@@ -1,0 +1,113 @@
+//! Event functions `g(t, x)` located along a solution.
+//!
+//! An [`EventSet`] is a fixed collection of scalar functions with a crossing direction each and a
+//! flag saying whether reaching it stops the integration. The driver locates their zeros on the
+//! dense output of every accepted step, including pairs of zeros inside one step where `g` has
+//! the same sign at both ends (a grazing pass), see [`crate::integrator`].
+
+/// Which sign changes of `g` count as an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Direction {
+    /// `g` goes from negative to positive.
+    Rising,
+    /// `g` goes from positive to negative.
+    Falling,
+    /// Either way.
+    Both,
+}
+
+impl Direction {
+    /// Whether a change from `g0` to `g1` matches this direction.
+    pub fn matches(self, g0: f64, g1: f64) -> bool {
+        match self {
+            Direction::Rising => g0 < 0.0 && g1 >= 0.0,
+            Direction::Falling => g0 > 0.0 && g1 <= 0.0,
+            Direction::Both => (g0 < 0.0 && g1 >= 0.0) || (g0 > 0.0 && g1 <= 0.0),
+        }
+    }
+}
+
+/// A fixed set of event functions.
+pub trait EventSet<const N: usize> {
+    /// Number of event functions.
+    fn count(&self) -> usize;
+    /// Value of event function `i`.
+    fn value(&self, i: usize, t: f64, x: &[f64; N]) -> f64;
+    /// Crossing direction of event `i`.
+    fn direction(&self, i: usize) -> Direction;
+    /// Whether event `i` stops the integration.
+    fn terminal(&self, i: usize) -> bool;
+}
+
+/// No events.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoEvents;
+
+impl<const N: usize> EventSet<N> for NoEvents {
+    fn count(&self) -> usize {
+        0
+    }
+    fn value(&self, _i: usize, _t: f64, _x: &[f64; N]) -> f64 {
+        0.0
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Both
+    }
+    fn terminal(&self, _i: usize) -> bool {
+        false
+    }
+}
+
+/// A hyperplane section `g(x) = x[index] - value`, e.g. the paper's Poincare section
+/// `x2 = 0` crossed from positive to negative (`index = 1`, `Direction::Falling`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// Component of the state that defines the section.
+    pub index: usize,
+    /// Level of the section.
+    pub value: f64,
+    /// Crossing direction.
+    pub direction: Direction,
+    /// Whether a crossing stops the integration.
+    pub terminal: bool,
+}
+
+impl<const N: usize> EventSet<N> for Section {
+    fn count(&self) -> usize {
+        1
+    }
+    fn value(&self, _i: usize, _t: f64, x: &[f64; N]) -> f64 {
+        x[self.index] - self.value
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        self.direction
+    }
+    fn terminal(&self, _i: usize) -> bool {
+        self.terminal
+    }
+}
+
+/// Closure-backed event: `g(t, x)` with a direction and a terminal flag.
+pub struct FnEvent<F> {
+    /// The event function.
+    pub g: F,
+    /// Crossing direction.
+    pub direction: Direction,
+    /// Whether a crossing stops the integration.
+    pub terminal: bool,
+}
+
+impl<const N: usize, F: Fn(f64, &[f64; N]) -> f64> EventSet<N> for FnEvent<F> {
+    fn count(&self) -> usize {
+        1
+    }
+    fn value(&self, _i: usize, t: f64, x: &[f64; N]) -> f64 {
+        (self.g)(t, x)
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        self.direction
+    }
+    fn terminal(&self, _i: usize) -> bool {
+        self.terminal
+    }
+}

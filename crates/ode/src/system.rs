@@ -1,0 +1,138 @@
+//! Vector fields over fixed-size states.
+//!
+//! A [`System`] provides `f(t, x)`, its Jacobian `J = df/dx` (finite differences by default,
+//! an analytic one where the model supplies it) and its switching surfaces `s_i(t, x) = 0`, the
+//! places where the vector field is continuous but not differentiable. The integrator locates
+//! every zero of every `s_i` along the solution and restarts the step there, so that no step
+//! straddles a kink.
+//!
+//! [`Variational`] augments a system with its variational equations
+//! `Phi' = J(t, x) Phi, Phi(t0) = I`, stored column-major after `x` in a state of dimension
+//! `D = N (N + 1)`. Because the vector field is continuous across the switching surfaces, the
+//! fundamental matrix needs no saltation correction there, only the Jacobian of the side the
+//! solution is on; the integrator restarts on the far side of each surface so that this holds.
+
+/// A vector field `x' = f(t, x)` on `R^N`.
+pub trait System<const N: usize> {
+    /// Writes `f(t, x)` into `dx`.
+    fn rhs(&self, t: f64, x: &[f64; N], dx: &mut [f64; N]);
+
+    /// Writes the Jacobian `J[i][j] = d f_i / d x_j` at `(t, x)`.
+    ///
+    /// The default uses forward differences with step `sqrt(eps) * max(|x_j|, 1e-5)`; models
+    /// override it with the analytic Jacobian.
+    fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
+        let mut f0 = [0.0; N];
+        self.rhs(t, x, &mut f0);
+        let mut xp = *x;
+        let mut f1 = [0.0; N];
+        for j in 0..N {
+            let h = f64::EPSILON.sqrt() * x[j].abs().max(1e-5);
+            xp[j] = x[j] + h;
+            self.rhs(t, &xp, &mut f1);
+            for i in 0..N {
+                jac[i][j] = (f1[i] - f0[i]) / h;
+            }
+            xp[j] = x[j];
+        }
+    }
+
+    /// Number of switching surfaces.
+    fn surface_count(&self) -> usize {
+        0
+    }
+
+    /// Value of switching surface `i` at `(t, x)`; its zeros are the kinks of the vector field.
+    fn surface(&self, _i: usize, _t: f64, _x: &[f64; N]) -> f64 {
+        0.0
+    }
+}
+
+impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
+    fn rhs(&self, t: f64, x: &[f64; N], dx: &mut [f64; N]) {
+        (**self).rhs(t, x, dx)
+    }
+    fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
+        (**self).jacobian(t, x, jac)
+    }
+    fn surface_count(&self) -> usize {
+        (**self).surface_count()
+    }
+    fn surface(&self, i: usize, t: f64, x: &[f64; N]) -> f64 {
+        (**self).surface(i, t, x)
+    }
+}
+
+/// A system augmented with its variational equations: state `(x, Phi)` of dimension
+/// `D = N (N + 1)`, `Phi` stored column-major after `x`.
+#[derive(Debug, Clone, Copy)]
+pub struct Variational<S, const N: usize, const D: usize> {
+    /// The underlying system.
+    pub system: S,
+}
+
+impl<S: System<N>, const N: usize, const D: usize> Variational<S, N, D> {
+    const DIM_OK: () = assert!(D == N * (N + 1), "Variational: D must equal N*(N+1)");
+
+    /// Wraps `system`. Fails to compile unless `D == N * (N + 1)`.
+    pub fn new(system: S) -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::DIM_OK;
+        Self { system }
+    }
+
+    /// The augmented initial state `(x0, I)`.
+    pub fn initial(x0: &[f64; N]) -> [f64; D] {
+        let mut y = [0.0; D];
+        y[..N].copy_from_slice(x0);
+        for j in 0..N {
+            y[N + j * N + j] = 1.0;
+        }
+        y
+    }
+
+    /// Splits an augmented state into `x` and the fundamental matrix `Phi[i][j]`.
+    pub fn split(y: &[f64; D]) -> ([f64; N], [[f64; N]; N]) {
+        let mut x = [0.0; N];
+        x.copy_from_slice(&y[..N]);
+        let mut phi = [[0.0; N]; N];
+        for j in 0..N {
+            for i in 0..N {
+                phi[i][j] = y[N + j * N + i];
+            }
+        }
+        (x, phi)
+    }
+}
+
+impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, N, D> {
+    fn rhs(&self, t: f64, y: &[f64; D], dy: &mut [f64; D]) {
+        let mut x = [0.0; N];
+        x.copy_from_slice(&y[..N]);
+        let mut fx = [0.0; N];
+        self.system.rhs(t, &x, &mut fx);
+        dy[..N].copy_from_slice(&fx);
+        let mut jac = [[0.0; N]; N];
+        self.system.jacobian(t, &x, &mut jac);
+        for j in 0..N {
+            let col = &y[N + j * N..N + (j + 1) * N];
+            for i in 0..N {
+                let mut s = 0.0;
+                for k in 0..N {
+                    s += jac[i][k] * col[k];
+                }
+                dy[N + j * N + i] = s;
+            }
+        }
+    }
+
+    fn surface_count(&self) -> usize {
+        self.system.surface_count()
+    }
+
+    fn surface(&self, i: usize, t: f64, y: &[f64; D]) -> f64 {
+        let mut x = [0.0; N];
+        x.copy_from_slice(&y[..N]);
+        self.system.surface(i, t, &x)
+    }
+}
