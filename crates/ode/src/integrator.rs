@@ -1,1 +1,877 @@
-//! PLACEHOLDER
+//! The stepper-first integration driver.
+//!
+//! [`Integrator::step`] takes one accepted step of any [`Method`] and says why it stopped
+//! ([`StepOutcome`]): an ordinary internal step, the requested end time reached, or a terminal
+//! event. Convenience drivers ([`Integrator::integrate_to`], [`Integrator::sample`]) are loops
+//! over it.
+//!
+//! ## Step-size control
+//! Elementary controller (Hairer, Norsett & Wanner, *Solving ODEs I*, II.4):
+//! `h_new = h min(5, max(0.2, 0.9 err^(-1/q)))`, no growth right after a rejection, with `q`
+//! the method's [`Method::error_exponent`]. The initial step follows Hairer's `hinit`.
+//!
+//! ## Switching surfaces (kinks)
+//! After every accepted step each surface `s_i(t, x)` of the system is screened on the cubic
+//! Hermite interpolant through `(x0, f0, x1, f1)`. A sign change, or an interior extremum of
+//! the sampled values that comes within the step's variation of zero, triggers a search on the
+//! method's own dense output: sign changes between samples are bracketed, and interior extrema
+//! are refined by golden-section search, so that a grazing pass that enters and leaves the
+//! surface within one step (same sign at both ends) is found as two roots. Roots are
+//! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`.
+//!
+//! When the first crossing lies inside the step, the step is **redone** from its start with
+//! the step size that ends on the crossing; the solution is then restarted on the far side of
+//! the surface (the right end of the final root bracket), so that every step sees one smooth
+//! branch of the vector field, the step-size control never straddles the kink, and the
+//! Jacobian used by the variational equations is that of the side the solution is on.
+//!
+//! ## Events
+//! User event functions ([`EventSet`]) are located the same way on the final dense output of
+//! each accepted step, after the kink handling; every crossing in the requested direction is
+//! passed to the caller's callback in time order, and a terminal one ends the step there.
+
+use crate::events::EventSet;
+use crate::method::{Evaluations, Method};
+use crate::{System, Tolerances};
+
+/// Number of sub-intervals used to screen and search a step for crossings.
+const SAMPLES: usize = 8;
+
+/// Options of the driver.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Options {
+    /// Error tolerances.
+    pub tol: Tolerances,
+    /// First step size; `None` selects one automatically.
+    pub h_init: Option<f64>,
+    /// Largest step size.
+    pub h_max: f64,
+    /// Maximum number of attempted steps (accepted plus rejected) over the life of the
+    /// integrator; exceeding it is an error, never a silent stop.
+    pub max_steps: u64,
+    /// Locate switching surfaces and restart on them (default `true`).
+    pub locate_surfaces: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            tol: Tolerances::default(),
+            h_init: None,
+            h_max: f64::INFINITY,
+            max_steps: 10_000_000,
+            locate_surfaces: true,
+        }
+    }
+}
+
+impl Options {
+    /// Options with the given tolerances and defaults otherwise.
+    pub fn with_tol(rtol: f64, atol: f64) -> Self {
+        Self {
+            tol: Tolerances::new(rtol, atol),
+            ..Self::default()
+        }
+    }
+}
+
+/// Counters of an integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Stats {
+    /// Accepted steps (a step redone to end on a switching surface counts once).
+    pub accepted: u64,
+    /// Rejected step attempts (error too large or non-finite stages).
+    pub rejected: u64,
+    /// Steps redone to end on a switching surface.
+    pub redone: u64,
+    /// Restarts on switching surfaces.
+    pub surface_crossings: u64,
+    /// Right-hand-side evaluations by the driver itself (after restarts).
+    pub driver_rhs: u64,
+    /// Evaluations by the method.
+    pub method: Evaluations,
+}
+
+impl Stats {
+    /// Total right-hand-side evaluations.
+    pub fn rhs(&self) -> u64 {
+        self.driver_rhs + self.method.rhs
+    }
+}
+
+/// What kind of crossing an [`EventRecord`] describes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum EventKind {
+    /// User event function `i` of the [`EventSet`].
+    User(usize),
+    /// Switching surface `i` of the system.
+    Surface(usize),
+}
+
+/// A located crossing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventRecord<const N: usize> {
+    /// Which function crossed zero.
+    pub kind: EventKind,
+    /// Time of the crossing.
+    pub t: f64,
+    /// State at the crossing.
+    pub x: [f64; N],
+    /// Whether the function was increasing through zero.
+    pub rising: bool,
+}
+
+/// Why [`Integrator::step`] returned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome<const N: usize> {
+    /// An accepted internal step.
+    Step,
+    /// The end time was reached exactly.
+    Reached,
+    /// A terminal user event stopped the step; the state is at the event.
+    Terminal(EventRecord<N>),
+}
+
+/// Failure of an integration, with where and why.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum IntegratorError {
+    /// The step size fell below what the floating-point time can resolve.
+    #[error("step size underflow at t = {t:.9e} (h = {h:.3e}): the problem may be too stiff for the method or singular")]
+    StepSizeUnderflow {
+        /// Time.
+        t: f64,
+        /// Step size.
+        h: f64,
+    },
+    /// The caller's limit on the number of steps was reached.
+    #[error("maximum number of steps ({max}) reached at t = {t:.9e} (h = {h:.3e}); raise the limit or loosen the tolerances")]
+    TooManySteps {
+        /// The limit.
+        max: u64,
+        /// Time.
+        t: f64,
+        /// Step size.
+        h: f64,
+    },
+    /// The initial state or the vector field there was not finite.
+    #[error("non-finite state or vector field at t = {t:.9e}")]
+    NonFinite {
+        /// Time.
+        t: f64,
+    },
+    /// A requested time lies outside the last step.
+    #[error("time {t:.9e} outside the last step [{t0:.9e}, {t1:.9e}]")]
+    OutsideStep {
+        /// Requested time.
+        t: f64,
+        /// Start of the step.
+        t0: f64,
+        /// End of the step.
+        t1: f64,
+    },
+    /// The end time lies before the current time.
+    #[error("end time {t_end:.9e} lies before the current time {t:.9e}")]
+    Backwards {
+        /// Requested end time.
+        t_end: f64,
+        /// Current time.
+        t: f64,
+    },
+}
+
+/// Integrates `sys` with `method`, forward in time.
+#[derive(Debug, Clone)]
+pub struct Integrator<S, M, const N: usize> {
+    sys: S,
+    method: M,
+    opts: Options,
+    t: f64,
+    x: [f64; N],
+    fx: [f64; N],
+    h: f64,
+    /// Start, size and start state of the step whose dense output is held by the method.
+    step_t0: f64,
+    step_h: f64,
+    step_x0: [f64; N],
+    step_f0: [f64; N],
+    step_x1: [f64; N],
+    step_f1: [f64; N],
+    dense_ready: bool,
+    attempts: u64,
+    stats: Stats,
+}
+
+impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
+    /// A new integrator at `(t0, x0)`.
+    pub fn new(
+        sys: S,
+        method: M,
+        t0: f64,
+        x0: [f64; N],
+        opts: Options,
+    ) -> Result<Self, IntegratorError> {
+        let mut fx = [0.0; N];
+        sys.rhs(t0, &x0, &mut fx);
+        if !t0.is_finite() || x0.iter().chain(fx.iter()).any(|v| !v.is_finite()) {
+            return Err(IntegratorError::NonFinite { t: t0 });
+        }
+        let mut it = Self {
+            sys,
+            method,
+            opts,
+            t: t0,
+            x: x0,
+            fx,
+            h: 0.0,
+            step_t0: t0,
+            step_h: 0.0,
+            step_x0: x0,
+            step_f0: fx,
+            step_x1: x0,
+            step_f1: fx,
+            dense_ready: false,
+            attempts: 0,
+            stats: Stats {
+                driver_rhs: 1,
+                ..Stats::default()
+            },
+        };
+        it.h = match opts.h_init {
+            Some(h) if h > 0.0 => h.min(opts.h_max),
+            _ => it.initial_step(),
+        };
+        Ok(it)
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn x(&self) -> &[f64; N] {
+        &self.x
+    }
+
+    /// The step size the next step will try.
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> Stats {
+        Stats {
+            method: self.method.evaluations(),
+            ..self.stats
+        }
+    }
+
+    /// The system.
+    pub fn system(&self) -> &S {
+        &self.sys
+    }
+
+    /// The method (e.g. to ask an [`crate::method::Auto`] how often it switched).
+    pub fn method(&self) -> &M {
+        &self.method
+    }
+
+    /// Start time of the last step (the dense output covers `[last_step_start, t]`).
+    pub fn last_step_start(&self) -> f64 {
+        self.step_t0
+    }
+
+    /// Restarts at `(t, x)`, e.g. after the caller changed the state; keeps the step size.
+    pub fn restart(&mut self, t: f64, x: [f64; N]) -> Result<(), IntegratorError> {
+        self.sys.rhs(t, &x, &mut self.fx);
+        self.stats.driver_rhs += 1;
+        if x.iter().chain(self.fx.iter()).any(|v| !v.is_finite()) {
+            return Err(IntegratorError::NonFinite { t });
+        }
+        self.t = t;
+        self.x = x;
+        self.step_t0 = t;
+        self.step_h = 0.0;
+        self.dense_ready = false;
+        self.method.reset();
+        Ok(())
+    }
+
+    /// The solution at `tq` from the dense output of the last step, `tq` in
+    /// `[last_step_start, t]`.
+    pub fn dense(&mut self, tq: f64) -> Result<[f64; N], IntegratorError> {
+        let t1 = self.t;
+        let slack = 4.0 * f64::EPSILON * t1.abs().max(1.0);
+        if tq < self.step_t0 - slack || tq > t1 + slack {
+            return Err(IntegratorError::OutsideStep {
+                t: tq,
+                t0: self.step_t0,
+                t1,
+            });
+        }
+        if self.step_h == 0.0 || tq >= t1 {
+            return Ok(self.x);
+        }
+        Ok(self.dense_theta((tq - self.step_t0) / self.step_h))
+    }
+
+    fn dense_theta(&mut self, theta: f64) -> [f64; N] {
+        if !self.dense_ready {
+            self.method.prepare_dense(&self.sys);
+            self.dense_ready = true;
+        }
+        let mut out = [0.0; N];
+        self.method.dense(theta.clamp(0.0, 1.0), &mut out);
+        out
+    }
+
+    /// Integrates to `t_end` with no events.
+    pub fn integrate_to(&mut self, t_end: f64) -> Result<(), IntegratorError> {
+        self.integrate_with_events(t_end, &crate::NoEvents, &mut |_| {})
+            .map(|_| ())
+    }
+
+    /// Integrates to `t_end`, passing every located event (and surface crossing) to
+    /// `on_event`; returns the terminal event if one stopped the integration.
+    pub fn integrate_with_events<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+        &mut self,
+        t_end: f64,
+        events: &E,
+        on_event: &mut F,
+    ) -> Result<Option<EventRecord<N>>, IntegratorError> {
+        loop {
+            match self.step(t_end, events, on_event)? {
+                StepOutcome::Step => {}
+                StepOutcome::Reached => return Ok(None),
+                StepOutcome::Terminal(e) => return Ok(Some(e)),
+            }
+        }
+    }
+
+    /// Integrates to `t_end` and calls `out(t, x)` at `t0, t0 + dt, ...` (from the dense
+    /// output), including `t_end` itself when it lies on the grid.
+    pub fn sample<F: FnMut(f64, &[f64; N])>(
+        &mut self,
+        t_end: f64,
+        dt: f64,
+        out: &mut F,
+    ) -> Result<(), IntegratorError> {
+        let t0 = self.t;
+        let mut k: u64 = 0;
+        let grid = |k: u64| t0 + k as f64 * dt;
+        out(t0, &self.x);
+        k += 1;
+        let tiny = 1e-9 * dt;
+        loop {
+            let outcome = self.step(t_end, &crate::NoEvents, &mut |_| {})?;
+            while grid(k) <= self.t + tiny && grid(k) <= t_end + tiny {
+                let tk = grid(k).min(self.t);
+                let xk = self.dense(tk)?;
+                out(grid(k), &xk);
+                k += 1;
+            }
+            if matches!(outcome, StepOutcome::Reached) {
+                return Ok(());
+            }
+        }
+    }
+
+    /// Takes one accepted step towards `t_end`, handling switching surfaces and events.
+    pub fn step<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+        &mut self,
+        t_end: f64,
+        events: &E,
+        on_event: &mut F,
+    ) -> Result<StepOutcome<N>, IntegratorError> {
+        if t_end < self.t {
+            return Err(IntegratorError::Backwards { t_end, t: self.t });
+        }
+        if t_end == self.t {
+            return Ok(StepOutcome::Reached);
+        }
+        let t0 = self.t;
+        let x0 = self.x;
+        let f0 = self.fx;
+        let mut h = self.h.min(self.opts.h_max);
+        let mut reaches_end = false;
+        if t0 + h >= t_end || t0 + 1.01 * h >= t_end {
+            h = t_end - t0;
+            reaches_end = true;
+        }
+        let (mut x1, mut f1, err) = self.attempt_until_accepted(&mut h, &mut reaches_end, t_end)?;
+        let mut h_next = self.next_step_size(h, err, false);
+
+        // Switching surfaces: redo the step so that it ends on the first crossing.
+        let mut theta_end = 1.0;
+        let mut crossing: Option<(usize, bool)> = None;
+        if self.opts.locate_surfaces && self.sys.surface_count() > 0 {
+            if let Some((i, theta, far, rising)) = self.first_surface_crossing(t0, h, &x0, &f0, &x1, &f1) {
+                let negligible = 1e-10 * h + 1e3 * f64::EPSILON * t0.abs();
+                if theta * h <= negligible || (1.0 - theta) * h <= negligible {
+                    // At the very start or end of the step: restart just past it.
+                    theta_end = far;
+                    crossing = Some((i, rising));
+                } else {
+                    let mut h_redo = theta * h;
+                    self.stats.redone += 1;
+                    let mut short = false;
+                    let (rx1, rf1, rerr) = self.attempt_until_accepted(&mut h_redo, &mut short, t_end)?;
+                    x1 = rx1;
+                    f1 = rf1;
+                    h_next = h_next.min(self.next_step_size(h_redo, rerr, false).max(h_redo));
+                    h = h_redo;
+                    reaches_end = false;
+                    if let Some((j, _, far, rising)) = self.first_surface_crossing(t0, h, &x0, &f0, &x1, &f1) {
+                        theta_end = far;
+                        crossing = Some((j, rising));
+                    }
+                }
+            }
+        }
+        self.set_step(t0, h, &x0, &f0, &x1, &f1);
+
+        // User events on the final step, in time order; a terminal one truncates.
+        let mut terminal: Option<EventRecord<N>> = None;
+        if events.count() > 0 {
+            let mut best: Option<(f64, f64, usize, bool)> = None;
+            let mut found = [(0.0f64, 0.0f64, 0usize, false); 2 * SAMPLES + 2];
+            let mut nfound = 0;
+            for i in 0..events.count() {
+                let dir = events.direction(i);
+                let g = |it: &mut Self, th: f64| {
+                    let x = it.dense_theta(th);
+                    events.value(i, t0 + th * h, &x)
+                };
+                let mut record = |th: f64, far: f64, rising: bool| {
+                    if nfound < found.len() {
+                        found[nfound] = (th, far, i, rising);
+                        nfound += 1;
+                    }
+                };
+                self.crossings(&g, theta_end, dir, &x0, &f0, &x1, &f1, &mut record, |th, x| {
+                    events.value(i, t0 + th * h, x)
+                });
+            }
+            found[..nfound].sort_by(|a, b| a.0.total_cmp(&b.0));
+            for &(th, far, i, rising) in &found[..nfound] {
+                if best.is_some() {
+                    break;
+                }
+                let x = self.dense_theta(th);
+                let rec = EventRecord {
+                    kind: crate::integrator::EventKind::User(i),
+                    t: t0 + th * h,
+                    x,
+                    rising,
+                };
+                on_event(&rec);
+                if events.terminal(i) {
+                    best = Some((th, far, i, rising));
+                    terminal = Some(rec);
+                }
+            }
+            if let Some((_, far, _, _)) = best {
+                theta_end = far.min(theta_end);
+                crossing = None;
+            }
+        }
+
+        // Commit the (possibly truncated) step.
+        self.stats.accepted += 1;
+        self.method.accepted();
+        if theta_end < 1.0 {
+            let xe = self.dense_theta(theta_end);
+            let te = t0 + theta_end * h;
+            if let Some((i, rising)) = crossing {
+                self.stats.surface_crossings += 1;
+                on_event(&EventRecord {
+                    kind: EventKind::Surface(i),
+                    t: te,
+                    x: xe,
+                    rising,
+                });
+            }
+            self.t = te;
+            self.x = xe;
+            self.sys.rhs(te, &xe, &mut self.fx);
+            self.stats.driver_rhs += 1;
+            self.method.reset();
+        } else {
+            if let Some((i, rising)) = crossing {
+                self.stats.surface_crossings += 1;
+                on_event(&EventRecord {
+                    kind: EventKind::Surface(i),
+                    t: t0 + h,
+                    x: x1,
+                    rising,
+                });
+            }
+            self.t = if reaches_end { t_end } else { t0 + h };
+            self.x = x1;
+            self.fx = f1;
+        }
+        self.h = h_next.min(self.opts.h_max);
+        if let Some(rec) = terminal {
+            return Ok(StepOutcome::Terminal(rec));
+        }
+        if reaches_end && theta_end >= 1.0 {
+            return Ok(StepOutcome::Reached);
+        }
+        Ok(StepOutcome::Step)
+    }
+
+    fn set_step(&mut self, t0: f64, h: f64, x0: &[f64; N], f0: &[f64; N], x1: &[f64; N], f1: &[f64; N]) {
+        self.step_t0 = t0;
+        self.step_h = h;
+        self.step_x0 = *x0;
+        self.step_f0 = *f0;
+        self.step_x1 = *x1;
+        self.step_f1 = *f1;
+    }
+
+    /// Attempts steps from the current point, shrinking `h` until one is accepted.
+    fn attempt_until_accepted(
+        &mut self,
+        h: &mut f64,
+        reaches_end: &mut bool,
+        t_end: f64,
+    ) -> Result<([f64; N], [f64; N], f64), IntegratorError> {
+        let t0 = self.t;
+        loop {
+            if self.attempts >= self.opts.max_steps {
+                return Err(IntegratorError::TooManySteps {
+                    max: self.opts.max_steps,
+                    t: t0,
+                    h: *h,
+                });
+            }
+            if *h <= 8.0 * f64::EPSILON * t0.abs().max(1e-300) || *h < 1e-300 {
+                return Err(IntegratorError::StepSizeUnderflow { t: t0, h: *h });
+            }
+            self.attempts += 1;
+            self.dense_ready = false;
+            let res = self
+                .method
+                .attempt(&self.sys, t0, &self.x, &self.fx, *h, &self.opts.tol);
+            match res {
+                Ok(a) if a.error <= 1.0 && a.error.is_finite() => {
+                    let (x0, f0) = (self.x, self.fx);
+                    self.set_step(t0, *h, &x0, &f0, &a.x1, &a.f1);
+                    return Ok((a.x1, a.f1, a.error));
+                }
+                Ok(a) => {
+                    self.stats.rejected += 1;
+                    *h = self.next_step_size(*h, a.error, true);
+                }
+                Err(_) => {
+                    self.stats.rejected += 1;
+                    *h *= 0.25;
+                }
+            }
+            if *reaches_end && t0 + *h < t_end {
+                *reaches_end = false;
+            }
+        }
+    }
+
+    fn next_step_size(&self, h: f64, err: f64, rejected: bool) -> f64 {
+        let q = self.method.error_exponent();
+        let fac = if err.is_finite() && err > 0.0 {
+            0.9 * err.powf(-1.0 / q)
+        } else if err == 0.0 {
+            5.0
+        } else {
+            0.2
+        };
+        let upper = if rejected { 1.0 } else { 5.0 };
+        h * fac.clamp(0.2, upper)
+    }
+
+    /// Hairer's initial step-size selection (*Solving ODEs I*, II.4).
+    fn initial_step(&mut self) -> f64 {
+        let tol = self.opts.tol;
+        let sc = |i: usize, x: &[f64; N]| tol.atol + tol.rtol * x[i].abs();
+        let norm = |v: &[f64; N], x: &[f64; N]| {
+            ((0..N).map(|i| (v[i] / sc(i, x)).powi(2)).sum::<f64>() / N as f64).sqrt()
+        };
+        let d0 = norm(&self.x, &self.x);
+        let d1 = norm(&self.fx, &self.x);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let mut x1 = self.x;
+        for i in 0..N {
+            x1[i] += h0 * self.fx[i];
+        }
+        let mut f1 = [0.0; N];
+        self.sys.rhs(self.t + h0, &x1, &mut f1);
+        self.stats.driver_rhs += 1;
+        let mut df = [0.0; N];
+        for i in 0..N {
+            df[i] = f1[i] - self.fx[i];
+        }
+        let d2 = norm(&df, &self.x) / h0;
+        let q = self.method.error_exponent();
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / q)
+        };
+        (100.0 * h0).min(h1).min(self.opts.h_max)
+    }
+
+    /// The first crossing of any switching surface in the last attempted step:
+    /// `(surface, theta of the root, theta of the far end of its bracket, rising)`.
+    fn first_surface_crossing(
+        &mut self,
+        t0: f64,
+        h: f64,
+        x0: &[f64; N],
+        f0: &[f64; N],
+        x1: &[f64; N],
+        f1: &[f64; N],
+    ) -> Option<(usize, f64, f64, bool)> {
+        let mut best: Option<(usize, f64, f64, bool)> = None;
+        for i in 0..self.sys.surface_count() {
+            let mut first: Option<(f64, f64, bool)> = None;
+            let g = |it: &mut Self, th: f64| {
+                let x = it.dense_theta(th);
+                it.sys.surface(i, t0 + th * h, &x)
+            };
+            let mut record = |th: f64, far: f64, rising: bool| {
+                if first.is_none_or(|(t, _, _)| th < t) {
+                    first = Some((th, far, rising));
+                }
+            };
+            self.crossings_surface(i, &g, 1.0, x0, f0, x1, f1, &mut record, t0, h);
+            if let Some((th, far, rising)) = first {
+                if best.is_none_or(|(_, t, _, _)| th < t) {
+                    best = Some((i, th, far, rising));
+                }
+            }
+        }
+        best
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn crossings_surface<G: Fn(&mut Self, f64) -> f64, R: FnMut(f64, f64, bool)>(
+        &mut self,
+        i: usize,
+        g: &G,
+        theta_end: f64,
+        x0: &[f64; N],
+        f0: &[f64; N],
+        x1: &[f64; N],
+        f1: &[f64; N],
+        record: &mut R,
+        t0: f64,
+        h: f64,
+    ) {
+        let screen = |th: f64, it: &Self| {
+            let x = hermite(th, h, x0, f0, x1, f1);
+            it.sys.surface(i, t0 + th * h, &x)
+        };
+        if !self.screen(&screen, theta_end) {
+            return;
+        }
+        search(self, g, theta_end, crate::Direction::Both, record);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn crossings<G: Fn(&mut Self, f64) -> f64, R: FnMut(f64, f64, bool), V: Fn(f64, &[f64; N]) -> f64>(
+        &mut self,
+        g: &G,
+        theta_end: f64,
+        dir: crate::Direction,
+        x0: &[f64; N],
+        f0: &[f64; N],
+        x1: &[f64; N],
+        f1: &[f64; N],
+        record: &mut R,
+        value: V,
+    ) {
+        let h = self.step_h;
+        let screen = |th: f64, _it: &Self| value(th, &hermite(th, h, x0, f0, x1, f1));
+        if !self.screen(&screen, theta_end) {
+            return;
+        }
+        search(self, g, theta_end, dir, record);
+    }
+
+    /// Cheap screen on the cubic Hermite interpolant: could `g` have a zero in the step?
+    fn screen<G: Fn(f64, &Self) -> f64>(&self, g: &G, theta_end: f64) -> bool {
+        let mut v = [0.0; SAMPLES + 1];
+        for (k, vk) in v.iter_mut().enumerate() {
+            *vk = g(theta_end * k as f64 / SAMPLES as f64, self);
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &vk in &v {
+            lo = lo.min(vk);
+            hi = hi.max(vk);
+        }
+        if lo <= 0.0 && hi >= 0.0 {
+            return true;
+        }
+        // An extremum inside, or at an end, within the step's variation of zero.
+        let spread = hi - lo;
+        let nearest = lo.abs().min(hi.abs());
+        let monotone = v.windows(2).all(|w| w[1] >= w[0]) || v.windows(2).all(|w| w[1] <= w[0]);
+        !monotone && nearest <= 2.0 * spread
+    }
+}
+
+/// Search `g(theta)` on `[0, theta_end]` for zeros crossed in direction `dir`, including pairs
+/// of zeros around an interior extremum. Calls `record(theta_root, theta_far, rising)`.
+fn search<T, G: Fn(&mut T, f64) -> f64, R: FnMut(f64, f64, bool)>(
+    it: &mut T,
+    g: &G,
+    theta_end: f64,
+    dir: crate::Direction,
+    record: &mut R,
+) {
+    let mut th = [0.0; SAMPLES + 1];
+    let mut v = [0.0; SAMPLES + 1];
+    for k in 0..=SAMPLES {
+        th[k] = theta_end * k as f64 / SAMPLES as f64;
+        v[k] = g(it, th[k]);
+    }
+    // Slope signs: one-sided differences at both ends, then between samples. Where two
+    // consecutive slopes disagree, an extremum lies between: refine it and add it as a node.
+    let eps = 1e-7 * theta_end;
+    let mut d = [0.0; SAMPLES + 2];
+    d[0] = g(it, eps) - v[0];
+    for k in 1..=SAMPLES {
+        d[k] = v[k] - v[k - 1];
+    }
+    d[SAMPLES + 1] = v[SAMPLES] - g(it, theta_end - eps);
+    let mut nodes = [(0.0f64, 0.0f64); 2 * SAMPLES + 4];
+    let mut n = 0;
+    for k in 0..=SAMPLES {
+        nodes[n] = (th[k], v[k]);
+        n += 1;
+    }
+    for k in 0..=SAMPLES {
+        if d[k] * d[k + 1] < 0.0 {
+            let a = th[k.saturating_sub(1)];
+            let b = th[(k + 1).min(SAMPLES)];
+            let (te, ve) = golden_extremum(it, g, a, b, d[k] > 0.0);
+            if te > a && te < b && nodes[..n].iter().all(|&(t, _)| t != te) {
+                nodes[n] = (te, ve);
+                n += 1;
+            }
+        }
+    }
+    nodes[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+    for w in nodes[..n].windows(2) {
+        let ((ta, ga), (tb, gb)) = (w[0], w[1]);
+        if ga == 0.0 && ta == 0.0 {
+            continue;
+        }
+        if dir.matches(ga, gb) {
+            let (root, far) = brent_root(it, g, ta, tb, ga, gb);
+            record(root, far, gb > ga);
+        }
+    }
+}
+
+/// Golden-section search for an extremum of `g` on `[a, b]`.
+fn golden_extremum<T, G: Fn(&mut T, f64) -> f64>(
+    it: &mut T,
+    g: &G,
+    mut a: f64,
+    mut b: f64,
+    maximum: bool,
+) -> (f64, f64) {
+    let sign = if maximum { -1.0 } else { 1.0 };
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - r * (b - a);
+    let mut d = a + r * (b - a);
+    let mut gc = sign * g(it, c);
+    let mut gd = sign * g(it, d);
+    for _ in 0..60 {
+        if (b - a).abs() <= 1e-12 {
+            break;
+        }
+        if gc < gd {
+            b = d;
+            d = c;
+            gd = gc;
+            c = b - r * (b - a);
+            gc = sign * g(it, c);
+        } else {
+            a = c;
+            c = d;
+            gc = gd;
+            d = a + r * (b - a);
+            gd = sign * g(it, d);
+        }
+    }
+    let t = 0.5 * (a + b);
+    (t, g(it, t))
+}
+
+/// Brent's root bracketing on `[a, b]` with `g(a) g(b) <= 0`; returns the root estimate and the
+/// end of the final bracket on the side of `b` (past the crossing in time).
+fn brent_root<T, G: Fn(&mut T, f64) -> f64>(
+    it: &mut T,
+    g: &G,
+    a0: f64,
+    b0: f64,
+    ga0: f64,
+    gb0: f64,
+) -> (f64, f64) {
+    if gb0 == 0.0 {
+        return (b0, b0);
+    }
+    // Keep the bracket [lo, hi] with sign(g(lo)) = sign(ga0), sign(g(hi)) = sign(gb0).
+    let (mut lo, mut hi, mut glo, mut ghi) = (a0, b0, ga0, gb0);
+    let tol = 1e-13 * (1.0 + b0.abs());
+    for _ in 0..200 {
+        if hi - lo <= tol {
+            break;
+        }
+        // Illinois-style secant step safeguarded by bisection.
+        let mut m = hi - ghi * (hi - lo) / (ghi - glo);
+        if !(m > lo && m < hi) || (m - lo).min(hi - m) < 0.05 * (hi - lo) {
+            m = 0.5 * (lo + hi);
+        }
+        let gm = g(it, m);
+        if gm == 0.0 {
+            return (m, m);
+        }
+        if (gm < 0.0) == (glo < 0.0) {
+            lo = m;
+            glo = gm;
+            ghi *= 0.5;
+        } else {
+            hi = m;
+            ghi = gm;
+            glo *= 0.5;
+        }
+    }
+    let root = if (glo.abs() + ghi.abs()) > 0.0 {
+        lo + (hi - lo) * glo.abs() / (glo.abs() + ghi.abs())
+    } else {
+        0.5 * (lo + hi)
+    };
+    (root.clamp(lo, hi), hi)
+}
+
+/// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.
+fn hermite<const N: usize>(
+    theta: f64,
+    h: f64,
+    x0: &[f64; N],
+    f0: &[f64; N],
+    x1: &[f64; N],
+    f1: &[f64; N],
+) -> [f64; N] {
+    let t = theta;
+    let h00 = (1.0 + 2.0 * t) * (1.0 - t) * (1.0 - t);
+    let h10 = t * (1.0 - t) * (1.0 - t);
+    let h01 = t * t * (3.0 - 2.0 * t);
+    let h11 = t * t * (t - 1.0);
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
+    }
+    out
+}

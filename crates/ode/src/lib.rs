@@ -27,8 +27,8 @@ pub mod method;
 pub mod system;
 pub mod tolerance;
 
-pub use events::{Direction, EventSet, NoEvents, Section};
-// pub use integrator::{EventRecord, Integrator, IntegratorError, Options, StepOutcome, Stats};
+pub use events::{Direction, EventSet, FnEvent, NoEvents, Section};
+pub use integrator::{EventKind, EventRecord, Integrator, IntegratorError, Options, StepOutcome, Stats};
 pub use method::Method;
 pub use system::{System, Variational};
 pub use tolerance::Tolerances;
