@@ -1,5 +1,7 @@
 //! Small dense linear algebra on stack arrays: LU decomposition with partial pivoting and the
-//! corresponding solve, used by the stiff methods (no allocation, no external crate).
+//! corresponding solve, used by the stiff methods (no allocation, no external crate), plus the
+//! matrix product, the infinity norm and the bound `rho(A) <= ||A^k||^(1/k)` (Gelfand's
+//! formula: the bound tends to `rho(A)` as `k -> infinity`) used to estimate stiffness.
 
 /// An LU factorisation `P A = L U` of an `N x N` matrix, stored in place.
 #[derive(Debug, Clone, Copy)]
@@ -65,6 +67,67 @@ impl<const N: usize> Lu<N> {
     }
 }
 
+/// The product `a b`.
+pub fn mat_mul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
+    let mut c = [[0.0; N]; N];
+    for i in 0..N {
+        for k in 0..N {
+            let aik = a[i][k];
+            for j in 0..N {
+                c[i][j] += aik * b[k][j];
+            }
+        }
+    }
+    c
+}
+
+/// The infinity norm `max_i sum_j |a_ij|` (maximum absolute row sum).
+pub fn norm_inf<const N: usize>(a: &[[f64; N]; N]) -> f64 {
+    a.iter()
+        .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// Upper bound `||A^(2^s)||_inf^(1/2^s) >= rho(A)` on the spectral radius after `s` repeated
+/// squarings; it tends to `rho(A)` as `s` grows (Gelfand's formula), the excess factor being
+/// about `kappa^(1/2^s)` for a diagonalisable `A` whose eigenvector matrix has condition
+/// number `kappa`. Each square is rescaled by its norm so that nothing overflows. `NaN` if `a`
+/// has a non-finite entry.
+pub fn spectral_radius_bound<const N: usize>(a: &[[f64; N]; N], squarings: u32) -> f64 {
+    let s0 = norm_inf(a);
+    if !s0.is_finite() {
+        return f64::NAN;
+    }
+    if s0 == 0.0 {
+        return 0.0;
+    }
+    // log rho <= log s0 + sum_k 2^-k log s_k, where B_0 = A / s0, B_k = B_{k-1}^2 / s_k.
+    let mut b = *a;
+    for row in b.iter_mut() {
+        for v in row.iter_mut() {
+            *v /= s0;
+        }
+    }
+    let mut log_bound = s0.ln();
+    let mut weight = 1.0;
+    for _ in 0..squarings {
+        let sq = mat_mul(&b, &b);
+        let s = norm_inf(&sq);
+        weight *= 0.5;
+        if s == 0.0 {
+            return 0.0;
+        }
+        log_bound += weight * s.ln();
+        b = sq;
+        for row in b.iter_mut() {
+            for v in row.iter_mut() {
+                *v /= s;
+            }
+        }
+    }
+    log_bound.exp()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,6 +141,29 @@ mod tests {
             let r: f64 = (0..3).map(|j| a[i][j] * x[j]).sum();
             assert!((r - [3.0, 2.0, 4.0][i]).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn spectral_radius_bound_tightens_on_a_non_normal_matrix() {
+        // Eigenvalues -1 and -2 (rho = 2), a large off-diagonal coupling: ||A|| = 1001.
+        let a = [[-1.0, 1000.0], [0.0, -2.0]];
+        assert!((norm_inf(&a) - 1001.0).abs() < 1e-12);
+        let b0 = spectral_radius_bound(&a, 0);
+        let b4 = spectral_radius_bound(&a, 4);
+        let b8 = spectral_radius_bound(&a, 8);
+        assert!((b0 - 1001.0).abs() < 1e-9);
+        assert!((2.0..3.5).contains(&b4), "{b4}");
+        assert!((2.0..2.1).contains(&b8), "{b8}");
+        // Complex pair +-10 i: rho = 10.
+        let r = [[0.0, 10.0], [-10.0, 0.0]];
+        assert!((spectral_radius_bound(&r, 4) - 10.0).abs() < 1e-9);
+        assert_eq!(spectral_radius_bound(&[[0.0, 1.0], [0.0, 0.0]], 4), 0.0);
+    }
+
+    #[test]
+    fn mat_mul_matches_hand_computation() {
+        let c = mat_mul(&[[1.0, 2.0], [3.0, 4.0]], &[[5.0, 6.0], [7.0, 8.0]]);
+        assert_eq!(c, [[19.0, 22.0], [43.0, 50.0]]);
     }
 
     #[test]
