@@ -1,1 +1,26 @@
-//! placeholder
+//! Railway vehicle models for `hunting`: the rolling wheelset of Knudsen, Feldberg & True,
+//! "Bifurcations and chaos in a model of a rolling railway wheelset", Phil. Trans. R. Soc.
+//! Lond. A 338 (1992) 455-469.
+//!
+//! * [`Wheelset`]: eqs (1)-(14) as a [`hunting_ode::System<4>`] with analytic Jacobian, the two
+//!   flange switching surfaces `x1 = +-delta`, the symmetry `x -> -x` and named parameters.
+//! * [`Params`]: table 1 in SI units with validation, TOML files and `NAME=VALUE` overrides
+//!   ([`params_file`]).
+//! * Replaceable parts: [`CreepLaw`] ([`VermeulenJohnson`], eqs (3)-(7); [`LinearKalker`]) and
+//!   [`FlangeLaw`] ([`DeadBandSpring`], eq (8)).
+//! * Capabilities the analysis layer is generic over: [`Symmetry`], [`Parametric`].
+
+pub mod creep;
+pub mod error;
+pub mod flange;
+pub mod params;
+pub mod params_file;
+pub mod traits;
+pub mod wheelset;
+
+pub use creep::{CreepForce, CreepLaw, LinearKalker, VermeulenJohnson};
+pub use error::{ParamError, Rule};
+pub use flange::{DeadBandSpring, FlangeLaw};
+pub use params::{DEFAULT_SPEED, PARAMETER_COUNT, PARAMETER_NAMES, PARAMETERS, ParamInfo, Params};
+pub use traits::{Parametric, Symmetry};
+pub use wheelset::Wheelset;

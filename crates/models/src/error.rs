@@ -1,0 +1,114 @@
+//! Errors of parameter handling.
+//!
+//! Every way a parameter set can be rejected is a variant of [`ParamError`] that says *what*
+//! (which parameter, which value, which rule) and *where* (the line of a parameter file, the
+//! text of a `--set NAME=VALUE` override). The rules themselves are listed with their reasons in
+//! [`crate::params::PARAMETERS`].
+
+use std::fmt;
+
+/// The admissible range of a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Finite and strictly positive.
+    Positive,
+    /// Finite and non-negative.
+    NonNegative,
+}
+
+impl Rule {
+    /// Whether `value` satisfies the rule.
+    pub fn admits(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Rule::Positive => value > 0.0,
+                Rule::NonNegative => value >= 0.0,
+            }
+    }
+}
+
+impl fmt::Display for Rule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Rule::Positive => f.write_str("finite and > 0"),
+            Rule::NonNegative => f.write_str("finite and >= 0"),
+        }
+    }
+}
+
+/// Why a parameter set, a parameter file or an override was rejected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// A parameter name that the model does not know.
+    #[error("unknown parameter `{name}`; valid names are: {valid}")]
+    UnknownName {
+        /// The name as given.
+        name: String,
+        /// The valid names, comma separated.
+        valid: String,
+    },
+    /// A value outside the admissible range of its parameter.
+    #[error("parameter `{name}` = {value} is invalid: it must be {rule} ({reason})")]
+    Invalid {
+        /// The parameter's external name.
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The rule it breaks.
+        rule: Rule,
+        /// Why the model needs the rule.
+        reason: &'static str,
+    },
+    /// A parameter file that is not valid TOML.
+    #[error("parameter file, line {line}, column {column}: invalid TOML: {message}")]
+    Syntax {
+        /// 1-based line of the error.
+        line: usize,
+        /// 1-based column (in characters) of the error.
+        column: usize,
+        /// The TOML parser's message.
+        message: String,
+    },
+    /// A parameter file entry whose value is not a number.
+    #[error("parameter file, line {line}: `{name}` must be a number, found a {found}")]
+    NotANumber {
+        /// The key.
+        name: String,
+        /// 1-based line of the value.
+        line: usize,
+        /// The TOML type found instead (`string`, `table`, ...).
+        found: &'static str,
+    },
+    /// An error located on a line of a parameter file.
+    #[error("parameter file, line {line}: {source}")]
+    InFile {
+        /// 1-based line of the offending entry.
+        line: usize,
+        /// What is wrong with it.
+        #[source]
+        source: Box<ParamError>,
+    },
+    /// A `--set` override without `=`.
+    #[error("override `{input}` is not of the form NAME=VALUE (missing `=`)")]
+    MissingEquals {
+        /// The override as given.
+        input: String,
+    },
+    /// A `--set` override whose value does not parse as a number.
+    #[error("override `{input}`: `{value}` is not a number")]
+    BadNumber {
+        /// The override as given.
+        input: String,
+        /// The value part.
+        value: String,
+    },
+    /// An error in a `--set` override.
+    #[error("override `{input}`: {source}")]
+    InOverride {
+        /// The override as given.
+        input: String,
+        /// What is wrong with it.
+        #[source]
+        source: Box<ParamError>,
+    },
+}

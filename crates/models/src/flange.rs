@@ -1,0 +1,144 @@
+//! Flange contact laws: the lateral restoring force of the flanges.
+//!
+//! A [`FlangeLaw`] gives the flange force `F_T(x1)` on the wheelset, its derivative, and the
+//! positions where the derivative jumps (the kinks), which the wheelset declares as switching
+//! surfaces `x1 - kink_i = 0` so that the integrator restarts there.
+//!
+//! The default is [`DeadBandSpring`], eq (8) of Knudsen, Feldberg & True (1992): a stiff linear
+//! spring with a dead band,
+//!
+//! ```text
+//! F_T(x) = k0 (x - delta)   for  x > delta,
+//!          0                for -delta <= x <= delta,
+//!          k0 (x + delta)   for  x < -delta.
+//! ```
+//!
+//! It is continuous (0 at both edges of the dead band) and odd; its derivative jumps from 0 to
+//! `k0` at `|x| = delta`. On a kink the derivative returned is the dead-band value 0, the side
+//! that eq (8)'s closed interval assigns to the point itself.
+
+use crate::params::Params;
+
+/// A lateral flange force law `x1 -> F_T(x1)`.
+///
+/// Implementations must be odd (`F_T(-x) = -F_T(x)`) for the wheelset's [`crate::Symmetry`] to
+/// hold, continuous everywhere, and smooth except at the [`FlangeLaw::kink`] positions.
+pub trait FlangeLaw: Clone + core::fmt::Debug {
+    /// Builds the law from the wheelset parameters (e.g. `delta`, `k0`). Called again whenever a
+    /// parameter changes.
+    fn from_params(params: &Params) -> Self;
+
+    /// The flange force `F_T(x)`, N, at lateral displacement `x`, m.
+    fn force(&self, x: f64) -> f64;
+
+    /// `dF_T / dx`, N/m, at `x` (on a kink: the value of a documented side).
+    fn derivative(&self, x: f64) -> f64;
+
+    /// Number of kinks.
+    fn kink_count(&self) -> usize;
+
+    /// Position of kink `i < kink_count()`, m.
+    ///
+    /// # Panics
+    /// May panic if `i >= kink_count()` (a programmer error).
+    fn kink(&self, i: usize) -> f64;
+}
+
+/// Eq (8): a linear spring of stiffness `k0` acting outside the dead band `|x| <= delta`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeadBandSpring {
+    /// Flange stiffness `k0`, N/m.
+    pub k0: f64,
+    /// Dead band `delta`, m.
+    pub delta: f64,
+}
+
+impl FlangeLaw for DeadBandSpring {
+    fn from_params(params: &Params) -> Self {
+        Self {
+            k0: params.k0,
+            delta: params.delta,
+        }
+    }
+
+    #[inline]
+    fn force(&self, x: f64) -> f64 {
+        if x > self.delta {
+            self.k0 * (x - self.delta)
+        } else if x < -self.delta {
+            self.k0 * (x + self.delta)
+        } else {
+            0.0
+        }
+    }
+
+    #[inline]
+    fn derivative(&self, x: f64) -> f64 {
+        if x.abs() > self.delta { self.k0 } else { 0.0 }
+    }
+
+    fn kink_count(&self) -> usize {
+        2
+    }
+
+    /// Kink 0 is at `+delta`, kink 1 at `-delta`.
+    fn kink(&self, i: usize) -> f64 {
+        [self.delta, -self.delta][i]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn law() -> DeadBandSpring {
+        DeadBandSpring::from_params(&Params::default())
+    }
+
+    #[test]
+    fn table_values_and_kinks() {
+        let f = law();
+        assert_eq!((f.k0, f.delta), (14.60e6, 9.1e-3));
+        assert_eq!(f.kink_count(), 2);
+        assert_eq!((f.kink(0), f.kink(1)), (9.1e-3, -9.1e-3));
+        assert_eq!(f.force(0.0), 0.0);
+        assert_eq!(f.force(f.delta), 0.0);
+        assert_eq!(f.force(-f.delta), 0.0);
+        assert_eq!(f.derivative(f.delta), 0.0);
+        assert!((f.force(0.01) - 14.60e6 * (0.01 - 9.1e-3)).abs() < 1e-6);
+        assert_eq!(f.derivative(0.01), 14.60e6);
+        assert_eq!(f.derivative(-0.01), 14.60e6);
+    }
+
+    #[test]
+    fn continuous_at_both_kinks() {
+        let f = law();
+        for edge in [f.delta, -f.delta] {
+            for k in 6..15 {
+                let h = 10f64.powi(-k);
+                let left = f.force(edge - h);
+                let right = f.force(edge + h);
+                // |F_T| <= k0 h on both sides (up to the rounding of edge +- h): continuity
+                // with the right modulus.
+                let bound = f.k0 * (h + 2.0 * f64::EPSILON * f.delta);
+                assert!(left.abs() <= bound, "{edge} {h}");
+                assert!(right.abs() <= bound, "{edge} {h}");
+                assert!((left - right).abs() <= bound);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn odd_and_derivative_consistent(x in -0.05f64..0.05) {
+            let f = law();
+            prop_assert_eq!(f.force(-x), -f.force(x));
+            prop_assert_eq!(f.derivative(-x), f.derivative(x));
+            let h = 1e-8;
+            prop_assume!((x.abs() - f.delta).abs() > 2.0 * h);
+            let fd = (f.force(x + h) - f.force(x - h)) / (2.0 * h);
+            prop_assert!((fd - f.derivative(x)).abs() <= 1e-6 * f.k0);
+        }
+    }
+}
