@@ -240,8 +240,16 @@ fn dist<const N: usize>(u: &[f64; N], v: &[f64; N]) -> f64 {
     s.sqrt()
 }
 
-/// Verner's 6(5) pair (DVERK) with local extrapolation, a C^1 dense output of order 5 and
-/// stiffness detection; see the [module documentation](self).
+/// Verner's 6(5) pair (DVERK; Verner 1978, Hull, Enright & Jackson 1976) with local
+/// extrapolation: eight stages at `c = (0, 1/6, 4/15, 2/3, 5/6, 1, 1/15, 1)`, the order-6
+/// solution is propagated and `x1 - x1^` (order-5 solution) is the error estimate
+/// (controller exponent 6).
+///
+/// Dense output: a C^1 continuous extension of order 5 derived for this crate from the
+/// continuous order conditions, using the FSAL stage `f(t + h, x1)` and one extra stage at
+/// `c = 1/2`. Stiffness estimate: `h ||k_8 - k_6|| / ||Y_8 - Y_6||` (stages 6 and 8 both have
+/// `c = 1`). Linearly stable for real `h lambda` in `[-4.0648, 0]`
+/// ([`Verner65::STABILITY_BOUNDARY`]).
 ///
 /// All stage storage is inline (`[[f64; N]; 10]`); a step costs 8 right-hand-side evaluations
 /// (7 stages plus `f(t + h, x1)`), the dense output one more.
@@ -737,13 +745,12 @@ mod tests {
             assert!(b0[i].abs() < 1e-15);
             let bi = if i < STAGES { B[i] } else { 0.0 };
             assert!((b1[i] - bi).abs() < 1e-12, "b_{i}(1) = {} vs {bi}", b1[i]);
-            let d = 1e-6;
-            let d0 = (dense_weights(d)[i] - dense_weights(0.0)[i]) / d;
-            let d1 = (dense_weights(1.0 - 1e-15)[i] - dense_weights(1.0 - d)[i]) / d;
+            let d0 = BD[i][0];
+            let d1: f64 = (0..DEG).map(|m| (m + 1) as f64 * BD[i][m]).sum();
             let e0 = if i == 0 { 1.0 } else { 0.0 };
             let e1 = if i == 8 { 1.0 } else { 0.0 };
-            assert!((d0 - e0).abs() < 1e-4, "b_{i}'(0) = {d0}");
-            assert!((d1 - e1).abs() < 1e-4, "b_{i}'(1) = {d1}");
+            assert!((d0 - e0).abs() < 1e-15, "b_{i}'(0) = {d0}");
+            assert!((d1 - e1).abs() < 1e-12, "b_{i}'(1) = {d1}");
         }
     }
 
