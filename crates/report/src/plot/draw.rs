@@ -1,0 +1,808 @@
+//! Drawing helpers shared by all plots: the chart frame (axes, ticks, grid), automatic
+//! ranges, tick-label formatting, clipping and pixel de-duplication.
+//!
+//! Clipping: line segments are cut at the plotting rectangle with the Liang-Barsky algorithm
+//! (Liang & Barsky, "A new concept and method for line clipping", ACM TOG 3 (1984) 1-22);
+//! polygons (uncertainty bands) with the Sutherland-Hodgman algorithm (Sutherland & Hodgman,
+//! "Reentrant polygon clipping", CACM 17 (1974) 32-42). Ticks are placed at multiples of a
+//! 1-2-5 step, the smallest that gives at most the requested number of ticks.
+
+use std::collections::HashSet;
+use std::ops::Range;
+
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::{Legend, Marker};
+use crate::FONT_FAMILY;
+
+/// A drawing failure with plotters' message.
+#[derive(Debug)]
+pub(crate) struct DrawFail(pub String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawFail {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        DrawFail(e.to_string())
+    }
+}
+
+/// The chart type of every plot: f64 against f64.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Maximum numbers of tick labels on the x and y axes.
+const X_TICKS: usize = 10;
+const Y_TICKS: usize = 8;
+
+/// Titles, labels and ranges of one chart.
+pub(crate) struct Frame<'t> {
+    pub title: &'t str,
+    pub x_label: &'t str,
+    pub y_label: &'t str,
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+}
+
+/// How a line is stroked.
+#[derive(Clone, Copy)]
+pub(crate) struct Stroke {
+    pub colour: RGBColor,
+    /// Width in pixels at the default size.
+    pub width: u32,
+    pub dashed: bool,
+}
+
+/// What a legend entry shows beside its label.
+pub(crate) enum Glyph {
+    Marker(Marker, RGBColor),
+    Line(Stroke),
+    Band(RGBColor),
+}
+
+/// The axis range to use: the given one, or the padded extent of `data`; the flag says
+/// whether any finite data value was seen.
+pub(crate) fn axis_range(
+    given: Option<(f64, f64)>,
+    data: impl IntoIterator<Item = f64>,
+) -> ((f64, f64), bool) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for v in data {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    let seen = lo <= hi;
+    if let Some(r) = given {
+        return (r, seen);
+    }
+    if !seen {
+        return ((0.0, 1.0), false);
+    }
+    if hi - lo <= 1e-12 * lo.abs().max(hi.abs()) {
+        let w = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+        return ((lo - w, hi + w), true);
+    }
+    let pad = 0.04 * (hi - lo);
+    ((lo - pad, hi + pad), true)
+}
+
+/// The tick step: the smallest of ..., 1, 2, 5, 10, ... times a power of ten that puts at most
+/// `max_n` multiples of itself in `[lo, hi]`.
+pub(crate) fn tick_step((lo, hi): (f64, f64), max_n: usize) -> f64 {
+    let span = hi - lo;
+    let count = |s: f64| ((hi / s + 1e-9).floor() - (lo / s - 1e-9).ceil() + 1.0).max(0.0) as usize;
+    let mut step = 10f64.powf(span.log10().ceil());
+    for _ in 0..100 {
+        for f in [0.5, 0.4, 0.5] {
+            let next = step * f;
+            if count(next) > max_n {
+                return step;
+            }
+            step = next;
+        }
+    }
+    step
+}
+
+/// The tick positions: multiples of `step` in `[lo, hi]`.
+fn ticks((lo, hi): (f64, f64), step: f64) -> impl Iterator<Item = f64> {
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    (first..=last).map(move |k| k as f64 * step)
+}
+
+/// A tick label: the decimals the step needs, or exponent notation when the axis values are
+/// below 1e-3 or above 1e5 in magnitude; negative values with a true minus sign (U+2212).
+pub(crate) fn format_tick(v: f64, step: f64, (lo, hi): (f64, f64)) -> String {
+    if v.abs() < 1e-9 * step {
+        return "0".into();
+    }
+    let max_abs = lo.abs().max(hi.abs());
+    let step_exp = step.log10().floor() as i32;
+    if !(1e-3..1e5).contains(&max_abs) {
+        let digits = (v.abs().log10().floor() as i32 - step_exp).max(0) as usize;
+        return format!("{v:.digits$e}").replace('-', "\u{2212}");
+    }
+    let decimals = (-step_exp).max(0) as usize;
+    format!("{v:.decimals$}").replace('-', "\u{2212}")
+}
+
+/// The liang-Barsky clip of the segment a-b to the rectangle: the parameter interval
+/// `(t0, t1)` of the visible part, or `None`.
+fn clip_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    (xl, xh): (f64, f64),
+    (yl, yh): (f64, f64),
+) -> Option<(f64, f64)> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let mut t0 = 0.0f64;
+    let mut t1 = 1.0f64;
+    for (p, q) in [
+        (-dx, a.0 - xl),
+        (dx, xh - a.0),
+        (-dy, a.1 - yl),
+        (dy, yh - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                if r > t1 {
+                    return None;
+                }
+                t0 = t0.max(r);
+            } else {
+                if r < t0 {
+                    return None;
+                }
+                t1 = t1.min(r);
+            }
+        }
+    }
+    Some((t0, t1))
+}
+
+/// Sutherland-Hodgman clip of a polygon to the rectangle.
+fn clip_polygon(poly: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> Vec<(f64, f64)> {
+    // Each edge as (inside test, intersection) on one coordinate.
+    let mut out: Vec<(f64, f64)> = poly.to_vec();
+    for edge in 0..4 {
+        let inside = |p: (f64, f64)| match edge {
+            0 => p.0 >= x.0,
+            1 => p.0 <= x.1,
+            2 => p.1 >= y.0,
+            _ => p.1 <= y.1,
+        };
+        let cut = |a: (f64, f64), b: (f64, f64)| {
+            let t = match edge {
+                0 => (x.0 - a.0) / (b.0 - a.0),
+                1 => (x.1 - a.0) / (b.0 - a.0),
+                2 => (y.0 - a.1) / (b.1 - a.1),
+                _ => (y.1 - a.1) / (b.1 - a.1),
+            };
+            (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+        };
+        let input = std::mem::take(&mut out);
+        let Some(&last) = input.last() else {
+            return out;
+        };
+        let mut prev = last;
+        for &cur in &input {
+            match (inside(prev), inside(cur)) {
+                (true, true) => out.push(cur),
+                (true, false) => out.push(cut(prev, cur)),
+                (false, true) => {
+                    out.push(cut(prev, cur));
+                    out.push(cur);
+                }
+                (false, false) => {}
+            }
+            prev = cur;
+        }
+    }
+    out
+}
+
+fn finite(p: (f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite()
+}
+
+/// A chart with its axes drawn, ready for data in data coordinates; all data drawing is done
+/// in device pixels on the root area after clipping.
+pub(crate) struct Canvas<'a, DB: DrawingBackend> {
+    root: &'a DrawingArea<DB, Shift>,
+    chart: Chart<'a, DB>,
+    /// Scale of fonts, markers and margins relative to the default 1200 x 800 image.
+    pub s: f64,
+    x: (f64, f64),
+    y: (f64, f64),
+    px: (Range<i32>, Range<i32>),
+    entries: usize,
+    /// Annotations drawn last, over the data, on a translucent white box.
+    notes: Vec<Note>,
+}
+
+/// A deferred annotation: text, device position, size at the default scale, colour, anchor.
+struct Note {
+    text: String,
+    pos: (i32, i32),
+    size: f64,
+    colour: RGBColor,
+    anchor: (HPos, VPos),
+}
+
+impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
+    /// Fills the background and draws title, axes, ticks, axis labels and grid.
+    pub fn new(root: &'a DrawingArea<DB, Shift>, f: &Frame) -> Result<Self, DrawFail> {
+        let (w, h) = root.dim_in_pixel();
+        let s = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        let sz = |v: f64| (v * s).round().max(1.0);
+        root.fill(&WHITE)?;
+
+        let tick_font = TextStyle::from((FONT_FAMILY, sz(19.0)).into_font());
+        let desc_size = sz(24.0);
+        let xstep = tick_step(f.x, X_TICKS);
+        let ystep = tick_step(f.y, Y_TICKS);
+        let mut y_tick_w = 0u32;
+        for v in ticks(f.y, ystep) {
+            let (tw, _) = root.estimate_text_size(&format_tick(v, ystep, f.y), &tick_font)?;
+            y_tick_w = y_tick_w.max(tw);
+        }
+
+        let mut b = ChartBuilder::on(root);
+        b.margin_top(sz(20.0) as u32)
+            .margin_right(sz(36.0) as u32)
+            .margin_left(sz(14.0) as u32)
+            .margin_bottom(sz(10.0) as u32)
+            .x_label_area_size((sz(19.0) + desc_size + sz(34.0)) as u32)
+            .y_label_area_size(y_tick_w + (desc_size + sz(36.0)) as u32);
+        if !f.title.is_empty() {
+            b.caption(f.title, (FONT_FAMILY, sz(28.0)));
+        }
+        let mut chart = b.build_cartesian_2d(f.x.0..f.x.1, f.y.0..f.y.1)?;
+
+        let (fx, fy) = (f.x, f.y);
+        let xfmt = move |v: &f64| format_tick(*v, xstep, fx);
+        let yfmt = move |v: &f64| format_tick(*v, ystep, fy);
+        chart
+            .configure_mesh()
+            .x_labels(X_TICKS)
+            .y_labels(Y_TICKS)
+            .x_label_formatter(&xfmt)
+            .y_label_formatter(&yfmt)
+            .x_desc(f.x_label)
+            .y_desc(f.y_label)
+            .axis_desc_style((FONT_FAMILY, desc_size))
+            .label_style((FONT_FAMILY, sz(19.0)))
+            .bold_line_style(RGBColor(230, 230, 230))
+            .max_light_lines(0)
+            .axis_style(BLACK)
+            .set_all_tick_mark_size(sz(6.0) as u32)
+            .draw()?;
+        let px = chart.plotting_area().get_pixel_range();
+        Ok(Self {
+            root,
+            chart,
+            s,
+            x: f.x,
+            y: f.y,
+            px,
+            entries: 0,
+            notes: Vec::new(),
+        })
+    }
+
+    /// A length in pixels at the default size, scaled to this image.
+    pub fn len(&self, v: f64) -> i32 {
+        (v * self.s).round().max(1.0) as i32
+    }
+
+    fn to_px(&self, p: (f64, f64)) -> (i32, i32) {
+        self.chart.backend_coord(&p)
+    }
+
+    fn inside(&self, p: (f64, f64)) -> bool {
+        finite(p) && p.0 >= self.x.0 && p.0 <= self.x.1 && p.1 >= self.y.0 && p.1 <= self.y.1
+    }
+
+    fn marker_at(&self, q: (i32, i32), m: Marker, c: RGBColor) -> Result<(), DrawFail> {
+        let r = |r: u32| self.len(r as f64);
+        match m {
+            Marker::Pixel => self.root.draw_pixel(q, &c)?,
+            Marker::Dot(k) => self.root.draw(&Circle::new(q, r(k), c.filled()))?,
+            Marker::Ring(k) => {
+                self.root
+                    .draw(&Circle::new(q, r(k), c.stroke_width(self.len(1.5) as u32)))?
+            }
+            Marker::Cross(k) => {
+                self.root
+                    .draw(&Cross::new(q, r(k), c.stroke_width(self.len(1.5) as u32)))?
+            }
+            Marker::Square(k) => {
+                let k = r(k);
+                self.root.draw(&Rectangle::new(
+                    [(q.0 - k, q.1 - k), (q.0 + k, q.1 + k)],
+                    c.filled(),
+                ))?
+            }
+            Marker::Triangle(k) => self.root.draw(&TriangleMarker::new(
+                q,
+                r(k),
+                c.stroke_width(self.len(1.5) as u32),
+            ))?,
+        }
+        Ok(())
+    }
+
+    /// Draws the points inside the ranges, each device pixel at most once; returns how many
+    /// were drawn.
+    pub fn points(
+        &self,
+        pts: impl IntoIterator<Item = (f64, f64)>,
+        m: Marker,
+        c: RGBColor,
+    ) -> Result<usize, DrawFail> {
+        let mut seen = HashSet::new();
+        for p in pts {
+            if !self.inside(p) {
+                continue;
+            }
+            let q = self.to_px(p);
+            if seen.insert(q) {
+                self.marker_at(q, m, c)?;
+            }
+        }
+        Ok(seen.len())
+    }
+
+    /// Draws one marker at a data point (if inside), without de-duplication.
+    pub fn marker(&self, p: (f64, f64), m: Marker, c: RGBColor) -> Result<(), DrawFail> {
+        if self.inside(p) {
+            self.marker_at(self.to_px(p), m, c)?;
+        }
+        Ok(())
+    }
+
+    fn flush(&self, run: &mut Vec<(i32, i32)>, st: Stroke) -> Result<(), DrawFail> {
+        if run.len() >= 2 {
+            let style = st.colour.stroke_width(self.len(st.width as f64) as u32);
+            let pts = std::mem::take(run);
+            if st.dashed {
+                let (dash, gap) = (self.len(9.0), self.len(6.0));
+                self.root
+                    .draw(&DashedPathElement::new(pts, dash, gap, style))?;
+            } else {
+                self.root.draw(&PathElement::new(pts, style))?;
+            }
+        }
+        run.clear();
+        Ok(())
+    }
+
+    /// Draws a polyline through the points (a non-finite point breaks it), clipped to the
+    /// plotting area.
+    pub fn polyline(
+        &self,
+        pts: impl IntoIterator<Item = (f64, f64)>,
+        st: Stroke,
+    ) -> Result<(), DrawFail> {
+        let mut run: Vec<(i32, i32)> = Vec::new();
+        let mut prev: Option<(f64, f64)> = None;
+        for p in pts {
+            if !finite(p) {
+                self.flush(&mut run, st)?;
+                prev = None;
+                continue;
+            }
+            if let Some(a) = prev {
+                match clip_segment(a, p, self.x, self.y) {
+                    Some((t0, t1)) => {
+                        let at = |t: f64| (a.0 + t * (p.0 - a.0), a.1 + t * (p.1 - a.1));
+                        let q0 = self.to_px(if t0 > 0.0 { at(t0) } else { a });
+                        let q1 = self.to_px(if t1 < 1.0 { at(t1) } else { p });
+                        if t0 > 0.0 || run.is_empty() {
+                            self.flush(&mut run, st)?;
+                            run.push(q0);
+                        }
+                        if run.last() != Some(&q1) {
+                            run.push(q1);
+                        }
+                        if t1 < 1.0 {
+                            self.flush(&mut run, st)?;
+                        }
+                    }
+                    None => self.flush(&mut run, st)?,
+                }
+            }
+            prev = Some(p);
+        }
+        self.flush(&mut run, st)
+    }
+
+    /// A vertical error bar from (x, lo) to (x, hi) with caps, clipped to the plotting area.
+    pub fn error_bar(&self, x: f64, lo: f64, hi: f64, c: RGBColor) -> Result<(), DrawFail> {
+        let st = Stroke {
+            colour: c,
+            width: 1,
+            dashed: false,
+        };
+        self.polyline([(x, lo), (x, hi)], st)?;
+        let cap = self.len(4.0);
+        for v in [lo, hi] {
+            if self.inside((x, v)) {
+                let q = self.to_px((x, v));
+                self.root.draw(&PathElement::new(
+                    vec![(q.0 - cap, q.1), (q.0 + cap, q.1)],
+                    c.stroke_width(self.len(1.0) as u32),
+                ))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Fills a polygon (translucent), clipped to the plotting area.
+    pub fn polygon(&self, poly: &[(f64, f64)], c: RGBColor) -> Result<(), DrawFail> {
+        if poly.iter().any(|&p| !finite(p)) {
+            return Ok(());
+        }
+        let clipped = clip_polygon(poly, self.x, self.y);
+        if clipped.len() >= 3 {
+            let pts: Vec<(i32, i32)> = clipped.into_iter().map(|p| self.to_px(p)).collect();
+            self.root.draw(&Polygon::new(pts, c.mix(0.25).filled()))?;
+        }
+        Ok(())
+    }
+
+    /// Queues an annotation to be drawn over the data by [`Canvas::finish`].
+    fn note(
+        &mut self,
+        text: &str,
+        pos: (i32, i32),
+        size: f64,
+        colour: RGBColor,
+        anchor: (HPos, VPos),
+    ) {
+        self.notes.push(Note {
+            text: text.to_owned(),
+            pos,
+            size,
+            colour,
+            anchor,
+        });
+    }
+
+    /// Draws text at a device position.
+    pub fn text_px(
+        &self,
+        text: &str,
+        pos: (i32, i32),
+        size: f64,
+        c: RGBColor,
+        anchor: (HPos, VPos),
+    ) -> Result<(), DrawFail> {
+        let style = TextStyle::from((FONT_FAMILY, (size * self.s).round().max(1.0)).into_font())
+            .color(&c)
+            .pos(Pos::new(anchor.0, anchor.1));
+        self.root.draw(&Text::new(text.to_owned(), pos, style))?;
+        Ok(())
+    }
+
+    /// Draws a text label next to a data point (to its upper right, or upper left near the
+    /// right edge), if the point is inside.
+    pub fn label_at(&mut self, p: (f64, f64), text: &str, c: RGBColor) -> Result<(), DrawFail> {
+        if !self.inside(p) || text.is_empty() {
+            return Ok(());
+        }
+        let q = self.to_px(p);
+        let off = self.len(7.0);
+        let est = (text.chars().count() as f64 * 10.0 * self.s) as i32;
+        let right = q.0 + off + est < self.px.0.end;
+        let top = q.1 - off - self.len(20.0) > self.px.1.start;
+        let h = if right { HPos::Left } else { HPos::Right };
+        let v = if top { VPos::Bottom } else { VPos::Top };
+        let x = if right { q.0 + off } else { q.0 - off };
+        let y = if top { q.1 - off } else { q.1 + off };
+        self.note(text, (x, y), 18.0, c, (h, v));
+        Ok(())
+    }
+
+    /// A dashed grey horizontal reference line with its label at the right end.
+    pub fn hline(&mut self, y: f64, label: &str) -> Result<(), DrawFail> {
+        if !(y >= self.y.0 && y <= self.y.1) {
+            return Ok(());
+        }
+        let grey = RGBColor(110, 110, 110);
+        self.polyline(
+            [(self.x.0, y), (self.x.1, y)],
+            Stroke {
+                colour: grey,
+                width: 1,
+                dashed: true,
+            },
+        )?;
+        if !label.is_empty() {
+            let q = self.to_px((self.x.1, y));
+            let above = q.1 - self.len(24.0) > self.px.1.start;
+            let (yy, v) = if above {
+                (q.1 - self.len(4.0), VPos::Bottom)
+            } else {
+                (q.1 + self.len(4.0), VPos::Top)
+            };
+            self.note(
+                label,
+                (q.0 - self.len(6.0), yy),
+                17.0,
+                grey,
+                (HPos::Right, v),
+            );
+        }
+        Ok(())
+    }
+
+    /// A dashed grey vertical reference line with its label near the top.
+    pub fn vline(&mut self, x: f64, label: &str) -> Result<(), DrawFail> {
+        if !(x >= self.x.0 && x <= self.x.1) {
+            return Ok(());
+        }
+        let grey = RGBColor(110, 110, 110);
+        self.polyline(
+            [(x, self.y.0), (x, self.y.1)],
+            Stroke {
+                colour: grey,
+                width: 1,
+                dashed: true,
+            },
+        )?;
+        if !label.is_empty() {
+            let q = self.to_px((x, self.y.1));
+            let est = (label.chars().count() as f64 * 10.0 * self.s) as i32;
+            let (xx, h) = if q.0 + self.len(6.0) + est < self.px.0.end {
+                (q.0 + self.len(5.0), HPos::Left)
+            } else {
+                (q.0 - self.len(5.0), HPos::Right)
+            };
+            self.note(label, (xx, q.1 + self.len(6.0)), 17.0, grey, (h, VPos::Top));
+        }
+        Ok(())
+    }
+
+    /// The identity line y = x (for return maps), dotted grey.
+    pub fn diagonal(&self) -> Result<(), DrawFail> {
+        let lo = self.x.0.min(self.y.0);
+        let hi = self.x.1.max(self.y.1);
+        self.polyline(
+            [(lo, lo), (hi, hi)],
+            Stroke {
+                colour: RGBColor(150, 150, 150),
+                width: 1,
+                dashed: true,
+            },
+        )
+    }
+
+    /// Writes "no data" in the middle of the plotting area.
+    pub fn no_data(&self) -> Result<(), DrawFail> {
+        let c = (
+            (self.px.0.start + self.px.0.end) / 2,
+            (self.px.1.start + self.px.1.end) / 2,
+        );
+        self.text_px(
+            "no data",
+            c,
+            28.0,
+            RGBColor(150, 150, 150),
+            (HPos::Center, VPos::Center),
+        )
+    }
+
+    /// Adds a legend entry (drawn by [`Canvas::finish`]).
+    pub fn legend_entry(&mut self, label: &str, glyph: Glyph) -> Result<(), DrawFail> {
+        if label.is_empty() {
+            return Ok(());
+        }
+        self.entries += 1;
+        let s = self.s;
+        let l = move |v: f64| (v * s).round().max(1.0) as i32;
+        let anno = self
+            .chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?;
+        anno.label(label);
+        match glyph {
+            Glyph::Marker(m, c) => {
+                let thin = c.stroke_width(l(1.5) as u32);
+                match m {
+                    Marker::Pixel | Marker::Dot(_) => {
+                        let r = match m {
+                            Marker::Dot(k) => l(k.max(3) as f64),
+                            _ => l(3.0),
+                        };
+                        anno.legend(move |(x, y)| Circle::new((x + l(10.0), y), r, c.filled()))
+                    }
+                    Marker::Ring(k) => {
+                        anno.legend(move |(x, y)| Circle::new((x + l(10.0), y), l(k as f64), thin))
+                    }
+                    Marker::Cross(k) => {
+                        anno.legend(move |(x, y)| Cross::new((x + l(10.0), y), l(k as f64), thin))
+                    }
+                    Marker::Square(k) => anno.legend(move |(x, y)| {
+                        let k = l(k as f64);
+                        let x = x + l(10.0);
+                        Rectangle::new([(x - k, y - k), (x + k, y + k)], c.filled())
+                    }),
+                    Marker::Triangle(k) => anno.legend(move |(x, y)| {
+                        TriangleMarker::new((x + l(10.0), y), l(k as f64), thin)
+                    }),
+                };
+            }
+            Glyph::Line(st) => {
+                let style = st.colour.stroke_width(l(st.width as f64) as u32);
+                if st.dashed {
+                    anno.legend(move |(x, y)| {
+                        DashedPathElement::new(
+                            vec![(x, y), (x + l(24.0), y)],
+                            l(7.0),
+                            l(4.0),
+                            style,
+                        )
+                    });
+                } else {
+                    anno.legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + l(24.0), y)], style)
+                    });
+                }
+            }
+            Glyph::Band(c) => {
+                anno.legend(move |(x, y)| {
+                    Rectangle::new(
+                        [(x, y - l(6.0)), (x + l(24.0), y + l(6.0))],
+                        c.mix(0.25).filled(),
+                    )
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Draws the legend (if any entries and `legend` is not `None`) and the frame.
+    pub fn finish(mut self, legend: Legend) -> Result<(), DrawFail> {
+        let pos = match legend {
+            Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
+            Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
+            Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
+            Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
+            Legend::None => None,
+        };
+        let frame = [
+            (self.px.0.start, self.px.1.start),
+            (self.px.0.end - 1, self.px.1.end - 1),
+        ];
+        for n in &self.notes {
+            let size = (n.size * self.s).round().max(1.0);
+            let style = TextStyle::from((FONT_FAMILY, size).into_font());
+            let (w, h) = self.root.estimate_text_size(&n.text, &style)?;
+            let (w, h) = (w as i32, h as i32);
+            let x0 = match n.anchor.0 {
+                HPos::Left => n.pos.0,
+                HPos::Center => n.pos.0 - w / 2,
+                HPos::Right => n.pos.0 - w,
+            };
+            let y0 = match n.anchor.1 {
+                VPos::Top => n.pos.1,
+                VPos::Center => n.pos.1 - h / 2,
+                VPos::Bottom => n.pos.1 - h,
+            };
+            let m = self.len(2.0);
+            self.root.draw(&Rectangle::new(
+                [(x0 - m, y0 - m), (x0 + w + m, y0 + h + m)],
+                WHITE.mix(0.9).filled(),
+            ))?;
+            self.text_px(&n.text, n.pos, n.size, n.colour, n.anchor)?;
+        }
+        self.root
+            .draw(&Rectangle::new(frame, BLACK.stroke_width(1)))?;
+        if let (Some(pos), true) = (pos, self.entries > 0) {
+            let s = self.s;
+            self.chart
+                .configure_series_labels()
+                .position(pos)
+                .margin((12.0 * s).round() as u32)
+                .legend_area_size((36.0 * s).round() as u32)
+                .label_font((FONT_FAMILY, (19.0 * s).round().max(1.0)))
+                .background_style(WHITE.mix(0.92))
+                .border_style(RGBColor(120, 120, 120))
+                .draw()?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_steps_are_1_2_5_and_fit() {
+        for &(r, n) in &[
+            ((0.0, 1.0), 10),
+            ((10.0, 10.7), 10),
+            ((-0.0123, 0.0123), 8),
+            ((3.3e-6, 7.1e-5), 8),
+            ((0.0, 1234.0), 10),
+        ] {
+            let s = tick_step(r, n);
+            let k = ticks(r, s).count();
+            assert!(k <= n && k >= n / 5, "{r:?}: step {s}, {k} ticks");
+            let m = s / 10f64.powf(s.log10().floor());
+            assert!([1.0, 2.0, 5.0].iter().any(|&c| (m - c).abs() < 1e-9), "{s}");
+            // A finer 1-2-5 step would exceed n.
+            let finer = if (m - 5.0).abs() < 1e-9 {
+                s * 0.4
+            } else {
+                s * 0.5
+            };
+            assert!(ticks(r, finer).count() > n, "{r:?}: {s} not the smallest");
+        }
+    }
+
+    #[test]
+    fn tick_labels_have_the_decimals_the_step_needs() {
+        assert_eq!(format_tick(0.012, 0.002, (-0.0125, 0.0125)), "0.012");
+        assert_eq!(
+            format_tick(-0.01, 0.005, (-0.0125, 0.0125)),
+            "\u{2212}0.010"
+        );
+        assert_eq!(format_tick(10.1, 0.1, (10.0, 10.7)), "10.1");
+        assert_eq!(format_tick(200.0, 100.0, (0.0, 1234.0)), "200");
+        assert_eq!(format_tick(1.5e-5, 5e-6, (0.0, 7e-5)), "1.5e\u{2212}5");
+        assert_eq!(format_tick(1e-18, 0.1, (0.0, 1.0)), "0");
+    }
+
+    #[test]
+    fn segment_clipping() {
+        let x = (0.0, 1.0);
+        let y = (0.0, 1.0);
+        assert_eq!(
+            clip_segment((-1.0, 0.5), (2.0, 0.5), x, y),
+            Some((1.0 / 3.0, 2.0 / 3.0))
+        );
+        assert_eq!(clip_segment((2.0, 2.0), (3.0, 3.0), x, y), None);
+        assert_eq!(clip_segment((0.2, 0.2), (0.4, 0.6), x, y), Some((0.0, 1.0)));
+    }
+
+    #[test]
+    fn polygon_clipping_keeps_the_inside() {
+        let sq = [(-1.0, 0.25), (2.0, 0.25), (2.0, 0.75), (-1.0, 0.75)];
+        let c = clip_polygon(&sq, (0.0, 1.0), (0.0, 1.0));
+        // Shoelace area of the clipped band: 1 x 0.5.
+        let area: f64 = (0..c.len())
+            .map(|i| {
+                let (a, b) = (c[i], c[(i + 1) % c.len()]);
+                a.0 * b.1 - b.0 * a.1
+            })
+            .sum::<f64>()
+            .abs()
+            / 2.0;
+        assert!((area - 0.5).abs() < 1e-12, "{c:?}");
+    }
+
+    #[test]
+    fn auto_range_pads_and_handles_degenerate_data() {
+        let (r, seen) = axis_range(None, [1.0, 3.0, f64::NAN]);
+        assert!(seen);
+        assert!((r.0 - 0.92).abs() < 1e-12 && (r.1 - 3.08).abs() < 1e-12);
+        let (r, _) = axis_range(None, [0.0, 0.0]);
+        assert_eq!(r, (-1.0, 1.0));
+        let (r, seen) = axis_range(None, []);
+        assert!(!seen && r == (0.0, 1.0));
+        let (r, _) = axis_range(Some((5.0, 6.0)), [1.0]);
+        assert_eq!(r, (5.0, 6.0));
+    }
+}

@@ -1,0 +1,487 @@
+//! Data writers: CSV tables with a header line, pretty JSON, and provenance sidecars.
+//!
+//! Conventions (DESIGN.md, "Conventions"): SI units in every column (m, s, rad, m/s), one
+//! header line naming the columns, numbers in the shortest decimal form that reads back to the
+//! same `f64` (Rust's `Display`/`LowerExp` formatting, which round-trips exactly), plain
+//! positional notation for 1e-5 <= |v| < 1e16 and exponent notation (`1.25e-7`) outside it;
+//! `NaN`, `inf` and `-inf` for non-finite values (read as such by Python's `float`, numpy and
+//! pandas).
+//!
+//! Every output file carries its provenance in a JSON sidecar named `<file>.json`
+//! (`sweep.csv` -> `sweep.csv.json`, `fig4.png` -> `fig4.png.json`): program version, the
+//! command line, the parameters, the method and its tolerances.
+//!
+//! Atomicity: every writer writes to a temporary file in the destination folder,
+//! `.<name>.tmp.<ext>` (hidden, same extension), and renames it over the destination only when
+//! the whole file has been written, so a killed run never leaves a truncated file under the
+//! final name (a resumable sweep can trust any file it finds). The rename is atomic on POSIX
+//! file systems; no `fsync` is done, so the guarantee covers a killed process, not a power cut.
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write as _};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::ReportError;
+
+/// The temporary file used while writing `path`: `.<name>.tmp.<ext>` in the same folder
+/// (`.<name>.tmp` when `path` has no extension). Keeping the extension lets format-sniffing
+/// encoders (the PNG writer) work on the temporary file.
+pub fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp_name = match path.extension() {
+        Some(ext) => format!(".{name}.tmp.{}", ext.to_string_lossy()),
+        None => format!(".{name}.tmp"),
+    };
+    path.with_file_name(tmp_name)
+}
+
+/// Renames the finished temporary file over `path`; on failure removes the temporary file.
+pub(crate) fn commit(tmp: &Path, path: &Path) -> Result<(), ReportError> {
+    std::fs::rename(tmp, path).map_err(|source| {
+        let _ = std::fs::remove_file(tmp);
+        ReportError::Io {
+            path: path.to_path_buf(),
+            action: "cannot move the finished temporary file into place",
+            source,
+        }
+    })
+}
+
+/// Creates the temporary file for `path`.
+fn create_temp(path: &Path) -> Result<(PathBuf, File), ReportError> {
+    if path.file_name().is_none() {
+        return Err(ReportError::InvalidData {
+            path: path.to_path_buf(),
+            message: "the output path has no file name".into(),
+        });
+    }
+    let tmp = temp_path(path);
+    let file = File::create(&tmp).map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        action: "cannot create temporary file (does the folder exist and is it writable?)",
+        source,
+    })?;
+    Ok((tmp, file))
+}
+
+/// Writes `bytes` to `path` atomically (temporary file, then rename).
+pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let (tmp, mut file) = create_temp(path)?;
+    if let Err(source) = file.write_all(bytes).and_then(|()| file.flush()) {
+        drop(file);
+        let _ = std::fs::remove_file(&tmp);
+        return Err(ReportError::Io {
+            path: path.to_path_buf(),
+            action: "cannot write",
+            source,
+        });
+    }
+    drop(file);
+    commit(&tmp, path)
+}
+
+/// Formats a number for a data file: the shortest form that reads back to the same `f64`,
+/// positional for 1e-5 <= |v| < 1e16 (and 0), exponent notation otherwise; `NaN`, `inf`,
+/// `-inf` for non-finite values.
+pub fn format_f64(v: f64) -> String {
+    let mut s = String::new();
+    push_f64(&mut s, v);
+    s
+}
+
+fn push_f64(s: &mut String, v: f64) {
+    let a = v.abs();
+    // Writing into a String cannot fail.
+    let _ = if v == 0.0 || (1e-5..1e16).contains(&a) || !v.is_finite() {
+        write!(s, "{v}")
+    } else {
+        write!(s, "{v:e}")
+    };
+}
+
+/// One cell of a [`csv_table`] row.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number, formatted by [`format_f64`].
+    Num(f64),
+    /// An integer (a count, an index).
+    Int(i64),
+    /// A text cell (a direction "up"/"down", a symbol sequence such as "LR"); quoted by the
+    /// CSV writer when it contains a comma, a quote or a line break.
+    Text(String),
+}
+
+impl From<f64> for Cell {
+    fn from(v: f64) -> Self {
+        Cell::Num(v)
+    }
+}
+
+impl From<i64> for Cell {
+    fn from(v: i64) -> Self {
+        Cell::Int(v)
+    }
+}
+
+impl From<usize> for Cell {
+    fn from(v: usize) -> Self {
+        Cell::Int(v as i64)
+    }
+}
+
+impl From<&str> for Cell {
+    fn from(v: &str) -> Self {
+        Cell::Text(v.to_owned())
+    }
+}
+
+impl From<String> for Cell {
+    fn from(v: String) -> Self {
+        Cell::Text(v)
+    }
+}
+
+/// Writes a CSV file of numbers with one header line, atomically, and returns the number of
+/// data rows written. Every row must have as many values as `header` has names; a row of
+/// another length is an error naming its (1-based) row number, and the destination is left
+/// untouched.
+pub fn csv_with_header<R: AsRef<[f64]>>(
+    path: impl AsRef<Path>,
+    header: &[&str],
+    rows: impl IntoIterator<Item = R>,
+) -> Result<usize, ReportError> {
+    let path = path.as_ref();
+    let mut buf = String::new();
+    write_csv(path, header, rows, |w, row: R, n| {
+        let row = row.as_ref();
+        if row.len() != header.len() {
+            return Err(format!(
+                "row {n} has {} values but the header has {} columns",
+                row.len(),
+                header.len()
+            ));
+        }
+        for &v in row {
+            buf.clear();
+            push_f64(&mut buf, v);
+            w.write_field(&buf).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
+
+/// Writes a CSV file of mixed cells (numbers, integers, text) with one header line,
+/// atomically, and returns the number of data rows written. Row lengths are checked as in
+/// [`csv_with_header`].
+pub fn csv_table(
+    path: impl AsRef<Path>,
+    header: &[&str],
+    rows: impl IntoIterator<Item = Vec<Cell>>,
+) -> Result<usize, ReportError> {
+    let path = path.as_ref();
+    let mut buf = String::new();
+    write_csv(path, header, rows, |w, row: Vec<Cell>, n| {
+        if row.len() != header.len() {
+            return Err(format!(
+                "row {n} has {} cells but the header has {} columns",
+                row.len(),
+                header.len()
+            ));
+        }
+        for cell in &row {
+            buf.clear();
+            match cell {
+                Cell::Num(v) => push_f64(&mut buf, *v),
+                Cell::Int(i) => {
+                    let _ = write!(buf, "{i}");
+                }
+                Cell::Text(t) => buf.push_str(t),
+            }
+            w.write_field(&buf).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
+
+/// The shared CSV driver: header, rows through `put`, atomic commit. `put` writes the fields
+/// of one row (the record terminator is written here) or returns a message for an invalid row.
+fn write_csv<R>(
+    path: &Path,
+    header: &[&str],
+    rows: impl IntoIterator<Item = R>,
+    mut put: impl FnMut(&mut csv::Writer<BufWriter<File>>, R, usize) -> Result<(), String>,
+) -> Result<usize, ReportError> {
+    if header.is_empty() {
+        return Err(ReportError::InvalidData {
+            path: path.to_path_buf(),
+            message: "a CSV file needs at least one column".into(),
+        });
+    }
+    let (tmp, file) = create_temp(path)?;
+    let fail = |e: ReportError| {
+        let _ = std::fs::remove_file(&tmp);
+        e
+    };
+    let mut w = csv::WriterBuilder::new()
+        .flexible(false)
+        .from_writer(BufWriter::new(file));
+    w.write_record(header).map_err(|source| {
+        fail(ReportError::Csv {
+            path: path.to_path_buf(),
+            source,
+        })
+    })?;
+    let mut n = 0usize;
+    for row in rows {
+        n += 1;
+        put(&mut w, row, n).map_err(|message| {
+            fail(ReportError::InvalidData {
+                path: path.to_path_buf(),
+                message,
+            })
+        })?;
+        w.write_record(None::<&[u8]>).map_err(|source| {
+            fail(ReportError::Csv {
+                path: path.to_path_buf(),
+                source,
+            })
+        })?;
+    }
+    w.flush().map_err(|source| {
+        fail(ReportError::Io {
+            path: path.to_path_buf(),
+            action: "cannot write",
+            source,
+        })
+    })?;
+    drop(w);
+    commit(&tmp, path)?;
+    Ok(n)
+}
+
+/// Writes `value` as pretty-printed JSON (with a final newline), atomically.
+pub fn json_pretty<T: Serialize + ?Sized>(
+    path: impl AsRef<Path>,
+    value: &T,
+) -> Result<(), ReportError> {
+    let path = path.as_ref();
+    let mut text = serde_json::to_string_pretty(value).map_err(|source| ReportError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    text.push('\n');
+    atomic_write(path, text.as_bytes())
+}
+
+/// How an output file was obtained: written beside it as `<file>.json` by
+/// [`provenance_sidecar`].
+///
+/// `parameters`, `tolerances` and `extra` are free-form JSON so that each command can record
+/// what it used (the full model parameter set, integrator rtol/atol and Newton tolerances, the
+/// number of threads, the section definition, ...) without this crate knowing the types.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// The program that wrote the file; [`Provenance::new`] sets `"hunting"`.
+    pub program: String,
+    /// The program version; [`Provenance::new`] sets this crate's version (the workspace
+    /// version).
+    pub program_version: String,
+    /// The command line that produced the file, as the user can re-run it.
+    pub command: String,
+    /// The model parameters (for the 1992 wheelset: table 1 and any `--set` overrides).
+    pub parameters: serde_json::Value,
+    /// The numerical method(s), in words ("DOPRI5(4) with kink restarts, section x2 = 0 ...").
+    pub method: String,
+    /// The tolerances of the method(s).
+    pub tolerances: serde_json::Value,
+    /// Anything else worth keeping (timings, thread count, accuracy estimates).
+    pub extra: serde_json::Value,
+}
+
+impl Provenance {
+    /// A provenance record for `command` with the program name and version filled in and the
+    /// other fields empty (`null` / `""`).
+    pub fn new(command: impl Into<String>) -> Self {
+        Self {
+            program: "hunting".into(),
+            program_version: env!("CARGO_PKG_VERSION").into(),
+            command: command.into(),
+            parameters: serde_json::Value::Null,
+            method: String::new(),
+            tolerances: serde_json::Value::Null,
+            extra: serde_json::Value::Null,
+        }
+    }
+}
+
+impl Default for Provenance {
+    fn default() -> Self {
+        Self::new("")
+    }
+}
+
+/// The sidecar file of `path`: `path` with `.json` appended to its full name
+/// (`out/sweep.csv` -> `out/sweep.csv.json`).
+pub fn sidecar_path(path: impl AsRef<Path>) -> PathBuf {
+    let path = path.as_ref();
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".json");
+    path.with_file_name(name)
+}
+
+/// The JSON object written to a sidecar: the data file's name, then the provenance fields.
+#[derive(Serialize)]
+struct Sidecar<'a> {
+    data_file: String,
+    #[serde(flatten)]
+    provenance: &'a Provenance,
+}
+
+/// Writes the provenance of the data file `path` to its sidecar [`sidecar_path`]`(path)`,
+/// atomically, and returns the sidecar's path. The JSON object holds `data_file` (the data
+/// file's name, without folder) followed by the fields of [`Provenance`].
+pub fn provenance_sidecar(
+    path: impl AsRef<Path>,
+    provenance: &Provenance,
+) -> Result<PathBuf, ReportError> {
+    let path = path.as_ref();
+    let data_file = path
+        .file_name()
+        .ok_or_else(|| ReportError::InvalidData {
+            path: path.to_path_buf(),
+            message: "the data file path has no file name".into(),
+        })?
+        .to_string_lossy()
+        .into_owned();
+    let side = sidecar_path(path);
+    json_pretty(
+        &side,
+        &Sidecar {
+            data_file,
+            provenance,
+        },
+    )?;
+    Ok(side)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fresh, empty folder under the system temp dir, unique to this process and test.
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "hunting-report-write-{}-{name}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn numbers_round_trip_through_csv() {
+        let dir = scratch("roundtrip");
+        let path = dir.join("data.csv");
+        let rows = vec![
+            vec![10.0504206, 0.0091, -1.25e-7],
+            vec![0.0, 1e300, f64::MIN_POSITIVE],
+            vec![f64::NAN, f64::INFINITY, -0.1 - 0.2],
+        ];
+        let n = csv_with_header(&path, &["speed", "x1", "x3"], rows.iter()).unwrap();
+        assert_eq!(n, 3);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("speed,x1,x3"));
+        for (line, row) in lines.zip(&rows) {
+            let back: Vec<f64> = line.split(',').map(|s| s.parse().unwrap()).collect();
+            assert_eq!(back.len(), row.len());
+            for (b, r) in back.iter().zip(row) {
+                assert!(
+                    b.to_bits() == r.to_bits() || (b.is_nan() && r.is_nan()),
+                    "{line}"
+                );
+            }
+        }
+        assert!(!temp_path(&path).exists(), "temporary file left behind");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn number_format_switches_to_exponent_outside_range() {
+        assert_eq!(format_f64(0.0091), "0.0091");
+        assert_eq!(format_f64(-1.25e-7), "-1.25e-7");
+        assert_eq!(format_f64(0.0), "0");
+        assert_eq!(format_f64(1e16), "1e16");
+        assert_eq!(format_f64(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn wrong_row_length_is_an_error_and_leaves_no_file() {
+        let dir = scratch("rowlen");
+        let path = dir.join("bad.csv");
+        let rows = vec![vec![1.0, 2.0], vec![3.0]];
+        let err = csv_with_header(&path, &["a", "b"], rows).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("bad.csv") && msg.contains("row 2"), "{msg}");
+        assert!(!path.exists());
+        assert!(!temp_path(&path).exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn mixed_table_quotes_text() {
+        let dir = scratch("table");
+        let path = dir.join("map.csv");
+        let rows = vec![
+            vec![Cell::from(0.5), Cell::from(3usize), Cell::from("L,R")],
+            vec![Cell::from(-0.5), Cell::from(-1i64), Cell::from("R")],
+        ];
+        csv_table(&path, &["x1_n", "k", "symbol"], rows).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text, "x1_n,k,symbol\n0.5,3,\"L,R\"\n-0.5,-1,R\n");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn unwritable_destination_is_a_clear_error() {
+        let dir = scratch("unwritable");
+        // A regular file used as a folder cannot hold files, whoever runs the test.
+        let blocker = dir.join("not-a-dir");
+        std::fs::write(&blocker, b"x").unwrap();
+        let path = blocker.join("out.csv");
+        let err = csv_with_header(&path, &["a"], [[1.0]]).unwrap_err();
+        assert!(matches!(err, ReportError::Io { .. }), "{err:?}");
+        assert!(err.to_string().contains("out.csv"), "{err}");
+        let err = provenance_sidecar(&path, &Provenance::new("x")).unwrap_err();
+        assert!(err.to_string().contains("out.csv.json"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn sidecar_holds_the_provenance() {
+        let dir = scratch("sidecar");
+        let path = dir.join("sweep.csv");
+        let mut p = Provenance::new("hunting sweep --speed 10:10.7 --points 1400");
+        p.parameters = serde_json::json!({ "delta": 0.0091, "V": null });
+        p.method = "DOPRI5(4)".into();
+        p.tolerances = serde_json::json!({ "rtol": 1e-10, "atol": 1e-12 });
+        let side = provenance_sidecar(&path, &p).unwrap();
+        assert_eq!(side, dir.join("sweep.csv.json"));
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&side).unwrap()).unwrap();
+        assert_eq!(v["data_file"], "sweep.csv");
+        assert_eq!(v["command"], p.command.as_str());
+        assert_eq!(v["program_version"], env!("CARGO_PKG_VERSION"));
+        assert_eq!(v["tolerances"]["rtol"], 1e-10);
+        let back: Provenance = serde_json::from_value(v).unwrap();
+        assert_eq!(back, p);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
