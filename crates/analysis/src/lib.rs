@@ -1,1 +1,18 @@
-//! placeholder
+//! # hunting-analysis
+//!
+//! Dynamics of the models, generic over the model traits ([`hunting_ode::System`],
+//! [`hunting_models::Parametric`], [`hunting_models::Symmetry`]):
+//! - [`continuation`]: pseudo-arclength continuation with located test-function zeros;
+//! - [`floquet`]: Floquet multipliers from segment matrices in product (periodic Schur) form;
+//! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
+//! - [`timeseries`]: sampled solutions with the located flange crossings;
+//! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2).
+
+pub mod continuation;
+pub mod equilibrium;
+mod error;
+pub mod floquet;
+pub mod symbolic;
+pub mod timeseries;
+
+pub use error::AnalysisError;

@@ -1,1 +1,50 @@
-fn main() {}
+//! `hunting`: the command-line program of the hunting toolkit.
+//!
+//! Thin by design: every computation lives in a library crate; this binary parses arguments
+//! into validated configurations, runs the library, writes files through `hunting-report`,
+//! and turns every error into one clear message on stderr and a non-zero exit status.
+
+mod cmd;
+mod model_args;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Nonlinear dynamics of railway wheelsets: hunting, bifurcations and chaos
+/// (Knudsen, Feldberg & True 1992). SI units throughout (m, s, N, rad, m/s).
+#[derive(Debug, Parser)]
+#[command(name = "hunting", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Integrate the wheelset and write the time series t,x1,x2,x3,x4 (CSV) and a plot.
+    Simulate(cmd::simulate::Args),
+    /// Eigenvalues of the Jacobian at the trivial solution (x = 0).
+    Eigen(cmd::eigen::Args),
+    /// Locate the speed where the trivial solution loses stability (Hopf point).
+    Hopf(cmd::hopf::Args),
+    /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
+    Params(cmd::params::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(a) => cmd::simulate::run(a),
+        Command::Eigen(a) => cmd::eigen::run(a),
+        Command::Hopf(a) => cmd::hopf::run(a),
+        Command::Params(a) => cmd::params::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -37,6 +37,10 @@ use crate::{System, Tolerances};
 /// Number of sub-intervals used to screen and search a step for crossings.
 const SAMPLES: usize = 8;
 
+/// How far past the end of a redone step (as a fraction of it) a crossing is still looked
+/// for on the extrapolated dense output.
+const OVERSHOOT: f64 = 1e-6;
+
 /// Options of the driver.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Options {
@@ -136,7 +140,9 @@ pub enum StepOutcome<const N: usize> {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum IntegratorError {
     /// The step size fell below what the floating-point time can resolve.
-    #[error("step size underflow at t = {t:.9e} (h = {h:.3e}): the problem may be too stiff for the method or singular")]
+    #[error(
+        "step size underflow at t = {t:.9e} (h = {h:.3e}): the problem may be too stiff for the method or singular"
+    )]
     StepSizeUnderflow {
         /// Time.
         t: f64,
@@ -144,7 +150,9 @@ pub enum IntegratorError {
         h: f64,
     },
     /// The caller's limit on the number of steps was reached.
-    #[error("maximum number of steps ({max}) reached at t = {t:.9e} (h = {h:.3e}); raise the limit or loosen the tolerances")]
+    #[error(
+        "maximum number of steps ({max}) reached at t = {t:.9e} (h = {h:.3e}); raise the limit or loosen the tolerances"
+    )]
     TooManySteps {
         /// The limit.
         max: u64,
@@ -321,7 +329,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             self.dense_ready = true;
         }
         let mut out = [0.0; N];
-        self.method.dense(theta.clamp(0.0, 1.0), &mut out);
+        self.method
+            .dense(theta.clamp(0.0, 1.0 + OVERSHOOT), &mut out);
         out
     }
 
@@ -405,7 +414,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         let mut theta_end = 1.0;
         let mut crossing: Option<(usize, bool)> = None;
         if self.opts.locate_surfaces && self.sys.surface_count() > 0 {
-            if let Some((i, theta, far, rising)) = self.first_surface_crossing(t0, h, &x0, &f0, &x1, &f1) {
+            // Look slightly past the end too: a step that ends a hair before a surface must
+            // not leave the next step to start on the near side of it.
+            let reach = if reaches_end { 1.0 } else { 1.0 + OVERSHOOT };
+            if let Some((i, theta, far, rising)) =
+                self.first_surface_crossing_within(t0, h, &x0, &f0, &x1, &f1, reach)
+            {
                 let negligible = 1e-10 * h + 1e3 * f64::EPSILON * t0.abs();
                 if theta * h <= negligible || (1.0 - theta) * h <= negligible {
                     // At the very start or end of the step: restart just past it.
@@ -415,13 +429,25 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     let mut h_redo = theta * h;
                     self.stats.redone += 1;
                     let mut short = false;
-                    let (rx1, rf1, rerr) = self.attempt_until_accepted(&mut h_redo, &mut short, t_end)?;
+                    let (rx1, rf1, rerr) =
+                        self.attempt_until_accepted(&mut h_redo, &mut short, t_end)?;
                     x1 = rx1;
                     f1 = rf1;
                     h_next = h_next.min(self.next_step_size(h_redo, rerr, false).max(h_redo));
                     h = h_redo;
                     reaches_end = false;
-                    if let Some((j, _, far, rising)) = self.first_surface_crossing(t0, h, &x0, &f0, &x1, &f1) {
+                    // The redone step ends on the crossing up to the accuracy of the first
+                    // estimate; look slightly past its end too (the dense output extrapolates
+                    // accurately over 1e-6 of a step) so that the restart is on the far side.
+                    if let Some((j, _, far, rising)) = self.first_surface_crossing_within(
+                        t0,
+                        h,
+                        &x0,
+                        &f0,
+                        &x1,
+                        &f1,
+                        1.0 + OVERSHOOT,
+                    ) {
                         theta_end = far;
                         crossing = Some((j, rising));
                     }
@@ -448,9 +474,17 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                         nfound += 1;
                     }
                 };
-                self.crossings(&g, theta_end, dir, &x0, &f0, &x1, &f1, &mut record, |th, x| {
-                    events.value(i, t0 + th * h, x)
-                });
+                self.crossings(
+                    &g,
+                    theta_end,
+                    dir,
+                    &x0,
+                    &f0,
+                    &x1,
+                    &f1,
+                    &mut record,
+                    |th, x| events.value(i, t0 + th * h, x),
+                );
             }
             found[..nfound].sort_by(|a, b| a.0.total_cmp(&b.0));
             for &(th, far, i, rising) in &found[..nfound] {
@@ -479,7 +513,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // Commit the (possibly truncated) step.
         self.stats.accepted += 1;
         self.method.accepted();
-        if theta_end < 1.0 {
+        if theta_end != 1.0 {
             let xe = self.dense_theta(theta_end);
             let te = t0 + theta_end * h;
             if let Some((i, rising)) = crossing {
@@ -520,7 +554,15 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         Ok(StepOutcome::Step)
     }
 
-    fn set_step(&mut self, t0: f64, h: f64, x0: &[f64; N], f0: &[f64; N], x1: &[f64; N], f1: &[f64; N]) {
+    fn set_step(
+        &mut self,
+        t0: f64,
+        h: f64,
+        x0: &[f64; N],
+        f0: &[f64; N],
+        x1: &[f64; N],
+        f1: &[f64; N],
+    ) {
         self.step_t0 = t0;
         self.step_h = h;
         self.step_x0 = *x0;
@@ -561,7 +603,14 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 }
                 Ok(a) => {
                     self.stats.rejected += 1;
-                    *h = self.next_step_size(*h, a.error, true);
+                    let shrink = self.next_step_size(*h, a.error, true);
+                    // A rejected step that straddles a kink is retried up to the kink (from
+                    // its Hermite interpolant), not merely shrunk by the error estimate, which
+                    // the kink dominates.
+                    *h = match self.straddled_kink(*h, &a.x1, &a.f1) {
+                        Some(theta) => theta * *h,
+                        None => shrink,
+                    };
                 }
                 Err(_) => {
                     self.stats.rejected += 1;
@@ -572,6 +621,44 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 *reaches_end = false;
             }
         }
+    }
+
+    /// Where the first switching surface is crossed inside a rejected attempt of size `h`,
+    /// as a fraction of the step, from the cubic Hermite interpolant through its ends.
+    fn straddled_kink(&self, h: f64, x1: &[f64; N], f1: &[f64; N]) -> Option<f64> {
+        if !self.opts.locate_surfaces {
+            return None;
+        }
+        let (t0, x0, f0) = (self.t, &self.x, &self.fx);
+        let mut first: Option<f64> = None;
+        for i in 0..self.sys.surface_count() {
+            let g = |th: f64| {
+                self.sys
+                    .surface(i, t0 + th * h, &hermite(th, h, x0, f0, x1, f1))
+            };
+            let mut ga = g(0.0);
+            for k in 1..=SAMPLES {
+                let b = k as f64 / SAMPLES as f64;
+                let gb = g(b);
+                if ga * gb < 0.0 {
+                    let (mut lo, mut hi) = (b - 1.0 / SAMPLES as f64, b);
+                    for _ in 0..40 {
+                        let mid = 0.5 * (lo + hi);
+                        if (g(mid) < 0.0) == (ga < 0.0) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    if first.is_none_or(|f| hi < f) {
+                        first = Some(hi);
+                    }
+                    break;
+                }
+                ga = gb;
+            }
+        }
+        first.filter(|&th| th > 0.0 && th < 1.0)
     }
 
     fn next_step_size(&self, h: f64, err: f64, rejected: bool) -> f64 {
@@ -596,7 +683,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         };
         let d0 = norm(&self.x, &self.x);
         let d1 = norm(&self.fx, &self.x);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         let mut x1 = self.x;
         for i in 0..N {
             x1[i] += h0 * self.fx[i];
@@ -618,9 +709,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         (100.0 * h0).min(h1).min(self.opts.h_max)
     }
 
-    /// The first crossing of any switching surface in the last attempted step:
-    /// `(surface, theta of the root, theta of the far end of its bracket, rising)`.
-    fn first_surface_crossing(
+    /// The first crossing of any switching surface in the last attempted step, searching
+    /// `theta` in `[0, theta_end]`: `(surface, theta of the root, theta of the far end of its
+    /// bracket, rising)`.
+    #[allow(clippy::too_many_arguments)]
+    fn first_surface_crossing_within(
         &mut self,
         t0: f64,
         h: f64,
@@ -628,6 +721,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         f0: &[f64; N],
         x1: &[f64; N],
         f1: &[f64; N],
+        theta_end: f64,
     ) -> Option<(usize, f64, f64, bool)> {
         let mut best: Option<(usize, f64, f64, bool)> = None;
         for i in 0..self.sys.surface_count() {
@@ -641,11 +735,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     first = Some((th, far, rising));
                 }
             };
-            self.crossings_surface(i, &g, 1.0, x0, f0, x1, f1, &mut record, t0, h);
-            if let Some((th, far, rising)) = first {
-                if best.is_none_or(|(_, t, _, _)| th < t) {
-                    best = Some((i, th, far, rising));
-                }
+            self.crossings_surface(i, &g, theta_end, x0, f0, x1, f1, &mut record, t0, h);
+            if let Some((th, far, rising)) = first
+                && best.is_none_or(|(_, t, _, _)| th < t)
+            {
+                best = Some((i, th, far, rising));
             }
         }
         best
@@ -676,7 +770,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn crossings<G: Fn(&mut Self, f64) -> f64, R: FnMut(f64, f64, bool), V: Fn(f64, &[f64; N]) -> f64>(
+    fn crossings<
+        G: Fn(&mut Self, f64) -> f64,
+        R: FnMut(f64, f64, bool),
+        V: Fn(f64, &[f64; N]) -> f64,
+    >(
         &mut self,
         g: &G,
         theta_end: f64,

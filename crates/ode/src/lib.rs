@@ -22,13 +22,17 @@
 
 pub mod events;
 pub mod integrator;
+pub mod kind;
 pub mod linalg;
 pub mod method;
 pub mod system;
 pub mod tolerance;
 
 pub use events::{Direction, EventSet, FnEvent, NoEvents, Section};
-pub use integrator::{EventKind, EventRecord, Integrator, IntegratorError, Options, StepOutcome, Stats};
+pub use integrator::{
+    EventKind, EventRecord, Integrator, IntegratorError, Options, Stats, StepOutcome,
+};
+pub use kind::{MethodKind, MethodVisitor};
 pub use method::Method;
 pub use system::{System, Variational};
 pub use tolerance::Tolerances;

@@ -113,6 +113,11 @@ pub trait Method<const N: usize> {
     /// Which family took the last step.
     fn family(&self) -> Family;
 
+    /// How often the method switched between families (non-zero only for [`Auto`]).
+    fn switches(&self) -> u64 {
+        0
+    }
+
     /// Evaluation counters since construction.
     fn evaluations(&self) -> Evaluations;
 }

@@ -1,0 +1,160 @@
+//! Equilibria, their eigenvalues, and the Hopf point of the trivial solution.
+//!
+//! For an equilibrium `x*` of `x' = f(x; V)` the linear stability is decided by the eigenvalues
+//! of the Jacobian `J(x*; V)` (computed here by nalgebra's real Schur decomposition). The
+//! wheelset's trivial solution `x* = 0` (rolling along the centre line, Knudsen et al. 1992,
+//! section 5) is asymptotically stable while `max Re lambda < 0`; it loses stability at the
+//! speed where a complex pair `+- i omega` crosses the imaginary axis (a Hopf bifurcation),
+//! and the bifurcating periodic solution starts with period `2 pi / omega`.
+//!
+//! [`locate_hopf`] brackets that speed by a scan and refines it by bisection on
+//! `max Re lambda(V)` until the bracket is narrower than the requested tolerance (default
+//! `1e-8` m/s), and reports the transversality `d Re lambda / dV` from a central difference.
+//! The vector field of the wheelset is only `C^1` at `x = 0`, so super/subcriticality is not
+//! decided here from a normal-form coefficient but from the computed periodic branch
+//! (continuation module).
+
+use hunting_models::Parametric;
+use hunting_ode::System;
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::AnalysisError;
+
+/// An eigenvalue `re + i im`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Eigenvalue {
+    /// Real part (1/s).
+    pub re: f64,
+    /// Imaginary part (rad/s).
+    pub im: f64,
+}
+
+/// The eigenvalues of `J(x*)`, sorted by decreasing real part (then decreasing imaginary part).
+pub fn eigenvalues<S: System<N>, const N: usize>(sys: &S, x: &[f64; N]) -> Vec<Eigenvalue> {
+    let mut jac = [[0.0; N]; N];
+    sys.jacobian(0.0, x, &mut jac);
+    matrix_eigenvalues(&jac)
+}
+
+/// Eigenvalues of a small dense matrix, sorted by decreasing real part.
+pub fn matrix_eigenvalues<const N: usize>(a: &[[f64; N]; N]) -> Vec<Eigenvalue> {
+    let m = DMatrix::from_fn(N, N, |i, j| a[i][j]);
+    let mut ev: Vec<Eigenvalue> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| Eigenvalue { re: c.re, im: c.im })
+        .collect();
+    ev.sort_by(|p, q| q.re.total_cmp(&p.re).then(q.im.total_cmp(&p.im)));
+    ev
+}
+
+/// The largest real part of the eigenvalues of `J(x*)`.
+pub fn spectral_abscissa<S: System<N>, const N: usize>(sys: &S, x: &[f64; N]) -> f64 {
+    eigenvalues(sys, x)
+        .first()
+        .map_or(f64::NEG_INFINITY, |e| e.re)
+}
+
+/// A located Hopf point of an equilibrium.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HopfPoint {
+    /// Parameter name (e.g. `"V"`).
+    pub parameter: String,
+    /// Parameter value at the crossing.
+    pub value: f64,
+    /// Half-width of the final bracket: the error bound of `value`.
+    pub bracket: f64,
+    /// Imaginary part `omega` of the critical pair (rad/s).
+    pub omega: f64,
+    /// Period `2 pi / omega` of the bifurcating periodic solution (s).
+    pub period: f64,
+    /// Transversality `d Re lambda / d parameter` at the crossing.
+    pub transversality: f64,
+    /// All eigenvalues at the crossing.
+    pub eigenvalues: Vec<Eigenvalue>,
+}
+
+/// Locates where the equilibrium `x` of `sys` loses stability as `parameter` goes from `from`
+/// to `to`: a scan of `scan` points brackets the first sign change of the spectral abscissa,
+/// bisection narrows the bracket to `tol`.
+pub fn locate_hopf<S, const N: usize>(
+    sys: &S,
+    x: &[f64; N],
+    parameter: &str,
+    from: f64,
+    to: f64,
+    tol: f64,
+) -> Result<HopfPoint, AnalysisError>
+where
+    S: System<N> + Parametric + Clone,
+{
+    if !(from.is_finite() && to.is_finite() && from < to) {
+        return Err(AnalysisError::InvalidInput(format!(
+            "the search range {from}..{to} must be finite and increasing"
+        )));
+    }
+    if !(tol > 0.0) {
+        return Err(AnalysisError::InvalidInput(format!(
+            "tolerance {tol} must be positive"
+        )));
+    }
+    let mut model = sys.clone();
+    let mut abscissa = |v: f64| -> Result<f64, AnalysisError> {
+        model.set(parameter, v)?;
+        Ok(spectral_abscissa(&model, x))
+    };
+    let scan = 64;
+    let mut a = from;
+    let mut fa = abscissa(a)?;
+    if fa >= 0.0 {
+        return Err(AnalysisError::NoHopf(format!(
+            "the equilibrium is already unstable at {parameter} = {from} (max Re lambda = {fa:.3e}); start lower"
+        )));
+    }
+    let mut bracket = None;
+    for k in 1..=scan {
+        let b = from + (to - from) * k as f64 / scan as f64;
+        let fb = abscissa(b)?;
+        if fb >= 0.0 {
+            bracket = Some((a, b));
+            break;
+        }
+        a = b;
+        fa = fb;
+    }
+    let _ = fa;
+    let (mut lo, mut hi) = bracket.ok_or_else(|| {
+        AnalysisError::NoHopf(format!(
+            "the equilibrium stays stable for {parameter} in [{from}, {to}]"
+        ))
+    })?;
+    while hi - lo > 2.0 * tol {
+        let mid = 0.5 * (lo + hi);
+        if abscissa(mid)? < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let value = 0.5 * (lo + hi);
+    let dv = 1e-6 * value.abs().max(1.0);
+    let transversality = (abscissa(value + dv)? - abscissa(value - dv)?) / (2.0 * dv);
+    model.set(parameter, value)?;
+    let ev = eigenvalues(&model, x);
+    let omega = ev.first().map_or(0.0, |e| e.im.abs());
+    if omega == 0.0 {
+        return Err(AnalysisError::NoHopf(format!(
+            "a real eigenvalue crosses zero at {parameter} = {value:.8}: a stationary bifurcation, not a Hopf point"
+        )));
+    }
+    Ok(HopfPoint {
+        parameter: parameter.to_string(),
+        value,
+        bracket: 0.5 * (hi - lo),
+        omega,
+        period: 2.0 * std::f64::consts::PI / omega,
+        transversality,
+        eigenvalues: ev,
+    })
+}

@@ -1,0 +1,12 @@
+//! One module per subcommand.
+
+pub mod eigen;
+pub mod hopf;
+pub mod params;
+pub mod simulate;
+
+/// Prints `value` as pretty JSON on stdout.
+pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {
+    println!("{}", serde_json::to_string_pretty(value)?);
+    Ok(())
+}

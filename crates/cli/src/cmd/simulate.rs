@@ -1,0 +1,167 @@
+//! `hunting simulate`: a time series of the wheelset, sampled on a grid from the dense output,
+//! with the flange contacts located, as CSV (`t,x1,x2,x3,x4`), a provenance sidecar and an
+//! optional plot in the style of the paper's figures 5, 6 and 10.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use hunting_analysis::timeseries::simulate;
+use hunting_ode::{MethodKind, Options};
+use hunting_report::plot::{TimeSeriesPlot, time_series};
+use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
+use serde_json::json;
+
+use crate::model_args::{ModelArgs, parse_state, positive};
+
+/// Arguments of `hunting simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Speed V [m/s] (default: the parameter set's V).
+    #[arg(long, value_parser = positive)]
+    speed: Option<f64>,
+    /// Duration [s].
+    #[arg(long, default_value_t = 20.0, value_parser = positive)]
+    duration: f64,
+    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
+    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
+    x0: [f64; 4],
+    /// Integration method.
+    #[arg(long, default_value = "verner65", value_parser = parse_method)]
+    method: MethodKind,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    rtol: f64,
+    /// Absolute tolerance [state units].
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
+    atol: f64,
+    /// Sampling interval of the output [s].
+    #[arg(long, default_value_t = 0.01, value_parser = positive)]
+    every: f64,
+    /// Maximum number of step attempts.
+    #[arg(long, default_value_t = 50_000_000)]
+    max_steps: u64,
+    /// Do not locate the flange kinks (for comparison: steps then straddle them).
+    #[arg(long)]
+    no_kinks: bool,
+    /// Output CSV file.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Plot of x1(t) (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Parses a method name.
+pub fn parse_method(s: &str) -> Result<MethodKind, String> {
+    MethodKind::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = MethodKind::ALL.iter().map(|k| k.name()).collect();
+        format!("unknown method '{s}'; choose one of {}", names.join(", "))
+    })
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    let model = a.model.model(a.speed)?;
+    let params = *model.params();
+    let opts = Options {
+        max_steps: a.max_steps,
+        locate_surfaces: !a.no_kinks,
+        ..Options::with_tol(a.rtol, a.atol)
+    };
+    let start = Instant::now();
+    let ts = simulate(&model, a.x0, a.duration, a.every, a.method, opts)
+        .with_context(|| format!("simulating V = {} m/s", params.v))?;
+    let wall = start.elapsed().as_secs_f64();
+    let contacts: Vec<(f64, f64)> = ts
+        .crossings
+        .iter()
+        .filter(|c| (c.surface == 0) == c.rising)
+        .map(|c| (c.t, c.x[0]))
+        .collect();
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    if let Some(out) = &a.out {
+        let rows =
+            ts.t.iter()
+                .zip(&ts.x)
+                .map(|(t, x)| [*t, x[0], x[1], x[2], x[3]]);
+        csv_with_header(out, &["t", "x1", "x2", "x3", "x4"], rows)?;
+        let mut prov = Provenance::new(command.clone());
+        prov.parameters = serde_json::to_value(params)?;
+        prov.method = format!(
+            "{} with {} flange-kink location; samples from the dense output every {} s",
+            ts.method,
+            if a.no_kinks { "no" } else { "event-located" },
+            a.every
+        );
+        prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
+        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": a.x0,
+            "flange_contacts": contacts.len()});
+        provenance_sidecar(out, &prov)?;
+    }
+    if let Some(plot) = &a.plot {
+        let title = format!("V = {} m/s", params.v);
+        time_series(
+            plot,
+            &TimeSeriesPlot {
+                title: &title,
+                t: &ts.t,
+                x1: &ts.x.iter().map(|x| x[0]).collect::<Vec<_>>(),
+                delta: Some(params.delta),
+                contacts: &contacts,
+                ..TimeSeriesPlot::default()
+            },
+        )?;
+    }
+    let summary = json!({
+        "speed": params.v,
+        "duration": a.duration,
+        "method": ts.method,
+        "rtol": a.rtol,
+        "atol": a.atol,
+        "locate_kinks": !a.no_kinks,
+        "accepted_steps": ts.stats.accepted,
+        "rejected_steps": ts.stats.rejected,
+        "rhs_evaluations": ts.stats.rhs(),
+        "jacobian_evaluations": ts.stats.method.jacobian,
+        "flange_crossings": ts.crossings.len(),
+        "flange_contacts": contacts.len(),
+        "stiffness_switches": ts.switches,
+        "final_state": ts.final_state,
+        "wall_time_s": wall,
+        "out": a.out,
+        "plot": a.plot,
+    });
+    if a.json {
+        super::print_json(&summary)?;
+    } else {
+        let x = ts.final_state;
+        println!(
+            "V = {} m/s, {} s with {}: {} steps ({} rejected), {} rhs evaluations, {} flange contacts, {:.3} s wall",
+            params.v,
+            a.duration,
+            ts.method,
+            ts.stats.accepted,
+            ts.stats.rejected,
+            ts.stats.rhs(),
+            contacts.len(),
+            wall
+        );
+        println!(
+            "x({}) = [{:.9e}, {:.9e}, {:.9e}, {:.9e}]",
+            a.duration, x[0], x[1], x[2], x[3]
+        );
+        if let Some(out) = &a.out {
+            println!("wrote {} ({} samples)", out.display(), ts.t.len());
+        }
+        if let Some(p) = &a.plot {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
