@@ -205,6 +205,7 @@ pub struct Integrator<S, M, const N: usize> {
     step_x1: [f64; N],
     step_f1: [f64; N],
     dense_ready: bool,
+    reset_pending: bool,
     attempts: u64,
     stats: Stats,
 }
@@ -238,6 +239,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             step_x1: x0,
             step_f1: fx,
             dense_ready: false,
+            reset_pending: false,
             attempts: 0,
             stats: Stats {
                 driver_rhs: 1,
@@ -529,7 +531,9 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             self.x = xe;
             self.sys.rhs(te, &xe, &mut self.fx);
             self.stats.driver_rhs += 1;
-            self.method.reset();
+            // The method's caches are stale from here on, but its dense output must keep
+            // serving the step just taken: reset it before the next attempt.
+            self.reset_pending = true;
         } else {
             if let Some((i, rising)) = crossing {
                 self.stats.surface_crossings += 1;
@@ -592,6 +596,10 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
             self.attempts += 1;
             self.dense_ready = false;
+            if self.reset_pending {
+                self.method.reset();
+                self.reset_pending = false;
+            }
             let res = self
                 .method
                 .attempt(&self.sys, t0, &self.x, &self.fx, *h, &self.opts.tol);
@@ -808,11 +816,24 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         if lo <= 0.0 && hi >= 0.0 {
             return true;
         }
-        // An extremum inside, or at an end, within the step's variation of zero.
-        let spread = hi - lo;
+        // An extremum inside, or next to an end (one-sided slopes there), within the step's
+        // variation of zero.
+        let eps = 1e-7 * theta_end;
+        let start_slope = g(eps, self) - v[0];
+        let end_slope = v[SAMPLES] - g(theta_end - eps, self);
+        let mut prev = start_slope;
+        let mut turns = false;
+        for d in v
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .chain(std::iter::once(end_slope))
+        {
+            turns |= d * prev < 0.0;
+            prev = d;
+        }
+        let spread = (hi - lo).max(start_slope.abs().max(end_slope.abs()) / eps * theta_end);
         let nearest = lo.abs().min(hi.abs());
-        let monotone = v.windows(2).all(|w| w[1] >= w[0]) || v.windows(2).all(|w| w[1] <= w[0]);
-        !monotone && nearest <= 2.0 * spread
+        turns && nearest <= 2.0 * spread
     }
 }
 

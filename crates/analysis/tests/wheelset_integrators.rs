@@ -1,0 +1,128 @@
+//! The integrators on the wheelset (issue 2 acceptance): agreement of the four methods at
+//! V = 12 m/s, the benefit of locating the flange kinks, the automatic stiff/non-stiff switch
+//! at low speed, and the Hopf point of the trivial solution.
+
+use hunting_analysis::equilibrium::locate_hopf;
+use hunting_analysis::timeseries::{TimeSeries, simulate};
+use hunting_models::{Params, Wheelset};
+use hunting_ode::{MethodKind, Options};
+
+fn wheelset(v: f64) -> Wheelset {
+    Wheelset::new(Params {
+        v,
+        ..Params::default()
+    })
+    .unwrap()
+}
+
+fn run(v: f64, duration: f64, method: MethodKind, rtol: f64, kinks: bool) -> TimeSeries<4> {
+    let opts = Options {
+        locate_surfaces: kinks,
+        ..Options::with_tol(rtol, rtol * 1e-3)
+    };
+    simulate(
+        &wheelset(v),
+        [1e-3, 0.0, 0.0, 0.0],
+        duration,
+        0.05,
+        method,
+        opts,
+    )
+    .unwrap()
+}
+
+#[test]
+fn four_methods_agree_on_200_s_at_12_m_per_s() {
+    let runs: Vec<_> = MethodKind::ALL
+        .iter()
+        .map(|&m| (m, run(12.0, 200.0, m, 1e-11, true)))
+        .collect();
+    let reference = &runs[1].1; // dop853
+    // A flange contact every half period (period about 1.44 s at V = 12).
+    let contacts = reference
+        .crossings
+        .iter()
+        .filter(|c| (c.surface == 0) == c.rising)
+        .count();
+    assert!(contacts > 250, "{contacts} contacts");
+    for (m, ts) in &runs {
+        let worst =
+            ts.x.iter()
+                .zip(&reference.x)
+                .map(|(a, b)| (a[0] - b[0]).abs())
+                .fold(0.0, f64::max);
+        assert!(worst < 1e-7, "{m}: max |x1 - x1_dop853| = {worst:e}");
+        assert_eq!(ts.t.len(), reference.t.len());
+    }
+}
+
+#[test]
+fn locating_the_kinks_rejects_fewer_steps() {
+    for m in [MethodKind::Verner65, MethodKind::Dop853] {
+        let located = run(12.0, 100.0, m, 1e-11, true);
+        let straddled = run(12.0, 100.0, m, 1e-11, false);
+        assert!(
+            2 * located.stats.rejected < straddled.stats.rejected,
+            "{m}: {} rejected with kink location, {} without",
+            located.stats.rejected,
+            straddled.stats.rejected
+        );
+        let d = (located.final_state[0] - straddled.final_state[0]).abs();
+        assert!(d < 1e-6, "{m}: the two runs disagree by {d:e}");
+    }
+}
+
+#[test]
+fn auto_switches_to_stiff_at_low_speed_and_beats_the_explicit_pair() {
+    for v in [0.05, 0.2, 1.0] {
+        let auto = run(v, 200.0, MethodKind::Auto, 1e-8, true);
+        let explicit = run(v, 200.0, MethodKind::Verner65, 1e-8, true);
+        let tight = run(v, 200.0, MethodKind::Dop853, 1e-13, true);
+        assert!(auto.switches >= 1, "V = {v}: no switch");
+        assert!(
+            auto.stats.accepted * 5 < explicit.stats.accepted,
+            "V = {v}: auto {} steps, verner65 {}",
+            auto.stats.accepted,
+            explicit.stats.accepted
+        );
+        let err = |ts: &TimeSeries<4>| {
+            ts.x.iter()
+                .zip(&tight.x)
+                .map(|(a, b)| (a[0] - b[0]).abs())
+                .fold(0.0, f64::max)
+        };
+        // Same accuracy: both within 1e-8 of the 1e-3 m initial offset's scale.
+        assert!(err(&auto) < 1e-10, "V = {v}: auto error {:e}", err(&auto));
+        assert!(
+            err(&explicit) < 1e-10,
+            "V = {v}: verner65 error {:e}",
+            err(&explicit)
+        );
+    }
+}
+
+#[test]
+fn auto_stays_explicit_at_12_m_per_s() {
+    let auto = run(12.0, 100.0, MethodKind::Auto, 1e-10, true);
+    assert_eq!(auto.switches, 0);
+    assert_eq!(auto.stats.method.jacobian, 0);
+}
+
+#[test]
+fn hopf_point_of_the_trivial_solution() {
+    let h = locate_hopf(&wheelset(5.0), &[0.0; 4], "V", 1.0, 50.0, 1e-9).unwrap();
+    // Paper: 10.050 m/s and 1.64 s; our converged values 10.0504206 m/s, 1.6425474 s.
+    assert!((h.value - 10.050_420_6).abs() < 1e-6, "{}", h.value);
+    assert!(h.bracket <= 1e-9);
+    assert!((h.period - 1.642_547_4).abs() < 1e-6, "{}", h.period);
+    assert!((h.value - 10.050).abs() < 0.001 && (h.period - 1.64).abs() < 0.005);
+    assert!(h.transversality > 0.0);
+}
+
+#[test]
+fn hopf_search_reports_a_range_without_a_crossing() {
+    let e = locate_hopf(&wheelset(5.0), &[0.0; 4], "V", 1.0, 9.0, 1e-9).unwrap_err();
+    assert!(e.to_string().contains("stays stable"), "{e}");
+    let e = locate_hopf(&wheelset(5.0), &[0.0; 4], "V", 11.0, 20.0, 1e-9).unwrap_err();
+    assert!(e.to_string().contains("already unstable"), "{e}");
+}

@@ -1,0 +1,106 @@
+//! The step loop allocates nothing: a counting global allocator around whole integrations with
+//! switching surfaces, events and dense output, for every method.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System as SysAlloc};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use hunting_ode::method::{Auto, Dop853, Rodas4, Verner65};
+use hunting_ode::{Direction, Integrator, Method, Options, Section, System, Variational};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator unchanged, only counting calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { SysAlloc.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { SysAlloc.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { SysAlloc.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// A piecewise-linear oscillator with a stiff spring beyond |x| = 1 (a flange-like kink).
+struct Kinked;
+
+impl System<2> for Kinked {
+    fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+        let over = if x[0] > 1.0 {
+            x[0] - 1.0
+        } else if x[0] < -1.0 {
+            x[0] + 1.0
+        } else {
+            0.0
+        };
+        dx[0] = x[1];
+        dx[1] = -x[0] - 400.0 * over;
+    }
+    fn jacobian(&self, _t: f64, x: &[f64; 2], jac: &mut [[f64; 2]; 2]) {
+        let k = if x[0].abs() > 1.0 { 401.0 } else { 1.0 };
+        *jac = [[0.0, 1.0], [-k, 0.0]];
+    }
+    fn surface_count(&self) -> usize {
+        2
+    }
+    fn surface(&self, i: usize, _t: f64, x: &[f64; 2]) -> f64 {
+        if i == 0 { x[0] - 1.0 } else { x[0] + 1.0 }
+    }
+}
+
+fn count<M: Method<2>>(m: M) -> (u64, u64) {
+    let sec = Section {
+        index: 1,
+        value: 0.0,
+        direction: Direction::Falling,
+        terminal: false,
+    };
+    let mut it =
+        Integrator::new(Kinked, m, 0.0, [1.2, 0.0], Options::with_tol(1e-9, 1e-12)).unwrap();
+    let mut events = 0u64;
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    it.integrate_with_events(200.0, &sec, &mut |_| events += 1)
+        .unwrap();
+    let mid = 0.5 * (it.last_step_start() + it.t());
+    let _ = it.dense(mid).unwrap();
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert!(events > 20 && it.stats().surface_crossings > 40);
+    (after - before, it.stats().accepted)
+}
+
+#[test]
+fn integration_with_kinks_and_events_does_not_allocate() {
+    for (name, (allocs, steps)) in [
+        ("verner65", count(Verner65::<2>::new())),
+        ("dop853", count(Dop853::<2>::new())),
+        ("rodas4", count(Rodas4::<2>::new())),
+        ("auto", count(Auto::<2>::new())),
+    ] {
+        assert_eq!(allocs, 0, "{name}: {allocs} allocations in {steps} steps");
+    }
+    // Variational equations too.
+    let var = Variational::<Kinked, 2, 6>::new(Kinked);
+    let mut it = Integrator::new(
+        &var,
+        Verner65::<6>::new(),
+        0.0,
+        Variational::<Kinked, 2, 6>::initial(&[1.2, 0.0]),
+        Options::with_tol(1e-9, 1e-12),
+    )
+    .unwrap();
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    it.integrate_to(50.0).unwrap();
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+}

@@ -1,0 +1,169 @@
+//! Event location against closed forms, and grazing passes inside one step.
+
+use hunting_ode::integrator::EventKind;
+use hunting_ode::method::{Dop853, Verner65};
+use hunting_ode::{Direction, Integrator, Method, Options, Section, System};
+
+/// The harmonic oscillator x'' = -x, x(0) = 1, x'(0) = 0: x = cos t. Optionally declares a
+/// switching surface `x - level` (which does not change the field: only its detection is
+/// tested).
+struct Oscillator {
+    level: Option<f64>,
+}
+
+impl System<2> for Oscillator {
+    fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+        dx[0] = x[1];
+        dx[1] = -x[0];
+    }
+    fn surface_count(&self) -> usize {
+        usize::from(self.level.is_some())
+    }
+    fn surface(&self, _i: usize, _t: f64, x: &[f64; 2]) -> f64 {
+        x[0] - self.level.unwrap_or(0.0)
+    }
+}
+
+fn zero_crossings<M: Method<2>>(m: M) -> Vec<(f64, bool)> {
+    let sys = Oscillator { level: None };
+    let mut it =
+        Integrator::new(&sys, m, 0.0, [1.0, 0.0], Options::with_tol(1e-13, 1e-15)).unwrap();
+    let sec = Section {
+        index: 0,
+        value: 0.0,
+        direction: Direction::Both,
+        terminal: false,
+    };
+    let mut found = Vec::new();
+    it.integrate_with_events(50.0, &sec, &mut |e| {
+        if let EventKind::User(0) = e.kind {
+            found.push((e.t, e.rising));
+        }
+    })
+    .unwrap();
+    found
+}
+
+#[test]
+fn zero_crossings_of_the_oscillator_agree_with_closed_form_to_1e_12() {
+    for (name, found) in [
+        ("verner65", zero_crossings(Verner65::<2>::new())),
+        ("dop853", zero_crossings(Dop853::<2>::new())),
+    ] {
+        // cos t = 0 at t = pi/2 + k pi; falling for even k, rising for odd k.
+        assert_eq!(found.len(), 16, "{name}: {found:?}");
+        for (k, &(t, rising)) in found.iter().enumerate() {
+            let exact = std::f64::consts::FRAC_PI_2 + k as f64 * std::f64::consts::PI;
+            assert!(
+                ((t - exact) / exact).abs() < 1e-12,
+                "{name}: crossing {k} at {t}, exact {exact}, rel err {:e}",
+                ((t - exact) / exact).abs()
+            );
+            assert_eq!(rising, k % 2 == 1, "{name}: direction of crossing {k}");
+        }
+    }
+}
+
+#[test]
+fn terminal_event_stops_on_the_section() {
+    let sys = Oscillator { level: None };
+    let mut it = Integrator::new(
+        &sys,
+        Verner65::<2>::new(),
+        0.0,
+        [1.0, 0.0],
+        Options::with_tol(1e-12, 1e-14),
+    )
+    .unwrap();
+    // x2 = -sin t crosses zero upwards at t = pi (x1 at a minimum).
+    let sec = Section {
+        index: 1,
+        value: 0.0,
+        direction: Direction::Rising,
+        terminal: true,
+    };
+    let e = it
+        .integrate_with_events(10.0, &sec, &mut |_| {})
+        .unwrap()
+        .unwrap();
+    assert!((e.t - std::f64::consts::PI).abs() < 1e-11, "{}", e.t);
+    assert!((it.t() - std::f64::consts::PI).abs() < 1e-11);
+    assert!((e.x[0] + 1.0).abs() < 1e-11);
+    // Continuing finds the next one, one period later.
+    let e2 = it
+        .integrate_with_events(10.0, &sec, &mut |_| {})
+        .unwrap()
+        .unwrap();
+    assert!(
+        (e2.t - 3.0 * std::f64::consts::PI).abs() < 1e-10,
+        "{}",
+        e2.t
+    );
+}
+
+/// A surface just below the maximum of x = cos t is entered and left within a small
+/// fraction of one step: g has the same sign at both ends of the step, and both crossings must
+/// be found (from the extremum of g on the dense output).
+#[test]
+fn grazing_double_crossings_inside_one_step_are_found() {
+    for eps in [1e-6, 1e-9] {
+        let level = 1.0 - eps;
+        let sys = Oscillator { level: Some(level) };
+        let mut it = Integrator::new(
+            &sys,
+            Verner65::<2>::new(),
+            0.0,
+            [0.0, -1.0],
+            Options::with_tol(1e-10, 1e-12),
+        )
+        .unwrap();
+        let mut crossings = Vec::new();
+        let mut steps_in_contact = Vec::new();
+        it.integrate_with_events(40.0, &hunting_ode::NoEvents, &mut |e| {
+            if let EventKind::Surface(0) = e.kind {
+                crossings.push((e.t, e.rising));
+            }
+        })
+        .unwrap();
+        steps_in_contact.push(it.stats().accepted);
+        // The exact solution through (0, -1): x = A cos(t + phi), A = 1, phi = pi / 2.
+        let (x0, v0) = (0.0_f64, -1.0_f64);
+        let amp = (x0 * x0 + v0 * v0).sqrt();
+        let phi = (-v0).atan2(x0);
+        assert!(amp > level, "the test trajectory must reach the surface");
+        let half = (level / amp).acos();
+        // Crossings at t = 2 pi k - phi -+ half, k = 1..6 (t < 40).
+        let mut expected = Vec::new();
+        for k in 0..8 {
+            let centre = 2.0 * std::f64::consts::PI * k as f64 - phi;
+            for (t, rising) in [(centre - half, true), (centre + half, false)] {
+                if t > 0.0 && t < 40.0 {
+                    expected.push((t, rising));
+                }
+            }
+        }
+        assert_eq!(
+            crossings.len(),
+            expected.len(),
+            "eps {eps}: found {crossings:?}, expected {expected:?}"
+        );
+        for (&(t, r), &(te, re)) in crossings.iter().zip(&expected) {
+            assert_eq!(r, re);
+            // The root of a grazing contact is ill-conditioned: dt ~ dx / |x'| with
+            // |x'| ~ sqrt(2 eps): allow the integration tolerance divided by that speed.
+            let allowed = 1e-9 / (2.0 * eps).sqrt();
+            assert!(
+                (t - te).abs() < allowed,
+                "eps {eps}: crossing at {t}, exact {te}"
+            );
+        }
+        // The contact is much shorter than a step: the double crossings really were inside
+        // single steps of the controller.
+        let mean_step = 40.0 / it.stats().accepted as f64;
+        assert!(
+            2.0 * half < 0.1 * mean_step,
+            "contact {} vs mean step {mean_step}",
+            2.0 * half
+        );
+    }
+}
