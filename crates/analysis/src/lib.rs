@@ -2,16 +2,20 @@
 //!
 //! Dynamics of the models, generic over the model traits ([`hunting_ode::System`],
 //! [`hunting_models::Parametric`], [`hunting_models::Symmetry`]):
+//! - [`bifurcation`]: Hopf start, classification of special points of periodic branches, branch switching;
 //! - [`continuation`]: pseudo-arclength continuation with located test-function zeros;
 //! - [`floquet`]: Floquet multipliers from segment matrices in product (periodic Schur) form;
+//! - [`periodic`]: periodic orbits by simple/multiple shooting (symmetric or general), with multipliers;
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
 //! - [`timeseries`]: sampled solutions with the located flange crossings;
 //! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2).
 
+pub mod bifurcation;
 pub mod continuation;
 pub mod equilibrium;
 mod error;
 pub mod floquet;
+pub mod periodic;
 pub mod symbolic;
 pub mod timeseries;
 

@@ -1,0 +1,908 @@
+//! Periodic orbits by shooting: fixed points of a Poincare map, found by integration plus
+//! Newton iteration (as the program PATH of Knudsen, Feldberg & True 1992, section 4), with
+//! Floquet multipliers, for continuation in a parameter.
+//!
+//! ## Equations
+//! The unknowns are the states `x_1, ..., x_m` at the starts of `m` segments and the period
+//! `T`; segment `j` lasts `tau_j T` (or `tau_j T / 2` for a symmetric orbit), `sum tau_j = 1`.
+//! With `phi_t` the flow of `x' = f(x; p)`:
+//!
+//! ```text
+//! phi_{tau_j T}(x_j) - x_{j+1} = 0                  j = 1 .. m-1
+//! phi_{tau_m T}(x_m) - x_1     = 0   (general orbit: the full period)
+//! S phi_{tau_m T/2}(x_m) - x_1 = 0   (symmetric orbit x(t + T/2) = S x(t): half period)
+//! n . (x_1 - c)                = 0   (the section through c normal to n = f(c))
+//! ```
+//!
+//! The last equation fixes the phase: `x_1` lies on the hyperplane section through the
+//! previous solution `c` normal to the flow there, the "sufficiently transversal" section
+//! PATH chose. Eliminating `T` and `x_2, ..., x_m` turns the system into the fixed-point
+//! equation of the Poincare map on that section (simple shooting, `m = 1`, is exactly
+//! Newton on the map, with its Jacobian `(I - f n^T / n.f) M` projected on the section).
+//! The equations are scaled by the sizes of the orbit so that the residual is relative.
+//!
+//! The Jacobian comes from the variational equations `Phi' = J Phi` integrated together
+//! with the state under the same error control ([`hunting_ode::Variational`]): `A_j = Phi`
+//! over segment `j`, and `d/dT = tau_j f(phi(x_j))`. The flow is continuous across the
+//! switching surfaces (the flange kinks `x1 = +-delta` of eq. (8)) and the integrator
+//! restarts on them, so no saltation matrix is needed. The parameter derivative is a
+//! forward difference.
+//!
+//! ## Multipliers
+//! The segment matrices (with `S` folded into the last one for a symmetric orbit) go to
+//! [`crate::floquet::deflated_multipliers`]: the flow direction is split off, the nontrivial
+//! multipliers come from the product in periodic Schur form, and the trivial multiplier's
+//! distance from 1 is reported for every orbit. For a symmetric orbit these are the
+//! multipliers `gamma` of the half-period map `G = S phi_{T/2}`; the full orbit's multipliers
+//! are `gamma^2`. A real `gamma` through `-1` is the symmetry-breaking pitchfork (the full
+//! multiplier goes through `+1` with an antisymmetric eigenvector): a generic crossing for
+//! `G`, where it is degenerate for the full map (Swift & Wiesenfeld, Phys. Rev. Lett. 52
+//! (1984) 705).
+//!
+//! ## Test functions (in this order)
+//! 0. `prod (gamma_i - 1)`: a real multiplier through `+1` (fold, or a branch point);
+//! 1. `prod (gamma_i + 1)`: a real multiplier through `-1` (period doubling of a general
+//!    orbit, symmetry breaking of a symmetric one);
+//! 2. `prod_{i<j} (gamma_i gamma_j - 1)`: a complex pair through the unit circle
+//!    (Neimark-Sacker) or a real reciprocal pair (filtered out by the classification);
+//! 3. one per switching surface `s_k` of the system: the signed value of the local
+//!    extremum of `s_k` along the orbit nearest to zero: it vanishes where the orbit grazes
+//!    the surface (the flange contact begins or ends; no multiplier crosses there).
+//!
+//! Factors are divided by `1 + |gamma|` so that huge multipliers do not dominate the secant
+//! location of the zeros.
+
+use hunting_models::Parametric;
+use hunting_ode::integrator::EventKind;
+use hunting_ode::{
+    Direction, EventRecord, EventSet, Integrator, IntegratorError, Method, MethodKind,
+    MethodVisitor, Options, StepOutcome, System, Tolerances, Variational,
+};
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::AnalysisError;
+use crate::continuation::{Analysed, ContinuationProblem};
+use crate::floquet::{Multiplier, deflated_multipliers};
+
+/// Integration settings of the shooting.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Integration {
+    /// The method.
+    pub method: MethodKind,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance as a fraction of the smallest orbit size: `atol = rtol * atol_scale
+    /// * min_k size_k` (so that tiny orbits near a Hopf point keep their relative accuracy).
+    pub atol_scale: f64,
+    /// Step-attempt limit per integration.
+    pub max_steps: u64,
+}
+
+impl Default for Integration {
+    fn default() -> Self {
+        Self {
+            method: MethodKind::Verner65,
+            rtol: 1e-11,
+            atol_scale: 1.0,
+            max_steps: 2_000_000,
+        }
+    }
+}
+
+/// Runs an integration with a run-time chosen method (monomorphised by the visitor).
+struct Drive<'a, Sys, E, F, G, const K: usize> {
+    sys: Sys,
+    x0: [f64; K],
+    duration: f64,
+    opts: Options,
+    events: &'a E,
+    on_event: &'a mut F,
+    on_step: &'a mut G,
+}
+
+impl<Sys, E, F, G, const K: usize> MethodVisitor<K> for Drive<'_, Sys, E, F, G, K>
+where
+    Sys: System<K>,
+    E: EventSet<K>,
+    F: FnMut(&EventRecord<K>),
+    G: FnMut(&[f64; K]),
+{
+    type Output = Result<[f64; K], IntegratorError>;
+
+    fn visit<M: Method<K>>(self, m: M) -> Self::Output {
+        let mut it = Integrator::new(self.sys, m, 0.0, self.x0, self.opts)?;
+        loop {
+            match it.step(self.duration, self.events, self.on_event)? {
+                StepOutcome::Step | StepOutcome::Terminal(_) => (self.on_step)(it.x()),
+                StepOutcome::Reached => return Ok(*it.x()),
+            }
+        }
+    }
+}
+
+/// Extrema of the amplitude component (zeros of `f_amp`) and of each switching surface
+/// (zeros of `d s_k / dt`, by a central difference along `f`).
+struct Extrema<'a, S, const N: usize, const K: usize> {
+    sys: &'a S,
+    amp: usize,
+}
+
+impl<S: System<N>, const N: usize, const K: usize> Extrema<'_, S, N, K> {
+    fn head(x: &[f64; K]) -> [f64; N] {
+        let mut h = [0.0; N];
+        h.copy_from_slice(&x[..N]);
+        h
+    }
+}
+
+impl<S: System<N>, const N: usize, const K: usize> EventSet<K> for Extrema<'_, S, N, K> {
+    fn count(&self) -> usize {
+        1 + self.sys.surface_count()
+    }
+    fn value(&self, i: usize, t: f64, y: &[f64; K]) -> f64 {
+        let x = Self::head(y);
+        let mut f = [0.0; N];
+        self.sys.rhs(t, &x, &mut f);
+        if i == 0 {
+            return f[self.amp];
+        }
+        let fnorm = f.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let xnorm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let eps = 1e-6 * (xnorm / fnorm.max(f64::MIN_POSITIVE)).clamp(1e-12, 1.0);
+        let mut xp = x;
+        let mut xm = x;
+        for k in 0..N {
+            xp[k] += eps * f[k];
+            xm[k] -= eps * f[k];
+        }
+        (self.sys.surface(i - 1, t, &xp) - self.sys.surface(i - 1, t, &xm)) / (2.0 * eps)
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Both
+    }
+    fn terminal(&self, _i: usize) -> bool {
+        false
+    }
+}
+
+/// Measures of a periodic orbit over one full period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Profile {
+    /// Largest value of each component (located exactly for the amplitude component, over
+    /// the step ends for the others).
+    pub max: Vec<f64>,
+    /// Smallest value of each component.
+    pub min: Vec<f64>,
+    /// The amplitude component at its local maxima, in time order from the section.
+    pub maxima: Vec<f64>,
+    /// The amplitude component at its local minima, in time order.
+    pub minima: Vec<f64>,
+    /// Crossings of each switching surface in one period.
+    pub crossings: Vec<usize>,
+    /// For each switching surface, the signed value of its local extremum nearest to zero
+    /// (NaN if it has none).
+    pub nearest_extremum: Vec<f64>,
+    /// The surfaces crossed, in time order, with the crossing direction (`+` rising, `-`
+    /// falling), e.g. `"0+0-1-1+"`: the flange contact sequence.
+    pub contacts: String,
+}
+
+/// Integrates `sys` from `x0` over `period` and measures the orbit.
+pub fn profile<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    period: f64,
+    amp: usize,
+    opts: Options,
+    method: MethodKind,
+) -> Result<Profile, AnalysisError> {
+    let ns = sys.surface_count();
+    let mut max = x0.to_vec();
+    let mut min = x0.to_vec();
+    let mut maxima = Vec::new();
+    let mut minima = Vec::new();
+    let mut crossings = vec![0usize; ns];
+    let mut nearest = vec![f64::NAN; ns];
+    let mut contacts = String::new();
+    let (mut amp_max, mut amp_min) = (x0[amp], x0[amp]);
+    let ev = Extrema::<S, N, N> { sys, amp };
+    let mut on_event = |e: &EventRecord<N>| match e.kind {
+        EventKind::User(0) => {
+            let v = e.x[amp];
+            if e.rising {
+                minima.push(v);
+            } else {
+                maxima.push(v);
+            }
+            amp_max = amp_max.max(v);
+            amp_min = amp_min.min(v);
+        }
+        EventKind::User(i) => {
+            let k = i - 1;
+            let v = sys.surface(k, e.t, &e.x);
+            if nearest[k].is_nan() || v.abs() < nearest[k].abs() {
+                nearest[k] = v;
+            }
+        }
+        EventKind::Surface(k) => {
+            if k < ns {
+                crossings[k] += 1;
+                contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
+            }
+        }
+    };
+    let mut on_step = |x: &[f64; N]| {
+        for k in 0..N {
+            max[k] = max[k].max(x[k]);
+            min[k] = min[k].min(x[k]);
+        }
+    };
+    let _ = method.visit(Drive {
+        sys,
+        x0: *x0,
+        duration: period,
+        opts,
+        events: &ev,
+        on_event: &mut on_event,
+        on_step: &mut on_step,
+    })?;
+    max[amp] = amp_max;
+    min[amp] = amp_min;
+    if maxima.is_empty() || minima.is_empty() {
+        max[amp] = max[amp].max(x0[amp]);
+        min[amp] = min[amp].min(x0[amp]);
+    }
+    Ok(Profile {
+        max,
+        min,
+        maxima,
+        minima,
+        crossings,
+        nearest_extremum: nearest,
+        contacts,
+    })
+}
+
+/// Flows `x0` over `duration` (no events).
+pub fn flow<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    duration: f64,
+    opts: Options,
+    method: MethodKind,
+) -> Result<[f64; N], AnalysisError> {
+    Ok(method.visit(Drive {
+        sys,
+        x0: *x0,
+        duration,
+        opts,
+        events: &hunting_ode::NoEvents,
+        on_event: &mut |_: &EventRecord<N>| {},
+        on_step: &mut |_: &[f64; N]| {},
+    })?)
+}
+
+/// Flows `x0` over `duration` with the variational equations: the end state and the
+/// fundamental matrix `Phi[i][j]`.
+pub fn flow_variational<S: System<N>, const N: usize, const D: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    duration: f64,
+    opts: Options,
+    method: MethodKind,
+) -> Result<([f64; N], [[f64; N]; N]), AnalysisError> {
+    let var = Variational::<&S, N, D>::new(sys);
+    let y0 = Variational::<&S, N, D>::initial(x0);
+    let y1 = method.visit(Drive {
+        sys: var,
+        x0: y0,
+        duration,
+        opts,
+        events: &hunting_ode::NoEvents,
+        on_event: &mut |_: &EventRecord<D>| {},
+        on_step: &mut |_: &[f64; D]| {},
+    })?;
+    Ok(Variational::<&S, N, D>::split(&y1))
+}
+
+/// The matrix of a linear map given as a function (e.g. a symmetry `S`).
+pub fn matrix_of<const N: usize, F: Fn(&[f64; N]) -> [f64; N]>(map: F) -> [[f64; N]; N] {
+    let mut m = [[0.0; N]; N];
+    for j in 0..N {
+        let mut e = [0.0; N];
+        e[j] = 1.0;
+        let c = map(&e);
+        for i in 0..N {
+            m[i][j] = c[i];
+        }
+    }
+    m
+}
+
+fn apply<const N: usize>(m: &[[f64; N]; N], x: &[f64; N]) -> [f64; N] {
+    let mut y = [0.0; N];
+    for i in 0..N {
+        for j in 0..N {
+            y[i] += m[i][j] * x[j];
+        }
+    }
+    y
+}
+
+/// Data of a converged periodic orbit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitInfo {
+    /// Period `T` (s).
+    pub period: f64,
+    /// The state on the section (`x_1`).
+    pub x0: Vec<f64>,
+    /// Whether the orbit was computed as a symmetric orbit (`x(t + T/2) = S x(t)`).
+    pub symmetric: bool,
+    /// Nontrivial multipliers of the full period, by decreasing modulus.
+    pub multipliers: Vec<Multiplier>,
+    /// Nontrivial multipliers of the map that was solved for (the half-period map `S
+    /// phi_{T/2}` of a symmetric orbit, else the same as `multipliers`).
+    pub map_multipliers: Vec<Multiplier>,
+    /// The trivial multiplier (of the map solved for).
+    pub trivial: Multiplier,
+    /// `|trivial - 1|`.
+    pub trivial_error: f64,
+    /// Defect of the periodic Schur form.
+    pub schur_defect: f64,
+    /// Scaled residual (max norm, relative to the orbit's size).
+    pub residual: f64,
+    /// Whether all nontrivial multipliers lie inside the unit circle.
+    pub stable: bool,
+    /// Number of nontrivial multipliers outside the unit circle.
+    pub unstable_dimension: usize,
+    /// Measures over one period.
+    pub profile: Profile,
+    /// Segment matrices and flow vectors are not stored; the number of segments is.
+    pub segments: usize,
+}
+
+/// The shooting problem for periodic orbits of `sys`, continued in the parameter `param`.
+#[derive(Debug, Clone)]
+pub struct PeriodicProblem<S, const N: usize, const D: usize> {
+    sys: S,
+    param: String,
+    current: f64,
+    sym: Option<[[f64; N]; N]>,
+    fractions: Vec<f64>,
+    c: [f64; N],
+    n: [f64; N],
+    scale: [f64; N],
+    t_scale: f64,
+    /// Integration settings.
+    pub integration: Integration,
+    /// The component whose extrema measure the amplitude (0: `x1` for the wheelset).
+    pub amp: usize,
+}
+
+impl<S, const N: usize, const D: usize> PeriodicProblem<S, N, D>
+where
+    S: System<N> + Parametric + Clone,
+{
+    /// A problem for orbits of `sys` in `param` with `segments` equal segments, and the
+    /// phase condition and scales taken from the guess `(x0, period)`. `symmetry` is the
+    /// matrix of `S` for symmetric orbits (`x(t + T/2) = S x(t)`), `None` for general ones.
+    pub fn new(
+        sys: S,
+        param: &str,
+        x0: &[f64; N],
+        period: f64,
+        segments: usize,
+        symmetry: Option<[[f64; N]; N]>,
+        integration: Integration,
+    ) -> Result<Self, AnalysisError> {
+        if segments == 0 || segments > 64 {
+            return Err(AnalysisError::InvalidInput(format!(
+                "{segments} shooting segments: choose 1 to 64"
+            )));
+        }
+        if !(period.is_finite() && period > 0.0) {
+            return Err(AnalysisError::InvalidInput(format!(
+                "period {period} must be positive and finite"
+            )));
+        }
+        if !(integration.rtol > 0.0 && integration.rtol < 1e-3 && integration.atol_scale > 0.0) {
+            return Err(AnalysisError::InvalidInput(format!(
+                "integration tolerances rtol = {}, atol_scale = {} must be positive (rtol < 1e-3)",
+                integration.rtol, integration.atol_scale
+            )));
+        }
+        let current = sys.get(param)?;
+        let mut me = Self {
+            sys,
+            param: param.to_string(),
+            current,
+            sym: symmetry,
+            fractions: vec![1.0 / segments as f64; segments],
+            c: *x0,
+            n: [0.0; N],
+            scale: [1.0; N],
+            t_scale: period,
+            integration,
+            amp: 0,
+        };
+        let size = x0.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
+        me.scale = [size; N];
+        me.set_section(x0);
+        Ok(me)
+    }
+
+    /// The system (with the parameter last set).
+    pub fn system(&self) -> &S {
+        &self.sys
+    }
+
+    /// The parameter name.
+    pub fn parameter(&self) -> &str {
+        &self.param
+    }
+
+    /// Whether the problem is the symmetric (half-period) formulation.
+    pub fn is_symmetric(&self) -> bool {
+        self.sym.is_some()
+    }
+
+    /// Number of segments.
+    pub fn segments(&self) -> usize {
+        self.fractions.len()
+    }
+
+    /// Sets the parameter of the system.
+    pub fn set_parameter(&mut self, p: f64) -> Result<(), AnalysisError> {
+        if p != self.current {
+            self.sys.set(&self.param, p)?;
+            self.current = p;
+        }
+        Ok(())
+    }
+
+    fn options(&self) -> Options {
+        let smallest = self.scale.iter().fold(f64::INFINITY, |m, v| m.min(*v));
+        Options {
+            max_steps: self.integration.max_steps,
+            ..Options::with_tol(
+                self.integration.rtol,
+                self.integration.rtol * self.integration.atol_scale * smallest,
+            )
+        }
+    }
+
+    fn set_section(&mut self, x: &[f64; N]) {
+        let mut f = [0.0; N];
+        self.sys.rhs(0.0, x, &mut f);
+        let mut norm = 0.0;
+        for k in 0..N {
+            self.n[k] = f[k] / self.scale[k];
+            norm += self.n[k] * self.n[k];
+        }
+        let norm = norm.sqrt();
+        if norm > 0.0 {
+            for v in &mut self.n {
+                *v /= norm;
+            }
+        } else {
+            self.n = [0.0; N];
+            self.n[0] = 1.0;
+        }
+        self.c = *x;
+    }
+
+    /// Sets the scales of the state from an orbit profile (the largest `|x_k|` on the orbit,
+    /// at least `1e-3` times the largest scale) and of the period.
+    pub fn set_scales(&mut self, prof: &Profile, period: f64) {
+        let mut s = [0.0; N];
+        for k in 0..N {
+            s[k] = prof.max[k].abs().max(prof.min[k].abs());
+        }
+        let big = s.iter().fold(0.0f64, |m, v| m.max(*v)).max(1e-300);
+        for k in 0..N {
+            self.scale[k] = s[k].max(1e-3 * big);
+        }
+        self.t_scale = period.abs().max(1e-300);
+    }
+
+    /// Moves the phase condition to the section through `x` normal to the flow there.
+    pub fn set_phase(&mut self, x: &[f64; N]) {
+        self.set_section(x);
+    }
+
+    fn durations(&self, period: f64) -> impl Iterator<Item = f64> + '_ {
+        let half = if self.sym.is_some() { 0.5 } else { 1.0 };
+        self.fractions.iter().map(move |f| f * period * half)
+    }
+
+    fn state(u: &[f64], j: usize) -> [f64; N] {
+        let mut x = [0.0; N];
+        x.copy_from_slice(&u[j * N..(j + 1) * N]);
+        x
+    }
+
+    /// An initial unknown vector `(x_1, ..., x_m, T)` for the orbit through `x0` with period
+    /// `period`, by integrating the segments at the current parameter.
+    pub fn initial_guess(&self, x0: &[f64; N], period: f64) -> Result<Vec<f64>, AnalysisError> {
+        let m = self.fractions.len();
+        let mut u = Vec::with_capacity(m * N + 1);
+        let mut x = *x0;
+        let opts = self.options();
+        for (j, d) in self.durations(period).enumerate() {
+            u.extend_from_slice(&x);
+            if j + 1 < m {
+                x = flow(&self.sys, &x, d, opts, self.integration.method)?;
+            }
+        }
+        u.push(period);
+        Ok(u)
+    }
+
+    /// The state on the section and the period of an unknown vector.
+    pub fn orbit_of(u: &[f64]) -> ([f64; N], f64) {
+        (Self::state(u, 0), u[u.len() - 1])
+    }
+
+    /// Residual at `(u, p)` (plain integration) into `r`.
+    fn eval_residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
+        self.set_parameter(p)?;
+        let m = self.fractions.len();
+        let period = u[m * N];
+        if !(period.is_finite() && period > 0.0) {
+            return Err(AnalysisError::Newton(format!("the period became {period}")));
+        }
+        let opts = self.options();
+        let durs: Vec<f64> = self.durations(period).collect();
+        for j in 0..m {
+            let xj = Self::state(u, j);
+            let mut y = flow(&self.sys, &xj, durs[j], opts, self.integration.method)?;
+            let next = if j + 1 < m { j + 1 } else { 0 };
+            if j + 1 == m
+                && let Some(s) = &self.sym
+            {
+                y = apply(s, &y);
+            }
+            for k in 0..N {
+                r[j * N + k] = (y[k] - u[next * N + k]) / self.scale[k];
+            }
+        }
+        r[m * N] = self.phase(u);
+        Ok(())
+    }
+
+    fn phase(&self, u: &[f64]) -> f64 {
+        let mut g = 0.0;
+        for k in 0..N {
+            g += self.n[k] * (u[k] - self.c[k]) / self.scale[k];
+        }
+        g
+    }
+
+    /// Residual and segment data: `(A_j with S folded in last, f(x_j), output ends)`.
+    #[allow(clippy::type_complexity)]
+    fn eval_segments(
+        &mut self,
+        u: &[f64],
+        p: f64,
+        r: &mut [f64],
+    ) -> Result<(Vec<[[f64; N]; N]>, Vec<[f64; N]>, Vec<[f64; N]>), AnalysisError> {
+        self.set_parameter(p)?;
+        let m = self.fractions.len();
+        let period = u[m * N];
+        if !(period.is_finite() && period > 0.0) {
+            return Err(AnalysisError::Newton(format!("the period became {period}")));
+        }
+        let opts = self.options();
+        let durs: Vec<f64> = self.durations(period).collect();
+        let mut mats = Vec::with_capacity(m);
+        let mut fstart = Vec::with_capacity(m);
+        let mut fend = Vec::with_capacity(m);
+        for j in 0..m {
+            let xj = Self::state(u, j);
+            let mut f0 = [0.0; N];
+            self.sys.rhs(0.0, &xj, &mut f0);
+            fstart.push(f0);
+            let (mut y, mut a) = flow_variational::<S, N, D>(
+                &self.sys,
+                &xj,
+                durs[j],
+                opts,
+                self.integration.method,
+            )?;
+            let mut fy = [0.0; N];
+            self.sys.rhs(0.0, &y, &mut fy);
+            if j + 1 == m
+                && let Some(s) = &self.sym
+            {
+                y = apply(s, &y);
+                fy = apply(s, &fy);
+                let mut sa = [[0.0; N]; N];
+                for i in 0..N {
+                    for l in 0..N {
+                        for k in 0..N {
+                            sa[i][l] += s[i][k] * a[k][l];
+                        }
+                    }
+                }
+                a = sa;
+            }
+            let next = if j + 1 < m { j + 1 } else { 0 };
+            for k in 0..N {
+                r[j * N + k] = (y[k] - u[next * N + k]) / self.scale[k];
+            }
+            mats.push(a);
+            fend.push(fy);
+        }
+        r[m * N] = self.phase(u);
+        Ok((mats, fstart, fend))
+    }
+
+    /// The matrix of the map solved for (`DG = S A` for a symmetric orbit, else the
+    /// monodromy), formed explicitly from the segment matrices at `(u, p)`: for eigenvectors
+    /// in branch switching.
+    pub fn map_matrix(&mut self, u: &[f64], p: f64) -> Result<DMatrix<f64>, AnalysisError> {
+        let mut r = vec![0.0; self.dim()];
+        let (mats, _, _) = self.eval_segments(u, p, &mut r)?;
+        let mut prod = DMatrix::<f64>::identity(N, N);
+        for a in &mats {
+            prod = DMatrix::from_fn(N, N, |i, j| a[i][j]) * prod;
+        }
+        Ok(prod)
+    }
+
+    /// Propagates a perturbation `v` of `x_1` through the segments (for multiple shooting
+    /// guesses): returns the perturbations at each segment start.
+    pub fn propagate_perturbation(
+        &mut self,
+        u: &[f64],
+        p: f64,
+        v: &[f64; N],
+    ) -> Result<Vec<[f64; N]>, AnalysisError> {
+        let mut r = vec![0.0; self.dim()];
+        let (mats, _, _) = self.eval_segments(u, p, &mut r)?;
+        let mut out = vec![*v];
+        let mut w = *v;
+        for a in mats.iter().take(mats.len() - 1) {
+            w = apply(a, &w);
+            out.push(w);
+        }
+        Ok(out)
+    }
+}
+
+fn test_functions(gamma: &[Multiplier], prof: &Profile) -> Vec<f64> {
+    let c = |g: &Multiplier| Complex::new(g.re, g.im);
+    let mut plus = Complex::new(1.0, 0.0);
+    let mut minus = Complex::new(1.0, 0.0);
+    let mut ns = Complex::new(1.0, 0.0);
+    for (i, g) in gamma.iter().enumerate() {
+        let s = 1.0 + g.abs();
+        plus *= (c(g) - 1.0) / s;
+        minus *= (c(g) + 1.0) / s;
+        for h in &gamma[i + 1..] {
+            ns *= (c(g) * c(h) - 1.0) / (s * (1.0 + h.abs()));
+        }
+    }
+    let mut t = vec![plus.re, minus.re, ns.re];
+    t.extend(prof.nearest_extremum.iter().copied());
+    t
+}
+
+impl<S, const N: usize, const D: usize> ContinuationProblem for PeriodicProblem<S, N, D>
+where
+    S: System<N> + Parametric + Clone,
+{
+    type Info = OrbitInfo;
+
+    fn dim(&self) -> usize {
+        self.fractions.len() * N + 1
+    }
+
+    fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
+        self.eval_residual(u, p, r)
+    }
+
+    fn jacobian(
+        &mut self,
+        u: &[f64],
+        p: f64,
+        r: &mut [f64],
+        fu: &mut DMatrix<f64>,
+        fp: &mut [f64],
+    ) -> Result<(), AnalysisError> {
+        let m = self.fractions.len();
+        let half = if self.sym.is_some() { 0.5 } else { 1.0 };
+        let (mats, _, fend) = self.eval_segments(u, p, r)?;
+        fu.fill(0.0);
+        for j in 0..m {
+            let next = if j + 1 < m { j + 1 } else { 0 };
+            for k in 0..N {
+                let row = j * N + k;
+                for l in 0..N {
+                    fu[(row, j * N + l)] += mats[j][k][l] / self.scale[k];
+                }
+                fu[(row, next * N + k)] -= 1.0 / self.scale[k];
+                fu[(row, m * N)] = self.fractions[j] * half * fend[j][k] / self.scale[k];
+            }
+        }
+        for k in 0..N {
+            fu[(m * N, k)] = self.n[k] / self.scale[k];
+        }
+        // Parameter derivative by a central difference of plain integrations.
+        let h = p.abs().max(1.0) * self.integration.rtol.sqrt().max(1e-7);
+        let mut rp = vec![0.0; r.len()];
+        let mut rm = vec![0.0; r.len()];
+        let res = self
+            .eval_residual(u, p + h, &mut rp)
+            .and_then(|_| self.eval_residual(u, p - h, &mut rm));
+        self.set_parameter(p)?;
+        res?;
+        for i in 0..r.len() {
+            fp[i] = (rp[i] - rm[i]) / (2.0 * h);
+        }
+        Ok(())
+    }
+
+    fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<OrbitInfo>, AnalysisError> {
+        let mut r = vec![0.0; self.dim()];
+        let (mats, fstart, _) = self.eval_segments(u, p, &mut r)?;
+        let residual = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let a: Vec<DMatrix<f64>> = mats
+            .iter()
+            .map(|a| DMatrix::from_fn(N, N, |i, j| a[i][j]))
+            .collect();
+        let f: Vec<DVector<f64>> = fstart
+            .iter()
+            .map(|f| DVector::from_column_slice(f))
+            .collect();
+        let d = deflated_multipliers(&a, &f).ok_or_else(|| {
+            AnalysisError::Newton(format!(
+                "no Floquet multipliers at p = {p:.10} (zero flow vector or non-finite matrices)"
+            ))
+        })?;
+        let (x0, period) = Self::orbit_of(u);
+        let prof = profile(
+            &self.sys,
+            &x0,
+            period,
+            self.amp,
+            self.options(),
+            self.integration.method,
+        )?;
+        let multipliers: Vec<Multiplier> = if self.sym.is_some() {
+            let mut v: Vec<Multiplier> = d.nontrivial.iter().map(|g| g.square()).collect();
+            v.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
+            v
+        } else {
+            d.nontrivial.clone()
+        };
+        let unstable = d.nontrivial.iter().filter(|g| g.abs() > 1.0).count();
+        let tests = test_functions(&d.nontrivial, &prof);
+        Ok(Analysed {
+            info: OrbitInfo {
+                period,
+                x0: x0.to_vec(),
+                symmetric: self.sym.is_some(),
+                multipliers,
+                map_multipliers: d.nontrivial,
+                trivial: d.trivial,
+                trivial_error: d.trivial_error,
+                schur_defect: d.schur_defect,
+                residual,
+                stable: unstable == 0,
+                unstable_dimension: unstable,
+                profile: prof,
+                segments: self.fractions.len(),
+            },
+            tests,
+            residual,
+        })
+    }
+
+    fn weights(&self, _u: &[f64], _p: f64, w: &mut [f64]) {
+        let m = self.fractions.len();
+        for j in 0..m {
+            w[j * N..(j + 1) * N].copy_from_slice(&self.scale);
+        }
+        w[m * N] = self.t_scale;
+    }
+
+    fn accept(&mut self, u: &[f64], p: f64) {
+        let (x0, period) = Self::orbit_of(u);
+        if self.set_parameter(p).is_ok()
+            && let Ok(prof) = profile(
+                &self.sys,
+                &x0,
+                period,
+                self.amp,
+                self.options(),
+                self.integration.method,
+            )
+        {
+            self.set_scales(&prof, period);
+        }
+        self.set_section(&x0);
+    }
+}
+
+/// The critical eigenvector `v = a + i b` of `J` for the eigenvalue `i omega`, from the null
+/// space of `[[J, omega I], [-omega I, J]]` (`J a + omega b = 0`, `J b - omega a = 0`).
+pub fn critical_eigenvector<const N: usize>(
+    jac: &[[f64; N]; N],
+    omega: f64,
+) -> ([f64; N], [f64; N]) {
+    let big = DMatrix::from_fn(2 * N, 2 * N, |i, j| {
+        let (bi, bj) = (i / N, j / N);
+        let (ii, jj) = (i % N, j % N);
+        match (bi, bj) {
+            (0, 0) | (1, 1) => jac[ii][jj],
+            (0, 1) => {
+                if ii == jj {
+                    omega
+                } else {
+                    0.0
+                }
+            }
+            _ => {
+                if ii == jj {
+                    -omega
+                } else {
+                    0.0
+                }
+            }
+        }
+    });
+    let svd = big.svd(false, true);
+    let vt = svd.v_t.expect("requested");
+    let (k, _) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .expect("non-empty");
+    let mut a = [0.0; N];
+    let mut b = [0.0; N];
+    for i in 0..N {
+        a[i] = vt[(k, i)];
+        b[i] = vt[(k, N + i)];
+    }
+    (a, b)
+}
+
+/// The small-amplitude orbit of the linearisation at a Hopf point: `x(t) = A (a cos wt - b
+/// sin wt)` with the phase chosen so that component `amp` is at its maximum `amplitude` at
+/// `t = 0` (so `b[amp] = 0`). Returns `(a, b)` scaled to that amplitude.
+pub fn hopf_orbit<const N: usize>(
+    jac: &[[f64; N]; N],
+    omega: f64,
+    amp: usize,
+    amplitude: f64,
+) -> ([f64; N], [f64; N]) {
+    let (a, b) = critical_eigenvector(jac, omega);
+    // v e^{-i theta} with theta = arg(v_amp): the amp component becomes real positive.
+    let theta = b[amp].atan2(a[amp]);
+    let r = a[amp].hypot(b[amp]).max(f64::MIN_POSITIVE);
+    let (c, s) = (theta.cos(), theta.sin());
+    let mut ar = [0.0; N];
+    let mut br = [0.0; N];
+    for i in 0..N {
+        // (a + i b)(c - i s) = (a c + b s) + i (b c - a s)
+        ar[i] = (a[i] * c + b[i] * s) * amplitude / r;
+        br[i] = (b[i] * c - a[i] * s) * amplitude / r;
+    }
+    (ar, br)
+}
+
+/// Tolerances of a plain integration with the settings of `integ` and absolute scale
+/// `size`.
+pub fn options_for(integ: &Integration, size: f64) -> Options {
+    Options {
+        tol: Tolerances::new(integ.rtol, integ.rtol * integ.atol_scale * size),
+        max_steps: integ.max_steps,
+        ..Options::default()
+    }
+}
+
+#[cfg(test)]
+mod tests;
