@@ -1,0 +1,141 @@
+//! The real `hunting` binary on good and bad input: every bad input gets one clear message on
+//! stderr and a non-zero exit, never a panic.
+
+use std::process::{Command, Output};
+
+fn hunting(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hunting"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let out = hunting(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected '{needle}' in: {err}"
+    );
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("hunting-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn unknown_parameter_lists_the_valid_names() {
+    fails_with(&["eigen", "--set", "mass=3"], "muN");
+    fails_with(&["eigen", "--set", "mass=3"], "mass");
+}
+
+#[test]
+fn non_finite_and_non_positive_values_are_refused() {
+    fails_with(&["eigen", "--set", "m=NaN"], "`m`");
+    fails_with(&["eigen", "--set", "m=-1"], "`m`");
+    fails_with(&["eigen", "--set", "m"], "=");
+    fails_with(&["simulate", "--speed", "0"], "positive");
+    fails_with(&["simulate", "--duration=-3"], "positive");
+    fails_with(&["simulate", "--x0", "1,2,3"], "4 comma-separated");
+    fails_with(&["simulate", "--method", "euler"], "verner65");
+    fails_with(&["hopf", "--from", "20", "--to", "10"], "below");
+    fails_with(&["hopf", "--from", "1", "--to", "5"], "stays stable");
+}
+
+#[test]
+fn malformed_toml_reports_the_line() {
+    let p = temp("bad.toml");
+    std::fs::write(&p, "m = 1022\nk0 = = 3\n").unwrap();
+    fails_with(&["params", "--params", p.to_str().unwrap()], "line 2");
+    fails_with(
+        &["params", "--params", "/nonexistent/x.toml"],
+        "cannot read",
+    );
+}
+
+#[test]
+fn unwritable_output_is_a_clear_error() {
+    fails_with(
+        &[
+            "simulate",
+            "--duration",
+            "1",
+            "--out",
+            "/nonexistent/dir/ts.csv",
+        ],
+        "/nonexistent/dir",
+    );
+}
+
+#[test]
+fn params_prints_a_file_that_loads_back_unchanged() {
+    let out = hunting(&["params"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("G = ") && text.contains('#'));
+    let p = temp("defaults.toml");
+    std::fs::write(&p, &text).unwrap();
+    let again = hunting(&["params", "--params", p.to_str().unwrap()]);
+    assert!(again.status.success());
+    assert_eq!(String::from_utf8(again.stdout).unwrap(), text);
+}
+
+#[test]
+fn simulate_writes_the_csv_with_its_header_and_sidecar() {
+    let csv = temp("ts.csv");
+    let png = temp("ts.png");
+    let out = hunting(&[
+        "simulate",
+        "--speed",
+        "12",
+        "--duration",
+        "5",
+        "--every",
+        "0.1",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("t,x1,x2,x3,x4\n"));
+    assert_eq!(text.lines().count(), 52);
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["speed"], 12.0);
+    assert!(std::fs::metadata(&png).unwrap().len() > 1000);
+    let side = std::fs::read_to_string(csv.with_file_name("ts.csv.json")).unwrap();
+    assert!(side.contains("\"rtol\""));
+}
+
+#[test]
+fn hopf_prints_the_speed_and_period() {
+    let out = hunting(&["hopf", "--json"]);
+    assert!(out.status.success());
+    let h: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((h["value"].as_f64().unwrap() - 10.0504206).abs() < 1e-6);
+    assert!((h["period"].as_f64().unwrap() - 1.6425474).abs() < 1e-6);
+}
+
+#[test]
+fn symbolic_prints_table_2() {
+    let out = hunting(&["symbolic", "--json"]);
+    assert!(out.status.success());
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 20);
+    assert_eq!(rows[19]["trace"], "2768033284");
+    assert_eq!(rows[19]["prime_orbits"], "138399030");
+    fails_with(&["symbolic", "--matrix", "01,10,11"], "square");
+    fails_with(&["symbolic", "--matrix", "02,11"], "0");
+    fails_with(&["symbolic", "--matrix", "00,11"], "row");
+}
