@@ -77,3 +77,13 @@ pub fn positive(s: &str) -> Result<f64, String> {
         Err(format!("{s} must be positive and finite"))
     }
 }
+
+/// Parses a non-negative finite number.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be non-negative and finite"))
+    }
+}

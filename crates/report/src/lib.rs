@@ -31,6 +31,7 @@
 
 mod error;
 mod font;
+pub mod document;
 pub mod plot;
 pub mod write;
 

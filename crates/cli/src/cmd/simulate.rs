@@ -12,7 +12,7 @@ use hunting_report::plot::{TimeSeriesPlot, time_series};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde_json::json;
 
-use crate::model_args::{ModelArgs, parse_state, positive};
+use crate::model_args::{ModelArgs, non_negative, parse_state, positive};
 
 /// Arguments of `hunting simulate`.
 #[derive(Debug, clap::Args)]
@@ -22,9 +22,13 @@ pub struct Args {
     /// Speed V [m/s] (default: the parameter set's V).
     #[arg(long, value_parser = positive)]
     speed: Option<f64>,
-    /// Duration [s].
+    /// Duration of the recorded time series [s].
     #[arg(long, default_value_t = 20.0, value_parser = positive)]
     duration: f64,
+    /// Time integrated first and not recorded [s] (transients die out); the recorded series
+    /// starts at t = 0 from the state reached.
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
+    transient: f64,
     /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
     x0: [f64; 4],
@@ -49,9 +53,9 @@ pub struct Args {
     /// Output CSV file.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-    /// Plot of x1(t) (.png or .svg).
+    /// Plot of x1(t) (.png or .svg; repeat for both).
     #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    plot: Vec<PathBuf>,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -75,7 +79,14 @@ pub fn run(a: Args) -> Result<()> {
         ..Options::with_tol(a.rtol, a.atol)
     };
     let start = Instant::now();
-    let ts = simulate(&model, a.x0, a.duration, a.every, a.method, opts)
+    let x0 = if a.transient > 0.0 {
+        simulate(&model, a.x0, a.transient, a.transient, a.method, opts)
+            .with_context(|| format!("integrating the transient at V = {} m/s", params.v))?
+            .final_state
+    } else {
+        a.x0
+    };
+    let ts = simulate(&model, x0, a.duration, a.every, a.method, opts)
         .with_context(|| format!("simulating V = {} m/s", params.v))?;
     let wall = start.elapsed().as_secs_f64();
     let contacts: Vec<(f64, f64)> = ts
@@ -100,11 +111,11 @@ pub fn run(a: Args) -> Result<()> {
             a.every
         );
         prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
-        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": a.x0,
+        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": a.x0, "transient": a.transient,
             "flange_contacts": contacts.len()});
         provenance_sidecar(out, &prov)?;
     }
-    if let Some(plot) = &a.plot {
+    for plot in &a.plot {
         let title = format!("V = {} m/s", params.v);
         time_series(
             plot,
@@ -159,7 +170,7 @@ pub fn run(a: Args) -> Result<()> {
         if let Some(out) = &a.out {
             println!("wrote {} ({} samples)", out.display(), ts.t.len());
         }
-        if let Some(p) = &a.plot {
+        for p in &a.plot {
             println!("wrote {}", p.display());
         }
     }

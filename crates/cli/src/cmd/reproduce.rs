@@ -1,0 +1,522 @@
+//! `hunting reproduce`: the whole paper in one command.
+//!
+//! The pipeline is a list of stages, each one an invocation of another `hunting` subcommand
+//! (so every figure comes with the command that makes it alone), run as a child process of the
+//! same binary inside the report folder: a stage that fails is reported with its reason and
+//! the others still run. The results (the commands' JSON summaries and data files) are then
+//! assembled by `hunting_report::document` into `index.html` and `report.md` with the
+//! validation table. `--quick` runs the same pipeline at lower resolution.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_report::document::{Block, Document, Figure, Section, Table};
+use serde_json::Value;
+
+/// Arguments of `hunting reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Report folder (created if missing).
+    #[arg(long, default_value = "report")]
+    out: PathBuf,
+    /// Low resolution, for a smoke test (well under two minutes on two cores).
+    #[arg(long)]
+    quick: bool,
+}
+
+/// One stage of the pipeline.
+struct Stage {
+    id: &'static str,
+    title: String,
+    args: Vec<String>,
+    images: Vec<String>,
+    data: Vec<String>,
+    /// Whether the command's stdout is a JSON summary to keep.
+    json: bool,
+}
+
+/// What a stage produced.
+struct Outcome {
+    ok: bool,
+    seconds: f64,
+    json: Option<Value>,
+    error: String,
+}
+
+fn stage(
+    id: &'static str,
+    title: &str,
+    args: &str,
+    images: &[&str],
+    data: &[&str],
+    json: bool,
+) -> Stage {
+    Stage {
+        id,
+        title: title.to_string(),
+        args: args.split_whitespace().map(str::to_string).collect(),
+        images: images.iter().map(|s| s.to_string()).collect(),
+        data: data.iter().map(|s| s.to_string()).collect(),
+        json,
+    }
+}
+
+/// Resolutions of the two pipelines.
+struct Resolution {
+    duration: f64,
+    transient: f64,
+    sweep_points: usize,
+    sweep_transient: f64,
+    record: usize,
+    section_points: usize,
+}
+
+const FULL: Resolution = Resolution {
+    duration: 12.0,
+    transient: 300.0,
+    sweep_points: 300,
+    sweep_transient: 500.0,
+    record: 100,
+    section_points: 4000,
+};
+
+const QUICK: Resolution = Resolution {
+    duration: 8.0,
+    transient: 100.0,
+    sweep_points: 40,
+    sweep_transient: 100.0,
+    record: 30,
+    section_points: 400,
+};
+
+fn stages(r: &Resolution) -> Vec<Stage> {
+    let ts = |id: &'static str, v: f64, fig: &str| {
+        stage(
+            id,
+            &format!("Figure {fig}: lateral oscillation x1(t) at V = {v} m/s"),
+            &format!(
+                "simulate --speed {v} --transient {} --duration {} --every 0.002 --out {id}.csv --plot {id}.png --plot {id}.svg --json",
+                r.transient, r.duration
+            ),
+            &[&format!("{id}.png"), &format!("{id}.svg")],
+            &[&format!("{id}.csv")],
+            true,
+        )
+    };
+    let sweep = |id: &'static str, a: f64, b: f64, fig: &str, dir: &str| {
+        stage(
+            id,
+            &format!("Figure {fig}: amplitude diagram, maxima of x1 at x2 = 0, {a} < V < {b} m/s"),
+            &format!(
+                "sweep --speed {a}:{b} --points {} --transient {} --record {} --direction {dir} --out {id}.csv --classes {id}.classes.csv --plot {id}.png --quiet --restart",
+                r.sweep_points, r.sweep_transient, r.record
+            ),
+            &[&format!("{id}.png")],
+            &[&format!("{id}.csv"), &format!("{id}.classes.csv")],
+            false,
+        )
+    };
+    let section = |id: &'static str, v: f64, fig: &str| {
+        stage(
+            id,
+            &format!(
+                "Figure {fig}: Poincare section x2 = 0 of the chaotic attractor at V = {v} m/s"
+            ),
+            &format!(
+                "section --speed {v} --points {} --transient {} --out {id}.csv --plot {id}.png",
+                r.section_points, r.sweep_transient
+            ),
+            &[&format!("{id}.png")],
+            &[&format!("{id}.csv")],
+            false,
+        )
+    };
+    vec![
+        stage(
+            "hopf",
+            "Hopf point of the trivial solution",
+            "hopf --json",
+            &[],
+            &[],
+            true,
+        ),
+        stage(
+            "table2",
+            "Table 2",
+            "symbolic --up-to 20 --csv table2.csv --json",
+            &[],
+            &["table2.csv"],
+            true,
+        ),
+        ts("fig05", 12.0, "5"),
+        ts("fig06", 13.5, "6"),
+        ts("fig10", 25.0, "10"),
+        sweep("fig04", 10.0, 10.7, "4", "both"),
+        sweep("fig13", 10.05, 10.08, "13", "up"),
+        sweep("fig03", 9.0, 15.0, "3", "both"),
+        sweep("fig07", 13.5, 14.2, "7", "both"),
+        sweep("fig08", 14.1, 14.9, "8", "both"),
+        sweep("fig09", 15.0, 50.0, "9", "both"),
+        section("fig11", 37.0, "11"),
+        section("fig12", 45.0, "12"),
+        stage(
+            "fig14",
+            "Figure 14: first return map of x1 at V = 10.125 m/s, coloured by the flange contacts between returns",
+            &format!(
+                "return-map --speed 10.125 --points {} --transient {} --out fig14.csv --plot fig14.png",
+                r.section_points, r.sweep_transient
+            ),
+            &["fig14.png"],
+            &["fig14.csv"],
+            false,
+        ),
+    ]
+}
+
+fn run_stage(exe: &Path, dir: &Path, s: &Stage) -> Outcome {
+    let start = Instant::now();
+    let out = Command::new(exe).args(&s.args).current_dir(dir).output();
+    let seconds = start.elapsed().as_secs_f64();
+    match out {
+        Err(e) => Outcome {
+            ok: false,
+            seconds,
+            json: None,
+            error: format!("could not start: {e}"),
+        },
+        Ok(o) => {
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            let error = stderr
+                .lines()
+                .filter(|l| l.starts_with("error"))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let json = if s.json && o.status.success() {
+                serde_json::from_slice(&o.stdout).ok()
+            } else {
+                None
+            };
+            Outcome {
+                ok: o.status.success(),
+                seconds,
+                json,
+                error: if error.is_empty() {
+                    stderr.trim().to_string()
+                } else {
+                    error
+                },
+            }
+        }
+    }
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the report folder {}", a.out.display()))?;
+    let exe = std::env::current_exe().context("cannot locate the hunting binary")?;
+    let res = if a.quick { &QUICK } else { &FULL };
+    let stages = stages(res);
+    let total = Instant::now();
+    let mut outcomes = Vec::new();
+    for (i, s) in stages.iter().enumerate() {
+        eprint!("[{}/{}] {} ... ", i + 1, stages.len(), s.id);
+        let o = run_stage(&exe, &a.out, s);
+        if o.ok {
+            eprintln!("done in {:.1} s", o.seconds);
+        } else {
+            eprintln!("FAILED after {:.1} s: {}", o.seconds, o.error);
+        }
+        outcomes.push(o);
+    }
+    let doc = document(&stages, &outcomes, a.quick, res);
+    doc.write(&a.out)?;
+    eprintln!("stage times:");
+    for (s, o) in stages.iter().zip(&outcomes) {
+        eprintln!(
+            "  {:8} {:7.1} s  {}",
+            s.id,
+            o.seconds,
+            if o.ok { "ok" } else { "failed" }
+        );
+    }
+    eprintln!(
+        "total {:.1} s; report in {}",
+        total.elapsed().as_secs_f64(),
+        a.out.join("index.html").display()
+    );
+    let failed: Vec<&str> = stages
+        .iter()
+        .zip(&outcomes)
+        .filter(|(_, o)| !o.ok)
+        .map(|(s, _)| s.id)
+        .collect();
+    if !failed.is_empty() {
+        bail!(
+            "{} stage(s) failed: {} (the report holds what the others made)",
+            failed.len(),
+            failed.join(", ")
+        );
+    }
+    Ok(())
+}
+
+/// A validation row: claim, paper, ours, difference, method and accuracy, verdict.
+fn row(
+    claim: &str,
+    paper: &str,
+    ours: String,
+    diff: String,
+    method: &str,
+    verdict: String,
+) -> Vec<String> {
+    vec![
+        claim.into(),
+        paper.into(),
+        ours,
+        diff,
+        method.into(),
+        verdict,
+    ]
+}
+
+fn verdict(diff: f64, tol: f64, why: &str) -> String {
+    if diff.abs() <= tol {
+        format!("agrees (|difference| <= {tol}, the paper's printed precision)")
+    } else {
+        format!("differs: {why}")
+    }
+}
+
+fn document(stages: &[Stage], outcomes: &[Outcome], quick: bool, r: &Resolution) -> Document {
+    let find = |id: &str| {
+        stages
+            .iter()
+            .position(|s| s.id == id)
+            .map(|i| (&stages[i], &outcomes[i]))
+    };
+    let mut validation = Vec::new();
+    if let Some((_, o)) = find("hopf") {
+        match &o.json {
+            Some(h) => {
+                let v = h["value"].as_f64().unwrap_or(f64::NAN);
+                let p = h["period"].as_f64().unwrap_or(f64::NAN);
+                let err = h["bracket"].as_f64().unwrap_or(f64::NAN);
+                let method = format!(
+                    "bisection on max Re(eig J(0)) (nalgebra Schur), bracket +-{err:.1e} m/s"
+                );
+                validation.push(row(
+                    "Hopf speed (trivial solution loses stability) [m/s]",
+                    "10.050",
+                    format!("{v:.7}"),
+                    format!("{:+.1e}", v - 10.050),
+                    &method,
+                    verdict(v - 10.050, 0.0005, ""),
+                ));
+                validation.push(row(
+                    "period of the bifurcating solution [s]",
+                    "1.64",
+                    format!("{p:.7}"),
+                    format!("{:+.1e}", p - 1.64),
+                    "2 pi / Im(lambda) at the Hopf point",
+                    verdict(p - 1.64, 0.005, ""),
+                ));
+            }
+            None => validation.push(row(
+                "Hopf speed [m/s]",
+                "10.050",
+                "not computed".into(),
+                "-".into(),
+                "-",
+                format!("differs: stage failed: {}", o.error),
+            )),
+        }
+    }
+    let mut table2 = Vec::new();
+    if let Some((_, o)) = find("table2")
+        && let Some(rep) = &o.json
+    {
+        let paper_tr: [u64; 20] = [
+            3, 7, 27, 79, 228, 679, 2019, 5983, 17739, 52612, 156027, 462703, 1372179, 4069303,
+            12067812, 35787967, 106131819, 314741623, 933389139, 2768033284,
+        ];
+        let paper_n: [u64; 20] = [
+            3, 2, 8, 18, 45, 108, 288, 738, 1968, 5238, 14184, 38496, 105552, 290520, 804504,
+            2236374, 6243048, 17484624, 49125744, 138399030,
+        ];
+        let mut all_equal = true;
+        for (k, rw) in rep["rows"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .take(20)
+        {
+            let tr = rw["trace"].as_str().unwrap_or("?").to_string();
+            let n = rw["prime_orbits"].as_str().unwrap_or("?").to_string();
+            let eq = tr == paper_tr[k].to_string() && n == paper_n[k].to_string();
+            all_equal &= eq;
+            table2.push(vec![
+                (k + 1).to_string(),
+                tr,
+                paper_tr[k].to_string(),
+                n,
+                paper_n[k].to_string(),
+                if eq {
+                    "equal".into()
+                } else {
+                    "DIFFERENT".into()
+                },
+            ]);
+        }
+        let h = rep["entropy"].as_f64().unwrap_or(f64::NAN);
+        validation.push(row(
+            "table 2: tr(A^k) and N(k), k = 1..20",
+            "table 2",
+            if all_equal {
+                "all 40 equal".into()
+            } else {
+                "some differ".into()
+            },
+            "0".into(),
+            "exact integer arithmetic (u128, big integers beyond)",
+            if all_equal {
+                "agrees (exactly)".into()
+            } else {
+                "differs: see table 2".into()
+            },
+        ));
+        validation.push(row(
+            "topological entropy h",
+            "1.0870701",
+            format!("{h:.10}"),
+            format!("{:+.1e}", h - 1.0870701),
+            "log of the spectral radius (Collatz-Wielandt bounds)",
+            verdict(h - 1.0870701, 5e-8, ""),
+        ));
+        validation.push(row(
+            "trace recursion",
+            "3,-1,3,-1",
+            rep["recursion"].as_str().unwrap_or("?").into(),
+            "-".into(),
+            "characteristic polynomial from Newton's identities",
+            if rep["recursion"].as_str().is_some_and(|s| {
+                s.contains("3 tr(A^{k-1}) - tr(A^{k-2}) + 3 tr(A^{k-3}) - tr(A^{k-4})")
+            }) {
+                "agrees".into()
+            } else {
+                "differs: see the recursion".into()
+            },
+        ));
+    }
+    for (s, o) in stages.iter().zip(outcomes) {
+        if !o.ok && s.id != "hopf" {
+            validation.push(row(
+                &format!("stage {}", s.id),
+                "-",
+                "not computed".into(),
+                "-".into(),
+                "-",
+                format!("differs: the stage failed: {}", o.error),
+            ));
+        }
+    }
+    let mut figures = Vec::new();
+    for (s, o) in stages.iter().zip(outcomes) {
+        if s.images.is_empty() {
+            continue;
+        }
+        let comparison = if o.ok {
+            comparison(s.id, o)
+        } else {
+            format!("Not produced: the stage failed ({}).", o.error)
+        };
+        figures.push(Block::Figure(Figure {
+            id: s.id.to_string(),
+            title: s.title.clone(),
+            images: s.images.clone(),
+            data: s.data.clone(),
+            command: format!("hunting {}", s.args.join(" ")),
+            comparison,
+        }));
+    }
+    let timing = Table {
+        title: "Stages".into(),
+        header: vec!["stage".into(), "seconds".into(), "status".into()],
+        rows: stages
+            .iter()
+            .zip(outcomes)
+            .map(|(s, o)| {
+                vec![
+                    s.id.into(),
+                    format!("{:.1}", o.seconds),
+                    if o.ok {
+                        "ok".into()
+                    } else {
+                        format!("failed: {}", o.error)
+                    },
+                ]
+            })
+            .collect(),
+    };
+    Document {
+        title: "Knudsen, Feldberg & True (1992) reproduced by hunting".into(),
+        sections: vec![
+            Section {
+                title: "About this report".into(),
+                blocks: vec![Block::Paragraph(format!(
+                    "Generated by hunting {} from the built-in parameters (table 1 of the paper). Resolution: {} (sweeps: {} speeds, {} s transient, {} recorded maxima per speed; sections: {} points; time series: {} s after a {} s transient). Each figure lists the command that makes it alone.",
+                    env!("CARGO_PKG_VERSION"),
+                    if quick { "quick (smoke test)" } else { "full" },
+                    r.sweep_points, r.sweep_transient, r.record, r.section_points, r.duration, r.transient
+                ))],
+            },
+            Section {
+                title: "Validation against the paper".into(),
+                blocks: vec![Block::Table(Table {
+                    title: "Paper value, our value, difference, method and accuracy, verdict".into(),
+                    header: ["claim", "paper", "ours", "difference", "method / accuracy", "verdict"].iter().map(|s| s.to_string()).collect(),
+                    rows: validation,
+                })],
+            },
+            Section { title: "Figures".into(), blocks: figures },
+            Section {
+                title: "Table 2: periodic orbits of the subshift".into(),
+                blocks: vec![Block::Table(Table {
+                    title: "tr(A^k) and prime periodic orbits N(k), computed and printed".into(),
+                    header: ["k", "tr(A^k) ours", "tr(A^k) paper", "N(k) ours", "N(k) paper", ""].iter().map(|s| s.to_string()).collect(),
+                    rows: table2,
+                })],
+            },
+            Section {
+                title: "Model caveats".into(),
+                blocks: vec![Block::Paragraph(
+                    "G = 808 MN/m^2 (table 1) is about 100 times below the shear modulus of steel (about 80 GPa); it is inherited from earlier bogie papers and reproduces the paper's figures, so it is the default. A realistic G is one option away: --set G=8.08e10 (run `hunting hopf --set G=8.08e10` to see what it does to the Hopf speed). The Vermeulen-Johnson creep law is only C^1 at the trivial solution (a |w| w term), so the Hopf bifurcation is classified from the computed branch; spin creep is neglected, as in the paper.".into(),
+                )],
+            },
+            Section { title: "Run".into(), blocks: vec![Block::Table(timing)] },
+        ],
+    }
+}
+
+/// The comparison with the paper's text for one figure, from what the stage produced.
+fn comparison(id: &str, o: &Outcome) -> String {
+    let contacts = o.json.as_ref().and_then(|j| j["flange_contacts"].as_u64());
+    match id {
+        "fig05" => format!("Paper: at V = 12 m/s two new local extrema develop within one period. Ours: a periodic oscillation between the flanges with {} flange contacts in the window (the plot shows the contacts).", contacts.map_or("?".into(), |c| c.to_string())),
+        "fig06" => format!("Paper: at V = 13.5 m/s the two new extrema are fully developed. Ours: {} flange contacts in the window.", contacts.map_or("?".into(), |c| c.to_string())),
+        "fig10" => format!("Paper: at V = 25 m/s a symmetric oscillation with two consecutive flange contacts at each rail. Ours: {} flange contacts in the window.", contacts.map_or("?".into(), |c| c.to_string())),
+        "fig04" => "Paper: chaos without periodic windows from 10.056, three bands near 10.2 m/s, explosion at 10.21, two asymmetric double-period oscillations reverse-period-doubling at 10.32, symmetric oscillation stable above 10.59 m/s.".into(),
+        "fig13" => "Paper: chaos without periodic windows for 10.056 < V < 10.080 m/s.".into(),
+        "fig03" => "Paper: stable solutions up to 15 m/s; the lower curve shows the new extrema developing with V.".into(),
+        "fig07" => "Paper: the bifurcation to chaos at V = 13.81 m/s on the lower curve.".into(),
+        "fig08" => "Paper: bifurcations at 14.33, 14.38 and 14.83 m/s; two asymmetric oscillations with two maxima each right of 14.83.".into(),
+        "fig09" => "Paper: two stable asymmetric oscillations on the left, the symmetric two-maxima oscillation from 17.23 to 35.20 m/s, chaos with periodic windows on the right (a window with three maxima near 40 m/s).".into(),
+        "fig11" => "Paper: disconnected stripes, asymmetry, and a kink at x1 = 9.1e-3 m, where the flange contacts the rail.".into(),
+        "fig12" => "Paper: like figure 11 with thicker, longer stripes (more violent chaos), asymmetric, kinked at 9.1e-3 m.".into(),
+        "fig14" => "Paper: the return map is close to a one-dimensional curve whose x axis splits into five intervals I1-I5 by the flange-contact sequence between returns.".into(),
+        _ => String::new(),
+    }
+}

@@ -1,0 +1,229 @@
+//! The reproduction report: one folder with `index.html` (self-contained: the figures beside
+//! it, no network) and the same content as `report.md`.
+//!
+//! The content is plain data ([`Document`]): sections of paragraphs, figures (image files with
+//! the command that makes them alone, their data files and a comparison with the paper's text)
+//! and tables (the validation table: paper value, our value, difference, method and accuracy,
+//! verdict). Rendering escapes all text for HTML.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::ReportError;
+use crate::write::atomic_write;
+
+/// A figure of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    /// Identifier, e.g. `"fig04"`.
+    pub id: String,
+    /// Caption.
+    pub title: String,
+    /// Image file names relative to the report folder (PNG first; SVG beside it).
+    pub images: Vec<String>,
+    /// Data files relative to the report folder.
+    pub data: Vec<String>,
+    /// The command that makes this figure alone.
+    pub command: String,
+    /// One or two sentences comparing the figure with the paper's text.
+    pub comparison: String,
+}
+
+/// A table with a header row.
+#[derive(Debug, Clone, Serialize)]
+pub struct Table {
+    /// Caption.
+    pub title: String,
+    /// Column names.
+    pub header: Vec<String>,
+    /// Rows of cells.
+    pub rows: Vec<Vec<String>>,
+}
+
+/// One block of a section.
+#[derive(Debug, Clone, Serialize)]
+pub enum Block {
+    /// A paragraph of text.
+    Paragraph(String),
+    /// A figure.
+    Figure(Figure),
+    /// A table.
+    Table(Table),
+}
+
+/// A titled section.
+#[derive(Debug, Clone, Serialize)]
+pub struct Section {
+    /// Heading.
+    pub title: String,
+    /// Content.
+    pub blocks: Vec<Block>,
+}
+
+/// The whole report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Document {
+    /// Title.
+    pub title: String,
+    /// Sections in order.
+    pub sections: Vec<Section>,
+}
+
+impl Document {
+    /// Writes `index.html` and `report.md` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), ReportError> {
+        atomic_write(&dir.join("index.html"), self.html().as_bytes())?;
+        atomic_write(&dir.join("report.md"), self.markdown().as_bytes())?;
+        Ok(())
+    }
+
+    /// The report as Markdown.
+    pub fn markdown(&self) -> String {
+        let mut s = format!("# {}\n\n", self.title);
+        for sec in &self.sections {
+            let _ = write!(s, "## {}\n\n", sec.title);
+            for b in &sec.blocks {
+                match b {
+                    Block::Paragraph(p) => {
+                        let _ = write!(s, "{p}\n\n");
+                    }
+                    Block::Figure(f) => {
+                        let _ = write!(s, "### {}\n\n", f.title);
+                        if let Some(img) = f.images.first() {
+                            let _ = write!(s, "![{}]({img})\n\n", f.title);
+                        }
+                        let _ = write!(s, "{}\n\n", f.comparison);
+                        let _ = write!(s, "Command: `{}`", f.command);
+                        if !f.data.is_empty() {
+                            let links: Vec<String> = f
+                                .images
+                                .iter()
+                                .chain(&f.data)
+                                .map(|d| format!("[{d}]({d})"))
+                                .collect();
+                            let _ = write!(s, "; files: {}", links.join(", "));
+                        }
+                        s.push_str("\n\n");
+                    }
+                    Block::Table(t) => {
+                        let _ = write!(s, "**{}**\n\n", t.title);
+                        let _ = writeln!(s, "| {} |", t.header.join(" | "));
+                        let _ = writeln!(s, "|{}", "---|".repeat(t.header.len()));
+                        for r in &t.rows {
+                            let cells: Vec<String> =
+                                r.iter().map(|c| c.replace('|', "\\|")).collect();
+                            let _ = writeln!(s, "| {} |", cells.join(" | "));
+                        }
+                        s.push('\n');
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    /// The report as a self-contained HTML page.
+    pub fn html(&self) -> String {
+        let mut s = String::new();
+        let _ = write!(
+            s,
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title>\n\
+             <style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}}\
+             img{{max-width:100%;border:1px solid #ddd}}table{{border-collapse:collapse;font-size:90%}}\
+             td,th{{border:1px solid #bbb;padding:3px 6px;vertical-align:top}}code{{background:#f4f4f4}}\
+             .differs{{background:#fff3e0}}</style></head><body>\n<h1>{}</h1>\n",
+            esc(&self.title),
+            esc(&self.title)
+        );
+        for sec in &self.sections {
+            let _ = writeln!(s, "<h2>{}</h2>", esc(&sec.title));
+            for b in &sec.blocks {
+                match b {
+                    Block::Paragraph(p) => {
+                        let _ = writeln!(s, "<p>{}</p>", esc(p));
+                    }
+                    Block::Figure(f) => {
+                        let _ = writeln!(s, "<h3 id=\"{}\">{}</h3>", esc(&f.id), esc(&f.title));
+                        if let Some(img) = f.images.first() {
+                            let _ =
+                                writeln!(s, "<img src=\"{}\" alt=\"{}\">", esc(img), esc(&f.title));
+                        }
+                        let _ = writeln!(s, "<p>{}</p>", esc(&f.comparison));
+                        let files: Vec<String> = f
+                            .images
+                            .iter()
+                            .chain(&f.data)
+                            .map(|d| format!("<a href=\"{0}\">{0}</a>", esc(d)))
+                            .collect();
+                        let _ = writeln!(
+                            s,
+                            "<p>Command: <code>{}</code><br>Files: {}</p>",
+                            esc(&f.command),
+                            files.join(", ")
+                        );
+                    }
+                    Block::Table(t) => {
+                        let _ = writeln!(s, "<p><b>{}</b></p><table><tr>", esc(&t.title));
+                        for h in &t.header {
+                            let _ = write!(s, "<th>{}</th>", esc(h));
+                        }
+                        s.push_str("</tr>\n");
+                        for r in &t.rows {
+                            let class = if r.iter().any(|c| c.starts_with("differs")) {
+                                " class=\"differs\""
+                            } else {
+                                ""
+                            };
+                            let _ = write!(s, "<tr{class}>");
+                            for c in r {
+                                let _ = write!(s, "<td>{}</td>", esc(c));
+                            }
+                            s.push_str("</tr>\n");
+                        }
+                        s.push_str("</table>\n");
+                    }
+                }
+            }
+        }
+        s.push_str("</body></html>\n");
+        s
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_escaped_html_and_markdown() {
+        let d = Document {
+            title: "T <1>".into(),
+            sections: vec![Section {
+                title: "S".into(),
+                blocks: vec![
+                    Block::Paragraph("a & b".into()),
+                    Block::Table(Table {
+                        title: "v".into(),
+                        header: vec!["x".into(), "verdict".into()],
+                        rows: vec![vec!["1|2".into(), "differs: because".into()]],
+                    }),
+                ],
+            }],
+        };
+        let h = d.html();
+        assert!(
+            h.contains("T &lt;1&gt;") && h.contains("a &amp; b") && h.contains("class=\"differs\"")
+        );
+        let m = d.markdown();
+        assert!(m.contains("| 1\\|2 | differs: because |"));
+    }
+}
