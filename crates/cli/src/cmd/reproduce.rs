@@ -231,7 +231,7 @@ pub fn run(a: Args) -> Result<()> {
         }
         outcomes.push(o);
     }
-    let doc = document(&stages, &outcomes, a.quick, res);
+    let doc = document(&stages, &outcomes, a.quick, res, &a.out);
     doc.write(&a.out)?;
     eprintln!("stage times:");
     for (s, o) in stages.iter().zip(&outcomes) {
@@ -290,7 +290,13 @@ fn verdict(diff: f64, tol: f64, why: &str) -> String {
     }
 }
 
-fn document(stages: &[Stage], outcomes: &[Outcome], quick: bool, r: &Resolution) -> Document {
+fn document(
+    stages: &[Stage],
+    outcomes: &[Outcome],
+    quick: bool,
+    r: &Resolution,
+    dir: &Path,
+) -> Document {
     let find = |id: &str| {
         stages
             .iter()
@@ -429,7 +435,7 @@ fn document(stages: &[Stage], outcomes: &[Outcome], quick: bool, r: &Resolution)
             continue;
         }
         let comparison = if o.ok {
-            comparison(s.id, o)
+            comparison(s.id, o, dir)
         } else {
             format!("Not produced: the stage failed ({}).", o.error)
         };
@@ -501,8 +507,70 @@ fn document(stages: &[Stage], outcomes: &[Outcome], quick: bool, r: &Resolution)
     }
 }
 
+/// The attractors found by a sweep, as runs of equal classification along the speed:
+/// "up: 10.00-10.05 decaying; 10.06-10.20 not periodic; ...".
+fn sweep_summary(path: &Path) -> Option<String> {
+    let mut rdr = csv::Reader::from_path(path).ok()?;
+    let headers = rdr.headers().ok()?.clone();
+    let col = |name: &str| headers.iter().position(|h| h == name);
+    let (sp, dir, class, maxima, sym) = (
+        col("speed")?,
+        col("direction")?,
+        col("class")?,
+        col("distinct_maxima")?,
+        col("symmetric")?,
+    );
+    let mut rows: Vec<(String, f64, String)> = Vec::new();
+    for rec in rdr.records().flatten() {
+        let speed: f64 = rec.get(sp)?.parse().ok()?;
+        let mut label = rec.get(class)?.to_string();
+        if label == "periodic" {
+            let k = rec.get(maxima).unwrap_or("?");
+            let symmetric = match rec.get(sym) {
+                Some("yes" | "true") => "symmetric",
+                Some("no" | "false") => "asymmetric",
+                _ => "",
+            };
+            label = format!("periodic {symmetric} with {k} maxima");
+        }
+        rows.push((rec.get(dir)?.to_string(), speed, label));
+    }
+    let mut parts = Vec::new();
+    for d in ["up", "down"] {
+        let mut r: Vec<&(String, f64, String)> = rows.iter().filter(|x| x.0 == d).collect();
+        if r.is_empty() {
+            continue;
+        }
+        r.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut runs: Vec<String> = Vec::new();
+        let mut start = 0;
+        for i in 1..=r.len() {
+            if i == r.len() || r[i].2 != r[start].2 {
+                runs.push(format!(
+                    "{:.3}-{:.3} {}",
+                    r[start].1,
+                    r[i - 1].1,
+                    r[start].2
+                ));
+                start = i;
+            }
+        }
+        parts.push(format!("sweeping {d}: {}", runs.join("; ")));
+    }
+    Some(parts.join(". "))
+}
+
 /// The comparison with the paper's text for one figure, from what the stage produced.
-fn comparison(id: &str, o: &Outcome) -> String {
+fn comparison(id: &str, o: &Outcome, dir: &Path) -> String {
+    let text = paper_text(id, o);
+    match sweep_summary(&dir.join(format!("{id}.classes.csv"))) {
+        Some(ours) => format!("{text} Ours (attractor classification per speed): {ours}."),
+        None => text,
+    }
+}
+
+/// What the paper says about one figure, and what our stage's summary says where it is short.
+fn paper_text(id: &str, o: &Outcome) -> String {
     let contacts = o.json.as_ref().and_then(|j| j["flange_contacts"].as_u64());
     match id {
         "fig05" => format!("Paper: at V = 12 m/s two new local extrema develop within one period. Ours: a periodic oscillation between the flanges with {} flange contacts in the window (the plot shows the contacts).", contacts.map_or("?".into(), |c| c.to_string())),
