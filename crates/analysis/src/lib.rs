@@ -8,14 +8,20 @@
 //! - [`periodic`]: periodic orbits by simple/multiple shooting (symmetric or general), with multipliers;
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
 //! - [`timeseries`]: sampled solutions with the located flange crossings;
-//! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2).
+//! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2);
+//! - [`section`]: Poincare sections x2 = 0, first return maps, flange-contact words (§5, §6);
+//! - [`attractor`]: classification of attractors (periodic, symmetric, not periodic);
+//! - [`sweep`]: parallel, deterministic, resumable brute-force amplitude diagrams (figs 3-13).
 
+pub mod attractor;
 pub mod bifurcation;
 pub mod continuation;
 pub mod equilibrium;
 mod error;
 pub mod floquet;
 pub mod periodic;
+pub mod section;
+pub mod sweep;
 pub mod symbolic;
 pub mod timeseries;
 

@@ -3,7 +3,10 @@
 pub mod eigen;
 pub mod hopf;
 pub mod params;
+pub mod return_map;
+pub mod section;
 pub mod simulate;
+pub mod sweep;
 
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {

@@ -1,0 +1,885 @@
+//! Brute-force amplitude (bifurcation) diagrams: sweeps of a parameter with the attractor
+//! reached at each value recorded on a Poincare section.
+//!
+//! # What a sweep computes
+//! For each value `V_i = a + (b - a) i / (n - 1)` of the parameter (the speed `V` of Knudsen,
+//! Feldberg & True 1992), integrate through a transient, then record `K` maxima of `x1` on the
+//! section `x2 = 0` (and the minima between them), with the flange contacts between returns
+//! ([`crate::section`]), and classify the attractor ([`crate::attractor`]). The paper's
+//! amplitude plots (figures 3, 4, 7-9, 13) are the maxima against `V`.
+//!
+//! # Follow and fresh modes
+//! - **Follow** (`SweepMode::Follow`), as the paper's amplitude plots: each speed starts from
+//!   the state at the last recorded maximum of the previous speed, so the sweep stays on one
+//!   attractor as long as it exists; sweeping up and sweeping down can end on different
+//!   attractors (hysteresis, the pairs of asymmetric orbits). [`Directions::Both`] runs both
+//!   passes and keeps both, labelled `up` and `down`.
+//! - **Fresh** (`SweepMode::Fresh`): every speed starts from the same initial state
+//!   `x0`; the direction plays no role and the rows are labelled `fresh`.
+//!
+//! # Parallel and deterministic
+//! The work is split into units that depend on nothing but the configuration: in fresh mode
+//! one unit per speed; in follow mode the speeds of each pass, in sweep order, are cut into
+//! chunks of `chunk_len` consecutive speeds (the last one shorter). The first speed of each
+//! chunk starts from `x0` with the longer transient `warmup` (so that it can settle on an
+//! attractor from the fixed state); the following ones follow. The units run in parallel with
+//! rayon; each is computed by the same sequence of floating-point operations whatever the
+//! number of threads, so the output is the same for any thread count (and any scheduling).
+//! The price is that the followed branch restarts from `x0` at each chunk boundary: where two
+//! attractors coexist, a chunk can start on another branch than its predecessor ended on. A
+//! single chunk (`chunk_len = 0`) reproduces a strictly sequential sweep, on one thread.
+//!
+//! # Resuming
+//! A [`Journal`] file receives one line per finished speed, appended (and `fsync`ed when
+//! asked) as soon as the speed is done, with all numbers written in the shortest form that
+//! reads back to the same `f64`. A sweep restarted with the same configuration reads it back,
+//! skips the finished speeds and, in follow mode, continues a chunk from the final state of its
+//! last finished speed; since every speed starts a fresh integrator from its initial state,
+//! the resumed results are bit-for-bit those of an uninterrupted run. A line cut short by a
+//! kill is detected (it lacks its end marker) and dropped. The journal starts with a
+//! fingerprint of the configuration; a journal of another configuration is refused.
+
+use std::fmt::Write as _;
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use hunting_models::{Parametric, Symmetry};
+use hunting_ode::{MethodKind, Options, System};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::AnalysisError;
+use crate::attractor::{Attractor, ClassifyOptions, classify};
+use crate::section::{
+    ContactRule, ContactWord, Extremum, Return, ReturnOptions, ReturnStop, poincare_section,
+};
+
+/// An evenly spaced grid of `points` parameter values from `start` to `end` inclusive.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpeedGrid {
+    /// First value.
+    pub start: f64,
+    /// Last value.
+    pub end: f64,
+    /// Number of values.
+    pub points: usize,
+}
+
+impl SpeedGrid {
+    /// A grid from `start` to `end` with `points` values (`points = 1`: `start` alone).
+    ///
+    /// # Errors
+    /// Non-finite ends, `start >= end` (an empty or reversed range), zero points.
+    pub fn new(start: f64, end: f64, points: usize) -> Result<Self, AnalysisError> {
+        if !(start.is_finite() && end.is_finite()) {
+            return Err(AnalysisError::InvalidInput(format!(
+                "speed range {start}:{end} is not finite"
+            )));
+        }
+        if start == end {
+            return Err(AnalysisError::InvalidInput(format!(
+                "speed range {start}:{end} is empty; give start < end"
+            )));
+        }
+        if start > end {
+            return Err(AnalysisError::InvalidInput(format!(
+                "speed range {start}:{end} is reversed; give start < end (use --direction down to sweep downwards)"
+            )));
+        }
+        if points == 0 {
+            return Err(AnalysisError::InvalidInput(
+                "the number of points must be at least 1".into(),
+            ));
+        }
+        Ok(Self { start, end, points })
+    }
+
+    /// Value `i` (`0 <= i < points`).
+    pub fn value(&self, i: usize) -> f64 {
+        if self.points == 1 {
+            return self.start;
+        }
+        if i + 1 == self.points {
+            return self.end;
+        }
+        self.start + (self.end - self.start) * (i as f64 / (self.points - 1) as f64)
+    }
+}
+
+/// Which passes a follow-mode sweep makes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Directions {
+    /// Increasing speed.
+    Up,
+    /// Decreasing speed.
+    Down,
+    /// Both, up first.
+    Both,
+}
+
+/// How each speed's initial state is chosen (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SweepMode {
+    /// From the attractor of the previous speed.
+    Follow,
+    /// From the configured `x0`.
+    Fresh,
+}
+
+/// The pass a result belongs to, written as `up`, `down` or `fresh`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Pass {
+    /// Follow mode, increasing speed.
+    Up,
+    /// Follow mode, decreasing speed.
+    Down,
+    /// Fresh mode.
+    Fresh,
+}
+
+impl Pass {
+    /// `up`, `down` or `fresh`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Up => "up",
+            Pass::Down => "down",
+            Pass::Fresh => "fresh",
+        }
+    }
+
+    fn parse(s: &str) -> Option<Self> {
+        match s {
+            "up" => Some(Pass::Up),
+            "down" => Some(Pass::Down),
+            "fresh" => Some(Pass::Fresh),
+            _ => None,
+        }
+    }
+}
+
+/// The configuration of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepConfig<const N: usize> {
+    /// Name of the swept parameter ([`Parametric::set`]), `"V"` for the speed.
+    pub parameter: &'static str,
+    /// The parameter values.
+    pub grid: SpeedGrid,
+    /// Passes (follow mode).
+    pub directions: Directions,
+    /// Follow or fresh.
+    pub mode: SweepMode,
+    /// Initial state of fresh speeds and of the first speed of each chunk.
+    pub x0: [f64; N],
+    /// Section, transient and number of maxima per speed (`minima` is ignored: minima are
+    /// always recorded, the classification needs them).
+    pub returns: ReturnOptions,
+    /// Transient of the first speed of each follow-mode chunk (s).
+    pub warmup: f64,
+    /// Speeds per follow-mode chunk; 0 for a single chunk per pass.
+    pub chunk_len: usize,
+    /// Integration method.
+    pub method: MethodKind,
+    /// Integrator options.
+    pub opts: Options,
+    /// Which surface crossings are contacts.
+    pub rule: ContactRule,
+    /// Attractor classification.
+    pub classify: ClassifyOptions,
+}
+
+impl<const N: usize> SweepConfig<N> {
+    /// Checks the configuration.
+    ///
+    /// # Errors
+    /// Invalid return options or a negative or non-finite warm-up.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        self.returns.validate(N)?;
+        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
+            return Err(AnalysisError::InvalidInput(format!(
+                "warm-up {} s must be finite and not negative",
+                self.warmup
+            )));
+        }
+        if self.x0.iter().any(|v| !v.is_finite()) {
+            return Err(AnalysisError::InvalidInput(format!(
+                "initial state {:?} is not finite",
+                self.x0
+            )));
+        }
+        Ok(())
+    }
+
+    /// The passes this configuration makes.
+    pub fn passes(&self) -> Vec<Pass> {
+        match (self.mode, self.directions) {
+            (SweepMode::Fresh, _) => vec![Pass::Fresh],
+            (SweepMode::Follow, Directions::Up) => vec![Pass::Up],
+            (SweepMode::Follow, Directions::Down) => vec![Pass::Down],
+            (SweepMode::Follow, Directions::Both) => vec![Pass::Up, Pass::Down],
+        }
+    }
+
+    /// The grid indices of a pass in sweep order.
+    pub fn order(&self, pass: Pass) -> Vec<usize> {
+        let n = self.grid.points;
+        match pass {
+            Pass::Down => (0..n).rev().collect(),
+            _ => (0..n).collect(),
+        }
+    }
+
+    /// Total number of speeds over all passes.
+    pub fn total(&self) -> usize {
+        self.passes().len() * self.grid.points
+    }
+
+    /// A text that identifies everything the results depend on (not the classification):
+    /// hashed into the journal's fingerprint.
+    pub fn identity(&self) -> String {
+        format!(
+            "parameter={} grid={:?} directions={:?} mode={:?} x0={:?} returns={:?} warmup={:?} chunk_len={} method={} opts={:?} rule={:?}",
+            self.parameter,
+            self.grid,
+            self.directions,
+            self.mode,
+            self.x0,
+            self.returns,
+            self.warmup,
+            self.chunk_len,
+            self.method,
+            self.opts,
+            self.rule
+        )
+    }
+
+    /// The work units (module docs): `(pass, grid indices in sweep order)`.
+    fn units(&self) -> Vec<(Pass, Vec<usize>)> {
+        let mut units = Vec::new();
+        for pass in self.passes() {
+            let order = self.order(pass);
+            match self.mode {
+                SweepMode::Fresh => units.extend(order.into_iter().map(|i| (pass, vec![i]))),
+                SweepMode::Follow => {
+                    let len = if self.chunk_len == 0 {
+                        order.len()
+                    } else {
+                        self.chunk_len
+                    };
+                    units.extend(order.chunks(len).map(|c| (pass, c.to_vec())));
+                }
+            }
+        }
+        units
+    }
+}
+
+/// What happened at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpeedOutcome<const N: usize> {
+    /// Returns were recorded.
+    Done {
+        /// Maxima and minima in time order.
+        returns: Vec<Return<N>>,
+        /// How the recording ended.
+        stop: ReturnStop,
+        /// State at the last maximum (the next speed starts there in follow mode).
+        final_state: [f64; N],
+        /// Time of the final state (s).
+        t_final: f64,
+    },
+    /// The integration failed (the next speed of a chunk restarts from `x0` with the warm-up).
+    Failed {
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// The result at one speed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedResult<const N: usize> {
+    /// The pass.
+    pub pass: Pass,
+    /// Grid index.
+    pub index: usize,
+    /// Parameter value.
+    pub speed: f64,
+    /// What happened.
+    pub outcome: SpeedOutcome<N>,
+    /// The classification of the attractor (`None` after a failure).
+    pub attractor: Option<Attractor>,
+}
+
+impl<const N: usize> SpeedResult<N> {
+    /// The recorded returns (empty after a failure).
+    pub fn returns(&self) -> &[Return<N>] {
+        match &self.outcome {
+            SpeedOutcome::Done { returns, .. } => returns,
+            SpeedOutcome::Failed { .. } => &[],
+        }
+    }
+}
+
+/// Progress report, passed after each finished speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Speeds finished (including those read from the journal).
+    pub done: usize,
+    /// Speeds in the sweep.
+    pub total: usize,
+    /// The speed just finished.
+    pub speed: f64,
+    /// Its pass.
+    pub pass: Pass,
+}
+
+/// The outcome of [`sweep`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOutcome<const N: usize> {
+    /// Results in output order: by pass (up, down, fresh), then in sweep order.
+    pub results: Vec<SpeedResult<N>>,
+    /// Whether every speed is done (false when the progress callback stopped the sweep).
+    pub complete: bool,
+    /// Speeds computed by this call.
+    pub computed: usize,
+    /// Speeds taken from the journal.
+    pub resumed: usize,
+}
+
+/// Failures of a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// Invalid configuration.
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+    /// The journal could not be read or written.
+    #[error("journal {path}: {action}: {source}")]
+    Io {
+        /// The journal file.
+        path: PathBuf,
+        /// What was being done.
+        action: &'static str,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The journal belongs to another configuration.
+    #[error(
+        "journal {path} was written by a sweep with other arguments or parameters; rerun with those, or discard it (--restart)"
+    )]
+    Mismatch {
+        /// The journal file.
+        path: PathBuf,
+    },
+    /// A journal line could not be read back.
+    #[error("journal {path}, line {line}: {message}")]
+    Corrupt {
+        /// The journal file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+const MAGIC: &str = "hunting-sweep-journal v1";
+
+/// FNV-1a, 64 bits: the journal fingerprint of a configuration identity.
+fn fnv1a(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// An append-only record of finished speeds (module docs).
+#[derive(Debug)]
+pub struct Journal<const N: usize> {
+    path: PathBuf,
+    file: Mutex<File>,
+    durable: bool,
+    loaded: Vec<SpeedResult<N>>,
+}
+
+impl<const N: usize> Journal<N> {
+    /// Opens the journal at `path` for a sweep whose results depend on `identity` (the
+    /// configuration's [`SweepConfig::identity`] plus whatever else matters, e.g. the model
+    /// parameters). An existing journal of the same identity is read back (a last line cut
+    /// short is dropped); `restart` discards any existing journal. With `durable`, every line
+    /// is `fsync`ed (survives a power cut, not only a killed process).
+    ///
+    /// # Errors
+    /// The file cannot be created, read or written; it belongs to another identity; a line
+    /// other than the last cannot be read back.
+    pub fn open(
+        path: impl AsRef<Path>,
+        identity: &str,
+        restart: bool,
+        durable: bool,
+    ) -> Result<Self, SweepError> {
+        let path = path.as_ref().to_path_buf();
+        let io = |action: &'static str| {
+            let p = path.clone();
+            move |source| SweepError::Io {
+                path: p,
+                action,
+                source,
+            }
+        };
+        let header = format!(
+            "{MAGIC} {:016x}\n# {}\n",
+            fnv1a(identity),
+            identity.replace('\n', " ")
+        );
+        if restart || !path.exists() {
+            let mut f = File::create(&path).map_err(io(
+                "cannot create (does the folder exist and is it writable?)",
+            ))?;
+            f.write_all(header.as_bytes()).map_err(io("cannot write"))?;
+            if durable {
+                f.sync_data().map_err(io("cannot sync"))?;
+            }
+            return Ok(Self {
+                path,
+                file: Mutex::new(f),
+                durable,
+                loaded: Vec::new(),
+            });
+        }
+        let mut f = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(&path)
+            .map_err(io("cannot open for resuming"))?;
+        let mut text = String::new();
+        f.read_to_string(&mut text).map_err(io("cannot read"))?;
+        let expected_first = header.lines().next().unwrap_or_default();
+        let mut lines = text.split_inclusive('\n');
+        match lines.next() {
+            Some(l) if l.trim_end() == expected_first => {}
+            Some(l) if l.starts_with(MAGIC) => return Err(SweepError::Mismatch { path }),
+            _ => {
+                return Err(SweepError::Corrupt {
+                    path,
+                    line: 1,
+                    message: "not a sweep journal (bad header)".into(),
+                });
+            }
+        }
+        let mut offset = text.find('\n').map_or(text.len(), |i| i + 1);
+        let mut loaded: Vec<SpeedResult<N>> = Vec::new();
+        let mut keep = offset;
+        let mut bad: Option<(usize, String)> = None;
+        for (k, line) in lines.enumerate() {
+            let lineno = k + 2;
+            let start = offset;
+            offset += line.len();
+            if let Some((l, m)) = bad.take() {
+                // A bad line followed by more lines is corruption, not a cut-short last line.
+                return Err(SweepError::Corrupt {
+                    path,
+                    line: l,
+                    message: m,
+                });
+            }
+            if line.starts_with('#') {
+                keep = offset;
+                continue;
+            }
+            match parse_line::<N>(line) {
+                Ok(mut r) => {
+                    if !loaded
+                        .iter()
+                        .any(|o| o.pass == r.pass && o.index == r.index)
+                    {
+                        r.attractor = None;
+                        loaded.push(r);
+                    }
+                    keep = offset;
+                }
+                Err(m) => {
+                    bad = Some((lineno, m));
+                    keep = start;
+                }
+            }
+        }
+        // Drop a cut-short last line, then append after the last good one.
+        f.set_len(keep as u64)
+            .map_err(io("cannot truncate a cut-short last line"))?;
+        f.seek(SeekFrom::End(0)).map_err(io("cannot seek"))?;
+        Ok(Self {
+            path,
+            file: Mutex::new(f),
+            durable,
+            loaded,
+        })
+    }
+
+    /// The journal's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Results read back when the journal was opened.
+    pub fn loaded(&self) -> &[SpeedResult<N>] {
+        &self.loaded
+    }
+
+    fn find(&self, pass: Pass, index: usize) -> Option<&SpeedResult<N>> {
+        self.loaded
+            .iter()
+            .find(|r| r.pass == pass && r.index == index)
+    }
+
+    /// Appends one finished speed.
+    fn append(&self, r: &SpeedResult<N>) -> Result<(), SweepError> {
+        let line = format_line(r);
+        let mut f = self.file.lock().unwrap_or_else(|e| e.into_inner());
+        let io = |action: &'static str| {
+            let p = self.path.clone();
+            move |source| SweepError::Io {
+                path: p,
+                action,
+                source,
+            }
+        };
+        f.write_all(line.as_bytes()).map_err(io("cannot append"))?;
+        if self.durable {
+            f.sync_data().map_err(io("cannot sync"))?;
+        }
+        Ok(())
+    }
+
+    /// Deletes the journal file (after the final outputs have been written).
+    ///
+    /// # Errors
+    /// The file cannot be removed.
+    pub fn remove(self) -> Result<(), SweepError> {
+        let Journal { path, file, .. } = self;
+        drop(file);
+        std::fs::remove_file(&path).map_err(|source| SweepError::Io {
+            path,
+            action: "cannot remove after completion",
+            source,
+        })
+    }
+}
+
+/// One journal line: `S pass index speed stop t_final final[N] count {ext t x[N] word}* E`,
+/// or `F pass index speed message`.
+fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
+    let mut s = String::with_capacity(64 + r.returns().len() * (N + 2) * 24);
+    match &r.outcome {
+        SpeedOutcome::Done {
+            returns,
+            stop,
+            final_state,
+            t_final,
+        } => {
+            let stop = match stop {
+                ReturnStop::Complete => 'c',
+                ReturnStop::NoReturn { .. } => 'g',
+            };
+            let _ = write!(
+                s,
+                "S {} {} {:e} {stop} {:e}",
+                r.pass.name(),
+                r.index,
+                r.speed,
+                t_final
+            );
+            for v in final_state {
+                let _ = write!(s, " {v:e}");
+            }
+            let _ = write!(s, " {}", returns.len());
+            for q in returns {
+                let _ = write!(s, " {} {:e}", q.extremum.name(), q.t);
+                for v in &q.x {
+                    let _ = write!(s, " {v:e}");
+                }
+                let _ = write!(s, " {}", q.contacts);
+            }
+            s.push_str(" E\n");
+        }
+        SpeedOutcome::Failed { message } => {
+            let msg: String = message
+                .chars()
+                .map(|c| if c == '\n' || c == '\r' { ' ' } else { c })
+                .collect();
+            let _ = writeln!(s, "F {} {} {:e} {msg} E", r.pass.name(), r.index, r.speed);
+        }
+    }
+    s
+}
+
+fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
+    let Some(body) = line.strip_suffix('\n') else {
+        return Err("cut short (no line end)".into());
+    };
+    let Some(body) = body.strip_suffix(" E") else {
+        return Err("cut short (no end marker)".into());
+    };
+    let mut tok = body.split(' ');
+    let mut next = |what: &str| tok.next().ok_or_else(|| format!("missing {what}"));
+    let kind = next("record kind")?;
+    let pass = Pass::parse(next("pass")?).ok_or("bad pass")?;
+    let index: usize = next("index")?.parse().map_err(|_| "bad index")?;
+    let speed: f64 = next("speed")?.parse().map_err(|_| "bad speed")?;
+    let num = |s: &str| s.parse::<f64>().map_err(|_| format!("bad number '{s}'"));
+    let outcome = match kind {
+        "F" => {
+            let rest: Vec<&str> = tok.collect();
+            SpeedOutcome::Failed {
+                message: rest.join(" "),
+            }
+        }
+        "S" => {
+            let stop = next("stop")?;
+            let t_final = num(next("t_final")?)?;
+            let stop = match stop {
+                "c" => ReturnStop::Complete,
+                "g" => ReturnStop::NoReturn { t: t_final },
+                _ => return Err("bad stop".into()),
+            };
+            let mut final_state = [0.0; N];
+            for v in &mut final_state {
+                *v = num(next("final state")?)?;
+            }
+            let count: usize = next("count")?.parse().map_err(|_| "bad count")?;
+            let mut returns = Vec::with_capacity(count);
+            let mut counts = [0usize; 2];
+            for _ in 0..count {
+                let ext = Extremum::parse(next("extremum")?).ok_or("bad extremum")?;
+                let t = num(next("time")?)?;
+                let mut x = [0.0; N];
+                for v in &mut x {
+                    *v = num(next("state")?)?;
+                }
+                let contacts: ContactWord = next("word")?.parse()?;
+                let k = usize::from(ext == Extremum::Minimum);
+                returns.push(Return {
+                    index: counts[k],
+                    extremum: ext,
+                    t,
+                    x,
+                    contacts,
+                });
+                counts[k] += 1;
+            }
+            if tok.next().is_some() {
+                return Err("trailing data".into());
+            }
+            SpeedOutcome::Done {
+                returns,
+                stop,
+                final_state,
+                t_final,
+            }
+        }
+        _ => return Err(format!("unknown record kind '{kind}'")),
+    };
+    Ok(SpeedResult {
+        pass,
+        index,
+        speed,
+        outcome,
+        attractor: None,
+    })
+}
+
+/// Integrates one speed from `x0` with the given transient.
+fn run_speed<S, const N: usize>(
+    model: &S,
+    cfg: &SweepConfig<N>,
+    pass: Pass,
+    index: usize,
+    x0: [f64; N],
+    transient: f64,
+) -> SpeedResult<N>
+where
+    S: System<N> + Parametric + Symmetry<N> + Clone,
+{
+    let speed = cfg.grid.value(index);
+    let mut m = model.clone();
+    let outcome = match m.set(cfg.parameter, speed) {
+        Err(e) => SpeedOutcome::Failed {
+            message: e.to_string(),
+        },
+        Ok(()) => {
+            let ro = ReturnOptions {
+                transient,
+                minima: true,
+                ..cfg.returns
+            };
+            match poincare_section(&m, x0, cfg.method, cfg.opts, &ro, &cfg.rule) {
+                Ok(sec) => SpeedOutcome::Done {
+                    returns: sec.returns,
+                    stop: sec.run.stop,
+                    final_state: sec.run.final_state,
+                    t_final: sec.run.t_final,
+                },
+                Err(e) => SpeedOutcome::Failed {
+                    message: e.to_string(),
+                },
+            }
+        }
+    };
+    let mut r = SpeedResult {
+        pass,
+        index,
+        speed,
+        outcome,
+        attractor: None,
+    };
+    r.attractor = classify_result(model, &r, &cfg.classify);
+    r
+}
+
+fn classify_result<Sym: Symmetry<N>, const N: usize>(
+    sym: &Sym,
+    r: &SpeedResult<N>,
+    opts: &ClassifyOptions,
+) -> Option<Attractor> {
+    match &r.outcome {
+        SpeedOutcome::Done { returns, .. } => Some(classify(sym, returns, opts)),
+        SpeedOutcome::Failed { .. } => None,
+    }
+}
+
+/// Runs the sweep of `cfg` over copies of `model` on the current rayon pool (install a pool
+/// to choose the thread count), skipping the speeds found in `journal` and appending the new
+/// ones to it. `progress` is called after each finished speed (from worker threads);
+/// returning `ControlFlow::Break(())` stops the sweep after the speeds in flight (the outcome
+/// then says `complete: false`).
+///
+/// # Errors
+/// An invalid configuration, a journal that cannot be written. A failed integration at one
+/// speed is a result ([`SpeedOutcome::Failed`]), not an error.
+pub fn sweep<S, P, const N: usize>(
+    model: &S,
+    cfg: &SweepConfig<N>,
+    journal: Option<&Journal<N>>,
+    progress: P,
+) -> Result<SweepOutcome<N>, SweepError>
+where
+    S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
+    P: Fn(&Progress) -> ControlFlow<()> + Sync,
+{
+    cfg.validate()?;
+    // The model must accept the parameter name before any work starts.
+    model
+        .clone()
+        .set(cfg.parameter, cfg.grid.value(0))
+        .map_err(AnalysisError::from)?;
+    let total = cfg.total();
+    let units = cfg.units();
+    let resumed = journal.map_or(0, |j| {
+        units
+            .iter()
+            .flat_map(|(p, idx)| idx.iter().map(move |&i| (*p, i)))
+            .filter(|&(p, i)| j.find(p, i).is_some())
+            .count()
+    });
+    let done = AtomicUsize::new(resumed);
+    let computed = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let failure: Mutex<Option<SweepError>> = Mutex::new(None);
+
+    let per_unit: Vec<Vec<SpeedResult<N>>> = units
+        .par_iter()
+        .map(|(pass, indices)| {
+            let mut out = Vec::with_capacity(indices.len());
+            let mut x0 = cfg.x0;
+            let mut transient = match cfg.mode {
+                SweepMode::Follow => cfg.warmup,
+                SweepMode::Fresh => cfg.returns.transient,
+            };
+            for &i in indices {
+                let r = if let Some(old) = journal.and_then(|j| j.find(*pass, i)) {
+                    let mut r = old.clone();
+                    r.attractor = classify_result(model, &r, &cfg.classify);
+                    r
+                } else {
+                    if stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let r = run_speed(model, cfg, *pass, i, x0, transient);
+                    if let Some(j) = journal
+                        && let Err(e) = j.append(&r)
+                    {
+                        stop.store(true, Ordering::Relaxed);
+                        let mut f = failure.lock().unwrap_or_else(|e| e.into_inner());
+                        f.get_or_insert(e);
+                        break;
+                    }
+                    computed.fetch_add(1, Ordering::Relaxed);
+                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    let flow = progress(&Progress {
+                        done: d,
+                        total,
+                        speed: r.speed,
+                        pass: *pass,
+                    });
+                    if flow.is_break() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                    r
+                };
+                match (&r.outcome, cfg.mode) {
+                    (SpeedOutcome::Done { final_state, .. }, SweepMode::Follow) => {
+                        x0 = *final_state;
+                        transient = cfg.returns.transient;
+                    }
+                    (SpeedOutcome::Failed { .. }, SweepMode::Follow) => {
+                        x0 = cfg.x0;
+                        transient = cfg.warmup;
+                    }
+                    _ => {}
+                }
+                out.push(r);
+            }
+            out
+        })
+        .collect();
+    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    let results: Vec<SpeedResult<N>> = per_unit.into_iter().flatten().collect();
+    let complete = results.len() == total;
+    Ok(SweepOutcome {
+        results,
+        complete,
+        computed: computed.into_inner(),
+        resumed,
+    })
+}
+
+/// Runs `f` on a rayon pool of `threads` worker threads (0: one per core) and returns its
+/// value with the number of threads used: the way to choose the parallelism of [`sweep`].
+///
+/// # Errors
+/// The pool cannot be started.
+pub fn on_threads<T: Send, F: FnOnce() -> T + Send>(
+    threads: usize,
+    f: F,
+) -> Result<(T, usize), AnalysisError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            AnalysisError::InvalidInput(format!("cannot start {threads} worker threads: {e}"))
+        })?;
+    let n = pool.current_num_threads();
+    Ok((pool.install(f), n))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,266 @@
+//! Tests of the sweep: grid, journal format, determinism across thread counts, resuming.
+
+use super::*;
+use hunting_models::{Params, Wheelset};
+
+fn model() -> Wheelset {
+    Wheelset::new(Params::default()).unwrap()
+}
+
+/// A small follow-mode sweep over the asymmetric/symmetric periodic range 10.3-10.7 m/s.
+fn config(directions: Directions, mode: SweepMode) -> SweepConfig<4> {
+    SweepConfig {
+        parameter: "V",
+        grid: SpeedGrid::new(10.3, 10.7, 6).unwrap(),
+        directions,
+        mode,
+        x0: [0.001, 0.0, 0.0, 0.0],
+        returns: ReturnOptions::paper(60.0, 12),
+        warmup: 150.0,
+        chunk_len: 2,
+        method: MethodKind::Verner65,
+        opts: Options::with_tol(1e-9, 1e-12),
+        rule: ContactRule::flanges(),
+        classify: ClassifyOptions::default(),
+    }
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hunting-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn go(cfg: &SweepConfig<4>, journal: Option<&Journal<4>>) -> SweepOutcome<4> {
+    sweep(&model(), cfg, journal, |_| ControlFlow::Continue(())).unwrap()
+}
+
+#[test]
+fn grid_checks_and_end_points() {
+    let g = SpeedGrid::new(10.0, 10.7, 1400).unwrap();
+    assert_eq!(g.value(0), 10.0);
+    assert_eq!(g.value(1399), 10.7);
+    assert!((g.value(700) - (10.0 + 0.7 * 700.0 / 1399.0)).abs() < 1e-14);
+    for (a, b, n, what) in [
+        (10.0, 10.0, 5, "empty"),
+        (10.7, 10.0, 5, "reversed"),
+        (10.0, 10.7, 0, "at least 1"),
+        (f64::NAN, 10.7, 5, "not finite"),
+    ] {
+        let e = SpeedGrid::new(a, b, n).unwrap_err().to_string();
+        assert!(e.contains(what), "{e}");
+    }
+}
+
+#[test]
+fn passes_and_units() {
+    let c = config(Directions::Both, SweepMode::Follow);
+    assert_eq!(c.passes(), vec![Pass::Up, Pass::Down]);
+    assert_eq!(c.order(Pass::Down), vec![5, 4, 3, 2, 1, 0]);
+    let u = c.units();
+    assert_eq!(u.len(), 6);
+    assert_eq!(u[3], (Pass::Down, vec![5, 4]));
+    let f = config(Directions::Both, SweepMode::Fresh);
+    assert_eq!(f.passes(), vec![Pass::Fresh]);
+    assert_eq!(f.units().len(), 6);
+    let one = SweepConfig {
+        chunk_len: 0,
+        ..config(Directions::Up, SweepMode::Follow)
+    };
+    assert_eq!(one.units(), vec![(Pass::Up, (0..6).collect())]);
+}
+
+#[test]
+fn journal_lines_round_trip_exactly() {
+    let cfg = config(Directions::Up, SweepMode::Follow);
+    let out = go(
+        &SweepConfig {
+            grid: SpeedGrid::new(10.3, 10.31, 2).unwrap(),
+            ..cfg
+        },
+        None,
+    );
+    let mut samples = out.results.clone();
+    samples.push(SpeedResult {
+        pass: Pass::Down,
+        index: 7,
+        speed: 1.0 / 3.0,
+        outcome: SpeedOutcome::Failed {
+            message: "maximum number of steps (5)\nreached".into(),
+        },
+        attractor: None,
+    });
+    samples.push(SpeedResult {
+        pass: Pass::Fresh,
+        index: 0,
+        speed: 5.0,
+        outcome: SpeedOutcome::Done {
+            returns: Vec::new(),
+            stop: ReturnStop::NoReturn { t: 160.25 },
+            final_state: [1e-300, -0.0, f64::MIN_POSITIVE, 3.0],
+            t_final: 160.25,
+        },
+        attractor: None,
+    });
+    for r in &samples {
+        let line = format_line(r);
+        let back = parse_line::<4>(&line).unwrap();
+        let mut expect = r.clone();
+        expect.attractor = None;
+        if let SpeedOutcome::Failed { message } = &mut expect.outcome {
+            *message = message.replace('\n', " ");
+        }
+        assert_eq!(back, expect, "{line}");
+        // Bitwise, not only ==: -0.0 and the subnormal survive.
+        if let (
+            SpeedOutcome::Done { final_state: a, .. },
+            SpeedOutcome::Done { final_state: b, .. },
+        ) = (&back.outcome, &expect.outcome)
+        {
+            assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()));
+        }
+        assert!(parse_line::<4>(&line[..line.len() - 3]).is_err());
+    }
+}
+
+/// The same sweep on one and on two worker threads gives identical results (module docs:
+/// the work units depend on the configuration only).
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let cfg = config(Directions::Both, SweepMode::Follow);
+    let (one, n1) = on_threads(1, || go(&cfg, None)).unwrap();
+    let (two, n2) = on_threads(2, || go(&cfg, None)).unwrap();
+    assert_eq!((n1, n2), (1, 2));
+    assert!(one.complete && two.complete);
+    assert_eq!(one.results.len(), 12);
+    assert_eq!(one, two);
+    // The order is up in increasing speed, then down in decreasing speed.
+    let speeds: Vec<(Pass, usize)> = one.results.iter().map(|r| (r.pass, r.index)).collect();
+    assert_eq!(speeds[0], (Pass::Up, 0));
+    assert_eq!(speeds[6], (Pass::Down, 5));
+    assert_eq!(speeds[11], (Pass::Down, 0));
+    // Every speed recorded its maxima and was classified.
+    for r in &one.results {
+        let m = r
+            .returns()
+            .iter()
+            .filter(|q| q.extremum == Extremum::Maximum)
+            .count();
+        assert_eq!(m, 12, "{}", r.speed);
+        assert!(r.attractor.is_some());
+    }
+}
+
+/// In follow mode the second speed of a chunk starts where the first ended: rerunning it as a
+/// fresh speed from that state reproduces it.
+#[test]
+fn follow_mode_starts_from_the_previous_attractor() {
+    let cfg = config(Directions::Up, SweepMode::Follow);
+    let out = go(&cfg, None);
+    let SpeedOutcome::Done { final_state, .. } = &out.results[0].outcome else {
+        panic!("first speed failed");
+    };
+    let again = run_speed(
+        &model(),
+        &cfg,
+        Pass::Up,
+        1,
+        *final_state,
+        cfg.returns.transient,
+    );
+    assert_eq!(again, out.results[1]);
+}
+
+/// A sweep stopped after a few speeds, with a line cut short by the "kill", resumes from its
+/// journal and ends with exactly the results of an uninterrupted run.
+#[test]
+fn interrupted_sweep_resumes_to_the_same_results() {
+    let dir = scratch("resume");
+    let path = dir.join("s.journal");
+    for mode in [SweepMode::Follow, SweepMode::Fresh] {
+        let cfg = config(Directions::Both, mode);
+        let id = cfg.identity();
+        let full = go(&cfg, None);
+        {
+            let j = Journal::<4>::open(&path, &id, true, true).unwrap();
+            let stopped = on_threads(2, || {
+                sweep(&model(), &cfg, Some(&j), |p| {
+                    if p.done >= 3 {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                })
+            })
+            .unwrap()
+            .0
+            .unwrap();
+            assert!(!stopped.complete);
+            assert!(stopped.computed >= 3 && stopped.computed < full.results.len());
+        }
+        // A line cut short, as a kill during the write would leave it.
+        let mut f = OpenOptions::new().append(true).open(&path).unwrap();
+        f.write_all(b"S up 4 1.05e1 c 6.1e1 0.001 0").unwrap();
+        drop(f);
+        let j = Journal::<4>::open(&path, &id, false, true).unwrap();
+        let before = j.loaded().len();
+        assert!(before >= 3);
+        let resumed = on_threads(2, || go(&cfg, Some(&j))).unwrap().0;
+        assert!(resumed.complete);
+        assert_eq!(resumed.resumed, before);
+        assert_eq!(resumed.computed, full.results.len() - before);
+        assert_eq!(resumed.results, full.results, "{mode:?}");
+        // Everything is in the journal now; a third run computes nothing.
+        drop(j);
+        let j = Journal::<4>::open(&path, &id, false, false).unwrap();
+        assert_eq!(j.loaded().len(), full.results.len());
+        let third = go(&cfg, Some(&j));
+        assert_eq!((third.computed, third.resumed), (0, full.results.len()));
+        assert_eq!(third.results, full.results);
+        j.remove().unwrap();
+        assert!(!path.exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn journal_of_another_configuration_is_refused() {
+    let dir = scratch("mismatch");
+    let path = dir.join("s.journal");
+    let cfg = config(Directions::Up, SweepMode::Follow);
+    drop(Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap());
+    let other = SweepConfig {
+        warmup: 151.0,
+        ..cfg.clone()
+    };
+    let e = Journal::<4>::open(&path, &other.identity(), false, false).unwrap_err();
+    assert!(matches!(e, SweepError::Mismatch { .. }), "{e}");
+    assert!(Journal::<4>::open(&path, &other.identity(), true, false).is_ok());
+    // A corrupt line in the middle is an error, not silently dropped.
+    std::fs::write(
+        &path,
+        format!(
+            "{MAGIC} {:016x}\n# x\nS garbage\nF up 0 1e1 boom E\n",
+            fnv1a(&cfg.identity())
+        ),
+    )
+    .unwrap();
+    let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
+    assert!(matches!(e, SweepError::Corrupt { line: 3, .. }), "{e}");
+    let missing = dir.join("no-such-folder").join("s.journal");
+    let e = Journal::<4>::open(&missing, &cfg.identity(), false, false).unwrap_err();
+    assert!(e.to_string().contains("cannot create"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An unknown parameter name is an error before any work.
+#[test]
+fn unknown_parameter_is_an_error() {
+    let cfg = SweepConfig {
+        parameter: "speed",
+        ..config(Directions::Up, SweepMode::Fresh)
+    };
+    let e = sweep(&model(), &cfg, None, |_| ControlFlow::Continue(())).unwrap_err();
+    assert!(e.to_string().contains("speed"), "{e}");
+}

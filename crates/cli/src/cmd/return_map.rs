@@ -1,0 +1,209 @@
+//! `hunting return-map`: the first return map of x1 on the section x2 = 0 (x1 at maximum n
+//! against x1 at maximum n + 1), the paper's figure 14 (V = 10.125 m/s), with the flange
+//! contacts between the two returns as a symbol and the interval I1..I5 of figure 14 where the
+//! symbol defines one (see `hunting_analysis::section`).
+//!
+//! Columns `x1_n,x1_next,contacts,interval,n,t_n`. The summary prints the points per interval
+//! and the observed transitions between intervals next to the paper's transition matrix A
+//! (section 6).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::attractor::{ClassifyOptions, classify};
+use hunting_analysis::section::{
+    ContactRule, ReturnOptions, interval_transitions, poincare_section, return_map,
+};
+use hunting_ode::{MethodKind, Options};
+use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
+use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
+use serde_json::json;
+
+use super::simulate::parse_method;
+use super::sweep::{check_plot_path, check_writable, non_negative};
+use crate::model_args::{ModelArgs, parse_state, positive};
+
+/// The transition matrix A of section 6 of the paper (rows and columns I1..I5).
+pub const PAPER_A: [[u8; 5]; 5] = [
+    [0, 0, 0, 0, 1],
+    [0, 0, 0, 1, 1],
+    [1, 1, 1, 0, 0],
+    [1, 1, 1, 1, 1],
+    [0, 0, 1, 1, 1],
+];
+
+/// Arguments of `hunting return-map`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Speed V [m/s].
+    #[arg(long, value_parser = positive)]
+    speed: f64,
+    /// Number of pairs (x1_n, x1_next).
+    #[arg(long, default_value_t = 2000)]
+    points: usize,
+    /// Transient integrated before recording [s].
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
+    transient: f64,
+    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
+    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
+    x0: [f64; 4],
+    /// Integration method.
+    #[arg(long, default_value = "verner65", value_parser = parse_method)]
+    method: MethodKind,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    rtol: f64,
+    /// Absolute tolerance [state units].
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
+    atol: f64,
+    /// Maximum number of step attempts.
+    #[arg(long, default_value_t = 200_000_000)]
+    max_steps: u64,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Plot (.png or .svg), points coloured by interval.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    if a.points == 0 {
+        bail!("--points must be at least 1");
+    }
+    check_writable(&a.out)?;
+    if let Some(p) = &a.plot {
+        check_plot_path(p)?;
+        check_writable(p)?;
+    }
+    let model = a.model.model(Some(a.speed))?;
+    let params = *model.params();
+    let opts = Options {
+        max_steps: a.max_steps,
+        ..Options::with_tol(a.rtol, a.atol)
+    };
+    let ro = ReturnOptions {
+        minima: true,
+        ..ReturnOptions::paper(a.transient, a.points + 1)
+    };
+    let start = Instant::now();
+    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
+        .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
+    let wall = start.elapsed().as_secs_f64();
+    let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
+    let pairs = return_map(&sec, 0);
+    let interval = |p: &hunting_analysis::section::ReturnPair| {
+        if p.x_n > 0.0 {
+            p.contacts.paper_interval(b'R', b'L')
+        } else {
+            None
+        }
+    };
+    let rows = pairs.iter().map(|p| {
+        vec![
+            Cell::Num(p.x_n),
+            Cell::Num(p.x_next),
+            Cell::Text(p.contacts.to_string()),
+            Cell::Text(interval(p).map(|i| format!("I{i}")).unwrap_or_default()),
+            Cell::from(p.n),
+            Cell::Num(p.t_n),
+        ]
+    });
+    let n = csv_table(
+        &a.out,
+        &["x1_n", "x1_next", "contacts", "interval", "n", "t_n"],
+        rows,
+    )?;
+    let observed = interval_transitions(&pairs, b'R', b'L');
+    let mut per = [0usize; 6];
+    for p in &pairs {
+        per[interval(p).map_or(0, |i| i as usize)] += 1;
+    }
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let mut prov = Provenance::new(command);
+    prov.parameters = serde_json::to_value(params)?;
+    prov.method = format!(
+        "{} with event-located flange kinks; returns: x2 = 0 from + to - (x1 maxima); symbols: flange contacts start.middle.end between returns",
+        a.method
+    );
+    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
+    prov.extra = json!({"transient_s": a.transient, "x0": a.x0, "stats": sec.run.stats,
+        "wall_time_s": wall, "attractor": attractor, "points_per_interval":
+        {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
+        "observed_transitions": observed, "paper_transition_matrix": PAPER_A});
+    provenance_sidecar(&a.out, &prov)?;
+
+    if let Some(p) = &a.plot {
+        let mut series = Vec::new();
+        for i in 1..=5u8 {
+            let pts: Vec<(f64, f64)> = pairs
+                .iter()
+                .filter(|q| interval(q) == Some(i))
+                .map(|q| (q.x_n, q.x_next))
+                .collect();
+            if !pts.is_empty() {
+                series.push(
+                    Series::new(format!("I{i}"), pts)
+                        .colour(Colour::Palette(i as usize))
+                        .marker(Marker::Dot(2)),
+                );
+            }
+        }
+        let other: Vec<(f64, f64)> = pairs
+            .iter()
+            .filter(|q| interval(q).is_none())
+            .map(|q| (q.x_n, q.x_next))
+            .collect();
+        if !other.is_empty() {
+            series.push(
+                Series::new("other contact sequence", other)
+                    .colour(Colour::Palette(0))
+                    .marker(Marker::Dot(1)),
+            );
+        }
+        let d = params.delta;
+        let plot = ScatterPlot {
+            title: format!("First return map of x₁ at x₂ = 0, V = {} m/s", a.speed),
+            x_label: "x₁ at return n [m]".into(),
+            y_label: "x₁ at return n + 1 [m]".into(),
+            series,
+            diagonal: true,
+            vlines: vec![(d, "δ".into())],
+            hlines: vec![(d, "δ".into())],
+            legend: Legend::LowerRight,
+            ..ScatterPlot::default()
+        };
+        scatter(p, &plot)?;
+        provenance_sidecar(p, &prov)?;
+    }
+    println!(
+        "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
+        a.speed,
+        pairs.len(),
+        a.transient,
+        attractor.name(),
+        wall
+    );
+    println!(
+        "points per interval: I1 {}, I2 {}, I3 {}, I4 {}, I5 {}, other {}",
+        per[1], per[2], per[3], per[4], per[5], per[0]
+    );
+    println!("observed transitions (rows: from I1..I5; paper's A in brackets):");
+    for (i, row) in observed.iter().enumerate() {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(PAPER_A[i])
+            .map(|(c, p)| format!("{c:>6} [{p}]"))
+            .collect();
+        println!("  I{}: {}", i + 1, cells.join(" "));
+    }
+    println!("wrote {} ({n} pairs)", a.out.display());
+    if let Some(p) = &a.plot {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}

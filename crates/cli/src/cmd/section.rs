@@ -1,0 +1,210 @@
+//! `hunting section`: the Poincare section x2 = 0 of the attractor at one speed, the paper's
+//! figures 11 (V = 37 m/s) and 12 (V = 45 m/s).
+//!
+//! Both crossing directions are recorded and marked: `max` (x2 from positive to negative, x1
+//! at a maximum: the paper's upper part, figures 11a, 12a) and `min` (the lower part, 11b,
+//! 12b). Columns `x1,x3,x4,direction,t,n,contacts` (`contacts`: the flange contacts since the
+//! previous return of the same kind, see `hunting_analysis::section`). The plot shows x1
+//! against x3 (or x4) for both parts, with the flange positions x1 = +-delta marked; with
+//! `--mirror` the lower part is drawn reflected by the symmetry x -> -x, so that an asymmetric
+//! attractor shows as two sets that do not coincide.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::attractor::{ClassifyOptions, classify};
+use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions, poincare_section};
+use hunting_ode::{MethodKind, Options};
+use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
+use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
+use serde_json::json;
+
+use super::simulate::parse_method;
+use super::sweep::{check_plot_path, check_writable, non_negative};
+use crate::model_args::{ModelArgs, parse_state, positive};
+
+/// Arguments of `hunting section`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Speed V [m/s].
+    #[arg(long, value_parser = positive)]
+    speed: f64,
+    /// Number of maxima to record (the minima in between are recorded too).
+    #[arg(long, default_value_t = 2000)]
+    points: usize,
+    /// Transient integrated before recording [s].
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
+    transient: f64,
+    /// Which crossings to keep: max (upper part), min (lower part) or both.
+    #[arg(long, default_value = "both", value_parser = ["max", "min", "both"])]
+    parts: String,
+    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
+    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
+    x0: [f64; 4],
+    /// Integration method.
+    #[arg(long, default_value = "verner65", value_parser = parse_method)]
+    method: MethodKind,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    rtol: f64,
+    /// Absolute tolerance [state units].
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
+    atol: f64,
+    /// Maximum number of step attempts.
+    #[arg(long, default_value_t = 200_000_000)]
+    max_steps: u64,
+    /// Output CSV.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Plot (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Vertical axis of the plot: x3 (yaw angle) or x4 (yaw rate).
+    #[arg(long, default_value = "x3", value_parser = ["x3", "x4"])]
+    y: String,
+    /// Draw the lower part reflected by x -> -x (shows the asymmetry).
+    #[arg(long)]
+    mirror: bool,
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    if a.points == 0 {
+        bail!("--points must be at least 1");
+    }
+    check_writable(&a.out)?;
+    if let Some(p) = &a.plot {
+        check_plot_path(p)?;
+        check_writable(p)?;
+    }
+    let model = a.model.model(Some(a.speed))?;
+    let params = *model.params();
+    let opts = Options {
+        max_steps: a.max_steps,
+        ..Options::with_tol(a.rtol, a.atol)
+    };
+    let ro = ReturnOptions {
+        minima: true,
+        ..ReturnOptions::paper(a.transient, a.points)
+    };
+    let start = Instant::now();
+    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
+        .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
+    let wall = start.elapsed().as_secs_f64();
+    let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
+    let keep = |e: Extremum| match a.parts.as_str() {
+        "max" => e == Extremum::Maximum,
+        "min" => e == Extremum::Minimum,
+        _ => true,
+    };
+    let rows = sec.returns.iter().filter(|r| keep(r.extremum)).map(|r| {
+        vec![
+            Cell::Num(r.x[0]),
+            Cell::Num(r.x[2]),
+            Cell::Num(r.x[3]),
+            Cell::from(r.extremum.name()),
+            Cell::Num(r.t),
+            Cell::from(r.index),
+            Cell::Text(r.contacts.to_string()),
+        ]
+    });
+    let n = csv_table(
+        &a.out,
+        &["x1", "x3", "x4", "direction", "t", "n", "contacts"],
+        rows,
+    )?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let mut prov = Provenance::new(command);
+    prov.parameters = serde_json::to_value(params)?;
+    prov.method = format!(
+        "{} with event-located flange kinks; section x2 = 0 located on the dense output; max: x2 from + to - (upper part), min: x2 from - to + (lower part)",
+        a.method
+    );
+    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
+    prov.extra = json!({"transient_s": a.transient, "x0": a.x0, "maxima": sec.run.maxima,
+        "minima": sec.run.minima, "stats": sec.run.stats, "wall_time_s": wall,
+        "attractor": attractor, "stop": sec.run.stop});
+    provenance_sidecar(&a.out, &prov)?;
+
+    if let Some(p) = &a.plot {
+        let yi = if a.y == "x4" { 3 } else { 2 };
+        let mut series = Vec::new();
+        for (ext, label, colour) in [
+            (
+                Extremum::Maximum,
+                "upper part: x₁ maxima",
+                Colour::Palette(2),
+            ),
+            (
+                Extremum::Minimum,
+                if a.mirror {
+                    "lower part reflected (x → −x)"
+                } else {
+                    "lower part: x₁ minima"
+                },
+                Colour::Palette(1),
+            ),
+        ] {
+            if !keep(ext) {
+                continue;
+            }
+            let sign = if a.mirror && ext == Extremum::Minimum {
+                -1.0
+            } else {
+                1.0
+            };
+            let pts: Vec<(f64, f64)> = sec
+                .of(ext)
+                .map(|r| (sign * r.x[0], sign * r.x[yi]))
+                .collect();
+            series.push(
+                Series::new(label, pts)
+                    .colour(colour)
+                    .marker(Marker::Dot(1)),
+            );
+        }
+        let d = params.delta;
+        let mut vlines = vec![(d, "x₁ = δ".to_string())];
+        if keep(Extremum::Minimum) && !a.mirror && keep(Extremum::Maximum) {
+            vlines.push((-d, "x₁ = −δ".to_string()));
+        } else if keep(Extremum::Minimum) && !a.mirror {
+            vlines = vec![(-d, "x₁ = −δ".to_string())];
+        }
+        let plot = ScatterPlot {
+            title: format!(
+                "Poincaré section x₂ = 0, V = {} m/s ({})",
+                a.speed,
+                attractor.name()
+            ),
+            x_label: "lateral displacement x₁ [m]".into(),
+            y_label: if yi == 3 {
+                "yaw rate x₄ [rad/s]".into()
+            } else {
+                "yaw angle x₃ [rad]".into()
+            },
+            series,
+            vlines,
+            legend: Legend::LowerRight,
+            ..ScatterPlot::default()
+        };
+        scatter(p, &plot)?;
+        provenance_sidecar(p, &prov)?;
+    }
+    println!(
+        "V = {} m/s: {} maxima and {} minima after {} s ({}), {:.2} s wall",
+        a.speed,
+        sec.run.maxima,
+        sec.run.minima,
+        a.transient,
+        attractor.name(),
+        wall
+    );
+    println!("wrote {} ({n} points)", a.out.display());
+    if let Some(p) = &a.plot {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,563 @@
+//! `hunting sweep`: brute-force amplitude (bifurcation) diagrams, the paper's figures 3, 4, 7,
+//! 8, 9 and 13: for each speed of a grid, the maxima of x1 on the section x2 = 0 after a
+//! transient, with the flange contacts between returns and a classification of the attractor.
+//!
+//! Writes the returns (`speed,x1,x3,x4,t,direction,return,extremum,contacts`, one row per
+//! recorded return), the per-speed classification (`<out stem>.classes.csv`), provenance
+//! sidecars and optionally a plot. Finished speeds go to the journal `<out>.journal` as they
+//! complete, so a killed sweep restarted with the same arguments resumes (see
+//! `hunting_analysis::sweep`); the journal is removed once the outputs are written.
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::attractor::{Attractor, ClassifyOptions};
+use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions};
+use hunting_analysis::sweep::{
+    Directions, Journal, SpeedGrid, SpeedOutcome, SweepConfig, SweepMode, SweepOutcome, on_threads,
+    sweep,
+};
+use hunting_ode::{MethodKind, Options};
+use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
+use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+
+use super::simulate::parse_method;
+use crate::model_args::{ModelArgs, parse_state, positive};
+
+/// Arguments of `hunting sweep`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Speed range A:B [m/s], A < B (e.g. 10.0:10.7).
+    #[arg(long, value_parser = parse_range)]
+    speed: (f64, f64),
+    /// Number of speeds, evenly spaced from A to B inclusive.
+    #[arg(long)]
+    points: usize,
+    /// Transient integrated at each speed before recording [s].
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
+    transient: f64,
+    /// Maxima of x1 recorded per speed.
+    #[arg(long, default_value_t = 300)]
+    record: usize,
+    /// Also write the minima of x1 (the lower part of the section).
+    #[arg(long)]
+    minima: bool,
+    /// Sweep direction in follow mode: up, down or both.
+    #[arg(long, default_value = "up", value_parser = parse_directions)]
+    direction: Directions,
+    /// follow: each speed starts from the previous speed's attractor; fresh: from --x0.
+    #[arg(long, default_value = "follow", value_parser = parse_mode)]
+    mode: SweepMode,
+    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s] of fresh speeds and of the first
+    /// speed of each follow-mode chunk.
+    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
+    x0: [f64; 4],
+    /// Speeds per follow-mode chunk (chunks run in parallel, each starting from --x0 after
+    /// --warmup); 0: one chunk per direction (strictly sequential).
+    #[arg(long, default_value_t = 50)]
+    chunk_len: usize,
+    /// Transient of the first speed of each follow-mode chunk [s] (default 3 x --transient).
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
+    warmup: Option<f64>,
+    /// Integration method.
+    #[arg(long, default_value = "verner65", value_parser = parse_method)]
+    method: MethodKind,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    rtol: f64,
+    /// Absolute tolerance [state units].
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
+    atol: f64,
+    /// Maximum number of step attempts per speed.
+    #[arg(long, default_value_t = 50_000_000)]
+    max_steps: u64,
+    /// Relative tolerance for "the same state" in the attractor classification.
+    #[arg(long, default_value_t = 1e-6, value_parser = positive)]
+    class_tol: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output CSV of the returns.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Output CSV of the per-speed classification (default: <out stem>.classes.csv).
+    #[arg(long, value_name = "FILE")]
+    classes: Option<PathBuf>,
+    /// Amplitude diagram (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Discard an existing journal instead of resuming from it.
+    #[arg(long)]
+    restart: bool,
+    /// Do not fsync the journal after every speed (a killed run still resumes; a power cut
+    /// may lose the last speeds).
+    #[arg(long)]
+    no_fsync: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Parses a speed range `A:B`.
+pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not a range A:B (e.g. 10.0:10.7)"))?;
+    let num = |p: &str| -> Result<f64, String> {
+        let v: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{p}' in the range '{s}' is not a number"))?;
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("{p} in the range '{s}' must be a positive speed"))
+        }
+    };
+    Ok((num(a)?, num(b)?))
+}
+
+/// Parses a non-negative finite number.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be finite and not negative"))
+    }
+}
+
+fn parse_directions(s: &str) -> Result<Directions, String> {
+    match s {
+        "up" => Ok(Directions::Up),
+        "down" => Ok(Directions::Down),
+        "both" => Ok(Directions::Both),
+        _ => Err(format!("unknown direction '{s}'; choose up, down or both")),
+    }
+}
+
+fn parse_mode(s: &str) -> Result<SweepMode, String> {
+    match s {
+        "follow" => Ok(SweepMode::Follow),
+        "fresh" => Ok(SweepMode::Fresh),
+        _ => Err(format!("unknown mode '{s}'; choose follow or fresh")),
+    }
+}
+
+/// Fails early for a plot path whose extension no plot writer knows.
+pub fn check_plot_path(p: &Path) -> Result<()> {
+    let ext = p
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext != "png" && ext != "svg" {
+        bail!("plot file {} must end in .png or .svg", p.display());
+    }
+    Ok(())
+}
+
+/// Fails early when `path`'s folder does not exist or cannot be written.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if path.file_name().is_none() {
+        bail!("output path {} has no file name", path.display());
+    }
+    if !dir.is_dir() {
+        bail!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    let probe = dir.join(format!(".hunting-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").with_context(|| {
+        format!(
+            "cannot write {}: the folder {} is not writable",
+            path.display(),
+            dir.display()
+        )
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// `<stem>.<suffix>` beside `path`.
+fn beside(path: &Path, suffix: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "sweep".into());
+    path.with_file_name(format!("{stem}.{suffix}"))
+}
+
+/// The journal of `out`: `<out>.journal`.
+pub fn journal_path(out: &Path) -> PathBuf {
+    let mut name = out.file_name().unwrap_or_default().to_os_string();
+    name.push(".journal");
+    out.with_file_name(name)
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points).context("in --speed/--points")?;
+    if a.record == 0 {
+        bail!("--record must be at least 1");
+    }
+    let classes_path = a
+        .classes
+        .clone()
+        .unwrap_or_else(|| beside(&a.out, "classes.csv"));
+    check_writable(&a.out)?;
+    check_writable(&classes_path)?;
+    if let Some(p) = &a.plot {
+        check_plot_path(p)?;
+        check_writable(p)?;
+    }
+    let model = a.model.model(Some(a.speed.0))?;
+    let params = *model.params();
+    let cfg = SweepConfig {
+        parameter: "V",
+        grid,
+        directions: a.direction,
+        mode: a.mode,
+        x0: a.x0,
+        returns: ReturnOptions::paper(a.transient, a.record),
+        warmup: a.warmup.unwrap_or(3.0 * a.transient),
+        chunk_len: a.chunk_len,
+        method: a.method,
+        opts: Options {
+            max_steps: a.max_steps,
+            ..Options::with_tol(a.rtol, a.atol)
+        },
+        rule: ContactRule::flanges(),
+        classify: ClassifyOptions {
+            tol: a.class_tol,
+            floor: (1e3 * a.atol).max(ClassifyOptions::default().floor),
+            ..ClassifyOptions::default()
+        },
+    };
+    cfg.validate()?;
+    let mut p_id = params;
+    p_id.v = 0.0;
+    let identity = format!(
+        "hunting {} {} params={}",
+        env!("CARGO_PKG_VERSION"),
+        cfg.identity(),
+        serde_json::to_string(&p_id)?
+    );
+    let jpath = journal_path(&a.out);
+    let journal = Journal::<4>::open(&jpath, &identity, a.restart, !a.no_fsync)?;
+    let resumed = journal.loaded().len();
+
+    let total = cfg.total();
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} speeds ({eta} left) {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    };
+    if resumed > 0 && !a.quiet {
+        eprintln!(
+            "resuming from {}: {resumed} of {total} speeds already done",
+            jpath.display()
+        );
+    }
+    let start = Instant::now();
+    let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
+        sweep(&model, &cfg, Some(&journal), |p| {
+            bar.set_position(p.done as u64);
+            bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.speed));
+            ControlFlow::Continue(())
+        })
+    })?;
+    let outcome = outcome?;
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    if !outcome.complete {
+        bail!(
+            "the sweep stopped before all speeds were done; rerun the same command to resume from {}",
+            jpath.display()
+        );
+    }
+
+    let rows = write_returns(&a.out, &outcome, a.minima)?;
+    write_classes(&classes_path, &outcome)?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let mut prov = Provenance::new(command);
+    prov.parameters = serde_json::to_value(params)?;
+    prov.method = format!(
+        "{} with event-located flange kinks; section x2 = 0 located on the dense output; {} mode{}",
+        a.method,
+        match a.mode {
+            SweepMode::Follow => "follow",
+            SweepMode::Fresh => "fresh",
+        },
+        match a.mode {
+            SweepMode::Follow => format!(
+                " in chunks of {} speeds, each warmed up for {} s from x0",
+                a.chunk_len, cfg.warmup
+            ),
+            SweepMode::Fresh => String::new(),
+        }
+    );
+    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol, "class_tol": a.class_tol});
+    prov.extra = json!({
+        "speed": [a.speed.0, a.speed.1], "points": a.points, "transient_s": a.transient,
+        "record": a.record, "x0": a.x0, "threads": threads,
+        "wall_time_s": wall, "computed": outcome.computed, "resumed": outcome.resumed,
+        "classes": classes_path.file_name().map(|n| n.to_string_lossy().into_owned()),
+    });
+    provenance_sidecar(&a.out, &prov)?;
+    provenance_sidecar(&classes_path, &prov)?;
+    if let Some(p) = &a.plot {
+        plot_sweep(p, &outcome, &cfg, params.delta, a.minima)?;
+        provenance_sidecar(p, &prov)?;
+    }
+    journal.remove()?;
+
+    let mut counts = std::collections::BTreeMap::<&str, usize>::new();
+    let mut failed = 0usize;
+    for r in &outcome.results {
+        match &r.attractor {
+            Some(at) => *counts.entry(at.name()).or_default() += 1,
+            None => failed += 1,
+        }
+    }
+    let summary: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    println!(
+        "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}{}",
+        outcome.results.len(),
+        outcome.computed,
+        outcome.resumed,
+        wall,
+        threads,
+        summary.join(", "),
+        if failed > 0 {
+            format!(", {failed} failed (see the classes file)")
+        } else {
+            String::new()
+        }
+    );
+    println!("wrote {} ({rows} returns)", a.out.display());
+    println!("wrote {}", classes_path.display());
+    if let Some(p) = &a.plot {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result<usize> {
+    let header = [
+        "speed",
+        "x1",
+        "x3",
+        "x4",
+        "t",
+        "direction",
+        "return",
+        "extremum",
+        "contacts",
+    ];
+    let rows = outcome.results.iter().flat_map(|r| {
+        r.returns()
+            .iter()
+            .filter(move |q| minima || q.extremum == Extremum::Maximum)
+            .map(move |q| {
+                vec![
+                    Cell::Num(r.speed),
+                    Cell::Num(q.x[0]),
+                    Cell::Num(q.x[2]),
+                    Cell::Num(q.x[3]),
+                    Cell::Num(q.t),
+                    Cell::from(r.pass.name()),
+                    Cell::from(q.index),
+                    Cell::from(q.extremum.name()),
+                    Cell::Text(q.contacts.to_string()),
+                ]
+            })
+    });
+    Ok(csv_table(path, &header, rows)?)
+}
+
+fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
+    let header = [
+        "speed",
+        "direction",
+        "class",
+        "returns_per_period",
+        "distinct_maxima",
+        "period",
+        "symmetric",
+        "symmetry_distance",
+        "residual",
+        "maxima",
+        "min_x1",
+        "max_x1",
+        "message",
+    ];
+    let empty = || Cell::Text(String::new());
+    let rows = outcome.results.iter().map(|r| {
+        let maxima: Vec<f64> = r
+            .returns()
+            .iter()
+            .filter(|q| q.extremum == Extremum::Maximum)
+            .map(|q| q.x[0])
+            .collect();
+        let lo = maxima.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = maxima.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let range = |v: f64| {
+            if maxima.is_empty() {
+                empty()
+            } else {
+                Cell::Num(v)
+            }
+        };
+        let mut row = vec![Cell::Num(r.speed), Cell::from(r.pass.name())];
+        match &r.attractor {
+            None => {
+                row.push(Cell::from("failed"));
+                row.extend((0..6).map(|_| empty()));
+            }
+            Some(at) => {
+                row.push(Cell::from(at.name()));
+                match at {
+                    Attractor::Periodic {
+                        returns_per_period,
+                        distinct_maxima,
+                        period,
+                        symmetric,
+                        residual,
+                    } => row.extend([
+                        Cell::from(*returns_per_period),
+                        Cell::from(*distinct_maxima),
+                        Cell::Num(*period),
+                        Cell::from(if *symmetric { "yes" } else { "no" }),
+                        empty(),
+                        Cell::Num(*residual),
+                    ]),
+                    Attractor::NotPeriodic {
+                        symmetric,
+                        symmetry_distance,
+                    } => row.extend([
+                        empty(),
+                        empty(),
+                        empty(),
+                        Cell::from(if *symmetric { "yes" } else { "no" }),
+                        Cell::Num(*symmetry_distance),
+                        empty(),
+                    ]),
+                    Attractor::Decaying { ratio } => row.extend([
+                        empty(),
+                        empty(),
+                        empty(),
+                        empty(),
+                        empty(),
+                        Cell::Num(*ratio),
+                    ]),
+                    Attractor::Equilibrium => row.extend((0..6).map(|_| empty())),
+                }
+            }
+        }
+        row.push(Cell::from(maxima.len()));
+        row.push(range(lo));
+        row.push(range(hi));
+        row.push(match &r.outcome {
+            SpeedOutcome::Failed { message } => Cell::Text(message.clone()),
+            SpeedOutcome::Done { stop, .. } => match stop {
+                hunting_analysis::section::ReturnStop::Complete => empty(),
+                hunting_analysis::section::ReturnStop::NoReturn { t } => {
+                    Cell::Text(format!("no return to the section after t = {t} s"))
+                }
+            },
+        });
+        row
+    });
+    Ok(csv_table(path, &header, rows)?)
+}
+
+fn plot_sweep(
+    path: &Path,
+    outcome: &SweepOutcome<4>,
+    cfg: &SweepConfig<4>,
+    delta: f64,
+    minima: bool,
+) -> Result<()> {
+    let mut series = Vec::new();
+    for (k, pass) in cfg.passes().into_iter().enumerate() {
+        for ext in [Extremum::Maximum, Extremum::Minimum] {
+            if ext == Extremum::Minimum && !minima {
+                continue;
+            }
+            let points: Vec<(f64, f64)> = outcome
+                .results
+                .iter()
+                .filter(|r| r.pass == pass)
+                .flat_map(|r| {
+                    r.returns()
+                        .iter()
+                        .filter(move |q| q.extremum == ext)
+                        .map(move |q| (r.speed, q.x[0]))
+                })
+                .collect();
+            let colour = match (k, ext) {
+                (0, Extremum::Maximum) => Colour::Palette(2),
+                (_, Extremum::Maximum) => Colour::Palette(1),
+                (0, Extremum::Minimum) => Colour::Palette(6),
+                (_, Extremum::Minimum) => Colour::Palette(5),
+            };
+            let label = format!(
+                "{} ({})",
+                match ext {
+                    Extremum::Maximum => "maxima",
+                    Extremum::Minimum => "minima",
+                },
+                pass.name()
+            );
+            series.push(
+                Series::new(label, points)
+                    .colour(colour)
+                    .marker(Marker::Dot(1)),
+            );
+        }
+    }
+    let mut hlines = vec![(delta, "δ (flange)".to_string())];
+    if minima {
+        hlines.push((-delta, "−δ".to_string()));
+    }
+    let plot = ScatterPlot {
+        title: format!(
+            "Amplitude diagram: x₁ at x₂ = 0 after {} s ({} maxima per speed)",
+            cfg.returns.transient, cfg.returns.maxima
+        ),
+        x_label: "speed V [m/s]".into(),
+        y_label: if minima {
+            "x₁ at the extrema [m]".into()
+        } else {
+            "x₁ at the maxima [m]".into()
+        },
+        series,
+        x_range: Some((
+            cfg.grid.start,
+            cfg.grid.end.max(cfg.grid.start * (1.0 + 1e-9)),
+        )),
+        hlines,
+        ..ScatterPlot::default()
+    };
+    scatter(path, &plot)?;
+    Ok(())
+}
