@@ -9,6 +9,7 @@
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
 //! - [`timeseries`]: sampled solutions with the located flange crossings;
 //! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2);
+//! - [`lyapunov`]: Lyapunov spectra from the variational equations (Benettin/QR), parallel scans;
 //! - [`section`]: Poincare sections x2 = 0, first return maps, flange-contact words (§5, §6);
 //! - [`attractor`]: classification of attractors (periodic, symmetric, not periodic);
 //! - [`sweep`]: parallel, deterministic, resumable brute-force amplitude diagrams (figs 3-13).
@@ -19,6 +20,7 @@ pub mod continuation;
 pub mod equilibrium;
 mod error;
 pub mod floquet;
+pub mod lyapunov;
 pub mod periodic;
 pub mod section;
 pub mod sweep;

@@ -30,6 +30,8 @@ enum Command {
     Hopf(cmd::hopf::Args),
     /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
     Params(cmd::params::Args),
+    /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
+    Lyapunov(cmd::lyapunov::Args),
     /// Brute-force amplitude diagram: maxima of x1 at x2 = 0 over a speed range (figs 3, 4, 7-9, 13).
     Sweep(cmd::sweep::Args),
     /// Poincare section x2 = 0 at one speed, upper and lower parts (figs 11, 12).
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         Command::Eigen(a) => cmd::eigen::run(a),
         Command::Hopf(a) => cmd::hopf::run(a),
         Command::Params(a) => cmd::params::run(a),
+        Command::Lyapunov(a) => cmd::lyapunov::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Section(a) => cmd::section::run(a),
         Command::ReturnMap(a) => cmd::return_map::run(a),

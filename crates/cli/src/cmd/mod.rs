@@ -2,6 +2,7 @@
 
 pub mod eigen;
 pub mod hopf;
+pub mod lyapunov;
 pub mod params;
 pub mod return_map;
 pub mod section;

@@ -1,0 +1,408 @@
+//! `hunting lyapunov`: the Lyapunov spectrum of the wheelset from the variational equations
+//! with QR re-orthonormalisation (Benettin et al. 1980; see `hunting_analysis::lyapunov`), with
+//! error bars from independent segments, the zero exponent of the flow direction and the
+//! check sum of exponents = time-averaged divergence (Liouville).
+//!
+//! `--speed V` prints one spectrum; `--speed A:B --points N` scans N evenly spaced speeds in
+//! parallel (deterministic: every speed starts from `--x0`), optionally writing the CSV
+//! `speed,lambda1..4,stderr1..4,mean_divergence,message` with a provenance sidecar and a plot
+//! of the two largest exponents against speed with their error bars.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::lyapunov::{
+    LyapunovOptions, ScanPoint, Spectrum, grid, lyapunov_scan, spectrum,
+};
+use hunting_ode::{MethodKind, Options};
+use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
+use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+
+use super::simulate::parse_method;
+use crate::model_args::{ModelArgs, parse_state, positive};
+
+/// A single speed or a range `A:B`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpeedSpec {
+    /// One speed, m/s.
+    One(f64),
+    /// A range `A:B`, m/s.
+    Range(f64, f64),
+}
+
+/// Parses `V` or `A:B` (speeds in m/s).
+pub fn parse_speed(s: &str) -> Result<SpeedSpec, String> {
+    let num = |p: &str| -> Result<f64, String> {
+        let v: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{p}' in --speed '{s}' is not a number"))?;
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("{p} in --speed '{s}' must be a positive speed"))
+        }
+    };
+    match s.split_once(':') {
+        Some((a, b)) => Ok(SpeedSpec::Range(num(a)?, num(b)?)),
+        None => Ok(SpeedSpec::One(num(s)?)),
+    }
+}
+
+/// Arguments of `hunting lyapunov`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Speed V [m/s], or a range A:B (A < B) for a scan with --points.
+    #[arg(long, value_parser = parse_speed)]
+    speed: SpeedSpec,
+    /// Number of speeds of a scan, evenly spaced from A to B inclusive (at least 2).
+    #[arg(long)]
+    points: Option<usize>,
+    /// Transient integrated before the tangent dynamics start [s].
+    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
+    transient: f64,
+    /// Alignment of the tangent basis (re-orthonormalised, not averaged) [s].
+    #[arg(long, default_value_t = 100.0, value_parser = positive)]
+    align: f64,
+    /// Averaging time [s].
+    #[arg(long, default_value_t = 2000.0, value_parser = positive)]
+    duration: f64,
+    /// Consecutive segments of the averaging time for the error estimate (at least 2).
+    #[arg(long, default_value_t = 10)]
+    segments: usize,
+    /// Longest time between re-orthonormalisations [s].
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    interval: f64,
+    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
+    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
+    x0: [f64; 4],
+    /// Integration method.
+    #[arg(long, default_value = "verner65", value_parser = parse_method)]
+    method: MethodKind,
+    /// Relative tolerance (state and tangent vectors).
+    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    rtol: f64,
+    /// Absolute tolerance.
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
+    atol: f64,
+    /// Maximum number of step attempts per integration.
+    #[arg(long, default_value_t = 50_000_000)]
+    max_steps: u64,
+    /// Output CSV of a scan.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Plot of a scan: the two largest exponents against speed with error bars (.png/.svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// Print the result as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl Args {
+    fn options(&self) -> LyapunovOptions {
+        LyapunovOptions {
+            transient: self.transient,
+            align: self.align,
+            duration: self.duration,
+            segments: self.segments,
+            interval: self.interval,
+            method: self.method,
+            opts: Options {
+                max_steps: self.max_steps,
+                ..Options::with_tol(self.rtol, self.atol)
+            },
+            ..LyapunovOptions::default()
+        }
+    }
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    let opts = a.options();
+    opts.validate()?;
+    match a.speed {
+        SpeedSpec::One(v) => {
+            if a.points.is_some() || a.out.is_some() || a.plot.is_some() {
+                bail!("--points, --out and --plot belong to a scan: give --speed A:B");
+            }
+            single(&a, v, &opts)
+        }
+        SpeedSpec::Range(lo, hi) => {
+            let Some(points) = a.points else {
+                bail!("a speed range needs --points N (at least 2)");
+            };
+            let speeds = grid(lo, hi, points).context("in --speed/--points")?;
+            scan(&a, &speeds, &opts)
+        }
+    }
+}
+
+fn pm(v: f64, e: f64) -> String {
+    format!("{v:+.6e} ± {e:.1e}")
+}
+
+fn single(a: &Args, v: f64, opts: &LyapunovOptions) -> Result<()> {
+    let model = a.model.model(Some(v))?;
+    let params = *model.params();
+    let start = Instant::now();
+    let s = spectrum::<_, 4, 20>(&model, a.x0, opts)
+        .with_context(|| format!("Lyapunov spectrum at V = {v} m/s"))?;
+    let wall = start.elapsed().as_secs_f64();
+    let (zi, zl, ze) = s.zero_exponent();
+    if a.json {
+        return super::print_json(&json!({
+            "speed": params.v,
+            "options": opts,
+            "spectrum": s,
+            "wall_time_s": wall,
+        }));
+    }
+    println!(
+        "V = {} m/s: Lyapunov spectrum [1/s] over {} s ({} segments of {} s) after {} s transient and {} s alignment ({}, rtol {:e}, atol {:e})",
+        params.v,
+        opts.duration,
+        opts.segments,
+        opts.segment_length(),
+        opts.transient,
+        opts.align,
+        opts.method,
+        a.rtol,
+        a.atol
+    );
+    for i in 0..4 {
+        println!("  lambda{} = {}", i + 1, pm(s.exponents[i], s.stderr[i]));
+    }
+    println!(
+        "  sum = {:+.9e}, mean divergence = {} (relative difference {:.1e})",
+        s.sum(),
+        pm(s.mean_divergence, s.divergence_stderr),
+        s.sum_mismatch()
+    );
+    let verdict = if ze > 0.0 && zl.abs() <= 3.0 * ze {
+        "zero within 3 standard errors"
+    } else {
+        "NOT zero within 3 standard errors (equilibrium, or too short a run)"
+    };
+    println!(
+        "  flow direction: lambda{} = {} ({verdict})",
+        zi + 1,
+        pm(zl, ze)
+    );
+    println!(
+        "  Kaplan-Yorke dimension {:.4}; {} steps ({} rejected), {} re-orthonormalisations, {:.2} s wall",
+        s.kaplan_yorke_dimension(),
+        s.stats.accepted,
+        s.stats.rejected,
+        s.reorthonormalisations,
+        wall
+    );
+    Ok(())
+}
+
+fn check_output(p: &Path, plot: bool) -> Result<()> {
+    if plot {
+        let ext = p
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        if ext != "png" && ext != "svg" {
+            bail!("plot file {} must end in .png or .svg", p.display());
+        }
+    }
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if p.file_name().is_none() {
+        bail!("output path {} has no file name", p.display());
+    }
+    if !dir.is_dir() {
+        bail!(
+            "cannot write {}: the folder {} does not exist",
+            p.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
+    if let Some(p) = &a.out {
+        check_output(p, false)?;
+    }
+    if let Some(p) = &a.plot {
+        check_output(p, true)?;
+    }
+    let model = a.model.model(Some(speeds[0]))?;
+    let params = *model.params();
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b =
+            ProgressBar::with_draw_target(Some(speeds.len() as u64), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} speeds ({eta} left) {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let start = Instant::now();
+    let points = lyapunov_scan::<_, _, 4, 20>(&model, "V", speeds, a.x0, opts, |p| {
+        bar.set_position(p.done as u64);
+        bar.set_message(format!("V = {:.4}", p.value));
+    })?;
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let failed = points.iter().filter(|p| p.outcome.is_err()).count();
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let mut prov = Provenance::new(command);
+    prov.parameters = serde_json::to_value(params)?;
+    prov.method = format!(
+        "variational equations with {} and event-located flange kinks; QR (modified Gram-Schmidt twice) at least every {} s; every speed from x0 = {:?}",
+        a.method, opts.interval, a.x0
+    );
+    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
+    prov.extra = json!({"options": opts, "speeds": [speeds[0], speeds[speeds.len() - 1]],
+        "points": speeds.len(), "failed": failed, "wall_time_s": wall,
+        "threads": rayon_threads()});
+    if let Some(out) = &a.out {
+        write_csv(out, &points)?;
+        provenance_sidecar(out, &prov)?;
+    }
+    if let Some(p) = &a.plot {
+        plot_scan(p, &points, opts)?;
+        provenance_sidecar(p, &prov)?;
+    }
+    if a.json {
+        let rows: Vec<_> = points
+            .iter()
+            .map(|p| match &p.outcome {
+                Ok(s) => json!({"speed": p.value, "exponents": s.exponents, "stderr": s.stderr,
+                    "mean_divergence": s.mean_divergence, "sum_mismatch": s.sum_mismatch(),
+                    "zero_index": s.zero_exponent().0}),
+                Err(e) => json!({"speed": p.value, "error": format!("{e:#}")}),
+            })
+            .collect();
+        super::print_json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
+    } else {
+        println!(
+            "{:>10} {:>26} {:>26} {:>26} {:>26} {:>14}",
+            "V [m/s]", "lambda1 [1/s]", "lambda2", "lambda3", "lambda4", "mean div"
+        );
+        for p in &points {
+            match &p.outcome {
+                Ok(s) => println!(
+                    "{:>10.5} {:>26} {:>26} {:>26} {:>26} {:>14.6e}",
+                    p.value,
+                    pm(s.exponents[0], s.stderr[0]),
+                    pm(s.exponents[1], s.stderr[1]),
+                    pm(s.exponents[2], s.stderr[2]),
+                    pm(s.exponents[3], s.stderr[3]),
+                    s.mean_divergence
+                ),
+                Err(e) => println!("{:>10.5} failed: {e:#}", p.value),
+            }
+        }
+        println!(
+            "{} speeds in {:.2} s on {} threads{}",
+            points.len(),
+            wall,
+            rayon_threads(),
+            if failed > 0 {
+                format!(", {failed} failed")
+            } else {
+                String::new()
+            }
+        );
+        if let Some(out) = &a.out {
+            println!("wrote {}", out.display());
+        }
+        if let Some(p) = &a.plot {
+            println!("wrote {}", p.display());
+        }
+    }
+    if failed == points.len() {
+        bail!("the spectrum failed at every speed");
+    }
+    Ok(())
+}
+
+/// The number of threads of rayon's global pool (`RAYON_NUM_THREADS` or the core count).
+fn rayon_threads() -> usize {
+    std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+fn write_csv(path: &Path, points: &[ScanPoint<4>]) -> Result<usize> {
+    let header = [
+        "speed",
+        "lambda1",
+        "lambda2",
+        "lambda3",
+        "lambda4",
+        "stderr1",
+        "stderr2",
+        "stderr3",
+        "stderr4",
+        "mean_divergence",
+        "message",
+    ];
+    let rows = points.iter().map(|p| {
+        let mut row = vec![Cell::Num(p.value)];
+        match &p.outcome {
+            Ok(s) => {
+                row.extend(s.exponents.iter().map(|&v| Cell::Num(v)));
+                row.extend(s.stderr.iter().map(|&v| Cell::Num(v)));
+                row.push(Cell::Num(s.mean_divergence));
+                row.push(Cell::Text(String::new()));
+            }
+            Err(e) => {
+                row.extend((0..9).map(|_| Cell::Text(String::new())));
+                row.push(Cell::Text(format!("{e:#}")));
+            }
+        }
+        row
+    });
+    csv_table(path, &header, rows).with_context(|| format!("writing {}", path.display()))
+}
+
+fn plot_scan(path: &Path, points: &[ScanPoint<4>], opts: &LyapunovOptions) -> Result<()> {
+    let ok: Vec<(f64, &Spectrum<4>)> = points
+        .iter()
+        .filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s)))
+        .collect();
+    let curve = |i: usize, colour: usize, label: &str| Curve {
+        label: label.into(),
+        points: ok.iter().map(|(v, s)| (*v, s.exponents[i])).collect(),
+        error: Some(ok.iter().map(|(_, s)| s.stderr[i]).collect()),
+        colour: Colour::Palette(colour),
+        marker: Some(Marker::Dot(2)),
+        ..Curve::default()
+    };
+    let plot = LinePlot {
+        title: format!(
+            "Lyapunov exponents after {} s, averaged over {} s (± 1 standard error of {} segments)",
+            opts.transient, opts.duration, opts.segments
+        ),
+        x_label: "speed V [m/s]".into(),
+        y_label: "Lyapunov exponent [1/s]".into(),
+        curves: vec![curve(0, 0, "λ₁"), curve(1, 2, "λ₂")],
+        hlines: vec![(0.0, "0".into())],
+        ..LinePlot::default()
+    };
+    line_xy(path, &plot).with_context(|| format!("writing {}", path.display()))
+}
