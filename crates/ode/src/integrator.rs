@@ -37,6 +37,9 @@ use crate::{System, Tolerances};
 /// Number of sub-intervals used to screen and search a step for crossings.
 const SAMPLES: usize = 8;
 
+/// Number of switching surfaces whose post-crossing step size is remembered.
+const MEMO: usize = 8;
+
 /// How far past the end of a redone step (as a fraction of it) a crossing is still looked
 /// for on the extrapolated dense output.
 const OVERSHOOT: f64 = 1e-6;
@@ -206,6 +209,10 @@ pub struct Integrator<S, M, const N: usize> {
     step_f1: [f64; N],
     dense_ready: bool,
     reset_pending: bool,
+    /// The first accepted step size after the last crossing of surface `i` in each direction:
+    /// the next crossing of the same kind starts with it (0 = none yet).
+    memo: [[f64; 2]; MEMO],
+    memo_pending: Option<(usize, usize)>,
     attempts: u64,
     stats: Stats,
 }
@@ -240,6 +247,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             step_f1: fx,
             dense_ready: false,
             reset_pending: false,
+            memo: [[0.0; 2]; MEMO],
+            memo_pending: None,
             attempts: 0,
             stats: Stats {
                 driver_rhs: 1,
@@ -410,6 +419,9 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             reaches_end = true;
         }
         let (mut x1, mut f1, err) = self.attempt_until_accepted(&mut h, &mut reaches_end, t_end)?;
+        if let Some((i, r)) = self.memo_pending.take() {
+            self.memo[i][r] = h;
+        }
         let mut h_next = self.next_step_size(h, err, false);
 
         // Switching surfaces: redo the step so that it ends on the first crossing.
@@ -520,6 +532,9 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             let te = t0 + theta_end * h;
             if let Some((i, rising)) = crossing {
                 self.stats.surface_crossings += 1;
+                if i < MEMO {
+                    self.memo_pending = Some((i, usize::from(rising)));
+                }
                 on_event(&EventRecord {
                     kind: EventKind::Surface(i),
                     t: te,
@@ -547,8 +562,23 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             self.t = if reaches_end { t_end } else { t0 + h };
             self.x = x1;
             self.fx = f1;
+            // Anticipate the next kink: if the cubic extrapolation of this step crosses a
+            // surface within the next step, end the next step there instead of straddling it.
+            if self.opts.locate_surfaces
+                && let Some(theta) = self.predicted_kink(t0, h, h_next, &x0, &f0, &x1, &f1)
+            {
+                h_next = h_next.min((theta - 1.0) * h);
+            }
         }
         self.h = h_next.min(self.opts.h_max);
+        // Across a kink the time scales change (the flange spring is stiff): start the other
+        // side with the step that was accepted there after the previous crossing of this kind.
+        if let Some((i, r)) = self.memo_pending
+            && self.memo[i][r] > 0.0
+        {
+            self.h = self.h.min(self.memo[i][r]);
+        }
+
         if let Some(rec) = terminal {
             return Ok(StepOutcome::Terminal(rec));
         }
@@ -667,6 +697,50 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
         }
         first.filter(|&th| th > 0.0 && th < 1.0)
+    }
+
+    /// The first crossing of a switching surface by the cubic Hermite extrapolation of the
+    /// step `(t0, h)` beyond its end, within the next step `h_next`, as `theta > 1`.
+    fn predicted_kink(
+        &self,
+        t0: f64,
+        h: f64,
+        h_next: f64,
+        x0: &[f64; N],
+        f0: &[f64; N],
+        x1: &[f64; N],
+        f1: &[f64; N],
+    ) -> Option<f64> {
+        let reach = h_next / h;
+        let mut first: Option<f64> = None;
+        for i in 0..self.sys.surface_count() {
+            let g = |th: f64| {
+                self.sys
+                    .surface(i, t0 + th * h, &hermite(th, h, x0, f0, x1, f1))
+            };
+            let mut ga = g(1.0);
+            for k in 1..=SAMPLES {
+                let b = 1.0 + reach * k as f64 / SAMPLES as f64;
+                let gb = g(b);
+                if ga * gb < 0.0 {
+                    let (mut lo, mut hi) = (b - reach / SAMPLES as f64, b);
+                    for _ in 0..40 {
+                        let mid = 0.5 * (lo + hi);
+                        if (g(mid) < 0.0) == (ga < 0.0) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    if first.is_none_or(|f| hi < f) {
+                        first = Some(hi);
+                    }
+                    break;
+                }
+                ga = gb;
+            }
+        }
+        first.filter(|&th| (th - 1.0) * h > 1e-3 * h_next)
     }
 
     fn next_step_size(&self, h: f64, err: f64, rejected: bool) -> f64 {
