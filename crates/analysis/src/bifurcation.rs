@@ -128,6 +128,11 @@ pub struct SpecialPoint {
     pub u: Vec<f64>,
 }
 
+/// Below this relative symmetry defect `|S x(T/2) - x(0)| / |x|` an orbit of a general branch
+/// counts as symmetric (the defect of an asymmetric orbit grows like the square root of the
+/// distance from its pitchfork).
+pub const SYMMETRIC_DEFECT: f64 = 1e-2;
+
 fn nearest(gamma: &[Multiplier], re: f64, im: f64) -> Option<Multiplier> {
     gamma
         .iter()
@@ -166,12 +171,12 @@ where
 }
 
 /// Classifies the located zeros of a branch. `symmetric` says whether the branch was
-/// computed in the symmetric formulation; `sym_defect(x0, T)` measures the symmetry of a
+/// computed in the symmetric formulation; `sym_defect(x0, T, p)` measures the symmetry of a
 /// general orbit (`None` when the model has no symmetry).
 pub fn classify(
     branch: &Branch<OrbitInfo>,
     symmetric: bool,
-    mut sym_defect: impl FnMut(&[f64], f64) -> Option<f64>,
+    mut sym_defect: impl FnMut(&[f64], f64, f64) -> Option<f64>,
 ) -> Vec<SpecialPoint> {
     let mut out = Vec::new();
     for sp in &branch.special {
@@ -194,24 +199,42 @@ pub fn classify(
                 if plus_here {
                     continue;
                 }
-                kind = Kind::Fold;
                 crossed = nearest(gamma, 1.0, 0.0);
-                detail.push_str("turning point of the branch");
+                let defect = if symmetric {
+                    None
+                } else {
+                    sym_defect(&info.x0, info.period, sp.point.p)
+                };
+                if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
+                    kind = Kind::SymmetryBreaking;
+                    detail.push_str(&format!(
+                        "turning point where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"
+                    ));
+                } else {
+                    kind = Kind::Fold;
+                    detail.push_str("turning point of the branch");
+                }
             }
             TestKind::Problem(0) => {
                 crossed = nearest(gamma, 1.0, 0.0);
-                if turning_here {
+                let defect = if symmetric {
+                    None
+                } else {
+                    sym_defect(&info.x0, info.period, sp.point.p)
+                };
+                if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
+                    kind = Kind::SymmetryBreaking;
+                    detail.push_str(&format!(
+                        "multiplier through +1 where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"
+                    ));
+                } else if turning_here {
                     kind = Kind::Fold;
                     detail.push_str("multiplier through +1 at a turning point");
                 } else {
                     kind = Kind::BranchPoint;
                     detail.push_str("multiplier through +1 without a turning point");
-                    if !symmetric && let Some(d) = sym_defect(&info.x0, info.period) {
+                    if let Some(d) = defect {
                         detail.push_str(&format!("; symmetry defect {d:.2e}"));
-                        if d < 1e-4 {
-                            kind = Kind::SymmetryBreaking;
-                            detail.push_str(" (the orbit is symmetric: the pitchfork seen from the asymmetric branch)");
-                        }
                     }
                 }
             }
@@ -339,7 +362,8 @@ pub struct BranchStart<S, const N: usize, const D: usize> {
 }
 
 /// Starts the periodic branch at the Hopf point `hopf` of the equilibrium `x_e`: the first
-/// orbit has amplitude `amplitude` in component `amp` (see the module docs). `symmetry` is
+/// orbit has amplitude `amplitude` in component `amp` (see the module docs); its section
+/// point is where component `amp` passes its mean value. `symmetry` is
 /// used (symmetric formulation) when given and the linear orbit satisfies
 /// `x(t + T/2) = S x(t)`. Returns the start and whether the Hopf point is supercritical.
 #[allow(clippy::too_many_arguments)]
@@ -367,9 +391,12 @@ where
     let mut jac = [[0.0; N]; N];
     model.jacobian(0.0, x_e, &mut jac);
     let (a, b) = hopf_orbit(&jac, hopf.omega, amp, amplitude);
+    // Start a quarter period after the maximum of the amplitude component, where it passes
+    // its mean value: the section then lies away from switching surfaces at the extremes of
+    // the orbit (a grazing contact happens at the maximum), `x(T/4) = -b`.
     let mut x0 = *x_e;
     for i in 0..N {
-        x0[i] += a[i];
+        x0[i] -= b[i];
     }
     // Symmetric formulation if S fixes x_e and maps a, b to -a, -b.
     let sym = symmetry.filter(|s| {
@@ -415,13 +442,16 @@ where
     prob.set_phase(&x0);
     let u0 = prob.initial_guess(&x0, hopf.period)?;
     let n = u0.len();
+    // The amplitude condition (-b) . x_1 = |b|^2.
     let mut normal = vec![0.0; n + 1];
-    normal[amp] = 1.0;
+    for i in 0..N {
+        normal[i] = -b[i];
+    }
     let mut engine = Continuation::new(prob, settings);
     let first = engine.first_point(&u0, hopf.value, &normal, &normal).map_err(|e| {
         AnalysisError::Newton(format!(
-            "the first periodic orbit at amplitude {amplitude:.3e} near the Hopf point {} = {:.8} did not converge: {e}",
-            hopf.parameter, hopf.value
+            "the first periodic orbit at amplitude {amplitude:.3e} near the Hopf point {} = {:.8} did not converge: {}",
+            hopf.parameter, hopf.value, crate::continuation::error_text(&e)
         ))
     })?;
     let side = (first.p - hopf.value) * hopf.transversality;
@@ -527,11 +557,53 @@ where
     let mut engine = Continuation::new(prob, settings);
     let first = engine.first_point(&u0, p, &normal, &normal).map_err(|e| {
         AnalysisError::Newton(format!(
-            "branch switching at the {} point {} = {p:.8}: {e}",
+            "branch switching at the {} point {} = {p:.8}: {}",
             sp.kind.name(),
-            parent.parameter()
+            parent.parameter(),
+            crate::continuation::error_text(&e)
         ))
     })?;
+    // The new orbit must not be the parent's kind again: symmetric (after a pitchfork) or of
+    // half the period (after a period doubling).
+    let (fx, fperiod) = PeriodicProblem::<S, N, D>::orbit_of(&first.u);
+    let mut model = parent.system().clone();
+    model.set(parent.parameter(), first.p)?;
+    let back = match parent.symmetry_matrix() {
+        Some(s) if !doubling => {
+            symmetry_defect(&model, &s, &fx, fperiod, &parent.integration, size)?
+        }
+        _ => {
+            let half = [[0.0; N]; N];
+            let mut id = half;
+            for (i, row) in id.iter_mut().enumerate() {
+                row[i] = 1.0;
+            }
+            symmetry_defect(&model, &id, &fx, fperiod, &parent.integration, size)?
+        }
+    };
+    if back < 0.2 * eps {
+        return Err(AnalysisError::Newton(format!(
+            "branch switching at the {} point {} = {p:.8} with perturbation {eps:.1e} fell back onto the parent branch (defect {back:.1e}, at {} = {:.8})",
+            sp.kind.name(),
+            parent.parameter(),
+            parent.parameter(),
+            first.p
+        )));
+    }
+    // The new orbit must lie near the switching point: a converged point far away is a
+    // different orbit (e.g. the parent traversed twice).
+    let dp = (first.p - p).abs();
+    let dt = (first.info.period - new_period).abs();
+    if dp > 0.01 * p.abs().max(1.0) || dt > 0.05 * new_period {
+        return Err(AnalysisError::Newton(format!(
+            "branch switching at the {} point {} = {p:.8} with perturbation {eps:.1e} converged to a distant orbit ({} = {:.8}, period {:.6} s for {new_period:.6} s)",
+            sp.kind.name(),
+            parent.parameter(),
+            parent.parameter(),
+            first.p,
+            first.info.period
+        )));
+    }
     Ok(BranchStart { engine, first })
 }
 

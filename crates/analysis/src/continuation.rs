@@ -18,15 +18,18 @@
 //! `max_i |dz_i|` are below their tolerances; it fails on a non-finite or growing residual or
 //! on the iteration limit. The step length adapts to the number of Newton iterations (target
 //! 3), is cut when the tangent turns by more than `max_angle` or the parameter moves by more
-//! than `dp_max`, and halves on failure; below `ds_min` the continuation stops with an error
+//! than `dp_max`, and halves on failure (after six halvings one step of twice the failed length
+//! is tried, to leap over a point where a nonsmooth problem's Newton iteration stalls, such as
+//! a grazing contact); below `ds_min` the continuation stops with an error
 //! that says where, and the branch computed so far is kept ([`Stop`]). Turning points
 //! (folds in `p`) are passed without special treatment, since `p` is an unknown.
 //!
 //! Test functions `phi_k(z)` returned by the problem at every accepted point are watched for
 //! sign changes; each change between `z_a` and `z_b` is located on the branch by the Illinois
 //! variant of regula falsi in the secant coordinate `theta` (`z = z_a + theta (z_b - z_a)`
-//! corrected on the hyperplane normal to `z_b - z_a`) until the bracket in `p` is below the
-//! user's tolerance (or `|phi| = 0`). The sign of the tangent's `p` component is a built-in
+//! corrected on the hyperplane normal to `z_b - z_a`), then by bisection after eight steps,
+//! until the bracket in `p` (or, at a turning point, along the branch) is below the user's
+//! tolerance (or `|phi| = 0`). The sign of the tangent's `p` component is a built-in
 //! test function that marks turning points.
 
 use nalgebra::{DMatrix, DVector};
@@ -113,6 +116,9 @@ pub struct Settings {
     pub locate_tol: f64,
     /// Iteration limit of the location of a special point.
     pub locate_max_iter: usize,
+    /// Largest scaled Newton correction (max norm): longer corrections are shortened
+    /// (damped Newton), so that a poor guess does not throw the parameter far away.
+    pub max_correction: f64,
 }
 
 impl Default for Settings {
@@ -132,6 +138,7 @@ impl Default for Settings {
             step_tol: 1e-9,
             locate_tol: 1e-7,
             locate_max_iter: 60,
+            max_correction: 0.5,
         }
     }
 }
@@ -156,6 +163,7 @@ impl Settings {
             ("residual_tol", self.residual_tol),
             ("step_tol", self.step_tol),
             ("locate_tol", self.locate_tol),
+            ("max_correction", self.max_correction),
         ] {
             if !(v > 0.0) {
                 return bad(format!(
@@ -226,6 +234,17 @@ pub struct Special<I> {
     pub iterations: usize,
 }
 
+/// What a caller's check says about a converged point.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Verdict {
+    /// Accept the point and go on.
+    Accept,
+    /// Reject the point: the step is halved and retried.
+    Reject(String),
+    /// Accept the point and end the branch there.
+    Stop(String),
+}
+
 /// Why a branch ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Stop {
@@ -283,6 +302,21 @@ pub struct Continuation<P> {
     pub problem: P,
     /// The settings.
     pub settings: Settings,
+}
+
+/// The message of an error followed by its sources (`a: b: c`).
+pub fn error_text(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        let m = c.to_string();
+        if !s.contains(&m) {
+            s.push_str(": ");
+            s.push_str(&m);
+        }
+        src = c.source();
+    }
+    s
 }
 
 fn inf_norm(v: &[f64]) -> f64 {
@@ -351,9 +385,19 @@ impl<P: ContinuationProblem> Continuation<P> {
         let mut last_res = f64::INFINITY;
         let mut growth = 0;
         let mut last_step = f64::INFINITY;
+        // Broyden mode: once the iteration converges only linearly (the Jacobian does not
+        // match the residual, as near a grazing contact of a nonsmooth problem), the bordered
+        // matrix is corrected by rank-one updates from residual evaluations alone.
+        let mut broyden = false;
+        let mut r_old = vec![0.0; n];
+        let mut dz_old = DVector::<f64>::zeros(n + 1);
         for it in 0..=s.newton_max_iter {
-            self.problem
-                .jacobian(u.as_slice(), p, &mut r, &mut fu, &mut fp)?;
+            if broyden {
+                self.problem.residual(u.as_slice(), p, &mut r)?;
+            } else {
+                self.problem
+                    .jacobian(u.as_slice(), p, &mut r, &mut fu, &mut fp)?;
+            }
             let res = inf_norm(&r);
             if !res.is_finite() {
                 return Err(AnalysisError::Newton(format!(
@@ -368,13 +412,33 @@ impl<P: ContinuationProblem> Continuation<P> {
                     )));
                 }
             }
+            let slow = it >= 2 && res > 0.3 * last_res;
             last_res = res;
-            // Scaled bordered matrix.
-            for i in 0..n {
-                for j in 0..n {
-                    a[(i, j)] = fu[(i, j)] * w[j];
+            if broyden {
+                // a <- a + (y - a s) s^T / (s . s) on the rows of F.
+                let ss = dz_old.norm_squared();
+                if ss > 0.0 {
+                    for i in 0..n {
+                        let mut as_i = 0.0;
+                        for j in 0..=n {
+                            as_i += a[(i, j)] * dz_old[j];
+                        }
+                        let c = (r[i] - r_old[i] - as_i) / ss;
+                        for j in 0..=n {
+                            a[(i, j)] += c * dz_old[j];
+                        }
+                    }
                 }
-                a[(i, n)] = fp[i] * w[n];
+            } else {
+                // Scaled bordered matrix.
+                for i in 0..n {
+                    for j in 0..n {
+                        a[(i, j)] = fu[(i, j)] * w[j];
+                    }
+                    a[(i, n)] = fp[i] * w[n];
+                }
+            }
+            for i in 0..n {
                 rhs[i] = -r[i];
             }
             let mut g = 0.0;
@@ -421,8 +485,12 @@ impl<P: ContinuationProblem> Continuation<P> {
             if it == s.newton_max_iter {
                 break;
             }
+            if slow && !broyden {
+                broyden = true;
+            }
+            r_old.copy_from_slice(&r);
             let lu = a.clone().lu();
-            let dz = lu.solve(&rhs).ok_or_else(|| {
+            let mut dz = lu.solve(&rhs).ok_or_else(|| {
                 AnalysisError::Newton(format!("singular Jacobian at iteration {it}, p = {p:.10}"))
             })?;
             if dz.iter().any(|v| !v.is_finite()) {
@@ -430,11 +498,16 @@ impl<P: ContinuationProblem> Continuation<P> {
                     "non-finite Newton step at iteration {it}, p = {p:.10}"
                 )));
             }
+            let big = dz.amax();
+            if big > s.max_correction {
+                dz *= s.max_correction / big;
+            }
             for j in 0..n {
                 u[j] += dz[j] * w[j];
             }
             p += dz[n] * w[n];
-            last_step = dz.amax();
+            last_step = big;
+            dz_old.copy_from(&dz);
             if std::env::var("HUNTING_DEBUG_NEWTON").is_ok() {
                 eprintln!("newton it {it} res {res:.3e} step {last_step:.3e} p {p:.12}");
             }
@@ -492,12 +565,13 @@ impl<P: ContinuationProblem> Continuation<P> {
     /// [`Stop`] condition. Never returns an error: failures end the branch with the points
     /// computed so far.
     pub fn follow(&mut self, start: Point<P::Info>) -> Branch<P::Info> {
-        self.follow_with(start, |_| None)
+        self.follow_with(start, |_, _| Verdict::Accept)
     }
 
-    /// As [`Continuation::follow`], with a check called at every accepted point that may stop
-    /// the branch (returning the reason).
-    pub fn follow_with<F: FnMut(&Point<P::Info>) -> Option<String>>(
+    /// As [`Continuation::follow`], with a check called at every converged point, with the
+    /// special points located in the step that led to it, that may accept it, reject it
+    /// (the step is halved, as after a failed correction) or stop the branch there.
+    pub fn follow_with<F: FnMut(&Point<P::Info>, &[Special<P::Info>]) -> Verdict>(
         &mut self,
         start: Point<P::Info>,
         mut check: F,
@@ -511,13 +585,15 @@ impl<P: ContinuationProblem> Continuation<P> {
             failures: 0,
         };
         if let Err(e) = s.validate() {
-            branch.stop = Stop::Error(e.to_string());
+            branch.stop = Stop::Error(error_text(&e));
             branch.points.push(start);
             return branch;
         }
         self.problem.accept(&start.u, start.p);
         branch.points.push(start);
         let mut ds = s.ds;
+        let mut fail_ds: Option<f64> = None;
+        let mut leapt = false;
         let mut last_reason = String::new();
         let cos_max = s.max_angle.cos();
         loop {
@@ -567,12 +643,21 @@ impl<P: ContinuationProblem> Continuation<P> {
                     }
                 }
                 Err(e) => {
-                    last_reason = e.to_string();
+                    last_reason = error_text(&e);
                     branch.failures += 1;
                     None
                 }
             };
             let Some(c) = ok else {
+                // After a run of failures, try once to leap over the trouble (e.g. a grazing
+                // contact, where the Jacobian of a nonsmooth problem is not Lipschitz) with a
+                // step twice the one that first failed; then go on halving to the floor.
+                let first = *fail_ds.get_or_insert(ds);
+                if !leapt && ds < first / 64.0 {
+                    leapt = true;
+                    ds = (2.0 * first).min(s.ds_max);
+                    continue;
+                }
                 ds *= 0.5;
                 if ds < s.ds_min {
                     let a = branch.points.last().expect("non-empty");
@@ -585,11 +670,13 @@ impl<P: ContinuationProblem> Continuation<P> {
                 }
                 continue;
             };
+            fail_ds = None;
+            leapt = false;
             let iters = c.iterations;
             let b = match self.make_point(c, ds) {
                 Ok(b) => b,
                 Err(e) => {
-                    last_reason = e.to_string();
+                    last_reason = error_text(&e);
                     branch.failures += 1;
                     ds *= 0.5;
                     if ds < s.ds_min {
@@ -613,9 +700,27 @@ impl<P: ContinuationProblem> Continuation<P> {
                 let dy = (y.point.p - a.p).abs();
                 dx.total_cmp(&dy)
             });
+            let stop = match check(&b, &found) {
+                Verdict::Accept => None,
+                Verdict::Stop(reason) => Some(reason),
+                Verdict::Reject(reason) => {
+                    last_reason = reason;
+                    branch.failures += 1;
+                    ds *= 0.5;
+                    if ds < s.ds_min {
+                        let a = branch.points.last().expect("non-empty");
+                        branch.stop = Stop::StepFloor {
+                            p: a.p,
+                            ds,
+                            reason: last_reason,
+                        };
+                        return branch;
+                    }
+                    continue;
+                }
+            };
             branch.special.extend(found);
             let pb = b.p;
-            let stop = check(&b);
             self.problem.accept(&b.u, b.p);
             branch.points.push(b);
             if let Some(reason) = stop {
@@ -712,6 +817,7 @@ impl<P: ContinuationProblem> Continuation<P> {
         let d = &zb - &za;
         // Constraint normal (unscaled) such that the scaled normal is the scaled secant.
         let ds_sec = d.component_div(w);
+        let seclen = ds_sec.norm();
         let normal = ds_sec.component_div(w);
         let orient = DVector::from_column_slice(&b.tangent);
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
@@ -719,8 +825,14 @@ impl<P: ContinuationProblem> Continuation<P> {
         let (mut plo, mut phi) = (a.p, b.p);
         let mut best: Option<Point<P::Info>> = None;
         let mut side = 0i32;
+        let mut bisect = false;
         for it in 1..=s.locate_max_iter {
-            if (phi - plo).abs() <= s.locate_tol || hi - lo < 1e-14 {
+            // Converged when the bracket is narrow in the parameter or, near a turning point
+            // where the parameter hardly moves, along the branch (scaled arclength).
+            if (phi - plo).abs() <= s.locate_tol
+                || (hi - lo) * seclen * s.p_weight <= s.locate_tol
+                || hi - lo < 1e-14
+            {
                 let pt = best.clone().unwrap_or_else(|| {
                     if glo.abs() < ghi.abs() {
                         a.clone()
@@ -737,16 +849,24 @@ impl<P: ContinuationProblem> Continuation<P> {
                     iterations: it - 1,
                 });
             }
+            // Illinois steps first; bisection after 8 of them (a test function with a kink at
+            // its zero, as the grazing measure, defeats the secant).
             let mut th = hi - ghi * (hi - lo) / (ghi - glo);
-            if !(th > lo && th < hi) {
+            if !(th > lo && th < hi) || it > 8 || bisect {
                 th = 0.5 * (lo + hi);
             }
             let z0 = &za + &d * th;
             let u0 = z0.rows(0, n).into_owned();
             let c = match self.correct_scaled(&u0, z0[n], &normal, &orient, w) {
                 Ok(c) => c,
+                Err(_) if !bisect => {
+                    // Retry from the middle of the bracket.
+                    bisect = true;
+                    continue;
+                }
                 Err(_) => break,
             };
+            bisect = false;
             let pt = match self.make_point(c, 0.0) {
                 Ok(p) => p,
                 Err(_) => break,

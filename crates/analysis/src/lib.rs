@@ -4,6 +4,7 @@
 //! [`hunting_models::Parametric`], [`hunting_models::Symmetry`]):
 //! - [`bifurcation`]: Hopf start, classification of special points of periodic branches, branch switching;
 //! - [`continuation`]: pseudo-arclength continuation with located test-function zeros;
+//! - [`diagram`]: whole diagrams: Hopf start, following, switching, seeded branches;
 //! - [`floquet`]: Floquet multipliers from segment matrices in product (periodic Schur) form;
 //! - [`periodic`]: periodic orbits by simple/multiple shooting (symmetric or general), with multipliers;
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
@@ -17,6 +18,7 @@
 pub mod attractor;
 pub mod bifurcation;
 pub mod continuation;
+pub mod diagram;
 pub mod equilibrium;
 mod error;
 pub mod floquet;

@@ -85,7 +85,7 @@ impl Default for Integration {
             method: MethodKind::Verner65,
             rtol: 1e-11,
             atol_scale: 1.0,
-            max_steps: 2_000_000,
+            max_steps: 200_000,
         }
     }
 }
@@ -121,8 +121,10 @@ where
     }
 }
 
-/// Extrema of the amplitude component (zeros of `f_amp`) and of each switching surface
-/// (zeros of `d s_k / dt`, by a central difference along `f`).
+/// Extrema of the amplitude component (zeros of `f_amp`), extrema of each switching surface
+/// (zeros of `d s_k / dt`, by a central difference along `f`) and the crossings of the
+/// surfaces themselves (as user events, so that they are counted whether or not the
+/// integrator restarts on them).
 struct Extrema<'a, S, const N: usize, const K: usize> {
     sys: &'a S,
     amp: usize,
@@ -138,10 +140,14 @@ impl<S: System<N>, const N: usize, const K: usize> Extrema<'_, S, N, K> {
 
 impl<S: System<N>, const N: usize, const K: usize> EventSet<K> for Extrema<'_, S, N, K> {
     fn count(&self) -> usize {
-        1 + self.sys.surface_count()
+        1 + 2 * self.sys.surface_count()
     }
     fn value(&self, i: usize, t: f64, y: &[f64; K]) -> f64 {
         let x = Self::head(y);
+        let ns = self.sys.surface_count();
+        if i > ns {
+            return self.sys.surface(i - ns - 1, t, &x);
+        }
         let mut f = [0.0; N];
         self.sys.rhs(t, &x, &mut f);
         if i == 0 {
@@ -189,7 +195,7 @@ pub struct Profile {
 }
 
 /// Integrates `sys` from `x0` over `period` and measures the orbit.
-pub fn profile<S: System<N>, const N: usize>(
+fn profile_once<S: System<N>, const N: usize>(
     sys: &S,
     x0: &[f64; N],
     period: f64,
@@ -218,19 +224,25 @@ pub fn profile<S: System<N>, const N: usize>(
             amp_max = amp_max.max(v);
             amp_min = amp_min.min(v);
         }
-        EventKind::User(i) => {
+        EventKind::User(i) if i <= ns => {
             let k = i - 1;
             let v = sys.surface(k, e.t, &e.x);
             if nearest[k].is_nan() || v.abs() < nearest[k].abs() {
                 nearest[k] = v;
             }
         }
-        EventKind::Surface(k) => {
-            if k < ns {
-                crossings[k] += 1;
-                contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
-            }
+        // Crossings: the integrator's restarts on the surfaces when it locates them, else
+        // the user events on the surface values.
+        EventKind::User(i) if !opts.locate_surfaces => {
+            let k = i - ns - 1;
+            crossings[k] += 1;
+            contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
         }
+        EventKind::Surface(k) if opts.locate_surfaces && k < ns => {
+            crossings[k] += 1;
+            contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
+        }
+        _ => {}
     };
     let mut on_step = |x: &[f64; N]| {
         for k in 0..N {
@@ -264,8 +276,78 @@ pub fn profile<S: System<N>, const N: usize>(
     })
 }
 
+/// The state on the orbit through `x0` (period `period`) farthest from every switching
+/// surface (the largest `min_k |s_k(x)|` over the step ends of one period; `x0` itself when
+/// the system has none): a section point where no grazing contact can begin.
+fn away_from_surfaces_once<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    period: f64,
+    opts: Options,
+    method: MethodKind,
+) -> Result<[f64; N], AnalysisError> {
+    let ns = sys.surface_count();
+    if ns == 0 {
+        return Ok(*x0);
+    }
+    let dist = |x: &[f64; N]| {
+        (0..ns)
+            .map(|k| sys.surface(k, 0.0, x).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut best = *x0;
+    let mut best_d = dist(x0);
+    let mut on_step = |x: &[f64; N]| {
+        let d = dist(x);
+        if d > best_d {
+            best_d = d;
+            best = *x;
+        }
+    };
+    method.visit(Drive {
+        sys,
+        x0: *x0,
+        duration: period,
+        opts,
+        events: &hunting_ode::NoEvents,
+        on_event: &mut |_: &EventRecord<N>| {},
+        on_step: &mut on_step,
+    })?;
+    Ok(best)
+}
+
+/// The maxima of component `amp` along the solution from `x0` over `duration`: their times
+/// and states (falling zeros of `f_amp`), and the end state.
+#[allow(clippy::type_complexity)]
+fn maxima_in_once<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    duration: f64,
+    amp: usize,
+    opts: Options,
+    method: MethodKind,
+) -> Result<(Vec<(f64, [f64; N])>, [f64; N]), AnalysisError> {
+    let ev = Extrema::<S, N, N> { sys, amp };
+    let mut out = Vec::new();
+    let mut on_event = |e: &EventRecord<N>| {
+        if e.kind == EventKind::User(0) && !e.rising {
+            out.push((e.t, e.x));
+        }
+    };
+    let end = method.visit(Drive {
+        sys,
+        x0: *x0,
+        duration,
+        opts,
+        events: &ev,
+        on_event: &mut on_event,
+        on_step: &mut |_: &[f64; N]| {},
+    })?;
+    Ok((out, end))
+}
+
 /// Flows `x0` over `duration` (no events).
-pub fn flow<S: System<N>, const N: usize>(
+fn flow_once<S: System<N>, const N: usize>(
     sys: &S,
     x0: &[f64; N],
     duration: f64,
@@ -285,7 +367,7 @@ pub fn flow<S: System<N>, const N: usize>(
 
 /// Flows `x0` over `duration` with the variational equations: the end state and the
 /// fundamental matrix `Phi[i][j]`.
-pub fn flow_variational<S: System<N>, const N: usize, const D: usize>(
+fn flow_variational_once<S: System<N>, const N: usize, const D: usize>(
     sys: &S,
     x0: &[f64; N],
     duration: f64,
@@ -304,6 +386,101 @@ pub fn flow_variational<S: System<N>, const N: usize, const D: usize>(
         on_step: &mut |_: &[f64; D]| {},
     })?;
     Ok(Variational::<&S, N, D>::split(&y1))
+}
+
+/// Runs `f` with `opts`; if the integration got stuck (step-size underflow or the step
+/// limit, which happens to the kink restarts on an orbit exactly tangent to a switching
+/// surface), runs it again with the switching surfaces not located: the steps then straddle
+/// the kink under plain error control (as LSODA did in Knudsen et al. 1992). The vector field
+/// is continuous there, so the result stays accurate to the tolerance; crossings are still
+/// seen as user events.
+pub fn retry_without_kinks<T>(
+    opts: Options,
+    mut f: impl FnMut(Options) -> Result<T, AnalysisError>,
+) -> Result<T, AnalysisError> {
+    match f(opts) {
+        Err(AnalysisError::Integration(
+            IntegratorError::TooManySteps { .. } | IntegratorError::StepSizeUnderflow { .. },
+        )) if opts.locate_surfaces => f(Options {
+            locate_surfaces: false,
+            ..opts
+        }),
+        r => r,
+    }
+}
+
+/// Integrates `sys` from `x0` over `period` and measures the orbit ([`Profile`]).
+/// Retried without kink restarts if the integrator gets stuck ([`retry_without_kinks`]).
+#[allow(clippy::type_complexity)]
+pub fn profile<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    period: f64,
+    amp: usize,
+    opts: Options,
+    method: MethodKind,
+) -> Result<Profile, AnalysisError> {
+    retry_without_kinks(opts, |o| profile_once(sys, x0, period, amp, o, method))
+}
+
+/// The state on the orbit through `x0` (period `period`) farthest from every switching
+/// surface: a section point where no grazing contact can begin.
+/// Retried without kink restarts if the integrator gets stuck ([`retry_without_kinks`]).
+#[allow(clippy::type_complexity)]
+pub fn away_from_surfaces<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    period: f64,
+    opts: Options,
+    method: MethodKind,
+) -> Result<[f64; N], AnalysisError> {
+    retry_without_kinks(opts, |o| {
+        away_from_surfaces_once(sys, x0, period, o, method)
+    })
+}
+
+/// The maxima of component `amp` along the solution from `x0` over `duration` (times and
+/// states) and the end state.
+/// Retried without kink restarts if the integrator gets stuck ([`retry_without_kinks`]).
+#[allow(clippy::type_complexity)]
+pub fn maxima_in<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    duration: f64,
+    amp: usize,
+    opts: Options,
+    method: MethodKind,
+) -> Result<(Vec<(f64, [f64; N])>, [f64; N]), AnalysisError> {
+    retry_without_kinks(opts, |o| maxima_in_once(sys, x0, duration, amp, o, method))
+}
+
+/// Flows `x0` over `duration` (no events).
+/// Retried without kink restarts if the integrator gets stuck ([`retry_without_kinks`]).
+#[allow(clippy::type_complexity)]
+pub fn flow<S: System<N>, const N: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    duration: f64,
+    opts: Options,
+    method: MethodKind,
+) -> Result<[f64; N], AnalysisError> {
+    retry_without_kinks(opts, |o| flow_once(sys, x0, duration, o, method))
+}
+
+/// Flows `x0` over `duration` with the variational equations: the end state and the
+/// fundamental matrix `Phi[i][j]`.
+/// Retried without kink restarts if the integrator gets stuck ([`retry_without_kinks`]).
+#[allow(clippy::type_complexity)]
+pub fn flow_variational<S: System<N>, const N: usize, const D: usize>(
+    sys: &S,
+    x0: &[f64; N],
+    duration: f64,
+    opts: Options,
+    method: MethodKind,
+) -> Result<([f64; N], [[f64; N]; N]), AnalysisError> {
+    retry_without_kinks(opts, |o| {
+        flow_variational_once::<S, N, D>(sys, x0, duration, o, method)
+    })
 }
 
 /// The matrix of a linear map given as a function (e.g. a symmetry `S`).
@@ -440,6 +617,11 @@ where
     /// The parameter name.
     pub fn parameter(&self) -> &str {
         &self.param
+    }
+
+    /// The matrix of the symmetry `S` of the symmetric formulation.
+    pub fn symmetry_matrix(&self) -> Option<[[f64; N]; N]> {
+        self.sym
     }
 
     /// Whether the problem is the symmetric (half-period) formulation.

@@ -125,7 +125,7 @@ fn period_doubling_located_and_switched() {
         assert!((m[1].re + (-two_pi).exp()).abs() < 1e-8, "{m:?}");
         let br = c.follow(first);
         assert_eq!(br.stop, Stop::ParameterBound);
-        let sps = classify(&br, false, |_, _| None);
+        let sps = classify(&br, false, |_, _, _| None);
         assert_eq!(sps.len(), 1, "{sps:?}");
         let pd = &sps[0];
         assert_eq!(pd.kind, Kind::PeriodDoubling);
