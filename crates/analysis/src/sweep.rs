@@ -21,13 +21,21 @@
 //! The work is split into units that depend on nothing but the configuration: in fresh mode
 //! one unit per speed; in follow mode the speeds of each pass, in sweep order, are cut into
 //! chunks of `chunk_len` consecutive speeds (the last one shorter). The first speed of each
-//! chunk starts from `x0` with the longer transient `warmup` (so that it can settle on an
-//! attractor from the fixed state); the following ones follow. The units run in parallel with
-//! rayon; each is computed by the same sequence of floating-point operations whatever the
-//! number of threads, so the output is the same for any thread count (and any scheduling).
+//! chunk starts from `x0` with a warm-up of `warmup` seconds before its ordinary transient
+//! (so that it can settle on an attractor from the fixed state); the following ones follow.
+//! The units run in parallel with rayon; each is computed by the same sequence of
+//! floating-point operations whatever the number of threads, so the output is the same for any
+//! thread count (and any scheduling).
+//!
 //! The price is that the followed branch restarts from `x0` at each chunk boundary: where two
-//! attractors coexist, a chunk can start on another branch than its predecessor ended on. A
-//! single chunk (`chunk_len = 0`) reproduces a strictly sequential sweep, on one thread.
+//! attractors coexist, a chunk can start on another branch than its predecessor ended on. For
+//! the commonest case, a pair of asymmetric attractors `A` and `S A` (the symmetry maps one
+//! onto the other), the warm-up ends with a deterministic choice of twin: it records
+//! [`WARMUP_PROBE`] maxima and minima of `x1` after the warm-up time and, when their mean
+//! `x1` is negative, continues from `S x` instead of `x` (the same motion mirrored), so every
+//! chunk starts on the twin displaced towards positive `x1`, as a sequential sweep that
+//! entered on that twin would stay on it. A single chunk (`chunk_len = 0`) reproduces a
+//! strictly sequential sweep, on one thread.
 //!
 //! # Resuming
 //! A [`Journal`] file receives one line per finished speed, appended (and `fsync`ed when
@@ -180,7 +188,7 @@ pub struct SweepConfig<const N: usize> {
     /// Section, transient and number of maxima per speed (`minima` is ignored: minima are
     /// always recorded, the classification needs them).
     pub returns: ReturnOptions,
-    /// Transient of the first speed of each follow-mode chunk (s).
+    /// Warm-up of the first speed of each follow-mode chunk (s), before its transient.
     pub warmup: f64,
     /// Speeds per follow-mode chunk; 0 for a single chunk per pass.
     pub chunk_len: usize,
@@ -389,6 +397,10 @@ pub enum SweepError {
 }
 
 const MAGIC: &str = "hunting-sweep-journal v1";
+
+/// Returns of each kind recorded at the end of a follow-mode warm-up to choose the twin of an
+/// asymmetric attractor (module docs).
+pub const WARMUP_PROBE: usize = 32;
 
 /// FNV-1a, 64 bits: the journal fingerprint of a configuration identity.
 fn fnv1a(text: &str) -> u64 {
@@ -695,42 +707,71 @@ fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
     })
 }
 
-/// Integrates one speed from `x0` with the given transient.
+/// The state after the follow-mode warm-up from `x0` (module docs): `warmup` seconds, then
+/// [`WARMUP_PROBE`] maxima and the minima between them; mirrored by `S` when their mean `x1`
+/// is negative.
+fn warm_up<S, const N: usize>(
+    m: &S,
+    cfg: &SweepConfig<N>,
+    x0: [f64; N],
+) -> Result<[f64; N], AnalysisError>
+where
+    S: System<N> + Symmetry<N>,
+{
+    let ro = ReturnOptions {
+        transient: cfg.warmup,
+        maxima: WARMUP_PROBE,
+        minima: true,
+        ..cfg.returns
+    };
+    let k = cfg.classify.measure.min(N - 1);
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    let run = crate::section::collect_returns(m, x0, cfg.method, cfg.opts, &ro, &cfg.rule, |r| {
+        sum += r.x[k];
+        n += 1;
+    })?;
+    if n > 0 && sum < 0.0 {
+        Ok(m.symmetry(&run.final_state))
+    } else {
+        Ok(run.final_state)
+    }
+}
+
+/// Integrates one speed from `x0` (after a warm-up when `warm`) with the ordinary transient.
 fn run_speed<S, const N: usize>(
     model: &S,
     cfg: &SweepConfig<N>,
     pass: Pass,
     index: usize,
     x0: [f64; N],
-    transient: f64,
+    warm: bool,
 ) -> SpeedResult<N>
 where
     S: System<N> + Parametric + Symmetry<N> + Clone,
 {
     let speed = cfg.grid.value(index);
     let mut m = model.clone();
+    let record = |m: &S| -> Result<SpeedOutcome<N>, AnalysisError> {
+        let start = if warm { warm_up(m, cfg, x0)? } else { x0 };
+        let ro = ReturnOptions {
+            minima: true,
+            ..cfg.returns
+        };
+        let sec = poincare_section(m, start, cfg.method, cfg.opts, &ro, &cfg.rule)?;
+        Ok(SpeedOutcome::Done {
+            returns: sec.returns,
+            stop: sec.run.stop,
+            final_state: sec.run.final_state,
+            t_final: sec.run.t_final,
+        })
+    };
     let outcome = match m.set(cfg.parameter, speed) {
         Err(e) => SpeedOutcome::Failed {
             message: e.to_string(),
         },
-        Ok(()) => {
-            let ro = ReturnOptions {
-                transient,
-                minima: true,
-                ..cfg.returns
-            };
-            match poincare_section(&m, x0, cfg.method, cfg.opts, &ro, &cfg.rule) {
-                Ok(sec) => SpeedOutcome::Done {
-                    returns: sec.returns,
-                    stop: sec.run.stop,
-                    final_state: sec.run.final_state,
-                    t_final: sec.run.t_final,
-                },
-                Err(e) => SpeedOutcome::Failed {
-                    message: e.to_string(),
-                },
-            }
-        }
+        Ok(()) => record(&m).unwrap_or_else(|e| SpeedOutcome::Failed {
+            message: e.to_string(),
+        }),
     };
     let mut r = SpeedResult {
         pass,
@@ -798,10 +839,7 @@ where
         .map(|(pass, indices)| {
             let mut out = Vec::with_capacity(indices.len());
             let mut x0 = cfg.x0;
-            let mut transient = match cfg.mode {
-                SweepMode::Follow => cfg.warmup,
-                SweepMode::Fresh => cfg.returns.transient,
-            };
+            let mut warm = cfg.mode == SweepMode::Follow;
             for &i in indices {
                 let r = if let Some(old) = journal.and_then(|j| j.find(*pass, i)) {
                     let mut r = old.clone();
@@ -811,7 +849,7 @@ where
                     if stop.load(Ordering::Relaxed) {
                         break;
                     }
-                    let r = run_speed(model, cfg, *pass, i, x0, transient);
+                    let r = run_speed(model, cfg, *pass, i, x0, warm);
                     if let Some(j) = journal
                         && let Err(e) = j.append(&r)
                     {
@@ -836,11 +874,11 @@ where
                 match (&r.outcome, cfg.mode) {
                     (SpeedOutcome::Done { final_state, .. }, SweepMode::Follow) => {
                         x0 = *final_state;
-                        transient = cfg.returns.transient;
+                        warm = false;
                     }
                     (SpeedOutcome::Failed { .. }, SweepMode::Follow) => {
                         x0 = cfg.x0;
-                        transient = cfg.warmup;
+                        warm = true;
                     }
                     _ => {}
                 }

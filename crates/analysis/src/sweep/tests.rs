@@ -152,8 +152,8 @@ fn results_do_not_depend_on_the_thread_count() {
     }
 }
 
-/// In follow mode the second speed of a chunk starts where the first ended: rerunning it as a
-/// fresh speed from that state reproduces it.
+/// In follow mode the second speed of a chunk starts where the first ended: rerunning it
+/// without warm-up from that state reproduces it.
 #[test]
 fn follow_mode_starts_from_the_previous_attractor() {
     let cfg = config(Directions::Up, SweepMode::Follow);
@@ -161,14 +161,7 @@ fn follow_mode_starts_from_the_previous_attractor() {
     let SpeedOutcome::Done { final_state, .. } = &out.results[0].outcome else {
         panic!("first speed failed");
     };
-    let again = run_speed(
-        &model(),
-        &cfg,
-        Pass::Up,
-        1,
-        *final_state,
-        cfg.returns.transient,
-    );
+    let again = run_speed(&model(), &cfg, Pass::Up, 1, *final_state, false);
     assert_eq!(again, out.results[1]);
 }
 
@@ -263,4 +256,72 @@ fn unknown_parameter_is_an_error() {
     };
     let e = sweep(&model(), &cfg, None, |_| ControlFlow::Continue(())).unwrap_err();
     assert!(e.to_string().contains("speed"), "{e}");
+}
+
+/// The warm-up of a follow-mode chunk ends on the twin of an asymmetric pair displaced towards
+/// positive x1 (module docs): in 10.35-10.55 m/s (the two asymmetric orbits of figure 4) every
+/// chunk of one speed has a positive mean x1 over its extrema, from x0 and from its mirror
+/// image -x0 (which, by the symmetry, leads to the other twin without the choice).
+#[test]
+fn warm_up_chooses_the_positive_twin() {
+    let base = config(Directions::Up, SweepMode::Follow);
+    for x0 in [base.x0, base.x0.map(|v| -v)] {
+        let cfg = SweepConfig {
+            grid: SpeedGrid::new(10.35, 10.55, 3).unwrap(),
+            chunk_len: 1,
+            x0,
+            ..base.clone()
+        };
+        check_positive_twin(&go(&cfg, None));
+    }
+}
+
+fn check_positive_twin(out: &SweepOutcome<4>) {
+    for r in &out.results {
+        assert!(
+            matches!(
+                r.attractor,
+                Some(Attractor::Periodic {
+                    symmetric: false,
+                    ..
+                })
+            ),
+            "{}: {:?}",
+            r.speed,
+            r.attractor
+        );
+        let mean: f64 = r.returns().iter().map(|q| q.x[0]).sum::<f64>() / r.returns().len() as f64;
+        assert!(mean > 0.0, "{}: mean x1 {mean}", r.speed);
+    }
+}
+
+/// Figure 4 between the reverse period doubling (paper: 10.32 m/s) and the reverse symmetry
+/// breaking (paper: 10.59 m/s): sweeping up, the attractor is one of the two asymmetric
+/// orbits with one maximum per period from 10.32 to 10.58 m/s and the symmetric orbit from
+/// 10.61 m/s, and not yet of period one at 10.28-10.29 m/s. (Our brute-force estimates:
+/// period one from 10.3057, symmetric from 10.5994; `hunting sweep --speed 10.0:10.7
+/// --points 1400 --direction both`.)
+#[test]
+fn figure_4_asymmetric_pair_then_symmetric_orbit() {
+    let cfg = SweepConfig {
+        grid: SpeedGrid::new(10.28, 10.64, 37).unwrap(),
+        returns: ReturnOptions::paper(400.0, 60),
+        warmup: 600.0,
+        chunk_len: 4,
+        opts: Options::with_tol(1e-7, 1e-10),
+        ..config(Directions::Up, SweepMode::Follow)
+    };
+    let out = go(&cfg, None);
+    for r in &out.results {
+        let v = r.speed;
+        let at = r.attractor.unwrap();
+        let period_one = |sym: bool| matches!(at, Attractor::Periodic { returns_per_period: 1, symmetric, .. } if symmetric == sym);
+        if (10.32 - 1e-9..=10.58 + 1e-9).contains(&v) {
+            assert!(period_one(false), "{v}: {at:?}");
+        } else if v >= 10.61 - 1e-9 {
+            assert!(period_one(true), "{v}: {at:?}");
+        } else if v <= 10.29 + 1e-9 {
+            assert!(!period_one(false) && !period_one(true), "{v}: {at:?}");
+        }
+    }
 }

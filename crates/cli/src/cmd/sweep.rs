@@ -59,17 +59,23 @@ pub struct Args {
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
     x0: [f64; 4],
     /// Speeds per follow-mode chunk (chunks run in parallel, each starting from --x0 after
-    /// --warmup); 0: one chunk per direction (strictly sequential).
+    /// --warmup, on the asymmetric twin displaced towards positive x1); 0: one chunk per
+    /// direction (strictly sequential).
     #[arg(long, default_value_t = 50)]
     chunk_len: usize,
-    /// Transient of the first speed of each follow-mode chunk [s] (default 3 x --transient).
+    /// Warm-up of the first speed of each follow-mode chunk, before its transient [s]
+    /// (default 2 x --transient).
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     warmup: Option<f64>,
     /// Integration method.
     #[arg(long, default_value = "verner65", value_parser = parse_method)]
     method: MethodKind,
-    /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    /// Relative tolerance. The default 1e-7 is what a convergence check justifies for
+    /// amplitude diagrams (10.0-10.7 m/s, 140 speeds, against 1e-9: the maxima of periodic
+    /// attractors agree to 2e-8 relative, every periodic classification agrees; only the
+    /// symmetry flag of 2 chaotic attractors near 10.25 m/s differs); tighten it for
+    /// accurate single orbits.
+    #[arg(long, default_value_t = 1e-7, value_parser = positive)]
     rtol: f64,
     /// Absolute tolerance [state units].
     #[arg(long, default_value_t = 1e-12, value_parser = positive)]
@@ -92,6 +98,13 @@ pub struct Args {
     /// Amplitude diagram (.png or .svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Vertical range of the plot LO:HI [m] (default: the data's extent).
+    #[arg(long, value_parser = parse_y_range, allow_hyphen_values = true)]
+    y_range: Option<(f64, f64)>,
+    /// Also plot the maxima of the mirror image x -> -x of each attractor (-x1 at its
+    /// minima): both members of a pair of asymmetric attractors appear, as in figure 4.
+    #[arg(long)]
+    mirror: bool,
     /// Discard an existing journal instead of resuming from it.
     #[arg(long)]
     restart: bool,
@@ -130,6 +143,30 @@ pub fn non_negative(s: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("{s} must be finite and not negative"))
+    }
+}
+
+/// Parses a plot range `LO:HI` (any finite numbers with LO < HI).
+pub fn parse_y_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not a range LO:HI"))?;
+    let num = |p: &str| -> Result<f64, String> {
+        let v: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("{p} in '{s}' is not finite"))
+        }
+    };
+    let (lo, hi) = (num(a)?, num(b)?);
+    if lo < hi {
+        Ok((lo, hi))
+    } else {
+        Err(format!("range '{s}' needs LO < HI"))
     }
 }
 
@@ -231,7 +268,7 @@ pub fn run(a: Args) -> Result<()> {
         mode: a.mode,
         x0: a.x0,
         returns: ReturnOptions::paper(a.transient, a.record),
-        warmup: a.warmup.unwrap_or(3.0 * a.transient),
+        warmup: a.warmup.unwrap_or(2.0 * a.transient),
         chunk_len: a.chunk_len,
         method: a.method,
         opts: Options {
@@ -300,6 +337,12 @@ pub fn run(a: Args) -> Result<()> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
+    if let Some(v) = prov.parameters.get_mut("V") {
+        *v = json!(format!(
+            "swept: {}:{} with {} points",
+            a.speed.0, a.speed.1, a.points
+        ));
+    }
     prov.method = format!(
         "{} with event-located flange kinks; section x2 = 0 located on the dense output; {} mode{}",
         a.method,
@@ -325,7 +368,15 @@ pub fn run(a: Args) -> Result<()> {
     provenance_sidecar(&a.out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
     if let Some(p) = &a.plot {
-        plot_sweep(p, &outcome, &cfg, params.delta, a.minima)?;
+        plot_sweep(
+            p,
+            &outcome,
+            &cfg,
+            params.delta,
+            a.minima,
+            a.mirror,
+            a.y_range,
+        )?;
         provenance_sidecar(p, &prov)?;
     }
     journal.remove()?;
@@ -496,8 +547,38 @@ fn plot_sweep(
     cfg: &SweepConfig<4>,
     delta: f64,
     minima: bool,
+    mirror: bool,
+    y_range: Option<(f64, f64)>,
 ) -> Result<()> {
     let mut series = Vec::new();
+    if mirror {
+        for (k, pass) in cfg.passes().into_iter().enumerate() {
+            let points: Vec<(f64, f64)> = outcome
+                .results
+                .iter()
+                .filter(|r| r.pass == pass)
+                .flat_map(|r| {
+                    r.returns()
+                        .iter()
+                        .filter(|q| q.extremum == Extremum::Minimum)
+                        .map(move |q| (r.speed, -q.x[0]))
+                })
+                .collect();
+            let colour = if k == 0 {
+                Colour::Rgb(150, 150, 150)
+            } else {
+                Colour::Rgb(200, 160, 120)
+            };
+            series.push(
+                Series::new(
+                    format!("mirror image: −x₁ at the minima ({})", pass.name()),
+                    points,
+                )
+                .colour(colour)
+                .marker(Marker::Dot(1)),
+            );
+        }
+    }
     for (k, pass) in cfg.passes().into_iter().enumerate() {
         for ext in [Extremum::Maximum, Extremum::Minimum] {
             if ext == Extremum::Minimum && !minima {
@@ -551,10 +632,8 @@ fn plot_sweep(
             "x₁ at the maxima [m]".into()
         },
         series,
-        x_range: Some((
-            cfg.grid.start,
-            cfg.grid.end.max(cfg.grid.start * (1.0 + 1e-9)),
-        )),
+        x_range: Some((cfg.grid.start, cfg.grid.end)),
+        y_range,
         hlines,
         ..ScatterPlot::default()
     };
