@@ -213,6 +213,8 @@ pub struct Integrator<S, M, const N: usize> {
     /// the next crossing of the same kind starts with it (0 = none yet).
     memo: [[f64; 2]; MEMO],
     memo_pending: Option<(usize, usize)>,
+    /// A crossing made by [`Self::snap_across`] during the current step, to be reported.
+    snapped: Option<EventRecord<N>>,
     attempts: u64,
     stats: Stats,
 }
@@ -249,6 +251,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             reset_pending: false,
             memo: [[0.0; 2]; MEMO],
             memo_pending: None,
+            snapped: None,
             attempts: 0,
             stats: Stats {
                 driver_rhs: 1,
@@ -409,18 +412,21 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         if t_end == self.t {
             return Ok(StepOutcome::Reached);
         }
-        let t0 = self.t;
-        let x0 = self.x;
-        let f0 = self.fx;
         let mut h = self.h.min(self.opts.h_max);
         let mut reaches_end = false;
-        if t0 + h >= t_end || t0 + 1.01 * h >= t_end {
-            h = t_end - t0;
+        if self.t + h >= t_end || self.t + 1.01 * h >= t_end {
+            h = t_end - self.t;
             reaches_end = true;
         }
         let (mut x1, mut f1, err) = self.attempt_until_accepted(&mut h, &mut reaches_end, t_end)?;
+        // The accepted step starts here (a surface reached within a rounding-level time may
+        // have been crossed by `snap_across` before it).
+        let (t0, x0, f0) = (self.t, self.x, self.fx);
         if let Some((i, r)) = self.memo_pending.take() {
             self.memo[i][r] = h;
+        }
+        if let Some(rec) = self.snapped.take() {
+            on_event(&rec);
         }
         let mut h_next = self.next_step_size(h, err, false);
 
@@ -528,6 +534,9 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         self.stats.accepted += 1;
         self.method.accepted();
         if theta_end != 1.0 {
+            if let Some((i, rising)) = crossing {
+                theta_end = self.strictly_past(i, rising, t0, h, theta_end);
+            }
             let xe = self.dense_theta(theta_end);
             let te = t0 + theta_end * h;
             if let Some((i, rising)) = crossing {
@@ -562,13 +571,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             self.t = if reaches_end { t_end } else { t0 + h };
             self.x = x1;
             self.fx = f1;
-            // Anticipate the next kink: if the cubic extrapolation of this step crosses a
-            // surface within the next step, end the next step there instead of straddling it.
-            if self.opts.locate_surfaces
-                && let Some(theta) = self.predicted_kink(t0, h, h_next, &x0, &f0, &x1, &f1)
-            {
-                h_next = h_next.min((theta - 1.0) * h);
-            }
         }
         self.h = h_next.min(self.opts.h_max);
         // Across a kink the time scales change (the flange spring is stiff): start the other
@@ -645,8 +647,17 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     // A rejected step that straddles a kink is retried up to the kink (from
                     // its Hermite interpolant), not merely shrunk by the error estimate, which
                     // the kink dominates.
+                    let floor = 64.0 * f64::EPSILON * t0.abs().max(1.0);
                     *h = match self.straddled_kink(*h, &a.x1, &a.f1) {
-                        Some(theta) => theta * *h,
+                        Some((i, theta, rising)) if theta * *h <= floor => {
+                            self.snap_across(i, rising, theta * *h)?;
+                            if *reaches_end || self.t + *h > t_end {
+                                *h = t_end - self.t;
+                                *reaches_end = true;
+                            }
+                            return self.attempt_until_accepted(h, reaches_end, t_end);
+                        }
+                        Some((_, theta, _)) => theta * *h,
                         None => shrink,
                     };
                 }
@@ -661,69 +672,62 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         }
     }
 
+    /// Moves `theta` forward until the surface `i` has strictly the sign of its far side, so
+    /// that the restart state is never exactly on the surface (where the side, and so the
+    /// Jacobian the variational equations see, would be ambiguous).
+    fn strictly_past(&mut self, i: usize, rising: bool, t0: f64, h: f64, theta: f64) -> f64 {
+        let mut th = theta;
+        let mut step = 4.0 * f64::EPSILON * (1.0 + (t0 / h).abs());
+        for _ in 0..60 {
+            let x = self.dense_theta(th);
+            let g = self.sys.surface(i, t0 + th * h, &x);
+            if (rising && g > 0.0) || (!rising && g < 0.0) || th >= 1.0 + OVERSHOOT {
+                break;
+            }
+            th = (th + step).min(1.0 + OVERSHOOT);
+            step *= 2.0;
+        }
+        th
+    }
+
     /// Where the first switching surface is crossed inside a rejected attempt of size `h`,
-    /// as a fraction of the step, from the cubic Hermite interpolant through its ends.
-    fn straddled_kink(&self, h: f64, x1: &[f64; N], f1: &[f64; N]) -> Option<f64> {
+    /// from the cubic Hermite interpolant through its ends: `(surface, theta, rising)`.
+    fn straddled_kink(&self, h: f64, x1: &[f64; N], f1: &[f64; N]) -> Option<(usize, f64, bool)> {
         if !self.opts.locate_surfaces {
             return None;
         }
-        let (t0, x0, f0) = (self.t, &self.x, &self.fx);
-        let mut first: Option<f64> = None;
-        for i in 0..self.sys.surface_count() {
-            let g = |th: f64| {
-                self.sys
-                    .surface(i, t0 + th * h, &hermite(th, h, x0, f0, x1, f1))
-            };
-            let mut ga = g(0.0);
-            for k in 1..=SAMPLES {
-                let b = k as f64 / SAMPLES as f64;
-                let gb = g(b);
-                if ga * gb < 0.0 {
-                    let (mut lo, mut hi) = (b - 1.0 / SAMPLES as f64, b);
-                    for _ in 0..40 {
-                        let mid = 0.5 * (lo + hi);
-                        if (g(mid) < 0.0) == (ga < 0.0) {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    if first.is_none_or(|f| hi < f) {
-                        first = Some(hi);
-                    }
-                    break;
-                }
-                ga = gb;
-            }
-        }
-        first.filter(|&th| th > 0.0 && th < 1.0)
+        self.first_hermite_crossing(self.t, h, &self.x, &self.fx, x1, f1, 0.0, 1.0)
+            .filter(|&(_, th, _)| th > 0.0 && th < 1.0)
     }
 
-    /// The first crossing of a switching surface by the cubic Hermite extrapolation of the
-    /// step `(t0, h)` beyond its end, within the next step `h_next`, as `theta > 1`.
-    fn predicted_kink(
+    /// The first sign change of any switching surface along the cubic Hermite polynomial of
+    /// the step `(t0, h)` for `theta` in `[from, to]`, sampled and then bisected:
+    /// `(surface, theta just past the crossing, rising)`.
+    #[allow(clippy::too_many_arguments)]
+    fn first_hermite_crossing(
         &self,
         t0: f64,
         h: f64,
-        h_next: f64,
         x0: &[f64; N],
         f0: &[f64; N],
         x1: &[f64; N],
         f1: &[f64; N],
-    ) -> Option<f64> {
-        let reach = h_next / h;
-        let mut first: Option<f64> = None;
+        from: f64,
+        to: f64,
+    ) -> Option<(usize, f64, bool)> {
+        let width = (to - from) / SAMPLES as f64;
+        let mut first: Option<(usize, f64, bool)> = None;
         for i in 0..self.sys.surface_count() {
             let g = |th: f64| {
                 self.sys
                     .surface(i, t0 + th * h, &hermite(th, h, x0, f0, x1, f1))
             };
-            let mut ga = g(1.0);
+            let mut ga = g(from);
             for k in 1..=SAMPLES {
-                let b = 1.0 + reach * k as f64 / SAMPLES as f64;
+                let b = from + width * k as f64;
                 let gb = g(b);
                 if ga * gb < 0.0 {
-                    let (mut lo, mut hi) = (b - reach / SAMPLES as f64, b);
+                    let (mut lo, mut hi) = (b - width, b);
                     for _ in 0..40 {
                         let mid = 0.5 * (lo + hi);
                         if (g(mid) < 0.0) == (ga < 0.0) {
@@ -732,15 +736,43 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                             hi = mid;
                         }
                     }
-                    if first.is_none_or(|f| hi < f) {
-                        first = Some(hi);
+                    if first.is_none_or(|(_, f, _)| hi < f) {
+                        first = Some((i, hi, ga < 0.0));
                     }
                     break;
                 }
                 ga = gb;
             }
         }
-        first.filter(|&th| (th - 1.0) * h > 1e-3 * h_next)
+        first
+    }
+
+    /// Crosses surface `i`, which the solution reaches within a time too short for a step, by
+    /// an Euler step just past it (its error, of order `tau^2 |f'|`, is far below any
+    /// tolerance at such `tau`), and records the crossing for the caller.
+    fn snap_across(&mut self, i: usize, rising: bool, tau0: f64) -> Result<(), IntegratorError> {
+        let mut tau = tau0.max(f64::EPSILON * self.t.abs().max(1e-300));
+        for _ in 0..80 {
+            let mut x = self.x;
+            for k in 0..N {
+                x[k] += tau * self.fx[k];
+            }
+            let t = self.t + tau;
+            let g = self.sys.surface(i, t, &x);
+            if (rising && g > 0.0) || (!rising && g < 0.0) {
+                self.restart(t, x)?;
+                self.stats.surface_crossings += 1;
+                self.snapped = Some(EventRecord {
+                    kind: EventKind::Surface(i),
+                    t,
+                    x,
+                    rising,
+                });
+                return Ok(());
+            }
+            tau *= 2.0;
+        }
+        Err(IntegratorError::StepSizeUnderflow { t: self.t, h: tau })
     }
 
     fn next_step_size(&self, h: f64, err: f64, rejected: bool) -> f64 {
