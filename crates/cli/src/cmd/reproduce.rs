@@ -71,6 +71,8 @@ struct Resolution {
     sweep_transient: f64,
     record: usize,
     section_points: usize,
+    lyap_points: usize,
+    lyap_duration: f64,
 }
 
 const FULL: Resolution = Resolution {
@@ -80,6 +82,8 @@ const FULL: Resolution = Resolution {
     sweep_transient: 500.0,
     record: 100,
     section_points: 4000,
+    lyap_points: 81,
+    lyap_duration: 500.0,
 };
 
 const QUICK: Resolution = Resolution {
@@ -89,6 +93,8 @@ const QUICK: Resolution = Resolution {
     sweep_transient: 100.0,
     record: 30,
     section_points: 400,
+    lyap_points: 9,
+    lyap_duration: 100.0,
 };
 
 fn stages(r: &Resolution) -> Vec<Stage> {
@@ -170,6 +176,20 @@ fn stages(r: &Resolution) -> Vec<Stage> {
             ),
             &["fig14.png"],
             &["fig14.csv"],
+            false,
+        ),
+        stage(
+            "lyapunov",
+            "Beyond the paper: Lyapunov exponents against speed (the two largest, with error bars from independent segments)",
+            &format!(
+                "lyapunov --speed 10:50 --points {} --transient {} --align {} --duration {} --segments 5 --out lyapunov.csv --plot lyapunov.png --quiet",
+                r.lyap_points,
+                r.sweep_transient,
+                0.1 * r.lyap_duration,
+                r.lyap_duration
+            ),
+            &["lyapunov.png"],
+            &["lyapunov.csv"],
             false,
         ),
     ]
@@ -584,6 +604,7 @@ fn paper_text(id: &str, o: &Outcome) -> String {
         "fig09" => "Paper: two stable asymmetric oscillations on the left, the symmetric two-maxima oscillation from 17.23 to 35.20 m/s, chaos with periodic windows on the right (a window with three maxima near 40 m/s).".into(),
         "fig11" => "Paper: disconnected stripes, asymmetry, and a kink at x1 = 9.1e-3 m, where the flange contacts the rail.".into(),
         "fig12" => "Paper: like figure 11 with thicker, longer stripes (more violent chaos), asymmetric, kinked at 9.1e-3 m.".into(),
+        "lyapunov" => "Not in the paper. The largest exponent is positive where the sweeps show chaos and zero (to its error bar) on the periodic attractors; the sum of all four equals the mean divergence of the vector field (checked per speed in the CSV).".into(),
         "fig14" => "Paper: the return map is close to a one-dimensional curve whose x axis splits into five intervals I1-I5 by the flange-contact sequence between returns.".into(),
         _ => String::new(),
     }
