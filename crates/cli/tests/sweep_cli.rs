@@ -104,6 +104,19 @@ fn sweep_rejects_bad_input() {
         ],
         "s.csv",
     );
+    fails_with(
+        &[
+            "sweep",
+            "--speed",
+            "10:10.1",
+            "--points",
+            "2",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        "is a folder",
+    );
     // Nothing was computed or left behind.
     assert!(!Path::new(out).exists());
     let _ = std::fs::remove_dir_all(&dir);

@@ -208,6 +208,12 @@ pub fn check_writable(path: &Path) -> Result<()> {
     if path.file_name().is_none() {
         bail!("output path {} has no file name", path.display());
     }
+    if path.is_dir() {
+        bail!(
+            "output path {} is a folder; give a file name",
+            path.display()
+        );
+    }
     if !dir.is_dir() {
         bail!(
             "cannot write {}: the folder {} does not exist",
