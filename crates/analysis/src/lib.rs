@@ -10,6 +10,7 @@
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
 //! - [`timeseries`]: sampled solutions with the located flange crossings;
 //! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2);
+//! - [`symbolic_flow`]: partition, transition matrix, slopes and expansion checks of the computed return map (§6);
 //! - [`lyapunov`]: Lyapunov spectra from the variational equations (Benettin/QR), parallel scans;
 //! - [`section`]: Poincare sections x2 = 0, first return maps, flange-contact words (§5, §6);
 //! - [`attractor`]: classification of attractors (periodic, symmetric, not periodic);
@@ -27,6 +28,7 @@ pub mod periodic;
 pub mod section;
 pub mod sweep;
 pub mod symbolic;
+pub mod symbolic_flow;
 pub mod timeseries;
 
 pub use error::AnalysisError;

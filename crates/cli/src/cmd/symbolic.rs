@@ -1,16 +1,42 @@
 //! `hunting symbolic`: symbolic dynamics of a subshift of finite type given by its 0/1
 //! transition matrix (Knudsen et al. 1992, section 6): traces tr(A^k), prime periodic orbit
 //! counts N(k) (table 2), the trace recursion, the topological entropy.
+//!
+//! With `--speed V` the matrix is not given but read off the computed first return map of x1
+//! at x2 = 0 (figure 14): every return is labelled by its flange contacts (intervals I1-I5),
+//! and `hunting_analysis::symbolic_flow` derives the partition of the x1 axis, the observed and
+//! the covering transition matrices with counts, the slopes of the map on each interval (the
+//! constants a..e of section 6), the expansion conditions aec, aed, aee, bd, eb > 1 and the
+//! comparison with the paper's matrix A; the table of the observed matrix follows.
+//! `--markdown FILE` writes all of it beside the paper's values (docs/symbolic-10.125.md is
+//! `hunting symbolic --speed 10.125 --points 20000 --flow-lyapunov 10000 --markdown
+//! docs/symbolic-10.125.md`).
 
-use anyhow::{Context, Result};
-use hunting_analysis::symbolic::{PAPER_MATRIX, TransitionMatrix};
+mod markdown;
+
 use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::attractor::{Attractor, ClassifyOptions, classify};
+use hunting_analysis::lyapunov::{LyapunovOptions, spectrum};
+use hunting_analysis::section::{
+    ContactRule, ReturnOptions, ReturnStop, poincare_section, return_map,
+};
+use hunting_analysis::symbolic::{PAPER_MATRIX, SymbolicReport, TransitionMatrix};
+use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, FlowSymbolics, analyse};
+use hunting_ode::{MethodKind, Options};
+use serde::Serialize;
+
+use super::simulate::parse_method;
+use super::sweep::{check_writable, non_negative};
+use crate::model_args::{ModelArgs, parse_state, positive};
 
 /// Arguments of `hunting symbolic`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Transition matrix, rows separated by commas (default: the paper's matrix A).
-    #[arg(long, default_value = PAPER_MATRIX)]
+    #[arg(long, default_value = PAPER_MATRIX, conflicts_with = "speed")]
     matrix: String,
     /// Largest period k of the table.
     #[arg(long, default_value_t = 20)]
@@ -21,10 +47,91 @@ pub struct Args {
     /// Print as JSON.
     #[arg(long)]
     json: bool,
+    /// Read the matrix off the computed return map at this speed V [m/s] instead.
+    #[arg(long, value_parser = positive)]
+    speed: Option<f64>,
+    /// With --speed: number of return pairs (x1_n, x1_next).
+    #[arg(long, default_value_t = 5000, requires = "speed")]
+    points: usize,
+    /// With --speed: transient integrated before recording [s].
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true, requires = "speed")]
+    transient: f64,
+    /// With --speed: a transition is in the observed matrix when seen at least this often.
+    #[arg(long, default_value_t = 3, requires = "speed")]
+    min_count: u64,
+    /// With --speed: initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
+    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true, requires = "speed")]
+    x0: [f64; 4],
+    /// With --speed: integration method.
+    #[arg(long, default_value = "verner65", value_parser = parse_method, requires = "speed")]
+    method: MethodKind,
+    /// With --speed: relative tolerance.
+    #[arg(long, default_value_t = 1e-9, value_parser = positive, requires = "speed")]
+    rtol: f64,
+    /// With --speed: absolute tolerance [state units].
+    #[arg(long, default_value_t = 1e-12, value_parser = positive, requires = "speed")]
+    atol: f64,
+    /// With --speed: also compute the largest Lyapunov exponent of the flow over this many
+    /// seconds (`hunting lyapunov`) to compare with the map's <log |f'|> per mean return time.
+    #[arg(long, value_name = "SECONDS", value_parser = positive, requires = "speed")]
+    flow_lyapunov: Option<f64>,
+    /// With --speed: write the comparison with the paper as Markdown.
+    #[arg(long, value_name = "FILE", requires = "speed")]
+    markdown: Option<PathBuf>,
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+/// What `--speed` computes, with the settings (the JSON output).
+#[derive(Debug, Serialize)]
+pub struct FlowRun {
+    /// The command line.
+    pub command: String,
+    /// V [m/s].
+    pub speed: f64,
+    /// Return pairs requested.
+    pub points: usize,
+    /// Transient [s].
+    pub transient_s: f64,
+    /// Initial state.
+    pub x0: [f64; 4],
+    /// Method name.
+    pub method: String,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+    /// Flange clearance delta [m].
+    pub delta: f64,
+    /// The attractor class (`hunting_analysis::attractor`).
+    pub attractor: String,
+    /// Wall time of the integration [s].
+    pub wall_time_s: f64,
+    /// The analysis.
+    pub analysis: FlowSymbolics,
+    /// The largest Lyapunov exponent of the flow with its standard error [1/s] and the
+    /// averaging time [s], when asked for (`--flow-lyapunov`).
+    pub flow_lyapunov: Option<FlowLyapunov>,
+    /// The paper's matrix, for comparison.
+    pub paper: SymbolicReport,
+}
+
+/// The largest Lyapunov exponent of the flow (`hunting_analysis::lyapunov`).
+#[derive(Debug, Serialize)]
+pub struct FlowLyapunov {
+    /// lambda_1 [1/s].
+    pub lambda1: f64,
+    /// Its standard error over the segments.
+    pub stderr: f64,
+    /// Averaging time [s].
+    pub duration_s: f64,
 }
 
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
+    if let Some(v) = a.speed {
+        return run_flow(&a, v);
+    }
     let m =
         TransitionMatrix::parse(&a.matrix).with_context(|| format!("in --matrix {}", a.matrix))?;
     let report = m.report(a.up_to)?;
@@ -35,5 +142,119 @@ pub fn run(a: Args) -> Result<()> {
         return super::print_json(&report);
     }
     print!("{report}");
+    Ok(())
+}
+
+fn run_flow(a: &Args, speed: f64) -> Result<()> {
+    if a.points == 0 {
+        bail!("--points must be at least 1");
+    }
+    if a.min_count == 0 {
+        bail!("--min-count must be at least 1");
+    }
+    for p in a.csv.iter().chain(&a.markdown) {
+        check_writable(p)?;
+    }
+    let model = a.model.model(Some(speed))?;
+    let params = *model.params();
+    let opts = Options {
+        max_steps: 200_000_000,
+        ..Options::with_tol(a.rtol, a.atol)
+    };
+    let ro = ReturnOptions::paper(a.transient, a.points + 1);
+    let start = Instant::now();
+    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
+        .with_context(|| format!("recording the returns at V = {speed} m/s"))?;
+    let wall = start.elapsed().as_secs_f64();
+    if let ReturnStop::NoReturn { t } = sec.run.stop {
+        bail!(
+            "at V = {speed} m/s the motion stopped returning to the section x2 = 0 (no maximum of x1 for {} s, at t = {t:.1} s): it settled on an equilibrium, so there is no return map and no symbolic dynamics",
+            ro.max_gap
+        );
+    }
+    let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
+    if matches!(
+        attractor,
+        Attractor::Equilibrium | Attractor::Decaying { .. }
+    ) {
+        bail!(
+            "at V = {speed} m/s the motion decays to the equilibrium x = 0 (attractor: {}): there is no attractor with a return map, hence no symbolic dynamics",
+            attractor.name()
+        );
+    }
+    let pairs = return_map(&sec, 0);
+    let fo = FlowSymbolicOptions {
+        min_count: a.min_count,
+        ..FlowSymbolicOptions::default()
+    };
+    let analysis = analyse(&pairs, &fo, a.up_to).with_context(|| {
+        format!(
+            "the return map at V = {speed} m/s ({} pairs after {} s, attractor: {})",
+            pairs.len(),
+            a.transient,
+            attractor.name()
+        )
+    })?;
+    let flow_lyapunov = match a.flow_lyapunov {
+        Some(duration) => {
+            let lo = LyapunovOptions {
+                transient: a.transient,
+                duration,
+                method: a.method,
+                opts,
+                ..LyapunovOptions::default()
+            };
+            let sp = spectrum::<_, 4, 20>(&model, a.x0, &lo)
+                .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
+            Some(FlowLyapunov {
+                lambda1: sp.exponents[0],
+                stderr: sp.stderr[0],
+                duration_s: sp.averaging_time,
+            })
+        }
+        None => None,
+    };
+    let run = FlowRun {
+        command: std::iter::once("hunting".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" "),
+        speed,
+        points: a.points,
+        transient_s: a.transient,
+        x0: a.x0,
+        method: a.method.to_string(),
+        rtol: a.rtol,
+        atol: a.atol,
+        delta: params.delta,
+        attractor: attractor.name().to_string(),
+        wall_time_s: wall,
+        analysis,
+        flow_lyapunov,
+        paper: TransitionMatrix::paper().report(a.up_to)?,
+    };
+    if let (Some(path), Some(r)) = (&a.csv, &run.analysis.symbolic) {
+        hunting_report::write::atomic_write(path, r.table_csv().as_bytes())?;
+    }
+    if let Some(path) = &a.markdown {
+        hunting_report::write::atomic_write(path, markdown::render(&run).as_bytes())?;
+    }
+    if a.json {
+        return super::print_json(&run);
+    }
+    println!(
+        "V = {speed} m/s: {} return pairs after {} s ({}), {:.2} s wall",
+        run.analysis.pairs, a.transient, run.attractor, wall
+    );
+    print!("{}", run.analysis);
+    if let Some(l) = &run.flow_lyapunov {
+        println!(
+            "largest Lyapunov exponent of the flow: {:.4} +- {:.1e} 1/s over {} s (map: {:.4} 1/s)",
+            l.lambda1, l.stderr, l.duration_s, run.analysis.expansion.lyapunov_per_second
+        );
+    }
+    if let Some(p) = &a.markdown {
+        println!("wrote {}", p.display());
+    }
     Ok(())
 }
