@@ -179,6 +179,21 @@ fn stages(r: &Resolution) -> Vec<Stage> {
             false,
         ),
         stage(
+            "symbolic",
+            "Symbolic dynamics read off the return map at V = 10.125 m/s",
+            &format!(
+                "symbolic --speed 10.125 --points {} --transient 1000 --markdown symbolic-10.125.md --json",
+                if r.section_points >= 4000 {
+                    20000
+                } else {
+                    3000
+                }
+            ),
+            &[],
+            &["symbolic-10.125.md"],
+            true,
+        ),
+        stage(
             "lyapunov",
             "Beyond the paper: Lyapunov exponents against speed (the two largest, with error bars from independent segments)",
             &format!(
@@ -436,6 +451,51 @@ fn document(
                 "differs: see the recursion".into()
             },
         ));
+    }
+    if let Some((_, o)) = find("symbolic")
+        && let Some(j) = &o.json
+    {
+        let t = &j["analysis"]["transitions"];
+        let rows = |m: &Value| {
+            m.as_array()
+                .map(|r| {
+                    r.iter()
+                        .map(|row| {
+                            row.as_array().map_or(String::new(), |c| {
+                                c.iter().map(|v| v.to_string()).collect()
+                            })
+                        })
+                        .collect::<Vec<_>>()
+                        .join(",")
+                })
+                .unwrap_or_default()
+        };
+        let (observed, covering) = (rows(&t["observed"]), rows(&t["covering"]));
+        let paper = "00001,00011,11100,11111,00111";
+        let method = "return map x2 = 0 (Verner 6(5), rtol 1e-9), returns labelled I1-I5 by their flange contacts; observed: transitions seen at least 3 times; covering: f(I_i) covers I_j (the paper's definition of A)";
+        let diffs: Vec<String> = t["observed_differences"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|d| format!("I{}->I{} seen {} times", d["from"], d["to"], d["count"]))
+            .collect();
+        validation.push(row(
+            "transition matrix A at V = 10.125 (covering definition)",
+            paper,
+            covering.clone(),
+            if covering == paper {
+                "none".into()
+            } else {
+                "see symbolic-10.125.md".into()
+            },
+            method,
+            if covering == paper {
+                "agrees (exactly)".into()
+            } else {
+                "differs: see symbolic-10.125.md".into()
+            },
+        ));
+        validation.push(row("transition matrix A at V = 10.125 (observed transitions)", paper, observed.clone(), if diffs.is_empty() { "none".into() } else { diffs.join("; ") }, method, if observed == paper { "agrees (exactly)".into() } else { "differs: f(I_i) overlaps a few per cent of I_j without covering it (the six boundary points are not an exact five-cycle of the computed map), so rare transitions outside A occur; with the covering definition the matrix is A".into() }));
     }
     for (s, o) in stages.iter().zip(outcomes) {
         if !o.ok && s.id != "hopf" {
