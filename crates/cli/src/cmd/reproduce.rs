@@ -116,10 +116,10 @@ fn stages(r: &Resolution) -> Vec<Stage> {
             id,
             &format!("Figure {fig}: amplitude diagram, maxima of x1 at x2 = 0, {a} < V < {b} m/s"),
             &format!(
-                "sweep --speed {a}:{b} --points {} --transient {} --record {} --direction {dir} --out {id}.csv --classes {id}.classes.csv --plot {id}.png --quiet --restart",
+                "sweep --speed {a}:{b} --points {} --transient {} --record {} --direction {dir} --out {id}.csv --classes {id}.classes.csv --plot {id}.png --plot {id}.svg --quiet --restart",
                 r.sweep_points, r.sweep_transient, r.record
             ),
-            &[&format!("{id}.png")],
+            &[&format!("{id}.png"), &format!("{id}.svg")],
             &[&format!("{id}.csv"), &format!("{id}.classes.csv")],
             false,
         )
@@ -131,10 +131,10 @@ fn stages(r: &Resolution) -> Vec<Stage> {
                 "Figure {fig}: Poincare section x2 = 0 of the chaotic attractor at V = {v} m/s"
             ),
             &format!(
-                "section --speed {v} --points {} --transient {} --out {id}.csv --plot {id}.png",
+                "section --speed {v} --points {} --transient {} --out {id}.csv --plot {id}.png --plot {id}.svg",
                 r.section_points, r.sweep_transient
             ),
-            &[&format!("{id}.png")],
+            &[&format!("{id}.png"), &format!("{id}.svg")],
             &[&format!("{id}.csv")],
             false,
         )
@@ -171,10 +171,10 @@ fn stages(r: &Resolution) -> Vec<Stage> {
             "fig14",
             "Figure 14: first return map of x1 at V = 10.125 m/s, coloured by the flange contacts between returns",
             &format!(
-                "return-map --speed 10.125 --points {} --transient {} --out fig14.csv --plot fig14.png",
+                "return-map --speed 10.125 --points {} --transient {} --out fig14.csv --plot fig14.png --plot fig14.svg",
                 r.section_points, r.sweep_transient
             ),
-            &["fig14.png"],
+            &["fig14.png", "fig14.svg"],
             &["fig14.csv"],
             false,
         ),

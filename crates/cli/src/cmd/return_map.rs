@@ -65,9 +65,9 @@ pub struct Args {
     /// Output CSV.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Plot (.png or .svg), points coloured by interval.
+    /// Plot (.png or .svg; repeat for both), points coloured by interval.
     #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    plot: Vec<PathBuf>,
 }
 
 /// Runs the command.
@@ -76,7 +76,7 @@ pub fn run(a: Args) -> Result<()> {
         bail!("--points must be at least 1");
     }
     check_writable(&a.out)?;
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         check_plot_path(p)?;
         check_writable(p)?;
     }
@@ -137,7 +137,7 @@ pub fn run(a: Args) -> Result<()> {
         "observed_transitions": observed, "paper_transition_matrix": PAPER_A});
     provenance_sidecar(&a.out, &prov)?;
 
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         let mut series = Vec::new();
         for i in 1..=5u8 {
             let pts: Vec<(f64, f64)> = pairs
@@ -202,7 +202,7 @@ pub fn run(a: Args) -> Result<()> {
         println!("  I{}: {}", i + 1, cells.join(" "));
     }
     println!("wrote {} ({n} pairs)", a.out.display());
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         println!("wrote {}", p.display());
     }
     Ok(())

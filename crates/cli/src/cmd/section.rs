@@ -59,9 +59,9 @@ pub struct Args {
     /// Output CSV.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Plot (.png or .svg).
+    /// Plot (.png or .svg; repeat for both).
     #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    plot: Vec<PathBuf>,
     /// Vertical axis of the plot: x3 (yaw angle) or x4 (yaw rate).
     #[arg(long, default_value = "x3", value_parser = ["x3", "x4"])]
     y: String,
@@ -76,7 +76,7 @@ pub fn run(a: Args) -> Result<()> {
         bail!("--points must be at least 1");
     }
     check_writable(&a.out)?;
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         check_plot_path(p)?;
         check_writable(p)?;
     }
@@ -129,7 +129,7 @@ pub fn run(a: Args) -> Result<()> {
         "attractor": attractor, "stop": sec.run.stop});
     provenance_sidecar(&a.out, &prov)?;
 
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         let yi = if a.y == "x4" { 3 } else { 2 };
         let mut series = Vec::new();
         for (ext, label, colour) in [
@@ -203,7 +203,7 @@ pub fn run(a: Args) -> Result<()> {
         wall
     );
     println!("wrote {} ({n} points)", a.out.display());
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         println!("wrote {}", p.display());
     }
     Ok(())

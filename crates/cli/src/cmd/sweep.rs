@@ -95,9 +95,9 @@ pub struct Args {
     /// Output CSV of the per-speed classification (default: <out stem>.classes.csv).
     #[arg(long, value_name = "FILE")]
     classes: Option<PathBuf>,
-    /// Amplitude diagram (.png or .svg).
+    /// Amplitude diagram (.png or .svg; repeat for both).
     #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    plot: Vec<PathBuf>,
     /// Vertical range of the plot LO:HI [m] (default: the data's extent).
     #[arg(long, value_parser = parse_y_range, allow_hyphen_values = true)]
     y_range: Option<(f64, f64)>,
@@ -261,7 +261,7 @@ pub fn run(a: Args) -> Result<()> {
         .unwrap_or_else(|| beside(&a.out, "classes.csv"));
     check_writable(&a.out)?;
     check_writable(&classes_path)?;
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         check_plot_path(p)?;
         check_writable(p)?;
     }
@@ -373,7 +373,7 @@ pub fn run(a: Args) -> Result<()> {
     });
     provenance_sidecar(&a.out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         plot_sweep(
             p,
             &outcome,
@@ -412,7 +412,7 @@ pub fn run(a: Args) -> Result<()> {
     );
     println!("wrote {} ({rows} returns)", a.out.display());
     println!("wrote {}", classes_path.display());
-    if let Some(p) = &a.plot {
+    for p in &a.plot {
         println!("wrote {}", p.display());
     }
     Ok(())
