@@ -29,9 +29,9 @@
 //!
 //! Every fallible function returns [`ReportError`], whose message names the file concerned.
 
+pub mod document;
 mod error;
 mod font;
-pub mod document;
 pub mod plot;
 pub mod write;
 
