@@ -131,7 +131,7 @@ pub struct SpecialPoint {
 /// Below this relative symmetry defect `|S x(T/2) - x(0)| / |x|` an orbit of a general branch
 /// counts as symmetric (the defect of an asymmetric orbit grows like the square root of the
 /// distance from its pitchfork).
-pub const SYMMETRIC_DEFECT: f64 = 1e-2;
+pub const SYMMETRIC_DEFECT: f64 = 2e-3;
 
 fn nearest(gamma: &[Multiplier], re: f64, im: f64) -> Option<Multiplier> {
     gamma
@@ -171,12 +171,12 @@ where
 }
 
 /// Classifies the located zeros of a branch. `symmetric` says whether the branch was
-/// computed in the symmetric formulation; `sym_defect(x0, T, p)` measures the symmetry of a
+/// computed in the symmetric formulation; `sym_defect(orbit, p)` measures the symmetry of a
 /// general orbit (`None` when the model has no symmetry).
 pub fn classify(
     branch: &Branch<OrbitInfo>,
     symmetric: bool,
-    mut sym_defect: impl FnMut(&[f64], f64, f64) -> Option<f64>,
+    mut sym_defect: impl FnMut(&OrbitInfo, f64) -> Option<f64>,
 ) -> Vec<SpecialPoint> {
     let mut out = Vec::new();
     for sp in &branch.special {
@@ -203,7 +203,7 @@ pub fn classify(
                 let defect = if symmetric {
                     None
                 } else {
-                    sym_defect(&info.x0, info.period, sp.point.p)
+                    sym_defect(info, sp.point.p)
                 };
                 if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
                     kind = Kind::SymmetryBreaking;
@@ -220,7 +220,7 @@ pub fn classify(
                 let defect = if symmetric {
                     None
                 } else {
-                    sym_defect(&info.x0, info.period, sp.point.p)
+                    sym_defect(info, sp.point.p)
                 };
                 if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
                     kind = Kind::SymmetryBreaking;
@@ -429,15 +429,8 @@ where
     for i in 0..N {
         scale[i] = a[i].hypot(b[i]);
     }
-    let prof = crate::periodic::Profile {
-        max: scale.to_vec(),
-        min: scale.iter().map(|v| -v).collect(),
-        maxima: vec![],
-        minima: vec![],
-        crossings: vec![],
-        nearest_extremum: vec![],
-        contacts: String::new(),
-    };
+    let prof =
+        crate::periodic::Profile::from_sizes(scale.to_vec(), scale.iter().map(|v| -v).collect());
     prob.set_scales(&prof, hopf.period);
     prob.set_phase(&x0);
     let u0 = prob.initial_guess(&x0, hopf.period)?;

@@ -56,15 +56,16 @@ impl Default for DiagramConfig {
                 residual_tol: 1e-10,
                 step_tol: 1e-9,
                 locate_tol: 1e-7,
+                locate_max_iter: 30,
                 ..Settings::default()
             },
             integration: Integration::default(),
             segments: 1,
             hopf_amplitude: 1e-4,
             amp: 0,
-            depth: 3,
-            max_branches: 24,
-            switch_eps: 0.02,
+            depth: 2,
+            max_branches: 40,
+            switch_eps: 0.005,
         }
     }
 }
@@ -246,35 +247,61 @@ where
             switch: None,
         });
     }
-    for s in seeds {
-        // Both directions from a seed.
-        let mut back = s.first.clone();
-        back.tangent.iter_mut().for_each(|v| *v = -*v);
-        let back_start = BranchStart {
-            engine: Continuation::new(s.engine.problem.clone(), s.engine.settings),
-            first: back,
-        };
-        queue.push(Job {
-            start: s,
-            origin: "seed".into(),
-            parent: None,
-            depth: 0,
-            switch: None,
-        });
-        queue.push(Job {
-            start: back_start,
-            origin: "seed (backwards)".into(),
-            parent: None,
-            depth: 0,
-            switch: None,
-        });
-    }
+    // Seeds are followed once the branches connected to the Hopf point are done, and only
+    // when their orbit is not on a computed branch.
+    let mut seeds: std::collections::VecDeque<BranchStart<S, N, D>> = seeds.into();
     let mut switched: Vec<(Kind, f64, f64)> = Vec::new();
     let mut qi = 0;
     let mut branch_specials: Vec<Vec<SpecialPoint>> = Vec::new();
-    while qi < queue.len() && out.branches.len() < config.max_branches {
+    loop {
+        if out.branches.len() >= config.max_branches {
+            break;
+        }
+        if qi >= queue.len() {
+            let Some(seed) = seeds.pop_front() else {
+                break;
+            };
+            let f = &seed.first;
+            if let Some(id) = on_known_branch(&out.branches, f.p, &f.info) {
+                out.errors.push(format!(
+                    "seed at {:.4} (period {:.4} s) not followed: it lies on branch {id}",
+                    f.p, f.info.period
+                ));
+                continue;
+            }
+            let mut back = seed.first.clone();
+            back.tangent.iter_mut().for_each(|v| *v = -*v);
+            let back_start = BranchStart {
+                engine: Continuation::new(seed.engine.problem.clone(), seed.engine.settings),
+                first: back,
+            };
+            // Seed branches are followed (and continued where they end on another family)
+            // but not switched from: their bifurcations are located, not followed.
+            let origin = format!("seed at {:.4}", seed.first.p);
+            queue.push(Job {
+                start: seed,
+                origin: origin.clone(),
+                parent: None,
+                depth: config.depth,
+                switch: None,
+            });
+            queue.push(Job {
+                start: back_start,
+                origin: format!("{origin} (backwards)"),
+                parent: None,
+                depth: config.depth,
+                switch: None,
+            });
+        }
         let job = &mut queue[qi];
         qi += 1;
+        if job.origin.ends_with("(backwards)")
+            && job.switch.is_none()
+            && job.parent.is_none()
+            && out.branches.last().is_some_and(|b| b.stop == "closed loop")
+        {
+            continue; // the forward pass of this seed closed on itself
+        }
         // A switch whose point another branch already passed through is not followed again.
         if let Some((kind, p, t)) = job.switch {
             let seen = out.branches.iter().zip(&branch_specials).any(|(b, sps)| {
@@ -297,41 +324,26 @@ where
         }
         let t0 = std::time::Instant::now();
         let first = job.start.first.clone();
+        let param_name = job.start.engine.problem.parameter().to_string();
         let symmetric = job.start.engine.problem.is_symmetric();
         let sym_mat = symmetry;
         let integ = job.start.engine.problem.integration;
         let model = job.start.engine.problem.system().clone();
-        let param = job.start.engine.problem.parameter().to_string();
-        let defect = |x0: &[f64], period: f64, p: f64| -> Option<f64> {
+        // Symmetry and multiple-cover measures from the profile of each orbit (its states a
+        // half and a third of the period on), no extra integration.
+        let defect = |info: &OrbitInfo, _p: f64| -> Option<f64> {
             let s = sym_mat?;
-            let mut x = [0.0; N];
-            x.copy_from_slice(x0);
-            let size = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let mut m = model.clone();
-            m.set(&param, p).ok()?;
-            symmetry_defect(&m, &s, &x, period, &integ, size).ok()
+            Some(info.profile.symmetry_defect(&s, &info.x0)).filter(|d| d.is_finite())
         };
-        let half_period_defect = |x0: &[f64], period: f64, p: f64| -> Option<f64> {
-            let mut x = [0.0; N];
-            x.copy_from_slice(x0);
-            let size = x0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let mut m = model.clone();
-            m.set(&param, p).ok()?;
-            let y = crate::periodic::flow(
-                &m,
-                &x,
-                0.5 * period,
-                crate::periodic::options_for(&integ, size),
-                integ.method,
-            )
-            .ok()?;
-            let d = (0..N).fold(0.0f64, |a, i| a.max((y[i] - x[i]).abs()));
-            Some(d / size.max(f64::MIN_POSITIVE))
+        let cover_defect = |info: &OrbitInfo| -> Option<(f64, usize)> {
+            let (d, k) = info.profile.cover_defect(&info.x0);
+            d.is_finite().then_some((d, k))
         };
         // A general branch ends where it reaches a symmetric orbit (its pitchfork): beyond it
         // the continuation would retrace the symmetric branch or the mirror image.
         let mut on_symmetric = 0usize;
         let mut halved = 0usize;
+        let mut covered: Option<usize> = None;
         let mut last_defect: Option<f64> = None;
         let collapse = 0.5 * config.hopf_amplitude;
         let branch: Branch<OrbitInfo> = job.start.engine.follow_with(first, |pt, found| {
@@ -348,17 +360,24 @@ where
                     pt.p
                 ));
             }
-            if symmetric {
-                return Verdict::Accept;
-            }
-            // A general orbit that closes after half its period is a shorter orbit covered
-            // twice (a period-doubled branch that has run back onto its parent).
-            match half_period_defect(&pt.info.x0, pt.info.period, pt.p) {
-                Some(d) if d < 1e-3 => halved += 1,
+            // An orbit that closes after a half or a third of its period is a shorter one
+            // covered several times (a doubled branch that has run back onto its parent, or a
+            // long symmetric orbit that has become the primary one traversed three times).
+            match cover_defect(&pt.info) {
+                Some((d, k)) if d < 1e-3 => {
+                    halved += 1;
+                    covered = Some(k);
+                    if halved >= 2 {
+                        return Verdict::Stop(format!(
+                            "ran onto an orbit covered {k} times at {:.6}",
+                            pt.p
+                        ));
+                    }
+                }
                 _ => halved = 0,
             }
-            if halved >= 2 {
-                return Verdict::Stop(format!("ran onto a doubly covered orbit at {:.6}", pt.p));
+            if symmetric {
+                return Verdict::Accept;
             }
             if sym_mat.is_none() {
                 return Verdict::Accept;
@@ -368,7 +387,7 @@ where
             // the symmetric branch or the mirror image.
             for sp in found {
                 if matches!(sp.test, TestKind::Problem(0) | TestKind::Turning)
-                    && let Some(d) = defect(&sp.point.info.x0, sp.point.info.period, sp.point.p)
+                    && let Some(d) = defect(&sp.point.info, sp.point.p)
                     && d < SYMMETRIC_DEFECT
                 {
                     return Verdict::Stop(format!(
@@ -377,7 +396,7 @@ where
                     ));
                 }
             }
-            let d = defect(&pt.info.x0, pt.info.period, pt.p);
+            let d = defect(&pt.info, pt.p);
             // A sudden drop of the asymmetry is a jump onto the symmetric branch: refine.
             if let (Some(d), Some(prev)) = (d, last_defect)
                 && d < 0.1 * prev
@@ -433,8 +452,8 @@ where
                 // short against the perturbation, so that the corrector cannot fall back onto
                 // the parent branch.
                 let mut result = Err(AnalysisError::InvalidInput("no perturbation tried".into()));
-                for k in 0..4 {
-                    let eps = config.switch_eps / 3f64.powi(k);
+                for f in [1.0, 3.0, 1.0 / 3.0, 1.0 / 9.0] {
+                    let eps = config.switch_eps * f;
                     let mut settings = config.continuation;
                     settings.ds = (0.25 * eps).clamp(settings.ds_min, settings.ds);
                     result =
@@ -444,13 +463,43 @@ where
                     }
                 }
                 match result {
-                    Ok(start) => queue.push(Job {
-                        start,
-                        origin: format!("{} at {:.6} on branch {id}", sp.kind.name(), sp.speed),
-                        parent: Some(id),
-                        depth: depth + 1,
-                        switch: Some((sp.kind, sp.speed, sp.period)),
-                    }),
+                    Ok(start) => {
+                        let towards = (sp.kind == Kind::SymmetryBreaking).then(|| {
+                            (
+                                Continuation::new(
+                                    start.engine.problem.clone(),
+                                    start.engine.settings,
+                                ),
+                                start.first.clone(),
+                            )
+                        });
+                        queue.push(Job {
+                            start,
+                            origin: format!("{} at {:.6} on branch {id}", sp.kind.name(), sp.speed),
+                            parent: Some(id),
+                            depth: depth + 1,
+                            switch: Some((sp.kind, sp.speed, sp.period)),
+                        });
+                        // After a pitchfork also the short arm back towards it, which may hold
+                        // bifurcations between the pitchfork and the first point.
+                        if let Some((engine, mut back)) = towards {
+                            back.tangent.iter_mut().for_each(|v| *v = -*v);
+                            queue.push(Job {
+                                start: BranchStart {
+                                    engine,
+                                    first: back,
+                                },
+                                origin: format!(
+                                    "{} at {:.6} on branch {id} (towards it)",
+                                    sp.kind.name(),
+                                    sp.speed
+                                ),
+                                parent: Some(id),
+                                depth: depth + 1,
+                                switch: None,
+                            });
+                        }
+                    }
                     Err(e) => out.errors.push(format!(
                         "switching at the {} point {:.6} of branch {id}: {}",
                         sp.kind.name(),
@@ -460,10 +509,151 @@ where
                 }
             }
         }
+        // A branch that ran onto a shorter orbit covered k times (a doubled branch back at its
+        // period doubling): follow that shorter orbit too, if no branch has.
+        if let (Some(k), Stop::Caller(_)) = (covered, &branch.stop)
+            && let Some(last) = branch.points.last()
+        {
+            let (p, t) = (last.p, last.info.period / k as f64);
+            let mut x = [0.0; N];
+            x.copy_from_slice(&last.info.x0);
+            let mut shorter = last.info.clone();
+            shorter.period = t;
+            let known = on_known_branch(&out.branches, p, &shorter).is_some()
+                || queue[qi..].iter().any(|j| {
+                    let f = &j.start.first;
+                    (f.p - p).abs() < 2e-2 && (f.info.period - t).abs() < 1e-3 * t
+                });
+            if !known {
+                let sym = symmetry.filter(|s| {
+                    let size = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    let mut m = model.clone();
+                    m.set(&param_name, p).is_ok()
+                        && symmetry_defect(&m, s, &x, t, &integ, size).is_ok_and(|d| d < 1e-6)
+                });
+                match seed_from_orbit::<S, N, D>(sys, &param_name, p, &x, t, sym, config) {
+                    Ok(start) => {
+                        let mut back = start.first.clone();
+                        back.tangent.iter_mut().for_each(|v| *v = -*v);
+                        let back_start = BranchStart {
+                            engine: Continuation::new(
+                                start.engine.problem.clone(),
+                                start.engine.settings,
+                            ),
+                            first: back,
+                        };
+                        for (st, dir) in [(start, ""), (back_start, " (backwards)")] {
+                            queue.push(Job {
+                                start: st,
+                                origin: format!(
+                                    "orbit of period {t:.5} s at {p:.6} ending branch {id}{dir}"
+                                ),
+                                parent: Some(id),
+                                depth,
+                                switch: None,
+                            });
+                        }
+                    }
+                    Err(e) => out.errors.push(format!(
+                        "the orbit of period {t:.5} s at {p:.6} ending branch {id} did not converge: {}",
+                        crate::continuation::error_text(&e)
+                    )),
+                }
+            }
+        }
+        // A general branch that ended on a symmetric orbit no symmetric branch has passed:
+        // follow that symmetric orbit too (both ways), in the symmetric formulation.
+        if !symmetric
+            && let (Some(s), Stop::Caller(_)) = (symmetry, &branch.stop)
+            && let Some(last) = branch.points.last()
+        {
+            let (p, t) = (last.p, last.info.period);
+            let known = on_known_branch(&out.branches, p, &last.info)
+                .is_some_and(|b| out.branches[b].symmetric)
+                || queue[qi..].iter().any(|j| {
+                    let f = &j.start.first;
+                    j.start.engine.problem.is_symmetric()
+                        && (f.p - p).abs() < 2e-2
+                        && (f.info.period - t).abs() < 1e-3 * t
+                });
+            let mut x = [0.0; N];
+            x.copy_from_slice(&last.info.x0);
+            if !known {
+                match seed_from_orbit::<S, N, D>(sys, &param_name, p, &x, t, Some(s), config) {
+                    Ok(start) => {
+                        let mut back = start.first.clone();
+                        back.tangent.iter_mut().for_each(|v| *v = -*v);
+                        let back_start = BranchStart {
+                            engine: Continuation::new(
+                                start.engine.problem.clone(),
+                                start.engine.settings,
+                            ),
+                            first: back,
+                        };
+                        for (st, dir) in [(start, ""), (back_start, " (backwards)")] {
+                            queue.push(Job {
+                                start: st,
+                                origin: format!(
+                                    "symmetric orbit at {p:.6} ending branch {id}{dir}"
+                                ),
+                                parent: Some(id),
+                                depth,
+                                switch: None,
+                            });
+                        }
+                    }
+                    Err(e) => out.errors.push(format!(
+                        "the symmetric orbit at {p:.6} ending branch {id} did not converge: {}",
+                        crate::continuation::error_text(&e)
+                    )),
+                }
+            }
+        }
         branch_specials.push(specials.clone());
         out.special.extend(specials);
     }
     Ok(out)
+}
+
+/// The branch among `branches` on which the orbit `info` at `p` lies (or its image under the
+/// symmetry, which exchanges max and -min): the period and the extremes of the amplitude
+/// component agree with the branch interpolated at `p` to `1e-3` relative.
+pub fn on_known_branch(branches: &[BranchRecord], p: f64, info: &OrbitInfo) -> Option<usize> {
+    let max = info.profile.max.first().copied().unwrap_or(f64::NAN);
+    let min = info.profile.min.first().copied().unwrap_or(f64::NAN);
+    let t = info.period;
+    let size = max.abs().max(min.abs());
+    for b in branches {
+        for w in b.points.windows(2) {
+            let (a, c) = (&w[0], &w[1]);
+            let (lo, hi) = if a.speed <= c.speed {
+                (a.speed, c.speed)
+            } else {
+                (c.speed, a.speed)
+            };
+            if p < lo - 1e-9 || p > hi + 1e-9 {
+                continue;
+            }
+            let th = if hi > lo {
+                (p - a.speed) / (c.speed - a.speed)
+            } else {
+                0.0
+            };
+            let lerp = |x: f64, y: f64| x + th * (y - x);
+            let (bt, bmax, bmin) = (
+                lerp(a.period, c.period),
+                lerp(a.max, c.max),
+                lerp(a.min, c.min),
+            );
+            let tol = 1e-3 * size;
+            let same = (bmax - max).abs() < tol && (bmin - min).abs() < tol;
+            let mirror = (bmax + min).abs() < tol && (bmin + max).abs() < tol;
+            if (bt - t).abs() < 1e-3 * t && (same || mirror) {
+                return Some(b.id);
+            }
+        }
+    }
+    None
 }
 
 /// A branch start from an orbit guess `(x0, period)` at the parameter value `p`, e.g. a
@@ -543,7 +733,7 @@ pub struct FoundOrbit {
 
 /// Integrates `sys` from `x_init` over `transient` seconds, then records up to `returns`
 /// maxima of the amplitude component (falling zeros of its derivative) and looks for the
-/// smallest `k <= returns / 2` with `|m_{i+k} - m_i| <= tol |m|` over the record: an
+/// smallest `k <= returns / 3` with `|m_{i+k} - m_i| <= tol |m|` over the whole record: an
 /// attracting periodic orbit with `k` maxima per period. `None` when the record is not
 /// periodic to `tol` (chaos, quasi-periodicity or a long transient).
 #[allow(clippy::too_many_arguments)]
@@ -598,8 +788,9 @@ where
         (0..N).fold(0.0f64, |m, i| m.max((a[i] - b[i]).abs() / scale[i]))
     };
     let n = rec.len();
-    for k in 1..=n / 2 {
-        let worst = (n / 2..n - k).fold(0.0f64, |m, i| m.max(dist(&rec[i].1, &rec[i + k].1)));
+    // At least two full periods compared over the whole record.
+    for k in 1..=n / 3 {
+        let worst = (0..n - k).fold(0.0f64, |m, i| m.max(dist(&rec[i].1, &rec[i + k].1)));
         if worst <= tol {
             let (t0, x0) = rec[n - 1 - k];
             let period = rec[n - 1].0 - t0;
@@ -627,4 +818,86 @@ where
         }
     }
     Ok(None)
+}
+
+/// Seeds from the attractors of a coarse sweep: at each speed of `speeds`, integrate from each
+/// of `x_inits` over `transient` seconds and look for a periodic attractor
+/// ([`find_periodic_orbit`], in parallel over the speeds, results in the order of `speeds`);
+/// each one found is converged by Newton ([`seed_from_orbit`], in the symmetric formulation
+/// when it is symmetric). Returns the starts and a note per speed.
+#[allow(clippy::too_many_arguments)]
+pub fn seeds_from_sweep<S, const N: usize, const D: usize>(
+    sys: &S,
+    parameter: &str,
+    speeds: &[f64],
+    x_inits: &[[f64; N]],
+    transient: f64,
+    symmetry: Option<[[f64; N]; N]>,
+    config: &DiagramConfig,
+) -> (Vec<BranchStart<S, N, D>>, Vec<String>)
+where
+    S: System<N> + Parametric + Clone + Send + Sync,
+{
+    use rayon::prelude::*;
+    let found: Vec<(f64, Result<Option<FoundOrbit>, AnalysisError>)> = speeds
+        .par_iter()
+        .map(|&v| {
+            let mut m = sys.clone();
+            if let Err(e) = m.set(parameter, v) {
+                return (v, Err(e.into()));
+            }
+            for x in x_inits {
+                match find_periodic_orbit(
+                    &m,
+                    x,
+                    transient,
+                    40,
+                    1e-6,
+                    config.amp,
+                    symmetry,
+                    &config.integration,
+                ) {
+                    Ok(Some(f)) => return (v, Ok(Some(f))),
+                    Ok(None) => {}
+                    Err(e) => return (v, Err(e)),
+                }
+            }
+            (v, Ok(None))
+        })
+        .collect();
+    let mut starts = Vec::new();
+    let mut notes = Vec::new();
+    for (v, f) in found {
+        match f {
+            Ok(Some(f)) => {
+                let mut x0 = [0.0; N];
+                x0.copy_from_slice(&f.x0);
+                let sym = if f.symmetric { symmetry } else { None };
+                match seed_from_orbit::<S, N, D>(sys, parameter, v, &x0, f.period, sym, config) {
+                    Ok(s) => {
+                        notes.push(format!(
+                            "{parameter} = {v}: {} periodic attractor, period {:.6} s, {} maxima",
+                            if f.symmetric { "symmetric" } else { "asymmetric" },
+                            f.period,
+                            f.maxima
+                        ));
+                        starts.push(s);
+                    }
+                    Err(e) => notes.push(format!(
+                        "{parameter} = {v}: periodic attractor (period {:.6} s) did not converge: {}",
+                        f.period,
+                        crate::continuation::error_text(&e)
+                    )),
+                }
+            }
+            Ok(None) => notes.push(format!(
+                "{parameter} = {v}: no periodic attractor (chaos or long transient)"
+            )),
+            Err(e) => notes.push(format!(
+                "{parameter} = {v}: {}",
+                crate::continuation::error_text(&e)
+            )),
+        }
+    }
+    (starts, notes)
 }

@@ -192,6 +192,69 @@ pub struct Profile {
     /// The surfaces crossed, in time order, with the crossing direction (`+` rising, `-`
     /// falling), e.g. `"0+0-1-1+"`: the flange contact sequence.
     pub contacts: String,
+    /// The state a third of the period after the section.
+    pub at_third: Vec<f64>,
+    /// The state half the period after the section.
+    pub at_half: Vec<f64>,
+}
+
+impl Profile {
+    /// A profile with only the sizes known (for a first guess).
+    pub fn from_sizes(max: Vec<f64>, min: Vec<f64>) -> Self {
+        Self {
+            max,
+            min,
+            maxima: vec![],
+            minima: vec![],
+            crossings: vec![],
+            nearest_extremum: vec![],
+            contacts: String::new(),
+            at_third: vec![],
+            at_half: vec![],
+        }
+    }
+
+    /// `max_i |y_i - x0_i| / max_i |x0_i|`.
+    fn rel(y: &[f64], x0: &[f64]) -> f64 {
+        let size = x0
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(f64::MIN_POSITIVE);
+        y.iter()
+            .zip(x0)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            / size
+    }
+
+    /// The relative symmetry defect `|S x(T/2) - x(0)| / |x(0)|` of the orbit through `x0`.
+    pub fn symmetry_defect<const N: usize>(&self, s: &[[f64; N]; N], x0: &[f64]) -> f64 {
+        if self.at_half.len() != N || x0.len() != N {
+            return f64::NAN;
+        }
+        let mut sy = [0.0; N];
+        for i in 0..N {
+            for j in 0..N {
+                sy[i] += s[i][j] * self.at_half[j];
+            }
+        }
+        Self::rel(&sy, x0)
+    }
+
+    /// The smallest `|x(T/k) - x(0)| / |x(0)|` for `k = 2, 3` and its `k`: small when the
+    /// orbit through `x0` is a shorter one covered `k` times.
+    pub fn cover_defect(&self, x0: &[f64]) -> (f64, usize) {
+        let d2 = if self.at_half.len() == x0.len() {
+            Self::rel(&self.at_half, x0)
+        } else {
+            f64::NAN
+        };
+        let d3 = if self.at_third.len() == x0.len() {
+            Self::rel(&self.at_third, x0)
+        } else {
+            f64::NAN
+        };
+        if d3 < d2 { (d3, 3) } else { (d2, 2) }
+    }
 }
 
 /// Integrates `sys` from `x0` over `period` and measures the orbit.
@@ -250,15 +313,27 @@ fn profile_once<S: System<N>, const N: usize>(
             min[k] = min[k].min(x[k]);
         }
     };
-    let _ = method.visit(Drive {
-        sys,
-        x0: *x0,
-        duration: period,
-        opts,
-        events: &ev,
-        on_event: &mut on_event,
-        on_step: &mut on_step,
-    })?;
+    // Three legs, so that the states a third and a half of the period on are known: they
+    // measure whether the orbit is a shorter one covered several times, or symmetric.
+    let mut x = *x0;
+    let mut at = [[0.0; N]; 2];
+    for (leg, d) in [period / 3.0, period / 6.0, period / 2.0]
+        .into_iter()
+        .enumerate()
+    {
+        x = method.visit(Drive {
+            sys,
+            x0: x,
+            duration: d,
+            opts,
+            events: &ev,
+            on_event: &mut on_event,
+            on_step: &mut on_step,
+        })?;
+        if leg < 2 {
+            at[leg] = x;
+        }
+    }
     max[amp] = amp_max;
     min[amp] = amp_min;
     if maxima.is_empty() || minima.is_empty() {
@@ -273,6 +348,8 @@ fn profile_once<S: System<N>, const N: usize>(
         crossings,
         nearest_extremum: nearest,
         contacts,
+        at_third: at[0].to_vec(),
+        at_half: at[1].to_vec(),
     })
 }
 

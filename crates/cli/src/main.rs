@@ -28,6 +28,9 @@ enum Command {
     Eigen(cmd::eigen::Args),
     /// Locate the speed where the trivial solution loses stability (Hopf point).
     Hopf(cmd::hopf::Args),
+    /// Follow periodic orbits in the speed (PATH): Floquet multipliers, stability, folds,
+    /// pitchforks, period doublings, grazing; `--auto` for the whole diagram.
+    Follow(cmd::follow::Args),
     /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
     Params(cmd::params::Args),
     /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Eigen(a) => cmd::eigen::run(a),
         Command::Hopf(a) => cmd::hopf::run(a),
+        Command::Follow(a) => cmd::follow::run(a),
         Command::Params(a) => cmd::params::run(a),
         Command::Lyapunov(a) => cmd::lyapunov::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),

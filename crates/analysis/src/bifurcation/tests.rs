@@ -96,15 +96,7 @@ fn period_doubling_located_and_switched() {
         )
         .unwrap();
         // Scales: the orbit has size R in x, y; z is zero on it: give it the scale 0.1.
-        let prof = crate::periodic::Profile {
-            max: vec![R, R, 0.1],
-            min: vec![-R, -R, -0.1],
-            maxima: vec![],
-            minima: vec![],
-            crossings: vec![],
-            nearest_extremum: vec![],
-            contacts: String::new(),
-        };
+        let prof = crate::periodic::Profile::from_sizes(vec![R, R, 0.1], vec![-R, -R, -0.1]);
         prob.set_scales(&prof, two_pi);
         let u0 = prob.initial_guess(&x0, two_pi).unwrap();
         let n = u0.len();
@@ -125,7 +117,7 @@ fn period_doubling_located_and_switched() {
         assert!((m[1].re + (-two_pi).exp()).abs() < 1e-8, "{m:?}");
         let br = c.follow(first);
         assert_eq!(br.stop, Stop::ParameterBound);
-        let sps = classify(&br, false, |_, _, _| None);
+        let sps = classify(&br, false, |_, _| None);
         assert_eq!(sps.len(), 1, "{sps:?}");
         let pd = &sps[0];
         assert_eq!(pd.kind, Kind::PeriodDoubling);

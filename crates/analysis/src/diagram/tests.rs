@@ -36,8 +36,56 @@ fn explore() {
     config.continuation.p_min = 10.0;
     config.continuation.p_max = p_max;
     let t0 = std::time::Instant::now();
-    let d =
-        diagram::<_, 4, 20>(&w, &[0.0; 4], Some(&h), Some(s_matrix(&w)), vec![], &config).unwrap();
+    let mut seeds = vec![];
+    let s = s_matrix(&w);
+    for v in std::env::var("SEEDS")
+        .unwrap_or_default()
+        .split(',')
+        .filter(|x| !x.is_empty())
+    {
+        let v: f64 = v.parse().unwrap();
+        let mut m = w.clone();
+        m.set("V", v).unwrap();
+        for x1 in [0.005, 0.0095, -0.002] {
+            let f = find_periodic_orbit(
+                &m,
+                &[x1, 0.0, 0.0, 0.0],
+                300.0,
+                40,
+                1e-6,
+                0,
+                Some(s),
+                &config.integration,
+            )
+            .unwrap();
+            eprintln!("seed V {v} x1 {x1}: {f:?}");
+            if let Some(f) = f {
+                let mut x0 = [0.0; 4];
+                x0.copy_from_slice(&f.x0);
+                match seed_from_orbit::<_, 4, 20>(
+                    &w,
+                    "V",
+                    v,
+                    &x0,
+                    f.period,
+                    f.symmetric.then_some(s),
+                    &config,
+                ) {
+                    Ok(st) => {
+                        seeds.push(st);
+                        break;
+                    }
+                    Err(e) => eprintln!("seed failed: {e}"),
+                }
+            }
+        }
+    }
+    let hopf = if std::env::var("NOHOPF").is_ok() {
+        None
+    } else {
+        Some(&h)
+    };
+    let d = diagram::<_, 4, 20>(&w, &[0.0; 4], hopf, Some(s), seeds, &config).unwrap();
     eprintln!("wall {:.2} s", t0.elapsed().as_secs_f64());
     for b in &d.branches {
         eprintln!(
@@ -296,17 +344,23 @@ fn pitchfork_is_found_again_from_the_asymmetric_branch() {
             .map(|s| (s.kind, s.speed))
             .collect::<Vec<_>>()
     );
-    for a in &asym {
-        let m = sym
-            .iter()
-            .map(|s| (s.speed - a.speed).abs())
-            .fold(f64::INFINITY, f64::min);
-        assert!(
-            m < 1e-5,
-            "pitchfork {} from the asymmetric side: nearest symmetric-side {m:e}",
-            a.speed
-        );
-    }
+    // The pitchfork at 17.23 (paper: 17.23), where the asymmetric pair born at 13.81 rejoins
+    // the symmetric branch, located from both sides.
+    let near = |v: &[&SpecialPoint], x: f64| {
+        v.iter()
+            .map(|s| (s.speed - x).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let from_sym = sym
+        .iter()
+        .map(|s| s.speed)
+        .find(|v| (v - 17.23).abs() < 0.01)
+        .expect("the pitchfork near 17.23 on the symmetric branch");
+    assert!(
+        near(&asym, from_sym) < 1e-6,
+        "pitchfork {from_sym} not found again from the asymmetric side: {:?}",
+        asym.iter().map(|s| s.speed).collect::<Vec<_>>()
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod eigen;
+pub mod follow;
 pub mod hopf;
 pub mod lyapunov;
 pub mod params;

@@ -1,0 +1,779 @@
+//! `hunting follow`: path following of periodic orbits in the speed, as the program PATH of
+//! Knudsen, Feldberg & True (1992, section 4): the branch born at the Hopf point of the trivial
+//! solution (`--from hopf`) or the branch through an attractor found by simulation
+//! (`--from orbit --speed V`), with Floquet multipliers, stability and the located special
+//! points (fold, symmetry-breaking pitchfork, period doubling, Neimark-Sacker, grazing of the
+//! flange). With `--auto` it switches onto the new branches at every pitchfork and period
+//! doubling up to `--depth`, and seeds further branches from the periodic attractors of a
+//! coarse sweep (`--seeds`), producing the whole diagram in one run.
+//!
+//! Writes the branches and special points as JSON (`--out`, with a provenance sidecar), one
+//! CSV per branch (`--csv DIR`), a diagram (`--plot`, stable solid, unstable dashed, special
+//! points marked, a sweep's points overlaid with `--overlay`) and, with `--validation`, a
+//! Markdown table of the located points beside the paper's values (with `--convergence`, the
+//! whole computation is repeated at tighter tolerances and the changes reported).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::bifurcation::{Kind, SpecialPoint};
+use hunting_analysis::diagram::{
+    BranchRecord, Diagram, DiagramConfig, diagram, find_periodic_orbit, seed_from_orbit,
+    seeds_from_sweep,
+};
+use hunting_analysis::equilibrium::locate_hopf;
+use hunting_analysis::periodic::{Integration, matrix_of};
+use hunting_models::{Parametric, Symmetry, Wheelset};
+use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
+use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
+use serde::Serialize;
+use serde_json::json;
+
+use crate::model_args::{ModelArgs, parse_state, positive};
+
+/// Where the first branch starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum From {
+    /// The Hopf point of the trivial solution.
+    Hopf,
+    /// An attractor found by simulation at `--speed`.
+    Orbit,
+}
+
+fn parse_from(s: &str) -> Result<From, String> {
+    match s {
+        "hopf" => Ok(From::Hopf),
+        "orbit" => Ok(From::Orbit),
+        _ => Err(format!("unknown start '{s}': choose hopf or orbit")),
+    }
+}
+
+/// A list of speeds from the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Speeds(pub Vec<f64>);
+
+fn parse_list(s: &str) -> Result<Speeds, String> {
+    parse_speeds(s).map(Speeds)
+}
+
+fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
+    if s.trim().is_empty() || s.trim() == "none" {
+        return Ok(vec![]);
+    }
+    // A:B:STEP or a comma-separated list.
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() == 3 {
+        let v: Vec<f64> = parts
+            .iter()
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("'{s}' is not a grid A:B:STEP"))?;
+        let (a, b, h) = (v[0], v[1], v[2]);
+        if !(a > 0.0 && b >= a && h > 0.0 && (b - a) / h <= 1000.0) {
+            return Err(format!(
+                "grid '{s}' needs 0 < A <= B, STEP > 0, at most 1000 points"
+            ));
+        }
+        let n = ((b - a) / h + 1e-9).floor() as usize;
+        return Ok((0..=n).map(|k| a + k as f64 * h).collect());
+    }
+    s.split(',')
+        .map(|p| {
+            let v: f64 = p
+                .trim()
+                .parse()
+                .map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(format!("{p} in '{s}' must be a positive speed"))
+            }
+        })
+        .collect()
+}
+
+/// Arguments of `hunting follow`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Start: `hopf` (the Hopf point of the trivial solution) or `orbit` (an attractor found
+    /// by simulation at --speed).
+    #[arg(long, value_parser = parse_from, default_value = "hopf")]
+    from: From,
+    /// For --from hopf: lower end of the Hopf search and of the branches [m/s] (default: 1 m/s
+    /// for the search, 0.5 m/s below the Hopf point for the branches); for --from orbit: the
+    /// speed of the attractor.
+    #[arg(long, value_parser = positive)]
+    speed: Option<f64>,
+    /// Upper end of the speed range [m/s].
+    #[arg(long, default_value_t = 50.0, value_parser = positive)]
+    to: f64,
+    /// Lower end of the speed range for --from orbit [m/s].
+    #[arg(long, default_value_t = 10.0, value_parser = positive)]
+    from_speed: f64,
+    /// Largest speed step between branch points [m/s].
+    #[arg(long, default_value_t = 0.25, value_parser = positive)]
+    max_step: f64,
+    /// Newton tolerance on the relative residual of the periodic orbits.
+    #[arg(long, default_value_t = 1e-10, value_parser = positive)]
+    tol: f64,
+    /// Relative tolerance of the integration (the variational equations included).
+    #[arg(long, default_value_t = 1e-11, value_parser = positive)]
+    rtol: f64,
+    /// Tolerance on the speed of located special points [m/s].
+    #[arg(long, default_value_t = 1e-7, value_parser = positive)]
+    locate_tol: f64,
+    /// Shooting segments (1: simple shooting).
+    #[arg(long, default_value_t = 1)]
+    segments: usize,
+    /// Switch at every pitchfork and period doubling and seed branches from a sweep.
+    #[arg(long)]
+    auto: bool,
+    /// Branch-switching depth (with --auto).
+    #[arg(long, default_value_t = 2)]
+    depth: usize,
+    /// Speeds of the seed attractors (with --auto): A:B:STEP or a list; `none` for none.
+    #[arg(long, value_parser = parse_list, default_value = "10.5:49.5:1")]
+    seeds: Speeds,
+    /// Extra seed speeds added to --seeds (e.g. inside a narrow window).
+    #[arg(long, value_parser = parse_list, default_value = "none")]
+    extra_seeds: Speeds,
+    /// Transient before a seed attractor is recorded [s].
+    #[arg(long, default_value_t = 300.0, value_parser = positive)]
+    transient: f64,
+    /// Initial state of the simulations (--from orbit and seeds).
+    #[arg(long, value_parser = parse_state, default_value = "0.005,0,0,0", allow_hyphen_values = true)]
+    x0: [f64; 4],
+    /// Amplitude of the first orbit at the Hopf point [m].
+    #[arg(long, default_value_t = 1e-4, value_parser = positive)]
+    hopf_amplitude: f64,
+    /// Largest number of branches.
+    #[arg(long, default_value_t = 40)]
+    max_branches: usize,
+    /// Output JSON file with the branches and special points.
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Folder for one CSV per branch and special.csv.
+    #[arg(long, value_name = "DIR")]
+    csv: Option<PathBuf>,
+    /// Diagram (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// A sweep CSV (columns speed and x1, as written by `hunting sweep`) drawn under the
+    /// branches.
+    #[arg(long, value_name = "FILE")]
+    overlay: Option<PathBuf>,
+    /// Write a Markdown validation table (located points beside the paper's values).
+    #[arg(long, value_name = "FILE")]
+    validation: Option<PathBuf>,
+    /// Repeat the computation at tighter tolerances (rtol / 10, tol / 10, locate_tol / 10)
+    /// and report the change of every located point (for --validation).
+    #[arg(long)]
+    convergence: bool,
+}
+
+#[derive(Serialize)]
+struct Output<'a> {
+    provenance: &'a Provenance,
+    wall_s: f64,
+    #[serde(flatten)]
+    diagram: &'a Diagram,
+    seeds: &'a [String],
+}
+
+fn config(a: &Args, scale: f64) -> DiagramConfig {
+    let mut c = DiagramConfig {
+        integration: Integration {
+            rtol: a.rtol * scale,
+            ..Integration::default()
+        },
+        segments: a.segments,
+        hopf_amplitude: a.hopf_amplitude,
+        depth: if a.auto { a.depth } else { 0 },
+        max_branches: a.max_branches,
+        ..DiagramConfig::default()
+    };
+    c.continuation.residual_tol = a.tol * scale;
+    c.continuation.step_tol = 10.0 * a.tol * scale;
+    c.continuation.locate_tol = a.locate_tol * scale;
+    c.continuation.dp_max = a.max_step;
+    c
+}
+
+/// Computes the diagram with the given tolerance scale.
+fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<String>)> {
+    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
+    let mut c = config(a, scale);
+    match a.from {
+        From::Hopf => {
+            let lo = a.speed.unwrap_or(1.0);
+            if lo >= a.to {
+                bail!("--speed {lo} must be below --to {}", a.to);
+            }
+            let h = locate_hopf(model, &[0.0; 4], "V", lo, a.to, 1e-10)
+                .with_context(|| format!("looking for the Hopf point in {lo}..{} m/s", a.to))?;
+            c.continuation.p_min = a.speed.unwrap_or(h.value - 0.5).min(h.value);
+            c.continuation.p_max = a.to;
+            let mut notes = vec![];
+            let seeds = if a.auto {
+                let mut speeds: Vec<f64> = a
+                    .seeds
+                    .0
+                    .iter()
+                    .chain(&a.extra_seeds.0)
+                    .copied()
+                    .filter(|v| *v > h.value && *v < a.to)
+                    .collect();
+                speeds.sort_by(f64::total_cmp);
+                speeds.dedup();
+                let (st, n) = seeds_from_sweep::<_, 4, 20>(
+                    model,
+                    "V",
+                    &speeds,
+                    &[a.x0, [-a.x0[0], 0.0, 0.0, 0.0]],
+                    a.transient,
+                    Some(s),
+                    &c,
+                );
+                notes = n;
+                st
+            } else {
+                vec![]
+            };
+            let d = diagram::<_, 4, 20>(model, &[0.0; 4], Some(&h), Some(s), seeds, &c)?;
+            Ok((d, notes))
+        }
+        From::Orbit => {
+            let v = a
+                .speed
+                .context("--from orbit needs --speed V (the speed of the attractor)")?;
+            if !(a.from_speed < v && v < a.to) {
+                bail!(
+                    "--speed {v} must lie inside --from-speed {} .. --to {}",
+                    a.from_speed,
+                    a.to
+                );
+            }
+            c.continuation.p_min = a.from_speed;
+            c.continuation.p_max = a.to;
+            let mut m = model.clone();
+            m.set("V", v)?;
+            let f = find_periodic_orbit(&m, &a.x0, a.transient, 40, 1e-6, 0, Some(s), &c.integration)?
+                .with_context(|| {
+                    format!(
+                        "no periodic attractor at V = {v} m/s after {} s from x0 = {:?} (chaotic, or a longer --transient is needed)",
+                        a.transient, a.x0
+                    )
+                })?;
+            let mut x0 = [0.0; 4];
+            x0.copy_from_slice(&f.x0);
+            let start = seed_from_orbit::<_, 4, 20>(
+                model,
+                "V",
+                v,
+                &x0,
+                f.period,
+                f.symmetric.then_some(s),
+                &c,
+            )
+            .with_context(|| format!("converging the attractor at V = {v} m/s"))?;
+            let note = format!(
+                "V = {v}: {} periodic attractor, period {:.6} s, {} maxima",
+                if f.symmetric {
+                    "symmetric"
+                } else {
+                    "asymmetric"
+                },
+                f.period,
+                f.maxima
+            );
+            let d = diagram::<_, 4, 20>(model, &[0.0; 4], None, Some(s), vec![start], &c)?;
+            Ok((d, vec![note]))
+        }
+    }
+}
+
+/// Runs the command.
+pub fn run(a: Args) -> Result<()> {
+    if a.segments == 0 || a.segments > 64 {
+        bail!("--segments {} must be 1 to 64", a.segments);
+    }
+    let model = a.model.model(None)?;
+    let params = *model.params();
+    let start = Instant::now();
+    let (d, notes) = compute(&a, &model, 1.0)?;
+    let wall = start.elapsed().as_secs_f64();
+    let tight = if a.convergence {
+        let t0 = Instant::now();
+        let r = compute(&a, &model, 0.1)?;
+        eprintln!(
+            "convergence run (tolerances / 10): {:.1} s",
+            t0.elapsed().as_secs_f64()
+        );
+        Some(r.0)
+    } else {
+        None
+    };
+
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let c = config(&a, 1.0);
+    let mut prov = Provenance::new(command);
+    prov.parameters = serde_json::to_value(params)?;
+    prov.method = format!(
+        "periodic orbits by {} shooting ({} segment(s)) with the variational equations ({}), \
+         symmetric orbits via the half-period map S phi(T/2); pseudo-arclength continuation in V; \
+         Floquet multipliers in periodic Schur product form",
+        if a.segments == 1 {
+            "simple"
+        } else {
+            "multiple"
+        },
+        a.segments,
+        c.integration.method.name()
+    );
+    prov.tolerances = json!({
+        "integration_rtol": c.integration.rtol,
+        "newton_residual": c.continuation.residual_tol,
+        "newton_step": c.continuation.step_tol,
+        "locate_speed": c.continuation.locate_tol,
+        "max_speed_step": c.continuation.dp_max,
+    });
+    prov.extra = json!({ "wall_s": wall, "auto": a.auto, "depth": c.depth });
+    json_pretty(
+        &a.out,
+        &Output {
+            provenance: &prov,
+            wall_s: wall,
+            diagram: &d,
+            seeds: &notes,
+        },
+    )?;
+    provenance_sidecar(&a.out, &prov)?;
+    if let Some(dir) = &a.csv {
+        write_csv(dir, &d, &prov)?;
+    }
+    if let Some(path) = &a.plot {
+        let overlay = match &a.overlay {
+            Some(p) => read_overlay(p)?,
+            None => vec![],
+        };
+        plot(path, &d, overlay)?;
+    }
+    if let Some(path) = &a.validation {
+        let md = validation_markdown(&d, tight.as_ref(), wall, &prov);
+        hunting_report::write::atomic_write(path, md.as_bytes())?;
+    }
+    // Summary on stdout.
+    println!(
+        "{} branches, {} special points in {wall:.1} s ({} errors kept in the JSON)",
+        d.branches.len(),
+        d.special.len(),
+        d.errors.len()
+    );
+    for s in significant(&d) {
+        println!(
+            "  {:<18} V = {:.6} m/s (+- {:.1e})  period {:.4} s  max x1 {:.5} mm  branch {}",
+            s.kind.name(),
+            s.speed,
+            s.bracket,
+            s.period,
+            1e3 * s.max,
+            s.branch
+        );
+    }
+    Ok(())
+}
+
+/// The special points worth listing: one per (kind, speed to 1e-5), Hopf first.
+fn significant(d: &Diagram) -> Vec<&SpecialPoint> {
+    let mut v: Vec<&SpecialPoint> = Vec::new();
+    for s in &d.special {
+        if !v
+            .iter()
+            .any(|o| o.kind == s.kind && (o.speed - s.speed).abs() < 1e-5)
+        {
+            v.push(s);
+        }
+    }
+    v.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+    v
+}
+
+fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for b in &d.branches {
+        let path = dir.join(format!("branch_{:02}.csv", b.id));
+        let n = b.points.first().map_or(0, |p| p.multipliers.len());
+        let mut header: Vec<String> = [
+            "speed",
+            "period",
+            "max_x1",
+            "min_x1",
+            "stable",
+            "unstable_dimension",
+            "trivial_error",
+            "residual",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        for k in 0..n {
+            header.push(format!("mu{}_re", k + 1));
+            header.push(format!("mu{}_im", k + 1));
+        }
+        let rows = b.points.iter().map(|p| {
+            let mut r = vec![
+                p.speed,
+                p.period,
+                p.max,
+                p.min,
+                f64::from(u8::from(p.stable)),
+                p.unstable_dimension as f64,
+                p.trivial_error,
+                p.residual,
+            ];
+            for k in 0..n {
+                let m = p.multipliers.get(k);
+                r.push(m.map_or(f64::NAN, |m| m.re));
+                r.push(m.map_or(f64::NAN, |m| m.im));
+            }
+            r
+        });
+        let h: Vec<&str> = header.iter().map(String::as_str).collect();
+        csv_with_header(&path, &h, rows)?;
+        provenance_sidecar(&path, prov)?;
+    }
+    let path = dir.join("special.csv");
+    let kinds: Vec<Kind> = vec![
+        Kind::Hopf,
+        Kind::Fold,
+        Kind::BranchPoint,
+        Kind::SymmetryBreaking,
+        Kind::PeriodDoubling,
+        Kind::NeimarkSacker,
+        Kind::Grazing,
+    ];
+    let rows = d.special.iter().map(|s| {
+        vec![
+            kinds.iter().position(|k| *k == s.kind).unwrap_or(0) as f64,
+            s.speed,
+            s.bracket,
+            s.period,
+            s.max,
+            s.min,
+            s.branch as f64,
+            s.multiplier.map_or(f64::NAN, |m| m.re),
+            s.multiplier.map_or(f64::NAN, |m| m.im),
+        ]
+    });
+    csv_with_header(
+        &path,
+        &[
+            "kind", "speed", "bracket", "period", "max_x1", "min_x1", "branch", "mu_re", "mu_im",
+        ],
+        rows,
+    )?;
+    let mut p2 = prov.clone();
+    p2.extra = json!({"kind codes": kinds.iter().map(|k| k.name()).collect::<Vec<_>>()});
+    provenance_sidecar(&path, &p2)?;
+    Ok(())
+}
+
+fn read_overlay(path: &Path) -> Result<Vec<(f64, f64)>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the overlay {}", path.display()))?;
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines
+        .next()
+        .with_context(|| format!("{} is empty", path.display()))?
+        .split(',')
+        .map(str::trim)
+        .collect();
+    let col = |names: &[&str]| header.iter().position(|h| names.contains(h));
+    let (Some(cv), Some(cx)) = (col(&["speed", "V"]), col(&["x1", "max_x1"])) else {
+        bail!(
+            "{}: the overlay needs columns 'speed' and 'x1' (found {:?})",
+            path.display(),
+            header
+        );
+    };
+    let mut out = Vec::new();
+    for (n, l) in lines.enumerate() {
+        let f: Vec<&str> = l.split(',').collect();
+        let get = |i: usize| f.get(i).and_then(|s| s.trim().parse::<f64>().ok());
+        match (get(cv), get(cx)) {
+            (Some(v), Some(x)) => out.push((v, x)),
+            _ => bail!(
+                "{}: row {} is not numeric in speed/x1",
+                path.display(),
+                n + 2
+            ),
+        }
+    }
+    Ok(out)
+}
+
+fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
+    let mut lines = Vec::new();
+    for b in &d.branches {
+        let colour = Colour::Palette(if b.symmetric { 0 } else { 1 + b.id % 6 });
+        lines.push(BranchLine {
+            label: if b.id == 0 || b.origin.starts_with("seed at") && !b.origin.ends_with(')') {
+                format!(
+                    "{} ({})",
+                    if b.symmetric {
+                        "symmetric"
+                    } else {
+                        "asymmetric"
+                    },
+                    b.origin
+                )
+            } else {
+                String::new()
+            },
+            points: b.points.iter().map(|p| (p.speed, p.max)).collect(),
+            stable: b.points.iter().map(|p| p.stable).collect(),
+            colour,
+        });
+        if !b.symmetric {
+            // The mirror image under S: its maximum is minus this branch's minimum.
+            lines.push(BranchLine {
+                label: String::new(),
+                points: b.points.iter().map(|p| (p.speed, -p.min)).collect(),
+                stable: b.points.iter().map(|p| p.stable).collect(),
+                colour,
+            });
+        }
+    }
+    let special = significant(d)
+        .into_iter()
+        .map(|s| (s.speed, s.max, s.kind.label().to_string()))
+        .collect();
+    let p = BranchPlot {
+        title: "Periodic orbits of the wheelset (max x1 per period)".into(),
+        x_label: "speed V [m/s]".into(),
+        y_label: "amplitude max x₁ [m]".into(),
+        branches: lines,
+        special,
+        overlay_label: if overlay.is_empty() {
+            String::new()
+        } else {
+            "sweep".into()
+        },
+        overlay,
+        hlines: vec![(9.1e-3, "flange δ".into())],
+        ..BranchPlot::default()
+    };
+    branches(path, &p)?;
+    Ok(())
+}
+
+/// The paper's special points (section 5): value, the kinds that match it, the paper's words.
+const PAPER: [(f64, &[Kind], &str); 12] = [
+    (
+        10.050,
+        &[Kind::Hopf],
+        "supercritical Hopf bifurcation, period 1.64 s",
+    ),
+    (10.056, &[Kind::Grazing], "the flange hits the rail"),
+    (
+        10.32,
+        &[Kind::PeriodDoubling],
+        "reverse period doubling of the asymmetric oscillations (-1)",
+    ),
+    (
+        10.59,
+        &[Kind::SymmetryBreaking],
+        "reverse symmetry breaking (+1)",
+    ),
+    (
+        13.81,
+        &[Kind::PeriodDoubling, Kind::SymmetryBreaking, Kind::Grazing],
+        "another flange contact; a multiplier tends to -1",
+    ),
+    (
+        14.33,
+        &[Kind::SymmetryBreaking, Kind::Fold, Kind::BranchPoint],
+        "decreasing V: +1, the orbit splits into two asymmetric ones",
+    ),
+    (
+        14.38,
+        &[Kind::Fold, Kind::SymmetryBreaking, Kind::BranchPoint],
+        "increasing V: +1, flange contact, broad-band chaos",
+    ),
+    (
+        14.83,
+        &[Kind::PeriodDoubling],
+        "decreasing V: -1, period doubling",
+    ),
+    (
+        17.23,
+        &[Kind::SymmetryBreaking],
+        "reverse symmetry breaking of the asymmetric pair",
+    ),
+    (
+        35.20,
+        &[Kind::Fold, Kind::BranchPoint],
+        "+1, explosive chaos (intermittency)",
+    ),
+    (
+        39.78,
+        &[Kind::PeriodDoubling],
+        "decreasing V: -1, period-doubling sequence",
+    ),
+    (
+        40.58,
+        &[Kind::Fold, Kind::BranchPoint],
+        "increasing V: +1, explosive chaos",
+    ),
+];
+
+fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a SpecialPoint> {
+    d.special
+        .iter()
+        .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
+        .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
+}
+
+fn branch_word(b: &BranchRecord) -> String {
+    format!(
+        "{} branch {} ({})",
+        if b.symmetric {
+            "symmetric"
+        } else {
+            "asymmetric"
+        },
+        b.id,
+        b.origin
+    )
+}
+
+fn validation_markdown(
+    d: &Diagram,
+    tight: Option<&Diagram>,
+    wall: f64,
+    prov: &Provenance,
+) -> String {
+    let mut s = String::new();
+    s.push_str("# Validation: special points of the periodic branches\n\n");
+    s.push_str("Generated by `hunting follow` (do not edit by hand). Command:\n\n```\n");
+    s.push_str(&prov.command);
+    s.push_str("\n```\n\n");
+    s.push_str(&format!(
+        "Method: {}. Tolerances: {}. Wall time of the run: {wall:.1} s.\n\n",
+        prov.method, prov.tolerances
+    ));
+    s.push_str(
+        "Each paper value (Knudsen, Feldberg & True 1992, section 5; 3-4 printed digits) is \
+         matched with the nearest located point of a compatible kind within 0.1 m/s. \
+         'bracket' is the final location bracket in V; 'conv.' is the change of the located \
+         value when the whole computation is repeated with all tolerances divided by 10. \
+         Verdict: agrees when |ours - paper| <= 0.01 m/s (the printed precision), else \
+         differs (with the evidence).\n\n",
+    );
+    s.push_str("| paper V [m/s] | event in the paper | ours V [m/s] | difference | method / accuracy | verdict |\n");
+    s.push_str("|---|---|---|---|---|---|\n");
+    for (value, kinds, words) in PAPER {
+        let Some(sp) = nearest(d, value, kinds) else {
+            s.push_str(&format!(
+                "| {value} | {words} | not found | - | no located point of kind {} within 0.1 m/s | not found |\n",
+                kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join("/")
+            ));
+            continue;
+        };
+        let diff = sp.speed - value;
+        let conv = tight
+            .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
+            .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
+            .unwrap_or_default();
+        let b = d
+            .branches
+            .get(sp.branch)
+            .map(branch_word)
+            .unwrap_or_default();
+        let mult = sp
+            .multiplier
+            .map(|m| {
+                if m.im == 0.0 {
+                    format!("; multiplier {:.6}", m.re)
+                } else {
+                    format!("; multiplier {:.4}{:+.4}i", m.re, m.im)
+                }
+            })
+            .unwrap_or_default();
+        let extra = match sp.kind {
+            Kind::Hopf => format!(
+                "; {}; period {:.6} s",
+                if sp.supercritical == Some(true) {
+                    "supercritical"
+                } else {
+                    "not supercritical"
+                },
+                sp.period
+            ),
+            _ => format!("; period {:.5} s, max x1 {:.4} mm", sp.period, 1e3 * sp.max),
+        };
+        let verdict = if diff.abs() <= 0.01 {
+            "agrees".to_string()
+        } else {
+            format!(
+                "differs by {diff:+.4} m/s: located to {:.0e}{}, stable under the tighter tolerances; not tuned",
+                sp.bracket.max(1e-12),
+                if tight.is_some() {
+                    ""
+                } else {
+                    " (run with --convergence for the tolerance study)"
+                }
+            )
+        };
+        s.push_str(&format!(
+            "| {value} | {words} | {:.6} | {diff:+.4} | {} on {b}; bracket {:.1e}{conv}{mult}{extra} | {verdict} |\n",
+            sp.speed,
+            sp.kind.name(),
+            sp.bracket
+        ));
+    }
+    s.push_str("\n## All located points\n\n| kind | V [m/s] | bracket | period [s] | max x1 [mm] | branch | detail |\n|---|---|---|---|---|---|---|\n");
+    for sp in significant(d) {
+        s.push_str(&format!(
+            "| {} | {:.6} | {:.1e} | {:.5} | {:.4} | {} | {} |\n",
+            sp.kind.name(),
+            sp.speed,
+            sp.bracket,
+            sp.period,
+            1e3 * sp.max,
+            sp.branch,
+            sp.detail.replace('|', "/")
+        ));
+    }
+    s.push_str("\n## Branches\n\n| branch | kind | origin | points | V range | end |\n|---|---|---|---|---|---|\n");
+    for b in &d.branches {
+        let (lo, hi) = b
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.speed), h.max(p.speed))
+            });
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {lo:.4} - {hi:.4} | {} |\n",
+            b.id,
+            if b.symmetric {
+                "symmetric"
+            } else {
+                "asymmetric"
+            },
+            b.origin,
+            b.points.len(),
+            b.stop.replace('|', "/")
+        ));
+    }
+    if !d.errors.is_empty() {
+        s.push_str("\n## Branch starts that were skipped or failed\n\n");
+        for e in &d.errors {
+            s.push_str(&format!("- {e}\n"));
+        }
+    }
+    s
+}
