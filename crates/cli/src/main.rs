@@ -22,6 +22,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Regenerate the paper: every figure, table 2 and the validation table, in one folder.
+    Reproduce(cmd::reproduce::Args),
     /// Integrate the wheelset and write the time series t,x1,x2,x3,x4 (CSV) and a plot.
     Simulate(cmd::simulate::Args),
     /// Eigenvalues of the Jacobian at the trivial solution (x = 0).
@@ -35,6 +37,8 @@ enum Command {
     Params(cmd::params::Args),
     /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
     Lyapunov(cmd::lyapunov::Args),
+    /// Symbolic dynamics of a transition matrix: traces, prime periodic orbits, entropy.
+    Symbolic(cmd::symbolic::Args),
     /// Brute-force amplitude diagram: maxima of x1 at x2 = 0 over a speed range (figs 3, 4, 7-9, 13).
     Sweep(cmd::sweep::Args),
     /// Poincare section x2 = 0 at one speed, upper and lower parts (figs 11, 12).
@@ -46,12 +50,14 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Eigen(a) => cmd::eigen::run(a),
         Command::Hopf(a) => cmd::hopf::run(a),
         Command::Follow(a) => cmd::follow::run(a),
         Command::Params(a) => cmd::params::run(a),
         Command::Lyapunov(a) => cmd::lyapunov::run(a),
+        Command::Symbolic(a) => cmd::symbolic::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Section(a) => cmd::section::run(a),
         Command::ReturnMap(a) => cmd::return_map::run(a),

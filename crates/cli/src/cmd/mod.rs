@@ -5,10 +5,12 @@ pub mod follow;
 pub mod hopf;
 pub mod lyapunov;
 pub mod params;
+pub mod reproduce;
 pub mod return_map;
 pub mod section;
 pub mod simulate;
 pub mod sweep;
+pub mod symbolic;
 
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json<T: serde::Serialize>(value: &T) -> anyhow::Result<()> {
