@@ -222,7 +222,8 @@ pub fn classify(
                 } else {
                     sym_defect(info, sp.point.p)
                 };
-                if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
+                let genuine = crossed.is_some_and(|m| m.dist(1.0, 0.0) < 0.05);
+                if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT && genuine) {
                     kind = Kind::SymmetryBreaking;
                     detail.push_str(&format!(
                         "multiplier through +1 where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"

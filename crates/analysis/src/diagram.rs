@@ -387,6 +387,7 @@ where
             // the symmetric branch or the mirror image.
             for sp in found {
                 if matches!(sp.test, TestKind::Problem(0) | TestKind::Turning)
+                    && sp.converged
                     && let Some(d) = defect(&sp.point.info, sp.point.p)
                     && d < SYMMETRIC_DEFECT
                 {

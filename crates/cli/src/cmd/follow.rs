@@ -715,21 +715,62 @@ fn validation_markdown(
             ),
             _ => format!("; period {:.5} s, max x1 {:.4} mm", sp.period, 1e3 * sp.max),
         };
+        let nearby: Vec<String> = d
+            .special
+            .iter()
+            .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
+            .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
+            .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        let nearby = if nearby.is_empty() {
+            String::new()
+        } else {
+            format!("; also within 0.01: {}", nearby.join(", "))
+        };
+        // Evidence for a difference: the critical multiplier on the same branch at the paper's
+        // speed.
+        let at_paper = d.branches.get(sp.branch).and_then(|b| {
+            let q = b
+                .points
+                .iter()
+                .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
+            let target = match sp.kind {
+                Kind::PeriodDoubling => -1.0,
+                _ => 1.0,
+            };
+            let m = q
+                .multipliers
+                .iter()
+                .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
+            Some(format!(
+                "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
+                q.speed,
+                m.re,
+                if m.im != 0.0 {
+                    format!("{:+.4}i", m.im)
+                } else {
+                    String::new()
+                }
+            ))
+        });
         let verdict = if diff.abs() <= 0.01 {
             "agrees".to_string()
         } else {
             format!(
-                "differs by {diff:+.4} m/s: located to {:.0e}{}, stable under the tighter tolerances; not tuned",
+                "differs by {diff:+.4} m/s: located to {:.0e}{}{}; not tuned",
                 sp.bracket.max(1e-12),
                 if tight.is_some() {
-                    ""
+                    ", unchanged at tolerances / 10 (conv. column)"
                 } else {
                     " (run with --convergence for the tolerance study)"
-                }
+                },
+                at_paper.unwrap_or_default()
             )
         };
         s.push_str(&format!(
-            "| {value} | {words} | {:.6} | {diff:+.4} | {} on {b}; bracket {:.1e}{conv}{mult}{extra} | {verdict} |\n",
+            "| {value} | {words} | {:.6} | {diff:+.4} | {} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby} | {verdict} |\n",
             sp.speed,
             sp.kind.name(),
             sp.bracket
