@@ -1,30 +1,12 @@
 //! `hunting lyapunov` as a real binary: bad input gets one clear message and a non-zero exit;
 //! a short single run and a short scan produce the documented outputs.
 
-use std::process::{Command, Output};
+mod common;
 
-fn hunting(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn fails_with(args: &[&str], needle: &str) {
-    let out = hunting(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} succeeded");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected '{needle}' in: {err}"
-    );
-}
+use common::{fails_with, hunting, temp_in};
 
 fn temp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-cli-lyap-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    temp_in("cli-lyap", name)
 }
 
 #[test]
