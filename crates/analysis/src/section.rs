@@ -14,6 +14,17 @@
 //! `1e-13` in time, see [`hunting_ode::integrator`]), so a return's state carries the error of
 //! the dense output, of the order of the local tolerance.
 //!
+//! # Cost
+//! A non-terminal event does not change the steps the integrator takes, so the section is
+//! screened only where its returns are needed: over the last [`ReturnOptions::max_gap`]
+//! seconds of the transient (where the first recorded returns find the returns before them,
+//! which start their contact words) and during the recording. Over the rest of the transient
+//! only the switching surfaces are screened, which saves the section screen and search on
+//! about two thirds of the steps of a 1000 s transient with 300 returns. Should the window
+//! hold no return of either kind before the first recorded one, the run is redone with the
+//! section screened from the start, so the output is exactly that of a run that screens
+//! everywhere.
+//!
 //! # Flange contacts between returns
 //! The flange force (eq. (8)) acts while `|x1| > delta`. The model declares the flange
 //! positions as switching surfaces (surface 0: `x1 = +delta`, surface 1: `x1 = -delta` for the
@@ -49,8 +60,8 @@ use std::str::FromStr;
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::{
-    Direction, EventRecord, Integrator, Method, MethodKind, MethodVisitor, Options, Section, Stats,
-    StepOutcome, System,
+    Direction, EventRecord, Integrator, Method, MethodKind, MethodVisitor, NoEvents, Options,
+    Section, Stats, StepOutcome, System,
 };
 use serde::Serialize;
 
@@ -532,14 +543,29 @@ pub fn collect_returns<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
     on_return: F,
 ) -> Result<ReturnRun<N>, AnalysisError> {
     ro.validate(N)?;
-    method.visit(Collect {
-        sys,
-        x0,
-        opts,
-        ro,
-        rule,
-        on_return,
-    })
+    let mut on_return = on_return;
+    // The section is screened only over the last `max_gap` seconds of the transient (module
+    // docs, "Cost"); when that window holds no return of some kind, the words of the first
+    // recorded returns would lack their start, and the run is redone with the section
+    // screened from t = 0.
+    let screen_from = (ro.transient - ro.max_gap).max(0.0);
+    for from in [screen_from, 0.0] {
+        let out = method.visit(Collect {
+            sys,
+            x0,
+            opts,
+            ro,
+            rule,
+            on_return: &mut on_return,
+            screen_from: from,
+        })?;
+        if let Some(run) = out {
+            return Ok(run);
+        }
+    }
+    Err(AnalysisError::InvalidInput(
+        "section run found no start with the section screened from t = 0 (internal)".into(),
+    ))
 }
 
 struct Collect<'a, S, F, const N: usize> {
@@ -548,11 +574,12 @@ struct Collect<'a, S, F, const N: usize> {
     opts: Options,
     ro: &'a ReturnOptions,
     rule: &'a ContactRule,
-    on_return: F,
+    on_return: &'a mut F,
+    screen_from: f64,
 }
 
 impl<S: System<N>, F: FnMut(&Return<N>), const N: usize> MethodVisitor<N> for Collect<'_, S, F, N> {
-    type Output = Result<ReturnRun<N>, AnalysisError>;
+    type Output = Result<Option<ReturnRun<N>>, AnalysisError>;
 
     fn visit<M: Method<N>>(self, m: M) -> Self::Output {
         let Collect {
@@ -561,89 +588,126 @@ impl<S: System<N>, F: FnMut(&Return<N>), const N: usize> MethodVisitor<N> for Co
             opts,
             ro,
             rule,
-            mut on_return,
+            on_return,
+            screen_from,
         } = self;
-        let mut it = Integrator::new(sys, m, 0.0, x0, opts)?;
-        let section = Section {
-            index: ro.index,
-            value: ro.value,
-            direction: Direction::Both,
-            terminal: false,
-        };
-        let mut builders = [WordBuilder::new(), WordBuilder::new()];
-        let mut counts = [0usize; 2];
-        let mut last_cross = 0.0f64;
-        let mut last_max: Option<(f64, [f64; N])> = None;
-        let transient = ro.transient;
-        let want = ro.maxima;
-        let minima = ro.minima;
-        loop {
-            let horizon = transient.max(last_cross) + ro.max_gap;
-            let mut on_event = |e: &EventRecord<N>| match e.kind {
-                EventKind::Surface(i) => {
-                    if let Some(c) = rule.entering(i, e.rising) {
-                        builders[0].enter(c);
-                        builders[1].enter(c);
-                    }
+        run(sys, m, x0, opts, ro, rule, on_return, screen_from)
+    }
+}
+
+/// One section run with the section screened from `screen_from` on (module docs, "Cost");
+/// `None` when a return at or after the transient finds no earlier return of some kind in
+/// the screened window while `screen_from > 0` (nothing has been passed to `on_return` then).
+#[allow(clippy::too_many_arguments)]
+fn run<S: System<N>, M: Method<N>, F: FnMut(&Return<N>), const N: usize>(
+    sys: &S,
+    m: M,
+    x0: [f64; N],
+    opts: Options,
+    ro: &ReturnOptions,
+    rule: &ContactRule,
+    on_return: &mut F,
+    screen_from: f64,
+) -> Result<Option<ReturnRun<N>>, AnalysisError> {
+    let mut it = Integrator::new(sys, m, 0.0, x0, opts)?;
+    let section = Section {
+        index: ro.index,
+        value: ro.value,
+        direction: Direction::Both,
+        terminal: false,
+    };
+    let mut builders = [WordBuilder::new(), WordBuilder::new()];
+    let mut counts = [0usize; 2];
+    let mut last_cross = 0.0f64;
+    let mut last_max: Option<(f64, [f64; N])> = None;
+    let transient = ro.transient;
+    let want = ro.maxima;
+    let minima = ro.minima;
+    let mut unstarted = false;
+    let mut checked = screen_from <= 0.0;
+    loop {
+        let horizon = transient.max(last_cross) + ro.max_gap;
+        let mut on_event = |e: &EventRecord<N>| match e.kind {
+            EventKind::Surface(i) => {
+                if let Some(c) = rule.entering(i, e.rising) {
+                    builders[0].enter(c);
+                    builders[1].enter(c);
                 }
-                EventKind::User(_) => {
-                    let ext = if e.rising {
-                        Extremum::Minimum
-                    } else {
-                        Extremum::Maximum
-                    };
-                    let k = ext.slot();
-                    last_cross = e.t;
-                    if counts[0] >= want {
+            }
+            EventKind::User(_) => {
+                let ext = if e.rising {
+                    Extremum::Minimum
+                } else {
+                    Extremum::Maximum
+                };
+                let k = ext.slot();
+                last_cross = e.t;
+                if counts[0] >= want || unstarted {
+                    return;
+                }
+                if !checked && e.t >= transient {
+                    // The first return of the recording: both words need an earlier return.
+                    checked = true;
+                    if !(builders[0].started && builders[1].started) {
+                        unstarted = true;
                         return;
                     }
-                    let contact = rule.contact_at(sys, e.t, &e.x);
-                    let word = if builders[k].started {
-                        builders[k].finish(contact)
-                    } else {
-                        let mut w = ContactWord::empty();
-                        w.end = contact.unwrap_or(0);
-                        w
-                    };
-                    builders[k].begin(contact);
-                    if e.t >= transient && (ext == Extremum::Maximum || minima) {
-                        on_return(&Return {
-                            index: counts[k],
-                            extremum: ext,
-                            t: e.t,
-                            x: e.x,
-                            contacts: word,
-                        });
-                        counts[k] += 1;
-                        if ext == Extremum::Maximum {
-                            last_max = Some((e.t, e.x));
-                        }
+                }
+                let contact = rule.contact_at(sys, e.t, &e.x);
+                let word = if builders[k].started {
+                    builders[k].finish(contact)
+                } else {
+                    let mut w = ContactWord::empty();
+                    w.end = contact.unwrap_or(0);
+                    w
+                };
+                builders[k].begin(contact);
+                if e.t >= transient && (ext == Extremum::Maximum || minima) {
+                    on_return(&Return {
+                        index: counts[k],
+                        extremum: ext,
+                        t: e.t,
+                        x: e.x,
+                        contacts: word,
+                    });
+                    counts[k] += 1;
+                    if ext == Extremum::Maximum {
+                        last_max = Some((e.t, e.x));
                     }
                 }
-            };
-            let outcome = it.step(horizon, &section, &mut on_event)?;
-            if counts[0] >= want {
-                let (t_final, final_state) = last_max.unwrap_or((it.t(), *it.x()));
-                return Ok(ReturnRun {
-                    stop: ReturnStop::Complete,
-                    final_state,
-                    t_final,
-                    maxima: counts[0],
-                    minima: counts[1],
-                    stats: it.stats(),
-                });
             }
-            let horizon_now = transient.max(last_cross) + ro.max_gap;
-            if matches!(outcome, StepOutcome::Reached) && it.t() >= horizon_now {
-                return Ok(ReturnRun {
-                    stop: ReturnStop::NoReturn { t: it.t() },
-                    final_state: *it.x(),
-                    t_final: it.t(),
-                    maxima: counts[0],
-                    minima: counts[1],
-                    stats: it.stats(),
-                });
-            }
+        };
+        // Before `screen_from` the section is not screened (the trajectory is the same: a
+        // non-terminal event does not change the steps).
+        let outcome = if it.t() < screen_from {
+            it.step(horizon, &NoEvents, &mut on_event)?
+        } else {
+            it.step(horizon, &section, &mut on_event)?
+        };
+        if unstarted {
+            return Ok(None);
+        }
+        if counts[0] >= want {
+            let (t_final, final_state) = last_max.unwrap_or((it.t(), *it.x()));
+            return Ok(Some(ReturnRun {
+                stop: ReturnStop::Complete,
+                final_state,
+                t_final,
+                maxima: counts[0],
+                minima: counts[1],
+                stats: it.stats(),
+            }));
+        }
+        let horizon_now = transient.max(last_cross) + ro.max_gap;
+        if matches!(outcome, StepOutcome::Reached) && it.t() >= horizon_now {
+            return Ok(Some(ReturnRun {
+                stop: ReturnStop::NoReturn { t: it.t() },
+                final_state: *it.x(),
+                t_final: it.t(),
+                maxima: counts[0],
+                minima: counts[1],
+                stats: it.stats(),
+            }));
         }
     }
 }
