@@ -289,3 +289,43 @@ fn v37_section_has_a_kink_at_the_flange() {
     assert!(sl < 0.0 && sr > 0.0, "slopes {sl}, {sr}");
     assert!(sr - sl > 10.0 * sl.abs(), "slopes {sl}, {sr}");
 }
+
+/// The section is screened only over the last `max_gap` seconds of the transient (module
+/// docs, "Cost"): the recorded returns, with the contact words that reach back into the
+/// transient, are those of a run that screens from the start (V = 25: contacts at every
+/// return). A window without a return of each kind is reported (`None`), and the public
+/// functions then redo the run screened from t = 0.
+#[test]
+fn screening_window_does_not_change_the_returns() {
+    let ws = wheelset(25.0);
+    let opts = Options::with_tol(1e-7, 1e-12);
+    let rule = ContactRule::flanges();
+    let ro = |gap: f64| ReturnOptions {
+        minima: true,
+        max_gap: gap,
+        ..ReturnOptions::paper(100.0, 12)
+    };
+    let run =
+        |gap: f64| poincare_section(&ws, X0, MethodKind::Verner65, opts, &ro(gap), &rule).unwrap();
+    let everywhere = run(500.0);
+    assert_eq!(everywhere.run.stop, ReturnStop::Complete);
+    assert!(everywhere.returns.iter().all(|r| r.contacts.entries() > 0));
+    for gap in [0.5, 0.8, 2.0, 20.0] {
+        let s = run(gap);
+        assert_eq!(s.returns, everywhere.returns, "max_gap {gap} s");
+        assert_eq!(s.run.final_state, everywhere.run.final_state);
+    }
+    let mut n = 0;
+    let mut count = |_: &Return<4>| n += 1;
+    let short = MethodKind::Verner65.visit(Collect {
+        sys: &ws,
+        x0: X0,
+        opts,
+        ro: &ro(500.0),
+        rule: &rule,
+        on_return: &mut count,
+        screen_from: 100.0 - 1e-3,
+    });
+    assert!(matches!(short, Ok(None)), "{short:?}");
+    assert_eq!(n, 0, "nothing is passed on before the redo");
+}
