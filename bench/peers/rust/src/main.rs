@@ -2,9 +2,8 @@
 //! `differential-equations` (DOP853, DOPRI5, Verner 6(5) `rkv656e`) and `ode_solvers`
 //! (DOP853, DOPRI5).
 //!
-//! The vector field is written here from the paper, eqs (1)-(14) and table 1 (see
-//! `bench/peers/python/wheelset_peers.py` for the formulas); `F_R / xi_R` is evaluated as
-//! `C (1 - u/3 + u^2/27)` below saturation, which is its limit `C` at `xi_R = 0`.
+//! The vector field is the library's `Wheelset` (`src/lib.rs`), written from the paper, eqs
+//! (1)-(14) and table 1 (see `bench/peers/python/wheelset_peers.py` for the formulas).
 //!
 //! Runs the same problem as `hunting-analysis`'s `bench_table` example: V = 12 m/s, 1000 s,
 //! x0 = (1e-3, 0, 0, 0), rtol 1e-10, atol 1e-13, the solution sampled at t = 100 s and 1000 s
@@ -19,83 +18,12 @@
 
 use std::time::Instant;
 
-use differential_equations::prelude::{ExplicitRungeKutta, IVP, ODE};
-use ode_solvers::{OutputType, SVector, System};
-
-// Table 1 (SI units).
-const M: f64 = 1022.0;
-const INERTIA: f64 = 678.0;
-const A: f64 = 0.716;
-const D1: f64 = 0.620;
-const G: f64 = 808e6;
-const A_E: f64 = 6.578e-3;
-const B_E: f64 = 3.934e-3;
-const DELTA: f64 = 9.1e-3;
-const K0: f64 = 14.60e6;
-const K1: f64 = 1.823e4;
-const K2: f64 = 0.0;
-const PSI: f64 = 0.54219;
-const PHI: f64 = 0.60252;
-const R0: f64 = 0.4572;
-const LAMBDA: f64 = 0.05;
-const MU_N: f64 = 10e3;
+use differential_equations::prelude::{ExplicitRungeKutta, IVP};
+use ode_solvers::OutputType;
+use wheelset_rust_peers::{State, Wheelset, cpu_ns, median};
 
 const X0: [f64; 4] = [1e-3, 0.0, 0.0, 0.0];
 const T_ERR: f64 = 100.0;
-
-/// The wheelset at speed `v` (m/s).
-#[derive(Clone, Copy)]
-struct Wheelset {
-    v: f64,
-}
-
-impl Wheelset {
-    /// Eqs (1)-(14).
-    #[inline]
-    fn f(&self, x: &[f64; 4]) -> [f64; 4] {
-        let c = G * std::f64::consts::PI * A_E * B_E;
-        let xi_sat = 3.0 * MU_N / c;
-        let p = (x[1] / self.v - x[2]) / PSI;
-        let q = (A * x[3] / self.v + LAMBDA * x[0] / R0) / PHI;
-        let xi = (p * p + q * q).sqrt();
-        let g = if xi < xi_sat {
-            let u = c / MU_N * xi;
-            c * (1.0 - u / 3.0 + u * u / 27.0)
-        } else {
-            MU_N / xi
-        };
-        let ft = if x[0] > DELTA {
-            K0 * (x[0] - DELTA)
-        } else if x[0] < -DELTA {
-            K0 * (x[0] + DELTA)
-        } else {
-            0.0
-        };
-        [
-            x[1],
-            -2.0 * K1 / M * x[0] - 2.0 / M * p * g - ft / M,
-            x[3],
-            -2.0 * K2 * D1 * D1 / INERTIA * x[2] - 2.0 * A / INERTIA * q * g,
-        ]
-    }
-}
-
-impl ODE<f64, [f64; 4]> for Wheelset {
-    fn diff(&self, _t: f64, y: &[f64; 4], dydt: &mut [f64; 4]) {
-        *dydt = self.f(y);
-    }
-}
-
-type State = SVector<f64, 4>;
-
-impl System<f64, State> for Wheelset {
-    fn system(&self, _t: f64, y: &State, dy: &mut State) {
-        let d = self.f(&[y[0], y[1], y[2], y[3]]);
-        for i in 0..4 {
-            dy[i] = d[i];
-        }
-    }
-}
 
 /// A benchmark case.
 #[derive(Clone, Copy)]
@@ -315,26 +243,6 @@ fn measure(
         rhs,
         error: max_err(&x, xref),
     })
-}
-
-/// The median of `v` (sorted in place), `None` when empty.
-fn median(v: &mut [f64]) -> Option<f64> {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    match n {
-        0 => None,
-        _ if n % 2 == 1 => Some(v[n / 2]),
-        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
-    }
-}
-
-/// CPU time of this thread in ns from `/proc/thread-self/schedstat` (Linux), as in hunting's
-/// `bench_table` example; the yield brings the running task's account up to date.
-fn cpu_ns() -> Option<u64> {
-    std::thread::yield_now();
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
-    (ns > 0).then_some(ns)
 }
 
 fn state(v: &serde_json::Value) -> Option<[f64; 4]> {

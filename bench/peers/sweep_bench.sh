@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The sweep benchmarks of docs/benchmarks.md, "Brute-force sweeps (issue 3)", from the
+# repository root:
+#   bash bench/peers/sweep_bench.sh [OUTDIR]
+# Environment: HUNTING (default target/release/hunting), PEER (default the `sweep` binary of
+# bench/peers/rust, built here), PY_SPEEDS (SciPy subset, default 15), DE_SPEEDS (default 1400),
+# SKIP_BUILD=1 to use the binaries as they are.
+# Writes OUTDIR/sweep_*.txt (default OUTDIR: target/bench-peers): the figure-4 sweep with 1 and
+# 2 threads (/usr/bin/time -v: wall, user, system), its CSVs compared byte for byte, the same
+# sweep on differential-equations (DOP853 and Verner 6(5), single thread, at hunting's rtol 1e-7
+# and at the loosest rtol whose maxima pass the equal-work check), a SciPy subset, hunting on
+# that subset, and the equal-work check at V = 10.4 and 10.65 m/s. `uptime` before and after each.
+set -euo pipefail
+OUT="${1:-target/bench-peers}"
+cd "$(dirname "$0")/../.."
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+HUNTING="${HUNTING:-target/release/hunting}"
+PY_SPEEDS="${PY_SPEEDS:-15}"
+DE_SPEEDS="${DE_SPEEDS:-1400}"
+if [ "${SKIP_BUILD:-0}" != 1 ]; then
+  cargo build --release -p hunting-cli
+  cargo build --release --manifest-path bench/peers/rust/Cargo.toml --bin sweep
+fi
+PEER="${PEER:-bench/peers/rust/target/release/sweep}"
+PY=bench/peers/python
+load() { echo "load: $(uptime)"; }
+timed() { # name, command...: /usr/bin/time -v into OUT/sweep_NAME.txt
+  local name=$1; shift
+  { load; /usr/bin/time -v "$@"; load; } > "$OUT/sweep_$name.txt" 2>&1
+  grep -E "Elapsed|User time|System time|Percent of CPU" "$OUT/sweep_$name.txt" | sed "s/^/$name: /"
+}
+{
+  date -u +"%Y-%m-%d %H:%M:%S UTC"
+  lscpu | grep -E "^(Model name|CPU\(s\)|Thread|Core|Socket)"
+  echo "commit: $(git rev-parse --short HEAD) $(git status --porcelain --untracked-files=no | wc -l) files modified"
+  "$HUNTING" --version || true
+} | tee "$OUT/sweep_machine.txt"
+
+FIG4=(sweep --speed 10.0:10.7 --points 1400 --transient 1000 --record 300 --direction up
+      --quiet --restart)
+for t in 1 2; do
+  timed "hunting_t$t" "$HUNTING" "${FIG4[@]}" --no-fsync --threads "$t" --out "$OUT/fig4_t$t.csv"
+done
+cmp "$OUT/fig4_t1.csv" "$OUT/fig4_t2.csv" && cmp "$OUT/fig4_t1.classes.csv" "$OUT/fig4_t2.classes.csv" \
+  && echo "fig4 CSVs byte-identical for 1 and 2 threads" | tee -a "$OUT/sweep_machine.txt"
+# The default (journal fsynced after every speed) for comparison.
+timed hunting_t2_fsync "$HUNTING" "${FIG4[@]}" --threads 2 --out "$OUT/fig4_fsync.csv"
+
+# Equal-work check: maxima at 10.4 and 10.65 from x0 against a tight hunting reference.
+for v in 10.4 10.65; do
+  "$HUNTING" section --speed $v --points 300 --transient 1000 --rtol 1e-11 --atol 1e-15 --parts max --out "$OUT/ref_$v.csv"
+  "$HUNTING" section --speed $v --points 300 --transient 1000 --rtol 1e-7 --parts max --out "$OUT/hunting_$v.csv"
+done
+CHECK=()
+for m in dop853 rkv656e; do
+  for r in 1e-7 1e-8 1e-9 1e-10; do
+    "$PEER" --check --method $m --rtol $r --out "$OUT/check_de_${m}_$r.csv" > /dev/null
+    CHECK+=("$OUT/check_de_${m}_$r.csv")
+  done
+done
+for r in 1e-7 1e-9; do
+  python3 $PY/sweep_peers.py --check --rtol $r --out "$OUT/check_scipy_$r.csv" > /dev/null 2>&1
+  CHECK+=("$OUT/check_scipy_$r.csv")
+done
+python3 $PY/compare_maxima.py --ref "$OUT/ref_10.4.csv,$OUT/ref_10.65.csv" \
+  "10.4=$OUT/hunting_10.4.csv" "10.65=$OUT/hunting_10.65.csv" "${CHECK[@]}" | tee "$OUT/sweep_check.txt"
+
+# The sweep on differential-equations, single thread: at rtol 1e-7 and at the matched rtol.
+for mr in dop853:1e-7 rkv656e:1e-7 dop853:1e-9 rkv656e:1e-8; do
+  m=${mr%%:*}; r=${mr##*:}
+  timed "de_${m}_$r" "$PEER" --speeds "$DE_SPEEDS" --method $m --rtol $r --out "$OUT/de_${m}_$r.csv"
+done
+# SciPy on a subset, and hunting on the same subset (one chunk: a strictly sequential sweep).
+for r in 1e-7 1e-9; do
+  timed "scipy_$r" python3 $PY/sweep_peers.py --speeds "$PY_SPEEDS" --rtol $r --out "$OUT/scipy_$r.csv"
+done
+timed hunting_subset "$HUNTING" sweep --speed 10.0:10.7 --points "$PY_SPEEDS" --transient 1000 \
+  --record 300 --direction up --chunk-len 0 --threads 1 --quiet --restart --no-fsync --out "$OUT/hunting_subset.csv"
+echo "done: $(uptime)" | tee -a "$OUT/sweep_machine.txt"
