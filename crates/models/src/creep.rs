@@ -71,6 +71,12 @@ pub trait CreepLaw: Clone + core::fmt::Debug {
     fn force_with_derivatives(&self, p: f64, q: f64) -> CreepForce;
 }
 
+/// `1/3`, so that the hot path multiplies instead of dividing (a division costs several
+/// multiplications' latency; the results differ from `u / 3` by at most a rounding).
+const THIRD: f64 = 1.0 / 3.0;
+/// `1/27`, see [`THIRD`].
+const INV27: f64 = 1.0 / 27.0;
+
 /// The Vermeulen & Johnson (1964) law with cubic saturation, eqs (3)-(7) of the paper.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VermeulenJohnson {
@@ -128,8 +134,8 @@ impl VermeulenJohnson {
     pub fn ratio(&self, xi_r: f64) -> (f64, f64) {
         if xi_r < self.xi_sat {
             let u = self.c_over_mu_n * xi_r;
-            let g = self.c * (1.0 - u / 3.0 + u * u / 27.0);
-            let dg = self.c * self.c_over_mu_n * (2.0 * u / 27.0 - 1.0 / 3.0);
+            let g = self.c * (1.0 - u * THIRD + u * u * INV27);
+            let dg = self.c * self.c_over_mu_n * (2.0 * u * INV27 - THIRD);
             (g, dg)
         } else {
             let g = self.mu_n / xi_r;
@@ -148,7 +154,7 @@ impl CreepLaw for VermeulenJohnson {
         let xi_r = (p * p + q * q).sqrt();
         let g = if xi_r < self.xi_sat {
             let u = self.c_over_mu_n * xi_r;
-            self.c * (1.0 - u / 3.0 + u * u / 27.0)
+            self.c * (1.0 - u * THIRD + u * u * INV27)
         } else {
             self.mu_n / xi_r
         };

@@ -42,6 +42,23 @@ pub trait FlangeLaw: Clone + core::fmt::Debug {
     /// # Panics
     /// May panic if `i >= kink_count()` (a programmer error).
     fn kink(&self, i: usize) -> f64;
+
+    /// Whether [`FlangeLaw::force_in_piece`] continues each smooth piece of the law beyond
+    /// its kinks (default `false`: it is then [`FlangeLaw::force`]).
+    fn continues_pieces(&self) -> bool {
+        false
+    }
+
+    /// The force of the smooth piece named by `piece` (bit `i` set: the side `x > kink(i)`),
+    /// continued smoothly beyond its kinks; equal to [`FlangeLaw::force`] on the piece itself.
+    fn force_in_piece(&self, x: f64, _piece: u64) -> f64 {
+        self.force(x)
+    }
+
+    /// The derivative of [`FlangeLaw::force_in_piece`].
+    fn derivative_in_piece(&self, x: f64, _piece: u64) -> f64 {
+        self.derivative(x)
+    }
 }
 
 /// Eq (8): a linear spring of stiffness `k0` acting outside the dead band `|x| <= delta`.
@@ -85,6 +102,32 @@ impl FlangeLaw for DeadBandSpring {
     fn kink(&self, i: usize) -> f64 {
         [self.delta, -self.delta][i]
     }
+
+    /// The three pieces continue as straight lines: `k0 (x - delta)` (bit 0 set, `x > delta`),
+    /// `k0 (x + delta)` (bit 1 clear, `x < -delta`), 0 (the dead band) otherwise.
+    fn continues_pieces(&self) -> bool {
+        true
+    }
+
+    #[inline]
+    fn force_in_piece(&self, x: f64, piece: u64) -> f64 {
+        if piece & 1 != 0 {
+            self.k0 * (x - self.delta)
+        } else if piece & 2 == 0 {
+            self.k0 * (x + self.delta)
+        } else {
+            0.0
+        }
+    }
+
+    #[inline]
+    fn derivative_in_piece(&self, _x: f64, piece: u64) -> f64 {
+        if piece & 1 != 0 || piece & 2 == 0 {
+            self.k0
+        } else {
+            0.0
+        }
+    }
 }
 
 #[cfg(test)]
@@ -127,6 +170,21 @@ mod tests {
                 assert!((left - right).abs() <= bound);
             }
         }
+    }
+
+    #[test]
+    fn pieces_agree_with_the_law_on_their_side() {
+        let f = law();
+        for k in -40..=40 {
+            let x = 1e-3 * k as f64 * 0.5;
+            let piece = u64::from(x > f.kink(0)) | (u64::from(x > f.kink(1)) << 1);
+            assert_eq!(f.force_in_piece(x, piece), f.force(x), "{x}");
+            assert_eq!(f.derivative_in_piece(x, piece), f.derivative(x), "{x}");
+        }
+        // Continued beyond the kinks: straight lines.
+        assert_eq!(f.force_in_piece(0.0, 0b01), -f.k0 * f.delta);
+        assert_eq!(f.force_in_piece(0.0, 0b00), f.k0 * f.delta);
+        assert_eq!(f.force_in_piece(0.02, 0b10), 0.0);
     }
 
     proptest! {

@@ -213,6 +213,33 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
         ];
     }
 
+    /// The flange law's pieces continue ([`FlangeLaw::continues_pieces`]); the creep law has no
+    /// kinks.
+    fn continues_pieces(&self) -> bool {
+        self.flange.continues_pieces() && self.flange.kink_count() <= 64
+    }
+
+    /// Eqs (11)-(14) with the flange force of the piece `mode` (bit `i`: `x1 > kink_i`),
+    /// continued beyond its kinks ([`FlangeLaw::force_in_piece`]).
+    #[inline]
+    fn rhs_in_mode(&self, _t: f64, x: &[f64; 4], mode: u64, dx: &mut [f64; 4]) {
+        let k = &self.k;
+        let (p, q) = self.creepages(x);
+        let [fx, fy] = self.creep.force(p, q);
+        let ft = self.flange.force_in_piece(x[0], mode);
+        dx[0] = x[1];
+        dx[1] = -k.spring_x * x[0] - k.creep_x * fx - k.flange_x * ft;
+        dx[2] = x[3];
+        dx[3] = -k.spring_yaw * x[2] - k.creep_yaw * fy;
+    }
+
+    #[inline]
+    fn jacobian_in_mode(&self, t: f64, x: &[f64; 4], mode: u64, jac: &mut [[f64; 4]; 4]) {
+        self.jacobian(t, x, jac);
+        let jump = self.flange.derivative_in_piece(x[0], mode) - self.flange.derivative(x[0]);
+        jac[1][0] -= self.k.flange_x * jump;
+    }
+
     /// One surface per kink of the flange law (2 for [`DeadBandSpring`]).
     fn surface_count(&self) -> usize {
         self.flange.kink_count()

@@ -19,11 +19,26 @@
 //! surface within one step (same sign at both ends) is found as two roots. Roots are
 //! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`.
 //!
-//! When the first crossing lies inside the step, the step is **redone** from its start with
-//! the step size that ends on the crossing; the solution is then restarted on the far side of
-//! the surface (the right end of the final root bracket), so that every step sees one smooth
-//! branch of the vector field, the step-size control never straddles the kink, and the
-//! Jacobian used by the variational equations is that of the side the solution is on.
+//! When the system continues its smooth pieces beyond the surfaces
+//! ([`System::continues_pieces`]), every stage of a step is evaluated on the piece of the
+//! step's start ([`System::rhs_in_mode`]), so the step integrates a smooth vector field even
+//! where it runs past a surface, and its error estimate knows nothing of the kink. Its dense
+//! output is the solution up to the first crossing, where the step is **cut**: the solution
+//! restarts on the far side of the surface (the right end of the final root bracket). This is
+//! the classical switching-function treatment of discontinuous right-hand sides (Hairer,
+//! Norsett & Wanner, *Solving ODEs I*, II.6); no step is rejected or redone because of a kink.
+//!
+//! Otherwise, when the first crossing lies inside the step, the step is **redone** from its
+//! start with the step size that ends on the crossing (a rejected attempt that straddles a
+//! kink is retried up to the kink of its cubic Hermite interpolant), and the solution is
+//! restarted on the far side in the same way. Either way every step sees one smooth branch of
+//! the vector field, the step-size control never straddles the kink, and the Jacobian used by
+//! the variational equations is that of the side the solution is on.
+//!
+//! Each side of a kink starts with the step size the controller proposed after the first step
+//! on that side at the previous crossing of the same kind (surface and direction): the time
+//! scales differ across a kink (a stiff flange spring on one side, none on the other), so the
+//! step before the kink says little about the step after it.
 //!
 //! ## Events
 //! User event functions ([`EventSet`]) are located the same way on the final dense output of
@@ -32,6 +47,7 @@
 
 use crate::events::EventSet;
 use crate::method::{Evaluations, Method};
+use crate::system::{InMode, Mode, mode_at};
 use crate::{System, Tolerances};
 
 /// Number of sub-intervals used to screen and search a step for crossings.
@@ -209,12 +225,18 @@ pub struct Integrator<S, M, const N: usize> {
     step_f1: [f64; N],
     dense_ready: bool,
     reset_pending: bool,
-    /// The first accepted step size after the last crossing of surface `i` in each direction:
-    /// the next crossing of the same kind starts with it (0 = none yet).
+    /// The step size the controller proposed after the first accepted step that followed the
+    /// last crossing of surface `i` in each direction: the next crossing of the same kind
+    /// starts with it (0 = none yet).
     memo: [[f64; 2]; MEMO],
     memo_pending: Option<(usize, usize)>,
     /// A crossing made by [`Self::snap_across`] during the current step, to be reported.
     snapped: Option<EventRecord<N>>,
+    /// Whether the steps are taken on the smooth piece of their start
+    /// ([`System::continues_pieces`], with surfaces located).
+    pieces: bool,
+    /// The piece the last attempted step was taken on.
+    step_mode: Mode,
     attempts: u64,
     stats: Stats,
 }
@@ -233,6 +255,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         if !t0.is_finite() || x0.iter().chain(fx.iter()).any(|v| !v.is_finite()) {
             return Err(IntegratorError::NonFinite { t: t0 });
         }
+        let sys_pieces = sys.continues_pieces();
+        let n_surfaces = sys.surface_count();
         let mut it = Self {
             sys,
             method,
@@ -252,6 +276,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             memo: [[0.0; 2]; MEMO],
             memo_pending: None,
             snapped: None,
+            pieces: opts.locate_surfaces && sys_pieces && n_surfaces > 0 && n_surfaces <= 64,
+            step_mode: 0,
             attempts: 0,
             stats: Stats {
                 driver_rhs: 1,
@@ -339,7 +365,15 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
 
     fn dense_theta(&mut self, theta: f64) -> [f64; N] {
         if !self.dense_ready {
-            self.method.prepare_dense(&self.sys);
+            if self.pieces {
+                let sys = InMode {
+                    sys: &self.sys,
+                    mode: self.step_mode,
+                };
+                self.method.prepare_dense(&sys);
+            } else {
+                self.method.prepare_dense(&self.sys);
+            }
             self.dense_ready = true;
         }
         let mut out = [0.0; N];
@@ -422,13 +456,13 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // The accepted step starts here (a surface reached within a rounding-level time may
         // have been crossed by `snap_across` before it).
         let (t0, x0, f0) = (self.t, self.x, self.fx);
-        if let Some((i, r)) = self.memo_pending.take() {
-            self.memo[i][r] = h;
-        }
         if let Some(rec) = self.snapped.take() {
             on_event(&rec);
         }
         let mut h_next = self.next_step_size(h, err, false);
+        if let Some((i, r)) = self.memo_pending.take() {
+            self.memo[i][r] = h_next;
+        }
 
         // Switching surfaces: redo the step so that it ends on the first crossing.
         let mut theta_end = 1.0;
@@ -441,8 +475,10 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 self.first_surface_crossing_within(t0, h, &x0, &f0, &x1, &f1, reach)
             {
                 let negligible = 1e-10 * h + 1e3 * f64::EPSILON * t0.abs();
-                if theta * h <= negligible || (1.0 - theta) * h <= negligible {
-                    // At the very start or end of the step: restart just past it.
+                if self.pieces || theta * h <= negligible || (1.0 - theta) * h <= negligible {
+                    // At the very start or end of the step, or anywhere in a step taken on the
+                    // smooth piece of its start (whose dense output is the solution up to the
+                    // crossing): restart just past it.
                     theta_end = far;
                     crossing = Some((i, rising));
                 } else {
@@ -574,11 +610,14 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         }
         self.h = h_next.min(self.opts.h_max);
         // Across a kink the time scales change (the flange spring is stiff): start the other
-        // side with the step that was accepted there after the previous crossing of this kind.
+        // side with the step the controller proposed there after the previous crossing of this
+        // kind (in either direction: the step before the kink says nothing about the far side).
+        // Recording the proposal rather than the step taken lets the memo grow towards the
+        // step the far side allows instead of repeating the first, cautious, step forever.
         if let Some((i, r)) = self.memo_pending
             && self.memo[i][r] > 0.0
         {
-            self.h = self.h.min(self.memo[i][r]);
+            self.h = self.memo[i][r].min(self.opts.h_max);
         }
 
         if let Some(rec) = terminal {
@@ -615,6 +654,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         t_end: f64,
     ) -> Result<([f64; N], [f64; N], f64), IntegratorError> {
         let t0 = self.t;
+        let mode = if self.pieces {
+            mode_at(&self.sys, t0, &self.x)
+        } else {
+            0
+        };
         loop {
             if self.attempts >= self.opts.max_steps {
                 return Err(IntegratorError::TooManySteps {
@@ -632,9 +676,18 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 self.method.reset();
                 self.reset_pending = false;
             }
-            let res = self
-                .method
-                .attempt(&self.sys, t0, &self.x, &self.fx, *h, &self.opts.tol);
+            let res = if self.pieces {
+                self.step_mode = mode;
+                let sys = InMode {
+                    sys: &self.sys,
+                    mode,
+                };
+                self.method
+                    .attempt(&sys, t0, &self.x, &self.fx, *h, &self.opts.tol)
+            } else {
+                self.method
+                    .attempt(&self.sys, t0, &self.x, &self.fx, *h, &self.opts.tol)
+            };
             match res {
                 Ok(a) if a.error <= 1.0 && a.error.is_finite() => {
                     let (x0, f0) = (self.x, self.fx);
@@ -693,7 +746,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     /// Where the first switching surface is crossed inside a rejected attempt of size `h`,
     /// from the cubic Hermite interpolant through its ends: `(surface, theta, rising)`.
     fn straddled_kink(&self, h: f64, x1: &[f64; N], f1: &[f64; N]) -> Option<(usize, f64, bool)> {
-        if !self.opts.locate_surfaces {
+        // On a continued piece the kink plays no part in the error estimate.
+        if !self.opts.locate_surfaces || self.pieces {
             return None;
         }
         self.first_hermite_crossing(self.t, h, &self.x, &self.fx, x1, f1, 0.0, 1.0)
@@ -778,7 +832,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     fn next_step_size(&self, h: f64, err: f64, rejected: bool) -> f64 {
         let q = self.method.error_exponent();
         let fac = if err.is_finite() && err > 0.0 {
-            0.9 * err.powf(-1.0 / q)
+            0.9 * inverse_root(err, q)
         } else if err == 0.0 {
             5.0
         } else {
@@ -838,7 +892,34 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         theta_end: f64,
     ) -> Option<(usize, f64, f64, bool)> {
         let mut best: Option<(usize, f64, f64, bool)> = None;
+        // The Hermite states at the screen's nodes, shared by all surfaces; the two next to
+        // the ends (for the one-sided slopes) only when a surface needs them.
+        let mut nodes = [[0.0; N]; SAMPLES + 1];
+        for (k, xk) in nodes.iter_mut().enumerate() {
+            *xk = hermite(theta_end * k as f64 / SAMPLES as f64, h, x0, f0, x1, f1);
+        }
+        let eps = 1e-7 * theta_end;
+        let mut ends: Option<([f64; N], [f64; N])> = None;
         for i in 0..self.sys.surface_count() {
+            let mut v = [0.0; SAMPLES + 1];
+            for (k, vk) in v.iter_mut().enumerate() {
+                let th = theta_end * k as f64 / SAMPLES as f64;
+                *vk = self.sys.surface(i, t0 + th * h, &nodes[k]);
+            }
+            let (lo, hi) = min_max(&v);
+            if !(lo <= 0.0 && hi >= 0.0) {
+                let (xa, xb) = *ends.get_or_insert_with(|| {
+                    (
+                        hermite(eps, h, x0, f0, x1, f1),
+                        hermite(theta_end - eps, h, x0, f0, x1, f1),
+                    )
+                });
+                let ga = self.sys.surface(i, t0 + eps * h, &xa);
+                let gb = self.sys.surface(i, t0 + (theta_end - eps) * h, &xb);
+                if !extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end) {
+                    continue;
+                }
+            }
             let mut first: Option<(f64, f64, bool)> = None;
             let g = |it: &mut Self, th: f64| {
                 let x = it.dense_theta(th);
@@ -849,7 +930,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     first = Some((th, far, rising));
                 }
             };
-            self.crossings_surface(i, &g, theta_end, x0, f0, x1, f1, &mut record, t0, h);
+            search(self, &g, theta_end, crate::Direction::Both, &mut record);
             if let Some((th, far, rising)) = first
                 && best.is_none_or(|(_, t, _, _)| th < t)
             {
@@ -857,30 +938,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
         }
         best
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn crossings_surface<G: Fn(&mut Self, f64) -> f64, R: FnMut(f64, f64, bool)>(
-        &mut self,
-        i: usize,
-        g: &G,
-        theta_end: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
-        x1: &[f64; N],
-        f1: &[f64; N],
-        record: &mut R,
-        t0: f64,
-        h: f64,
-    ) {
-        let screen = |th: f64, it: &Self| {
-            let x = hermite(th, h, x0, f0, x1, f1);
-            it.sys.surface(i, t0 + th * h, &x)
-        };
-        if !self.screen(&screen, theta_end) {
-            return;
-        }
-        search(self, g, theta_end, crate::Direction::Both, record);
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -914,33 +971,51 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         for (k, vk) in v.iter_mut().enumerate() {
             *vk = g(theta_end * k as f64 / SAMPLES as f64, self);
         }
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &vk in &v {
-            lo = lo.min(vk);
-            hi = hi.max(vk);
-        }
+        let (lo, hi) = min_max(&v);
         if lo <= 0.0 && hi >= 0.0 {
             return true;
         }
-        // An extremum inside, or next to an end (one-sided slopes there), within the step's
-        // variation of zero.
         let eps = 1e-7 * theta_end;
         let start_slope = g(eps, self) - v[0];
         let end_slope = v[SAMPLES] - g(theta_end - eps, self);
-        let mut prev = start_slope;
-        let mut turns = false;
-        for d in v
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .chain(std::iter::once(end_slope))
-        {
-            turns |= d * prev < 0.0;
-            prev = d;
-        }
-        let spread = (hi - lo).max(start_slope.abs().max(end_slope.abs()) / eps * theta_end);
-        let nearest = lo.abs().min(hi.abs());
-        turns && nearest <= 2.0 * spread
+        extremum_near_zero(&v, start_slope, end_slope, eps, theta_end)
     }
+}
+
+/// The smallest and largest of `v`.
+fn min_max(v: &[f64]) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &vk in v {
+        lo = lo.min(vk);
+        hi = hi.max(vk);
+    }
+    (lo, hi)
+}
+
+/// The screen's test for samples `v` of one sign at `theta_end k / SAMPLES`: an extremum
+/// inside, or next to an end (one-sided slopes over `eps` there), within the step's variation
+/// of zero.
+fn extremum_near_zero(
+    v: &[f64; SAMPLES + 1],
+    start_slope: f64,
+    end_slope: f64,
+    eps: f64,
+    theta_end: f64,
+) -> bool {
+    let (lo, hi) = min_max(v);
+    let mut prev = start_slope;
+    let mut turns = false;
+    for d in v
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .chain(std::iter::once(end_slope))
+    {
+        turns |= d * prev < 0.0;
+        prev = d;
+    }
+    let spread = (hi - lo).max(start_slope.abs().max(end_slope.abs()) / eps * theta_end);
+    let nearest = lo.abs().min(hi.abs());
+    turns && nearest <= 2.0 * spread
 }
 
 /// Search `g(theta)` on `[0, theta_end]` for zeros crossed in direction `dir`, including pairs
@@ -975,9 +1050,17 @@ fn search<T, G: Fn(&mut T, f64) -> f64, R: FnMut(f64, f64, bool)>(
     }
     for k in 0..=SAMPLES {
         if d[k] * d[k + 1] < 0.0 {
-            let a = th[k.saturating_sub(1)];
-            let b = th[(k + 1).min(SAMPLES)];
-            let (te, ve) = golden_extremum(it, g, a, b, d[k] > 0.0);
+            let (ia, ib) = (k.saturating_sub(1), (k + 1).min(SAMPLES));
+            // A maximum above the positive values around it (or a minimum below negative
+            // ones) cannot reach zero: nothing to refine.
+            let maximum = d[k] > 0.0;
+            let (lo, hi) = min_max(&v[ia..=ib]);
+            if (maximum && lo > 0.0) || (!maximum && hi < 0.0) {
+                continue;
+            }
+            let a = th[ia];
+            let b = th[ib];
+            let (te, ve) = golden_extremum(it, g, a, b, maximum);
             if te > a && te < b && nodes[..n].iter().all(|&(t, _)| t != te) {
                 nodes[n] = (te, ve);
                 n += 1;
@@ -1049,13 +1132,18 @@ fn brent_root<T, G: Fn(&mut T, f64) -> f64>(
     // Keep the bracket [lo, hi] with sign(g(lo)) = sign(ga0), sign(g(hi)) = sign(gb0).
     let (mut lo, mut hi, mut glo, mut ghi) = (a0, b0, ga0, gb0);
     let tol = 1e-13 * (1.0 + b0.abs());
+    // Which end the last step replaced (`true`: `hi`).
+    let mut last: Option<bool> = None;
     for _ in 0..200 {
         if hi - lo <= tol {
             break;
         }
-        // Illinois-style secant step safeguarded by bisection.
+        // Illinois-style secant step (the value kept at the end retained twice in a row is
+        // halved, which forces the other end to move and the bracket to shrink on both sides;
+        // Dowell & Jarratt 1971, order 1.44), by bisection only where the secant point falls
+        // outside the bracket through rounding.
         let mut m = hi - ghi * (hi - lo) / (ghi - glo);
-        if !(m > lo && m < hi) || (m - lo).min(hi - m) < 0.05 * (hi - lo) {
+        if !(m > lo && m < hi) {
             m = 0.5 * (lo + hi);
         }
         let gm = g(it, m);
@@ -1065,11 +1153,17 @@ fn brent_root<T, G: Fn(&mut T, f64) -> f64>(
         if (gm < 0.0) == (glo < 0.0) {
             lo = m;
             glo = gm;
-            ghi *= 0.5;
+            if last == Some(false) {
+                ghi *= 0.5;
+            }
+            last = Some(false);
         } else {
             hi = m;
             ghi = gm;
-            glo *= 0.5;
+            if last == Some(true) {
+                glo *= 0.5;
+            }
+            last = Some(true);
         }
     }
     let root = if (glo.abs() + ghi.abs()) > 0.0 {
@@ -1078,6 +1172,22 @@ fn brent_root<T, G: Fn(&mut T, f64) -> f64>(
         0.5 * (lo + hi)
     };
     (root.clamp(lo, hi), hi)
+}
+
+/// `err^(-1/q)`, by square (and cube) roots for the exponents of the methods here (several
+/// times cheaper than `powf`, equal to it up to roundings).
+#[inline]
+fn inverse_root(err: f64, q: f64) -> f64 {
+    let r = if q == 8.0 {
+        err.sqrt().sqrt().sqrt()
+    } else if q == 6.0 {
+        err.sqrt().cbrt()
+    } else if q == 4.0 {
+        err.sqrt().sqrt()
+    } else {
+        return err.powf(-1.0 / q);
+    };
+    1.0 / r
 }
 
 /// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.

@@ -34,5 +34,5 @@ pub use integrator::{
 };
 pub use kind::{MethodKind, MethodVisitor};
 pub use method::Method;
-pub use system::{System, Variational};
+pub use system::{Mode, System, Variational, mode_at};
 pub use tolerance::Tolerances;

@@ -6,11 +6,39 @@
 //! every zero of every `s_i` along the solution and restarts the step there, so that no step
 //! straddles a kink.
 //!
+//! ## Smooth pieces (modes)
+//! Between its switching surfaces the vector field is smooth; a system may also say how each
+//! smooth piece continues beyond its surfaces ([`System::continues_pieces`],
+//! [`System::rhs_in_mode`]). A [`Mode`] names a piece by the signs of the surfaces (bit `i`
+//! set when `s_i > 0`). The integrator then evaluates every stage of a step on the piece its
+//! start lies in, so the step integrates a smooth field even where it runs past a surface; the
+//! solution of that field agrees with the true one up to the first crossing, which is located
+//! on the step's dense output, where the solution restarts on the next piece. This is the
+//! classical treatment of discontinuous right-hand sides by switching functions (Hairer,
+//! Norsett & Wanner, *Solving ODEs I*, II.6, "Discontinuous equations"): no step is rejected or
+//! redone because it runs past a kink.
+//!
 //! [`Variational`] augments a system with its variational equations
 //! `Phi' = J(t, x) Phi, Phi(t0) = I`, stored column-major after `x` in a state of dimension
 //! `D = N (N + 1)`. Because the vector field is continuous across the switching surfaces, the
 //! fundamental matrix needs no saltation correction there, only the Jacobian of the side the
 //! solution is on; the integrator restarts on the far side of each surface so that this holds.
+
+/// A smooth piece of a vector field: bit `i` is set when switching surface `i` is positive
+/// (`s_i(t, x) > 0`). Only the first 64 surfaces are represented.
+pub type Mode = u64;
+
+/// The [`Mode`] of `(t, x)`: the signs of the first 64 switching surfaces of `sys`.
+#[inline]
+pub fn mode_at<const N: usize, S: System<N> + ?Sized>(sys: &S, t: f64, x: &[f64; N]) -> Mode {
+    let mut m: Mode = 0;
+    for i in 0..sys.surface_count().min(64) {
+        if sys.surface(i, t, x) > 0.0 {
+            m |= 1 << i;
+        }
+    }
+    m
+}
 
 /// A vector field `x' = f(t, x)` on `R^N`.
 pub trait System<const N: usize> {
@@ -46,6 +74,41 @@ pub trait System<const N: usize> {
     fn surface(&self, _i: usize, _t: f64, _x: &[f64; N]) -> f64 {
         0.0
     }
+
+    /// Whether [`System::rhs_in_mode`] continues every smooth piece beyond its switching
+    /// surfaces (`false` by default: then it is [`System::rhs`], and the integrator instead
+    /// redoes a step that runs past a surface so that it ends there). At most 64 surfaces.
+    fn continues_pieces(&self) -> bool {
+        false
+    }
+
+    /// `f(t, x)` of the smooth piece `mode`, continued smoothly beyond its surfaces: equal to
+    /// [`System::rhs`] wherever the signs of the surfaces at `x` are those of `mode`.
+    fn rhs_in_mode(&self, t: f64, x: &[f64; N], _mode: Mode, dx: &mut [f64; N]) {
+        self.rhs(t, x, dx)
+    }
+
+    /// The Jacobian of [`System::rhs_in_mode`]: [`System::jacobian`] unless the system
+    /// continues its pieces, then forward differences of [`System::rhs_in_mode`] as in
+    /// [`System::jacobian`]'s default; models override it with the analytic one.
+    fn jacobian_in_mode(&self, t: f64, x: &[f64; N], mode: Mode, jac: &mut [[f64; N]; N]) {
+        if !self.continues_pieces() {
+            return self.jacobian(t, x, jac);
+        }
+        let mut f0 = [0.0; N];
+        self.rhs_in_mode(t, x, mode, &mut f0);
+        let mut xp = *x;
+        let mut f1 = [0.0; N];
+        for j in 0..N {
+            let h = f64::EPSILON.sqrt() * x[j].abs().max(1e-5);
+            xp[j] = x[j] + h;
+            self.rhs_in_mode(t, &xp, mode, &mut f1);
+            for i in 0..N {
+                jac[i][j] = (f1[i] - f0[i]) / h;
+            }
+            xp[j] = x[j];
+        }
+    }
 }
 
 impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
@@ -60,6 +123,40 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     }
     fn surface(&self, i: usize, t: f64, x: &[f64; N]) -> f64 {
         (**self).surface(i, t, x)
+    }
+    fn continues_pieces(&self) -> bool {
+        (**self).continues_pieces()
+    }
+    fn rhs_in_mode(&self, t: f64, x: &[f64; N], mode: Mode, dx: &mut [f64; N]) {
+        (**self).rhs_in_mode(t, x, mode, dx)
+    }
+    fn jacobian_in_mode(&self, t: f64, x: &[f64; N], mode: Mode, jac: &mut [[f64; N]; N]) {
+        (**self).jacobian_in_mode(t, x, mode, jac)
+    }
+}
+
+/// `sys` evaluated on the smooth piece `mode` ([`System::rhs_in_mode`]): what the methods see
+/// during one step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct InMode<'a, S: ?Sized> {
+    pub(crate) sys: &'a S,
+    pub(crate) mode: Mode,
+}
+
+impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64; N], dx: &mut [f64; N]) {
+        self.sys.rhs_in_mode(t, x, self.mode, dx)
+    }
+    #[inline]
+    fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
+        self.sys.jacobian_in_mode(t, x, self.mode, jac)
+    }
+    fn surface_count(&self) -> usize {
+        self.sys.surface_count()
+    }
+    fn surface(&self, i: usize, t: f64, x: &[f64; N]) -> f64 {
+        self.sys.surface(i, t, x)
     }
 }
 
@@ -105,15 +202,24 @@ impl<S: System<N>, const N: usize, const D: usize> Variational<S, N, D> {
     }
 }
 
-impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, N, D> {
-    fn rhs(&self, t: f64, y: &[f64; D], dy: &mut [f64; D]) {
+impl<S: System<N>, const N: usize, const D: usize> Variational<S, N, D> {
+    /// `(f, J Phi)` with `f` and `J` of the piece `mode` (or of the field itself: `None`).
+    fn augmented(&self, t: f64, y: &[f64; D], mode: Option<Mode>, dy: &mut [f64; D]) {
         let mut x = [0.0; N];
         x.copy_from_slice(&y[..N]);
         let mut fx = [0.0; N];
-        self.system.rhs(t, &x, &mut fx);
-        dy[..N].copy_from_slice(&fx);
         let mut jac = [[0.0; N]; N];
-        self.system.jacobian(t, &x, &mut jac);
+        match mode {
+            Some(m) => {
+                self.system.rhs_in_mode(t, &x, m, &mut fx);
+                self.system.jacobian_in_mode(t, &x, m, &mut jac);
+            }
+            None => {
+                self.system.rhs(t, &x, &mut fx);
+                self.system.jacobian(t, &x, &mut jac);
+            }
+        }
+        dy[..N].copy_from_slice(&fx);
         for j in 0..N {
             let col = &y[N + j * N..N + (j + 1) * N];
             for i in 0..N {
@@ -124,6 +230,21 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
                 dy[N + j * N + i] = s;
             }
         }
+    }
+}
+
+impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, N, D> {
+    fn rhs(&self, t: f64, y: &[f64; D], dy: &mut [f64; D]) {
+        self.augmented(t, y, None, dy)
+    }
+
+    fn continues_pieces(&self) -> bool {
+        self.system.continues_pieces()
+    }
+
+    /// The variational equations of the piece `mode`: its Jacobian multiplies `Phi`.
+    fn rhs_in_mode(&self, t: f64, y: &[f64; D], mode: Mode, dy: &mut [f64; D]) {
+        self.augmented(t, y, Some(mode), dy)
     }
 
     fn surface_count(&self) -> usize {

@@ -271,14 +271,27 @@ use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
 #[inline]
 fn combine<const N: usize>(x: &[f64; N], h: f64, a: &[f64], k: &[[f64; N]]) -> [f64; N] {
     let mut y = *x;
+    let s = weighted_sum(a, k);
     for n in 0..N {
-        let mut s = 0.0;
-        for (aj, kj) in a.iter().zip(k) {
-            s += aj * kj[n];
-        }
-        y[n] += h * s;
+        y[n] += h * s[n];
     }
     y
+}
+
+/// `sum_j a[j] k[j]`, stage by stage over the components (contiguous, so the additions
+/// vectorise), skipping the tableau's zeros; the same sums in the same order as a loop over
+/// all `j` per component.
+#[inline]
+fn weighted_sum<const N: usize>(a: &[f64], k: &[[f64; N]]) -> [f64; N] {
+    let mut s = [0.0; N];
+    for (&aj, kj) in a.iter().zip(k) {
+        if aj != 0.0 {
+            for n in 0..N {
+                s[n] += aj * kj[n];
+            }
+        }
+    }
+    s
 }
 
 /// Euclidean distance of two states.
@@ -406,14 +419,10 @@ impl<const N: usize> Method<N> for Dop853<N> {
         }
         self.evals.rhs += (STAGES - 1) as u64;
         let x1 = combine(x, h, &B, &self.k[..STAGES]);
-        let mut e5 = [0.0; N];
+        let mut e5 = weighted_sum(&ER, &self.k[..STAGES]);
         let mut e3 = [0.0; N];
         for n in 0..N {
-            let mut s = 0.0;
-            for j in 0..STAGES {
-                s += ER[j] * self.k[j][n];
-            }
-            e5[n] = h * s;
+            e5[n] *= h;
             e3[n] = x1[n]
                 - x[n]
                 - h * (BHH1 * self.k[0][n] + BHH2 * self.k[8][n] + BHH3 * self.k[11][n]);

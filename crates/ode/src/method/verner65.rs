@@ -219,14 +219,27 @@ const BD: [[f64; DEG]; ALL] = [
 #[inline]
 fn combine<const N: usize>(x: &[f64; N], h: f64, a: &[f64], k: &[[f64; N]]) -> [f64; N] {
     let mut y = *x;
+    let s = weighted_sum(a, k);
     for n in 0..N {
-        let mut s = 0.0;
-        for (aj, kj) in a.iter().zip(k) {
-            s += aj * kj[n];
-        }
-        y[n] += h * s;
+        y[n] += h * s[n];
     }
     y
+}
+
+/// `sum_j a[j] k[j]`, stage by stage over the components (contiguous, so the additions
+/// vectorise), skipping the tableau's zeros; the same sums in the same order as a loop over
+/// all `j` per component.
+#[inline]
+fn weighted_sum<const N: usize>(a: &[f64], k: &[[f64; N]]) -> [f64; N] {
+    let mut s = [0.0; N];
+    for (&aj, kj) in a.iter().zip(k) {
+        if aj != 0.0 {
+            for n in 0..N {
+                s[n] += aj * kj[n];
+            }
+        }
+    }
+    s
 }
 
 /// Euclidean distance of two states.
@@ -356,13 +369,9 @@ impl<const N: usize> Method<N> for Verner65<N> {
         }
         self.evals.rhs += (STAGES - 1) as u64;
         let x1 = combine(x, h, &B, &self.k[..STAGES]);
-        let mut err = [0.0; N];
-        for n in 0..N {
-            let mut s = 0.0;
-            for j in 0..STAGES {
-                s += E[j] * self.k[j][n];
-            }
-            err[n] = h * s;
+        let mut err = weighted_sum(&E, &self.k[..STAGES]);
+        for e in &mut err {
+            *e *= h;
         }
         let mut f1 = [0.0; N];
         sys.rhs(t + h, &x1, &mut f1);
