@@ -99,8 +99,16 @@ impl FlangeLaw for DeadBandSpring {
     }
 
     /// Kink 0 is at `+delta`, kink 1 at `-delta`.
+    ///
+    /// # Panics
+    /// If `i >= 2`.
+    #[inline]
     fn kink(&self, i: usize) -> f64 {
-        [self.delta, -self.delta][i]
+        match i {
+            0 => self.delta,
+            1 => -self.delta,
+            _ => panic!("DeadBandSpring has kinks 0 and 1, not {i}"),
+        }
     }
 
     /// The three pieces continue as straight lines: `k0 (x - delta)` (bit 0 set, `x > delta`),

@@ -19,21 +19,25 @@
 //! surface within one step (same sign at both ends) is found as two roots. Roots are
 //! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`.
 //!
+//! When the first crossing lies inside the step, the step is **redone** from its start with
+//! the step size that ends on the crossing; the solution is then restarted on the far side of
+//! the surface (the right end of the final root bracket), so that every step sees one smooth
+//! branch of the vector field, the step-size control never straddles the kink, and the
+//! Jacobian used by the variational equations is that of the side the solution is on. (The
+//! redo costs one attempt per crossing; restarting from the dense output of the long step
+//! instead would save it, but on the wheelset that is 5 to 30 times less accurate, the dense
+//! output being of lower order than the step.)
+//!
 //! When the system continues its smooth pieces beyond the surfaces
 //! ([`System::continues_pieces`]), every stage of a step is evaluated on the piece of the
-//! step's start ([`System::rhs_in_mode`]), so the step integrates a smooth vector field even
-//! where it runs past a surface, and its error estimate knows nothing of the kink. Its dense
-//! output is the solution up to the first crossing, where the step is **cut**: the solution
-//! restarts on the far side of the surface (the right end of the final root bracket). This is
-//! the classical switching-function treatment of discontinuous right-hand sides (Hairer,
-//! Norsett & Wanner, *Solving ODEs I*, II.6); no step is rejected or redone because of a kink.
-//!
-//! Otherwise, when the first crossing lies inside the step, the step is **redone** from its
-//! start with the step size that ends on the crossing (a rejected attempt that straddles a
-//! kink is retried up to the kink of its cubic Hermite interpolant), and the solution is
-//! restarted on the far side in the same way. Either way every step sees one smooth branch of
-//! the vector field, the step-size control never straddles the kink, and the Jacobian used by
-//! the variational equations is that of the side the solution is on.
+//! step's start ([`System::rhs_in_mode`]), so a step that runs past a surface integrates a
+//! smooth vector field, its error estimate knows nothing of the kink, and it is accepted or
+//! rejected on its merits; its dense output, the solution up to the first crossing, locates
+//! the crossing, and the redone step (on the same piece, shorter, so accepted) ends there. This
+//! is the classical switching-function treatment of discontinuous right-hand sides (Hairer,
+//! Norsett & Wanner, *Solving ODEs I*, II.6): no attempt is rejected because of a kink.
+//! Otherwise a rejected attempt that straddles a kink is retried up to the kink of its cubic
+//! Hermite interpolant.
 //!
 //! Each side of a kink starts with the step size the controller proposed after the first step
 //! on that side at the previous crossing of the same kind (surface and direction): the time
@@ -475,10 +479,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 self.first_surface_crossing_within(t0, h, &x0, &f0, &x1, &f1, reach)
             {
                 let negligible = 1e-10 * h + 1e3 * f64::EPSILON * t0.abs();
-                if self.pieces || theta * h <= negligible || (1.0 - theta) * h <= negligible {
-                    // At the very start or end of the step, or anywhere in a step taken on the
-                    // smooth piece of its start (whose dense output is the solution up to the
-                    // crossing): restart just past it.
+                if theta * h <= negligible || (1.0 - theta) * h <= negligible {
+                    // At the very start or end of the step: restart just past it.
                     theta_end = far;
                     crossing = Some((i, rising));
                 } else {

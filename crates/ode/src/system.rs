@@ -13,10 +13,10 @@
 //! set when `s_i > 0`). The integrator then evaluates every stage of a step on the piece its
 //! start lies in, so the step integrates a smooth field even where it runs past a surface; the
 //! solution of that field agrees with the true one up to the first crossing, which is located
-//! on the step's dense output, where the solution restarts on the next piece. This is the
-//! classical treatment of discontinuous right-hand sides by switching functions (Hairer,
-//! Norsett & Wanner, *Solving ODEs I*, II.6, "Discontinuous equations"): no step is rejected or
-//! redone because it runs past a kink.
+//! on the step's dense output; the step is redone to end there and the solution restarts on
+//! the next piece. This is the classical treatment of discontinuous right-hand sides by
+//! switching functions (Hairer, Norsett & Wanner, *Solving ODEs I*, II.6, "Discontinuous
+//! equations"): no step is rejected because it runs past a kink.
 //!
 //! [`Variational`] augments a system with its variational equations
 //! `Phi' = J(t, x) Phi, Phi(t0) = I`, stored column-major after `x` in a state of dimension
