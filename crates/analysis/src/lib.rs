@@ -11,6 +11,7 @@
 //! - [`timeseries`]: sampled solutions with the located flange crossings;
 //! - [`symbolic`]: symbolic dynamics of subshifts of finite type (§6, table 2);
 //! - [`symbolic_flow`]: partition, transition matrix, slopes and expansion checks of the computed return map (§6);
+//! - [`orbits`]: the unstable periodic orbits of every admissible itinerary of the return map (§6, beyond the paper);
 //! - [`lyapunov`]: Lyapunov spectra from the variational equations (Benettin/QR), parallel scans;
 //! - [`section`]: Poincare sections x2 = 0, first return maps, flange-contact words (§5, §6);
 //! - [`attractor`]: classification of attractors (periodic, symmetric, not periodic);
@@ -24,6 +25,7 @@ pub mod equilibrium;
 mod error;
 pub mod floquet;
 pub mod lyapunov;
+pub mod orbits;
 pub mod periodic;
 pub mod section;
 pub mod sweep;

@@ -711,6 +711,27 @@ where
         self.fractions.len()
     }
 
+    /// Sets the durations of the segments as fractions of the period (normalised to sum 1),
+    /// e.g. one segment per return to a section for an orbit seeded from recorded returns.
+    ///
+    /// # Errors
+    /// A length other than the number of segments, a fraction that is not positive and
+    /// finite.
+    pub fn set_fractions(&mut self, fractions: &[f64]) -> Result<(), AnalysisError> {
+        let sum: f64 = fractions.iter().sum();
+        if fractions.len() != self.fractions.len()
+            || !fractions.iter().all(|f| f.is_finite() && *f > 0.0)
+            || !(sum.is_finite() && sum > 0.0)
+        {
+            return Err(AnalysisError::InvalidInput(format!(
+                "segment fractions {fractions:?}: want {} positive finite values",
+                self.fractions.len()
+            )));
+        }
+        self.fractions = fractions.iter().map(|f| f / sum).collect();
+        Ok(())
+    }
+
     /// Sets the parameter of the system.
     pub fn set_parameter(&mut self, p: f64) -> Result<(), AnalysisError> {
         if p != self.current {

@@ -13,6 +13,7 @@
 //! docs/symbolic-10.125.md`).
 
 mod markdown;
+mod orbits;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -75,6 +76,17 @@ pub struct Args {
     /// seconds (`hunting lyapunov`) to compare with the map's <log |f'|> per mean return time.
     #[arg(long, value_name = "SECONDS", value_parser = positive, requires = "speed")]
     flow_lyapunov: Option<f64>,
+    /// With --speed: also find the unstable periodic orbit of every admissible itinerary of
+    /// length up to K (of the computed and of the paper's matrix) by Newton on the flow,
+    /// seeded from close returns; `--orbits` alone means K = 6.
+    #[arg(long, value_name = "K", num_args = 0..=1, default_missing_value = "6", requires = "speed")]
+    orbits: Option<usize>,
+    /// With --orbits: write one row per itinerary (found or not) as CSV.
+    #[arg(long, value_name = "FILE", requires = "orbits")]
+    orbits_csv: Option<PathBuf>,
+    /// With --orbits: plot the orbits' points over the return map (PNG or SVG; repeatable).
+    #[arg(long, value_name = "FILE", requires = "orbits")]
+    orbits_plot: Vec<PathBuf>,
     /// With --speed: write the comparison with the paper as Markdown.
     #[arg(long, value_name = "FILE", requires = "speed")]
     markdown: Option<PathBuf>,
@@ -114,6 +126,8 @@ pub struct FlowRun {
     pub flow_lyapunov: Option<FlowLyapunov>,
     /// The paper's matrix, for comparison.
     pub paper: SymbolicReport,
+    /// The periodic orbits per itinerary, when asked for (`--orbits`).
+    pub orbits: Option<orbits::Orbits>,
 }
 
 /// The largest Lyapunov exponent of the flow (`hunting_analysis::lyapunov`).
@@ -152,8 +166,11 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
     if a.min_count == 0 {
         bail!("--min-count must be at least 1");
     }
-    for p in a.csv.iter().chain(&a.markdown) {
+    for p in a.csv.iter().chain(&a.markdown).chain(&a.orbits_csv) {
         check_writable(p)?;
+    }
+    for p in &a.orbits_plot {
+        super::sweep::check_plot_path(p)?;
     }
     let model = a.model.model(Some(speed))?;
     let params = *model.params();
@@ -214,6 +231,10 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         }
         None => None,
     };
+    let orbits = match a.orbits {
+        Some(k) => Some(orbits::search(&model, &sec, &analysis, k, a.method)?),
+        None => None,
+    };
     let run = FlowRun {
         command: std::iter::once("hunting".to_string())
             .chain(std::env::args().skip(1))
@@ -232,7 +253,16 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         analysis,
         flow_lyapunov,
         paper: TransitionMatrix::paper().report(a.up_to)?,
+        orbits,
     };
+    if let Some(o) = &run.orbits {
+        if let Some(path) = &a.orbits_csv {
+            orbits::write_csv(path, o)?;
+        }
+        for path in &a.orbits_plot {
+            orbits::plot(path, o, &pairs, &fo, speed, params.delta)?;
+        }
+    }
     if let (Some(path), Some(r)) = (&a.csv, &run.analysis.symbolic) {
         hunting_report::write::atomic_write(path, r.table_csv().as_bytes())?;
     }
@@ -253,7 +283,10 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
             l.lambda1, l.stderr, l.duration_s, run.analysis.expansion.lyapunov_per_second
         );
     }
-    if let Some(p) = &a.markdown {
+    if let Some(o) = &run.orbits {
+        print!("{o}");
+    }
+    for p in a.markdown.iter().chain(&a.orbits_csv).chain(&a.orbits_plot) {
         println!("wrote {}", p.display());
     }
     Ok(())
