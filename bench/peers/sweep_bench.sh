@@ -4,7 +4,8 @@
 #   bash bench/peers/sweep_bench.sh [OUTDIR]
 # Environment: HUNTING (default target/release/hunting), PEER (default the `sweep` binary of
 # bench/peers/rust, built here), PY_SPEEDS (SciPy subset, default 15), DE_SPEEDS (default 1400),
-# SKIP_BUILD=1 to use the binaries as they are.
+# SKIP_BUILD=1 to use the binaries as they are, PARTS (default "hunting check peers") to run
+# only some of the three parts.
 # Writes OUTDIR/sweep_*.txt (default OUTDIR: target/bench-peers): the figure-4 sweep with 1 and
 # 2 threads (/usr/bin/time -v: wall, user, system), its CSVs compared byte for byte, the same
 # sweep on differential-equations (DOP853 and Verner 6(5), single thread, at hunting's rtol 1e-7
@@ -17,6 +18,8 @@ mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 HUNTING="${HUNTING:-target/release/hunting}"
 PY_SPEEDS="${PY_SPEEDS:-15}"
+PARTS="${PARTS:-hunting check peers}"
+has() { [[ " $PARTS " == *" $1 "* ]]; }
 DE_SPEEDS="${DE_SPEEDS:-1400}"
 if [ "${SKIP_BUILD:-0}" != 1 ]; then
   cargo build --release -p hunting-cli
@@ -27,7 +30,7 @@ PY=bench/peers/python
 load() { echo "load: $(uptime)"; }
 timed() { # name, command...: /usr/bin/time -v into OUT/sweep_NAME.txt
   local name=$1; shift
-  { load; /usr/bin/time -v "$@"; load; } > "$OUT/sweep_$name.txt" 2>&1
+  { load; /usr/bin/time -v "$@" || echo "FAILED: $name"; load; } > "$OUT/sweep_$name.txt" 2>&1
   grep -E "Elapsed|User time|System time|Percent of CPU" "$OUT/sweep_$name.txt" | sed "s/^/$name: /"
 }
 {
@@ -37,6 +40,7 @@ timed() { # name, command...: /usr/bin/time -v into OUT/sweep_NAME.txt
   "$HUNTING" --version || true
 } | tee "$OUT/sweep_machine.txt"
 
+if has hunting; then
 FIG4=(sweep --speed 10.0:10.7 --points 1400 --transient 1000 --record 300 --direction up
       --quiet --restart)
 for t in 1 2; do
@@ -46,8 +50,10 @@ cmp "$OUT/fig4_t1.csv" "$OUT/fig4_t2.csv" && cmp "$OUT/fig4_t1.classes.csv" "$OU
   && echo "fig4 CSVs byte-identical for 1 and 2 threads" | tee -a "$OUT/sweep_machine.txt"
 # The default (journal fsynced after every speed) for comparison.
 timed hunting_t2_fsync "$HUNTING" "${FIG4[@]}" --threads 2 --out "$OUT/fig4_fsync.csv"
+fi
 
 # Equal-work check: maxima at 10.4 and 10.65 from x0 against a tight hunting reference.
+if has check; then
 for v in 10.4 10.65; do
   "$HUNTING" section --speed $v --points 300 --transient 1000 --rtol 1e-11 --atol 1e-15 --parts max --out "$OUT/ref_$v.csv"
   "$HUNTING" section --speed $v --points 300 --transient 1000 --rtol 1e-7 --parts max --out "$OUT/hunting_$v.csv"
@@ -65,7 +71,9 @@ for r in 1e-7 1e-9; do
 done
 python3 $PY/compare_maxima.py --ref "$OUT/ref_10.4.csv,$OUT/ref_10.65.csv" \
   "10.4=$OUT/hunting_10.4.csv" "10.65=$OUT/hunting_10.65.csv" "${CHECK[@]}" | tee "$OUT/sweep_check.txt"
+fi
 
+if has peers; then
 # The sweep on differential-equations, single thread: at rtol 1e-7 and at the matched rtol.
 for mr in dop853:1e-7 rkv656e:1e-7 dop853:1e-9 rkv656e:1e-8; do
   m=${mr%%:*}; r=${mr##*:}
@@ -77,4 +85,6 @@ for r in 1e-7 1e-9; do
 done
 timed hunting_subset "$HUNTING" sweep --speed 10.0:10.7 --points "$PY_SPEEDS" --transient 1000 \
   --record 300 --direction up --chunk-len 0 --threads 1 --quiet --restart --no-fsync --out "$OUT/hunting_subset.csv"
+grep -h '^{' "$OUT"/sweep_de_*.txt "$OUT"/sweep_scipy_*.txt 2>/dev/null || true
+fi
 echo "done: $(uptime)" | tee -a "$OUT/sweep_machine.txt"

@@ -95,17 +95,24 @@ enum Which {
     Dopri5,
 }
 
-fn run<S>(
+/// What a sweep returns: per speed the maxima, the CPU time per speed (s), the counts, the
+/// wall time (s) and the speeds redone with the fallback method.
+type SweepOut = (Vec<(f64, Vec<[f64; 4]>)>, Vec<f64>, Counts, f64, Vec<f64>);
+
+fn run<S, F>(
     speeds: &[f64],
     check: bool,
     transient: f64,
     record: u32,
     method: impl Fn() -> S + Copy,
-) -> Result<(Vec<(f64, Vec<[f64; 4]>)>, Vec<f64>, Counts, f64), String>
+    fallback: Option<impl Fn() -> F + Copy>,
+) -> Result<SweepOut, String>
 where
     S: OrdinaryNumericalMethod<f64, [f64; 4]> + Interpolation<f64, [f64; 4]>,
+    F: OrdinaryNumericalMethod<f64, [f64; 4]> + Interpolation<f64, [f64; 4]>,
 {
     let x0 = [1e-3, 0.0, 0.0, 0.0];
+    let mut redone = Vec::new();
     let mut x = x0;
     let mut out = Vec::with_capacity(speeds.len());
     let mut cpu = Vec::with_capacity(speeds.len());
@@ -117,8 +124,18 @@ where
         }
         let sys = Wheelset { v };
         let c0 = cpu_ns();
-        let (maxima, c) =
-            speed_run(&sys, x, transient, record, method).map_err(|e| format!("V = {v}: {e}"))?;
+        let (maxima, c) = match (speed_run(&sys, x, transient, record, method), fallback) {
+            (Ok(r), _) => r,
+            // The crate's DOP853 and DOPRI5 stop with "stiffness detected" where the motion
+            // has decayed to the trivial solution (below the Hopf speed); a user redoes such a
+            // speed with another explicit method, here the crate's Verner 6(5).
+            (Err(e), Some(fb)) => {
+                eprintln!("V = {v}: {e}; redone with rkv656e");
+                redone.push(v);
+                speed_run(&sys, x, transient, record, fb).map_err(|e| format!("V = {v}: {e}"))?
+            }
+            (Err(e), None) => return Err(format!("V = {v}: {e}")),
+        };
         if let (Some(a), Some(b)) = (c0, cpu_ns()) {
             cpu.push(b.saturating_sub(a) as f64 * 1e-9);
         }
@@ -130,7 +147,7 @@ where
         }
         out.push((v, maxima));
     }
-    Ok((out, cpu, total, wall.elapsed().as_secs_f64()))
+    Ok((out, cpu, total, wall.elapsed().as_secs_f64(), redone))
 }
 
 fn main() {
@@ -192,36 +209,63 @@ fn main() {
             .collect()
     };
     let steps = 100_000_000;
+    let verner = move || {
+        ExplicitRungeKutta::rkv656e()
+            .rtol(rtol)
+            .atol(atol)
+            .max_steps(steps)
+    };
     let (name, res) = match which {
         Which::Dop853 => (
             "differential-equations 0.7 DOP853 + Event",
-            run(&speeds, check, transient, record, || {
-                ExplicitRungeKutta::dop853()
-                    .rtol(rtol)
-                    .atol(atol)
-                    .max_steps(steps)
-            }),
+            run(
+                &speeds,
+                check,
+                transient,
+                record,
+                || {
+                    ExplicitRungeKutta::dop853()
+                        .rtol(rtol)
+                        .atol(atol)
+                        .max_steps(steps)
+                },
+                Some(verner),
+            ),
         ),
         Which::Verner65 => (
             "differential-equations 0.7 Verner 6(5) rkv656e + Event",
-            run(&speeds, check, transient, record, || {
-                ExplicitRungeKutta::rkv656e()
-                    .rtol(rtol)
-                    .atol(atol)
-                    .max_steps(steps)
-            }),
+            run(
+                &speeds,
+                check,
+                transient,
+                record,
+                || {
+                    ExplicitRungeKutta::rkv656e()
+                        .rtol(rtol)
+                        .atol(atol)
+                        .max_steps(steps)
+                },
+                Some(verner),
+            ),
         ),
         Which::Dopri5 => (
             "differential-equations 0.7 DOPRI5 + Event",
-            run(&speeds, check, transient, record, || {
-                ExplicitRungeKutta::dopri5()
-                    .rtol(rtol)
-                    .atol(atol)
-                    .max_steps(steps)
-            }),
+            run(
+                &speeds,
+                check,
+                transient,
+                record,
+                || {
+                    ExplicitRungeKutta::dopri5()
+                        .rtol(rtol)
+                        .atol(atol)
+                        .max_steps(steps)
+                },
+                Some(verner),
+            ),
         ),
     };
-    let (rows, mut cpu, counts, wall) = res.unwrap_or_else(|e| {
+    let (rows, mut cpu, counts, wall, redone) = res.unwrap_or_else(|e| {
         eprintln!("{name}: {e}");
         std::process::exit(1)
     });
@@ -231,14 +275,15 @@ fn main() {
         "{{\"peer\": \"{name}\", \"speeds\": {}, \"rtol\": {rtol:e}, \"atol\": {atol:e}, \
          \"transient\": {transient}, \"record\": {record}, \"cpu_s\": {total_cpu:.3}, \
          \"wall_s\": {wall:.3}, \"cpu_per_speed_ms\": {:.2}, \"cpu_per_speed_median_ms\": {:.2}, \
-         \"accepted\": {}, \"rejected\": {}, \"rhs\": {}, \"scaled_1400_cpu_s\": {:.2}}}",
+         \"accepted\": {}, \"rejected\": {}, \"rhs\": {}, \"scaled_1400_cpu_s\": {:.2}, \"redone_with_rkv656e\": {}}}",
         speeds.len(),
         1e3 * total_cpu / k,
         1e3 * median(&mut cpu).unwrap_or(f64::NAN),
         counts.accepted,
         counts.rejected,
         counts.rhs,
-        total_cpu / k * 1400.0
+        total_cpu / k * 1400.0,
+        redone.len()
     );
     if let Some(p) = out_path {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&p).unwrap_or_else(|e| {
