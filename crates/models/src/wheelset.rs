@@ -240,6 +240,11 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
         jac[1][0] -= self.k.flange_x * jump;
     }
 
+    /// The surfaces `x1 - kink_i` are affine.
+    fn surfaces_affine(&self) -> bool {
+        true
+    }
+
     /// One surface per kink of the flange law (2 for [`DeadBandSpring`]).
     fn surface_count(&self) -> usize {
         self.flange.kink_count()

@@ -894,30 +894,66 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         theta_end: f64,
     ) -> Option<(usize, f64, f64, bool)> {
         let mut best: Option<(usize, f64, f64, bool)> = None;
-        // The Hermite states at the screen's nodes, shared by all surfaces; the two next to
-        // the ends (for the one-sided slopes) only when a surface needs them.
+        let affine = self.sys.surfaces_affine();
+        // The Hermite states at the screen's nodes, shared by all surfaces (unless the
+        // surfaces are affine: then their values along the interpolant form the cubic Hermite
+        // polynomial of their end values and slopes); the two next to the ends (for the
+        // one-sided slopes) only when a surface needs them.
         let mut nodes = [[0.0; N]; SAMPLES + 1];
-        for (k, xk) in nodes.iter_mut().enumerate() {
-            *xk = hermite(theta_end * k as f64 / SAMPLES as f64, h, x0, f0, x1, f1);
+        if !affine {
+            for (k, xk) in nodes.iter_mut().enumerate() {
+                *xk = hermite(theta_end * k as f64 / SAMPLES as f64, h, x0, f0, x1, f1);
+            }
         }
         let eps = 1e-7 * theta_end;
         let mut ends: Option<([f64; N], [f64; N])> = None;
         for i in 0..self.sys.surface_count() {
             let mut v = [0.0; SAMPLES + 1];
-            for (k, vk) in v.iter_mut().enumerate() {
-                let th = theta_end * k as f64 / SAMPLES as f64;
-                *vk = self.sys.surface(i, t0 + th * h, &nodes[k]);
+            let mut cubic = [0.0; 4];
+            if affine {
+                // s(t0 + theta h, hermite(theta)) = h00 s0 + h10 d0 + h01 s1 + h11 d1 exactly.
+                let mut xa = *x0;
+                let mut xb = *x1;
+                for n in 0..N {
+                    xa[n] += h * f0[n];
+                    xb[n] += h * f1[n];
+                }
+                let s0 = self.sys.surface(i, t0, x0);
+                let s1 = self.sys.surface(i, t0 + h, x1);
+                cubic = [
+                    s0,
+                    self.sys.surface(i, t0 + h, &xa) - s0,
+                    s1,
+                    self.sys.surface(i, t0 + 2.0 * h, &xb) - s1,
+                ];
+                for (k, vk) in v.iter_mut().enumerate() {
+                    *vk = hermite_scalar(theta_end * k as f64 / SAMPLES as f64, &cubic);
+                }
+            } else {
+                for (k, vk) in v.iter_mut().enumerate() {
+                    let th = theta_end * k as f64 / SAMPLES as f64;
+                    *vk = self.sys.surface(i, t0 + th * h, &nodes[k]);
+                }
             }
             let (lo, hi) = min_max(&v);
             if !(lo <= 0.0 && hi >= 0.0) {
-                let (xa, xb) = *ends.get_or_insert_with(|| {
+                let (ga, gb) = if affine {
                     (
-                        hermite(eps, h, x0, f0, x1, f1),
-                        hermite(theta_end - eps, h, x0, f0, x1, f1),
+                        hermite_scalar(eps, &cubic),
+                        hermite_scalar(theta_end - eps, &cubic),
                     )
-                });
-                let ga = self.sys.surface(i, t0 + eps * h, &xa);
-                let gb = self.sys.surface(i, t0 + (theta_end - eps) * h, &xb);
+                } else {
+                    let (xa, xb) = *ends.get_or_insert_with(|| {
+                        (
+                            hermite(eps, h, x0, f0, x1, f1),
+                            hermite(theta_end - eps, h, x0, f0, x1, f1),
+                        )
+                    });
+                    (
+                        self.sys.surface(i, t0 + eps * h, &xa),
+                        self.sys.surface(i, t0 + (theta_end - eps) * h, &xb),
+                    )
+                };
                 if !extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end) {
                     continue;
                 }
@@ -988,8 +1024,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
 fn min_max(v: &[f64]) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for &vk in v {
-        lo = lo.min(vk);
-        hi = hi.max(vk);
+        if vk < lo {
+            lo = vk;
+        }
+        if vk > hi {
+            hi = vk;
+        }
     }
     (lo, hi)
 }
@@ -1190,6 +1230,18 @@ fn inverse_root(err: f64, q: f64) -> f64 {
         return err.powf(-1.0 / q);
     };
     1.0 / r
+}
+
+/// The cubic Hermite polynomial with values `c[0]`, `c[2]` at `theta = 0, 1` and slopes (in
+/// `theta`) `c[1]`, `c[3]` there.
+#[inline]
+fn hermite_scalar(theta: f64, c: &[f64; 4]) -> f64 {
+    let t = theta;
+    let h00 = (1.0 + 2.0 * t) * (1.0 - t) * (1.0 - t);
+    let h10 = t * (1.0 - t) * (1.0 - t);
+    let h01 = t * t * (3.0 - 2.0 * t);
+    let h11 = t * t * (t - 1.0);
+    h00 * c[0] + h10 * c[1] + h01 * c[2] + h11 * c[3]
 }
 
 /// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.

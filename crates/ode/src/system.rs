@@ -75,6 +75,14 @@ pub trait System<const N: usize> {
         0.0
     }
 
+    /// Whether every switching surface `s_i(t, x)` is affine in `(t, x)` (as `x1 - delta` is;
+    /// default `false`). The integrator then screens each step for crossings on the exact
+    /// cubic that `s_i` makes along the step's Hermite interpolant, from four values of `s_i`,
+    /// instead of evaluating the interpolant at every screening node.
+    fn surfaces_affine(&self) -> bool {
+        false
+    }
+
     /// Whether [`System::rhs_in_mode`] continues every smooth piece beyond its switching
     /// surfaces (`false` by default: then it is [`System::rhs`], and the integrator instead
     /// redoes a step that runs past a surface so that it ends there). At most 64 surfaces.
@@ -124,6 +132,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn surface(&self, i: usize, t: f64, x: &[f64; N]) -> f64 {
         (**self).surface(i, t, x)
     }
+    fn surfaces_affine(&self) -> bool {
+        (**self).surfaces_affine()
+    }
     fn continues_pieces(&self) -> bool {
         (**self).continues_pieces()
     }
@@ -157,6 +168,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
     }
     fn surface(&self, i: usize, t: f64, x: &[f64; N]) -> f64 {
         self.sys.surface(i, t, x)
+    }
+    fn surfaces_affine(&self) -> bool {
+        self.sys.surfaces_affine()
     }
 }
 
@@ -240,6 +254,11 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
 
     fn continues_pieces(&self) -> bool {
         self.system.continues_pieces()
+    }
+
+    /// The surfaces read `x` only, so they are affine in `(x, Phi)` when they are in `x`.
+    fn surfaces_affine(&self) -> bool {
+        self.system.surfaces_affine()
     }
 
     /// The variational equations of the piece `mode`: its Jacobian multiplies `Phi`.

@@ -18,6 +18,8 @@ const V0: f64 = 2.0;
 /// clear, wall: bit 0 set) beyond the surface `x = 1`.
 struct Wall {
     pieces: bool,
+    /// Whether the surface declares itself affine (it is).
+    affine: bool,
 }
 
 impl Wall {
@@ -39,6 +41,9 @@ impl System<2> for Wall {
     }
     fn continues_pieces(&self) -> bool {
         self.pieces
+    }
+    fn surfaces_affine(&self) -> bool {
+        self.affine
     }
     fn rhs_in_mode(&self, t: f64, x: &[f64; 2], mode: Mode, dx: &mut [f64; 2]) {
         if !self.pieces {
@@ -70,8 +75,17 @@ fn exact() -> Exact {
 
 /// Crossing times (with direction), the state at `t2 + 1` and the counters.
 fn run<M: Method<2>>(m: M, pieces: bool) -> (Vec<(f64, bool)>, [f64; 2], Stats) {
+    run_with(
+        m,
+        Wall {
+            pieces,
+            affine: true,
+        },
+    )
+}
+
+fn run_with<M: Method<2>>(m: M, sys: Wall) -> (Vec<(f64, bool)>, [f64; 2], Stats) {
     let e = exact();
-    let sys = Wall { pieces };
     let mut it = Integrator::new(&sys, m, 0.0, [0.0, V0], Options::with_tol(1e-12, 1e-14)).unwrap();
     let mut found = Vec::new();
     it.integrate_with_events(e.t2 + 1.0, &hunting_ode::NoEvents, &mut |ev| {
@@ -138,9 +152,43 @@ fn continued_pieces_reject_no_more_attempts() {
 
 #[test]
 fn mode_at_reads_the_surface_signs() {
-    let sys = Wall { pieces: true };
+    let sys = Wall {
+        pieces: true,
+        affine: true,
+    };
     assert_eq!(hunting_ode::mode_at(&sys, 0.0, &[0.5, 0.0]), 0);
     assert_eq!(hunting_ode::mode_at(&sys, 0.0, &[1.5, 0.0]), 1);
     // On the surface itself: not positive.
     assert_eq!(hunting_ode::mode_at(&sys, 0.0, &[1.0, 0.0]), 0);
+}
+
+/// The screen on the exact cubic of an affine surface decides as the screen on the sampled
+/// interpolant: the same steps, the same crossings.
+#[test]
+fn affine_screen_takes_the_same_steps() {
+    for pieces in [true, false] {
+        let a = run_with(
+            Dop853::<2>::new(),
+            Wall {
+                pieces,
+                affine: true,
+            },
+        );
+        let b = run_with(
+            Dop853::<2>::new(),
+            Wall {
+                pieces,
+                affine: false,
+            },
+        );
+        assert_eq!(a.2, b.2, "pieces {pieces}");
+        for (x, y) in a.0.iter().zip(&b.0) {
+            assert!(
+                (x.0 - y.0).abs() < 1e-14 && x.1 == y.1,
+                "{:?} vs {:?}",
+                a.0,
+                b.0
+            );
+        }
+    }
 }
