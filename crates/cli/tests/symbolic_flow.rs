@@ -1,29 +1,14 @@
 //! `hunting symbolic --speed V`: the symbolic dynamics read off the computed return map
 //! (Knudsen et al. 1992, section 6) through the real binary, on good and bad input.
 
-use std::process::{Command, Output};
+mod common;
 
-fn hunting(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn fails_with(args: &[&str], needle: &str) {
-    let out = hunting(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} succeeded");
-    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected '{needle}' in: {err}"
-    );
-}
+use common::{fails_with, hunting};
 
 /// V = 10.125 m/s with 3000 returns: JSON with all five intervals, the paper's A as the
 /// covering matrix and the two extra observed transitions (see the library test), and a
-/// Markdown file with the comparison. (With 1500 returns the sampled hulls are too short for
+/// Markdown file with the comparison, and the periodic orbits of length <= 2: all of the
+/// paper's itineraries found, in the CSV too. (With 1500 returns the sampled hulls are too short for
 /// the 1 % covering tolerance: f(I3) covers 98.3 % of I3.)
 #[test]
 fn speed_10_125_json_and_markdown() {
@@ -31,8 +16,13 @@ fn speed_10_125_json_and_markdown() {
     std::fs::create_dir_all(&dir).unwrap();
     let md = dir.join("symbolic.md");
     let md_s = md.to_str().unwrap();
+    let csv = dir.join("orbits.csv");
     let out = hunting(&[
         "symbolic",
+        "--orbits",
+        "2",
+        "--orbits-csv",
+        csv.to_str().unwrap(),
         "--speed",
         "10.125",
         "--points",
@@ -62,6 +52,24 @@ fn speed_10_125_json_and_markdown() {
         assert_eq!(s["sign_ok"], true, "{s}");
     }
     assert_eq!(r["paper"]["rows"][19]["prime_orbits"], "138399030");
+    let counts = r["orbits"]["search"]["counts"].as_array().unwrap();
+    assert_eq!(counts.len(), 2);
+    for (c, n) in counts.iter().zip([3, 2]) {
+        assert_eq!(c["paper_n"], n, "{c}");
+        assert_eq!(c["paper_found"], n, "{c}");
+    }
+    let table = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        table.starts_with("itinerary,length,in_computed,in_paper,windows,found,period_s,residual,")
+    );
+    for it in ["3", "4", "5", "24", "45"] {
+        assert!(
+            table
+                .lines()
+                .any(|l| l.starts_with(&format!("{it},")) && l.split(',').nth(5) == Some("1")),
+            "itinerary {it} not found in:\n{table}"
+        );
+    }
     let text = std::fs::read_to_string(&md).unwrap();
     for needle in [
         "## 1. Partition",
@@ -131,4 +139,11 @@ fn bad_input_is_refused_clearly() {
         &["symbolic", "--speed", "10.125", "--points", "0"],
         "--points",
     );
+    for k in ["0", "13"] {
+        fails_with(
+            &["symbolic", "--speed", "10.125", "--orbits", k],
+            "itinerary length must lie in 1..=12",
+        );
+    }
+    fails_with(&["symbolic", "--orbits-csv", "x.csv"], "--orbits");
 }

@@ -54,15 +54,16 @@ fn bad_options_are_errors() {
     }
 }
 
-/// The short orbits at V = 10.125: every itinerary of length <= 2 that the paper's matrix
+/// The short orbits at V = 10.125: every itinerary of length <= 3 that the paper's matrix
 /// admits is found, each converged to 1e-10, unstable, with its itinerary checked and its
-/// closure confirmed by DOP853 over the whole period.
+/// closure confirmed by DOP853 over the whole period; the mirror images under the symmetry
+/// (the fixed points in I3 and I5, the orbits 24 and 45) have equal periods and multipliers.
 #[test]
 fn short_unstable_orbits_at_10_125() {
     let (m, sec) = chaotic_section(1500);
     let paper = TransitionMatrix::paper();
     let opts = OrbitSearchOptions {
-        max_len: 2,
+        max_len: 3,
         ..OrbitSearchOptions::default()
     };
     let calls = std::sync::atomic::AtomicUsize::new(0);
@@ -70,8 +71,8 @@ fn short_unstable_orbits_at_10_125() {
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     })
     .unwrap();
-    let n = paper.prime_orbit_counts(2).unwrap();
-    assert_eq!(r.counts.len(), 2);
+    let n = paper.prime_orbit_counts(3).unwrap();
+    assert_eq!(r.counts.len(), 3);
     for (c, nk) in r.counts.iter().zip(&n) {
         assert_eq!(c.paper_n as u128, nk.as_u128().unwrap());
         assert_eq!(c.paper_found, c.paper_n, "{:#?}", r.orbits);
@@ -91,5 +92,14 @@ fn short_unstable_orbits_at_10_125() {
         // A period of about one return (1.6-1.8 s) per symbol.
         let per = o.period.unwrap() / o.length as f64;
         assert!((1.3..2.2).contains(&per), "{o:#?}");
+    }
+    let get = |s: &str| r.orbits.iter().find(|o| o.itinerary == s).unwrap();
+    for (a, b) in [("3", "5"), ("24", "45")] {
+        let (a, b) = (get(a), get(b));
+        let (ta, tb) = (a.period.unwrap(), b.period.unwrap());
+        assert!((ta - tb).abs() < 1e-8 * ta, "{ta} {tb}");
+        let (ma, mb) = (a.multipliers[0].abs(), b.multipliers[0].abs());
+        assert!((ma - mb).abs() < 1e-6 * ma, "{ma} {mb}");
+        assert!((a.maxima[0] - b.maxima[0]).abs() > 1e-6, "distinct orbits");
     }
 }

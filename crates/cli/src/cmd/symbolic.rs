@@ -21,6 +21,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions, classify};
 use hunting_analysis::lyapunov::{LyapunovOptions, spectrum};
+use hunting_analysis::orbits::MAX_ORBIT_LENGTH;
 use hunting_analysis::section::{
     ContactRule, ReturnOptions, ReturnStop, poincare_section, return_map,
 };
@@ -165,6 +166,13 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
     }
     if a.min_count == 0 {
         bail!("--min-count must be at least 1");
+    }
+    if let Some(k) = a.orbits
+        && !(1..=MAX_ORBIT_LENGTH).contains(&k)
+    {
+        bail!(
+            "--orbits {k}: the itinerary length must lie in 1..={MAX_ORBIT_LENGTH} (the number of itineraries grows like 3^k; k = 6 has 108 for the paper's matrix)"
+        );
     }
     for p in a.csv.iter().chain(&a.markdown).chain(&a.orbits_csv) {
         check_writable(p)?;

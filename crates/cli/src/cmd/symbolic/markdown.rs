@@ -446,7 +446,125 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
     explain_slopes(s, r)?;
     explain_products(s, r)?;
     explain_entropy(s, run, r)?;
+    if let Some(o) = &run.orbits {
+        write_orbits(s, o)?;
+    }
     Ok(())
+}
+
+/// Section 8: the periodic orbits by itinerary (`--orbits`).
+fn write_orbits(s: &mut String, o: &super::orbits::Orbits) -> std::fmt::Result {
+    let r = &o.search;
+    writeln!(s, "## 8. Periodic orbits by itinerary (not in the paper)\n")?;
+    writeln!(
+        s,
+        "For every prime itinerary of length k <= {} admissible for the paper's A or for the \
+         observed matrix ({}), the periodic orbit of the flow with that itinerary, by Newton \
+         on the shooting equations (one segment per return, seeded by inverse iteration of the \
+         sampled return map, then by close returns; `hunting_analysis::orbits`), accepted only \
+         when its own contact sequence gives back the itinerary. Integration {} at rtol {:.0e}; \
+         Newton to a scaled residual of {:.0e}; {:.1} s.\n",
+        r.options.max_len,
+        o.computed_matrix,
+        r.options.integration.method,
+        r.options.integration.rtol,
+        r.options.residual_tol,
+        o.wall_time_s
+    )?;
+    writeln!(
+        s,
+        "| k | N(k) paper's A | found | N(k) observed | found | no close return on the trajectory |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|")?;
+    for c in &r.counts {
+        writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            c.k, c.paper_n, c.paper_found, c.computed_n, c.computed_found, c.unseen
+        )?;
+    }
+    let paper_n: usize = r.counts.iter().map(|c| c.paper_n).sum();
+    let paper_found: usize = r.counts.iter().map(|c| c.paper_found).sum();
+    let extra: Vec<_> = r.orbits.iter().filter(|x| !x.in_paper).collect();
+    let extra_found = extra.iter().filter(|x| x.found).count();
+    writeln!(
+        s,
+        "\n{paper_found} of the {paper_n} itineraries of the paper's A have an orbit{}. Of the {} \
+         itineraries that only the observed matrix admits (they use a transition that is observed \
+         but not covering), {extra_found} have one: an observed transition says that f(I_i) \
+         meets I_j, the theorem needs it to cover I_j.",
+        if paper_found == paper_n {
+            ", as the conjugacy to the subshift of A predicts"
+        } else {
+            ""
+        },
+        extra.len()
+    )?;
+    if let Some((res, triv, lo, hi)) = r.worst() {
+        let closure = r
+            .orbits
+            .iter()
+            .filter_map(|x| x.closure)
+            .fold(0.0f64, f64::max);
+        writeln!(
+            s,
+            "\nAccuracy of the found orbits: scaled residual <= {res:.1e}, |trivial multiplier - 1| \
+             <= {triv:.1e}, closure over one whole period with DOP853 <= {closure:.1e} (an \
+             unstable orbit amplifies the segment residuals by its multipliers). Leading \
+             multiplier moduli {lo:.3} to {hi:.3e}; the other two are of order 1e-13: the flow \
+             contracts so strongly across the attractor that the return map is one-dimensional."
+        )?;
+    }
+    let found: Vec<_> = r.orbits.iter().filter(|x| x.found).collect();
+    let mut mirrors = 0;
+    for (i, a) in found.iter().enumerate() {
+        for b in &found[i + 1..] {
+            if let (Some(ta), Some(tb), Some(ma), Some(mb)) = (
+                a.period,
+                b.period,
+                a.multipliers.first(),
+                b.multipliers.first(),
+            ) && (ta - tb).abs() <= 1e-9 * ta
+                && (ma.abs() - mb.abs()).abs() <= 1e-6 * ma.abs()
+            {
+                mirrors += 1;
+            }
+        }
+    }
+    writeln!(
+        s,
+        "\n{mirrors} pairs of found orbits have equal periods (to 1e-9) and multipliers (to \
+         1e-6) but different itineraries: mirror images under x -> -x (an asymmetric orbit's \
+         maxima are its mirror's minima, so the two read different contact words, e.g. the \
+         fixed points in I3 and I5).\n"
+    )?;
+    writeln!(
+        s,
+        "| itinerary | period [s] | leading multiplier | residual | abs(trivial - 1) | closure |"
+    )?;
+    writeln!(s, "|---|---|---|---|---|---|")?;
+    for x in found.iter().filter(|x| x.length <= 3) {
+        let m = x.multipliers.first();
+        writeln!(
+            s,
+            "| {} | {:.9} | {} | {:.1e} | {:.1e} | {:.1e} |",
+            x.itinerary,
+            x.period.unwrap_or(f64::NAN),
+            m.map_or("-".into(), |m| if m.im == 0.0 {
+                format!("{:.6}", m.re)
+            } else {
+                format!("{:.6} {:+.6}i", m.re, m.im)
+            }),
+            x.residual.unwrap_or(f64::NAN),
+            x.trivial_error.unwrap_or(f64::NAN),
+            x.closure.unwrap_or(f64::NAN)
+        )?;
+    }
+    writeln!(
+        s,
+        "\nOrbits up to length 3 shown; every itinerary (found or not, with the reason) is in the \
+         CSV of `--orbits-csv`.\n"
+    )
 }
 
 fn explain_matrix(s: &mut String, r: &FlowSymbolics) -> std::fmt::Result {
