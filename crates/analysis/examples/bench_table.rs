@@ -19,8 +19,10 @@
 //!
 //! ```text
 //! cargo run --release -p hunting-analysis --example bench_table -- \
-//!     [--repeats 5] [--write-ref bench/peers/reference.json]
+//!     [--repeats 5] [--write-ref bench/peers/reference.json] [--only dop853]
 //! ```
+//!
+//! `--only LABEL` runs only the rows with that label (e.g. `dop853`, `verner65`, for profiling).
 //!
 //! `--write-ref` writes the two reference states (and their cross-check bounds) as JSON for the
 //! peer scripts in `bench/peers/`.
@@ -203,6 +205,7 @@ fn fmt_state(x: &[f64; 4]) -> String {
 fn main() {
     let mut repeats = 5usize;
     let mut write_ref: Option<String> = None;
+    let mut only: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -222,9 +225,15 @@ fn main() {
                     std::process::exit(2)
                 }))
             }
+            "--only" => {
+                only = Some(args.next().unwrap_or_else(|| {
+                    eprintln!("--only needs a row label, e.g. dop853");
+                    std::process::exit(2)
+                }))
+            }
             other => {
                 eprintln!(
-                    "unknown argument {other}; usage: bench_table [--repeats N] [--write-ref PATH]"
+                    "unknown argument {other}; usage: bench_table [--repeats N] [--write-ref PATH] [--only LABEL]"
                 );
                 std::process::exit(2)
             }
@@ -252,13 +261,15 @@ fn main() {
     );
     let mut rows = Vec::new();
     let mut failures = Vec::new();
-    let mut push =
-        |label: String, kind: MethodKind, case: Case, locate: bool, xref: &[f64; 4]| match run(
-            &label, kind, case, locate, repeats, xref,
-        ) {
+    let mut push = |label: String, kind: MethodKind, case: Case, locate: bool, xref: &[f64; 4]| {
+        if only.as_ref().is_some_and(|o| *o != label) {
+            return;
+        }
+        match run(&label, kind, case, locate, repeats, xref) {
             Ok(r) => rows.push(r),
             Err(e) => failures.push(format!("hunting {label} at V = {}: {e}", case.speed)),
-        };
+        }
+    };
     for kind in MethodKind::ALL {
         push(kind.name().to_string(), kind, FAST, true, &ref_fast);
     }
@@ -305,6 +316,9 @@ fn main() {
     let auto_slow = rows
         .iter()
         .find(|r| r.case.speed == SLOW.speed && r.label == "auto");
+    if only.is_some() {
+        return;
+    }
     let (Some(fastest), Some(auto_slow)) = (fastest, auto_slow) else {
         eprintln!("no explicit run at V = 12 or no automatic run at V = 0.2 succeeded");
         std::process::exit(1)
