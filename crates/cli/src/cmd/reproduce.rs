@@ -73,6 +73,10 @@ struct Resolution {
     section_points: usize,
     lyap_points: usize,
     lyap_duration: f64,
+    /// Return pairs of the symbolic analysis at 10.125 m/s.
+    symbolic_points: usize,
+    /// Longest itinerary of the periodic-orbit search.
+    orbit_length: usize,
 }
 
 const FULL: Resolution = Resolution {
@@ -84,6 +88,8 @@ const FULL: Resolution = Resolution {
     section_points: 4000,
     lyap_points: 81,
     lyap_duration: 500.0,
+    symbolic_points: 20000,
+    orbit_length: 6,
 };
 
 const QUICK: Resolution = Resolution {
@@ -95,6 +101,8 @@ const QUICK: Resolution = Resolution {
     section_points: 400,
     lyap_points: 9,
     lyap_duration: 100.0,
+    symbolic_points: 3000,
+    orbit_length: 3,
 };
 
 fn stages(r: &Resolution) -> Vec<Stage> {
@@ -180,17 +188,13 @@ fn stages(r: &Resolution) -> Vec<Stage> {
         ),
         stage(
             "symbolic",
-            "Symbolic dynamics read off the return map at V = 10.125 m/s",
+            "Symbolic dynamics read off the return map at V = 10.125 m/s, and beyond the paper: the unstable periodic orbit of every admissible itinerary, on the return map",
             &format!(
-                "symbolic --speed 10.125 --points {} --transient 1000 --markdown symbolic-10.125.md --json",
-                if r.section_points >= 4000 {
-                    20000
-                } else {
-                    3000
-                }
+                "symbolic --speed 10.125 --points {} --transient 1000 --orbits {} --orbits-csv orbits.csv --orbits-plot orbits.png --orbits-plot orbits.svg --markdown symbolic-10.125.md --json",
+                r.symbolic_points, r.orbit_length
             ),
-            &[],
-            &["symbolic-10.125.md"],
+            &["orbits.png", "orbits.svg"],
+            &["symbolic-10.125.md", "orbits.csv"],
             true,
         ),
         stage(
@@ -497,6 +501,49 @@ fn document(
         ));
         validation.push(row("transition matrix A at V = 10.125 (observed transitions)", paper, observed.clone(), if diffs.is_empty() { "none".into() } else { diffs.join("; ") }, method, if observed == paper { "agrees (exactly)".into() } else { "differs: f(I_i) overlaps a few per cent of I_j without covering it (the six boundary points are not an exact five-cycle of the computed map), so rare transitions outside A occur; with the covering definition the matrix is A".into() }));
     }
+    if let Some((_, o)) = find("symbolic")
+        && let Some(c) = o
+            .json
+            .as_ref()
+            .and_then(|j| j["orbits"]["search"]["counts"].as_array())
+    {
+        let num = |v: &Value, key: &str| v[key].as_u64().unwrap_or(0);
+        let per_k: Vec<String> = c
+            .iter()
+            .map(|x| format!("{}/{}", num(x, "paper_found"), num(x, "paper_n")))
+            .collect();
+        let all = c.iter().all(|x| num(x, "paper_found") == num(x, "paper_n"));
+        let worst = o.json.as_ref().map_or(String::new(), |j| {
+            let orbits = j["orbits"]["search"]["orbits"].as_array();
+            let max = |key: &str| {
+                orbits
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|x| x[key].as_f64())
+                    .fold(0.0f64, f64::max)
+            };
+            format!(
+                "; residual <= {:.1e}, |trivial multiplier - 1| <= {:.1e}",
+                max("residual"),
+                max("trivial_error")
+            )
+        });
+        validation.push(row(
+            &format!(
+                "periodic orbits of the flow at V = 10.125 with each itinerary of A, k = 1..{} (not computed in the paper)",
+                c.len()
+            ),
+            "N(k) of table 2 (one orbit per itinerary if the conjugacy holds)",
+            format!("found/N(k): {}", per_k.join(", ")),
+            if all { "none".into() } else { "see symbolic-10.125.md section 8".into() },
+            &format!("Newton on the shooting equations, one segment per return, seeded from the sampled return map; itinerary of each orbit checked{worst}"),
+            if all {
+                "agrees (every itinerary has its orbit)".into()
+            } else {
+                "differs: some itineraries of A have no orbit found; see orbits.csv for the reasons".into()
+            },
+        ));
+    }
     for (s, o) in stages.iter().zip(outcomes) {
         if !o.ok && s.id != "hopf" {
             validation.push(row(
@@ -665,7 +712,38 @@ fn paper_text(id: &str, o: &Outcome) -> String {
         "fig11" => "Paper: disconnected stripes, asymmetry, and a kink at x1 = 9.1e-3 m, where the flange contacts the rail.".into(),
         "fig12" => "Paper: like figure 11 with thicker, longer stripes (more violent chaos), asymmetric, kinked at 9.1e-3 m.".into(),
         "lyapunov" => "Not in the paper. The largest exponent is positive where the sweeps show chaos and zero (to its error bar) on the periodic attractors; the sum of all four equals the mean divergence of the vector field (checked per speed in the CSV).".into(),
+        "symbolic" => o.json.as_ref().map(orbits_text).unwrap_or_default(),
         "fig14" => "Paper: the return map is close to a one-dimensional curve whose x axis splits into five intervals I1-I5 by the flange-contact sequence between returns.".into(),
         _ => String::new(),
     }
+}
+
+/// The comparison text of the periodic-orbit figure, from the `symbolic --orbits` JSON.
+fn orbits_text(j: &Value) -> String {
+    let search = &j["orbits"]["search"];
+    let counts: Vec<String> = search["counts"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|x| format!("k = {}: {} of {}", x["k"], x["paper_found"], x["paper_n"]))
+        .collect();
+    let found: Vec<&Value> = search["orbits"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter(|x| x["found"] == true)
+        .collect();
+    let one_unstable = found
+        .iter()
+        .filter(|x| x["unstable_dimension"] == 1)
+        .count();
+    let second = found
+        .iter()
+        .filter_map(|x| x["multipliers"][1]["re"].as_f64().map(f64::abs))
+        .fold(0.0f64, f64::max);
+    format!(
+        "Not in the paper, which counts the periodic orbits of the subshift (table 2) without computing them. Ours: the orbits of the flow found per itinerary of A, {}; {one_unstable} of the {} found orbits have exactly one multiplier outside the unit circle, and the second multiplier is at most {second:.1e} in modulus (the return map is one-dimensional to that accuracy). The orbits' points are drawn on the return map of figure 14; the full list with periods, multipliers and residuals is in orbits.csv.",
+        counts.join(", "),
+        found.len()
+    )
 }

@@ -501,18 +501,19 @@ fn write_orbits(s: &mut String, o: &super::orbits::Orbits) -> std::fmt::Result {
         extra.len()
     )?;
     if let Some((res, triv, lo, hi)) = r.worst() {
-        let closure = r
-            .orbits
-            .iter()
-            .filter_map(|x| x.closure)
-            .fold(0.0f64, f64::max);
+        let max_of = |f: &dyn Fn(&hunting_analysis::orbits::PeriodicOrbit) -> Option<f64>| {
+            r.orbits.iter().filter_map(f).fold(0.0f64, f64::max)
+        };
+        let closure = max_of(&|x| x.closure);
+        let second = max_of(&|x| x.multipliers.get(1).map(|m| m.abs()));
         writeln!(
             s,
             "\nAccuracy of the found orbits: scaled residual <= {res:.1e}, |trivial multiplier - 1| \
              <= {triv:.1e}, closure over one whole period with DOP853 <= {closure:.1e} (an \
              unstable orbit amplifies the segment residuals by its multipliers). Leading \
-             multiplier moduli {lo:.3} to {hi:.3e}; the other two are of order 1e-13: the flow \
-             contracts so strongly across the attractor that the return map is one-dimensional."
+             multiplier moduli {lo:.3} to {hi:.3e}; the other two are at most {second:.1e} in \
+             modulus: the flow contracts so strongly across the attractor that the return map is \
+             one-dimensional to that accuracy."
         )?;
     }
     let found: Vec<_> = r.orbits.iter().filter(|x| x.found).collect();
