@@ -47,7 +47,22 @@ enum Command {
     ReturnMap(cmd::return_map::Args),
 }
 
+/// Restores the default action of SIGPIPE, which the Rust runtime ignores: without it a
+/// reader that closes the pipe early (`hunting symbolic | head`) turns the next print into a
+/// panic; with it the program ends quietly, as other command-line tools do.
+#[cfg(unix)]
+#[allow(unsafe_code)]
+fn default_sigpipe() {
+    // SAFETY: called first in `main`, before any other thread exists; SIG_DFL is a valid
+    // disposition for SIGPIPE and no handler of ours is replaced.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Reproduce(a) => cmd::reproduce::run(a),

@@ -121,3 +121,25 @@ fn symbolic_prints_table_2() {
     fails_with(&["symbolic", "--matrix", "02,11"], "0");
     fails_with(&["symbolic", "--matrix", "00,11"], "row");
 }
+
+/// A reader that closes the pipe early (`hunting symbolic --up-to 300 | head -2`) ends the
+/// program quietly (SIGPIPE), without a panic message.
+#[cfg(unix)]
+#[test]
+fn closed_pipe_ends_quietly() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hunting"))
+        .args(["symbolic", "--up-to", "300"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end is dropped here; the rest of the output goes to a closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.trim().is_empty(), "{err}");
+}
