@@ -170,6 +170,14 @@ where
     Ok(d / size.max(f64::MIN_POSITIVE))
 }
 
+/// The real part of the multiplier of largest modulus.
+fn dominant(m: &[Multiplier]) -> f64 {
+    m.iter()
+        .copied()
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .map_or(f64::NAN, |m| m.re)
+}
+
 /// Classifies the located zeros of a branch. `symmetric` says whether the branch was
 /// computed in the symmetric formulation; `sym_defect(orbit, p)` measures the symmetry of a
 /// general orbit (`None` when the model has no symmetry).
@@ -318,6 +326,32 @@ pub fn classify(
         }
         if !sp.converged {
             detail.push_str("; location did not converge to the tolerance");
+            // A test function that changes sign without passing through zero: the
+            // multipliers jumped (the Jacobian of the flow of a nonsmooth field is
+            // discontinuous where a contact appears or disappears), which is not a smooth
+            // crossing of +-1.
+            let target = match sp.test {
+                TestKind::Problem(1) => Some(-1.0),
+                TestKind::Problem(0) | TestKind::Turning => Some(1.0),
+                _ => None,
+            };
+            if let (Some(t), Some(m)) = (target, crossed)
+                && m.dist(t, 0.0) > 0.05
+                && sp.after >= 1
+            {
+                let before = &branch.points[sp.after - 1];
+                let after = &branch.points[sp.after];
+                detail.push_str(&format!(
+                    "; no multiplier near {t:+} at the located point (nearest {:.3}): the multipliers jump inside the bracket, not a smooth crossing (contacts per period {:?} -> {:?}, dominant multiplier {:.3} -> {:.3} between the branch points at {:.6} and {:.6})",
+                    m.re,
+                    before.info.profile.crossings,
+                    after.info.profile.crossings,
+                    dominant(&before.info.multipliers),
+                    dominant(&after.info.multipliers),
+                    before.p,
+                    after.p
+                ));
+            }
         }
         if kind == Kind::BranchPoint && symmetric {
             kind = Kind::BranchPoint;

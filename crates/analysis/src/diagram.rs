@@ -14,11 +14,8 @@ use hunting_ode::System;
 use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
-use crate::bifurcation::{
-    BranchStart, Kind, SYMMETRIC_DEFECT, SpecialPoint, classify, hopf_start, switch_branch,
-    symmetry_defect,
-};
-use crate::continuation::{Branch, Continuation, Point, Settings, Stop, TestKind, Verdict};
+use crate::bifurcation::{BranchStart, Kind, SpecialPoint, hopf_start};
+use crate::continuation::{Continuation, Point, Settings, Stop};
 use crate::equilibrium::HopfPoint;
 use crate::floquet::Multiplier;
 use crate::periodic::{Integration, OrbitInfo, PeriodicProblem, Profile, profile};
@@ -174,16 +171,170 @@ fn stop_text(s: &Stop) -> String {
     }
 }
 
-struct Job<S, const N: usize, const D: usize> {
-    start: BranchStart<S, N, D>,
-    origin: String,
-    parent: Option<usize>,
-    depth: usize,
-    switch: Option<(Kind, f64, f64)>,
+/// How [`auto_diagram`] seeds the branches that are not connected to its starts.
+///
+/// Two stages, both by simulation from given initial states (an attractor is periodic when
+/// 40 successive maxima repeat to `1e-6`, [`find_periodic_orbit`]; each periodic one is
+/// converged by Newton at the diagram's tolerances before it is used):
+/// 1. a coarse grid `speeds` (isolas, coexisting attractors);
+/// 2. the gaps of the stable coverage: once the branches connected to the starts are
+///    computed, the parameter intervals where none of their orbits is stable
+///    ([`stable_gaps`]) are searched at spacing `gap_spacing`, at most `gap_samples` searches
+///    per gap ([`gap_samples`]). At such a speed the attractor is not on a computed branch:
+///    it is chaotic, or it lies on a branch not reached yet (a periodic window inside chaos,
+///    born at a fold or at a grazing, that no multiplier crossing on the computed branches
+///    leads to).
+///
+/// The seeds of both stages are taken in the order of their speeds; one whose orbit lies on
+/// a computed branch is not followed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Seeding<const N: usize> {
+    /// The parameter varied.
+    pub parameter: String,
+    /// The coarse grid.
+    pub speeds: Vec<f64>,
+    /// Initial states, tried in turn at a coarse speed until one leads to a periodic
+    /// attractor (only the first at a gap speed).
+    pub x_inits: Vec<[f64; N]>,
+    /// Transient before the maxima are recorded (time units).
+    pub transient: f64,
+    /// Relative tolerance of the searches (the Newton convergence of what they find uses the
+    /// diagram's integration tolerance).
+    pub search_rtol: f64,
+    /// Spacing of the searches in the gaps of the stable coverage (0: no gap stage).
+    pub gap_spacing: f64,
+    /// Largest number of searches per gap (a wider gap is searched more coarsely).
+    pub gap_samples: usize,
+}
+
+impl<const N: usize> Seeding<N> {
+    /// The defaults of `hunting follow --auto` for a parameter: no coarse grid yet, 300 time
+    /// units of transient, searches at `rtol = 1e-8`, gaps searched at spacing 0.02 with at
+    /// most 32 searches each.
+    pub fn new(parameter: &str, x_inits: Vec<[f64; N]>) -> Self {
+        Self {
+            parameter: parameter.into(),
+            speeds: vec![],
+            x_inits,
+            transient: 300.0,
+            search_rtol: 1e-8,
+            gap_spacing: 0.02,
+            gap_samples: 32,
+        }
+    }
+}
+
+/// The intervals of `[lo, hi]` where no orbit of `branches` is stable: the complement of the
+/// union of the spans between successive stable points of each branch (a lone stable point
+/// counts as a span of zero width). Sorted, disjoint, each of positive width.
+pub fn stable_gaps(branches: &[BranchRecord], lo: f64, hi: f64) -> Vec<(f64, f64)> {
+    let mut spans: Vec<(f64, f64)> = Vec::new();
+    for b in branches {
+        let pts = &b.points;
+        for (i, p) in pts.iter().enumerate() {
+            if !p.stable {
+                continue;
+            }
+            spans.push((p.speed, p.speed));
+            if let Some(q) = pts.get(i + 1).filter(|q| q.stable) {
+                spans.push((p.speed.min(q.speed), p.speed.max(q.speed)));
+            }
+        }
+    }
+    spans.retain(|s| s.0.is_finite() && s.1.is_finite());
+    spans.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut gaps = Vec::new();
+    let mut at = lo;
+    for (a, b) in spans {
+        if a > at && a > lo {
+            let end = a.min(hi);
+            if end > at {
+                gaps.push((at, end));
+            }
+        }
+        at = at.max(b);
+        if at >= hi {
+            break;
+        }
+    }
+    if at < hi {
+        gaps.push((at, hi));
+    }
+    gaps
+}
+
+/// The search speeds inside a gap `(a, b)`: evenly spaced, strictly inside, at spacing
+/// `spacing` or, where that would need more than `max` speeds, `max` speeds at spacing
+/// `(b - a) / (max + 1)`. None in a gap narrower than `spacing`.
+pub fn gap_samples(a: f64, b: f64, spacing: f64, max: usize) -> Vec<f64> {
+    let w = b - a;
+    if !(w > spacing && spacing > 0.0) || max == 0 {
+        return vec![];
+    }
+    let n = ((w / spacing).ceil() as usize).clamp(2, max + 1);
+    (1..n).map(|i| a + w * i as f64 / n as f64).collect()
+}
+
+/// The first branch of a diagram started at a Hopf point: its start and the Hopf special
+/// point.
+#[allow(clippy::type_complexity)]
+fn hopf_branch<S, const N: usize, const D: usize>(
+    sys: &S,
+    x_e: &[f64; N],
+    h: &HopfPoint,
+    symmetry: Option<[[f64; N]; N]>,
+    config: &DiagramConfig,
+) -> Result<(SpecialPoint, BranchStart<S, N, D>), AnalysisError>
+where
+    S: System<N> + Parametric + Clone,
+{
+    let (start, supercritical) = hopf_start::<S, N, D>(
+        sys,
+        x_e,
+        h,
+        config.hopf_amplitude,
+        config.amp,
+        config.segments,
+        symmetry,
+        config.integration,
+        config.continuation,
+    )?;
+    let sp = SpecialPoint {
+        kind: Kind::Hopf,
+        speed: h.value,
+        bracket: h.bracket,
+        converged: true,
+        period: h.period,
+        max: 0.0,
+        min: 0.0,
+        multiplier: None,
+        map_multiplier: None,
+        branch: 0,
+        supercritical: Some(supercritical),
+        detail: format!(
+            "omega = {:.9} rad/s; first orbit (amplitude {:.1e}) at {} = {:.9}, {}, period {:.9} s",
+            h.omega,
+            config.hopf_amplitude,
+            h.parameter,
+            start.first.p,
+            if start.first.info.stable {
+                "stable"
+            } else {
+                "unstable"
+            },
+            start.first.info.period
+        ),
+        x0: x_e.to_vec(),
+        u: vec![],
+    };
+    Ok((sp, start))
 }
 
 /// Builds a diagram. `hopf`: start at this Hopf point of the equilibrium `x_e`; `seeds`:
-/// further branch starts (e.g. from [`seed_from_orbit`]), each followed in both directions.
+/// further branch starts (e.g. from [`seed_from_orbit`]), each followed in both directions
+/// once the branches connected to the Hopf point are done, and only when its orbit is not on
+/// a computed branch. Independent branches run in parallel on the threads of the current
+/// rayon pool; the result does not depend on their number (see [`auto_diagram`]).
 pub fn diagram<S, const N: usize, const D: usize>(
     sys: &S,
     x_e: &[f64; N],
@@ -193,427 +344,63 @@ pub fn diagram<S, const N: usize, const D: usize>(
     config: &DiagramConfig,
 ) -> Result<Diagram, AnalysisError>
 where
-    S: System<N> + Parametric + Clone,
+    S: System<N> + Parametric + Clone + Send + Sync,
+{
+    auto_diagram(sys, x_e, hopf, symmetry, seeds, None, config).map(|r| r.0)
+}
+
+/// The whole diagram, unattended: the branch from the Hopf point (if given), every branch
+/// switched onto at its pitchforks and period doublings up to `config.depth` and the orbits
+/// the branches end on; then the given `seeds`; then, with `seeding`, the seeds from the
+/// coarse grid and from the gaps of the stable coverage ([`Seeding`]). Returns the diagram
+/// and a note per search of the seeding.
+///
+/// The decisions (which branch is followed, in which order, what is skipped as already
+/// known) are those of the sequential algorithm, taken on completed results in a fixed
+/// order; the work (following a branch, switching, a search) runs on as many threads as the
+/// current rayon pool has, started as soon as it is known or likely to be needed (a seed that
+/// no computed branch holds is followed ahead of its turn, and dropped if a branch computed
+/// before it in the sequential order turns out to hold it). The diagram is therefore the same
+/// for any number of threads, apart from the measured wall times.
+pub fn auto_diagram<S, const N: usize, const D: usize>(
+    sys: &S,
+    x_e: &[f64; N],
+    hopf: Option<&HopfPoint>,
+    symmetry: Option<[[f64; N]; N]>,
+    seeds: Vec<BranchStart<S, N, D>>,
+    seeding: Option<&Seeding<N>>,
+    config: &DiagramConfig,
+) -> Result<(Diagram, Vec<String>), AnalysisError>
+where
+    S: System<N> + Parametric + Clone + Send + Sync,
 {
     config.continuation.validate()?;
-    let mut out = Diagram {
-        hopf: hopf.cloned(),
-        branches: vec![],
-        special: vec![],
-        errors: vec![],
+    if let Some(s) = seeding
+        && !(s.transient >= 0.0
+            && s.transient.is_finite()
+            && s.search_rtol > 0.0
+            && s.gap_spacing >= 0.0
+            && !s.x_inits.is_empty())
+    {
+        return Err(AnalysisError::InvalidInput(format!(
+            "seeding: transient {} must be >= 0, search rtol {} > 0, gap spacing {} >= 0, and at least one initial state (got {})",
+            s.transient,
+            s.search_rtol,
+            s.gap_spacing,
+            s.x_inits.len()
+        )));
+    }
+    let first = match hopf {
+        Some(h) => {
+            let (sp, start) = hopf_branch::<S, N, D>(sys, x_e, h, symmetry, config)?;
+            Some((h, sp, start))
+        }
+        None => None,
     };
-    let mut queue: Vec<Job<S, N, D>> = Vec::new();
-    if let Some(h) = hopf {
-        let (start, supercritical) = hopf_start::<S, N, D>(
-            sys,
-            x_e,
-            h,
-            config.hopf_amplitude,
-            config.amp,
-            config.segments,
-            symmetry,
-            config.integration,
-            config.continuation,
-        )?;
-        out.special.push(SpecialPoint {
-            kind: Kind::Hopf,
-            speed: h.value,
-            bracket: h.bracket,
-            converged: true,
-            period: h.period,
-            max: 0.0,
-            min: 0.0,
-            multiplier: None,
-            map_multiplier: None,
-            branch: 0,
-            supercritical: Some(supercritical),
-            detail: format!(
-                "omega = {:.9} rad/s; first orbit (amplitude {:.1e}) at {} = {:.9}, {}, period {:.9} s",
-                h.omega,
-                config.hopf_amplitude,
-                h.parameter,
-                start.first.p,
-                if start.first.info.stable { "stable" } else { "unstable" },
-                start.first.info.period
-            ),
-            x0: x_e.to_vec(),
-            u: vec![],
-        });
-        queue.push(Job {
-            start,
-            origin: "hopf".into(),
-            parent: None,
-            depth: 0,
-            switch: None,
-        });
-    }
-    // Seeds are followed once the branches connected to the Hopf point are done, and only
-    // when their orbit is not on a computed branch.
-    let mut seeds: std::collections::VecDeque<BranchStart<S, N, D>> = seeds.into();
-    let mut switched: Vec<(Kind, f64, f64)> = Vec::new();
-    let mut qi = 0;
-    let mut branch_specials: Vec<Vec<SpecialPoint>> = Vec::new();
-    loop {
-        if out.branches.len() >= config.max_branches {
-            break;
-        }
-        if qi >= queue.len() {
-            let Some(seed) = seeds.pop_front() else {
-                break;
-            };
-            let f = &seed.first;
-            if let Some(id) = on_known_branch(&out.branches, f.p, &f.info) {
-                out.errors.push(format!(
-                    "seed at {:.4} (period {:.4} s) not followed: it lies on branch {id}",
-                    f.p, f.info.period
-                ));
-                continue;
-            }
-            let mut back = seed.first.clone();
-            back.tangent.iter_mut().for_each(|v| *v = -*v);
-            let back_start = BranchStart {
-                engine: Continuation::new(seed.engine.problem.clone(), seed.engine.settings),
-                first: back,
-            };
-            // Seed branches are followed (and continued where they end on another family)
-            // but not switched from: their bifurcations are located, not followed.
-            let origin = format!("seed at {:.4}", seed.first.p);
-            queue.push(Job {
-                start: seed,
-                origin: origin.clone(),
-                parent: None,
-                depth: config.depth,
-                switch: None,
-            });
-            queue.push(Job {
-                start: back_start,
-                origin: format!("{origin} (backwards)"),
-                parent: None,
-                depth: config.depth,
-                switch: None,
-            });
-        }
-        let job = &mut queue[qi];
-        qi += 1;
-        if job.origin.ends_with("(backwards)")
-            && job.switch.is_none()
-            && job.parent.is_none()
-            && out.branches.last().is_some_and(|b| b.stop == "closed loop")
-        {
-            continue; // the forward pass of this seed closed on itself
-        }
-        // A switch whose point another branch already passed through is not followed again.
-        if let Some((kind, p, t)) = job.switch {
-            let seen = out.branches.iter().zip(&branch_specials).any(|(b, sps)| {
-                !b.symmetric
-                    && sps.iter().any(|s| {
-                        matches!(
-                            s.kind,
-                            Kind::Fold | Kind::BranchPoint | Kind::SymmetryBreaking
-                        ) && (s.speed - p).abs() < 1e-3
-                            && (s.period - t).abs() < 1e-3 * t
-                    })
-            });
-            if seen {
-                out.errors.push(format!(
-                    "not followed: the {} point {p:.6} was already reached by a computed branch",
-                    kind.name()
-                ));
-                continue;
-            }
-        }
-        let t0 = std::time::Instant::now();
-        let first = job.start.first.clone();
-        let param_name = job.start.engine.problem.parameter().to_string();
-        let symmetric = job.start.engine.problem.is_symmetric();
-        let sym_mat = symmetry;
-        let integ = job.start.engine.problem.integration;
-        let model = job.start.engine.problem.system().clone();
-        // Symmetry and multiple-cover measures from the profile of each orbit (its states a
-        // half and a third of the period on), no extra integration.
-        let defect = |info: &OrbitInfo, _p: f64| -> Option<f64> {
-            let s = sym_mat?;
-            Some(info.profile.symmetry_defect(&s, &info.x0)).filter(|d| d.is_finite())
-        };
-        let cover_defect = |info: &OrbitInfo| -> Option<(f64, usize)> {
-            let (d, k) = info.profile.cover_defect(&info.x0);
-            d.is_finite().then_some((d, k))
-        };
-        // A general branch ends where it reaches a symmetric orbit (its pitchfork): beyond it
-        // the continuation would retrace the symmetric branch or the mirror image.
-        let mut on_symmetric = 0usize;
-        let mut halved = 0usize;
-        let mut covered: Option<usize> = None;
-        let mut last_defect: Option<f64> = None;
-        let collapse = 0.5 * config.hopf_amplitude;
-        let branch: Branch<OrbitInfo> = job.start.engine.follow_with(first, |pt, found| {
-            let size = pt
-                .info
-                .profile
-                .max
-                .iter()
-                .chain(&pt.info.profile.min)
-                .fold(0.0f64, |m, v| m.max(v.abs()));
-            if size < collapse {
-                return Verdict::Stop(format!(
-                    "the orbit shrank onto the equilibrium (size {size:.2e}) at {:.6}",
-                    pt.p
-                ));
-            }
-            // An orbit that closes after a half or a third of its period is a shorter one
-            // covered several times (a doubled branch that has run back onto its parent, or a
-            // long symmetric orbit that has become the primary one traversed three times).
-            match cover_defect(&pt.info) {
-                Some((d, k)) if d < 1e-3 => {
-                    halved += 1;
-                    covered = Some(k);
-                    if halved >= 2 {
-                        return Verdict::Stop(format!(
-                            "ran onto an orbit covered {k} times at {:.6}",
-                            pt.p
-                        ));
-                    }
-                }
-                _ => halved = 0,
-            }
-            if symmetric {
-                return Verdict::Accept;
-            }
-            if sym_mat.is_none() {
-                return Verdict::Accept;
-            }
-            // Where a general branch reaches a symmetric orbit (a pitchfork, located as a
-            // multiplier through +1 there), it ends: beyond it the continuation would retrace
-            // the symmetric branch or the mirror image.
-            for sp in found {
-                if matches!(sp.test, TestKind::Problem(0) | TestKind::Turning)
-                    && sp.converged
-                    && let Some(d) = defect(&sp.point.info, sp.point.p)
-                    && d < SYMMETRIC_DEFECT
-                {
-                    return Verdict::Stop(format!(
-                        "reached the symmetric branch at the pitchfork {:.6}",
-                        sp.point.p
-                    ));
-                }
-            }
-            let d = defect(&pt.info, pt.p);
-            // A sudden drop of the asymmetry is a jump onto the symmetric branch: refine.
-            if let (Some(d), Some(prev)) = (d, last_defect)
-                && d < 0.1 * prev
-                && d < SYMMETRIC_DEFECT
-            {
-                return Verdict::Reject(format!(
-                    "the step jumped onto symmetric orbits (defect {prev:.1e} -> {d:.1e})"
-                ));
-            }
-            match d {
-                Some(d) if d < 0.1 * SYMMETRIC_DEFECT => on_symmetric += 1,
-                _ => on_symmetric = 0,
-            }
-            last_defect = d;
-            if on_symmetric >= 2 {
-                return Verdict::Stop(format!("ran onto symmetric orbits at {:.6}", pt.p));
-            }
-            Verdict::Accept
-        });
-        let id = out.branches.len();
-        let mut specials = classify(&branch, symmetric, defect);
-        for sp in &mut specials {
-            sp.branch = id;
-        }
-        out.branches.push(BranchRecord {
-            id,
-            symmetric,
-            origin: job.origin.clone(),
-            parent: job.parent,
-            points: branch.points.iter().map(PointRecord::of).collect(),
-            stop: stop_text(&branch.stop),
-            failures: branch.failures,
-            wall_s: t0.elapsed().as_secs_f64(),
-        });
-        let depth = job.depth;
-        if depth < config.depth {
-            for sp in &specials {
-                let can = matches!(
-                    (sp.kind, symmetric),
-                    (Kind::SymmetryBreaking, true) | (Kind::PeriodDoubling, false)
-                );
-                if !can || !sp.converged {
-                    continue;
-                }
-                let dup = switched.iter().any(|&(k, p, t)| {
-                    k == sp.kind && (p - sp.speed).abs() < 1e-4 && (t - sp.period).abs() < 1e-4 * t
-                });
-                if dup {
-                    continue;
-                }
-                switched.push((sp.kind, sp.speed, sp.period));
-                // Smaller perturbations until the first orbit converges; the first steps are
-                // short against the perturbation, so that the corrector cannot fall back onto
-                // the parent branch.
-                let mut result = Err(AnalysisError::InvalidInput("no perturbation tried".into()));
-                for f in [1.0, 3.0, 1.0 / 3.0, 1.0 / 9.0] {
-                    let eps = config.switch_eps * f;
-                    let mut settings = config.continuation;
-                    settings.ds = (0.25 * eps).clamp(settings.ds_min, settings.ds);
-                    result =
-                        switch_branch(&mut queue[qi - 1].start.engine.problem, sp, eps, settings);
-                    if result.is_ok() {
-                        break;
-                    }
-                }
-                match result {
-                    Ok(start) => {
-                        let towards = (sp.kind == Kind::SymmetryBreaking).then(|| {
-                            (
-                                Continuation::new(
-                                    start.engine.problem.clone(),
-                                    start.engine.settings,
-                                ),
-                                start.first.clone(),
-                            )
-                        });
-                        queue.push(Job {
-                            start,
-                            origin: format!("{} at {:.6} on branch {id}", sp.kind.name(), sp.speed),
-                            parent: Some(id),
-                            depth: depth + 1,
-                            switch: Some((sp.kind, sp.speed, sp.period)),
-                        });
-                        // After a pitchfork also the short arm back towards it, which may hold
-                        // bifurcations between the pitchfork and the first point.
-                        if let Some((engine, mut back)) = towards {
-                            back.tangent.iter_mut().for_each(|v| *v = -*v);
-                            queue.push(Job {
-                                start: BranchStart {
-                                    engine,
-                                    first: back,
-                                },
-                                origin: format!(
-                                    "{} at {:.6} on branch {id} (towards it)",
-                                    sp.kind.name(),
-                                    sp.speed
-                                ),
-                                parent: Some(id),
-                                depth: depth + 1,
-                                switch: None,
-                            });
-                        }
-                    }
-                    Err(e) => out.errors.push(format!(
-                        "switching at the {} point {:.6} of branch {id}: {}",
-                        sp.kind.name(),
-                        sp.speed,
-                        crate::continuation::error_text(&e)
-                    )),
-                }
-            }
-        }
-        // A branch that ran onto a shorter orbit covered k times (a doubled branch back at its
-        // period doubling): follow that shorter orbit too, if no branch has.
-        if let (Some(k), Stop::Caller(_)) = (covered, &branch.stop)
-            && let Some(last) = branch.points.last()
-        {
-            let (p, t) = (last.p, last.info.period / k as f64);
-            let mut x = [0.0; N];
-            x.copy_from_slice(&last.info.x0);
-            let mut shorter = last.info.clone();
-            shorter.period = t;
-            let known = on_known_branch(&out.branches, p, &shorter).is_some()
-                || queue[qi..].iter().any(|j| {
-                    let f = &j.start.first;
-                    (f.p - p).abs() < 2e-2 && (f.info.period - t).abs() < 1e-3 * t
-                });
-            if !known {
-                let sym = symmetry.filter(|s| {
-                    let size = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    let mut m = model.clone();
-                    m.set(&param_name, p).is_ok()
-                        && symmetry_defect(&m, s, &x, t, &integ, size).is_ok_and(|d| d < 1e-6)
-                });
-                match seed_from_orbit::<S, N, D>(sys, &param_name, p, &x, t, sym, config) {
-                    Ok(start) => {
-                        let mut back = start.first.clone();
-                        back.tangent.iter_mut().for_each(|v| *v = -*v);
-                        let back_start = BranchStart {
-                            engine: Continuation::new(
-                                start.engine.problem.clone(),
-                                start.engine.settings,
-                            ),
-                            first: back,
-                        };
-                        for (st, dir) in [(start, ""), (back_start, " (backwards)")] {
-                            queue.push(Job {
-                                start: st,
-                                origin: format!(
-                                    "orbit of period {t:.5} s at {p:.6} ending branch {id}{dir}"
-                                ),
-                                parent: Some(id),
-                                depth,
-                                switch: None,
-                            });
-                        }
-                    }
-                    Err(e) => out.errors.push(format!(
-                        "the orbit of period {t:.5} s at {p:.6} ending branch {id} did not converge: {}",
-                        crate::continuation::error_text(&e)
-                    )),
-                }
-            }
-        }
-        // A general branch that ended on a symmetric orbit no symmetric branch has passed:
-        // follow that symmetric orbit too (both ways), in the symmetric formulation.
-        if !symmetric
-            && let (Some(s), Stop::Caller(_)) = (symmetry, &branch.stop)
-            && let Some(last) = branch.points.last()
-        {
-            let (p, t) = (last.p, last.info.period);
-            let known = on_known_branch(&out.branches, p, &last.info)
-                .is_some_and(|b| out.branches[b].symmetric)
-                || queue[qi..].iter().any(|j| {
-                    let f = &j.start.first;
-                    j.start.engine.problem.is_symmetric()
-                        && (f.p - p).abs() < 2e-2
-                        && (f.info.period - t).abs() < 1e-3 * t
-                });
-            let mut x = [0.0; N];
-            x.copy_from_slice(&last.info.x0);
-            if !known {
-                match seed_from_orbit::<S, N, D>(sys, &param_name, p, &x, t, Some(s), config) {
-                    Ok(start) => {
-                        let mut back = start.first.clone();
-                        back.tangent.iter_mut().for_each(|v| *v = -*v);
-                        let back_start = BranchStart {
-                            engine: Continuation::new(
-                                start.engine.problem.clone(),
-                                start.engine.settings,
-                            ),
-                            first: back,
-                        };
-                        for (st, dir) in [(start, ""), (back_start, " (backwards)")] {
-                            queue.push(Job {
-                                start: st,
-                                origin: format!(
-                                    "symmetric orbit at {p:.6} ending branch {id}{dir}"
-                                ),
-                                parent: Some(id),
-                                depth,
-                                switch: None,
-                            });
-                        }
-                    }
-                    Err(e) => out.errors.push(format!(
-                        "the symmetric orbit at {p:.6} ending branch {id} did not converge: {}",
-                        crate::continuation::error_text(&e)
-                    )),
-                }
-            }
-        }
-        branch_specials.push(specials.clone());
-        out.special.extend(specials);
-    }
-    Ok(out)
+    let threads = rayon::current_num_threads();
+    Ok(driver::run(
+        sys, first, symmetry, seeds, seeding, config, threads,
+    ))
 }
 
 /// The branch among `branches` on which the orbit `info` at `p` lies (or its image under the
@@ -713,6 +500,8 @@ where
     Ok(BranchStart { engine, first })
 }
 
+mod driver;
+mod pool;
 #[cfg(test)]
 mod tests;
 

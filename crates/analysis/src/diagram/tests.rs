@@ -378,3 +378,157 @@ fn bad_input_gives_clear_errors() {
     assert!(matches!(e, AnalysisError::Newton(_)), "{e}");
     assert!(t0.elapsed().as_secs_f64() < 10.0);
 }
+
+fn point(speed: f64, stable: bool) -> PointRecord {
+    PointRecord {
+        speed,
+        period: 1.0,
+        max: 1.0,
+        min: -1.0,
+        maxima: vec![],
+        stable,
+        unstable_dimension: usize::from(!stable),
+        multipliers: vec![],
+        trivial_error: 0.0,
+        residual: 0.0,
+        schur_defect: 0.0,
+        iterations: 1,
+        crossings: vec![],
+        x0: vec![],
+    }
+}
+
+fn record(id: usize, pts: &[(f64, bool)]) -> BranchRecord {
+    BranchRecord {
+        id,
+        symmetric: false,
+        origin: String::new(),
+        parent: None,
+        points: pts.iter().map(|&(v, s)| point(v, s)).collect(),
+        stop: String::new(),
+        failures: 0,
+        wall_s: 0.0,
+    }
+}
+
+#[test]
+fn stable_gaps_are_the_complement_of_the_stable_spans() {
+    // Branch 0 stable on [1, 2] and [3, 3.5] (then unstable, turning back); branch 1 stable
+    // on [2.5, 2.8] and at the lone point 4.2.
+    let b0 = record(
+        0,
+        &[
+            (1.0, true),
+            (1.5, true),
+            (2.0, true),
+            (2.2, false),
+            (3.0, true),
+            (3.5, true),
+            (3.2, false),
+            (1.2, false),
+        ],
+    );
+    let b1 = record(1, &[(2.5, true), (2.8, true), (3.9, false), (4.2, true)]);
+    let g = stable_gaps(&[b0.clone(), b1], 1.0, 5.0);
+    assert_eq!(g, vec![(2.0, 2.5), (2.8, 3.0), (3.5, 4.2), (4.2, 5.0)]);
+    // A range that starts inside a stable span, and one with no stable orbit at all.
+    assert_eq!(stable_gaps(&[b0], 1.7, 2.1), vec![(2.0, 2.1)]);
+    assert_eq!(stable_gaps(&[], 1.0, 2.0), vec![(1.0, 2.0)]);
+}
+
+#[test]
+fn gap_samples_hit_every_window_wider_than_their_spacing() {
+    assert!(gap_samples(1.0, 1.01, 0.02, 32).is_empty());
+    assert_eq!(gap_samples(1.0, 1.03, 0.02, 32).len(), 1);
+    for (a, b, h, max) in [
+        (10.0, 10.3, 0.02, 32),
+        (13.8, 14.8, 0.02, 32),
+        (35.0, 50.0, 0.02, 32),
+        (1.0, 1.05, 0.02, 32),
+        (0.0, 7.0, 0.5, 4),
+    ] {
+        let v = gap_samples(a, b, h, max);
+        assert!(!v.is_empty() && v.len() <= max);
+        assert!(v.iter().all(|x| *x > a && *x < b));
+        assert!(v.windows(2).all(|w| w[1] > w[0]));
+        // The spacing: h, or the gap over max + 1 where that is wider; every window of that
+        // width inside the gap holds a search speed.
+        let step = (b - a) / (v.len() + 1) as f64;
+        assert!(step <= h.max((b - a) / (max + 1) as f64) * (1.0 + 1e-12));
+        let mut lo = a;
+        while lo + step * 1.001 < b {
+            let hi = lo + step * 1.001;
+            assert!(
+                v.iter().any(|x| *x >= lo && *x <= hi),
+                "window {lo}..{hi} of gap {a}..{b} missed: {v:?}"
+            );
+            lo += 0.37 * step;
+        }
+    }
+}
+
+/// The diagram from the Hopf point to 10.7 m/s (depth 1: the asymmetric pair born at the
+/// pitchfork of 10.597) leaves the speeds 10.056-10.34 without a stable computed orbit; the
+/// searches in that gap must find a periodic attractor there that no computed branch holds
+/// and follow it as a seed (no coarse grid is given, so nothing else can). The result must
+/// not depend on the number of threads.
+#[test]
+fn gap_seeding_finds_an_attractor_off_the_computed_branches_the_same_on_1_and_2_threads() {
+    let w = wheelset();
+    let h = locate_hopf(&w, &[0.0; 4], "V", 5.0, 20.0, 1e-10).unwrap();
+    let mut c = config(10.0, 10.7, 1);
+    // The Hopf branch, the two arms at 10.597 and one seed followed both ways.
+    c.max_branches = 5;
+    let seeding = Seeding {
+        gap_spacing: 0.02,
+        ..Seeding::new("V", vec![[0.005, 0.0, 0.0, 0.0]])
+    };
+    let run = |threads: usize| {
+        crate::sweep::on_threads(threads, || {
+            auto_diagram::<_, 4, 20>(
+                &w,
+                &[0.0; 4],
+                Some(&h),
+                Some(s_matrix(&w)),
+                vec![],
+                Some(&seeding),
+                &c,
+            )
+        })
+        .unwrap()
+        .0
+        .unwrap()
+    };
+    let (mut d1, n1) = run(1);
+    let (mut d2, n2) = run(2);
+    assert_eq!(n1, n2);
+    for d in [&mut d1, &mut d2] {
+        d.branches.iter_mut().for_each(|b| b.wall_s = 0.0);
+    }
+    assert_eq!(d1, d2, "the diagram depends on the number of threads");
+    let gap_notes: Vec<&String> = n1.iter().filter(|n| n.contains("gap")).collect();
+    assert!(!gap_notes.is_empty(), "{n1:?}");
+    let seeded: Vec<&BranchRecord> = d1
+        .branches
+        .iter()
+        .filter(|b| b.origin.starts_with("seed at"))
+        .collect();
+    assert!(
+        !seeded.is_empty(),
+        "no seed followed: {n1:?} {:?}",
+        d1.errors
+    );
+    for b in &seeded {
+        let v = b.points[0].speed;
+        assert!(v > 10.056 && v < 10.34, "seed at {v}");
+        // Not an orbit of the branches connected to the Hopf point.
+        let f = &b.points[0];
+        let info_like = d1.branches[..3].iter().any(|o| {
+            o.points.windows(2).any(|q| {
+                let (lo, hi) = (q[0].speed.min(q[1].speed), q[0].speed.max(q[1].speed));
+                v >= lo && v <= hi && (q[0].period - f.period).abs() < 1e-2 * f.period
+            })
+        });
+        assert!(!info_like, "the seed at {v} lies on a computed branch");
+    }
+}

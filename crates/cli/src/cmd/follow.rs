@@ -19,8 +19,8 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use hunting_analysis::bifurcation::{Kind, SpecialPoint};
 use hunting_analysis::diagram::{
-    BranchRecord, Diagram, DiagramConfig, diagram, find_periodic_orbit, seed_from_orbit,
-    seeds_from_sweep,
+    BranchRecord, Diagram, DiagramConfig, Seeding, auto_diagram, diagram, find_periodic_orbit,
+    seed_from_orbit,
 };
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
@@ -137,12 +137,27 @@ pub struct Args {
     /// Speeds of the seed attractors (with --auto): A:B:STEP or a list; `none` for none.
     #[arg(long, value_parser = parse_list, default_value = "10.5:49.5:1")]
     seeds: Speeds,
-    /// Extra seed speeds added to --seeds (e.g. inside a narrow window).
+    /// Extra seed speeds added to --seeds (not needed for the paper's diagram: narrow windows
+    /// are found by the gap searches).
     #[arg(long, value_parser = parse_list, default_value = "none")]
     extra_seeds: Speeds,
     /// Transient before a seed attractor is recorded [s].
     #[arg(long, default_value_t = 300.0, value_parser = positive)]
     transient: f64,
+    /// Spacing of the attractor searches in the gaps of the stable coverage (with --auto: the
+    /// speed intervals where no branch connected to the Hopf point is stable) [m/s]; 0: none.
+    #[arg(long, default_value_t = 0.02)]
+    gap_spacing: f64,
+    /// Largest number of searches per gap (wider gaps are searched more coarsely).
+    #[arg(long, default_value_t = 32)]
+    gap_samples: usize,
+    /// Relative tolerance of the attractor searches (what they find is converged by Newton at
+    /// --rtol).
+    #[arg(long, default_value_t = 1e-8, value_parser = positive)]
+    search_rtol: f64,
+    /// Worker threads (default: all cores); the diagram does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
     /// Initial state of the simulations (--from orbit and seeds).
     #[arg(long, value_parser = parse_state, default_value = "0.005,0,0,0", allow_hyphen_values = true)]
     x0: [f64; 4],
@@ -216,8 +231,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                 .with_context(|| format!("looking for the Hopf point in {lo}..{} m/s", a.to))?;
             c.continuation.p_min = a.speed.unwrap_or(h.value - 0.5).min(h.value);
             c.continuation.p_max = a.to;
-            let mut notes = vec![];
-            let seeds = if a.auto {
+            let seeding = a.auto.then(|| {
                 let mut speeds: Vec<f64> = a
                     .seeds
                     .0
@@ -228,21 +242,24 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                     .collect();
                 speeds.sort_by(f64::total_cmp);
                 speeds.dedup();
-                let (st, n) = seeds_from_sweep::<_, 4, 20>(
-                    model,
-                    "V",
-                    &speeds,
-                    &[a.x0, [-a.x0[0], 0.0, 0.0, 0.0]],
-                    a.transient,
-                    Some(s),
-                    &c,
-                );
-                notes = n;
-                st
-            } else {
-                vec![]
-            };
-            let d = diagram::<_, 4, 20>(model, &[0.0; 4], Some(&h), Some(s), seeds, &c)?;
+                Seeding {
+                    speeds,
+                    transient: a.transient,
+                    search_rtol: a.search_rtol,
+                    gap_spacing: a.gap_spacing,
+                    gap_samples: a.gap_samples,
+                    ..Seeding::new("V", vec![a.x0, [-a.x0[0], 0.0, 0.0, 0.0]])
+                }
+            });
+            let (d, notes) = auto_diagram::<_, 4, 20>(
+                model,
+                &[0.0; 4],
+                Some(&h),
+                Some(s),
+                vec![],
+                seeding.as_ref(),
+                &c,
+            )?;
             Ok((d, notes))
         }
         From::Orbit => {
@@ -300,6 +317,16 @@ pub fn run(a: Args) -> Result<()> {
     if a.segments == 0 || a.segments > 64 {
         bail!("--segments {} must be 1 to 64", a.segments);
     }
+    if !(a.gap_spacing >= 0.0 && a.gap_spacing.is_finite()) {
+        bail!("--gap-spacing {} must be >= 0", a.gap_spacing);
+    }
+    if a.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a))?.0
+}
+
+fn run_inner(a: Args) -> Result<()> {
     let model = a.model.model(None)?;
     let params = *model.params();
     let start = Instant::now();
@@ -634,6 +661,8 @@ fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a Special
     d.special
         .iter()
         .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
+        // A sign change of a test function across a jump of the multipliers is no crossing.
+        .filter(|s| !s.detail.contains("not a smooth crossing"))
         .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
 }
 
