@@ -467,18 +467,19 @@ fn gap_samples_hit_every_window_wider_than_their_spacing() {
     }
 }
 
-/// The diagram from the Hopf point to 10.7 m/s (depth 1: the asymmetric pair born at the
-/// pitchfork of 10.597) leaves the speeds 10.056-10.34 without a stable computed orbit; the
-/// searches in that gap must find a periodic attractor there that no computed branch holds
-/// and follow it as a seed (no coarse grid is given, so nothing else can). The result must
-/// not depend on the number of threads.
+/// The diagram from the Hopf point to 15 m/s (depth 1: the asymmetric pairs born at the
+/// pitchforks of 10.597 and 13.814) leaves speeds without a stable computed orbit (10.056-10.34,
+/// 13.814-14.90); the searches in those gaps must find a periodic attractor there that no
+/// computed branch holds and follow it as a seed (no coarse grid is given, so nothing else
+/// can): the window of 14.33-14.38 is 0.05 m/s wide, the searches there 0.034 m/s apart. The
+/// result must not depend on the number of threads.
 #[test]
 fn gap_seeding_finds_an_attractor_off_the_computed_branches_the_same_on_1_and_2_threads() {
     let w = wheelset();
     let h = locate_hopf(&w, &[0.0; 4], "V", 5.0, 20.0, 1e-10).unwrap();
-    let mut c = config(10.0, 10.7, 1);
-    // The Hopf branch, the two arms at 10.597 and one seed followed both ways.
-    c.max_branches = 5;
+    let mut c = config(10.0, 15.0, 1);
+    // The Hopf branch, the four arms at 10.597 and 13.814 and two seeds followed both ways.
+    c.max_branches = 9;
     let seeding = Seeding {
         gap_spacing: 0.02,
         ..Seeding::new("V", vec![[0.005, 0.0, 0.0, 0.0]])
@@ -506,8 +507,14 @@ fn gap_seeding_finds_an_attractor_off_the_computed_branches_the_same_on_1_and_2_
         d.branches.iter_mut().for_each(|b| b.wall_s = 0.0);
     }
     assert_eq!(d1, d2, "the diagram depends on the number of threads");
-    let gap_notes: Vec<&String> = n1.iter().filter(|n| n.contains("gap")).collect();
-    assert!(!gap_notes.is_empty(), "{n1:?}");
+    let tree: Vec<BranchRecord> = d1
+        .branches
+        .iter()
+        .filter(|b| !b.origin.starts_with("seed at"))
+        .take(5)
+        .cloned()
+        .collect();
+    let gaps = stable_gaps(&tree, h.value, 15.0);
     let seeded: Vec<&BranchRecord> = d1
         .branches
         .iter()
@@ -519,16 +526,19 @@ fn gap_seeding_finds_an_attractor_off_the_computed_branches_the_same_on_1_and_2_
         d1.errors
     );
     for b in &seeded {
-        let v = b.points[0].speed;
-        assert!(v > 10.056 && v < 10.34, "seed at {v}");
-        // Not an orbit of the branches connected to the Hopf point.
         let f = &b.points[0];
-        let info_like = d1.branches[..3].iter().any(|o| {
+        let v = f.speed;
+        assert!(
+            gaps.iter().any(|&(a, z)| v > a && v < z),
+            "seed at {v} outside the gaps {gaps:?}"
+        );
+        // Not an orbit of the branches connected to the Hopf point.
+        let on_tree = tree.iter().any(|o| {
             o.points.windows(2).any(|q| {
                 let (lo, hi) = (q[0].speed.min(q[1].speed), q[0].speed.max(q[1].speed));
                 v >= lo && v <= hi && (q[0].period - f.period).abs() < 1e-2 * f.period
             })
         });
-        assert!(!info_like, "the seed at {v} lies on a computed branch");
+        assert!(!on_tree, "the seed at {v} lies on a computed branch");
     }
 }
