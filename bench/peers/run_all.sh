@@ -32,7 +32,8 @@ load() { echo "load: $(uptime)"; }
 
 { load; cargo run --release -q -p hunting-analysis --example bench_table -- \
     --repeats "$REPEATS" --write-ref bench/peers/reference.json; load; } 2>&1 | tee "$OUT/hunting.txt"
-{ load; cargo run --release -q --manifest-path bench/peers/rust/Cargo.toml -- \
+{ load; cargo run --release -q --manifest-path bench/peers/rust/Cargo.toml \
+    --bin wheelset-rust-peers -- \
     --repeats "$REPEATS" --ref bench/peers/reference.json; load; } 2>&1 | tee "$OUT/rust_peers.txt"
 { load; python3 bench/peers/python/wheelset_peers.py --repeats "$PY_REPEATS" \
     --ref bench/peers/reference.json --json-out "$OUT/python_peers.json"; load; } 2>&1 | tee "$OUT/python_peers.txt"
