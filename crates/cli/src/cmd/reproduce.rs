@@ -77,6 +77,9 @@ struct Resolution {
     symbolic_points: usize,
     /// Longest itinerary of the periodic-orbit search.
     orbit_length: usize,
+    /// The whole automatic diagram to 50 m/s (else the branches from the Hopf point to
+    /// 10.7 m/s, switching at their pitchforks, without seeds).
+    follow_auto: bool,
 }
 
 const FULL: Resolution = Resolution {
@@ -90,6 +93,7 @@ const FULL: Resolution = Resolution {
     lyap_duration: 500.0,
     symbolic_points: 20000,
     orbit_length: 6,
+    follow_auto: true,
 };
 
 const QUICK: Resolution = Resolution {
@@ -103,6 +107,7 @@ const QUICK: Resolution = Resolution {
     lyap_duration: 100.0,
     symbolic_points: 3000,
     orbit_length: 3,
+    follow_auto: false,
 };
 
 fn stages(r: &Resolution) -> Vec<Stage> {
@@ -196,6 +201,18 @@ fn stages(r: &Resolution) -> Vec<Stage> {
             &["orbits.png", "orbits.svg"],
             &["symbolic-10.125.md", "orbits.csv"],
             true,
+        ),
+        stage(
+            "follow",
+            "Path following (the paper's PATH): periodic branches from the Hopf point, stable solid, unstable dashed, with the located bifurcation points",
+            if r.follow_auto {
+                "follow --auto --to 50 --out follow.json --plot follow.png --validation validation.md"
+            } else {
+                "follow --auto --to 10.7 --seeds none --gap-spacing 0 --out follow.json --plot follow.png --validation validation.md"
+            },
+            &["follow.png"],
+            &["follow.json", "validation.md"],
+            false,
         ),
         stage(
             "lyapunov",
@@ -501,6 +518,12 @@ fn document(
         ));
         validation.push(row("transition matrix A at V = 10.125 (observed transitions)", paper, observed.clone(), if diffs.is_empty() { "none".into() } else { diffs.join("; ") }, method, if observed == paper { "agrees (exactly)".into() } else { "differs: f(I_i) overlaps a few per cent of I_j without covering it (the six boundary points are not an exact five-cycle of the computed map), so rare transitions outside A occur; with the covering definition the matrix is A".into() }));
     }
+    if let Some((_, o)) = find("follow")
+        && o.ok
+    {
+        let top = if r.follow_auto { 50.0 } else { 10.7 };
+        validation.extend(follow_rows(&dir.join("follow.json"), top));
+    }
     if let Some((_, o)) = find("symbolic")
         && let Some(c) = o
             .json
@@ -713,6 +736,7 @@ fn paper_text(id: &str, o: &Outcome) -> String {
         "fig12" => "Paper: like figure 11 with thicker, longer stripes (more violent chaos), asymmetric, kinked at 9.1e-3 m.".into(),
         "lyapunov" => "Not in the paper. The largest exponent is positive where the sweeps show chaos and zero (to its error bar) on the periodic attractors; the sum of all four equals the mean divergence of the vector field (checked per speed in the CSV).".into(),
         "symbolic" => o.json.as_ref().map(orbits_text).unwrap_or_default(),
+        "follow" => "Paper (section 5 and figures 3, 4, 7-9): the symmetric branch from the Hopf point at 10.050 m/s, the grazing of the flange at 10.056, pitchforks and period doublings up to 40.58 m/s, found by PATH. Ours: the branches computed by continuation with Floquet multipliers; every located point against the paper's value is in the validation table above (rows marked 'path following'), with all located points in validation.md.".into(),
         "fig14" => "Paper: the return map is close to a one-dimensional curve whose x axis splits into five intervals I1-I5 by the flange-contact sequence between returns.".into(),
         _ => String::new(),
     }
@@ -746,4 +770,65 @@ fn orbits_text(j: &Value) -> String {
         counts.join(", "),
         found.len()
     )
+}
+
+/// The validation rows of `hunting follow` (its JSON's `validation`): every multiplier
+/// crossing and grazing of the paper up to `top` m/s (the followed range) matched with a
+/// located point, and one row for those above it.
+fn follow_rows(path: &Path, top: f64) -> Vec<Vec<String>> {
+    let Some(j) = std::fs::read(path)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<Value>(&b).ok())
+    else {
+        return vec![row(
+            "special points of the periodic branches",
+            "section 5",
+            "not read".into(),
+            "-".into(),
+            "-",
+            format!("differs: {} is missing or not JSON", path.display()),
+        )];
+    };
+    let all: Vec<&Value> = j["validation"].as_array().into_iter().flatten().collect();
+    let above: Vec<String> = all
+        .iter()
+        .filter_map(|r| r["paper"].as_f64())
+        .filter(|&v| v > top)
+        .map(|v| v.to_string())
+        .collect();
+    let mut rows: Vec<Vec<String>> = all
+        .iter()
+        .filter(|r| r["paper"].as_f64().is_some_and(|v| v <= top))
+        .map(|r| {
+            row(
+                &format!(
+                    "{} [m/s] (path following)",
+                    r["event"].as_str().unwrap_or("?")
+                ),
+                &r["paper"].as_f64().unwrap_or(f64::NAN).to_string(),
+                r["ours"]
+                    .as_f64()
+                    .map_or("not found".into(), |v| format!("{v:.6}")),
+                r["difference"]
+                    .as_f64()
+                    .map_or("-".into(), |d| format!("{d:+.4}")),
+                r["method"].as_str().unwrap_or(""),
+                r["verdict"]
+                    .as_str()
+                    .unwrap_or("differs: no verdict")
+                    .to_string(),
+            )
+        })
+        .collect();
+    if !above.is_empty() {
+        rows.push(row(
+            "special points of the periodic branches above the followed range [m/s]",
+            &above.join(", "),
+            "not computed".into(),
+            "-".into(),
+            &format!("this run follows the branches to {top} m/s only"),
+            "not compared (--quick; the full run follows to 50 m/s)".into(),
+        ));
+    }
+    rows
 }
