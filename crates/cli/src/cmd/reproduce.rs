@@ -879,7 +879,7 @@ fn caveats(paper: Option<(&Stage, &Outcome)>, steel: Option<(&Stage, &Outcome)>)
     };
     let change = match (v(paper), v(steel)) {
         (Some(a), Some(b)) => format!(
-            "With G = 8.08e10 N/m^2 the trivial solution loses stability at V = {b:.4} m/s instead of {a:.4} m/s ({:+.1} %; `hunting hopf --set G=8.08e10`); the creep coefficient C = G pi a_e b_e is 100 times larger, yet the speed moves little.",
+            "With G = 8.08e10 N/m^2 the trivial solution loses stability at V = {b:.4} m/s instead of {a:.4} m/s ({:+.1} %; `hunting hopf --set G=8.08e10`); the creep coefficient C = G pi a_e b_e is 100 times larger.",
             100.0 * (b - a) / a
         ),
         _ => "The Hopf speed at steel's G was not computed (stage hopf-steel failed).".into(),
