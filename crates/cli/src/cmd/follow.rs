@@ -346,7 +346,7 @@ fn run_inner(a: Args) -> Result<()> {
         None
     };
 
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = super::command_line();
     let c = config(&a, 1.0);
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;

@@ -265,7 +265,7 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let failed = points.iter().filter(|p| p.outcome.is_err()).count();
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = super::command_line();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(

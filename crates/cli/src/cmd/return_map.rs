@@ -123,7 +123,7 @@ pub fn run(a: Args) -> Result<()> {
     for p in &pairs {
         per[interval(p).map_or(0, |i| i as usize)] += 1;
     }
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = super::command_line();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(

@@ -116,7 +116,7 @@ pub fn run(a: Args) -> Result<()> {
         &["x1", "x3", "x4", "direction", "t", "n", "contacts"],
         rows,
     )?;
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = super::command_line();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(

@@ -95,7 +95,7 @@ pub fn run(a: Args) -> Result<()> {
         .filter(|c| (c.surface == 0) == c.rising)
         .map(|c| (c.t, c.x[0]))
         .collect();
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = super::command_line();
     if let Some(out) = &a.out {
         let rows =
             ts.t.iter()

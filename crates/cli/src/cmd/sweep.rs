@@ -340,7 +340,7 @@ pub fn run(a: Args) -> Result<()> {
 
     let rows = write_returns(&a.out, &outcome, a.minima)?;
     write_classes(&classes_path, &outcome)?;
-    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = super::command_line();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     if let Some(v) = prov.parameters.get_mut("V") {

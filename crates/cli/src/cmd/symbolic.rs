@@ -244,10 +244,7 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         None => None,
     };
     let run = FlowRun {
-        command: std::iter::once("hunting".to_string())
-            .chain(std::env::args().skip(1))
-            .collect::<Vec<_>>()
-            .join(" "),
+        command: super::command_line(),
         speed,
         points: a.points,
         transient_s: a.transient,
