@@ -521,6 +521,23 @@ pub struct FoundOrbit {
     pub symmetric: bool,
 }
 
+impl std::fmt::Display for FoundOrbit {
+    /// `"symmetric periodic attractor, period 1.234567 s, 3 maxima"`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} periodic attractor, period {:.6} s, {} maxima",
+            if self.symmetric {
+                "symmetric"
+            } else {
+                "asymmetric"
+            },
+            self.period,
+            self.maxima
+        )
+    }
+}
+
 /// Integrates `sys` from `x_init` over `transient` seconds, then records up to `returns`
 /// maxima of the amplitude component (falling zeros of its derivative) and looks for the
 /// smallest `k <= returns / 3` with `|m_{i+k} - m_i| <= tol |m|` over the whole record: an

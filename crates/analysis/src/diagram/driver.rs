@@ -85,6 +85,22 @@ struct SweepSeed<S, const N: usize, const D: usize> {
     spec: Option<(usize, usize)>,
 }
 
+impl<S, const N: usize, const D: usize> SweepSeed<S, N, D> {
+    /// A search at `speed` submitted as task `task`, not yet done.
+    fn pending(speed: f64, task: usize) -> Self {
+        Self {
+            speed,
+            task,
+            done: false,
+            found: None,
+            note: None,
+            first: None,
+            start: None,
+            spec: None,
+        }
+    }
+}
+
 struct Driver<'p, 'a, S, const N: usize, const D: usize> {
     pool: &'p Pool<'a, Out<S, N, D>>,
     symmetry: Option<Matrix<N>>,
@@ -805,16 +821,7 @@ where
             else {
                 continue;
             };
-            self.notes.push(format!(
-                "{parameter} = {v}: {} periodic attractor, period {:.6} s, {} maxima",
-                if f.symmetric {
-                    "symmetric"
-                } else {
-                    "asymmetric"
-                },
-                f.period,
-                f.maxima
-            ));
+            self.notes.push(format!("{parameter} = {v}: {f}"));
             if let Some(b) = on_known_branch(&self.out.branches, first.p, &first.info) {
                 if let Some((a, c)) = self.sweep[i].spec {
                     self.pool.cancel(a);
@@ -999,16 +1006,7 @@ where
                     search(s),
                     config,
                 );
-                d.sweep.push(SweepSeed {
-                    speed: v,
-                    task: id,
-                    done: false,
-                    found: None,
-                    note: None,
-                    first: None,
-                    start: None,
-                    spec: None,
-                });
+                d.sweep.push(SweepSeed::pending(v, id));
             }
         }
         if let Some((_, sp, start)) = hopf {
@@ -1067,16 +1065,7 @@ where
                             search(s),
                             config,
                         );
-                        d.sweep.push(SweepSeed {
-                            speed: v,
-                            task: id,
-                            done: false,
-                            found: None,
-                            note: None,
-                            first: None,
-                            start: None,
-                            spec: None,
-                        });
+                        d.sweep.push(SweepSeed::pending(v, id));
                     }
                 }
                 if n_samples == 0 {

@@ -298,16 +298,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                 &c,
             )
             .with_context(|| format!("converging the attractor at V = {v} m/s"))?;
-            let note = format!(
-                "V = {v}: {} periodic attractor, period {:.6} s, {} maxima",
-                if f.symmetric {
-                    "symmetric"
-                } else {
-                    "asymmetric"
-                },
-                f.period,
-                f.maxima
-            );
+            let note = format!("V = {v}: {f}");
             let d = diagram::<_, 4, 20>(model, &[0.0; 4], None, Some(s), vec![start], &c)?;
             Ok((d, vec![note]))
         }
