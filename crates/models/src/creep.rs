@@ -14,7 +14,9 @@
 //! ```
 //!
 //! The ratio `g(xi_R) = F_R / xi_R` is computed without `0/0`: for `u < 3` it is the polynomial
-//! `C (1 - u/3 + u^2/27)`, exactly `C` at `xi_R = 0`; for `u >= 3` it is `muN / xi_R`. Its
+//! `C (1 - u/3 + u^2/27)`, exactly `C` at `xi_R = 0` (evaluated as `(C + g2 xi_R^2) - g1 xi_R`
+//! with `g1 = C^2 / (3 muN)`, `g2 = C^3 / (27 muN^2)`, where `xi_R^2 = p^2 + q^2` needs no
+//! square root); for `u >= 3` it is `muN / xi_R`. Its
 //! derivative is `g' = (C^2 / muN)(-1/3 + 2u/27)` resp. `-muN / xi_R^2`; both `g` and `g'` are
 //! continuous at `u = 3`, where `dF_R/dxi_R = C (1 - u/3)^2` and its derivative vanish from the
 //! left as from the right: the law is C^2. The partial derivatives are
@@ -71,12 +73,6 @@ pub trait CreepLaw: Clone + core::fmt::Debug {
     fn force_with_derivatives(&self, p: f64, q: f64) -> CreepForce;
 }
 
-/// `1/3`, so that the hot path multiplies instead of dividing (a division costs several
-/// multiplications' latency; the results differ from `u / 3` by at most a rounding).
-const THIRD: f64 = 1.0 / 3.0;
-/// `1/27`, see [`THIRD`].
-const INV27: f64 = 1.0 / 27.0;
-
 /// The Vermeulen & Johnson (1964) law with cubic saturation, eqs (3)-(7) of the paper.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VermeulenJohnson {
@@ -88,6 +84,9 @@ pub struct VermeulenJohnson {
     c_over_mu_n: f64,
     /// Resultant creepage at saturation, `3 muN / C`.
     xi_sat: f64,
+    /// `C^2 / (3 muN)` and `C^3 / (27 muN^2)`: below saturation `g = C - g1 xi_R + g2 xi_R^2`.
+    g1: f64,
+    g2: f64,
 }
 
 impl VermeulenJohnson {
@@ -99,6 +98,8 @@ impl VermeulenJohnson {
             mu_n,
             c_over_mu_n: c / mu_n,
             xi_sat: 3.0 * mu_n / c,
+            g1: c * (c / mu_n) / 3.0,
+            g2: c * (c / mu_n) * (c / mu_n) / 27.0,
         }
     }
 
@@ -132,11 +133,17 @@ impl VermeulenJohnson {
     /// `(g, dg / dxi_R)` with `g = F_R / xi_R`, at `xi_r >= 0`, without `0/0`: `g(0) = C`,
     /// `g'(0) = -C^2 / (3 muN)`.
     pub fn ratio(&self, xi_r: f64) -> (f64, f64) {
+        self.ratio_at(xi_r * xi_r, xi_r)
+    }
+
+    /// [`VermeulenJohnson::ratio`] from `xi_R^2 = p^2 + q^2` and `xi_R`: below saturation
+    /// `g = (C + g2 xi_R^2) - g1 xi_R`, `g' = 2 g2 xi_R - g1`, the polynomial `C (1 - u/3 +
+    /// u^2/27)` expanded so that one product and one subtraction wait for the square root.
+    #[inline]
+    fn ratio_at(&self, r2: f64, xi_r: f64) -> (f64, f64) {
         if xi_r < self.xi_sat {
-            let u = self.c_over_mu_n * xi_r;
-            let g = self.c * (1.0 - u * THIRD + u * u * INV27);
-            let dg = self.c * self.c_over_mu_n * (2.0 * u * INV27 - THIRD);
-            (g, dg)
+            let g = (self.c + self.g2 * r2) - self.g1 * xi_r;
+            (g, 2.0 * self.g2 * xi_r - self.g1)
         } else {
             let g = self.mu_n / xi_r;
             (g, -g / xi_r)
@@ -151,20 +158,16 @@ impl CreepLaw for VermeulenJohnson {
 
     #[inline]
     fn force(&self, p: f64, q: f64) -> [f64; 2] {
-        let xi_r = (p * p + q * q).sqrt();
-        let g = if xi_r < self.xi_sat {
-            let u = self.c_over_mu_n * xi_r;
-            self.c * (1.0 - u * THIRD + u * u * INV27)
-        } else {
-            self.mu_n / xi_r
-        };
+        let r2 = p * p + q * q;
+        let (g, _) = self.ratio_at(r2, r2.sqrt());
         [p * g, q * g]
     }
 
     #[inline]
     fn force_with_derivatives(&self, p: f64, q: f64) -> CreepForce {
-        let xi_r = (p * p + q * q).sqrt();
-        let (g, dg) = self.ratio(xi_r);
+        let r2 = p * p + q * q;
+        let xi_r = r2.sqrt();
+        let (g, dg) = self.ratio_at(r2, xi_r);
         // Direction cosines; at the origin the terms they multiply vanish in the limit.
         let (ep, eq) = if xi_r > 0.0 {
             (p / xi_r, q / xi_r)

@@ -908,9 +908,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         let eps = 1e-7 * theta_end;
         let mut ends: Option<([f64; N], [f64; N])> = None;
         for i in 0..self.sys.surface_count() {
-            let mut v = [0.0; SAMPLES + 1];
-            let mut cubic = [0.0; 4];
-            if affine {
+            let may_cross = if affine {
                 // s(t0 + theta h, hermite(theta)) = h00 s0 + h10 d0 + h01 s1 + h11 d1 exactly.
                 let mut xa = *x0;
                 let mut xb = *x1;
@@ -920,43 +918,34 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 }
                 let s0 = self.sys.surface(i, t0, x0);
                 let s1 = self.sys.surface(i, t0 + h, x1);
-                cubic = [
+                let cubic = [
                     s0,
                     self.sys.surface(i, t0 + h, &xa) - s0,
                     s1,
                     self.sys.surface(i, t0 + 2.0 * h, &xb) - s1,
                 ];
-                for (k, vk) in v.iter_mut().enumerate() {
-                    *vk = hermite_scalar(theta_end * k as f64 / SAMPLES as f64, &cubic);
-                }
+                !clear_of_zero(&cubic, theta_end) && cubic_may_cross(&cubic, theta_end)
             } else {
+                let mut v = [0.0; SAMPLES + 1];
                 for (k, vk) in v.iter_mut().enumerate() {
                     let th = theta_end * k as f64 / SAMPLES as f64;
                     *vk = self.sys.surface(i, t0 + th * h, &nodes[k]);
                 }
-            }
-            let (lo, hi) = min_max(&v);
-            if !(lo <= 0.0 && hi >= 0.0) {
-                let (ga, gb) = if affine {
-                    (
-                        hermite_scalar(eps, &cubic),
-                        hermite_scalar(theta_end - eps, &cubic),
-                    )
-                } else {
+                let (lo, hi) = min_max(&v);
+                (lo <= 0.0 && hi >= 0.0) || {
                     let (xa, xb) = *ends.get_or_insert_with(|| {
                         (
                             hermite(eps, h, x0, f0, x1, f1),
                             hermite(theta_end - eps, h, x0, f0, x1, f1),
                         )
                     });
-                    (
-                        self.sys.surface(i, t0 + eps * h, &xa),
-                        self.sys.surface(i, t0 + (theta_end - eps) * h, &xb),
-                    )
-                };
-                if !extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end) {
-                    continue;
+                    let ga = self.sys.surface(i, t0 + eps * h, &xa);
+                    let gb = self.sys.surface(i, t0 + (theta_end - eps) * h, &xb);
+                    extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end)
                 }
+            };
+            if !may_cross {
+                continue;
             }
             let mut first: Option<(f64, f64, bool)> = None;
             let g = |it: &mut Self, th: f64| {
@@ -1244,6 +1233,66 @@ fn hermite_scalar(theta: f64, c: &[f64; 4]) -> f64 {
     h00 * c[0] + h10 * c[1] + h01 * c[2] + h11 * c[3]
 }
 
+/// The screen of one affine switching surface, whose values along the step's Hermite
+/// interpolant form the cubic `c` (as in [`hermite_scalar`]): samples at `theta_end k /
+/// SAMPLES` of both signs, or of one sign with an extremum near zero ([`extremum_near_zero`]).
+fn cubic_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
+    let mut v = [0.0; SAMPLES + 1];
+    for (k, vk) in v.iter_mut().enumerate() {
+        *vk = hermite_scalar(theta_end * k as f64 / SAMPLES as f64, c);
+    }
+    let (lo, hi) = min_max(&v);
+    if lo <= 0.0 && hi >= 0.0 {
+        return true;
+    }
+    let eps = 1e-7 * theta_end;
+    let ga = hermite_scalar(eps, c);
+    let gb = hermite_scalar(theta_end - eps, c);
+    extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end)
+}
+
+/// Whether [`cubic_may_cross`] would certainly reject the cubic Hermite polynomial `c` (as in
+/// [`hermite_scalar`]) on `[0, theta_end]`, decided from its Bernstein coefficients there
+/// without sampling it (most steps lie well clear of every kink).
+///
+/// With `q(u) = p(theta_end u)` and Bernstein coefficients `b_0..b_3` of `q` on `[0, 1]`,
+/// `q` lies between `min b` and `max b`, and `|q'| <= 3 max |b_(k+1) - b_k|` (the convex hull
+/// property). If all `b` have one sign and `min |b| > 6 max |b_(k+1) - b_k|`, then every
+/// sample of the screen has that sign, their spread and the screen's one-sided end slopes
+/// (scaled to the step) are at most `3 max |b_(k+1) - b_k|`, and the screen's nearest value is
+/// more than twice that: [`extremum_near_zero`] rejects the step. A margin of `1e-6` of
+/// the coefficients' size covers the roundings of both computations.
+fn clear_of_zero(c: &[f64; 4], theta_end: f64) -> bool {
+    // Power form p = a0 + a1 t + a2 t^2 + a3 t^3, scaled to u = t / theta_end.
+    let t = theta_end;
+    let a0 = c[0];
+    let a1 = c[1] * t;
+    let a2 = (3.0 * (c[2] - c[0]) - 2.0 * c[1] - c[3]) * t * t;
+    let a3 = (2.0 * (c[0] - c[2]) + c[1] + c[3]) * t * t * t;
+    // 1/3 as a product: the margin below covers its rounding.
+    let third = 1.0 / 3.0;
+    let b = [
+        a0,
+        a0 + a1 * third,
+        a0 + (2.0 * a1 + a2) * third,
+        a0 + a1 + a2 + a3,
+    ];
+    let (lo, hi) = min_max(&b);
+    let nearest = if lo > 0.0 {
+        lo
+    } else if hi < 0.0 {
+        -hi
+    } else {
+        return false;
+    };
+    let step = (b[1] - b[0])
+        .abs()
+        .max((b[2] - b[1]).abs())
+        .max((b[3] - b[2]).abs());
+    let size = lo.abs().max(hi.abs()) + c[1].abs() + c[3].abs();
+    nearest > 6.0 * step + 1e-6 * size
+}
+
 /// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.
 fn hermite<const N: usize>(
     theta: f64,
@@ -1263,4 +1312,45 @@ fn hermite<const N: usize>(
         out[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The Bernstein shortcut only skips steps the sampled screen rejects too.
+        #[test]
+        fn clear_of_zero_implies_the_screen_rejects(
+            s0 in -1.0f64..1.0,
+            d0 in -1.0f64..1.0,
+            s1 in -1.0f64..1.0,
+            d1 in -1.0f64..1.0,
+            scale in -12i32..2,
+            theta_end in prop_oneof![Just(1.0), Just(1.0 + OVERSHOOT), 1e-3f64..1.0],
+        ) {
+            let m = 10f64.powi(scale);
+            // Slopes from small to large against the values.
+            let c = [s0, d0 * m, s1, d1 * m];
+            if clear_of_zero(&c, theta_end) {
+                prop_assert!(!cubic_may_cross(&c, theta_end), "{c:?} on [0, {theta_end}]");
+            }
+        }
+    }
+
+    /// The shortcut is taken far from a kink and not near one (a step of the V = 12 m/s
+    /// oscillation: surface value 5e-3 m, change over the step about 1e-3 m).
+    #[test]
+    fn clear_of_zero_far_from_the_surface_only() {
+        let far = [5e-3, 1e-3, 6e-3, 1e-3];
+        assert!(clear_of_zero(&far, 1.0));
+        assert!(!cubic_may_cross(&far, 1.0));
+        let near = [1e-3, -1.2e-3, 1e-4, 8e-4];
+        assert!(!clear_of_zero(&near, 1.0));
+        assert!(cubic_may_cross(&near, 1.0));
+        let crossing = [1e-3, -2e-3, -1e-3, -2e-3];
+        assert!(!clear_of_zero(&crossing, 1.0));
+        assert!(cubic_may_cross(&crossing, 1.0));
+    }
 }

@@ -17,6 +17,7 @@
 mod auto;
 mod dop853;
 mod rodas4;
+mod tableau;
 mod verner65;
 
 pub use auto::Auto;

@@ -265,45 +265,8 @@ mod coef {
     ];
 }
 
+use super::tableau::{combine, dist, weighted_sum};
 use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
-
-/// `x + h sum_j a[j] k[j]`.
-#[inline]
-fn combine<const N: usize>(x: &[f64; N], h: f64, a: &[f64], k: &[[f64; N]]) -> [f64; N] {
-    let mut y = *x;
-    let s = weighted_sum(a, k);
-    for n in 0..N {
-        y[n] += h * s[n];
-    }
-    y
-}
-
-/// `sum_j a[j] k[j]`, stage by stage over the components (contiguous, so the additions
-/// vectorise), skipping the tableau's zeros; the same sums in the same order as a loop over
-/// all `j` per component.
-#[inline]
-fn weighted_sum<const N: usize>(a: &[f64], k: &[[f64; N]]) -> [f64; N] {
-    let mut s = [0.0; N];
-    for (&aj, kj) in a.iter().zip(k) {
-        if aj != 0.0 {
-            for n in 0..N {
-                s[n] += aj * kj[n];
-            }
-        }
-    }
-    s
-}
-
-/// Euclidean distance of two states.
-#[inline]
-fn dist<const N: usize>(u: &[f64; N], v: &[f64; N]) -> f64 {
-    let mut s = 0.0;
-    for n in 0..N {
-        let d = u[n] - v[n];
-        s += d * d;
-    }
-    s.sqrt()
-}
 
 /// Dormand-Prince 8(5,3) exactly as in Hairer's DOP853 (Hairer, Norsett & Wanner, *Solving
 /// ODEs I*, II.10): 12 stages of order 8, FSAL, the combined 5th/3rd-order error estimator

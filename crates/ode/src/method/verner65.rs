@@ -53,6 +53,7 @@
 //! exactly for `z` in `[-STABILITY_BOUNDARY, 0]` with `STABILITY_BOUNDARY = 4.0647774412444623`
 //! (where `R = -1`). An explicit step is stability-limited when `h rho` approaches this value.
 
+use super::tableau::{combine, dist, weighted_sum};
 use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
 use crate::{System, Tolerances};
 
@@ -214,44 +215,6 @@ const BD: [[f64; DEG]; ALL] = [
     [0.0, -1.0 / 2.0, 4.0, -15.0 / 2.0, 4.0],
     [0.0, -8.0, 32.0, -40.0, 16.0],
 ];
-
-/// `x + h sum_{j < s} a[j] k[j]`.
-#[inline]
-fn combine<const N: usize>(x: &[f64; N], h: f64, a: &[f64], k: &[[f64; N]]) -> [f64; N] {
-    let mut y = *x;
-    let s = weighted_sum(a, k);
-    for n in 0..N {
-        y[n] += h * s[n];
-    }
-    y
-}
-
-/// `sum_j a[j] k[j]`, stage by stage over the components (contiguous, so the additions
-/// vectorise), skipping the tableau's zeros; the same sums in the same order as a loop over
-/// all `j` per component.
-#[inline]
-fn weighted_sum<const N: usize>(a: &[f64], k: &[[f64; N]]) -> [f64; N] {
-    let mut s = [0.0; N];
-    for (&aj, kj) in a.iter().zip(k) {
-        if aj != 0.0 {
-            for n in 0..N {
-                s[n] += aj * kj[n];
-            }
-        }
-    }
-    s
-}
-
-/// Euclidean distance of two states.
-#[inline]
-fn dist<const N: usize>(u: &[f64; N], v: &[f64; N]) -> f64 {
-    let mut s = 0.0;
-    for n in 0..N {
-        let d = u[n] - v[n];
-        s += d * d;
-    }
-    s.sqrt()
-}
 
 /// Verner's 6(5) pair (DVERK; Verner 1978, Hull, Enright & Jackson 1976) with local
 /// extrapolation: eight stages at `c = (0, 1/6, 4/15, 2/3, 5/6, 1, 1/15, 1)`, the order-6
