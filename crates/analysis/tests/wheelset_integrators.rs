@@ -56,6 +56,48 @@ fn four_methods_agree_on_200_s_at_12_m_per_s() {
     }
 }
 
+/// Every flange-kink crossing restarts strictly on the far side of the kink, also at tight
+/// tolerances where a redone step can end exactly on it (x1 = +-delta to the last bit).
+/// Regression: such a step restarted on the surface, in the wrong piece of the flange law:
+/// at these speeds and tolerances dop853 then failed with a step-size underflow (V = 13.59,
+/// 16.92 m/s at rtol 1e-14) or recorded crossings on the surface and went on with a wrong
+/// state (V = 16.18, 17.29 m/s), and its x(100 s) differed from Verner65's by up to 1e-4.
+#[test]
+fn kink_restarts_are_strictly_past_the_kink() {
+    let delta = Params::default().delta;
+    for (v, rtol) in [
+        (13.59, 1e-14),
+        (16.18, 1e-14),
+        (16.92, 1e-14),
+        (17.29, 1e-13),
+    ] {
+        let ts = run(v, 100.0, MethodKind::Dop853, rtol, true);
+        for c in &ts.crossings {
+            let g = if c.surface == 0 {
+                c.x[0] - delta
+            } else {
+                c.x[0] + delta
+            };
+            assert!(
+                if c.rising { g > 0.0 } else { g < 0.0 },
+                "V = {v}, rtol {rtol}: crossing of surface {} at t = {} restarts at g = {g:e}",
+                c.surface,
+                c.t
+            );
+        }
+        let reference = run(v, 100.0, MethodKind::Verner65, rtol, true);
+        let worst =
+            ts.x.iter()
+                .zip(&reference.x)
+                .flat_map(|(p, q)| p.iter().zip(q).map(|(a, b)| (a - b).abs()))
+                .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-9,
+            "V = {v}, rtol {rtol}: |dop853 - verner65| = {worst:e}"
+        );
+    }
+}
+
 #[test]
 fn locating_the_kinks_rejects_fewer_steps() {
     for m in [MethodKind::Verner65, MethodKind::Dop853] {

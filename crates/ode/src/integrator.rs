@@ -571,7 +571,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // Commit the (possibly truncated) step.
         self.stats.accepted += 1;
         self.method.accepted();
-        if theta_end != 1.0 {
+        // A step that ends on the surface it crosses (a redone step can land on it to the last
+        // bit) restarts strictly past it too, as a truncated one does.
+        let on_surface = theta_end == 1.0
+            && crossing.is_some_and(|(i, rising)| !self.beyond(i, rising, t0 + h, &x1));
+        if theta_end != 1.0 || on_surface {
             if let Some((i, rising)) = crossing {
                 theta_end = self.strictly_past(i, rising, t0, h, theta_end);
             }
@@ -735,14 +739,20 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         let mut step = 4.0 * f64::EPSILON * (1.0 + (t0 / h).abs());
         for _ in 0..60 {
             let x = self.dense_theta(th);
-            let g = self.sys.surface(i, t0 + th * h, &x);
-            if (rising && g > 0.0) || (!rising && g < 0.0) || th >= 1.0 + OVERSHOOT {
+            if self.beyond(i, rising, t0 + th * h, &x) || th >= 1.0 + OVERSHOOT {
                 break;
             }
             th = (th + step).min(1.0 + OVERSHOOT);
             step *= 2.0;
         }
         th
+    }
+
+    /// Whether `(t, x)` lies strictly on the far side of surface `i` crossed in direction
+    /// `rising`.
+    fn beyond(&self, i: usize, rising: bool, t: f64, x: &[f64; N]) -> bool {
+        let g = self.sys.surface(i, t, x);
+        if rising { g > 0.0 } else { g < 0.0 }
     }
 
     /// Where the first switching surface is crossed inside a rejected attempt of size `h`,
