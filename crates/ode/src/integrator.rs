@@ -918,7 +918,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         let eps = 1e-7 * theta_end;
         let mut ends: Option<([f64; N], [f64; N])> = None;
         for i in 0..self.sys.surface_count() {
-            let may_cross = if affine {
+            let candidate = if affine {
                 // s(t0 + theta h, hermite(theta)) = h00 s0 + h10 d0 + h01 s1 + h11 d1 exactly.
                 let mut xa = *x0;
                 let mut xb = *x1;
@@ -954,7 +954,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end)
                 }
             };
-            if !may_cross {
+            if !candidate {
                 continue;
             }
             let mut first: Option<(f64, f64, bool)> = None;
@@ -995,27 +995,10 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         value: V,
     ) {
         let h = self.step_h;
-        let screen = |th: f64, _it: &Self| value(th, &hermite(th, h, x0, f0, x1, f1));
-        if !self.screen(&screen, theta_end) {
+        if !may_cross(|th| value(th, &hermite(th, h, x0, f0, x1, f1)), theta_end) {
             return;
         }
         search(self, g, theta_end, dir, record);
-    }
-
-    /// Cheap screen on the cubic Hermite interpolant: could `g` have a zero in the step?
-    fn screen<G: Fn(f64, &Self) -> f64>(&self, g: &G, theta_end: f64) -> bool {
-        let mut v = [0.0; SAMPLES + 1];
-        for (k, vk) in v.iter_mut().enumerate() {
-            *vk = g(theta_end * k as f64 / SAMPLES as f64, self);
-        }
-        let (lo, hi) = min_max(&v);
-        if lo <= 0.0 && hi >= 0.0 {
-            return true;
-        }
-        let eps = 1e-7 * theta_end;
-        let start_slope = g(eps, self) - v[0];
-        let end_slope = v[SAMPLES] - g(theta_end - eps, self);
-        extremum_near_zero(&v, start_slope, end_slope, eps, theta_end)
     }
 }
 
@@ -1243,22 +1226,28 @@ fn hermite_scalar(theta: f64, c: &[f64; 4]) -> f64 {
     h00 * c[0] + h10 * c[1] + h01 * c[2] + h11 * c[3]
 }
 
-/// The screen of one affine switching surface, whose values along the step's Hermite
-/// interpolant form the cubic `c` (as in [`hermite_scalar`]): samples at `theta_end k /
+/// Cheap screen of a function `g(theta)` on `[0, theta_end]` (its values along the step's
+/// cubic Hermite interpolant): could it have a zero in the step? Samples at `theta_end k /
 /// SAMPLES` of both signs, or of one sign with an extremum near zero ([`extremum_near_zero`]).
-fn cubic_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
+fn may_cross<G: Fn(f64) -> f64>(g: G, theta_end: f64) -> bool {
     let mut v = [0.0; SAMPLES + 1];
     for (k, vk) in v.iter_mut().enumerate() {
-        *vk = hermite_scalar(theta_end * k as f64 / SAMPLES as f64, c);
+        *vk = g(theta_end * k as f64 / SAMPLES as f64);
     }
     let (lo, hi) = min_max(&v);
     if lo <= 0.0 && hi >= 0.0 {
         return true;
     }
     let eps = 1e-7 * theta_end;
-    let ga = hermite_scalar(eps, c);
-    let gb = hermite_scalar(theta_end - eps, c);
-    extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end)
+    let start_slope = g(eps) - v[0];
+    let end_slope = v[SAMPLES] - g(theta_end - eps);
+    extremum_near_zero(&v, start_slope, end_slope, eps, theta_end)
+}
+
+/// [`may_cross`] for an affine switching surface, whose values along the step's Hermite
+/// interpolant form the cubic `c` (as in [`hermite_scalar`]).
+fn cubic_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
+    may_cross(|th| hermite_scalar(th, c), theta_end)
 }
 
 /// Whether [`cubic_may_cross`] would certainly reject the cubic Hermite polynomial `c` (as in
