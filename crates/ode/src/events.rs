@@ -37,6 +37,12 @@ pub trait EventSet<const N: usize> {
     fn direction(&self, i: usize) -> Direction;
     /// Whether event `i` stops the integration.
     fn terminal(&self, i: usize) -> bool;
+    /// Whether event function `i` is affine in `(t, x)` (`false` by default). The integrator
+    /// then screens each step on the exact cubic that it makes along the step's Hermite
+    /// interpolant, from four of its values, as for affine switching surfaces.
+    fn affine(&self, _i: usize) -> bool {
+        false
+    }
 }
 
 /// No events.
@@ -84,6 +90,9 @@ impl<const N: usize> EventSet<N> for Section {
     }
     fn terminal(&self, _i: usize) -> bool {
         self.terminal
+    }
+    fn affine(&self, _i: usize) -> bool {
+        true
     }
 }
 

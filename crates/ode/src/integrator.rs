@@ -17,7 +17,10 @@
 //! method's own dense output: sign changes between samples are bracketed, and interior extrema
 //! are refined by golden-section search, so that a grazing pass that enters and leaves the
 //! surface within one step (same sign at both ends) is found as two roots. Roots are
-//! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`.
+//! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`. An affine surface
+//! ([`System::surfaces_affine`]) makes an exact cubic along the interpolant, known from four of
+//! its values; the screen then first checks the cubic's Bernstein coefficients and skips the
+//! sampling where they lie well clear of zero (most steps, far from every kink).
 //!
 //! When the first crossing lies inside the step, the step is **redone** from its start with
 //! the step size that ends on the crossing; the solution is then restarted on the far side of
@@ -45,8 +48,9 @@
 //! step before the kink says little about the step after it.
 //!
 //! ## Events
-//! User event functions ([`EventSet`]) are located the same way on the final dense output of
-//! each accepted step, after the kink handling; every crossing in the requested direction is
+//! User event functions ([`EventSet`]) are screened and located the same way (affine ones, such
+//! as a [`crate::Section`], on their cubic) on the final dense output of each accepted step,
+//! after the kink handling; every crossing in the requested direction is
 //! passed to the caller's callback in time order, and a terminal one ends the step there.
 
 use crate::events::EventSet;
@@ -532,17 +536,21 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                         nfound += 1;
                     }
                 };
-                self.crossings(
-                    &g,
-                    theta_end,
-                    dir,
-                    &x0,
-                    &f0,
-                    &x1,
-                    &f1,
-                    &mut record,
-                    |th, x| events.value(i, t0 + th * h, x),
-                );
+                let value = |th: f64, x: &[f64; N]| events.value(i, t0 + th * h, x);
+                let screened = if events.affine(i) {
+                    affine_may_cross(
+                        &affine_cubic(value, &x0, &x1, &tangent_points(h, &x0, &f0, &x1, &f1)),
+                        theta_end,
+                    )
+                } else {
+                    may_cross(
+                        |th| value(th, &hermite(th, h, &x0, &f0, &x1, &f1)),
+                        theta_end,
+                    )
+                };
+                if screened {
+                    search(self, &g, theta_end, dir, &mut record);
+                }
             }
             found[..nfound].sort_by(|a, b| a.0.total_cmp(&b.0));
             for &(th, far, i, rising) in &found[..nfound] {
@@ -917,24 +925,15 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         }
         let eps = 1e-7 * theta_end;
         let mut ends: Option<([f64; N], [f64; N])> = None;
+        let tangents = if affine {
+            tangent_points(h, x0, f0, x1, f1)
+        } else {
+            ([0.0; N], [0.0; N])
+        };
         for i in 0..self.sys.surface_count() {
             let candidate = if affine {
-                // s(t0 + theta h, hermite(theta)) = h00 s0 + h10 d0 + h01 s1 + h11 d1 exactly.
-                let mut xa = *x0;
-                let mut xb = *x1;
-                for n in 0..N {
-                    xa[n] += h * f0[n];
-                    xb[n] += h * f1[n];
-                }
-                let s0 = self.sys.surface(i, t0, x0);
-                let s1 = self.sys.surface(i, t0 + h, x1);
-                let cubic = [
-                    s0,
-                    self.sys.surface(i, t0 + h, &xa) - s0,
-                    s1,
-                    self.sys.surface(i, t0 + 2.0 * h, &xb) - s1,
-                ];
-                !clear_of_zero(&cubic, theta_end) && cubic_may_cross(&cubic, theta_end)
+                let s = |th: f64, x: &[f64; N]| self.sys.surface(i, t0 + th * h, x);
+                affine_may_cross(&affine_cubic(s, x0, x1, &tangents), theta_end)
             } else {
                 let mut v = [0.0; SAMPLES + 1];
                 for (k, vk) in v.iter_mut().enumerate() {
@@ -975,30 +974,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
         }
         best
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn crossings<
-        G: Fn(&mut Self, f64) -> f64,
-        R: FnMut(f64, f64, bool),
-        V: Fn(f64, &[f64; N]) -> f64,
-    >(
-        &mut self,
-        g: &G,
-        theta_end: f64,
-        dir: crate::Direction,
-        x0: &[f64; N],
-        f0: &[f64; N],
-        x1: &[f64; N],
-        f1: &[f64; N],
-        record: &mut R,
-        value: V,
-    ) {
-        let h = self.step_h;
-        if !may_cross(|th| value(th, &hermite(th, h, x0, f0, x1, f1)), theta_end) {
-            return;
-        }
-        search(self, g, theta_end, dir, record);
     }
 }
 
@@ -1244,38 +1219,69 @@ fn may_cross<G: Fn(f64) -> f64>(g: G, theta_end: f64) -> bool {
     extremum_near_zero(&v, start_slope, end_slope, eps, theta_end)
 }
 
-/// [`may_cross`] for an affine switching surface, whose values along the step's Hermite
-/// interpolant form the cubic `c` (as in [`hermite_scalar`]).
+/// [`may_cross`] for an affine function (a switching surface or an event), whose values along
+/// the step's Hermite interpolant form the cubic `c` (as in [`hermite_scalar`]).
 fn cubic_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
     may_cross(|th| hermite_scalar(th, c), theta_end)
 }
 
+/// [`cubic_may_cross`], skipped where [`clear_of_zero`] already tells that it rejects.
+fn affine_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
+    !clear_of_zero(c, theta_end) && cubic_may_cross(c, theta_end)
+}
+
+/// The points `x0 + h f0` and `x1 + h f1` from which [`affine_cubic`] takes the slopes.
+fn tangent_points<const N: usize>(
+    h: f64,
+    x0: &[f64; N],
+    f0: &[f64; N],
+    x1: &[f64; N],
+    f1: &[f64; N],
+) -> ([f64; N], [f64; N]) {
+    let (mut xa, mut xb) = (*x0, *x1);
+    for n in 0..N {
+        xa[n] += h * f0[n];
+        xb[n] += h * f1[n];
+    }
+    (xa, xb)
+}
+
+/// The cubic (as in [`hermite_scalar`]) that a function `s(theta, x)`, affine in both, makes
+/// along the step's cubic Hermite interpolant: `s(theta, hermite(theta)) = h00 s0 + h10 d0 +
+/// h01 s1 + h11 d1` exactly, with the slopes `d0 = s(1, x0 + h f0) - s0` and
+/// `d1 = s(2, x1 + h f1) - s1` (`tangents` from [`tangent_points`]).
+fn affine_cubic<const N: usize, G: Fn(f64, &[f64; N]) -> f64>(
+    s: G,
+    x0: &[f64; N],
+    x1: &[f64; N],
+    tangents: &([f64; N], [f64; N]),
+) -> [f64; 4] {
+    let s0 = s(0.0, x0);
+    let s1 = s(1.0, x1);
+    [s0, s(1.0, &tangents.0) - s0, s1, s(2.0, &tangents.1) - s1]
+}
+
 /// Whether [`cubic_may_cross`] would certainly reject the cubic Hermite polynomial `c` (as in
-/// [`hermite_scalar`]) on `[0, theta_end]`, decided from its Bernstein coefficients there
-/// without sampling it (most steps lie well clear of every kink).
+/// [`hermite_scalar`]) on `[0, theta_end]`, decided from its Bernstein coefficients on
+/// `[0, 1]` without sampling it (most steps lie well clear of every kink). `false` (undecided)
+/// for `theta_end > 1 + 1e-3`.
 ///
-/// With `q(u) = p(theta_end u)` and Bernstein coefficients `b_0..b_3` of `q` on `[0, 1]`,
-/// `q` lies between `min b` and `max b`, and `|q'| <= 3 max |b_(k+1) - b_k|` (the convex hull
-/// property). If all `b` have one sign and `min |b| > 6 max |b_(k+1) - b_k|`, then every
+/// The Bernstein coefficients of `c` on `[0, 1]` are `b = (c0, c0 + c1/3, c2 - c3/3, c2)`; with
+/// `M = max |b_(k+1) - b_k|`, the convex hull property bounds `c` on `[0, 1]` by `min b` and
+/// `max b`, and `|c'|` by `3 M` (and `|c''|` by `12 M`). On `[0, theta_end]` with
+/// `theta_end <= 1 + 1e-3`, `c` therefore stays within `0.004 M` of `[min b, max b]`, and
+/// `theta_end |c'|` is at most `3.02 M`. If all `b` have one sign and `min |b| > 7 M`, every
 /// sample of the screen has that sign, their spread and the screen's one-sided end slopes
-/// (scaled to the step) are at most `3 max |b_(k+1) - b_k|`, and the screen's nearest value is
-/// more than twice that: [`extremum_near_zero`] rejects the step. A margin of `1e-6` of
-/// the coefficients' size covers the roundings of both computations.
+/// (scaled to the step) are at most `3.02 M`, and the nearest value is more than `6.99 M`,
+/// over twice that: [`extremum_near_zero`] rejects the step. A margin of `1e-6` of the
+/// coefficients' size covers the roundings of both computations.
 fn clear_of_zero(c: &[f64; 4], theta_end: f64) -> bool {
-    // Power form p = a0 + a1 t + a2 t^2 + a3 t^3, scaled to u = t / theta_end.
-    let t = theta_end;
-    let a0 = c[0];
-    let a1 = c[1] * t;
-    let a2 = (3.0 * (c[2] - c[0]) - 2.0 * c[1] - c[3]) * t * t;
-    let a3 = (2.0 * (c[0] - c[2]) + c[1] + c[3]) * t * t * t;
+    if theta_end > 1.0 + 1e-3 {
+        return false;
+    }
     // 1/3 as a product: the margin below covers its rounding.
     let third = 1.0 / 3.0;
-    let b = [
-        a0,
-        a0 + a1 * third,
-        a0 + (2.0 * a1 + a2) * third,
-        a0 + a1 + a2 + a3,
-    ];
+    let b = [c[0], c[0] + c[1] * third, c[2] - c[3] * third, c[2]];
     let (lo, hi) = min_max(&b);
     let nearest = if lo > 0.0 {
         lo
@@ -1289,7 +1295,7 @@ fn clear_of_zero(c: &[f64; 4], theta_end: f64) -> bool {
         .max((b[2] - b[1]).abs())
         .max((b[3] - b[2]).abs());
     let size = lo.abs().max(hi.abs()) + c[1].abs() + c[3].abs();
-    nearest > 6.0 * step + 1e-6 * size
+    nearest > 7.0 * step + 1e-6 * size
 }
 
 /// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.
@@ -1327,7 +1333,7 @@ mod tests {
             s1 in -1.0f64..1.0,
             d1 in -1.0f64..1.0,
             scale in -12i32..2,
-            theta_end in prop_oneof![Just(1.0), Just(1.0 + OVERSHOOT), 1e-3f64..1.0],
+            theta_end in prop_oneof![Just(1.0), Just(1.0 + OVERSHOOT), 1e-3f64..1.0, 1.0f64..1.001],
         ) {
             let m = 10f64.powi(scale);
             // Slopes from small to large against the values.

@@ -10,8 +10,9 @@
 //!   switching surfaces) and the [`Variational`] wrapper that integrates `x` together with the
 //!   fundamental matrix `Phi' = J(x) Phi`.
 //! - [`method`]: the [`Method`] trait, one accepted or rejected step of a one-step method with
-//!   an error estimate and dense output. Implementations: [`Verner65`], [`Dop853`],
-//!   [`Rodas4`] (stiff) and [`Auto`] (LSODA-like switching between the two families).
+//!   an error estimate and dense output. Implementations: [`Verner65`](method::Verner65),
+//!   [`Dop853`](method::Dop853), [`Rodas4`](method::Rodas4) (stiff) and [`Auto`](method::Auto)
+//!   (LSODA-like switching between the two families).
 //! - [`integrator`]: the stepper-first driver [`Integrator`]: step-size control, event location
 //!   on the dense output (with detection of double crossings inside a step), restarts exactly on
 //!   switching surfaces, and convenience drivers (integrate to a time, sample on a grid).

@@ -2,13 +2,14 @@
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::method::{Dop853, Verner65};
-use hunting_ode::{Direction, Integrator, Method, Options, Section, System};
+use hunting_ode::{Direction, EventSet, FnEvent, Integrator, Method, Options, Section, System};
 
 /// The harmonic oscillator x'' = -x, x(0) = 1, x'(0) = 0: x = cos t. Optionally declares a
 /// switching surface `x - level` (which does not change the field: only its detection is
-/// tested).
+/// tested), affine or not as `affine` says (the integrator screens the two kinds differently).
 struct Oscillator {
     level: Option<f64>,
+    affine: bool,
 }
 
 impl System<2> for Oscillator {
@@ -22,10 +23,16 @@ impl System<2> for Oscillator {
     fn surface(&self, _i: usize, _t: f64, x: &[f64; 2]) -> f64 {
         x[0] - self.level.unwrap_or(0.0)
     }
+    fn surfaces_affine(&self) -> bool {
+        self.affine
+    }
 }
 
 fn zero_crossings<M: Method<2>>(m: M) -> Vec<(f64, bool)> {
-    let sys = Oscillator { level: None };
+    let sys = Oscillator {
+        level: None,
+        affine: false,
+    };
     let mut it =
         Integrator::new(&sys, m, 0.0, [1.0, 0.0], Options::with_tol(1e-13, 1e-15)).unwrap();
     let sec = Section {
@@ -66,7 +73,10 @@ fn zero_crossings_of_the_oscillator_agree_with_closed_form_to_1e_12() {
 
 #[test]
 fn terminal_event_stops_on_the_section() {
-    let sys = Oscillator { level: None };
+    let sys = Oscillator {
+        level: None,
+        affine: false,
+    };
     let mut it = Integrator::new(
         &sys,
         Verner65::<2>::new(),
@@ -106,9 +116,12 @@ fn terminal_event_stops_on_the_section() {
 /// be found (from the extremum of g on the dense output).
 #[test]
 fn grazing_double_crossings_inside_one_step_are_found() {
-    for eps in [1e-6, 1e-9] {
+    for (eps, affine) in [(1e-6, false), (1e-9, false), (1e-6, true), (1e-9, true)] {
         let level = 1.0 - eps;
-        let sys = Oscillator { level: Some(level) };
+        let sys = Oscillator {
+            level: Some(level),
+            affine,
+        };
         let mut it = Integrator::new(
             &sys,
             Verner65::<2>::new(),
@@ -145,7 +158,7 @@ fn grazing_double_crossings_inside_one_step_are_found() {
         assert_eq!(
             crossings.len(),
             expected.len(),
-            "eps {eps}: found {crossings:?}, expected {expected:?}"
+            "eps {eps}, affine {affine}: found {crossings:?}, expected {expected:?}"
         );
         for (&(t, r), &(te, re)) in crossings.iter().zip(&expected) {
             assert_eq!(r, re);
@@ -164,6 +177,56 @@ fn grazing_double_crossings_inside_one_step_are_found() {
             2.0 * half < 0.1 * mean_step,
             "contact {} vs mean step {mean_step}",
             2.0 * half
+        );
+    }
+}
+
+/// The crossings of `events` along x = sin(-t) (Verner65, rtol 1e-10) up to t = 40.
+fn event_crossings<E: EventSet<2>>(events: &E) -> Vec<(f64, bool)> {
+    let sys = Oscillator {
+        level: None,
+        affine: false,
+    };
+    let mut it = Integrator::new(
+        &sys,
+        Verner65::<2>::new(),
+        0.0,
+        [0.0, -1.0],
+        Options::with_tol(1e-10, 1e-12),
+    )
+    .unwrap();
+    let mut found = Vec::new();
+    it.integrate_with_events(40.0, events, &mut |e| found.push((e.t, e.rising)))
+        .unwrap();
+    found
+}
+
+/// A user event that grazes like the surface above is found the same way whether it is
+/// screened as an affine function (a [`Section`]) or sampled along the interpolant (the same
+/// function as an [`FnEvent`]): the same crossings, both of each grazing pass.
+#[test]
+fn grazing_events_are_found_alike_by_the_affine_and_the_sampled_screen() {
+    for eps in [1e-6, 1e-9] {
+        let level = 1.0 - eps;
+        let section = Section {
+            index: 0,
+            value: level,
+            direction: Direction::Both,
+            terminal: false,
+        };
+        let sampled = FnEvent {
+            g: move |_t: f64, x: &[f64; 2]| x[0] - level,
+            direction: Direction::Both,
+            terminal: false,
+        };
+        let a = event_crossings(&section);
+        // Six grazing passes before t = 40 (maxima of x at t = 2 pi k + 3 pi / 2), two
+        // crossings each.
+        assert_eq!(a.len(), 12, "eps {eps}, affine screen: {a:?}");
+        assert_eq!(
+            a,
+            event_crossings(&sampled),
+            "eps {eps}: the screens disagree"
         );
     }
 }
