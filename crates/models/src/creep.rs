@@ -71,6 +71,14 @@ pub trait CreepLaw: Clone + core::fmt::Debug {
 
     /// The forces and their partial derivatives at `(p, q)`.
     fn force_with_derivatives(&self, p: f64, q: f64) -> CreepForce;
+
+    /// `[a[0] - s[0] F_x(p, q), a[1] - s[1] F_y(p, q)]`: the forces as they enter the vector
+    /// field (eqs (12), (14)).
+    #[inline]
+    fn opposed(&self, p: f64, q: f64, s: [f64; 2], a: [f64; 2]) -> [f64; 2] {
+        let [fx, fy] = self.force(p, q);
+        [a[0] - s[0] * fx, a[1] - s[1] * fy]
+    }
 }
 
 /// The Vermeulen & Johnson (1964) law with cubic saturation, eqs (3)-(7) of the paper.
@@ -161,6 +169,28 @@ impl CreepLaw for VermeulenJohnson {
         let r2 = p * p + q * q;
         let (g, _) = self.ratio_at(r2, r2.sqrt());
         [p * g, q * g]
+    }
+
+    /// Below saturation `a - s p g = (a - s p (C + g2 xi_R^2)) + (s p g1) xi_R` (and the same
+    /// with `q`): everything but one product and one addition is computed while the square
+    /// root `xi_R` is pending, which shortens the chain of dependent operations of each
+    /// right-hand side (its latency bounds the explicit methods' stages); equal to
+    /// `a - s F` up to roundings.
+    #[inline]
+    fn opposed(&self, p: f64, q: f64, s: [f64; 2], a: [f64; 2]) -> [f64; 2] {
+        let r2 = p * p + q * q;
+        let xi = r2.sqrt();
+        if xi < self.xi_sat {
+            let b = self.c + self.g2 * r2;
+            let (sp, sq) = (s[0] * p, s[1] * q);
+            [
+                (a[0] - sp * b) + (sp * self.g1) * xi,
+                (a[1] - sq * b) + (sq * self.g1) * xi,
+            ]
+        } else {
+            let g = self.mu_n / xi;
+            [a[0] - s[0] * (p * g), a[1] - s[1] * (q * g)]
+        }
     }
 
     #[inline]
@@ -322,6 +352,25 @@ mod tests {
                 prop_assert!(v.is_finite());
             }
             prop_assert!(a.fx.hypot(a.fy) <= 10e3 * (1.0 + 1e-12));
+        }
+
+        /// The fused form of the vector field's creep terms is `a - s F` up to roundings, on
+        /// both sides of the saturation circle, and exactly odd.
+        #[test]
+        fn opposed_is_a_minus_s_force_and_odd(
+            r in 0.0f64..3.0, theta in 0.0f64..std::f64::consts::TAU,
+            s0 in 0.1f64..10.0, s1 in 0.1f64..10.0, a0 in -1e5f64..1e5, a1 in -1e5f64..1e5,
+        ) {
+            let l = law();
+            let xi = r * l.saturation_creepage();
+            let (p, q) = (xi * theta.cos(), xi * theta.sin());
+            let [fx, fy] = l.force(p, q);
+            let [d0, d1] = l.opposed(p, q, [s0, s1], [a0, a1]);
+            let scale = a0.abs().max(a1.abs()) + s0.max(s1) * l.creep_coefficient() * xi;
+            prop_assert!(close(d0, a0 - s0 * fx, scale, 1e-14), "{} vs {}", d0, a0 - s0 * fx);
+            prop_assert!(close(d1, a1 - s1 * fy, scale, 1e-14), "{} vs {}", d1, a1 - s1 * fy);
+            let [e0, e1] = l.opposed(-p, -q, [s0, s1], [-a0, -a1]);
+            prop_assert_eq!((e0, e1), (-d0, -d1));
         }
 
         #[test]

@@ -148,6 +148,24 @@ impl<C: CreepLaw, F: FlangeLaw> Wheelset<C, F> {
         (p, q)
     }
 
+    /// The vector field, eqs (11)-(14), with the flange force `ft` (eq (8), or its continued
+    /// piece): the creep forces enter through [`CreepLaw::opposed`].
+    #[inline]
+    fn field(&self, x: &[f64; 4], ft: f64, dx: &mut [f64; 4]) {
+        let k = &self.k;
+        let (p, q) = self.creepages(x);
+        let [d1, d3] = self.creep.opposed(
+            p,
+            q,
+            [k.creep_x, k.creep_yaw],
+            [-k.spring_x * x[0] - k.flange_x * ft, -k.spring_yaw * x[2]],
+        );
+        dx[0] = x[1];
+        dx[1] = d1;
+        dx[2] = x[3];
+        dx[3] = d3;
+    }
+
     /// The Jacobian of the vector field at the trivial solution `x = 0`: the linearisation whose
     /// eigenvalues decide the linear stability (section 5 of the paper). Equal to
     /// [`System::jacobian`] at `x = 0`.
@@ -179,14 +197,7 @@ impl<C: CreepLaw, F: FlangeLaw> Wheelset<C, F> {
 impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
     #[inline]
     fn rhs(&self, _t: f64, x: &[f64; 4], dx: &mut [f64; 4]) {
-        let k = &self.k;
-        let (p, q) = self.creepages(x);
-        let [fx, fy] = self.creep.force(p, q);
-        let ft = self.flange.force(x[0]);
-        dx[0] = x[1];
-        dx[1] = -k.spring_x * x[0] - k.creep_x * fx - k.flange_x * ft;
-        dx[2] = x[3];
-        dx[3] = -k.spring_yaw * x[2] - k.creep_yaw * fy;
+        self.field(x, self.flange.force(x[0]), dx);
     }
 
     #[inline]
@@ -223,14 +234,7 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
     /// continued beyond its kinks ([`FlangeLaw::force_in_piece`]).
     #[inline]
     fn rhs_in_mode(&self, _t: f64, x: &[f64; 4], mode: u64, dx: &mut [f64; 4]) {
-        let k = &self.k;
-        let (p, q) = self.creepages(x);
-        let [fx, fy] = self.creep.force(p, q);
-        let ft = self.flange.force_in_piece(x[0], mode);
-        dx[0] = x[1];
-        dx[1] = -k.spring_x * x[0] - k.creep_x * fx - k.flange_x * ft;
-        dx[2] = x[3];
-        dx[3] = -k.spring_yaw * x[2] - k.creep_yaw * fy;
+        self.field(x, self.flange.force_in_piece(x[0], mode), dx);
     }
 
     #[inline]

@@ -120,15 +120,18 @@ pub trait System<const N: usize> {
 }
 
 impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
+    #[inline]
     fn rhs(&self, t: f64, x: &[f64; N], dx: &mut [f64; N]) {
         (**self).rhs(t, x, dx)
     }
+    #[inline]
     fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
         (**self).jacobian(t, x, jac)
     }
     fn surface_count(&self) -> usize {
         (**self).surface_count()
     }
+    #[inline]
     fn surface(&self, i: usize, t: f64, x: &[f64; N]) -> f64 {
         (**self).surface(i, t, x)
     }
@@ -138,9 +141,11 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn continues_pieces(&self) -> bool {
         (**self).continues_pieces()
     }
+    #[inline]
     fn rhs_in_mode(&self, t: f64, x: &[f64; N], mode: Mode, dx: &mut [f64; N]) {
         (**self).rhs_in_mode(t, x, mode, dx)
     }
+    #[inline]
     fn jacobian_in_mode(&self, t: f64, x: &[f64; N], mode: Mode, jac: &mut [[f64; N]; N]) {
         (**self).jacobian_in_mode(t, x, mode, jac)
     }
