@@ -91,8 +91,11 @@ pub fn norm_inf<const N: usize>(a: &[[f64; N]; N]) -> f64 {
 /// Upper bound `||A^(2^s)||_inf^(1/2^s) >= rho(A)` on the spectral radius after `s` repeated
 /// squarings; it tends to `rho(A)` as `s` grows (Gelfand's formula), the excess factor being
 /// about `kappa^(1/2^s)` for a diagonalisable `A` whose eigenvector matrix has condition
-/// number `kappa`. Each square is rescaled by its norm so that nothing overflows. `NaN` if `a`
-/// has a non-finite entry.
+/// number `kappa`. Each square is rescaled by its norm so that nothing overflows: with
+/// `B_0 = A / s_0`, `B_k = B_(k-1)^2 / s_k` and `s_k = ||B_(k-1)^2||_inf` (in `(0, 1]` for
+/// `k >= 1`), `||A^(2^s)||^(1/2^s) = s_0 s_1^(1/2) s_2^(1/4) ... s_s^(1/2^s)`, the roots taken
+/// by repeated square roots (no logarithms), the rescalings by products with `1 / s_k`. `NaN` if
+/// `a` has a non-finite entry.
 pub fn spectral_radius_bound<const N: usize>(a: &[[f64; N]; N], squarings: u32) -> f64 {
     let s0 = norm_inf(a);
     if !s0.is_finite() {
@@ -101,31 +104,27 @@ pub fn spectral_radius_bound<const N: usize>(a: &[[f64; N]; N], squarings: u32) 
     if s0 == 0.0 {
         return 0.0;
     }
-    // log rho <= log s0 + sum_k 2^-k log s_k, where B_0 = A / s0, B_k = B_{k-1}^2 / s_k.
-    let mut b = *a;
-    for row in b.iter_mut() {
-        for v in row.iter_mut() {
-            *v /= s0;
-        }
-    }
-    let mut log_bound = s0.ln();
-    let mut weight = 1.0;
-    for _ in 0..squarings {
+    let mut b = scaled(a, 1.0 / s0);
+    let mut bound = s0;
+    for k in 1..=squarings {
         let sq = mat_mul(&b, &b);
         let s = norm_inf(&sq);
-        weight *= 0.5;
         if s == 0.0 {
             return 0.0;
         }
-        log_bound += weight * s.ln();
-        b = sq;
-        for row in b.iter_mut() {
-            for v in row.iter_mut() {
-                *v /= s;
-            }
+        let mut root = s;
+        for _ in 0..k {
+            root = root.sqrt();
         }
+        bound *= root;
+        b = scaled(&sq, 1.0 / s);
     }
-    log_bound.exp()
+    bound
+}
+
+/// `c a` entry by entry.
+fn scaled<const N: usize>(a: &[[f64; N]; N], c: f64) -> [[f64; N]; N] {
+    a.map(|row| row.map(|v| v * c))
 }
 
 #[cfg(test)]
