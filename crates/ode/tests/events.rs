@@ -122,23 +122,12 @@ fn grazing_double_crossings_inside_one_step_are_found() {
             level: Some(level),
             affine,
         };
-        let mut it = Integrator::new(
-            &sys,
-            Verner65::<2>::new(),
-            0.0,
-            [0.0, -1.0],
-            Options::with_tol(1e-10, 1e-12),
-        )
-        .unwrap();
-        let mut crossings = Vec::new();
-        let mut steps_in_contact = Vec::new();
-        it.integrate_with_events(40.0, &hunting_ode::NoEvents, &mut |e| {
-            if let EventKind::Surface(0) = e.kind {
-                crossings.push((e.t, e.rising));
-            }
-        })
-        .unwrap();
-        steps_in_contact.push(it.stats().accepted);
+        let (records, accepted) = grazing_run(&sys, &hunting_ode::NoEvents);
+        let crossings: Vec<(f64, bool)> = records
+            .iter()
+            .filter(|&&(kind, _, _)| kind == EventKind::Surface(0))
+            .map(|&(_, t, rising)| (t, rising))
+            .collect();
         // The exact solution through (0, -1): x = A cos(t + phi), A = 1, phi = pi / 2.
         let (x0, v0) = (0.0_f64, -1.0_f64);
         let amp = (x0 * x0 + v0 * v0).sqrt();
@@ -172,7 +161,7 @@ fn grazing_double_crossings_inside_one_step_are_found() {
         }
         // The contact is much shorter than a step: the double crossings really were inside
         // single steps of the controller.
-        let mean_step = 40.0 / it.stats().accepted as f64;
+        let mean_step = 40.0 / accepted as f64;
         assert!(
             2.0 * half < 0.1 * mean_step,
             "contact {} vs mean step {mean_step}",
@@ -181,14 +170,11 @@ fn grazing_double_crossings_inside_one_step_are_found() {
     }
 }
 
-/// The crossings of `events` along x = sin(-t) (Verner65, rtol 1e-10) up to t = 40.
-fn event_crossings<E: EventSet<2>>(events: &E) -> Vec<(f64, bool)> {
-    let sys = Oscillator {
-        level: None,
-        affine: false,
-    };
+/// Every crossing recorded along x = sin(-t) (from x = 0, x' = -1; Verner65, rtol 1e-10) up
+/// to t = 40, as `(kind, t, rising)`, and the number of accepted steps.
+fn grazing_run<E: EventSet<2>>(sys: &Oscillator, events: &E) -> (Vec<(EventKind, f64, bool)>, u64) {
     let mut it = Integrator::new(
-        &sys,
+        sys,
         Verner65::<2>::new(),
         0.0,
         [0.0, -1.0],
@@ -196,9 +182,22 @@ fn event_crossings<E: EventSet<2>>(events: &E) -> Vec<(f64, bool)> {
     )
     .unwrap();
     let mut found = Vec::new();
-    it.integrate_with_events(40.0, events, &mut |e| found.push((e.t, e.rising)))
+    it.integrate_with_events(40.0, events, &mut |e| found.push((e.kind, e.t, e.rising)))
         .unwrap();
-    found
+    (found, it.stats().accepted)
+}
+
+/// The crossings of user events `events` along the trajectory of [`grazing_run`].
+fn event_crossings<E: EventSet<2>>(events: &E) -> Vec<(f64, bool)> {
+    let sys = Oscillator {
+        level: None,
+        affine: false,
+    };
+    grazing_run(&sys, events)
+        .0
+        .into_iter()
+        .map(|(_, t, rising)| (t, rising))
+        .collect()
 }
 
 /// A user event that grazes like the surface above is found the same way whether it is
