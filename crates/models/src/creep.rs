@@ -188,7 +188,7 @@ impl CreepLaw for VermeulenJohnson {
                 (a[1] - sq * b) + (sq * self.g1) * xi,
             ]
         } else {
-            let g = self.mu_n / xi;
+            let (g, _) = self.ratio_at(r2, xi);
             [a[0] - s[0] * (p * g), a[1] - s[1] * (q * g)]
         }
     }
