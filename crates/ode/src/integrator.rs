@@ -1225,9 +1225,12 @@ fn cubic_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
     may_cross(|th| hermite_scalar(th, c), theta_end)
 }
 
-/// [`cubic_may_cross`], skipped where [`clear_of_zero`] already tells that it rejects.
+/// [`cubic_may_cross`], skipped where [`clear_of_zero`] or [`monotone_one_sign`] already tells
+/// that it rejects.
 fn affine_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
-    !clear_of_zero(c, theta_end) && cubic_may_cross(c, theta_end)
+    !clear_of_zero(c, theta_end)
+        && !monotone_one_sign(c, theta_end)
+        && cubic_may_cross(c, theta_end)
 }
 
 /// The points `x0 + h f0` and `x1 + h f1` from which [`affine_cubic`] takes the slopes.
@@ -1298,6 +1301,43 @@ fn clear_of_zero(c: &[f64; 4], theta_end: f64) -> bool {
     nearest > 7.0 * step + 1e-6 * size
 }
 
+/// Whether [`cubic_may_cross`] would certainly reject the cubic Hermite polynomial `c` (as in
+/// [`hermite_scalar`]) on `[0, theta_end]` because `c` is strictly monotone there, with the same
+/// strict sign at both ends, by margins that the roundings of the screen's samples cannot undo
+/// (the steps that approach or leave a kink without reaching it). `false` (undecided) for
+/// `theta_end > 1 + 1e-3`.
+///
+/// With the Bernstein coefficients `b` of [`clear_of_zero`], `c' = 3 sum_k (b_(k+1) - b_k)
+/// B_(k,2)`, so if the three differences have one strict sign, `|c'| >= 3 min |b_(k+1) - b_k|`
+/// on `[0, 1]`; beyond 1, `|c''| <= 12.1 M` (`M` as in [`clear_of_zero`]) takes at most
+/// `12.1 M (theta_end - 1)` off that bound. Call the result `s`, and `S = sum |c_i|`. Each
+/// sample of the screen is `c` at its node with an error below `1e-15 S` (eight roundings of
+/// terms at most `S`); consecutive nodes are `theta_end / SAMPLES` apart and the one-sided
+/// slopes are taken over `1e-7 theta_end`, so if `s theta_end > 1e-6 S` every difference the
+/// screen forms exceeds `1e-13 S`, fifty times the roundings, and has the sign of `c'`: the
+/// screen sees no turn. Its samples then lie between the two end samples, `c0` (exact at
+/// `theta = 0`) and `c(theta_end)`, evaluated here by the same function: if they have one strict
+/// sign, no sample pair changes sign, and the screen rejects.
+fn monotone_one_sign(c: &[f64; 4], theta_end: f64) -> bool {
+    if theta_end > 1.0 + 1e-3 {
+        return false;
+    }
+    let third = 1.0 / 3.0;
+    let b = [c[0], c[0] + c[1] * third, c[2] - c[3] * third, c[2]];
+    let (lo, hi) = min_max(&[b[1] - b[0], b[2] - b[1], b[3] - b[2]]);
+    let least = if lo > 0.0 {
+        lo
+    } else if hi < 0.0 {
+        -hi
+    } else {
+        return false;
+    };
+    let most = lo.abs().max(hi.abs());
+    let slope = 3.0 * least - 12.1 * most * (theta_end - 1.0).max(0.0);
+    let size = c[0].abs() + c[1].abs() + c[2].abs() + c[3].abs();
+    size.is_finite() && slope * theta_end > 1e-6 * size && c[0] * hermite_scalar(theta_end, c) > 0.0
+}
+
 /// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.
 fn hermite<const N: usize>(
     theta: f64,
@@ -1342,6 +1382,43 @@ mod tests {
                 prop_assert!(!cubic_may_cross(&c, theta_end), "{c:?} on [0, {theta_end}]");
             }
         }
+    }
+
+    proptest! {
+        /// The monotone shortcut only skips steps the sampled screen rejects too; the draws
+        /// are monotone cubics ending near zero on either side, as steps that approach a kink.
+        #[test]
+        fn monotone_one_sign_implies_the_screen_rejects(
+            s0 in -1.0f64..1.0,
+            gap in prop_oneof![Just(0.0), 1e-15f64..1e-9, -1e-9f64..1e-9, -1.0f64..1.0],
+            slope0 in prop_oneof![0.0f64..3.0, (-12.0f64..0.0).prop_map(|e| 10f64.powf(e))],
+            slope1 in prop_oneof![0.0f64..3.0, (-12.0f64..0.0).prop_map(|e| 10f64.powf(e))],
+            theta_end in prop_oneof![Just(1.0), Just(1.0 + OVERSHOOT), 1e-3f64..1.0, 1.0f64..1.001],
+        ) {
+            // From s0 to a value `gap` from zero, moving towards zero at both ends.
+            let s1 = gap;
+            let dir = (s1 - s0).signum();
+            let c = [s0, dir * slope0 * (s1 - s0).abs(), s1, dir * slope1 * (s1 - s0).abs()];
+            if monotone_one_sign(&c, theta_end) {
+                prop_assert!(!cubic_may_cross(&c, theta_end), "{c:?} on [0, {theta_end}]");
+            }
+        }
+    }
+
+    /// The monotone shortcut takes a step that ends just short of a kink, not one that ends
+    /// on it and looks past it, nor one that turns.
+    #[test]
+    fn monotone_one_sign_only_for_steps_that_stay_on_one_side() {
+        let short = [-5.6e-6, 5.5e-6, -5.1e-8, 5.8e-6];
+        assert!(!clear_of_zero(&short, 1.0));
+        assert!(monotone_one_sign(&short, 1.0));
+        assert!(!cubic_may_cross(&short, 1.0));
+        // The same step ending 5e-14 short of the surface, searched to 1 + OVERSHOOT.
+        let on = [-5.6e-6, 5.5e-6, -5.1e-14, 5.8e-6];
+        assert!(!monotone_one_sign(&on, 1.0 + OVERSHOOT));
+        assert!(cubic_may_cross(&on, 1.0 + OVERSHOOT));
+        let turning = [1e-3, -1.2e-3, 1e-4, 8e-4];
+        assert!(!monotone_one_sign(&turning, 1.0));
     }
 
     /// The shortcut is taken far from a kink and not near one (a step of the V = 12 m/s
