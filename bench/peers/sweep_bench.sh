@@ -8,9 +8,10 @@
 # only some of the three parts.
 # Writes OUTDIR/sweep_*.txt (default OUTDIR: target/bench-peers): the figure-4 sweep with 1 and
 # 2 threads (/usr/bin/time -v: wall, user, system), its CSVs compared byte for byte, the same
-# sweep on differential-equations (DOP853 and Verner 6(5), single thread, at hunting's rtol 1e-7
-# and at the loosest rtol whose maxima pass the equal-work check), a SciPy subset, hunting on
-# that subset, and the equal-work check at V = 10.4 and 10.65 m/s. `uptime` before and after each.
+# sweep strictly sequential (one chunk, one thread) and on differential-equations (DOP853 and
+# Verner 6(5), single thread, at hunting's default rtol 1e-8 and 1e-7 and at the loosest rtol
+# whose maxima pass the equal-work check), a SciPy subset, hunting on that subset, and the
+# equal-work check at V = 10.4 and 10.65 m/s. `uptime` before and after each.
 set -euo pipefail
 OUT="${1:-target/bench-peers}"
 cd "$(dirname "$0")/../.."
@@ -50,13 +51,16 @@ cmp "$OUT/fig4_t1.csv" "$OUT/fig4_t2.csv" && cmp "$OUT/fig4_t1.classes.csv" "$OU
   && echo "fig4 CSVs byte-identical for 1 and 2 threads" | tee -a "$OUT/sweep_machine.txt"
 # The default (journal fsynced after every speed) for comparison.
 timed hunting_t2_fsync "$HUNTING" "${FIG4[@]}" --threads 2 --out "$OUT/fig4_fsync.csv"
+# Per speed: one strictly sequential pass, as the peers run.
+timed hunting_seq "$HUNTING" "${FIG4[@]}" --no-fsync --chunk-len 0 --threads 1 --out "$OUT/fig4_seq.csv"
 fi
 
 # Equal-work check: maxima at 10.4 and 10.65 from x0 against a tight hunting reference.
 if has check; then
 for v in 10.4 10.65; do
   "$HUNTING" section --speed $v --points 300 --transient 1000 --rtol 1e-11 --atol 1e-15 --parts max --out "$OUT/ref_$v.csv"
-  "$HUNTING" section --speed $v --points 300 --transient 1000 --rtol 1e-7 --parts max --out "$OUT/hunting_$v.csv"
+  # The sweep's default method and tolerance.
+  "$HUNTING" section --speed $v --points 300 --transient 1000 --method dop853 --rtol 1e-8 --parts max --out "$OUT/hunting_$v.csv"
 done
 CHECK=()
 for m in dop853 rkv656e; do
@@ -74,8 +78,9 @@ python3 $PY/compare_maxima.py --ref "$OUT/ref_10.4.csv,$OUT/ref_10.65.csv" \
 fi
 
 if has peers; then
-# The sweep on differential-equations, single thread: at rtol 1e-7 and at the matched rtol.
-for mr in dop853:1e-7 rkv656e:1e-7 dop853:1e-9 rkv656e:1e-8; do
+# The sweep on differential-equations, single thread: at hunting's rtol 1e-8, at 1e-7 and at
+# the matched rtol.
+for mr in dop853:1e-8 dop853:1e-7 rkv656e:1e-7 dop853:1e-9 rkv656e:1e-8; do
   m=${mr%%:*}; r=${mr##*:}
   timed "de_${m}_$r" "$PEER" --speeds "$DE_SPEEDS" --method $m --rtol $r --out "$OUT/de_${m}_$r.csv"
 done

@@ -834,8 +834,11 @@ where
     let stop = AtomicBool::new(false);
     let failure: Mutex<Option<SweepError>> = Mutex::new(None);
 
+    // One unit per rayon job (`with_max_len(1)`): an idle thread can take any unit not yet
+    // started, so the tail of the sweep is at most one unit long.
     let per_unit: Vec<Vec<SpeedResult<N>>> = units
         .par_iter()
+        .with_max_len(1)
         .map(|(pass, indices)| {
             let mut out = Vec::with_capacity(indices.len());
             let mut x0 = cfg.x0;

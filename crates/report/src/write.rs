@@ -158,21 +158,23 @@ pub fn csv_with_header<R: AsRef<[f64]>>(
 ) -> Result<usize, ReportError> {
     let path = path.as_ref();
     let mut buf = String::new();
-    write_csv(path, header, rows, |w, row: R, n| {
-        let row = row.as_ref();
-        if row.len() != header.len() {
-            return Err(format!(
-                "row {n} has {} values but the header has {} columns",
-                row.len(),
-                header.len()
-            ));
-        }
-        for &v in row {
-            buf.clear();
-            push_f64(&mut buf, v);
-            w.write_field(&buf).map_err(|e| e.to_string())?;
-        }
-        Ok(())
+    write_csv(path, header, |w| {
+        each_row(w, rows, |w, row: R, n| {
+            let row = row.as_ref();
+            if row.len() != header.len() {
+                return Err(format!(
+                    "row {n} has {} values but the header has {} columns",
+                    row.len(),
+                    header.len()
+                ));
+            }
+            for &v in row {
+                buf.clear();
+                push_f64(&mut buf, v);
+                w.write_field(&buf).map_err(|e| e.to_string())?;
+            }
+            Ok(())
+        })
     })
 }
 
@@ -186,81 +188,212 @@ pub fn csv_table(
 ) -> Result<usize, ReportError> {
     let path = path.as_ref();
     let mut buf = String::new();
-    write_csv(path, header, rows, |w, row: Vec<Cell>, n| {
-        if row.len() != header.len() {
-            return Err(format!(
-                "row {n} has {} cells but the header has {} columns",
-                row.len(),
-                header.len()
-            ));
-        }
-        for cell in &row {
-            buf.clear();
-            match cell {
-                Cell::Num(v) => push_f64(&mut buf, *v),
-                Cell::Int(i) => {
-                    let _ = write!(buf, "{i}");
-                }
-                Cell::Text(t) => buf.push_str(t),
-            }
-            w.write_field(&buf).map_err(|e| e.to_string())?;
-        }
-        Ok(())
+    write_csv(path, header, |w| {
+        each_row(w, rows, |w, row: Vec<Cell>, n| {
+            put_cells(w, &row, header.len(), &mut buf).map_err(|e| e.message(n))
+        })
     })
 }
 
-/// The shared CSV driver: header, rows through `put`, atomic commit. `put` writes the fields
-/// of one row (the record terminator is written here) or returns a message for an invalid row.
-fn write_csv<R>(
-    path: &Path,
+/// [`csv_table`] for rows that come in independent blocks (the returns of one speed of a
+/// sweep, say): the blocks are formatted in parallel over rayon's threads, each into its own
+/// buffer, and written in order, so the file is byte for byte the one [`csv_table`] writes for
+/// the rows of all blocks in turn. Returns the number of data rows.
+///
+/// # Errors
+/// As [`csv_table`] (a row of the wrong length is reported with its row number in the file).
+pub fn csv_table_blocks<B: Sync>(
+    path: impl AsRef<Path>,
     header: &[&str],
-    rows: impl IntoIterator<Item = R>,
-    mut put: impl FnMut(&mut csv::Writer<BufWriter<File>>, R, usize) -> Result<(), String>,
+    blocks: &[B],
+    rows: impl Fn(&B) -> Vec<Vec<Cell>> + Sync,
 ) -> Result<usize, ReportError> {
+    use rayon::prelude::*;
+    let path = path.as_ref();
+    check_header(path, header)?;
+    let formatted: Vec<FormattedBlock> = blocks
+        .par_iter()
+        .map(|b| format_block(&rows(b), header.len()))
+        .collect();
+    let mut before = 0usize;
+    let mut chunks = Vec::with_capacity(formatted.len());
+    for f in formatted {
+        let (bytes, n) = f.map_err(|(k, e)| ReportError::InvalidData {
+            path: path.to_path_buf(),
+            message: e.message(before + k + 1),
+        })?;
+        before += n;
+        chunks.push(bytes);
+    }
+    write_file(path, header, |file| {
+        let mut w = csv_writer(&mut *file);
+        w.write_record(header).map_err(Fail::Csv)?;
+        w.flush().map_err(Fail::Io)?;
+        drop(w);
+        for bytes in &chunks {
+            file.write_all(bytes).map_err(Fail::Io)?;
+        }
+        Ok(before)
+    })
+}
+
+/// One block of [`csv_table_blocks`] in CSV form with its number of rows, or the index of its
+/// bad row in the block with what is wrong.
+type FormattedBlock = Result<(Vec<u8>, usize), (usize, RowError)>;
+
+/// Formats the rows of one block (each with its terminator) into a buffer.
+fn format_block(block: &[Vec<Cell>], columns: usize) -> FormattedBlock {
+    let mut w = csv_writer(Vec::new());
+    let mut buf = String::new();
+    for (k, row) in block.iter().enumerate() {
+        put_cells(&mut w, row, columns, &mut buf)
+            .and_then(|()| {
+                w.write_record(None::<&[u8]>)
+                    .map_err(|e| RowError::Csv(e.to_string()))
+            })
+            .map_err(|e| (k, e))?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| (0, RowError::Csv(e.error().to_string())))?;
+    Ok((bytes, block.len()))
+}
+
+/// A CSV file needs at least one column.
+fn check_header(path: &Path, header: &[&str]) -> Result<(), ReportError> {
     if header.is_empty() {
         return Err(ReportError::InvalidData {
             path: path.to_path_buf(),
             message: "a CSV file needs at least one column".into(),
         });
     }
-    let (tmp, file) = create_temp(path)?;
-    let fail = |e: ReportError| {
-        let _ = std::fs::remove_file(&tmp);
-        e
-    };
-    let mut w = csv::WriterBuilder::new()
+    Ok(())
+}
+
+/// Why a row could not be written.
+enum RowError {
+    /// The row has this many cells, not the header's number.
+    Length(usize, usize),
+    /// The CSV writer failed.
+    Csv(String),
+}
+
+impl RowError {
+    /// The message for row `n` (1-based) of the file.
+    fn message(&self, n: usize) -> String {
+        match self {
+            RowError::Length(cells, columns) => {
+                format!("row {n} has {cells} cells but the header has {columns} columns")
+            }
+            RowError::Csv(e) => format!("row {n}: {e}"),
+        }
+    }
+}
+
+/// The CSV writer of every table here.
+fn csv_writer<W: std::io::Write>(inner: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
         .flexible(false)
-        .from_writer(BufWriter::new(file));
-    w.write_record(header).map_err(|source| {
-        fail(ReportError::Csv {
-            path: path.to_path_buf(),
-            source,
-        })
-    })?;
+        .has_headers(false)
+        .from_writer(inner)
+}
+
+/// Writes the fields of one row (without its terminator), `buf` being scratch space.
+fn put_cells<W: std::io::Write>(
+    w: &mut csv::Writer<W>,
+    row: &[Cell],
+    columns: usize,
+    buf: &mut String,
+) -> Result<(), RowError> {
+    if row.len() != columns {
+        return Err(RowError::Length(row.len(), columns));
+    }
+    for cell in row {
+        buf.clear();
+        match cell {
+            Cell::Num(v) => push_f64(buf, *v),
+            Cell::Int(i) => {
+                let _ = write!(buf, "{i}");
+            }
+            Cell::Text(t) => buf.push_str(t),
+        }
+        w.write_field(&*buf)
+            .map_err(|e| RowError::Csv(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// What went wrong while writing the body of a CSV file.
+enum Fail {
+    /// An invalid row, with the message.
+    Row(String),
+    /// The CSV writer failed.
+    Csv(csv::Error),
+    /// Writing the file failed.
+    Io(std::io::Error),
+}
+
+/// Writes the rows through `put` (the fields of one row; the record terminator is written
+/// here) and returns their number; `put` gets the 1-based row number for its messages.
+fn each_row<W: std::io::Write, R>(
+    w: &mut csv::Writer<W>,
+    rows: impl IntoIterator<Item = R>,
+    mut put: impl FnMut(&mut csv::Writer<W>, R, usize) -> Result<(), String>,
+) -> Result<usize, Fail> {
     let mut n = 0usize;
     for row in rows {
         n += 1;
-        put(&mut w, row, n).map_err(|message| {
-            fail(ReportError::InvalidData {
-                path: path.to_path_buf(),
-                message,
-            })
-        })?;
-        w.write_record(None::<&[u8]>).map_err(|source| {
-            fail(ReportError::Csv {
-                path: path.to_path_buf(),
-                source,
-            })
-        })?;
+        put(w, row, n).map_err(Fail::Row)?;
+        w.write_record(None::<&[u8]>).map_err(Fail::Csv)?;
     }
-    w.flush().map_err(|source| {
-        fail(ReportError::Io {
-            path: path.to_path_buf(),
-            action: "cannot write",
-            source,
-        })
+    Ok(n)
+}
+
+/// The CSV writer on an output file.
+type FileCsv<'a> = csv::Writer<&'a mut BufWriter<File>>;
+
+/// The shared CSV driver: header, the data rows through `body` (which returns their number),
+/// atomic commit ([`write_file`]).
+fn write_csv(
+    path: &Path,
+    header: &[&str],
+    body: impl FnOnce(&mut FileCsv) -> Result<usize, Fail>,
+) -> Result<usize, ReportError> {
+    write_file(path, header, |file| {
+        let mut w = csv_writer(file);
+        w.write_record(header).map_err(Fail::Csv)?;
+        let n = body(&mut w)?;
+        w.flush().map_err(Fail::Io)?;
+        Ok(n)
+    })
+}
+
+/// Writes a CSV file of `header.len()` columns through `body` (which returns the number of
+/// data rows) into the temporary file, then commits it; on failure the destination is left
+/// untouched.
+fn write_file(
+    path: &Path,
+    header: &[&str],
+    body: impl FnOnce(&mut BufWriter<File>) -> Result<usize, Fail>,
+) -> Result<usize, ReportError> {
+    check_header(path, header)?;
+    let (tmp, file) = create_temp(path)?;
+    let mut file = BufWriter::new(file);
+    let written = body(&mut file).and_then(|n| file.flush().map_err(Fail::Io).map(|()| n));
+    drop(file);
+    let n = written.map_err(|f| {
+        let _ = std::fs::remove_file(&tmp);
+        let path = path.to_path_buf();
+        match f {
+            Fail::Row(message) => ReportError::InvalidData { path, message },
+            Fail::Csv(source) => ReportError::Csv { path, source },
+            Fail::Io(source) => ReportError::Io {
+                path,
+                action: "cannot write",
+                source,
+            },
+        }
     })?;
-    drop(w);
     commit(&tmp, path)?;
     Ok(n)
 }
@@ -446,6 +579,53 @@ mod tests {
         csv_table(&path, &["x1_n", "k", "symbol"], rows).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(text, "x1_n,k,symbol\n0.5,3,\"L,R\"\n-0.5,-1,R\n");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Blocks formatted in parallel give the file that one pass over all their rows gives,
+    /// byte for byte (quoted text, empty blocks, numbers in both notations); a bad row is
+    /// reported with its row number in the file.
+    #[test]
+    fn blocks_write_the_table_of_their_rows() {
+        let dir = scratch("blocks");
+        let row = |b: usize, k: usize| {
+            let v = (b * 100 + k) as f64 * 1.37e-7;
+            vec![
+                Cell::from(v),
+                Cell::from(k),
+                Cell::from(if k.is_multiple_of(2) {
+                    "L,R"
+                } else {
+                    "say \"R\""
+                }),
+            ]
+        };
+        let sizes = [3usize, 0, 5, 1, 0, 400];
+        let blocks: Vec<(usize, usize)> = sizes.iter().copied().enumerate().collect();
+        let rows_of = |&(b, n): &(usize, usize)| (0..n).map(|k| row(b, k)).collect::<Vec<_>>();
+        let header = ["x1", "k", "symbol"];
+        let (one, par) = (dir.join("one.csv"), dir.join("par.csv"));
+        let n1 = csv_table(&one, &header, blocks.iter().flat_map(rows_of)).unwrap();
+        let n2 = csv_table_blocks(&par, &header, &blocks, rows_of).unwrap();
+        assert_eq!((n1, n2), (409, 409));
+        let text = std::fs::read(&par).unwrap();
+        assert_eq!(std::fs::read(&one).unwrap(), text);
+        assert!(
+            String::from_utf8(text)
+                .unwrap()
+                .contains("\"say \"\"R\"\"\"")
+        );
+        let bad = dir.join("bad.csv");
+        let err = csv_table_blocks(&bad, &header, &blocks, |&(b, n)| {
+            let mut rows = rows_of(&(b, n));
+            if b == 2 {
+                rows[1].pop();
+            }
+            rows
+        })
+        .unwrap_err();
+        assert!(err.to_string().contains("row 5 has 2 cells"), "{err}");
+        assert!(!bad.exists());
         let _ = std::fs::remove_dir_all(&dir);
     }
 

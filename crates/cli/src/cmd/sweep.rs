@@ -16,12 +16,12 @@ use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions};
 use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
-    Directions, Journal, SpeedGrid, SpeedOutcome, SweepConfig, SweepMode, SweepOutcome, on_threads,
-    sweep,
+    Directions, Journal, SpeedGrid, SpeedOutcome, SpeedResult, SweepConfig, SweepMode,
+    SweepOutcome, on_threads, sweep,
 };
 use hunting_ode::{MethodKind, Options};
 use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
-use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
+use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
@@ -67,15 +67,18 @@ pub struct Args {
     /// (default 2 x --transient).
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     warmup: Option<f64>,
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
+    /// Integration method. The default, DOP853 at rtol 1e-8, is more accurate and faster
+    /// for amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, "Method and
+    /// tolerance of the sweep").
+    #[arg(long, default_value = "dop853", value_parser = parse_method)]
     method: MethodKind,
-    /// Relative tolerance. The default 1e-7 is what a convergence check justifies for
-    /// amplitude diagrams (10.0-10.7 m/s, 140 speeds, against 1e-9: the maxima of periodic
-    /// attractors agree to 2e-8 relative, every periodic classification agrees; only the
-    /// symmetry flag of 2 chaotic attractors near 10.25 m/s differs); tighten it for
-    /// accurate single orbits.
-    #[arg(long, default_value_t = 1e-7, value_parser = positive)]
+    /// Relative tolerance. The default 1e-8 (with DOP853) is what a convergence check justifies
+    /// for amplitude diagrams (10.0-10.7 m/s, 140 speeds, against DOP853 at 1e-10: every
+    /// periodic classification agrees, the maxima of periodic attractors on the same branch
+    /// agree to 7e-11 relative in the median and 8e-9 at worst; only the symmetry flag of
+    /// chaotic attractors differs, as between any two runs); tighten it for accurate single
+    /// orbits.
+    #[arg(long, default_value_t = 1e-8, value_parser = positive)]
     rtol: f64,
     /// Absolute tolerance [state units].
     #[arg(long, default_value_t = 1e-12, value_parser = positive)]
@@ -338,7 +341,9 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
 
-    let rows = write_returns(&a.out, &outcome, a.minima)?;
+    // The rows are formatted in parallel, on the sweep's number of threads.
+    let (rows, _) = on_threads(threads, || write_returns(&a.out, &outcome, a.minima))?;
+    let rows = rows?;
     write_classes(&classes_path, &outcome)?;
     let command = super::command_line();
     let mut prov = Provenance::new(command);
@@ -430,11 +435,12 @@ fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result
         "extremum",
         "contacts",
     ];
-    let rows = outcome.results.iter().flat_map(|r| {
+    // One block of rows per speed, formatted in parallel.
+    let rows = |r: &SpeedResult<4>| {
         r.returns()
             .iter()
-            .filter(move |q| minima || q.extremum == Extremum::Maximum)
-            .map(move |q| {
+            .filter(|q| minima || q.extremum == Extremum::Maximum)
+            .map(|q| {
                 vec![
                     Cell::Num(r.speed),
                     Cell::Num(q.x[0]),
@@ -447,8 +453,9 @@ fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result
                     Cell::Text(q.contacts.to_string()),
                 ]
             })
-    });
-    Ok(csv_table(path, &header, rows)?)
+            .collect()
+    };
+    Ok(csv_table_blocks(path, &header, &outcome.results, rows)?)
 }
 
 fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
