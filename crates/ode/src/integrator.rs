@@ -1264,6 +1264,14 @@ fn affine_cubic<const N: usize, G: Fn(f64, &[f64; N]) -> f64>(
     [s0, s(1.0, &tangents.0) - s0, s1, s(2.0, &tangents.1) - s1]
 }
 
+/// The Bernstein coefficients on `[0, 1]` of the cubic Hermite polynomial `c` (as in
+/// [`hermite_scalar`]): `(c0, c0 + c1/3, c2 - c3/3, c2)`, with 1/3 as a product.
+#[inline]
+fn bernstein(c: &[f64; 4]) -> [f64; 4] {
+    let third = 1.0 / 3.0;
+    [c[0], c[0] + c[1] * third, c[2] - c[3] * third, c[2]]
+}
+
 /// Whether [`cubic_may_cross`] would certainly reject the cubic Hermite polynomial `c` (as in
 /// [`hermite_scalar`]) on `[0, theta_end]`, decided from its Bernstein coefficients on
 /// `[0, 1]` without sampling it (most steps lie well clear of every kink). `false` (undecided)
@@ -1282,9 +1290,8 @@ fn clear_of_zero(c: &[f64; 4], theta_end: f64) -> bool {
     if theta_end > 1.0 + 1e-3 {
         return false;
     }
-    // 1/3 as a product: the margin below covers its rounding.
-    let third = 1.0 / 3.0;
-    let b = [c[0], c[0] + c[1] * third, c[2] - c[3] * third, c[2]];
+    // 1/3 as a product in `bernstein`: the margin below covers its rounding.
+    let b = bernstein(c);
     let (lo, hi) = min_max(&b);
     let nearest = if lo > 0.0 {
         lo
@@ -1322,8 +1329,7 @@ fn monotone_one_sign(c: &[f64; 4], theta_end: f64) -> bool {
     if theta_end > 1.0 + 1e-3 {
         return false;
     }
-    let third = 1.0 / 3.0;
-    let b = [c[0], c[0] + c[1] * third, c[2] - c[3] * third, c[2]];
+    let b = bernstein(c);
     let (lo, hi) = min_max(&[b[1] - b[0], b[2] - b[1], b[3] - b[2]]);
     let least = if lo > 0.0 {
         lo
