@@ -265,7 +265,7 @@ mod coef {
     ];
 }
 
-use super::tableau::{combine, dist, weighted_sum};
+use super::tableau::{combine, dist, unrolled, weighted_sum};
 use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
 
 /// Dormand-Prince 8(5,3) exactly as in Hairer's DOP853 (Hairer, Norsett & Wanner, *Solving
@@ -371,7 +371,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
         self.h = h;
         self.k[0] = *fx;
         let mut y12 = *x;
-        for i in 1..STAGES {
+        unrolled!(i in [1 2 3 4 5 6 7 8 9 10 11] {
             let y = combine(x, h, &A[i][..i], &self.k[..i]);
             let mut ki = [0.0; N];
             sys.rhs(t + C[i] * h, &y, &mut ki);
@@ -379,7 +379,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
             if i == STAGES - 1 {
                 y12 = y;
             }
-        }
+        });
         self.evals.rhs += (STAGES - 1) as u64;
         let x1 = combine(x, h, &B, &self.k[..STAGES]);
         let mut e5 = weighted_sum(&ER, &self.k[..STAGES]);
@@ -423,12 +423,12 @@ impl<const N: usize> Method<N> for Dop853<N> {
         if !self.have_step || self.dense_ready {
             return;
         }
-        for i in 13..ALL {
+        unrolled!(i in [13 14 15] {
             let y = combine(&self.x0, self.h, &A[i][..i], &self.k[..i]);
             let mut ki = [0.0; N];
             sys.rhs(self.t0 + C[i] * self.h, &y, &mut ki);
             self.k[i] = ki;
-        }
+        });
         self.evals.rhs += 3;
         self.build_dense();
     }

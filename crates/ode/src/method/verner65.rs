@@ -53,7 +53,7 @@
 //! exactly for `z` in `[-STABILITY_BOUNDARY, 0]` with `STABILITY_BOUNDARY = 4.0647774412444623`
 //! (where `R = -1`). An explicit step is stability-limited when `h rho` approaches this value.
 
-use super::tableau::{combine, dist, weighted_sum};
+use super::tableau::{combine, dist, unrolled, weighted_sum};
 use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
 use crate::{System, Tolerances};
 
@@ -319,7 +319,7 @@ impl<const N: usize> Method<N> for Verner65<N> {
         self.k[0] = *fx;
         let mut y6 = *x;
         let mut y8 = *x;
-        for i in 1..STAGES {
+        unrolled!(i in [1 2 3 4 5 6 7] {
             let y = combine(x, h, &A[i][..i], &self.k[..i]);
             let mut ki = [0.0; N];
             sys.rhs(t + C[i] * h, &y, &mut ki);
@@ -329,7 +329,7 @@ impl<const N: usize> Method<N> for Verner65<N> {
             } else if i == 7 {
                 y8 = y;
             }
-        }
+        });
         self.evals.rhs += (STAGES - 1) as u64;
         let x1 = combine(x, h, &B, &self.k[..STAGES]);
         let mut err = weighted_sum(&E, &self.k[..STAGES]);
