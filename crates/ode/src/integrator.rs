@@ -16,7 +16,9 @@
 //! the sampled values that comes within the step's variation of zero, triggers a search on the
 //! method's own dense output: sign changes between samples are bracketed, and interior extrema
 //! are refined by golden-section search, so that a grazing pass that enters and leaves the
-//! surface within one step (same sign at both ends) is found as two roots. Roots are
+//! surface within one step (same sign at both ends) is found as two roots (between values of
+//! one sign the refinement stops as soon as a curvature bound settles that the extremum keeps
+//! that sign: most extrema near a kink do not reach it). Roots are
 //! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`. An affine surface
 //! ([`System::surfaces_affine`]) makes an exact cubic along the interpolant, known from four of
 //! its values; the screen then first checks the cubic's Bernstein coefficients and skips the
@@ -1059,7 +1061,10 @@ fn search<T, G: Fn(&mut T, f64) -> f64, R: FnMut(f64, f64, bool)>(
             }
             let a = th[ia];
             let b = th[ib];
-            let (te, ve) = golden_extremum(it, g, a, b, maximum);
+            // Around values of one sign the refinement may stop once the extremum provably
+            // keeps that sign; otherwise (a zero is bracketed already) it runs to the end.
+            let one_sign = if maximum { hi < 0.0 } else { lo > 0.0 };
+            let (te, ve) = golden_extremum(it, g, a, b, maximum, one_sign);
             if te > a && te < b && nodes[..n].iter().all(|&(t, _)| t != te) {
                 nodes[n] = (te, ve);
                 n += 1;
@@ -1079,13 +1084,27 @@ fn search<T, G: Fn(&mut T, f64) -> f64, R: FnMut(f64, f64, bool)>(
     }
 }
 
-/// Golden-section search for an extremum of `g` on `[a, b]`.
+/// Golden-section search for an extremum of `g` on `[a, b]`, to `1e-12` in `theta`: the
+/// extremum and its value.
+///
+/// With `stop_when_clear`, the search stops early, at its best point so far, once the extremum
+/// keeps the sign of that point by a wide margin. With `f = -g` at a maximum (`g` at a
+/// minimum), the best value `f_b` found in the bracket `[a, b]` lies above the minimum `f*` by
+/// `f_b - f* = f''(xi) (t_b - t*)^2 / 2 <= (|f''| / 2) (b - a)^2` (Taylor at the stationary
+/// point `t*`). `|f''| / 2` is estimated by the second divided difference `q` of the last
+/// three evaluations (equal to `f''/2` somewhere among them); the search stops when
+/// `f_b > 100 q (b - a)^2`, i.e. when `|f''|` would have to exceed a hundred times its
+/// estimate anywhere in the bracket for the extremum to reach zero. (`g` is the dense output
+/// along one step, a polynomial of degree 7 for DOP853, whose curvature does not change by
+/// such factors within a bracket around an extremum.) A point of the other sign ends the
+/// search too, in either case: it is returned as the extremum.
 fn golden_extremum<T, G: Fn(&mut T, f64) -> f64>(
     it: &mut T,
     g: &G,
     mut a: f64,
     mut b: f64,
     maximum: bool,
+    stop_when_clear: bool,
 ) -> (f64, f64) {
     let sign = if maximum { -1.0 } else { 1.0 };
     let r = 0.5 * (5f64.sqrt() - 1.0);
@@ -1093,26 +1112,43 @@ fn golden_extremum<T, G: Fn(&mut T, f64) -> f64>(
     let mut d = a + r * (b - a);
     let mut gc = sign * g(it, c);
     let mut gd = sign * g(it, d);
+    // The last three evaluations, oldest first (the first is a copy until there are three).
+    let mut last = [(c, gc), (c, gc), (d, gd)];
     for _ in 0..60 {
         if (b - a).abs() <= 1e-12 {
             break;
         }
-        if gc < gd {
+        if stop_when_clear {
+            let (tb, fb) = if gc < gd { (c, gc) } else { (d, gd) };
+            if last[0].0 != last[1].0 && fb > 100.0 * curvature(&last) * (b - a).powi(2) {
+                return (tb, sign * fb);
+            }
+        }
+        let (t, f) = if gc < gd {
             b = d;
             d = c;
             gd = gc;
             c = b - r * (b - a);
             gc = sign * g(it, c);
+            (c, gc)
         } else {
             a = c;
             c = d;
             gc = gd;
             d = a + r * (b - a);
             gd = sign * g(it, d);
-        }
+            (d, gd)
+        };
+        last = [last[1], last[2], (t, f)];
     }
     let t = 0.5 * (a + b);
     (t, g(it, t))
+}
+
+/// The absolute second divided difference of three points `(t, f)` with distinct `t`.
+fn curvature(p: &[(f64, f64); 3]) -> f64 {
+    let [(t0, f0), (t1, f1), (t2, f2)] = *p;
+    (((f2 - f1) / (t2 - t1) - (f1 - f0) / (t1 - t0)) / (t2 - t0)).abs()
 }
 
 /// Brent's root bracketing on `[a, b]` with `g(a) g(b) <= 0`; returns the root estimate and the
@@ -1440,5 +1476,52 @@ mod tests {
         let crossing = [1e-3, -2e-3, -1e-3, -2e-3];
         assert!(!clear_of_zero(&crossing, 1.0));
         assert!(cubic_may_cross(&crossing, 1.0));
+    }
+    /// A quartic with a maximum at `t0` of value `top` in `[0, 1]`, counting its evaluations.
+    fn quartic(t0: f64, top: f64, c3: f64, c4: f64) -> impl Fn(&mut usize, f64) -> f64 {
+        move |n: &mut usize, t: f64| {
+            *n += 1;
+            let u = t - t0;
+            top - u * u * (1.0 + c3 * u + c4 * u * u)
+        }
+    }
+
+    proptest! {
+        /// Stopping early never changes whether the refined extremum reaches zero (what the
+        /// event search asks of it), for maxima between negative values on both sides.
+        #[test]
+        fn golden_stops_early_only_where_the_sign_is_settled(
+            t0 in 0.05f64..0.95,
+            top in -1e-2f64..1e-3,
+            c3 in -0.9f64..0.9,
+            c4 in 0.0f64..2.0,
+        ) {
+            let g = quartic(t0, top, c3, c4);
+            let mut n = 0;
+            prop_assume!(g(&mut n, 0.0) < 0.0 && g(&mut n, 1.0) < 0.0);
+            let (_, full) = golden_extremum(&mut n, &g, 0.0, 1.0, true, false);
+            let (_, early) = golden_extremum(&mut n, &g, 0.0, 1.0, true, true);
+            prop_assert_eq!(full > 0.0, early > 0.0, "full {} early {}", full, early);
+        }
+    }
+
+    /// A maximum clear of zero is settled in a few evaluations, a maximum just above zero is
+    /// refined until a positive value is found.
+    #[test]
+    fn golden_stops_early_for_a_clear_maximum() {
+        let clear = quartic(0.37, -1e-3, 0.3, 0.5);
+        let (mut n_full, mut n_early) = (0, 0);
+        let (_, full) = golden_extremum(&mut n_full, &clear, 0.0, 1.0, true, false);
+        let (_, early) = golden_extremum(&mut n_early, &clear, 0.0, 1.0, true, true);
+        assert!(full < 0.0 && early < 0.0);
+        assert!(
+            n_early <= 16 && n_full >= 50,
+            "{n_early} against {n_full} evaluations"
+        );
+
+        let touching = quartic(0.37, 1e-9, 0.3, 0.5);
+        let mut n = 0;
+        let (t, v) = golden_extremum(&mut n, &touching, 0.0, 1.0, true, true);
+        assert!(v > 0.0 && (t - 0.37).abs() < 1e-4, "{t} {v}");
     }
 }
