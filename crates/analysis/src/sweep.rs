@@ -39,8 +39,9 @@
 //!
 //! # Resuming
 //! A [`Journal`] file receives one line per finished speed, appended (and `fsync`ed when
-//! asked) as soon as the speed is done, with all numbers written in the shortest form that
-//! reads back to the same `f64`. A sweep restarted with the same configuration reads it back,
+//! asked) as soon as the speed is done, with every `f64` written as the hexadecimal digits of
+//! its bits (exact, and several times cheaper to write than the shortest decimal form, which
+//! took 3% of a sweep's time). A sweep restarted with the same configuration reads it back,
 //! skips the finished speeds and, in follow mode, continues a chunk from the final state of its
 //! last finished speed; since every speed starts a fresh integrator from its initial state,
 //! the resumed results are bit-for-bit those of an uninterrupted run. A line cut short by a
@@ -396,7 +397,9 @@ pub enum SweepError {
     },
 }
 
-const MAGIC: &str = "hunting-sweep-journal v1";
+/// The first word of a journal; the version is that of its line format.
+const MAGIC_PREFIX: &str = "hunting-sweep-journal";
+const MAGIC: &str = "hunting-sweep-journal v2";
 
 /// Returns of each kind recorded at the end of a follow-mode warm-up to choose the twin of an
 /// asymmetric attractor (module docs).
@@ -478,6 +481,16 @@ impl<const N: usize> Journal<N> {
         match lines.next() {
             Some(l) if l.trim_end() == expected_first => {}
             Some(l) if l.starts_with(MAGIC) => return Err(SweepError::Mismatch { path }),
+            Some(l) if l.starts_with(MAGIC_PREFIX) => {
+                return Err(SweepError::Corrupt {
+                    path,
+                    line: 1,
+                    message: format!(
+                        "written in another journal format ({}, this version reads {MAGIC}); discard it (--restart)",
+                        l.split(' ').take(2).collect::<Vec<_>>().join(" ")
+                    ),
+                });
+            }
             _ => {
                 return Err(SweepError::Corrupt {
                     path,
@@ -586,9 +599,10 @@ impl<const N: usize> Journal<N> {
 }
 
 /// One journal line: `S pass index speed stop t_final final[N] count {ext t x[N] word}* E`,
-/// or `F pass index speed message`.
+/// or `F pass index speed message`; every `f64` as the hexadecimal digits of its bits
+/// ([`push_bits`]).
 fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
-    let mut s = String::with_capacity(64 + r.returns().len() * (N + 2) * 24);
+    let mut s = String::with_capacity(64 + r.returns().len() * (N + 2) * 18);
     match &r.outcome {
         SpeedOutcome::Done {
             returns,
@@ -600,22 +614,19 @@ fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
                 ReturnStop::Complete => 'c',
                 ReturnStop::NoReturn { .. } => 'g',
             };
-            let _ = write!(
-                s,
-                "S {} {} {:e} {stop} {:e}",
-                r.pass.name(),
-                r.index,
-                r.speed,
-                t_final
-            );
+            let _ = write!(s, "S {} {}", r.pass.name(), r.index);
+            push_bits(&mut s, r.speed);
+            let _ = write!(s, " {stop}");
+            push_bits(&mut s, *t_final);
             for v in final_state {
-                let _ = write!(s, " {v:e}");
+                push_bits(&mut s, *v);
             }
             let _ = write!(s, " {}", returns.len());
             for q in returns {
-                let _ = write!(s, " {} {:e}", q.extremum.name(), q.t);
+                let _ = write!(s, " {}", q.extremum.name());
+                push_bits(&mut s, q.t);
                 for v in &q.x {
-                    let _ = write!(s, " {v:e}");
+                    push_bits(&mut s, *v);
                 }
                 let _ = write!(s, " {}", q.contacts);
             }
@@ -626,10 +637,24 @@ fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
                 .chars()
                 .map(|c| if c == '\n' || c == '\r' { ' ' } else { c })
                 .collect();
-            let _ = writeln!(s, "F {} {} {:e} {msg} E", r.pass.name(), r.index, r.speed);
+            let _ = write!(s, "F {} {}", r.pass.name(), r.index);
+            push_bits(&mut s, r.speed);
+            let _ = writeln!(s, " {msg} E");
         }
     }
     s
+}
+
+/// Appends a space and the bits of `v` in hexadecimal (without leading zeros).
+fn push_bits(s: &mut String, v: f64) {
+    let _ = write!(s, " {:x}", v.to_bits());
+}
+
+/// The `f64` whose bits [`push_bits`] wrote.
+fn parse_bits(s: &str) -> Result<f64, String> {
+    u64::from_str_radix(s, 16)
+        .map(f64::from_bits)
+        .map_err(|_| format!("bad number '{s}'"))
 }
 
 fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
@@ -644,8 +669,8 @@ fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
     let kind = next("record kind")?;
     let pass = Pass::parse(next("pass")?).ok_or("bad pass")?;
     let index: usize = next("index")?.parse().map_err(|_| "bad index")?;
-    let speed: f64 = next("speed")?.parse().map_err(|_| "bad speed")?;
-    let num = |s: &str| s.parse::<f64>().map_err(|_| format!("bad number '{s}'"));
+    let speed = parse_bits(next("speed")?)?;
+    let num = parse_bits;
     let outcome = match kind {
         "F" => {
             let rest: Vec<&str> = tok.collect();

@@ -241,6 +241,22 @@ fn journal_of_another_configuration_is_refused() {
     .unwrap();
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
     assert!(matches!(e, SweepError::Corrupt { line: 3, .. }), "{e}");
+    // A journal of the earlier decimal format is refused with the way out.
+    std::fs::write(
+        &path,
+        format!(
+            "hunting-sweep-journal v1 {:016x}\n# x\nF up 0 1e1 boom E\n",
+            fnv1a(&cfg.identity())
+        ),
+    )
+    .unwrap();
+    let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, SweepError::Corrupt { line: 1, .. }), "{text}");
+    assert!(
+        text.contains("hunting-sweep-journal v1") && text.contains("--restart"),
+        "{text}"
+    );
     let missing = dir.join("no-such-folder").join("s.journal");
     let e = Journal::<4>::open(&missing, &cfg.identity(), false, false).unwrap_err();
     assert!(e.to_string().contains("cannot create"), "{e}");
