@@ -440,14 +440,8 @@ impl<const N: usize> Method<N> for Dop853<N> {
             *out = self.x0;
             return;
         }
-        // The interpolant's ends, exactly (the event search samples theta = 0 in every
-        // search; the polynomial gives `x0 + 0 p` there, the same up to the sign of a zero).
         if theta == 1.0 {
             *out = self.x1;
-            return;
-        }
-        if theta == 0.0 {
-            *out = self.x0;
             return;
         }
         debug_assert!(self.dense_ready, "Dop853::dense before prepare_dense");
