@@ -1,21 +1,36 @@
 //! The step loop allocates nothing: a counting global allocator around whole integrations with
-//! switching surfaces, events and dense output, for every method.
+//! switching surfaces, events and dense output, for every method. The count is per thread: the
+//! test harness's own thread allocates while the test runs (it starts the test, then waits for
+//! it), and a process-wide count once caught 4 of its allocations in the first window.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System as SysAlloc};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::cell::Cell;
 
 use hunting_ode::method::{Auto, Dop853, Rodas4, Verner65};
 use hunting_ode::{Direction, Integrator, Method, Options, Section, System, Variational};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    /// Allocations made by this thread (a `const` thread local: reading it never allocates).
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+/// Counts one allocation of the calling thread (none while its thread locals are torn down).
+fn note_allocation() {
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+/// The calling thread's allocations so far.
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: forwards to the system allocator unchanged, only counting calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        note_allocation();
         // SAFETY: same contract as the caller's.
         unsafe { SysAlloc.alloc(layout) }
     }
@@ -24,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { SysAlloc.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        note_allocation();
         // SAFETY: same contract as the caller's.
         unsafe { SysAlloc.realloc(ptr, layout, new_size) }
     }
@@ -70,12 +85,12 @@ fn count<M: Method<2>>(m: M) -> (u64, u64) {
     let mut it =
         Integrator::new(Kinked, m, 0.0, [1.2, 0.0], Options::with_tol(1e-9, 1e-12)).unwrap();
     let mut events = 0u64;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     it.integrate_with_events(200.0, &sec, &mut |_| events += 1)
         .unwrap();
     let mid = 0.5 * (it.last_step_start() + it.t());
     let _ = it.dense(mid).unwrap();
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
     assert!(events > 20 && it.stats().surface_crossings > 40);
     (after - before, it.stats().accepted)
 }
@@ -100,7 +115,7 @@ fn integration_with_kinks_and_events_does_not_allocate() {
         Options::with_tol(1e-9, 1e-12),
     )
     .unwrap();
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     it.integrate_to(50.0).unwrap();
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0);
+    assert_eq!(allocations() - before, 0);
 }
