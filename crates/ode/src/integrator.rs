@@ -1096,8 +1096,9 @@ fn search<T, G: Fn(&mut T, f64) -> f64, R: FnMut(f64, f64, bool)>(
 /// `f_b > 100 q (b - a)^2`, i.e. when `|f''|` would have to exceed a hundred times its
 /// estimate anywhere in the bracket for the extremum to reach zero. (`g` is the dense output
 /// along one step, a polynomial of degree 7 for DOP853, whose curvature does not change by
-/// such factors within a bracket around an extremum.) A point of the other sign ends the
-/// search too, in either case: it is returned as the extremum.
+/// such factors within a bracket around an extremum.) Once a value of the other sign is found
+/// the test cannot pass, and the search runs to the end as without `stop_when_clear`: the
+/// roots bracketed from such an extremum do not move.
 fn golden_extremum<T, G: Fn(&mut T, f64) -> f64>(
     it: &mut T,
     g: &G,
@@ -1477,6 +1478,7 @@ mod tests {
         assert!(!clear_of_zero(&crossing, 1.0));
         assert!(cubic_may_cross(&crossing, 1.0));
     }
+
     /// A quartic with a maximum at `t0` of value `top` in `[0, 1]`, counting its evaluations.
     fn quartic(t0: f64, top: f64, c3: f64, c4: f64) -> impl Fn(&mut usize, f64) -> f64 {
         move |n: &mut usize, t: f64| {
