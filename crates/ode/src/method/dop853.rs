@@ -38,6 +38,8 @@ use crate::{System, Tolerances};
 const STAGES: usize = 12;
 /// Stages including the FSAL stage (index 12) and the three dense-output stages (13..15).
 const ALL: usize = 16;
+// The `unrolled!` stage lists below (1..=11 and 13..=15) are written for these sizes.
+const _: () = assert!(STAGES == 12 && ALL == 16);
 
 /// Real stability interval boundary `beta` of the order-8 solution: `|R(z)| <= 1` for real `z`
 /// in `[-beta, 0]`.

@@ -61,6 +61,9 @@ use crate::{System, Tolerances};
 const STAGES: usize = 8;
 /// Stages including the FSAL stage `f(t + h, x1)` (index 8) and the dense-output stage (index 9).
 const ALL: usize = 10;
+// The `unrolled!` stage list below (1..=7) is written for these sizes.
+const _: () = assert!(STAGES == 8 && ALL == 10);
+
 /// Degree of the dense-output polynomials.
 const DEG: usize = 5;
 
