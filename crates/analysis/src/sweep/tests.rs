@@ -217,6 +217,12 @@ fn interrupted_sweep_resumes_to_the_same_results() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Writes a journal by hand: the header `magic` with the fingerprint of `cfg`, then `body`.
+fn write_journal(path: &Path, magic: &str, cfg: &SweepConfig<4>, body: &str) {
+    let header = format!("{magic} {:016x}\n# x\n", fnv1a(&cfg.identity()));
+    std::fs::write(path, header + body).unwrap();
+}
+
 #[test]
 fn journal_of_another_configuration_is_refused() {
     let dir = scratch("mismatch");
@@ -231,25 +237,16 @@ fn journal_of_another_configuration_is_refused() {
     assert!(matches!(e, SweepError::Mismatch { .. }), "{e}");
     assert!(Journal::<4>::open(&path, &other.identity(), true, false).is_ok());
     // A corrupt line in the middle is an error, not silently dropped.
-    std::fs::write(
-        &path,
-        format!(
-            "{MAGIC} {:016x}\n# x\nS garbage\nF up 0 1e1 boom E\n",
-            fnv1a(&cfg.identity())
-        ),
-    )
-    .unwrap();
+    write_journal(&path, MAGIC, &cfg, "S garbage\nF up 0 1e1 boom E\n");
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
     assert!(matches!(e, SweepError::Corrupt { line: 3, .. }), "{e}");
     // A journal of the earlier decimal format is refused with the way out.
-    std::fs::write(
+    write_journal(
         &path,
-        format!(
-            "hunting-sweep-journal v1 {:016x}\n# x\nF up 0 1e1 boom E\n",
-            fnv1a(&cfg.identity())
-        ),
-    )
-    .unwrap();
+        "hunting-sweep-journal v1",
+        &cfg,
+        "F up 0 1e1 boom E\n",
+    );
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
     let text = e.to_string();
     assert!(matches!(e, SweepError::Corrupt { line: 1, .. }), "{text}");
