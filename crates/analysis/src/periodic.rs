@@ -170,6 +170,16 @@ impl<S: System<N>, const N: usize, const K: usize> EventSet<K> for Extrema<'_, S
     fn terminal(&self, _i: usize) -> bool {
         false
     }
+    /// The crossings of coordinate surfaces read one component of the state (the first `N`
+    /// of `y`).
+    fn axis(&self, i: usize) -> Option<(usize, f64)> {
+        let ns = self.sys.surface_count();
+        if i > ns {
+            self.sys.surface_axis(i - ns - 1)
+        } else {
+            None
+        }
+    }
 }
 
 /// Measures of a periodic orbit over one full period.

@@ -261,6 +261,11 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
     fn surface(&self, i: usize, _t: f64, x: &[f64; 4]) -> f64 {
         x[0] - self.flange.kink(i)
     }
+
+    /// Every surface is a level of `x1`: `(0, kink_i)`.
+    fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
+        Some((0, self.flange.kink(i)))
+    }
 }
 
 impl<C: CreepLaw, F: FlangeLaw> Symmetry<4> for Wheelset<C, F> {

@@ -92,6 +92,18 @@ proptest! {
         }
     }
 
+    /// Each surface is the level `x1 = kink` it claims to be, with the same value bit for bit
+    /// (the integrator locates it on the first component of the dense output alone).
+    #[test]
+    fn surface_axis_is_the_surface(x in arb_state()) {
+        let w = wheelset(12.0);
+        for i in 0..w.surface_count() {
+            let (k, level) = w.surface_axis(i).expect("the flange kinks are levels of x1");
+            prop_assert_eq!(k, 0);
+            prop_assert_eq!((x[k] - level).to_bits(), w.surface(i, 0.0, &x).to_bits());
+        }
+    }
+
     /// The vector field is continuous across the flange surfaces x1 = +-delta.
     #[test]
     fn rhs_continuous_at_flange(x in arb_state(), side in prop::bool::ANY) {

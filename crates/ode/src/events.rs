@@ -43,6 +43,12 @@ pub trait EventSet<const N: usize> {
     fn affine(&self, _i: usize) -> bool {
         false
     }
+    /// `Some((k, level))` when event function `i` is `x[k] - level`, computed as exactly that
+    /// difference (default `None`): the integrator then locates it on component `k` of the
+    /// dense output alone (see [`crate::System::surface_axis`]).
+    fn axis(&self, _i: usize) -> Option<(usize, f64)> {
+        None
+    }
 }
 
 /// No events.
@@ -90,6 +96,9 @@ impl<const N: usize> EventSet<N> for Section {
     }
     fn terminal(&self, _i: usize) -> bool {
         self.terminal
+    }
+    fn axis(&self, _i: usize) -> Option<(usize, f64)> {
+        Some((self.index, self.value))
     }
     fn affine(&self, _i: usize) -> bool {
         true

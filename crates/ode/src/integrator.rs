@@ -22,7 +22,10 @@
 //! bracketed by Brent's method to a relative accuracy of `1e-13` in `t`. An affine surface
 //! ([`System::surfaces_affine`]) makes an exact cubic along the interpolant, known from four of
 //! its values; the screen then first checks the cubic's Bernstein coefficients and skips the
-//! sampling where they lie well clear of zero (most steps, far from every kink).
+//! sampling where they lie well clear of zero (most steps, far from every kink). A coordinate
+//! surface `x[k] - level` ([`System::surface_axis`]; likewise an event with
+//! [`EventSet::axis`]) is searched on component `k` of the dense output alone, with the same
+//! values as on the whole state.
 //!
 //! When the first crossing lies inside the step, the step is **redone** from its start with
 //! the step size that ends on the crossing; the solution is then restarted on the far side of
@@ -374,22 +377,35 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     }
 
     fn dense_theta(&mut self, theta: f64) -> [f64; N] {
-        if !self.dense_ready {
-            if self.pieces {
-                let sys = InMode {
-                    sys: &self.sys,
-                    mode: self.step_mode,
-                };
-                self.method.prepare_dense(&sys);
-            } else {
-                self.method.prepare_dense(&self.sys);
-            }
-            self.dense_ready = true;
-        }
+        self.prepare_dense();
         let mut out = [0.0; N];
         self.method
             .dense(theta.clamp(0.0, 1.0 + OVERSHOOT), &mut out);
         out
+    }
+
+    /// Component `k` of [`Integrator::dense_theta`], bit for bit.
+    fn dense_theta_component(&mut self, theta: f64, k: usize) -> f64 {
+        self.prepare_dense();
+        self.method
+            .dense_component(theta.clamp(0.0, 1.0 + OVERSHOOT), k)
+    }
+
+    /// Makes the method's dense output of the step just taken available (on the step's piece).
+    fn prepare_dense(&mut self) {
+        if self.dense_ready {
+            return;
+        }
+        if self.pieces {
+            let sys = InMode {
+                sys: &self.sys,
+                mode: self.step_mode,
+            };
+            self.method.prepare_dense(&sys);
+        } else {
+            self.method.prepare_dense(&self.sys);
+        }
+        self.dense_ready = true;
     }
 
     /// Integrates to `t_end` with no events.
@@ -528,9 +544,13 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             let mut nfound = 0;
             for i in 0..events.count() {
                 let dir = events.direction(i);
-                let g = |it: &mut Self, th: f64| {
-                    let x = it.dense_theta(th);
-                    events.value(i, t0 + th * h, &x)
+                let axis = events.axis(i);
+                let g = |it: &mut Self, th: f64| match axis {
+                    Some((k, level)) => it.dense_theta_component(th, k) - level,
+                    None => {
+                        let x = it.dense_theta(th);
+                        events.value(i, t0 + th * h, &x)
+                    }
                 };
                 let mut record = |th: f64, far: f64, rising: bool| {
                     if nfound < found.len() {
@@ -959,9 +979,13 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 continue;
             }
             let mut first: Option<(f64, f64, bool)> = None;
-            let g = |it: &mut Self, th: f64| {
-                let x = it.dense_theta(th);
-                it.sys.surface(i, t0 + th * h, &x)
+            let axis = self.sys.surface_axis(i);
+            let g = |it: &mut Self, th: f64| match axis {
+                Some((k, level)) => it.dense_theta_component(th, k) - level,
+                None => {
+                    let x = it.dense_theta(th);
+                    it.sys.surface(i, t0 + th * h, &x)
+                }
             };
             let mut record = |th: f64, far: f64, rising: bool| {
                 if first.is_none_or(|(t, _, _)| th < t) {

@@ -95,6 +95,14 @@ pub trait Method<const N: usize> {
     /// Valid after [`Method::prepare_dense`].
     fn dense(&self, theta: f64, out: &mut [f64; N]);
 
+    /// Component `k` of [`Method::dense`], computed as there (the same value, bit for bit),
+    /// for event functions that read one coordinate. The default computes the whole state.
+    fn dense_component(&self, theta: f64, k: usize) -> f64 {
+        let mut out = [0.0; N];
+        self.dense(theta, &mut out);
+        out[k]
+    }
+
     /// Order of the dense output (for documentation and tests).
     fn dense_order(&self) -> usize;
 

@@ -83,6 +83,14 @@ pub trait System<const N: usize> {
         false
     }
 
+    /// `Some((k, level))` when switching surface `i` is the coordinate hyperplane
+    /// `s_i(t, x) = x[k] - level`, computed as exactly that difference (default `None`). The
+    /// integrator then locates its crossings on component `k` of the dense output alone,
+    /// with the same values, bit for bit, as [`System::surface`] on the whole state.
+    fn surface_axis(&self, _i: usize) -> Option<(usize, f64)> {
+        None
+    }
+
     /// Whether [`System::rhs_in_mode`] continues every smooth piece beyond its switching
     /// surfaces (`false` by default: then it is [`System::rhs`], and the integrator instead
     /// redoes a step that runs past a surface so that it ends there). At most 64 surfaces.
@@ -138,6 +146,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn surfaces_affine(&self) -> bool {
         (**self).surfaces_affine()
     }
+    fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
+        (**self).surface_axis(i)
+    }
     fn continues_pieces(&self) -> bool {
         (**self).continues_pieces()
     }
@@ -176,6 +187,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
     }
     fn surfaces_affine(&self) -> bool {
         self.sys.surfaces_affine()
+    }
+    fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
+        self.sys.surface_axis(i)
     }
 }
 
@@ -279,5 +293,11 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
         let mut x = [0.0; N];
         x.copy_from_slice(&y[..N]);
         self.system.surface(i, t, &x)
+    }
+
+    /// The state occupies the first `N` components of `y`, so a coordinate surface of the
+    /// system is one of the augmented system on the same component.
+    fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
+        self.system.surface_axis(i)
     }
 }

@@ -229,3 +229,67 @@ fn grazing_events_are_found_alike_by_the_affine_and_the_sampled_screen() {
         );
     }
 }
+
+/// The oscillator's surface declared as the coordinate level it is
+/// ([`System::surface_axis`]), so that the integrator reads one component of the dense output.
+struct OnAxis(Oscillator);
+
+impl System<2> for OnAxis {
+    fn rhs(&self, t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+        self.0.rhs(t, x, dx);
+    }
+    fn surface_count(&self) -> usize {
+        self.0.surface_count()
+    }
+    fn surface(&self, i: usize, t: f64, x: &[f64; 2]) -> f64 {
+        self.0.surface(i, t, x)
+    }
+    fn surfaces_affine(&self) -> bool {
+        self.0.surfaces_affine()
+    }
+    fn surface_axis(&self, _i: usize) -> Option<(usize, f64)> {
+        self.0.level.map(|level| (0, level))
+    }
+}
+
+/// Every crossing, time and restart state of a run, for DOP853 and Verner65.
+fn crossing_records<S: System<2>>(sys: &S) -> Vec<(EventKind, u64, [u64; 2])> {
+    let mut all = Vec::new();
+    for dop in [false, true] {
+        let opts = Options::with_tol(1e-10, 1e-12);
+        let mut record = |e: &hunting_ode::integrator::EventRecord<2>| {
+            all.push((e.kind, e.t.to_bits(), e.x.map(f64::to_bits)));
+        };
+        let end = if dop {
+            let mut it = Integrator::new(sys, Dop853::<2>::new(), 0.0, [0.0, -1.0], opts).unwrap();
+            it.integrate_with_events(40.0, &hunting_ode::NoEvents, &mut record)
+                .unwrap();
+            *it.x()
+        } else {
+            let mut it =
+                Integrator::new(sys, Verner65::<2>::new(), 0.0, [0.0, -1.0], opts).unwrap();
+            it.integrate_with_events(40.0, &hunting_ode::NoEvents, &mut record)
+                .unwrap();
+            *it.x()
+        };
+        all.push((EventKind::Surface(99), 0, end.map(f64::to_bits)));
+    }
+    all
+}
+
+/// A surface located on one component of the dense output (declared by its axis) is crossed
+/// at the same times, bit for bit, as when it is evaluated on the whole interpolated state,
+/// including both crossings of each grazing pass, and the runs end in the same state.
+#[test]
+fn surfaces_on_an_axis_are_located_bit_for_bit_as_on_the_whole_state() {
+    for eps in [1e-6, 1e-9, 0.3] {
+        let oscillator = || Oscillator {
+            level: Some(1.0 - eps),
+            affine: true,
+        };
+        let whole = crossing_records(&oscillator());
+        let on_axis = crossing_records(&OnAxis(oscillator()));
+        assert!(whole.len() >= 2 * 12 + 2, "eps {eps}: {whole:?}");
+        assert_eq!(whole, on_axis, "eps {eps}");
+    }
+}

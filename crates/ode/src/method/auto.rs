@@ -243,6 +243,13 @@ impl<const N: usize> Method<N> for Auto<N> {
         }
     }
 
+    fn dense_component(&self, theta: f64, k: usize) -> f64 {
+        match self.last {
+            Family::Explicit => self.explicit.dense_component(theta, k),
+            Family::Stiff => self.stiff.dense_component(theta, k),
+        }
+    }
+
     fn dense_order(&self) -> usize {
         match self.last {
             Family::Explicit => self.explicit.dense_order(),

@@ -341,6 +341,25 @@ impl<const N: usize> Dop853<N> {
     }
 }
 
+impl<const N: usize> Dop853<N> {
+    /// Component `n` of `CONTD8` at `theta` (the cubic Hermite interpolant before the dense
+    /// stages exist).
+    #[inline]
+    fn contd8(&self, theta: f64, n: usize) -> f64 {
+        let (s, s1) = (theta, 1.0 - theta);
+        if self.dense_ready {
+            let r = &self.r;
+            let par = r[4][n] + s * (r[5][n] + s1 * (r[6][n] + s * r[7][n]));
+            r[0][n] + s * (r[1][n] + s1 * (r[2][n] + s * (r[3][n] + s1 * par)))
+        } else {
+            let d = self.x1[n] - self.x0[n];
+            let a = self.h * self.k[0][n] - d;
+            let b = d - self.h * self.k[12][n] - a;
+            self.x0[n] + s * (d + s1 * (a + s * b))
+        }
+    }
+}
+
 impl<const N: usize> Default for Dop853<N> {
     fn default() -> Self {
         Self::new()
@@ -447,21 +466,20 @@ impl<const N: usize> Method<N> for Dop853<N> {
             return;
         }
         debug_assert!(self.dense_ready, "Dop853::dense before prepare_dense");
-        let (s, s1) = (theta, 1.0 - theta);
-        if self.dense_ready {
-            let r = &self.r;
-            for n in 0..N {
-                let par = r[4][n] + s * (r[5][n] + s1 * (r[6][n] + s * r[7][n]));
-                out[n] = r[0][n] + s * (r[1][n] + s1 * (r[2][n] + s * (r[3][n] + s1 * par)));
-            }
-        } else {
-            for n in 0..N {
-                let d = self.x1[n] - self.x0[n];
-                let a = self.h * self.k[0][n] - d;
-                let b = d - self.h * self.k[12][n] - a;
-                out[n] = self.x0[n] + s * (d + s1 * (a + s * b));
-            }
+        for (n, v) in out.iter_mut().enumerate() {
+            *v = self.contd8(theta, n);
         }
+    }
+
+    fn dense_component(&self, theta: f64, k: usize) -> f64 {
+        if !self.have_step {
+            return self.x0[k];
+        }
+        if theta == 1.0 {
+            return self.x1[k];
+        }
+        debug_assert!(self.dense_ready, "Dop853::dense before prepare_dense");
+        self.contd8(theta, k)
     }
 
     fn dense_order(&self) -> usize {
@@ -591,6 +609,14 @@ mod tests {
         for j in 0..=40 {
             let theta = j as f64 / 40.0;
             m.dense(theta, &mut u);
+            for (k, uk) in u.iter().enumerate() {
+                let one = m.dense_component(theta, k);
+                assert_eq!(
+                    one.to_bits(),
+                    uk.to_bits(),
+                    "component {k} at theta {theta}"
+                );
+            }
             dense_err = dense_err.max(maxdiff(&u, &exact(t0 + theta * h)));
         }
         (maxdiff(&a.x1, &exact(t0 + h)), a.error, dense_err)

@@ -287,6 +287,25 @@ impl<const N: usize> Verner65<N> {
         }
         self.dense_ready = true;
     }
+
+    /// Component `n` of the continuous extension at `theta` (the cubic Hermite interpolant
+    /// before the dense stages exist).
+    #[inline]
+    fn interpolant(&self, theta: f64, n: usize) -> f64 {
+        if self.dense_ready {
+            let mut p = self.q[DEG - 1][n];
+            for m in (0..DEG - 1).rev() {
+                p = p * theta + self.q[m][n];
+            }
+            self.x0[n] + theta * p
+        } else {
+            let (s, s1) = (theta, 1.0 - theta);
+            let d = self.x1[n] - self.x0[n];
+            let a = self.h * self.k[0][n] - d;
+            let b = d - self.h * self.k[8][n] - a;
+            self.x0[n] + s * (d + s1 * (a + s * b))
+        }
+    }
 }
 
 impl<const N: usize> Default for Verner65<N> {
@@ -382,23 +401,20 @@ impl<const N: usize> Method<N> for Verner65<N> {
             return;
         }
         debug_assert!(self.dense_ready, "Verner65::dense before prepare_dense");
-        if self.dense_ready {
-            for n in 0..N {
-                let mut p = self.q[DEG - 1][n];
-                for m in (0..DEG - 1).rev() {
-                    p = p * theta + self.q[m][n];
-                }
-                out[n] = self.x0[n] + theta * p;
-            }
-        } else {
-            let (s, s1) = (theta, 1.0 - theta);
-            for n in 0..N {
-                let d = self.x1[n] - self.x0[n];
-                let a = self.h * self.k[0][n] - d;
-                let b = d - self.h * self.k[8][n] - a;
-                out[n] = self.x0[n] + s * (d + s1 * (a + s * b));
-            }
+        for (n, v) in out.iter_mut().enumerate() {
+            *v = self.interpolant(theta, n);
         }
+    }
+
+    fn dense_component(&self, theta: f64, k: usize) -> f64 {
+        if !self.have_step {
+            return self.x0[k];
+        }
+        if theta == 1.0 {
+            return self.x1[k];
+        }
+        debug_assert!(self.dense_ready, "Verner65::dense before prepare_dense");
+        self.interpolant(theta, k)
     }
 
     fn dense_order(&self) -> usize {
@@ -621,6 +637,14 @@ mod tests {
         for j in 0..=40 {
             let theta = j as f64 / 40.0;
             m.dense(theta, &mut u);
+            for (k, uk) in u.iter().enumerate() {
+                let one = m.dense_component(theta, k);
+                assert_eq!(
+                    one.to_bits(),
+                    uk.to_bits(),
+                    "component {k} at theta {theta}"
+                );
+            }
             dense_err = dense_err.max(maxdiff(&u, &exact(t0 + theta * h)));
         }
         (maxdiff(&a.x1, &exact(t0 + h)), a.error, dense_err)
