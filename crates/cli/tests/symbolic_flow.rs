@@ -5,11 +5,12 @@ mod common;
 
 use common::{fails_with, hunting};
 
-/// V = 10.125 m/s with 3000 returns: JSON with all five intervals, the paper's A as the
+/// V = 10.125 m/s with 20000 returns: JSON with all five intervals, the paper's A as the
 /// covering matrix and the two extra observed transitions (see the library test), and a
 /// Markdown file with the comparison, and the periodic orbits of length <= 2: all of the
 /// paper's itineraries found, in the CSV too. (With 1500 returns the sampled hulls are too short for
-/// the 1 % covering tolerance: f(I3) covers 98.3 % of I3.)
+/// the 1 % covering tolerance: f(I3) covers 98.3 % of I3; with 3000, f(I2) covered 96 % of I4
+/// in one run and 100 % in another whose roundings differed.)
 #[test]
 fn speed_10_125_json_and_markdown() {
     let dir = std::env::temp_dir().join(format!("hunting-symflow-{}", std::process::id()));
@@ -26,9 +27,9 @@ fn speed_10_125_json_and_markdown() {
         "--speed",
         "10.125",
         "--points",
-        "3000",
+        "20000",
         "--transient",
-        "500",
+        "1000",
         "--json",
         "--markdown",
         md_s,
@@ -37,7 +38,7 @@ fn speed_10_125_json_and_markdown() {
     assert!(out.status.success(), "{err}");
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let a = &r["analysis"];
-    assert_eq!(a["pairs"], 3000);
+    assert_eq!(a["pairs"], 20000);
     assert_eq!(a["partition"]["ordered"], true);
     let t = &a["transitions"];
     assert_eq!(t["covering_equals_paper"], true, "{t}");

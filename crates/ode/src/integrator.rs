@@ -34,7 +34,12 @@
 //! Jacobian used by the variational equations is that of the side the solution is on. (The
 //! redo costs one attempt per crossing; restarting from the dense output of the long step
 //! instead would save it, but on the wheelset that is 5 to 30 times less accurate, the dense
-//! output being of lower order than the step.)
+//! output being of lower order than the step.) The redone step ends on the crossing to the
+//! accuracy of the long step's dense output (about 1e-7 of the step on the wheelset at rtol
+//! 1e-8, before or after it); where the tangent at its end crosses within 1e-6 of the step,
+//! the solution restarts just past the crossing on the tangent (`crossing_at_end`, which
+//! bounds the error), without the redone step's own dense output; otherwise that is searched,
+//! slightly past its end too.
 //!
 //! When the system continues its smooth pieces beyond the surfaces
 //! ([`System::continues_pieces`]), every stage of a step is evaluated on the piece of the
@@ -72,6 +77,9 @@ const MEMO: usize = 8;
 /// How far past the end of a redone step (as a fraction of it) a crossing is still looked
 /// for on the extrapolated dense output.
 const OVERSHOOT: f64 = 1e-6;
+
+/// Where and how a step restarts: time, state, and the surface crossing it records.
+type Restart<const N: usize> = (f64, [f64; N], Option<(usize, EventRecord<N>)>);
 
 /// Options of the driver.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -493,6 +501,9 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // Switching surfaces: redo the step so that it ends on the first crossing.
         let mut theta_end = 1.0;
         let mut crossing: Option<(usize, bool)> = None;
+        // A crossing within a hair of the end of a redone step: the time from its end to the
+        // restart just past the crossing, along the tangent (`crossing_at_end`).
+        let mut end_crossing: Option<f64> = None;
         if self.opts.locate_surfaces && self.sys.surface_count() > 0 {
             // Look slightly past the end too: a step that ends a hair before a surface must
             // not leave the next step to start on the near side of it.
@@ -517,9 +528,15 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     h = h_redo;
                     reaches_end = false;
                     // The redone step ends on the crossing up to the accuracy of the first
-                    // estimate; look slightly past its end too (the dense output extrapolates
+                    // estimate (1e-7 of the step, typically): where the tangent at its end
+                    // crosses within 1e-6 of the step, take the crossing from there.
+                    // Otherwise look slightly past its end (the dense output extrapolates
                     // accurately over 1e-6 of a step) so that the restart is on the far side.
-                    if let Some((j, _, far, rising)) = self.first_surface_crossing_within(
+                    if let Some(tau) = self.crossing_at_end(i, rising, t0 + h, h, &x1, &f1) {
+                        crossing = Some((i, rising));
+                        end_crossing = Some(tau);
+                        theta_end = 1.0 + tau / h;
+                    } else if let Some((j, _, far, rising)) = self.first_surface_crossing_within(
                         t0,
                         h,
                         &x0,
@@ -595,33 +612,36 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             if let Some((_, far, _, _)) = best {
                 theta_end = far.min(theta_end);
                 crossing = None;
+                end_crossing = None;
             }
         }
 
         // Commit the (possibly truncated) step.
         self.stats.accepted += 1;
         self.method.accepted();
-        // A step that ends on the surface it crosses (a redone step can land on it to the last
-        // bit) restarts strictly past it too, as a truncated one does.
-        let on_surface = theta_end == 1.0
-            && crossing.is_some_and(|(i, rising)| !self.beyond(i, rising, t0 + h, &x1));
-        if theta_end != 1.0 || on_surface {
-            if let Some((i, rising)) = crossing {
-                theta_end = self.strictly_past(i, rising, t0, h, theta_end);
+        let restart = match (end_crossing, crossing) {
+            (Some(tau), Some((i, rising))) => {
+                // Just past the crossing, on the tangent at the end of the step.
+                let mut x = x1;
+                for n in 0..N {
+                    x[n] += tau * f1[n];
+                }
+                let t = t0 + h + tau;
+                let kind = EventKind::Surface(i);
+                Some((t, x, Some((i, EventRecord { kind, t, x, rising }))))
             }
-            let xe = self.dense_theta(theta_end);
-            let te = t0 + theta_end * h;
-            if let Some((i, rising)) = crossing {
+            _ => {
+                let end = reaches_end.then_some(t_end);
+                self.restart_in_step(t0, h, &x1, end, &mut theta_end, crossing)
+            }
+        };
+        if let Some((te, xe, at)) = restart {
+            if let Some((i, at)) = at {
                 self.stats.surface_crossings += 1;
                 if i < MEMO {
-                    self.memo_pending = Some((i, usize::from(rising)));
+                    self.memo_pending = Some((i, usize::from(at.rising)));
                 }
-                on_event(&EventRecord {
-                    kind: EventKind::Surface(i),
-                    t: te,
-                    x: xe,
-                    rising,
-                });
+                on_event(&at);
             }
             self.t = te;
             self.x = xe;
@@ -631,15 +651,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             // serving the step just taken: reset it before the next attempt.
             self.reset_pending = true;
         } else {
-            if let Some((i, rising)) = crossing {
-                self.stats.surface_crossings += 1;
-                on_event(&EventRecord {
-                    kind: EventKind::Surface(i),
-                    t: t0 + h,
-                    x: x1,
-                    rising,
-                });
-            }
             self.t = if reaches_end { t_end } else { t0 + h };
             self.x = x1;
             self.fx = f1;
@@ -663,6 +674,50 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             return Ok(StepOutcome::Reached);
         }
         Ok(StepOutcome::Step)
+    }
+
+    /// Where a step restarts that is truncated inside (at `theta_end`, by a crossing or a
+    /// terminal event), or that ends on or strictly past the surface it crosses: `(t, x, the
+    /// crossing's surface and record)`; `None` when the step ends as usual. A restart on a
+    /// surface moves strictly past it (`theta_end` too).
+    fn restart_in_step(
+        &mut self,
+        t0: f64,
+        h: f64,
+        x1: &[f64; N],
+        t_end: Option<f64>,
+        theta_end: &mut f64,
+        crossing: Option<(usize, bool)>,
+    ) -> Option<Restart<N>> {
+        // A step that ends on the surface it crosses (a redone step can land on it to the
+        // last bit) restarts strictly past it too, as a truncated one does.
+        let on_surface = *theta_end == 1.0
+            && crossing.is_some_and(|(i, rising)| !self.beyond(i, rising, t0 + h, x1));
+        if let Some((i, rising)) = crossing
+            && (on_surface || *theta_end != 1.0)
+        {
+            *theta_end = self.strictly_past(i, rising, t0, h, *theta_end);
+        }
+        if *theta_end == 1.0 && crossing.is_none() {
+            return None;
+        }
+        // At the end (strictly past the surface): `f1`, from the piece of the step's start,
+        // is not the field of the far side, so the step restarts there too.
+        let (te, xe) = if *theta_end == 1.0 {
+            (t_end.unwrap_or(t0 + h), *x1)
+        } else {
+            (t0 + *theta_end * h, self.dense_theta(*theta_end))
+        };
+        let at = crossing.map(|(i, rising)| {
+            let rec = EventRecord {
+                kind: EventKind::Surface(i),
+                t: te,
+                x: xe,
+                rising,
+            };
+            (i, rec)
+        });
+        Some((te, xe, at))
     }
 
     fn set_step(
@@ -776,6 +831,57 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             step *= 2.0;
         }
         th
+    }
+
+    /// Where the solution restarts after a redone step that ends at `(t1, x1)`,
+    /// `f1 = f(t1, x1)`, within [`OVERSHOOT`] of the step `h` before or after the crossing of
+    /// surface `i` (in direction `rising`) that it aimed at: the time `tau` from its end, just
+    /// past the crossing along the tangent `x1 + tau f1` (the first such `tau` after a secant
+    /// root on the tangent, which is exact for an affine surface); `None` where the tangent
+    /// does not cross within that reach.
+    ///
+    /// The tangent departs from the solution by `tau^2 |x''| / 2`. Where the step ends past
+    /// the surface (`tau < 0`), it integrated the near side's smooth piece there instead of
+    /// the far side's; going back along the tangent to the crossing drops that part. With
+    /// `|tau| <= 1e-6 h` the error lies far below the tolerances (under `5e-15 |x''|` for
+    /// steps up to 0.1 s).
+    fn crossing_at_end(
+        &self,
+        i: usize,
+        rising: bool,
+        t1: f64,
+        h: f64,
+        x1: &[f64; N],
+        f1: &[f64; N],
+    ) -> Option<f64> {
+        let on_tangent = |tau: f64| {
+            let mut x = *x1;
+            for n in 0..N {
+                x[n] += tau * f1[n];
+            }
+            self.sys.surface(i, t1 + tau, &x)
+        };
+        let past = |g: f64| if rising { g > 0.0 } else { g < 0.0 };
+        let reach = OVERSHOOT * h;
+        let (g_back, g1, g_ahead) = (on_tangent(-reach), on_tangent(0.0), on_tangent(reach));
+        if past(g_back) || !past(g_ahead) {
+            return None;
+        }
+        // The bracket on the tangent: its far end is past the surface.
+        let (lo, glo, hi, ghi) = if past(g1) {
+            (-reach, g_back, 0.0, g1)
+        } else {
+            (0.0, g1, reach, g_ahead)
+        };
+        let root = (lo - glo * (hi - lo) / (ghi - glo)).clamp(lo, hi);
+        // The first representable tau past the root on the far side (doubling the increment).
+        let mut extra = 4.0 * f64::EPSILON * (t1.abs() + h);
+        let mut tau = root;
+        while !past(on_tangent(tau)) {
+            tau = (root + extra).min(hi);
+            extra *= 2.0;
+        }
+        Some(tau)
     }
 
     /// Whether `(t, x)` lies strictly on the far side of surface `i` crossed in direction

@@ -7,7 +7,7 @@
 //! `R cos phi = 1 - c`, `R sin phi = u1 / w`, so the solution leaves the wall at
 //! `t2 = t1 + 2 phi / w` with `x' = -u1`, and then `x = cos(t - t2) - u1 sin(t - t2)`.
 
-use hunting_ode::integrator::EventKind;
+use hunting_ode::integrator::{EventKind, EventRecord};
 use hunting_ode::method::{Dop853, Verner65};
 use hunting_ode::{Integrator, Method, Mode, Options, Stats, System};
 
@@ -190,5 +190,67 @@ fn affine_screen_takes_the_same_steps() {
                 b.0
             );
         }
+    }
+}
+
+/// At a moderate tolerance the redone steps end on the wall only to about 1e-7 of a step
+/// (1e-9 s here), before or after it, and the solution then restarts just past the crossing on
+/// the tangent at the step's end. Each crossing record must be that restart point, lie on the
+/// wall to roundings, and lie on the solution: on the dense output of the step just taken,
+/// carried over the last 1e-10 s to the record's time by the field there, for many hits of the
+/// wall in both directions.
+#[test]
+fn crossings_recorded_near_the_end_of_a_step_lie_on_the_wall_and_the_solution() {
+    for dop in [true, false] {
+        let sys = Wall {
+            pieces: true,
+            affine: true,
+        };
+        let opts = Options::with_tol(1e-8, 1e-10);
+        let mut hits = 0;
+        let mut check = |dense: &mut dyn FnMut(f64) -> [f64; 2], rec: &EventRecord<2>, t: f64| {
+            assert_eq!(t, rec.t, "dop853 {dop}: the record is not the restart");
+            assert!(
+                (rec.x[0] - 1.0).abs() < 1e-13,
+                "dop853 {dop}: off the wall: {rec:?}"
+            );
+            let d = 1e-10;
+            let before = dense(rec.t - d);
+            let mut f = [0.0; 2];
+            sys.rhs(rec.t, &rec.x, &mut f);
+            for k in 0..2 {
+                let on = before[k] + d * f[k];
+                assert!(
+                    (on - rec.x[k]).abs() < 1e-12 * (1.0 + on.abs()),
+                    "dop853 {dop}: record {rec:?}, solution there {on}"
+                );
+            }
+            hits += 1;
+        };
+        macro_rules! run {
+            ($m:expr) => {{
+                let mut it = Integrator::new(&sys, $m, 0.0, [0.0, V0], opts).unwrap();
+                while it.t() < 40.0 {
+                    let mut last = None;
+                    it.step(40.0, &hunting_ode::NoEvents, &mut |e| {
+                        if let EventKind::Surface(0) = e.kind {
+                            last = Some(*e);
+                        }
+                    })
+                    .unwrap();
+                    if let Some(rec) = last {
+                        let t = it.t();
+                        check(&mut |tq| it.dense(tq).unwrap(), &rec, t);
+                    }
+                }
+                it.stats()
+            }};
+        }
+        let stats = if dop {
+            run!(Dop853::<2>::new())
+        } else {
+            run!(Verner65::<2>::new())
+        };
+        assert!(hits >= 12, "dop853 {dop}: {hits} crossings, {stats:?}");
     }
 }

@@ -206,17 +206,20 @@ fn wheelset_pairs(v: f64, transient: f64, points: usize) -> Vec<ReturnPair> {
     return_map(&sec, 0)
 }
 
-/// Section 6 at V = 10.125 m/s from 3000 computed returns: the five intervals of figure 14 are
+/// Section 6 at V = 10.125 m/s from 20000 computed returns: the five intervals of figure 14 are
 /// all observed, disjoint and ordered with the I3|I4 border at the flange clearance delta; each
 /// has the slope sign the paper requires. The observed transitions are the paper's A plus
 /// exactly I1 -> I4 and I5 -> I2: the image of I1 starts a little left of the I4|I5 border and
 /// the image of I5 ends a little left of the I2|I3 border (the boundary points are not an exact
 /// cycle), so these strips are reached, while the covering relations of A hold (the covering
-/// matrix equals A). Measured with 3000 pairs after 500 s: I1 -> I4 seen 27 times, I5 -> I2
-/// 21 times; with 20000 pairs after 1000 s: 120 and 133 (docs/symbolic-10.125.md).
+/// matrix equals A). Measured with 20000 pairs after 1000 s: I1 -> I4 seen 109 times, I5 -> I2
+/// 136 times, every covering entry of A at 99.9 % or more (docs/symbolic-10.125.md, an earlier
+/// build: 119 and 126). The coverings are judged on the sampled image hulls: with 3000 pairs
+/// after 500 s (I2 then holds about 190 points) f(I2) covered 96 % of I4 in one run and 100 %
+/// in another whose roundings differed, too few points for a test that must not hang on them.
 #[test]
 fn v10_125_partition_slopes_and_matrix() {
-    let pairs = wheelset_pairs(10.125, 500.0, 3000);
+    let pairs = wheelset_pairs(10.125, 1000.0, 20000);
     let r = analyse(&pairs, &FlowSymbolicOptions::default(), 20).unwrap();
     eprintln!("{r}");
     assert_eq!(r.labelled, r.pairs, "{:?}", r.unlabelled_words);
