@@ -4,14 +4,17 @@
 #   bash bench/peers/sweep_bench.sh [OUTDIR]
 # Environment: HUNTING (default target/release/hunting), PEER (default the `sweep` binary of
 # bench/peers/rust, built here), PY_SPEEDS (SciPy subset, default 15), DE_SPEEDS (default 1400),
-# SKIP_BUILD=1 to use the binaries as they are, PARTS (default "hunting check peers") to run
-# only some of the three parts.
+# SKIP_BUILD=1 to use the binaries as they are, PARTS (default "hunting ceiling check peers") to
+# run only some of the four parts.
 # Writes OUTDIR/sweep_*.txt (default OUTDIR: target/bench-peers): the figure-4 sweep with 1 and
 # 2 threads (/usr/bin/time -v: wall, user, system), its CSVs compared byte for byte, the same
 # sweep strictly sequential (one chunk, one thread) and on differential-equations (DOP853 and
 # Verner 6(5), single thread, at hunting's default rtol 1e-8 and 1e-7 and at the loosest rtol
 # whose maxima pass the equal-work check), a SciPy subset, hunting on that subset, and the
-# equal-work check at V = 10.4 and 10.65 m/s. `uptime` before and after each.
+# equal-work check at V = 10.4 and 10.65 m/s; and the host's own parallel ceiling (part
+# `ceiling`): a 140-speed sequential sweep alone, then two of them at once as independent
+# processes, three times, with the efficiency that two such workers sharing work dynamically
+# would reach. `uptime` before and after each.
 set -euo pipefail
 OUT="${1:-target/bench-peers}"
 cd "$(dirname "$0")/../.."
@@ -19,7 +22,7 @@ mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 HUNTING="${HUNTING:-target/release/hunting}"
 PY_SPEEDS="${PY_SPEEDS:-15}"
-PARTS="${PARTS:-hunting check peers}"
+PARTS="${PARTS:-hunting ceiling check peers}"
 has() { [[ " $PARTS " == *" $1 "* ]]; }
 DE_SPEEDS="${DE_SPEEDS:-1400}"
 if [ "${SKIP_BUILD:-0}" != 1 ]; then
@@ -53,6 +56,24 @@ cmp "$OUT/fig4_t1.csv" "$OUT/fig4_t2.csv" && cmp "$OUT/fig4_t1.classes.csv" "$OU
 timed hunting_t2_fsync "$HUNTING" "${FIG4[@]}" --threads 2 --out "$OUT/fig4_fsync.csv"
 # Per speed: one strictly sequential pass, as the peers run.
 timed hunting_seq "$HUNTING" "${FIG4[@]}" --no-fsync --chunk-len 0 --threads 1 --out "$OUT/fig4_seq.csv"
+fi
+
+# The host's parallel ceiling: two processes that share nothing, against one alone. With
+# user times a and b for the pair and s alone, two workers sharing work dynamically reach
+# (1/a + 1/b) / (2/s) of perfect speed-up: what a 2-thread run can reach on this host.
+if has ceiling; then
+SUB=(sweep --speed 10.0:10.7 --points 140 --transient 1000 --record 300 --direction up
+     --quiet --restart --no-fsync --chunk-len 0 --threads 1)
+user() { grep "User time" "$OUT/sweep_$1.txt" | awk '{print $NF}'; }
+for k in 1 2 3; do
+  timed "ceiling_solo_$k" "$HUNTING" "${SUB[@]}" --out "$OUT/ceiling_solo.csv" > /dev/null
+  timed "ceiling_a_$k" "$HUNTING" "${SUB[@]}" --out "$OUT/ceiling_a.csv" > /dev/null &
+  timed "ceiling_b_$k" "$HUNTING" "${SUB[@]}" --out "$OUT/ceiling_b.csv" > /dev/null
+  wait
+  awk -v s="$(user ceiling_solo_$k)" -v a="$(user ceiling_a_$k)" -v b="$(user ceiling_b_$k)" \
+    'BEGIN { printf "ceiling %d: alone %.2f s, together %.2f s and %.2f s user: %.0f%%\n", '"$k"', s, a, b, 100 * (1 / a + 1 / b) / (2 / s) }' \
+    | tee -a "$OUT/sweep_machine.txt"
+done
 fi
 
 # Equal-work check: maxima at 10.4 and 10.65 from x0 against a tight hunting reference.
