@@ -263,6 +263,11 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
     }
 
     /// Every surface is a level of `x1`: `(0, kink_i)`.
+    /// The equations (11)-(14) do not contain `t`.
+    fn autonomous(&self) -> bool {
+        true
+    }
+
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         Some((0, self.flange.kink(i)))
     }

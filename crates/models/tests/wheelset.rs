@@ -104,6 +104,29 @@ proptest! {
         }
     }
 
+    /// The wheelset declares itself autonomous (so Rodas4 skips its `df/dt`), and it is: the
+    /// field, on every piece, and the Jacobian are the same bit for bit at any two times.
+    #[test]
+    fn the_wheelset_is_autonomous(x in arb_state(), t in -1e4f64..1e4) {
+        let w = wheelset(12.0);
+        prop_assert!(w.autonomous());
+        let bits = |f: [f64; 4]| f.map(f64::to_bits);
+        for mode in 0..4 {
+            let (mut f0, mut ft) = ([0.0; 4], [0.0; 4]);
+            w.rhs_in_mode(0.0, &x, mode, &mut f0);
+            w.rhs_in_mode(t, &x, mode, &mut ft);
+            prop_assert_eq!(bits(f0), bits(ft));
+        }
+        let (mut f0, mut ft) = ([0.0; 4], [0.0; 4]);
+        w.rhs(0.0, &x, &mut f0);
+        w.rhs(t, &x, &mut ft);
+        prop_assert_eq!(bits(f0), bits(ft));
+        let (mut j0, mut jt) = ([[0.0; 4]; 4], [[0.0; 4]; 4]);
+        w.jacobian(0.0, &x, &mut j0);
+        w.jacobian(t, &x, &mut jt);
+        prop_assert_eq!(j0.map(bits), jt.map(bits));
+    }
+
     /// The vector field is continuous across the flange surfaces x1 = +-delta.
     #[test]
     fn rhs_continuous_at_flange(x in arb_state(), side in prop::bool::ANY) {

@@ -91,6 +91,14 @@ pub trait System<const N: usize> {
         None
     }
 
+    /// Whether `f` does not depend on `t` (`df/dt = 0`), so that methods which difference `f`
+    /// in time (the `df/dt` of [`crate::method::Rodas4`]) can skip that work. `false` by default, which
+    /// is always correct; a system that returns `true` must ignore `t` in [`System::rhs`] and
+    /// [`System::rhs_in_mode`].
+    fn autonomous(&self) -> bool {
+        false
+    }
+
     /// Whether [`System::rhs_in_mode`] continues every smooth piece beyond its switching
     /// surfaces (`false` by default: then it is [`System::rhs`], and the integrator instead
     /// redoes a step that runs past a surface so that it ends there). At most 64 surfaces.
@@ -149,6 +157,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         (**self).surface_axis(i)
     }
+    fn autonomous(&self) -> bool {
+        (**self).autonomous()
+    }
     fn continues_pieces(&self) -> bool {
         (**self).continues_pieces()
     }
@@ -190,6 +201,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
     }
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         self.sys.surface_axis(i)
+    }
+    fn autonomous(&self) -> bool {
+        self.sys.autonomous()
     }
 }
 
@@ -299,5 +313,10 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
     /// system is one of the augmented system on the same component.
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         self.system.surface_axis(i)
+    }
+
+    /// The variational equations of an autonomous system are autonomous.
+    fn autonomous(&self) -> bool {
+        self.system.autonomous()
     }
 }

@@ -28,8 +28,9 @@
 //! `(t0, x0)` (compared exactly), so a rejected step costs a new LU of `I/(h gamma) - J` only;
 //! a retry with the same `h` also keeps the LU. [`Method::reset`] drops both (a kink or a new
 //! system). The time derivative `f_t` is a central difference with step
-//! `eps^(1/3) max(|t|, 1)` (two right-hand sides per new Jacobian), skipped for systems
-//! declared autonomous with [`Rodas4::with_autonomous`].
+//! `eps^(1/3) max(|t|, 1)` (two right-hand sides per new Jacobian), skipped (`f_t = 0`) for
+//! systems that declare themselves autonomous ([`System::autonomous`]) or are declared so with
+//! [`Rodas4::with_autonomous`].
 //!
 //! Evaluation counts: every call of `System::rhs` made here, every call of
 //! `System::jacobian` (the right-hand sides a finite-difference default Jacobian spends
@@ -189,13 +190,15 @@ impl<const N: usize> Rodas4<N> {
 
     /// Declares the system autonomous (`df/dt = 0`): saves the two right-hand sides per new
     /// Jacobian that the time derivative costs. Wrong results if the system depends on `t`.
+    /// Not needed for a system whose [`System::autonomous`] is `true`.
     pub fn with_autonomous(mut self, autonomous: bool) -> Self {
         self.autonomous = autonomous;
         self.jac_valid = false;
         self
     }
 
-    /// Whether the system was declared autonomous.
+    /// Whether the system was declared autonomous with [`Rodas4::with_autonomous`] (a system's
+    /// own [`System::autonomous`] is read at each new Jacobian).
     pub fn is_autonomous(&self) -> bool {
         self.autonomous
     }
@@ -225,7 +228,7 @@ impl<const N: usize> Rodas4<N> {
         self.lu = None;
         sys.jacobian(t, x, &mut self.jac);
         self.evals.jacobian += 1;
-        if self.autonomous {
+        if self.autonomous || sys.autonomous() {
             self.ft = [0.0; N];
         } else {
             let delta = f64::EPSILON.cbrt() * t.abs().max(1.0);
@@ -550,6 +553,37 @@ mod tests {
         let mut m3 = Rodas4::new().with_autonomous(true);
         let x3 = fixed(&mut m3, &Riccati, 0.0, [2.0], h, n);
         assert!((x3[0] - x2[0]).abs() > 1e3 * (x1[0] - x2[0]).abs().max(1e-12));
+    }
+
+    /// [`Hopf`], declaring itself autonomous through [`System::autonomous`].
+    struct DeclaredHopf;
+    impl System<2> for DeclaredHopf {
+        fn rhs(&self, t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+            Hopf.rhs(t, x, dx)
+        }
+        fn jacobian(&self, t: f64, x: &[f64; 2], j: &mut [[f64; 2]; 2]) {
+            Hopf.jacobian(t, x, j)
+        }
+        fn autonomous(&self) -> bool {
+            true
+        }
+    }
+
+    #[test]
+    fn a_system_that_declares_itself_autonomous_skips_the_time_derivative() {
+        // For a field that ignores t the central difference of df/dt is exactly 0, so skipping
+        // it changes no bit of the solution, only the count: two right-hand sides per Jacobian.
+        let (h, n) = (0.1, 20);
+        let mut plain = Rodas4::new();
+        let x_plain = fixed(&mut plain, &Hopf, 0.0, [0.5, 0.0], h, n);
+        let mut declared = Rodas4::new();
+        let x_declared = fixed(&mut declared, &DeclaredHopf, 0.0, [0.5, 0.0], h, n);
+        assert_eq!(x_plain, x_declared);
+        let (p, d) = (plain.evaluations(), declared.evaluations());
+        assert_eq!(p.jacobian, n as u64);
+        assert_eq!(d.jacobian, p.jacobian);
+        assert_eq!(p.rhs - d.rhs, 2 * p.jacobian, "{p:?} vs {d:?}");
+        assert!(!declared.is_autonomous(), "the builder flag stays unset");
     }
 
     #[test]
