@@ -262,12 +262,12 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
         x[0] - self.flange.kink(i)
     }
 
-    /// Every surface is a level of `x1`: `(0, kink_i)`.
     /// The equations (11)-(14) do not contain `t`.
     fn autonomous(&self) -> bool {
         true
     }
 
+    /// Every surface is a level of `x1`: `(0, kink_i)`.
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         Some((0, self.flange.kink(i)))
     }

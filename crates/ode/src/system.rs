@@ -92,9 +92,9 @@ pub trait System<const N: usize> {
     }
 
     /// Whether `f` does not depend on `t` (`df/dt = 0`), so that methods which difference `f`
-    /// in time (the `df/dt` of [`crate::method::Rodas4`]) can skip that work. `false` by default, which
-    /// is always correct; a system that returns `true` must ignore `t` in [`System::rhs`] and
-    /// [`System::rhs_in_mode`].
+    /// in time (the `df/dt` of [`crate::method::Rodas4`]) can skip that work. `false` by
+    /// default, which is always correct; a system that returns `true` must ignore `t` in
+    /// [`System::rhs`] and [`System::rhs_in_mode`].
     fn autonomous(&self) -> bool {
         false
     }
