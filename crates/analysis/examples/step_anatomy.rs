@@ -20,7 +20,7 @@ use std::error::Error;
 
 use hunting_models::{Params, Wheelset};
 use hunting_ode::method::Dop853;
-use hunting_ode::{EventRecord, Integrator, NoEvents, Options, StepOutcome, System};
+use hunting_ode::{EventRecord, Integrator, NoEvents, Options, System};
 
 /// Counters of one phase.
 #[derive(Default)]
@@ -52,12 +52,19 @@ impl Phase {
     }
 }
 
-fn arg(n: usize, default: f64) -> Result<f64, Box<dyn Error>> {
-    match std::env::args().nth(n) {
-        None => Ok(default),
+/// Argument `n` (1: speed, 2: transient, 3: duration), `default` when absent; it must be a
+/// finite number at least `min`.
+fn arg(n: usize, name: &str, default: f64, min: f64) -> Result<f64, Box<dyn Error>> {
+    let v = match std::env::args().nth(n) {
+        None => default,
         Some(s) => s
             .parse()
-            .map_err(|e| format!("argument {n} ({s:?}): {e}").into()),
+            .map_err(|e| format!("{name} {s:?} is not a number: {e}"))?,
+    };
+    if v.is_finite() && v >= min {
+        Ok(v)
+    } else {
+        Err(format!("{name} {v} must be finite and at least {min}").into())
     }
 }
 
@@ -72,8 +79,20 @@ fn spectral_radius(sys: &Wheelset, x: &[f64; 4]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn main() -> Result<(), Box<dyn Error>> {
-    let (speed, transient, duration) = (arg(1, 10.3)?, arg(2, 1000.0)?, arg(3, 4.0)?);
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("step_anatomy: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), Box<dyn Error>> {
+    let speed = arg(1, "speed [m/s]", 10.3, 0.0)?;
+    let transient = arg(2, "transient [s]", 1000.0, 0.0)?;
+    let duration = arg(3, "duration [s]", 4.0, 0.0)?;
     let params = Params {
         v: speed,
         ..Params::default()
@@ -90,9 +109,9 @@ fn main() -> Result<(), Box<dyn Error>> {
     let (mut free, mut contact) = (Phase::default(), Phase::default());
     let mut last = it.stats();
     println!("t,h,x1,x2,x3,x4,p,q,rejected,redone,contact,h_lambda");
-    loop {
+    while it.t() < t_end {
         let (t0, start) = (it.t(), it.x()[0]);
-        let outcome = it.step(t_end, &NoEvents, &mut |_: &EventRecord<4>| {})?;
+        it.step(t_end, &NoEvents, &mut |_: &EventRecord<4>| {})?;
         let (s, x) = (it.stats(), *it.x());
         let h = it.t() - t0;
         let (rejected, redone) = (s.rejected - last.rejected, s.redone - last.redone);
@@ -110,9 +129,6 @@ fn main() -> Result<(), Box<dyn Error>> {
             h * spectral_radius(&sys, &x)
         );
         last = s;
-        if matches!(outcome, StepOutcome::Reached) {
-            break;
-        }
     }
     free.report("free");
     contact.report("contact");

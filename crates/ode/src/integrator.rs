@@ -225,6 +225,13 @@ pub enum IntegratorError {
         /// Current time.
         t: f64,
     },
+    /// The end time is NaN (which no step could reach: without this check the integration
+    /// would run on until the step limit).
+    #[error("end time is not a number (NaN), at t = {t:.9e}")]
+    NanEnd {
+        /// Current time.
+        t: f64,
+    },
 }
 
 /// Integrates `sys` with `method`, forward in time.
@@ -474,8 +481,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         events: &E,
         on_event: &mut F,
     ) -> Result<StepOutcome<N>, IntegratorError> {
-        if t_end < self.t {
-            return Err(IntegratorError::Backwards { t_end, t: self.t });
+        if !(t_end >= self.t) {
+            return Err(if t_end.is_nan() {
+                IntegratorError::NanEnd { t: self.t }
+            } else {
+                IntegratorError::Backwards { t_end, t: self.t }
+            });
         }
         if t_end == self.t {
             return Ok(StepOutcome::Reached);

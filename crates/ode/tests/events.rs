@@ -2,7 +2,9 @@
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::method::{Dop853, Verner65};
-use hunting_ode::{Direction, EventSet, FnEvent, Integrator, Method, Options, Section, System};
+use hunting_ode::{
+    Direction, EventSet, FnEvent, Integrator, IntegratorError, Method, Options, Section, System,
+};
 
 /// The harmonic oscillator x'' = -x, x(0) = 1, x'(0) = 0: x = cos t. Optionally declares a
 /// switching surface `x - level` (which does not change the field: only its detection is
@@ -292,4 +294,44 @@ fn surfaces_on_an_axis_are_located_bit_for_bit_as_on_the_whole_state() {
         assert!(whole.len() >= 2 * 12 + 2, "eps {eps}: {whole:?}");
         assert_eq!(whole, on_axis, "eps {eps}");
     }
+}
+
+/// A NaN end time is an error at once, for the plain and the event-driven integration alike
+/// (a NaN compares false with every time, so no step reaches it: without the check the
+/// integration ran on to the step limit, `Options::max_steps`: 10 million attempts by default).
+#[test]
+fn a_nan_end_time_is_an_error_at_once() {
+    let sys = Oscillator {
+        level: Some(0.5),
+        affine: true,
+    };
+    let mut it = Integrator::new(
+        &sys,
+        Dop853::<2>::new(),
+        0.0,
+        [1.0, 0.0],
+        Options::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        it.integrate_to(f64::NAN),
+        Err(IntegratorError::NanEnd { t: 0.0 })
+    );
+    let sec = Section {
+        index: 0,
+        value: 0.0,
+        direction: Direction::Both,
+        terminal: false,
+    };
+    let r = it.integrate_with_events(f64::NAN, &sec, &mut |_| {});
+    assert_eq!(r, Err(IntegratorError::NanEnd { t: 0.0 }));
+    assert_eq!(it.stats().accepted + it.stats().rejected, 0);
+    // Backwards stays backwards.
+    assert_eq!(
+        it.integrate_to(-1.0),
+        Err(IntegratorError::Backwards {
+            t_end: -1.0,
+            t: 0.0
+        })
+    );
 }
