@@ -23,9 +23,10 @@
 //! chunks of `chunk_len` consecutive speeds (the last one shorter). The first speed of each
 //! chunk starts from `x0` with a warm-up of `warmup` seconds before its ordinary transient
 //! (so that it can settle on an attractor from the fixed state); the following ones follow.
-//! The units run in parallel with rayon; each is computed by the same sequence of
-//! floating-point operations whatever the number of threads, so the output is the same for any
-//! thread count (and any scheduling).
+//! The units run in parallel on the threads of the rayon pool, which take them from a queue,
+//! the units of the largest speeds first ([`start_order`]); each is computed by the same
+//! sequence of floating-point operations whatever the number of threads, so the output is the
+//! same for any thread count (and any scheduling).
 //!
 //! The price is that the followed branch restarts from `x0` at each chunk boundary: where two
 //! attractors coexist, a chunk can start on another branch than its predecessor ended on. For
@@ -58,7 +59,6 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use hunting_models::{Parametric, Symmetry};
 use hunting_ode::{MethodKind, Options, System};
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::AnalysisError;
@@ -645,9 +645,18 @@ fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
     s
 }
 
-/// Appends a space and the bits of `v` in hexadecimal (without leading zeros).
+/// Appends a space and the bits of `v` in hexadecimal (without leading zeros), as `{:x}`
+/// writes them but without the formatting machinery (a journal line has thousands).
 fn push_bits(s: &mut String, v: f64) {
-    let _ = write!(s, " {:x}", v.to_bits());
+    const HEX: &[u8; 16] = b"0123456789abcdef";
+    let bits = v.to_bits();
+    let digits = (64 - bits.leading_zeros()).div_ceil(4).max(1) as usize;
+    let mut text = [b' '; 17];
+    for k in 0..digits {
+        text[digits - k] = HEX[((bits >> (4 * k)) & 0xf) as usize];
+    }
+    // ASCII by construction.
+    s.push_str(std::str::from_utf8(&text[..=digits]).unwrap_or_default());
 }
 
 /// The `f64` whose bits [`push_bits`] wrote.
@@ -820,6 +829,104 @@ fn classify_result<Sym: Symmetry<N>, const N: usize>(
     }
 }
 
+/// The order in which the units start: decreasing in their largest grid index (stable, so
+/// the passes of a speed keep their order). For the speed `V` the dearest units come first:
+/// the steps per second of motion grow with `V` (about 16 at 10.3 m/s, 41 at 25 m/s;
+/// docs/benchmarks.md), and the units near the low end, on the stable equilibrium, are the
+/// cheapest. Started last, the cheap units fill the end of the sweep, and the thread that
+/// finishes first waits less for the other (the order changes no result).
+fn start_order(units: &[(Pass, Vec<usize>)]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..units.len()).collect();
+    order.sort_by_key(|&u| std::cmp::Reverse(units[u].1.iter().max().copied()));
+    order
+}
+
+/// What the threads of a [`sweep`] share.
+struct Shared<'a, S, P, const N: usize> {
+    model: &'a S,
+    cfg: &'a SweepConfig<N>,
+    journal: Option<&'a Journal<N>>,
+    progress: P,
+    total: usize,
+    /// Speeds finished, the journal's included.
+    done: AtomicUsize,
+    /// Speeds computed here.
+    computed: AtomicUsize,
+    /// Set to stop after the speeds in flight.
+    stop: AtomicBool,
+    /// The first journal error.
+    failure: Mutex<Option<SweepError>>,
+}
+
+impl<S, P, const N: usize> Shared<'_, S, P, N>
+where
+    S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
+    P: Fn(&Progress) -> ControlFlow<()> + Sync,
+{
+    /// The speeds `indices` of one unit in turn, each (in follow mode) from the final state of
+    /// the one before; a speed in the journal is taken from it.
+    fn run_unit(&self, pass: Pass, indices: &[usize]) -> Vec<SpeedResult<N>> {
+        let cfg = self.cfg;
+        let mut out = Vec::with_capacity(indices.len());
+        let mut x0 = cfg.x0;
+        let mut warm = cfg.mode == SweepMode::Follow;
+        for &i in indices {
+            let r = if let Some(old) = self.journal.and_then(|j| j.find(pass, i)) {
+                let mut r = old.clone();
+                r.attractor = classify_result(self.model, &r, &cfg.classify);
+                r
+            } else {
+                if self.stop.load(Ordering::Relaxed) {
+                    break;
+                }
+                let r = run_speed(self.model, cfg, pass, i, x0, warm);
+                if !self.record(&r) {
+                    break;
+                }
+                r
+            };
+            match (&r.outcome, cfg.mode) {
+                (SpeedOutcome::Done { final_state, .. }, SweepMode::Follow) => {
+                    x0 = *final_state;
+                    warm = false;
+                }
+                (SpeedOutcome::Failed { .. }, SweepMode::Follow) => {
+                    x0 = cfg.x0;
+                    warm = true;
+                }
+                _ => {}
+            }
+            out.push(r);
+        }
+        out
+    }
+
+    /// Appends a computed speed to the journal and reports the progress; false when the
+    /// journal failed (the sweep then stops).
+    fn record(&self, r: &SpeedResult<N>) -> bool {
+        if let Some(j) = self.journal
+            && let Err(e) = j.append(r)
+        {
+            self.stop.store(true, Ordering::Relaxed);
+            let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+            f.get_or_insert(e);
+            return false;
+        }
+        self.computed.fetch_add(1, Ordering::Relaxed);
+        let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        let flow = (self.progress)(&Progress {
+            done: d,
+            total: self.total,
+            speed: r.speed,
+            pass: r.pass,
+        });
+        if flow.is_break() {
+            self.stop.store(true, Ordering::Relaxed);
+        }
+        true
+    }
+}
+
 /// Runs the sweep of `cfg` over copies of `model` on the current rayon pool (install a pool
 /// to choose the thread count), skipping the speeds found in `journal` and appending the new
 /// ones to it. `progress` is called after each finished speed (from worker threads);
@@ -854,71 +961,41 @@ where
             .filter(|&(p, i)| j.find(p, i).is_some())
             .count()
     });
-    let done = AtomicUsize::new(resumed);
-    let computed = AtomicUsize::new(0);
-    let stop = AtomicBool::new(false);
-    let failure: Mutex<Option<SweepError>> = Mutex::new(None);
+    let shared = Shared {
+        model,
+        cfg,
+        journal,
+        progress,
+        total,
+        done: AtomicUsize::new(resumed),
+        computed: AtomicUsize::new(0),
+        stop: AtomicBool::new(false),
+        failure: Mutex::new(None),
+    };
 
-    // One unit per rayon job (`with_max_len(1)`): an idle thread can take any unit not yet
-    // started, so the tail of the sweep is at most one unit long.
-    let per_unit: Vec<Vec<SpeedResult<N>>> = units
-        .par_iter()
-        .with_max_len(1)
-        .map(|(pass, indices)| {
-            let mut out = Vec::with_capacity(indices.len());
-            let mut x0 = cfg.x0;
-            let mut warm = cfg.mode == SweepMode::Follow;
-            for &i in indices {
-                let r = if let Some(old) = journal.and_then(|j| j.find(*pass, i)) {
-                    let mut r = old.clone();
-                    r.attractor = classify_result(model, &r, &cfg.classify);
-                    r
-                } else {
-                    if stop.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    let r = run_speed(model, cfg, *pass, i, x0, warm);
-                    if let Some(j) = journal
-                        && let Err(e) = j.append(&r)
-                    {
-                        stop.store(true, Ordering::Relaxed);
-                        let mut f = failure.lock().unwrap_or_else(|e| e.into_inner());
-                        f.get_or_insert(e);
-                        break;
-                    }
-                    computed.fetch_add(1, Ordering::Relaxed);
-                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    let flow = progress(&Progress {
-                        done: d,
-                        total,
-                        speed: r.speed,
-                        pass: *pass,
-                    });
-                    if flow.is_break() {
-                        stop.store(true, Ordering::Relaxed);
-                    }
-                    r
-                };
-                match (&r.outcome, cfg.mode) {
-                    (SpeedOutcome::Done { final_state, .. }, SweepMode::Follow) => {
-                        x0 = *final_state;
-                        warm = false;
-                    }
-                    (SpeedOutcome::Failed { .. }, SweepMode::Follow) => {
-                        x0 = cfg.x0;
-                        warm = true;
-                    }
-                    _ => {}
-                }
-                out.push(r);
-            }
-            out
-        })
-        .collect();
+    // A queue of units in `start_order`, drained by every thread of the pool: an idle thread
+    // takes the next unit not yet started, so the tail of the sweep is the last unit started.
+    let order = start_order(&units);
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Vec<SpeedResult<N>>>> =
+        units.iter().map(|_| Mutex::new(Vec::new())).collect();
+    rayon::broadcast(|_| {
+        while let Some(&u) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+            let (pass, indices) = &units[u];
+            let out = shared.run_unit(*pass, indices);
+            *slots[u].lock().unwrap_or_else(|e| e.into_inner()) = out;
+        }
+    });
+    let Shared {
+        failure, computed, ..
+    } = shared;
     if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
-    let results: Vec<SpeedResult<N>> = per_unit.into_iter().flatten().collect();
+    let results: Vec<SpeedResult<N>> = slots
+        .into_iter()
+        .flat_map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
+        .collect();
     let complete = results.len() == total;
     Ok(SweepOutcome {
         results,

@@ -95,14 +95,22 @@ pub fn format_f64(v: f64) -> String {
     s
 }
 
+/// [`format_f64`] into `s`. The digits come from `ryu` (the shortest round-trip digits, as
+/// Rust's `Display`, in about a third of its time: a sweep's CSV has millions of numbers).
+/// `ryu` switches to exponent notation at the same bounds, 1e-5 and 1e16, and differs from
+/// `Display`/`LowerExp` in the `.0` it gives whole numbers, which is dropped here, and in the
+/// last of 17 digits where the value lies exactly halfway between two 17-digit decimals (it
+/// rounds up, `Display` to even; both read back to the same `f64`). The tests check this.
 fn push_f64(s: &mut String, v: f64) {
-    let a = v.abs();
-    // Writing into a String cannot fail.
-    let _ = if v == 0.0 || (1e-5..1e16).contains(&a) || !v.is_finite() {
-        write!(s, "{v}")
+    if v.is_nan() {
+        s.push_str("NaN");
+    } else if v.is_infinite() {
+        s.push_str(if v > 0.0 { "inf" } else { "-inf" });
     } else {
-        write!(s, "{v:e}")
-    };
+        let mut digits = ryu::Buffer::new();
+        let text = digits.format_finite(v);
+        s.push_str(text.strip_suffix(".0").unwrap_or(text));
+    }
 }
 
 /// One cell of a [`csv_table`] row.
@@ -553,6 +561,80 @@ mod tests {
         assert_eq!(format_f64(0.0), "0");
         assert_eq!(format_f64(1e16), "1e16");
         assert_eq!(format_f64(f64::NEG_INFINITY), "-inf");
+    }
+
+    /// The format of [`format_f64`] written with Rust's own formatting: `Display` in the
+    /// positional range, `LowerExp` outside it.
+    fn std_format(v: f64) -> String {
+        let a = v.abs();
+        if v == 0.0 || (1e-5..1e16).contains(&a) || !v.is_finite() {
+            format!("{v}")
+        } else {
+            format!("{v:e}")
+        }
+    }
+
+    #[test]
+    fn numbers_are_written_as_display_and_lower_exp_write_them() {
+        let mut edges = vec![
+            0.0,
+            -0.0,
+            1.0,
+            100.0,
+            1e-5,
+            1e16,
+            1e15,
+            123456789012345680.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.1 + 0.2,
+            9.1e-3,
+        ];
+        // Both sides of the two switching points, a few ulps away.
+        for edge in [1e-5f64, 1e16] {
+            for k in 1..4u64 {
+                edges.push(f64::from_bits(edge.to_bits() + k));
+                edges.push(f64::from_bits(edge.to_bits() - k));
+            }
+        }
+        for v in edges {
+            assert_eq!(format_f64(v), std_format(v), "{v:?}");
+            assert_eq!(format_f64(-v), std_format(-v), "{:?}", -v);
+        }
+    }
+
+    proptest::proptest! {
+        /// Any `f64` reads back exactly, in as many characters and the same notation as
+        /// `Display`/`LowerExp` give; the digits can differ only where the value lies exactly
+        /// halfway between two 17-digit decimals (`ryu` then rounds up, `Display` to even).
+        #[test]
+        fn any_f64_is_written_as_short_as_std_writes_it(bits in proptest::prelude::any::<u64>()) {
+            let v = f64::from_bits(bits);
+            let (ours, std) = (format_f64(v), std_format(v));
+            let back: f64 = ours.parse().unwrap();
+            proptest::prop_assert!(back.to_bits() == v.to_bits() || (v.is_nan() && back.is_nan()));
+            proptest::prop_assert_eq!(ours.len(), std.len(), "{} against {}", ours, std);
+            proptest::prop_assert_eq!(ours.contains('e'), std.contains('e'));
+        }
+    }
+
+    /// Numbers of the sizes in our files (states, times, speeds: 1e-15 to 1e3), a fixed
+    /// pseudo-random set: byte for byte as `Display`/`LowerExp` write them.
+    #[test]
+    fn state_sized_numbers_are_written_as_std_writes_them() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..100_000 {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let mantissa = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            let v = mantissa * 10f64.powi((seed % 19) as i32 - 15);
+            assert_eq!(format_f64(v), std_format(v), "{v:?}");
+        }
     }
 
     #[test]

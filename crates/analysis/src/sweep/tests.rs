@@ -338,3 +338,46 @@ fn figure_4_asymmetric_pair_then_symmetric_orbit() {
         }
     }
 }
+
+/// The journal's numbers are the `{:x}` digits of the bits, and read back exactly.
+#[test]
+fn journal_numbers_are_the_hex_digits_of_their_bits() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut values = vec![0.0, -0.0, 1.0, f64::NAN, f64::INFINITY, 5e-324, f64::MAX];
+    for _ in 0..10_000 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        values.push(f64::from_bits(seed >> (seed % 64)));
+    }
+    for v in values {
+        let mut s = String::new();
+        push_bits(&mut s, v);
+        assert_eq!(s, format!(" {:x}", v.to_bits()));
+        assert_eq!(parse_bits(&s[1..]).unwrap().to_bits(), v.to_bits());
+    }
+}
+
+/// Units start from the largest speeds down, the passes of one speed in their order.
+#[test]
+fn units_start_from_the_largest_speeds() {
+    let cfg = SweepConfig {
+        grid: SpeedGrid::new(10.0, 10.5, 6).unwrap(),
+        chunk_len: 4,
+        ..config(Directions::Both, SweepMode::Follow)
+    };
+    let units = cfg.units();
+    let started: Vec<(Pass, Vec<usize>)> = start_order(&units)
+        .into_iter()
+        .map(|u| units[u].clone())
+        .collect();
+    assert_eq!(
+        started,
+        vec![
+            (Pass::Up, vec![4, 5]),
+            (Pass::Down, vec![5, 4, 3, 2]),
+            (Pass::Up, vec![0, 1, 2, 3]),
+            (Pass::Down, vec![1, 0]),
+        ]
+    );
+}
