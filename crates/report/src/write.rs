@@ -249,22 +249,56 @@ pub fn csv_table_blocks<B: Sync>(
 /// bad row in the block with what is wrong.
 type FormattedBlock = Result<(Vec<u8>, usize), (usize, RowError)>;
 
-/// Formats the rows of one block (each with its terminator) into a buffer.
+/// Formats the rows of one block (each with its terminator) into a buffer, byte for byte as
+/// the CSV writer of [`csv_table`] writes them ([`push_field`]) but without its per-field
+/// machinery (a sweep writes millions of fields).
 fn format_block(block: &[Vec<Cell>], columns: usize) -> FormattedBlock {
-    let mut w = csv_writer(Vec::new());
+    let mut out = Vec::new();
     let mut buf = String::new();
     for (k, row) in block.iter().enumerate() {
-        put_cells(&mut w, row, columns, &mut buf)
-            .and_then(|()| {
-                w.write_record(None::<&[u8]>)
-                    .map_err(|e| RowError::Csv(e.to_string()))
-            })
-            .map_err(|e| (k, e))?;
+        if row.len() != columns {
+            return Err((k, RowError::Length(row.len(), columns)));
+        }
+        for (j, cell) in row.iter().enumerate() {
+            if j > 0 {
+                out.push(b',');
+            }
+            buf.clear();
+            let text = match cell {
+                Cell::Num(v) => {
+                    push_f64(&mut buf, *v);
+                    buf.as_str()
+                }
+                Cell::Int(i) => {
+                    let _ = write!(buf, "{i}");
+                    buf.as_str()
+                }
+                Cell::Text(t) => t.as_str(),
+            };
+            push_field(&mut out, text, columns == 1);
+        }
+        out.push(b'\n');
     }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| (0, RowError::Csv(e.error().to_string())))?;
-    Ok((bytes, block.len()))
+    Ok((out, block.len()))
+}
+
+/// Appends one field as [`csv_writer`] writes it (the `csv` crate's `QuoteStyle::Necessary`):
+/// in double quotes, with its quotes doubled, when it holds a comma, a quote or a line break,
+/// or when it is empty and the only field of its row; as it is otherwise.
+fn push_field(out: &mut Vec<u8>, text: &str, only_field: bool) {
+    let special = |b: &u8| matches!(b, b',' | b'"' | b'\r' | b'\n');
+    if text.as_bytes().iter().any(special) || (only_field && text.is_empty()) {
+        out.push(b'"');
+        for &b in text.as_bytes() {
+            if b == b'"' {
+                out.push(b'"');
+            }
+            out.push(b);
+        }
+        out.push(b'"');
+    } else {
+        out.extend_from_slice(text.as_bytes());
+    }
 }
 
 /// A CSV file needs at least one column.
@@ -667,6 +701,39 @@ mod tests {
     /// Blocks formatted in parallel give the file that one pass over all their rows gives,
     /// byte for byte (quoted text, empty blocks, numbers in both notations); a bad row is
     /// reported with its row number in the file.
+    use proptest::strategy::Strategy as _;
+
+    proptest::proptest! {
+        /// The block writer writes the bytes of the `csv` crate's writer ([`csv_table`]) for
+        /// any cells: numbers, integers, texts with commas, quotes, line breaks, empty texts,
+        /// one column or several.
+        #[test]
+        fn blocks_write_what_the_csv_crate_writes(
+            rows in proptest::collection::vec(
+                proptest::collection::vec(
+                    proptest::prop_oneof![
+                        proptest::prelude::any::<f64>().prop_map(Cell::Num),
+                        proptest::prelude::any::<i64>().prop_map(Cell::Int),
+                        "[a-z,\"\r\n LR.-]{0,6}".prop_map(Cell::Text),
+                    ],
+                    3,
+                ),
+                0..8,
+            ),
+            columns in 1usize..4,
+        ) {
+            let rows: Vec<Vec<Cell>> = rows.into_iter().map(|r| r[..columns].to_vec()).collect();
+            let header: Vec<&str> = ["a", "b", "c"][..columns].to_vec();
+            let dir = scratch("blocks_prop");
+            let (one, par) = (dir.join("one.csv"), dir.join("par.csv"));
+            csv_table(&one, &header, rows.iter().cloned()).unwrap();
+            csv_table_blocks(&par, &header, &[()], |_| rows.clone()).unwrap();
+            let (a, b) = (std::fs::read(&one).unwrap(), std::fs::read(&par).unwrap());
+            let _ = std::fs::remove_dir_all(&dir);
+            proptest::prop_assert_eq!(String::from_utf8_lossy(&a), String::from_utf8_lossy(&b));
+        }
+    }
+
     #[test]
     fn blocks_write_the_table_of_their_rows() {
         let dir = scratch("blocks");
