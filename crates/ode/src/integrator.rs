@@ -1212,7 +1212,11 @@ fn search<T, G: Fn(&mut T, f64) -> f64, R: FnMut(f64, f64, bool)>(
             }
         }
     }
-    nodes[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The samples are in order already (`theta_end k / SAMPLES` grows with `k`): only refined
+    // extrema have to be sorted in.
+    if n > SAMPLES + 1 {
+        nodes[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
     for w in nodes[..n].windows(2) {
         let ((ta, ga), (tb, gb)) = (w[0], w[1]);
         if ga == 0.0 && ta == 0.0 {
