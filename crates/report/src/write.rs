@@ -263,19 +263,7 @@ fn format_block(block: &[Vec<Cell>], columns: usize) -> FormattedBlock {
             if j > 0 {
                 out.push(b',');
             }
-            buf.clear();
-            let text = match cell {
-                Cell::Num(v) => {
-                    push_f64(&mut buf, *v);
-                    buf.as_str()
-                }
-                Cell::Int(i) => {
-                    let _ = write!(buf, "{i}");
-                    buf.as_str()
-                }
-                Cell::Text(t) => t.as_str(),
-            };
-            push_field(&mut out, text, columns == 1);
+            push_field(&mut out, cell_text(cell, &mut buf), columns == 1);
         }
         out.push(b'\n');
     }
@@ -351,18 +339,24 @@ fn put_cells<W: std::io::Write>(
         return Err(RowError::Length(row.len(), columns));
     }
     for cell in row {
-        buf.clear();
-        match cell {
-            Cell::Num(v) => push_f64(buf, *v),
-            Cell::Int(i) => {
-                let _ = write!(buf, "{i}");
-            }
-            Cell::Text(t) => buf.push_str(t),
-        }
-        w.write_field(&*buf)
+        w.write_field(cell_text(cell, buf))
             .map_err(|e| RowError::Csv(e.to_string()))?;
     }
     Ok(())
+}
+
+/// The text of one cell: a number or an integer formatted into `buf` (scratch space), a text
+/// as it is.
+fn cell_text<'a>(cell: &'a Cell, buf: &'a mut String) -> &'a str {
+    buf.clear();
+    match cell {
+        Cell::Num(v) => push_f64(buf, *v),
+        Cell::Int(i) => {
+            let _ = write!(buf, "{i}");
+        }
+        Cell::Text(t) => return t,
+    }
+    buf
 }
 
 /// What went wrong while writing the body of a CSV file.
