@@ -196,25 +196,14 @@ pub(crate) fn render<F: Figure>(path: &Path, fig: &F) -> Result<(), ReportError>
     };
     match format {
         Format::Png => {
-            let tmp = crate::write::temp_path(path);
-            // Create the temporary file first, so that an unwritable folder is reported as
-            // such and not as an encoder failure after all the drawing.
-            std::fs::File::create(&tmp).map_err(|source| ReportError::Io {
-                path: path.to_path_buf(),
-                action: "cannot create temporary file (does the folder exist and is it writable?)",
-                source,
-            })?;
-            let result = (|| {
-                let root = BitMapBackend::new(&tmp, (w, h)).into_drawing_area();
-                fig.draw(&root)?;
-                root.present()?;
-                Ok::<(), DrawFail>(())
-            })();
-            if let Err(e) = result {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(render_err(e));
+            let mut rgb = vec![0u8; w as usize * h as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+                fig.draw(&root).map_err(render_err)?;
+                root.present().map_err(|e| render_err(e.into()))?;
             }
-            crate::write::commit(&tmp, path)
+            let png = encode_png(&rgb, (w, h)).map_err(|e| render_err(DrawFail(e.to_string())))?;
+            crate::write::atomic_write(path, &png)
         }
         Format::Svg => {
             let mut text = String::new();
@@ -226,6 +215,21 @@ pub(crate) fn render<F: Figure>(path: &Path, fig: &F) -> Result<(), ReportError>
             crate::write::atomic_write(path, text.as_bytes())
         }
     }
+}
+
+/// The PNG file of an 8-bit RGB image of `size` (width, height) pixels, rows top to bottom, with
+/// the adaptive filter (the best of the five PNG filters for each row: plots have long runs of
+/// one colour).
+fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(out)
 }
 
 /// Checks an optional user-given axis range.
