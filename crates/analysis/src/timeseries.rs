@@ -78,7 +78,7 @@ pub fn simulate<S: System<N>, const N: usize>(
     let samples = (duration / every).floor() + 1.0;
     if samples > 5e7 {
         return Err(AnalysisError::InvalidInput(format!(
-            "{samples} samples requested (duration / every): raise --every"
+            "{samples:.3e} samples requested (duration {duration} s / interval {every} s), more than 5e7: lengthen the sampling interval (--every) or shorten the duration"
         )));
     }
     method.visit(Run {

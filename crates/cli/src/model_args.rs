@@ -78,6 +78,19 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses the relative tolerance of an integration: positive and below 1 (at 1 or above a step
+/// may be wrong by as much as the solution itself).
+pub fn relative_tolerance(s: &str) -> Result<f64, String> {
+    let v = positive(s)?;
+    if v < 1.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{s} must be below 1: a relative tolerance of 1 or more allows errors as large as the solution"
+        ))
+    }
+}
+
 /// Parses a non-negative finite number.
 pub fn non_negative(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;

@@ -65,6 +65,16 @@ fn sweep_rejects_bad_input() {
         with(base("10.0:10.7", "5"), &["--record", "0"]),
         "at least 1",
     );
+    // Negative values as separate arguments reach the value checks (not "unexpected argument").
+    check(with(base("-10.0:10.7", "5"), &[]), "positive speed");
+    check(with(base("10.0:10.7", "-5"), &[]), "invalid digit");
+    // A relative tolerance of 1 or more allows errors as large as the solution.
+    for rtol in ["1", "2.5"] {
+        check(
+            with(base("10.0:10.7", "5"), &["--rtol", rtol]),
+            "must be below 1",
+        );
+    }
     check(
         with(base("10.0:10.7", "5"), &["--plot", "x.pdf"]),
         ".png or .svg",
@@ -137,6 +147,11 @@ fn section_and_return_map_reject_bad_input() {
             "not negative",
         );
         fails_with(&[cmd, "--speed=-3", "--out", out], "positive");
+        fails_with(&[cmd, "--speed", "-3", "--out", out], "positive");
+        fails_with(
+            &[cmd, "--speed", "37", "--rtol", "1", "--out", out],
+            "must be below 1",
+        );
         fails_with(
             &[
                 cmd,

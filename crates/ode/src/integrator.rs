@@ -201,6 +201,16 @@ pub enum IntegratorError {
         /// Step size.
         h: f64,
     },
+    /// The tolerances are not usable ([`Tolerances::is_usable`]).
+    #[error(
+        "tolerances rtol = {rtol:e}, atol = {atol:e} are not usable: both must be finite and not negative, not both zero, and rtol below 1"
+    )]
+    InvalidTolerances {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
     /// The initial state or the vector field there was not finite.
     #[error("non-finite state or vector field at t = {t:.9e}")]
     NonFinite {
@@ -278,6 +288,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         x0: [f64; N],
         opts: Options,
     ) -> Result<Self, IntegratorError> {
+        if !opts.tol.is_usable() {
+            return Err(IntegratorError::InvalidTolerances {
+                rtol: opts.tol.rtol,
+                atol: opts.tol.atol,
+            });
+        }
         let mut fx = [0.0; N];
         sys.rhs(t0, &x0, &mut fx);
         if !t0.is_finite() || x0.iter().chain(fx.iter()).any(|v| !v.is_finite()) {
@@ -1550,7 +1566,55 @@ fn hermite<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::method::Dop853;
     use proptest::prelude::*;
+
+    /// `x' = -x`.
+    struct Decay;
+
+    impl System<1> for Decay {
+        fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
+            dx[0] = -x[0];
+        }
+    }
+
+    #[test]
+    fn unusable_tolerances_are_refused_before_any_step() {
+        let start = |rtol: f64, atol: f64| {
+            Integrator::new(
+                Decay,
+                Dop853::new(),
+                0.0,
+                [1.0],
+                Options::with_tol(rtol, atol),
+            )
+        };
+        for (rtol, atol) in [
+            (1.0, 1e-12),
+            (2.0, 1e-12),
+            (-1e-9, 1e-12),
+            (1e-9, -1e-12),
+            (0.0, 0.0),
+            (f64::NAN, 1e-12),
+            (1e-9, f64::INFINITY),
+        ] {
+            match start(rtol, atol) {
+                Err(IntegratorError::InvalidTolerances { .. }) => {}
+                other => panic!("rtol {rtol}, atol {atol}: {:?}", other.map(|_| ())),
+            }
+        }
+        // The limits themselves: a pure absolute or a pure relative tolerance, rtol just
+        // below 1.
+        for (rtol, atol) in [(0.0, 1e-9), (1e-9, 0.0), (0.999, 1e-12)] {
+            let mut it = start(rtol, atol).unwrap();
+            it.integrate_to(1.0).unwrap();
+            assert!(
+                (it.x()[0] - (-1.0f64).exp()).abs() < 1e-6_f64.max(2.0 * rtol),
+                "rtol {rtol}, atol {atol}: x(1) = {}",
+                it.x()[0]
+            );
+        }
+    }
 
     proptest! {
         /// The Bernstein shortcut only skips steps the sampled screen rejects too.

@@ -30,6 +30,19 @@ impl Tolerances {
         Self { rtol, atol }
     }
 
+    /// Whether a step controller can work to these tolerances: both finite and not negative,
+    /// not both zero, and `rtol < 1` (at `rtol >= 1` a step may be wrong by as much as the
+    /// solution itself, and the controller's steps are set by whatever bounds the error
+    /// estimate, not by accuracy: slow and meaningless).
+    pub fn is_usable(&self) -> bool {
+        self.rtol.is_finite()
+            && self.atol.is_finite()
+            && self.rtol >= 0.0
+            && self.atol >= 0.0
+            && self.rtol + self.atol > 0.0
+            && self.rtol < 1.0
+    }
+
     /// Weighted RMS norm of the error `err` of a step from `x0` to `x1`.
     #[inline]
     pub fn norm<const N: usize>(&self, err: &[f64; N], x0: &[f64; N], x1: &[f64; N]) -> f64 {

@@ -12,7 +12,7 @@ use hunting_report::plot::{TimeSeriesPlot, time_series};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde_json::json;
 
-use crate::model_args::{ModelArgs, non_negative, parse_state, positive};
+use crate::model_args::{ModelArgs, non_negative, parse_state, positive, relative_tolerance};
 
 /// Arguments of `hunting simulate`.
 #[derive(Debug, clap::Args)]
@@ -20,14 +20,14 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Speed V [m/s] (default: the parameter set's V).
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     speed: Option<f64>,
     /// Duration of the recorded time series [s].
-    #[arg(long, default_value_t = 20.0, value_parser = positive)]
+    #[arg(long, default_value_t = 20.0, value_parser = positive, allow_negative_numbers = true)]
     duration: f64,
     /// Time integrated first and not recorded [s] (transients die out); the recorded series
     /// starts at t = 0 from the state reached.
-    #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative, allow_negative_numbers = true)]
     transient: f64,
     /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
@@ -36,16 +36,16 @@ pub struct Args {
     #[arg(long, default_value = "verner65", value_parser = parse_method)]
     method: MethodKind,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
+    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, allow_negative_numbers = true)]
     rtol: f64,
     /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
+    #[arg(long, default_value_t = 1e-12, value_parser = positive, allow_negative_numbers = true)]
     atol: f64,
     /// Sampling interval of the output [s].
-    #[arg(long, default_value_t = 0.01, value_parser = positive)]
+    #[arg(long, default_value_t = 0.01, value_parser = positive, allow_negative_numbers = true)]
     every: f64,
     /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 50_000_000)]
+    #[arg(long, default_value_t = 50_000_000, allow_negative_numbers = true)]
     max_steps: u64,
     /// Do not locate the flange kinks (for comparison: steps then straddle them).
     #[arg(long)]
