@@ -1005,15 +1005,24 @@ where
     })
 }
 
+/// The most worker threads [`on_threads`] starts: far more than any machine's cores, and few
+/// enough that a mistyped count fails at once instead of spending minutes starting threads.
+pub const MAX_THREADS: usize = 1024;
+
 /// Runs `f` on a rayon pool of `threads` worker threads (0: one per core) and returns its
 /// value with the number of threads used: the way to choose the parallelism of [`sweep`].
 ///
 /// # Errors
-/// The pool cannot be started.
+/// More than [`MAX_THREADS`] threads, or the pool cannot be started.
 pub fn on_threads<T: Send, F: FnOnce() -> T + Send>(
     threads: usize,
     f: F,
 ) -> Result<(T, usize), AnalysisError> {
+    if threads > MAX_THREADS {
+        return Err(AnalysisError::InvalidInput(format!(
+            "{threads} worker threads requested; at most {MAX_THREADS}"
+        )));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -68,6 +68,10 @@ fn sweep_rejects_bad_input() {
     // Negative values as separate arguments reach the value checks (not "unexpected argument").
     check(with(base("-10.0:10.7", "5"), &[]), "positive speed");
     check(with(base("10.0:10.7", "-5"), &[]), "invalid digit");
+    check(
+        with(base("10.0:10.7", "5"), &["--threads", "100000"]),
+        "at most 1024",
+    );
     // A relative tolerance of 1 or more allows errors as large as the solution.
     for rtol in ["1", "2.5"] {
         check(
@@ -129,6 +133,35 @@ fn sweep_rejects_bad_input() {
     );
     // Nothing was computed or left behind.
     assert!(!Path::new(out).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Speeds whose integration fails are written as `failed` and counted in the summary line.
+#[test]
+fn failed_speeds_are_counted_in_the_summary() {
+    let dir = scratch("failed");
+    let out = dir.join("f.csv");
+    let o = run(&[
+        "sweep",
+        "--speed",
+        "10:11",
+        "--points",
+        "2",
+        "--max-steps",
+        "10",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("2 speeds (2 computed, 0 resumed)")
+            && stdout.contains(" threads: 2 failed (see the classes file)"),
+        "{stdout}"
+    );
+    let classes = std::fs::read_to_string(dir.join("f.classes.csv")).unwrap();
+    assert_eq!(classes.matches(",failed,").count(), 2, "{classes}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -400,20 +400,18 @@ pub fn run(a: Args) -> Result<()> {
             None => failed += 1,
         }
     }
-    let summary: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    let mut summary: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    if failed > 0 {
+        summary.push(format!("{failed} failed (see the classes file)"));
+    }
     println!(
-        "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}{}",
+        "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}",
         outcome.results.len(),
         outcome.computed,
         outcome.resumed,
         wall,
         threads,
         summary.join(", "),
-        if failed > 0 {
-            format!(", {failed} failed (see the classes file)")
-        } else {
-            String::new()
-        }
     );
     println!("wrote {} ({rows} returns)", a.out.display());
     println!("wrote {}", classes_path.display());
