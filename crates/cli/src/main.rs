@@ -9,7 +9,7 @@ mod model_args;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Nonlinear dynamics of railway wheelsets: hunting, bifurcations and chaos
 /// (Knudsen, Feldberg & True 1992). SI units throughout (m, s, N, rad, m/s).
@@ -60,10 +60,27 @@ fn default_sigpipe() {
     }
 }
 
+/// The command line, with every option that takes a value accepting a negative number as that
+/// value: `--duration -3` then reaches the check that says a duration must be positive,
+/// instead of failing as "unexpected argument '-3'" (a negative number never names an option:
+/// none of ours is a digit). clap's test of a number allows digits, one dot and an exponent
+/// without a sign, so `-1e-9` still has to be written `--tol=-1e-9`.
+fn command_line() -> clap::Command {
+    Cli::command().mut_subcommands(|sub| {
+        sub.mut_args(|arg| {
+            if arg.get_action().takes_values() {
+                arg.allow_negative_numbers(true)
+            } else {
+                arg
+            }
+        })
+    })
+}
+
 fn main() -> ExitCode {
     #[cfg(unix)]
     default_sigpipe();
-    let cli = Cli::parse();
+    let cli = Cli::from_arg_matches(&command_line().get_matches()).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),

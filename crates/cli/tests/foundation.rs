@@ -22,6 +22,10 @@ fn non_finite_and_non_positive_values_are_refused() {
     fails_with(&["eigen", "--set", "m"], "=");
     fails_with(&["simulate", "--speed", "0"], "positive");
     fails_with(&["simulate", "--duration=-3"], "positive");
+    // A negative number as a separate argument is the option's value, checked as such.
+    fails_with(&["simulate", "--duration", "-3"], "positive");
+    fails_with(&["hopf", "--tol", "-0.001"], "positive");
+    fails_with(&["simulate", "--rtol", "1"], "must be below 1");
     fails_with(&["simulate", "--x0", "1,2,3"], "4 comma-separated");
     fails_with(&["simulate", "--method", "euler"], "verner65");
     fails_with(&["hopf", "--from", "20", "--to", "10"], "below");

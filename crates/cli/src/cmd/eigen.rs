@@ -12,7 +12,7 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Speed V [m/s] (default: the parameter set's V).
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = positive)]
     speed: Option<f64>,
     /// Print as JSON.
     #[arg(long)]

@@ -105,34 +105,34 @@ pub struct Args {
     /// For --from hopf: lower end of the Hopf search and of the branches [m/s] (default: 1 m/s
     /// for the search, 0.5 m/s below the Hopf point for the branches); for --from orbit: the
     /// speed of the attractor.
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = positive)]
     speed: Option<f64>,
     /// Upper end of the speed range [m/s].
-    #[arg(long, default_value_t = 50.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 50.0, value_parser = positive)]
     to: f64,
     /// Lower end of the speed range for --from orbit [m/s].
-    #[arg(long, default_value_t = 10.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 10.0, value_parser = positive)]
     from_speed: f64,
     /// Largest speed step between branch points [m/s].
-    #[arg(long, default_value_t = 0.25, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.25, value_parser = positive)]
     max_step: f64,
     /// Newton tolerance on the relative residual of the periodic orbits.
-    #[arg(long, default_value_t = 1e-10, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-10, value_parser = positive)]
     tol: f64,
     /// Relative tolerance of the integration (the variational equations included).
-    #[arg(long, default_value_t = 1e-11, value_parser = relative_tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-11, value_parser = relative_tolerance)]
     rtol: f64,
     /// Tolerance on the speed of located special points [m/s].
-    #[arg(long, default_value_t = 1e-7, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-7, value_parser = positive)]
     locate_tol: f64,
     /// Shooting segments (1: simple shooting).
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1)]
     segments: usize,
     /// Switch at every pitchfork and period doubling and seed branches from a sweep.
     #[arg(long)]
     auto: bool,
     /// Branch-switching depth (with --auto).
-    #[arg(long, default_value_t = 2, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2)]
     depth: usize,
     /// Speeds of the seed attractors (with --auto): A:B:STEP or a list; `none` for none.
     #[arg(long, value_parser = parse_list, default_value = "10.5:49.5:1", allow_hyphen_values = true)]
@@ -142,30 +142,30 @@ pub struct Args {
     #[arg(long, value_parser = parse_list, default_value = "none", allow_hyphen_values = true)]
     extra_seeds: Speeds,
     /// Transient before a seed attractor is recorded [s].
-    #[arg(long, default_value_t = 300.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 300.0, value_parser = positive)]
     transient: f64,
     /// Spacing of the attractor searches in the gaps of the stable coverage (with --auto: the
     /// speed intervals where no branch connected to the Hopf point is stable) [m/s]; 0: none.
     #[arg(long, default_value_t = 0.02)]
     gap_spacing: f64,
     /// Largest number of searches per gap (wider gaps are searched more coarsely).
-    #[arg(long, default_value_t = 32, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 32)]
     gap_samples: usize,
     /// Relative tolerance of the attractor searches (what they find is converged by Newton at
     /// --rtol).
-    #[arg(long, default_value_t = 1e-8, value_parser = relative_tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-8, value_parser = relative_tolerance)]
     search_rtol: f64,
     /// Worker threads (default: all cores); the diagram does not depend on it.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     threads: Option<usize>,
     /// Initial state of the simulations (--from orbit and seeds).
     #[arg(long, value_parser = parse_state, default_value = "0.005,0,0,0", allow_hyphen_values = true)]
     x0: [f64; 4],
     /// Amplitude of the first orbit at the Hopf point [m].
-    #[arg(long, default_value_t = 1e-4, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-4, value_parser = positive)]
     hopf_amplitude: f64,
     /// Largest number of branches.
-    #[arg(long, default_value_t = 40, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 40)]
     max_branches: usize,
     /// Output JSON file with the branches and special points.
     #[arg(long, value_name = "FILE")]

@@ -12,13 +12,13 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Lower end of the search range [m/s].
-    #[arg(long, default_value_t = 1.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
     from: f64,
     /// Upper end of the search range [m/s].
-    #[arg(long, default_value_t = 50.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 50.0, value_parser = positive)]
     to: f64,
     /// Tolerance on the speed [m/s].
-    #[arg(long, default_value_t = 1e-9, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-9, value_parser = positive)]
     tol: f64,
     /// Print as JSON.
     #[arg(long)]

@@ -61,22 +61,22 @@ pub struct Args {
     #[arg(long, value_parser = parse_speed, allow_hyphen_values = true)]
     speed: SpeedSpec,
     /// Number of speeds of a scan, evenly spaced from A to B inclusive (at least 2).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     points: Option<usize>,
     /// Transient integrated before the tangent dynamics start [s].
-    #[arg(long, default_value_t = 1000.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
     transient: f64,
     /// Alignment of the tangent basis (re-orthonormalised, not averaged) [s].
-    #[arg(long, default_value_t = 100.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 100.0, value_parser = positive)]
     align: f64,
     /// Averaging time [s].
-    #[arg(long, default_value_t = 2000.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2000.0, value_parser = positive)]
     duration: f64,
     /// Consecutive segments of the averaging time for the error estimate (at least 2).
-    #[arg(long, default_value_t = 10, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 10)]
     segments: usize,
     /// Longest time between re-orthonormalisations [s].
-    #[arg(long, default_value_t = 1.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
     interval: f64,
     /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
@@ -85,13 +85,13 @@ pub struct Args {
     #[arg(long, default_value = "verner65", value_parser = parse_method)]
     method: MethodKind,
     /// Relative tolerance (state and tangent vectors).
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
     rtol: f64,
     /// Absolute tolerance.
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
     atol: f64,
     /// Maximum number of step attempts per integration.
-    #[arg(long, default_value_t = 50_000_000, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 50_000_000)]
     max_steps: u64,
     /// Output CSV of a scan.
     #[arg(long, value_name = "FILE")]

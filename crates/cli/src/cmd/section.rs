@@ -30,13 +30,13 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Speed V [m/s].
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = positive)]
     speed: f64,
     /// Number of maxima to record (the minima in between are recorded too).
-    #[arg(long, default_value_t = 2000, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2000)]
     points: usize,
     /// Transient integrated before recording [s].
-    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
     transient: f64,
     /// Which crossings to keep: max (upper part), min (lower part) or both.
     #[arg(long, default_value = "both", value_parser = ["max", "min", "both"])]
@@ -48,13 +48,13 @@ pub struct Args {
     #[arg(long, default_value = "verner65", value_parser = parse_method)]
     method: MethodKind,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
     rtol: f64,
     /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
     atol: f64,
     /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 200_000_000, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 200_000_000)]
     max_steps: u64,
     /// Output CSV.
     #[arg(long, value_name = "FILE")]

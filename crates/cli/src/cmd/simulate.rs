@@ -20,14 +20,14 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Speed V [m/s] (default: the parameter set's V).
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = positive)]
     speed: Option<f64>,
     /// Duration of the recorded time series [s].
-    #[arg(long, default_value_t = 20.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 20.0, value_parser = positive)]
     duration: f64,
     /// Time integrated first and not recorded [s] (transients die out); the recorded series
     /// starts at t = 0 from the state reached.
-    #[arg(long, default_value_t = 0.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
     transient: f64,
     /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
@@ -36,16 +36,16 @@ pub struct Args {
     #[arg(long, default_value = "verner65", value_parser = parse_method)]
     method: MethodKind,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
     rtol: f64,
     /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
     atol: f64,
     /// Sampling interval of the output [s].
-    #[arg(long, default_value_t = 0.01, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.01, value_parser = positive)]
     every: f64,
     /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 50_000_000, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 50_000_000)]
     max_steps: u64,
     /// Do not locate the flange kinks (for comparison: steps then straddle them).
     #[arg(long)]

@@ -37,13 +37,13 @@ pub struct Args {
     #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
     speed: (f64, f64),
     /// Number of speeds, evenly spaced from A to B inclusive.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     points: usize,
     /// Transient integrated at each speed before recording [s].
-    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
     transient: f64,
     /// Maxima of x1 recorded per speed.
-    #[arg(long, default_value_t = 300, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 300)]
     record: usize,
     /// Also write the minima of x1 (the lower part of the section).
     #[arg(long)]
@@ -61,11 +61,11 @@ pub struct Args {
     /// Speeds per follow-mode chunk (chunks run in parallel, each starting from --x0 after
     /// --warmup, on the asymmetric twin displaced towards positive x1); 0: one chunk per
     /// direction (strictly sequential).
-    #[arg(long, default_value_t = 50, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 50)]
     chunk_len: usize,
     /// Warm-up of the first speed of each follow-mode chunk, before its transient [s]
     /// (default 2 x --transient).
-    #[arg(long, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     warmup: Option<f64>,
     /// Integration method. The default, DOP853 at rtol 1e-8, is more accurate and faster
     /// for amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, "Method and
@@ -78,19 +78,19 @@ pub struct Args {
     /// agree to 7e-11 relative in the median and 8e-9 at worst; only the symmetry flag of
     /// chaotic attractors differs, as between any two runs); tighten it for accurate single
     /// orbits.
-    #[arg(long, default_value_t = 1e-8, value_parser = relative_tolerance, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-8, value_parser = relative_tolerance)]
     rtol: f64,
     /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
     atol: f64,
     /// Maximum number of step attempts per speed.
-    #[arg(long, default_value_t = 50_000_000, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 50_000_000)]
     max_steps: u64,
     /// Relative tolerance for "the same state" in the attractor classification.
-    #[arg(long, default_value_t = 1e-6, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-6, value_parser = positive)]
     class_tol: f64,
     /// Worker threads (default: all cores).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long)]
     threads: Option<usize>,
     /// Output CSV of the returns.
     #[arg(long, value_name = "FILE")]

@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, default_value = PAPER_MATRIX, conflicts_with = "speed")]
     matrix: String,
     /// Largest period k of the table.
-    #[arg(long, default_value_t = 20, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 20)]
     up_to: usize,
     /// Also write the table as CSV (k,trace,prime_orbits).
     #[arg(long, value_name = "FILE")]
@@ -50,26 +50,16 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Read the matrix off the computed return map at this speed V [m/s] instead.
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = positive)]
     speed: Option<f64>,
     /// With --speed: number of return pairs (x1_n, x1_next).
-    #[arg(
-        long,
-        default_value_t = 5000,
-        requires = "speed",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 5000, requires = "speed")]
     points: usize,
     /// With --speed: transient integrated before recording [s].
     #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true, requires = "speed")]
     transient: f64,
     /// With --speed: a transition is in the observed matrix when seen at least this often.
-    #[arg(
-        long,
-        default_value_t = 3,
-        requires = "speed",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 3, requires = "speed")]
     min_count: u64,
     /// With --speed: initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true, requires = "speed")]
@@ -78,19 +68,19 @@ pub struct Args {
     #[arg(long, default_value = "verner65", value_parser = parse_method, requires = "speed")]
     method: MethodKind,
     /// With --speed: relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, requires = "speed", allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, requires = "speed")]
     rtol: f64,
     /// With --speed: absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, requires = "speed", allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-12, value_parser = positive, requires = "speed")]
     atol: f64,
     /// With --speed: also compute the largest Lyapunov exponent of the flow over this many
     /// seconds (`hunting lyapunov`) to compare with the map's <log |f'|> per mean return time.
-    #[arg(long, value_name = "SECONDS", value_parser = positive, requires = "speed", allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, requires = "speed")]
     flow_lyapunov: Option<f64>,
     /// With --speed: also find the unstable periodic orbit of every admissible itinerary of
     /// length up to K (of the computed and of the paper's matrix) by Newton on the flow,
     /// seeded from close returns; `--orbits` alone means K = 6.
-    #[arg(long, value_name = "K", num_args = 0..=1, default_missing_value = "6", requires = "speed", allow_negative_numbers = true)]
+    #[arg(long, value_name = "K", num_args = 0..=1, default_missing_value = "6", requires = "speed")]
     orbits: Option<usize>,
     /// With --orbits: write one row per itinerary (found or not) as CSV.
     #[arg(long, value_name = "FILE", requires = "orbits")]
