@@ -65,9 +65,17 @@ fn sweep_rejects_bad_input() {
         with(base("10.0:10.7", "5"), &["--record", "0"]),
         "at least 1",
     );
-    // Negative values as separate arguments reach the value checks (not "unexpected argument").
-    check(with(base("-10.0:10.7", "5"), &[]), "positive speed");
+    // A negative number as a separate argument reaches the value check (not "unexpected
+    // argument"); a missing value is still reported as missing.
     check(with(base("10.0:10.7", "-5"), &[]), "invalid digit");
+    check(
+        with(base("10.0:10.7", "5"), &["--record", "-5"]),
+        "invalid digit",
+    );
+    fails_with(
+        &["sweep", "--speed", "--points", "5", "--out", out],
+        "a value is required for '--speed",
+    );
     check(
         with(base("10.0:10.7", "5"), &["--threads", "100000"]),
         "at most 1024",

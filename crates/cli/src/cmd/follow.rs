@@ -135,11 +135,11 @@ pub struct Args {
     #[arg(long, default_value_t = 2)]
     depth: usize,
     /// Speeds of the seed attractors (with --auto): A:B:STEP or a list; `none` for none.
-    #[arg(long, value_parser = parse_list, default_value = "10.5:49.5:1", allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse_list, default_value = "10.5:49.5:1")]
     seeds: Speeds,
     /// Extra seed speeds added to --seeds (not needed for the paper's diagram: narrow windows
     /// are found by the gap searches).
-    #[arg(long, value_parser = parse_list, default_value = "none", allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse_list, default_value = "none")]
     extra_seeds: Speeds,
     /// Transient before a seed attractor is recorded [s].
     #[arg(long, default_value_t = 300.0, value_parser = positive)]

@@ -58,7 +58,7 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Speed V [m/s], or a range A:B (A < B) for a scan with --points.
-    #[arg(long, value_parser = parse_speed, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse_speed)]
     speed: SpeedSpec,
     /// Number of speeds of a scan, evenly spaced from A to B inclusive (at least 2).
     #[arg(long)]

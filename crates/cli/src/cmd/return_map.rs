@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, default_value_t = 2000)]
     points: usize,
     /// Transient integrated before recording [s].
-    #[arg(long, default_value_t = 1000.0, value_parser = non_negative)]
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
     transient: f64,
     /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
     #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]

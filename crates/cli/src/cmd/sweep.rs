@@ -34,7 +34,7 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Speed range A:B [m/s], A < B (e.g. 10.0:10.7).
-    #[arg(long, value_parser = parse_range, allow_hyphen_values = true)]
+    #[arg(long, value_parser = parse_range)]
     speed: (f64, f64),
     /// Number of speeds, evenly spaced from A to B inclusive.
     #[arg(long)]
