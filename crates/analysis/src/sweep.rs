@@ -63,6 +63,7 @@ use serde::Serialize;
 
 use crate::AnalysisError;
 use crate::attractor::{Attractor, ClassifyOptions, classify};
+use crate::continuation::error_text;
 use crate::section::{
     ContactRule, ContactWord, Extremum, Return, ReturnOptions, ReturnStop, poincare_section,
 };
@@ -801,10 +802,10 @@ where
     };
     let outcome = match m.set(cfg.parameter, speed) {
         Err(e) => SpeedOutcome::Failed {
-            message: e.to_string(),
+            message: error_text(&e),
         },
         Ok(()) => record(&m).unwrap_or_else(|e| SpeedOutcome::Failed {
-            message: e.to_string(),
+            message: error_text(&e),
         }),
     };
     let mut r = SpeedResult {

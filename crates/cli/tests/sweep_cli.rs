@@ -144,7 +144,8 @@ fn sweep_rejects_bad_input() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Speeds whose integration fails are written as `failed` and counted in the summary line.
+/// Speeds whose integration fails are written as `failed` and counted in the summary line; a
+/// sweep in which every speed failed exits non-zero with the first reason.
 #[test]
 fn failed_speeds_are_counted_in_the_summary() {
     let dir = scratch("failed");
@@ -161,7 +162,13 @@ fn failed_speeds_are_counted_in_the_summary() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && stderr.contains("every one of the 2 speeds failed; the first, at V = 10 m/s:")
+            && stderr.contains("maximum number of steps (10) reached"),
+        "{stderr}"
+    );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         stdout.contains("2 speeds (2 computed, 0 resumed)")

@@ -418,7 +418,25 @@ pub fn run(a: Args) -> Result<()> {
     for p in &a.plot {
         println!("wrote {}", p.display());
     }
-    Ok(())
+    every_speed_failed(&outcome)
+}
+
+/// A sweep in which no speed could be integrated has no result to show: an error (after the
+/// files, which hold every speed's reason), with the first failure's reason.
+fn every_speed_failed(outcome: &SweepOutcome<4>) -> Result<()> {
+    let first = outcome.results.iter().find_map(|r| match &r.outcome {
+        SpeedOutcome::Failed { message } => Some((r.speed, message)),
+        SpeedOutcome::Done { .. } => None,
+    });
+    match first {
+        Some((speed, message)) if outcome.results.iter().all(|r| r.attractor.is_none()) => {
+            bail!(
+                "every one of the {} speeds failed; the first, at V = {speed} m/s: {message}",
+                outcome.results.len()
+            )
+        }
+        _ => Ok(()),
+    }
 }
 
 fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result<usize> {
