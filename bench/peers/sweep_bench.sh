@@ -4,17 +4,20 @@
 #   bash bench/peers/sweep_bench.sh [OUTDIR]
 # Environment: HUNTING (default target/release/hunting), PEER (default the `sweep` binary of
 # bench/peers/rust, built here), PY_SPEEDS (SciPy subset, default 15), DE_SPEEDS (default 1400),
-# SKIP_BUILD=1 to use the binaries as they are, PARTS (default "hunting ceiling check peers") to
-# run only some of the four parts.
+# SKIP_BUILD=1 to use the binaries as they are, ROUNDS (default 3), PARTS (default "hunting
+# ceiling check peers scipy") to run only some of the five parts.
 # Writes OUTDIR/sweep_*.txt (default OUTDIR: target/bench-peers): the figure-4 sweep with 1 and
-# 2 threads (/usr/bin/time -v: wall, user, system), its CSVs compared byte for byte, the same
+# 2 threads, alternately, ROUNDS times (default 3; /usr/bin/time -v: wall, user, system), its
+# CSVs compared byte for byte, the same
 # sweep strictly sequential (one chunk, one thread) and on differential-equations (DOP853 and
 # Verner 6(5), single thread, at hunting's default rtol 1e-8 and 1e-7 and at the loosest rtol
 # whose maxima pass the equal-work check), a SciPy subset, hunting on that subset, and the
 # equal-work check at V = 10.4 and 10.65 m/s; and the host's own parallel ceiling (part
 # `ceiling`): a 140-speed sequential sweep alone, then two of them at once as independent
 # processes, three times, with the efficiency that two such workers sharing work dynamically
-# would reach. `uptime` before and after each.
+# would reach. `uptime` before and after each. Last, the targets of issue 3 from the medians
+# of the runs (OUTDIR/sweep_targets.txt): the exit status is 1 if one of those measured is
+# missed.
 set -euo pipefail
 OUT="${1:-target/bench-peers}"
 cd "$(dirname "$0")/../.."
@@ -22,7 +25,8 @@ mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 HUNTING="${HUNTING:-target/release/hunting}"
 PY_SPEEDS="${PY_SPEEDS:-15}"
-PARTS="${PARTS:-hunting ceiling check peers}"
+ROUNDS="${ROUNDS:-3}"
+PARTS="${PARTS:-hunting ceiling check peers scipy}"
 has() { [[ " $PARTS " == *" $1 "* ]]; }
 DE_SPEEDS="${DE_SPEEDS:-1400}"
 if [ "${SKIP_BUILD:-0}" != 1 ]; then
@@ -37,6 +41,11 @@ timed() { # name, command...: /usr/bin/time -v into OUT/sweep_NAME.txt
   { load; /usr/bin/time -v "$@" || echo "FAILED: $name"; load; } > "$OUT/sweep_$name.txt" 2>&1
   grep -E "Elapsed|User time|System time|Percent of CPU" "$OUT/sweep_$name.txt" | sed "s/^/$name: /"
 }
+wall() { # seconds from time -v's h:mm:ss or m:ss
+  grep "Elapsed" "$OUT/sweep_$1.txt" | awk '{ n = split($NF, p, ":"); s = 0; for (i = 1; i <= n; i++) s = 60 * s + p[i]; print s }'
+}
+user() { grep "User time" "$OUT/sweep_$1.txt" | awk '{print $NF}'; }
+median() { sort -g | awk '{ a[NR] = $1 } END { print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
 {
   date -u +"%Y-%m-%d %H:%M:%S UTC"
   lscpu | grep -E "^(Model name|CPU\(s\)|Thread|Core|Socket)"
@@ -47,11 +56,18 @@ timed() { # name, command...: /usr/bin/time -v into OUT/sweep_NAME.txt
 if has hunting; then
 FIG4=(sweep --speed 10.0:10.7 --points 1400 --transient 1000 --record 300 --direction up
       --quiet --restart)
-for t in 1 2; do
-  timed "hunting_t$t" "$HUNTING" "${FIG4[@]}" --no-fsync --threads "$t" --out "$OUT/fig4_t$t.csv"
+for k in $(seq 1 "$ROUNDS"); do
+  for t in 1 2; do
+    timed "hunting_t${t}_$k" "$HUNTING" "${FIG4[@]}" --no-fsync --threads "$t" --out "$OUT/fig4_t${t}_$k.csv"
+  done
 done
-cmp "$OUT/fig4_t1.csv" "$OUT/fig4_t2.csv" && cmp "$OUT/fig4_t1.classes.csv" "$OUT/fig4_t2.classes.csv" \
-  && echo "fig4 CSVs byte-identical for 1 and 2 threads" | tee -a "$OUT/sweep_machine.txt"
+for k in $(seq 1 "$ROUNDS"); do
+  for t in 1 2; do
+    cmp "$OUT/fig4_t1_1.csv" "$OUT/fig4_t${t}_$k.csv"
+    cmp "$OUT/fig4_t1_1.classes.csv" "$OUT/fig4_t${t}_$k.classes.csv"
+  done
+done
+echo "fig4 CSVs byte-identical in all $ROUNDS rounds of 1 and 2 threads" | tee -a "$OUT/sweep_machine.txt"
 # The default (journal fsynced after every speed) for comparison.
 timed hunting_t2_fsync "$HUNTING" "${FIG4[@]}" --threads 2 --out "$OUT/fig4_fsync.csv"
 # Per speed: one strictly sequential pass, as the peers run.
@@ -64,7 +80,6 @@ fi
 if has ceiling; then
 SUB=(sweep --speed 10.0:10.7 --points 140 --transient 1000 --record 300 --direction up
      --quiet --restart --no-fsync --chunk-len 0 --threads 1)
-user() { grep "User time" "$OUT/sweep_$1.txt" | awk '{print $NF}'; }
 for k in 1 2 3; do
   timed "ceiling_solo_$k" "$HUNTING" "${SUB[@]}" --out "$OUT/ceiling_solo.csv" > /dev/null
   timed "ceiling_a_$k" "$HUNTING" "${SUB[@]}" --out "$OUT/ceiling_a.csv" > /dev/null &
@@ -105,12 +120,46 @@ for mr in dop853:1e-8 dop853:1e-7 rkv656e:1e-7 dop853:1e-9 rkv656e:1e-8; do
   m=${mr%%:*}; r=${mr##*:}
   timed "de_${m}_$r" "$PEER" --speeds "$DE_SPEEDS" --method $m --rtol $r --out "$OUT/de_${m}_$r.csv"
 done
+fi
+
+if has scipy; then
 # SciPy on a subset, and hunting on the same subset (one chunk: a strictly sequential sweep).
-for r in 1e-7 1e-9; do
+for r in 1e-7 1e-8 1e-9; do
   timed "scipy_$r" python3 $PY/sweep_peers.py --speeds "$PY_SPEEDS" --rtol $r --out "$OUT/scipy_$r.csv"
 done
 timed hunting_subset "$HUNTING" sweep --speed 10.0:10.7 --points "$PY_SPEEDS" --transient 1000 \
   --record 300 --direction up --chunk-len 0 --threads 1 --quiet --restart --no-fsync --out "$OUT/hunting_subset.csv"
 grep -h '^{' "$OUT"/sweep_de_*.txt "$OUT"/sweep_scipy_*.txt 2>/dev/null || true
 fi
+
+# The targets of issue 3, from the runs above.
+check() { # what, measured, < or >, bound, unit
+  echo "$1: $2 $5 (target $3 $4): $(awk -v m="$2" -v b="$4" -v op="$3" \
+    'BEGIN { print (op == "<" ? m < b : m > b) ? "met" : "MISSED" }')"
+}
+{
+if has hunting; then
+  for k in $(seq 1 "$ROUNDS"); do
+    awk -v a="$(wall "hunting_t1_$k")" -v b="$(wall "hunting_t2_$k")" -v k="$k" \
+      'BEGIN { printf "round %d: 1 thread %.2f s, 2 threads %.2f s: efficiency %.1f%%\n", k, a, b, 100 * a / (2 * b) }'
+  done
+  t1=$(for k in $(seq 1 "$ROUNDS"); do wall "hunting_t1_$k"; done | median)
+  t2=$(for k in $(seq 1 "$ROUNDS"); do wall "hunting_t2_$k"; done | median)
+  check "figure-4 sweep on 2 threads (median of $ROUNDS)" "$t2" "<" 20 s
+  check "parallel efficiency 1 -> 2 threads (from the medians)" \
+    "$(awk -v a="$t1" -v b="$t2" 'BEGIN { printf "%.1f", 100 * a / (2 * b) }')" ">" 95 "%"
+fi
+if has hunting && has peers; then
+  # CPU time per speed, both strictly sequential, DOP853 at rtol 1e-8.
+  check "per speed against differential-equations DOP853 at rtol 1e-8" \
+    "$(awk -v d="$(user de_dop853_1e-8)" -v h="$(user hunting_seq)" -v n="$DE_SPEEDS" \
+      'BEGIN { printf "%.2f", (d / n) / (h / 1400) }')" ">" 3 "x faster"
+fi
+if has scipy; then
+  awk -v s="$(user scipy_1e-8)" -v h="$(user hunting_subset)" -v n="$PY_SPEEDS" \
+    'BEGIN { printf "SciPy solve_ivp DOP853 at rtol 1e-8, %d speeds: %.0fx the CPU time of hunting (ratio only)\n", n, s / h }'
+fi
+} | tee "$OUT/sweep_targets.txt"
+missed=$(grep -c "MISSED" "$OUT/sweep_targets.txt" || true)
 echo "done: $(uptime)" | tee -a "$OUT/sweep_machine.txt"
+[ "$missed" = 0 ] || { echo "$missed target(s) missed" >&2; exit 1; }
