@@ -7,9 +7,15 @@
 //! speed where a complex pair `+- i omega` crosses the imaginary axis (a Hopf bifurcation),
 //! and the bifurcating periodic solution starts with period `2 pi / omega`.
 //!
+//! The Schur decomposition is backward stable: the computed eigenvalues are the exact ones of
+//! `J + E` with `|E|_F` of order `N eps |J|_F` ([`backward_error`]). Where `max Re lambda` is
+//! within that bound of zero (e.g. at speeds so low that the creep terms, `~ 1/V`, swamp the
+//! slow kinematic pair), the stability is not decided by the computed eigenvalues.
+//!
 //! [`locate_hopf`] brackets that speed by a scan and refines it by bisection on
 //! `max Re lambda(V)` until the bracket is narrower than the requested tolerance (default
-//! `1e-8` m/s), and reports the transversality `d Re lambda / dV` from a central difference.
+//! `1e-8` m/s) or than the spacing of `f64` there, and reports the transversality
+//! `d Re lambda / dV` from a central difference.
 //! The vector field of the wheelset is only `C^1` at `x = 0`, so super/subcriticality is not
 //! decided here from a normal-form coefficient but from the computed periodic branch
 //! (continuation module).
@@ -30,15 +36,36 @@ pub struct Eigenvalue {
     pub im: f64,
 }
 
-/// The eigenvalues of `J(x*)`, sorted by decreasing real part (then decreasing imaginary part).
-pub fn eigenvalues<S: System<N>, const N: usize>(sys: &S, x: &[f64; N]) -> Vec<Eigenvalue> {
+/// The Jacobian `J(x*)` of `sys` at `x`.
+pub fn jacobian<S: System<N>, const N: usize>(sys: &S, x: &[f64; N]) -> [[f64; N]; N] {
     let mut jac = [[0.0; N]; N];
     sys.jacobian(0.0, x, &mut jac);
-    matrix_eigenvalues(&jac)
+    jac
 }
 
-/// Eigenvalues of a small dense matrix, sorted by decreasing real part.
-pub fn matrix_eigenvalues<const N: usize>(a: &[[f64; N]; N]) -> Vec<Eigenvalue> {
+/// The eigenvalues of `J(x*)`, sorted by decreasing real part (then decreasing imaginary part);
+/// an error if `J` has a non-finite entry.
+pub fn eigenvalues<S: System<N>, const N: usize>(
+    sys: &S,
+    x: &[f64; N],
+) -> Result<Vec<Eigenvalue>, AnalysisError> {
+    matrix_eigenvalues(&jacobian(sys, x))
+}
+
+/// Eigenvalues of a small dense matrix, sorted by decreasing real part; an error (instead of
+/// the endless QR iteration that non-finite entries cause) if an entry is NaN or infinite.
+pub fn matrix_eigenvalues<const N: usize>(
+    a: &[[f64; N]; N],
+) -> Result<Vec<Eigenvalue>, AnalysisError> {
+    if let Some((i, j)) = (0..N * N)
+        .map(|k| (k / N, k % N))
+        .find(|&(i, j)| !a[i][j].is_finite())
+    {
+        return Err(AnalysisError::NonFinite(format!(
+            "the matrix has the non-finite entry ({i}, {j}) = {}; its eigenvalues are not defined (a parameter out of the model's range, e.g. a speed so low that the creep terms overflow?)",
+            a[i][j]
+        )));
+    }
     let m = DMatrix::from_fn(N, N, |i, j| a[i][j]);
     let mut ev: Vec<Eigenvalue> = m
         .complex_eigenvalues()
@@ -46,14 +73,25 @@ pub fn matrix_eigenvalues<const N: usize>(a: &[[f64; N]; N]) -> Vec<Eigenvalue> 
         .map(|c| Eigenvalue { re: c.re, im: c.im })
         .collect();
     ev.sort_by(|p, q| q.re.total_cmp(&p.re).then(q.im.total_cmp(&p.im)));
-    ev
+    Ok(ev)
+}
+
+/// The size of the backward error of [`matrix_eigenvalues`]: `N eps |a|_F`. The computed
+/// eigenvalues are those of a matrix within about this distance of `a`, so a real part smaller
+/// in magnitude than this (for a well-conditioned eigenvalue) has no sign.
+pub fn backward_error<const N: usize>(a: &[[f64; N]; N]) -> f64 {
+    let frobenius = a.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
+    N as f64 * f64::EPSILON * frobenius
 }
 
 /// The largest real part of the eigenvalues of `J(x*)`.
-pub fn spectral_abscissa<S: System<N>, const N: usize>(sys: &S, x: &[f64; N]) -> f64 {
-    eigenvalues(sys, x)
+pub fn spectral_abscissa<S: System<N>, const N: usize>(
+    sys: &S,
+    x: &[f64; N],
+) -> Result<f64, AnalysisError> {
+    Ok(eigenvalues(sys, x)?
         .first()
-        .map_or(f64::NEG_INFINITY, |e| e.re)
+        .map_or(f64::NEG_INFINITY, |e| e.re))
 }
 
 /// A located Hopf point of an equilibrium.
@@ -102,7 +140,12 @@ where
     let mut model = sys.clone();
     let mut abscissa = |v: f64| -> Result<f64, AnalysisError> {
         model.set(parameter, v)?;
-        Ok(spectral_abscissa(&model, x))
+        spectral_abscissa(&model, x).map_err(|e| match e {
+            AnalysisError::NonFinite(m) => {
+                AnalysisError::NonFinite(format!("the Jacobian at {parameter} = {v:e}: {m}"))
+            }
+            other => other,
+        })
     };
     let scan = 64;
     let mut a = from;
@@ -131,6 +174,10 @@ where
     })?;
     while hi - lo > 2.0 * tol {
         let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            // Adjacent floating-point numbers: the bracket cannot narrow further.
+            break;
+        }
         if abscissa(mid)? < 0.0 {
             lo = mid;
         } else {
@@ -141,7 +188,7 @@ where
     let dv = 1e-6 * value.abs().max(1.0);
     let transversality = (abscissa(value + dv)? - abscissa(value - dv)?) / (2.0 * dv);
     model.set(parameter, value)?;
-    let ev = eigenvalues(&model, x);
+    let ev = eigenvalues(&model, x)?;
     let omega = ev.first().map_or(0.0, |e| e.im.abs());
     if omega == 0.0 {
         return Err(AnalysisError::NoHopf(format!(

@@ -21,6 +21,9 @@ pub enum AnalysisError {
     /// A Newton iteration did not converge.
     #[error("Newton iteration did not converge: {0}")]
     Newton(String),
+    /// A matrix whose eigenvalues were asked for has a non-finite entry.
+    #[error("{0}")]
+    NonFinite(String),
     /// The trajectory did not return to a Poincare section.
     #[error("no return to the section: {0}")]
     NoReturn(String),

@@ -505,6 +505,13 @@ where
     let mut t_qr = it.t();
     while it.t() < t_end {
         let target = (t_qr + cfg.interval).min(t_end);
+        if target <= it.t() {
+            return Err(AnalysisError::InvalidInput(format!(
+                "re-orthonormalisation interval {:e} s is below the resolution of the time t = {:.6e} s: no step would advance",
+                cfg.interval,
+                it.t()
+            )));
+        }
         let outcome = it.step(target, &NoEvents, &mut |_| {})?;
         let mut t1 = it.t();
         let mut y = *it.x();

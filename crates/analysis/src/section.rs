@@ -740,7 +740,10 @@ pub fn poincare_section<S: System<N>, const N: usize>(
     ro: &ReturnOptions,
     rule: &ContactRule,
 ) -> Result<PoincareSection<N>, AnalysisError> {
-    let mut returns = Vec::with_capacity(ro.maxima * if ro.minima { 2 } else { 1 } + 1);
+    // Reserved up to a bound: the count is the user's, and the returns come one integration
+    // at a time (a huge count is a long run, not an allocation failure at the start).
+    let expected = ro.maxima.saturating_mul(if ro.minima { 2 } else { 1 });
+    let mut returns = Vec::with_capacity(expected.min(1 << 16) + 1);
     let run = collect_returns(sys, x0, method, opts, ro, rule, |r| returns.push(*r))?;
     Ok(PoincareSection { returns, run })
 }

@@ -68,6 +68,10 @@ use crate::section::{
     ContactRule, ContactWord, Extremum, Return, ReturnOptions, ReturnStop, poincare_section,
 };
 
+/// The most values a [`SpeedGrid`] may have: the sweep keeps every speed's result in memory
+/// (the figure-4 sweep has 1400).
+pub const MAX_POINTS: usize = 10_000_000;
+
 /// An evenly spaced grid of `points` parameter values from `start` to `end` inclusive.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SpeedGrid {
@@ -83,7 +87,8 @@ impl SpeedGrid {
     /// A grid from `start` to `end` with `points` values (`points = 1`: `start` alone).
     ///
     /// # Errors
-    /// Non-finite ends, `start >= end` (an empty or reversed range), zero points.
+    /// Non-finite ends, `start >= end` (an empty or reversed range), zero points or more than
+    /// [`MAX_POINTS`].
     pub fn new(start: f64, end: f64, points: usize) -> Result<Self, AnalysisError> {
         if !(start.is_finite() && end.is_finite()) {
             return Err(AnalysisError::InvalidInput(format!(
@@ -104,6 +109,11 @@ impl SpeedGrid {
             return Err(AnalysisError::InvalidInput(
                 "the number of points must be at least 1".into(),
             ));
+        }
+        if points > MAX_POINTS {
+            return Err(AnalysisError::InvalidInput(format!(
+                "{points} points are too many: at most {MAX_POINTS} (every speed's result is kept in memory)"
+            )));
         }
         Ok(Self { start, end, points })
     }
@@ -701,7 +711,8 @@ fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
                 *v = num(next("final state")?)?;
             }
             let count: usize = next("count")?.parse().map_err(|_| "bad count")?;
-            let mut returns = Vec::with_capacity(count);
+            // The count is read from the file: reserve no more than a typical speed needs.
+            let mut returns = Vec::with_capacity(count.min(1 << 12));
             let mut counts = [0usize; 2];
             for _ in 0..count {
                 let ext = Extremum::parse(next("extremum")?).ok_or("bad extremum")?;

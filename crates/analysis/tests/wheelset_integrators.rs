@@ -2,7 +2,7 @@
 //! V = 12 m/s, the benefit of locating the flange kinks, the automatic stiff/non-stiff switch
 //! at low speed, and the Hopf point of the trivial solution.
 
-use hunting_analysis::equilibrium::locate_hopf;
+use hunting_analysis::equilibrium::{backward_error, locate_hopf, matrix_eigenvalues};
 use hunting_analysis::timeseries::{TimeSeries, simulate};
 use hunting_models::{Params, Wheelset};
 use hunting_ode::{MethodKind, Options};
@@ -159,6 +159,31 @@ fn hopf_point_of_the_trivial_solution() {
     assert!((h.period - 1.642_547_4).abs() < 1e-6, "{}", h.period);
     assert!((h.value - 10.050).abs() < 0.001 && (h.period - 1.64).abs() < 0.005);
     assert!(h.transversality > 0.0);
+}
+
+/// A tolerance below the spacing of `f64` ends the bisection at adjacent numbers (it used to
+/// loop forever), with the bracket reported as the error bound.
+#[test]
+fn hopf_bisection_stops_at_the_resolution_of_f64() {
+    let h = locate_hopf(&wheelset(5.0), &[0.0; 4], "V", 1.0, 50.0, 1e-300).unwrap();
+    assert!((h.value - 10.050_420_6).abs() < 1e-6, "{}", h.value);
+    assert!(
+        h.bracket > 0.0 && h.bracket <= 2.0 * f64::EPSILON * h.value,
+        "{}",
+        h.bracket
+    );
+}
+
+/// A matrix with a non-finite entry has no eigenvalues (nalgebra's QR iteration does not end
+/// on one); the backward error bound scales with the matrix.
+#[test]
+fn eigenvalues_refuse_non_finite_matrices() {
+    let e = matrix_eigenvalues(&[[1.0, f64::NAN], [0.0, 1.0]]).unwrap_err();
+    assert!(e.to_string().contains("non-finite entry (0, 1)"), "{e}");
+    let ev = matrix_eigenvalues(&[[-1.0, 2.0], [0.0, -3.0]]).unwrap();
+    assert_eq!((ev[0].re, ev[1].re), (-1.0, -3.0));
+    let b = backward_error(&[[-1.0, 2.0], [0.0, -3.0]]);
+    assert!((b - 2.0 * f64::EPSILON * 14f64.sqrt()).abs() < 1e-30, "{b}");
 }
 
 #[test]

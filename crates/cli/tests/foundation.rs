@@ -32,6 +32,80 @@ fn non_finite_and_non_positive_values_are_refused() {
     fails_with(&["hopf", "--from", "1", "--to", "5"], "stays stable");
 }
 
+/// Inputs that used to hang or abort: a speed so low that the Jacobian overflows (the QR
+/// iteration never ends on a NaN), a Hopf tolerance below the spacing of `f64`, a
+/// re-orthonormalisation interval below the resolution of the time, and counts whose
+/// up-front reservation could not be allocated.
+#[test]
+fn degenerate_values_end_with_a_message_not_a_hang_or_an_abort() {
+    fails_with(&["eigen", "--speed", "1e-308"], "non-finite entry");
+    fails_with(&["hopf", "--from", "1e-308"], "the Jacobian at V = 1e-308");
+    let o = hunting(&["hopf", "--tol", "1e-300"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && stdout.contains("V = 10.05042"),
+        "{stdout}"
+    );
+    fails_with(
+        &[
+            "lyapunov",
+            "--speed",
+            "37",
+            "--transient",
+            "1",
+            "--duration",
+            "2",
+            "--segments",
+            "2",
+            "--interval",
+            "1e-17",
+        ],
+        "below the resolution of the time",
+    );
+    let out = temp("huge.csv");
+    let out = out.to_str().unwrap();
+    let huge = "4294967297";
+    fails_with(
+        &["sweep", "--speed", "10:11", "--points", huge, "--out", out],
+        "at most 10000000",
+    );
+    for cmd in ["section", "return-map"] {
+        fails_with(
+            &[
+                cmd,
+                "--speed",
+                "37",
+                "--points",
+                huge,
+                "--max-steps",
+                "50",
+                "--out",
+                out,
+            ],
+            "maximum number of steps (50)",
+        );
+    }
+}
+
+/// At a speed so low that the creep terms swamp the slow pair, the eigenvalues near zero are
+/// below the backward error of the decomposition: the stability is reported as undecided.
+#[test]
+fn eigen_reports_undecided_stability_within_the_backward_error() {
+    let o = hunting(&["eigen", "--speed", "1e-30"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && stdout.contains("trivial solution undecided"),
+        "{stdout}"
+    );
+    let o = hunting(&["eigen", "--speed", "5"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("|E| about 2.2e-13 1/s")
+            && stdout.contains("trivial solution asymptotically stable"),
+        "{stdout}"
+    );
+}
+
 #[test]
 fn malformed_toml_reports_the_line() {
     let p = temp("bad.toml");

@@ -47,6 +47,7 @@ fn grid_checks_and_end_points() {
         (10.7, 10.0, 5, "reversed"),
         (10.0, 10.7, 0, "at least 1"),
         (f64::NAN, 10.7, 5, "not finite"),
+        (10.0, 10.7, MAX_POINTS + 1, "too many"),
     ] {
         let e = SpeedGrid::new(a, b, n).unwrap_err().to_string();
         assert!(e.contains(what), "{e}");

@@ -1,7 +1,8 @@
 //! `hunting eigen`: eigenvalues of the Jacobian at the trivial solution x = 0.
 
-use anyhow::Result;
-use hunting_analysis::equilibrium::eigenvalues;
+use anyhow::{Context, Result};
+use hunting_analysis::equilibrium::{backward_error, jacobian, matrix_eigenvalues};
+use hunting_report::write::format_f64;
 use serde_json::json;
 
 use crate::model_args::{ModelArgs, positive};
@@ -22,23 +23,34 @@ pub struct Args {
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.model(a.speed)?;
-    let ev = eigenvalues(&model, &[0.0; 4]);
-    let stable = ev.iter().all(|e| e.re < 0.0);
+    let v = model.params().v;
+    let speed = format_f64(v);
+    let jac = jacobian(&model, &[0.0; 4]);
+    let ev =
+        matrix_eigenvalues(&jac).with_context(|| format!("the Jacobian at V = {speed} m/s"))?;
+    let err = backward_error(&jac);
+    let abscissa = ev.first().map_or(f64::NEG_INFINITY, |e| e.re);
+    // `None`: the largest real part is within the backward error of zero.
+    let stable = (abscissa.abs() > err).then_some(abscissa < 0.0);
     if a.json {
         return super::print_json(&json!({
-            "speed": model.params().v, "eigenvalues": ev, "asymptotically_stable": stable
+            "speed": v, "eigenvalues": ev, "backward_error": err,
+            "asymptotically_stable": stable
         }));
     }
-    println!("eigenvalues of J(0) at V = {} m/s:", model.params().v);
+    println!("eigenvalues of J(0) at V = {speed} m/s:");
     for e in &ev {
         println!("  {:+.10e} {:+.10e} i  [1/s]", e.re, e.im);
     }
+    println!("  (exact for J + E with |E| about {err:.1e} 1/s: N eps |J|_F)");
     println!(
         "trivial solution {}",
-        if stable {
-            "asymptotically stable"
-        } else {
-            "unstable"
+        match stable {
+            Some(true) => "asymptotically stable".to_string(),
+            Some(false) => "unstable".to_string(),
+            None => format!(
+                "undecided: max Re lambda = {abscissa:.3e} 1/s is within the backward error"
+            ),
         }
     );
     Ok(())

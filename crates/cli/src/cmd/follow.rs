@@ -26,7 +26,9 @@ use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
 use hunting_models::{Parametric, Symmetry, Wheelset};
 use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
-use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
+use hunting_report::write::{
+    Provenance, csv_with_header, format_f64, json_pretty, provenance_sidecar,
+};
 use serde::Serialize;
 use serde_json::json;
 
@@ -229,8 +231,13 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
             if lo >= a.to {
                 bail!("--speed {lo} must be below --to {}", a.to);
             }
-            let h = locate_hopf(model, &[0.0; 4], "V", lo, a.to, 1e-10)
-                .with_context(|| format!("looking for the Hopf point in {lo}..{} m/s", a.to))?;
+            let h = locate_hopf(model, &[0.0; 4], "V", lo, a.to, 1e-10).with_context(|| {
+                format!(
+                    "looking for the Hopf point in {}..{} m/s",
+                    format_f64(lo),
+                    format_f64(a.to)
+                )
+            })?;
             c.continuation.p_min = a.speed.unwrap_or(h.value - 0.5).min(h.value);
             c.continuation.p_max = a.to;
             let seeding = a.auto.then(|| {
