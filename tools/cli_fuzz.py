@@ -12,7 +12,7 @@ time) is.
     cargo build --release -p hunting-cli
     python3 tools/cli_fuzz.py [--hunting target/release/hunting] [--timeout 20] [COMMAND ...]
 
-About 15 minutes for all commands on two cores (`reproduce` is not included: it has no cheap
+About 20 minutes for all commands on two cores (`reproduce` is not included: it has no cheap
 base run). Prints one line per bad run and a count at the end; exit status 1 if any run panicked
 or aborted.
 """
