@@ -424,17 +424,17 @@ pub fn run(a: Args) -> Result<()> {
 /// A sweep in which no speed could be integrated has no result to show: an error (after the
 /// files, which hold every speed's reason), with the first failure's reason.
 fn every_speed_failed(outcome: &SweepOutcome<4>) -> Result<()> {
-    let first = outcome.results.iter().find_map(|r| match &r.outcome {
-        SpeedOutcome::Failed { message } => Some((r.speed, message)),
-        SpeedOutcome::Done { .. } => None,
-    });
-    match first {
-        Some((speed, message)) if outcome.results.iter().all(|r| r.attractor.is_none()) => {
-            bail!(
-                "every one of the {} speeds failed; the first, at V = {speed} m/s: {message}",
-                outcome.results.len()
-            )
+    fn failure(r: &SpeedResult<4>) -> Option<(f64, &str)> {
+        match &r.outcome {
+            SpeedOutcome::Failed { message } => Some((r.speed, message)),
+            SpeedOutcome::Done { .. } => None,
         }
+    }
+    match outcome.results.first().and_then(failure) {
+        Some((speed, message)) if outcome.results.iter().all(|r| failure(r).is_some()) => bail!(
+            "every one of the {} speeds failed; the first, at V = {speed} m/s: {message}",
+            outcome.results.len()
+        ),
         _ => Ok(()),
     }
 }
