@@ -33,8 +33,21 @@
 //! shows that the law is a replaceable part of the model.
 //!
 //! Both laws are odd, `F(-p, -q) = -F(p, q)`, which the wheelset's symmetry `x -> -x` needs.
+//!
+//! A law is built from its own parameters, [`CreepParams`] (`C` and `muN`), so that every
+//! vehicle (the wheelset of [`crate::Wheelset`], the two wheelsets of [`crate::Bogie`]) uses the
+//! same code; [`CreepLaw::from_params`] reads them from the wheelset's [`Params`].
 
 use crate::params::Params;
+
+/// The contact parameters a creep law is built from, independent of the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CreepParams {
+    /// Creep coefficient `C = G pi a_e b_e`, N: the slope of the law at zero creepage.
+    pub creep_coefficient: f64,
+    /// Saturation force `muN`, N.
+    pub mu_n: f64,
+}
 
 /// Creep forces and their partial derivatives at one pair of normalised creepages `(p, q)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,9 +72,15 @@ pub struct CreepForce {
 /// to hold, continuous, and at least C^1 where the integrator does not restart (the model
 /// declares no switching surfaces for the creep law).
 pub trait CreepLaw: Clone + core::fmt::Debug {
-    /// Builds the law from the wheelset parameters (it reads what it needs, e.g. `G`, `a_e`,
-    /// `b_e`, `muN`). Called again whenever a parameter changes.
-    fn from_params(params: &Params) -> Self;
+    /// Builds the law from its contact parameters (both positive and finite, as the vehicles'
+    /// validation ensures). Called again whenever a parameter changes.
+    fn from_creep_params(params: &CreepParams) -> Self;
+
+    /// Builds the law from the wheelset parameters: [`CreepLaw::from_creep_params`] of
+    /// [`Params::creep_params`] (`C = G pi a_e b_e`, `muN`).
+    fn from_params(params: &Params) -> Self {
+        Self::from_creep_params(&params.creep_params())
+    }
 
     /// The forces `[F_x, F_y]` at normalised creepages `(p, q)`.
     fn force(&self, p: f64, q: f64) -> [f64; 2] {
@@ -160,8 +179,8 @@ impl VermeulenJohnson {
 }
 
 impl CreepLaw for VermeulenJohnson {
-    fn from_params(params: &Params) -> Self {
-        Self::new(params.creep_coefficient(), params.mu_n)
+    fn from_creep_params(params: &CreepParams) -> Self {
+        Self::new(params.creep_coefficient, params.mu_n)
     }
 
     #[inline]
@@ -225,11 +244,17 @@ pub struct LinearKalker {
     pub c: f64,
 }
 
+impl LinearKalker {
+    /// The law with creep coefficient `c = G pi a_e b_e` (N).
+    pub fn new(c: f64) -> Self {
+        Self { c }
+    }
+}
+
 impl CreepLaw for LinearKalker {
-    fn from_params(params: &Params) -> Self {
-        Self {
-            c: params.creep_coefficient(),
-        }
+    /// Reads `C` only: the linear law does not saturate.
+    fn from_creep_params(params: &CreepParams) -> Self {
+        Self::new(params.creep_coefficient)
     }
 
     #[inline]

@@ -14,6 +14,8 @@ pub enum Rule {
     Positive,
     /// Finite and non-negative.
     NonNegative,
+    /// Exactly `+1` or `-1` (a sign switch).
+    Sign,
 }
 
 impl Rule {
@@ -23,6 +25,7 @@ impl Rule {
             && match self {
                 Rule::Positive => value > 0.0,
                 Rule::NonNegative => value >= 0.0,
+                Rule::Sign => value == 1.0 || value == -1.0,
             }
     }
 }
@@ -32,6 +35,7 @@ impl fmt::Display for Rule {
         match self {
             Rule::Positive => f.write_str("finite and > 0"),
             Rule::NonNegative => f.write_str("finite and >= 0"),
+            Rule::Sign => f.write_str("+1 or -1"),
         }
     }
 }

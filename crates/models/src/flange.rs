@@ -16,17 +16,35 @@
 //! It is continuous (0 at both edges of the dead band) and odd; its derivative jumps from 0 to
 //! `k0` at `|x| = delta`. On a kink the derivative returned is the dead-band value 0, the side
 //! that eq (8)'s closed interval assigns to the point itself.
+//!
+//! A law is built from its own parameters, [`FlangeParams`] (`k0`, `delta`), so that every
+//! vehicle applies the same code to each of its wheelsets; [`FlangeLaw::from_params`] reads
+//! them from the wheelset's [`Params`].
 
 use crate::params::Params;
+
+/// The parameters a flange law is built from, independent of the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlangeParams {
+    /// Flange (rail) lateral stiffness `k0`, N/m.
+    pub k0: f64,
+    /// Flange clearance (dead band) `delta`, m.
+    pub delta: f64,
+}
 
 /// A lateral flange force law `x1 -> F_T(x1)`.
 ///
 /// Implementations must be odd (`F_T(-x) = -F_T(x)`) for the wheelset's [`crate::Symmetry`] to
 /// hold, continuous everywhere, and smooth except at the [`FlangeLaw::kink`] positions.
 pub trait FlangeLaw: Clone + core::fmt::Debug {
-    /// Builds the law from the wheelset parameters (e.g. `delta`, `k0`). Called again whenever a
-    /// parameter changes.
-    fn from_params(params: &Params) -> Self;
+    /// Builds the law from its parameters. Called again whenever a parameter changes.
+    fn from_flange_params(params: &FlangeParams) -> Self;
+
+    /// Builds the law from the wheelset parameters: [`FlangeLaw::from_flange_params`] of
+    /// [`Params::flange_params`] (`k0`, `delta`).
+    fn from_params(params: &Params) -> Self {
+        Self::from_flange_params(&params.flange_params())
+    }
 
     /// The flange force `F_T(x)`, N, at lateral displacement `x`, m.
     fn force(&self, x: f64) -> f64;
@@ -70,12 +88,16 @@ pub struct DeadBandSpring {
     pub delta: f64,
 }
 
+impl DeadBandSpring {
+    /// The spring of stiffness `k0` (N/m) outside the dead band `|x| <= delta` (m).
+    pub fn new(k0: f64, delta: f64) -> Self {
+        Self { k0, delta }
+    }
+}
+
 impl FlangeLaw for DeadBandSpring {
-    fn from_params(params: &Params) -> Self {
-        Self {
-            k0: params.k0,
-            delta: params.delta,
-        }
+    fn from_flange_params(params: &FlangeParams) -> Self {
+        Self::new(params.k0, params.delta)
     }
 
     #[inline]

@@ -19,7 +19,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::creep::CreepParams;
 use crate::error::{ParamError, Rule};
+use crate::flange::FlangeParams;
 use crate::traits::Parametric;
 
 /// Metadata of one parameter: external name, unit, meaning and admissible range.
@@ -297,6 +299,22 @@ impl Params {
     /// creepage, `F_R / xi_R -> C` as `xi_R -> 0` (eqs (6)-(7)).
     pub fn creep_coefficient(&self) -> f64 {
         self.g * std::f64::consts::PI * self.a_e * self.b_e
+    }
+
+    /// The parameters of the creep law: `C = G pi a_e b_e` and `muN`.
+    pub fn creep_params(&self) -> CreepParams {
+        CreepParams {
+            creep_coefficient: self.creep_coefficient(),
+            mu_n: self.mu_n,
+        }
+    }
+
+    /// The parameters of the flange law: `k0` and `delta`.
+    pub fn flange_params(&self) -> FlangeParams {
+        FlangeParams {
+            k0: self.k0,
+            delta: self.delta,
+        }
     }
 
     /// The value of parameter number `index` (order of [`PARAMETERS`]).

@@ -9,13 +9,18 @@
 //! [`Params::to_commented_toml`] writes a complete file with one comment per line (meaning and
 //! unit). Values are written in Rust's shortest round-trip form, so the file reads back to the
 //! same `Params` bit for bit.
+//!
+//! The reader, the override and the writer are generic ([`read_toml_onto`],
+//! [`apply_override_to`] over any [`Parametric`] model, [`commented_toml`] over a parameter
+//! table), so every vehicle's parameter files follow the same rules.
 
 use std::collections::BTreeMap;
 
 use toml::{Spanned, Value};
 
 use crate::error::ParamError;
-use crate::params::{PARAMETER_COUNT, PARAMETER_NAMES, PARAMETERS, Params, parameter_index};
+use crate::params::{PARAMETER_COUNT, PARAMETERS, ParamInfo, Params};
+use crate::traits::Parametric;
 
 /// 1-based (line, column) of byte offset `offset` in `src`.
 fn line_column(src: &str, offset: usize) -> (usize, usize) {
@@ -27,49 +32,105 @@ fn line_column(src: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// Reads a (possibly partial) flat TOML parameter table onto `target` through
+/// [`Parametric::set`], in file order, so that every value is validated; the model-independent
+/// reader behind [`Params::from_toml_str`] and [`crate::BogieParams::from_toml_str`].
+///
+/// # Errors
+/// [`ParamError::Syntax`] (with line and column) for malformed TOML;
+/// [`ParamError::InFile`] (with the line) wrapping [`ParamError::UnknownName`] or
+/// [`ParamError::Invalid`]; [`ParamError::NotANumber`] for a non-numeric value.
+pub fn read_toml_onto<T: Parametric>(src: &str, mut target: T) -> Result<T, ParamError> {
+    let table: BTreeMap<Spanned<String>, Spanned<Value>> = toml::from_str(src).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| line_column(src, s.start));
+        ParamError::Syntax {
+            line,
+            column,
+            message: e.message().trim().replace('\n', "; "),
+        }
+    })?;
+    // Report errors in file order, not key order.
+    let mut entries: Vec<_> = table.iter().collect();
+    entries.sort_by_key(|(k, _)| k.span().start);
+    for (key, value) in entries {
+        let key_line = line_column(src, key.span().start).0;
+        let in_file = |e: ParamError| ParamError::InFile {
+            line: key_line,
+            source: Box::new(e),
+        };
+        // The name first: an unknown key is reported as such whatever its value.
+        target.get(key.get_ref()).map_err(in_file)?;
+        let number = match value.get_ref() {
+            Value::Float(x) => *x,
+            Value::Integer(i) => *i as f64,
+            other => {
+                return Err(ParamError::NotANumber {
+                    name: key.get_ref().clone(),
+                    line: line_column(src, value.span().start).0,
+                    found: other.type_str(),
+                });
+            }
+        };
+        target.set(key.get_ref(), number).map_err(in_file)?;
+    }
+    Ok(target)
+}
+
+/// Applies a command-line override `NAME=VALUE` to `target` through [`Parametric::set`]; on
+/// error nothing changes. Blanks around `NAME` and `VALUE` are ignored.
+///
+/// # Errors
+/// [`ParamError::MissingEquals`], [`ParamError::BadNumber`], or [`ParamError::InOverride`]
+/// wrapping [`ParamError::UnknownName`] or [`ParamError::Invalid`].
+pub fn apply_override_to<T: Parametric + ?Sized>(
+    target: &mut T,
+    assignment: &str,
+) -> Result<(), ParamError> {
+    let (name, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| ParamError::MissingEquals {
+            input: assignment.to_string(),
+        })?;
+    let (name, value) = (name.trim(), value.trim());
+    let in_override = |e: ParamError| ParamError::InOverride {
+        input: assignment.to_string(),
+        source: Box::new(e),
+    };
+    target.get(name).map_err(in_override)?;
+    let number: f64 = value.parse().map_err(|_| ParamError::BadNumber {
+        input: assignment.to_string(),
+        value: value.to_string(),
+    })?;
+    target.set(name, number).map_err(in_override)
+}
+
+/// A complete TOML parameter file: `header` (comment lines), then one line per parameter of
+/// `infos` with its value from `values` (same order) and a comment (meaning and unit). Values
+/// are written in Rust's shortest round-trip form, so the file reads back bit for bit.
+pub fn commented_toml(header: &str, infos: &[ParamInfo], values: &[f64]) -> String {
+    let mut out = String::from(header);
+    let width = infos.iter().map(|i| i.name.len()).max().unwrap_or(0);
+    let values: Vec<String> = values.iter().map(|v| format!("{v:?}")).collect();
+    let vwidth = values.iter().map(String::len).max().unwrap_or(0);
+    for (info, value) in infos.iter().zip(&values) {
+        out.push_str(&format!(
+            "{:width$} = {:vwidth$}  # {} [{}]\n",
+            info.name, value, info.meaning, info.unit
+        ));
+    }
+    out
+}
+
 impl Params {
     /// Reads a (possibly partial) TOML parameter file on top of the defaults and validates the
-    /// result.
+    /// result ([`read_toml_onto`] the defaults).
     ///
     /// # Errors
     /// [`ParamError::Syntax`] (with line and column) for malformed TOML;
     /// [`ParamError::InFile`] (with the line) wrapping [`ParamError::UnknownName`] or
     /// [`ParamError::Invalid`]; [`ParamError::NotANumber`] for a non-numeric value.
     pub fn from_toml_str(src: &str) -> Result<Params, ParamError> {
-        let table: BTreeMap<Spanned<String>, Spanned<Value>> =
-            toml::from_str(src).map_err(|e| {
-                let (line, column) = e.span().map_or((1, 1), |s| line_column(src, s.start));
-                ParamError::Syntax {
-                    line,
-                    column,
-                    message: e.message().trim().replace('\n', "; "),
-                }
-            })?;
-        let mut params = Params::default();
-        // Report errors in file order, not key order.
-        let mut entries: Vec<_> = table.iter().collect();
-        entries.sort_by_key(|(k, _)| k.span().start);
-        for (key, value) in entries {
-            let key_line = line_column(src, key.span().start).0;
-            let in_file = |e: ParamError| ParamError::InFile {
-                line: key_line,
-                source: Box::new(e),
-            };
-            let index = parameter_index(key.get_ref()).map_err(in_file)?;
-            let number = match value.get_ref() {
-                Value::Float(x) => *x,
-                Value::Integer(i) => *i as f64,
-                other => {
-                    return Err(ParamError::NotANumber {
-                        name: key.get_ref().clone(),
-                        line: line_column(src, value.span().start).0,
-                        found: other.type_str(),
-                    });
-                }
-            };
-            params.set_value(index, number).map_err(in_file)?;
-        }
-        Ok(params)
+        read_toml_onto(src, Params::default())
     }
 
     /// Applies a command-line override `NAME=VALUE` (as `--set m=1100`), with the same checks as
@@ -79,52 +140,28 @@ impl Params {
     /// [`ParamError::MissingEquals`], [`ParamError::BadNumber`], or [`ParamError::InOverride`]
     /// wrapping [`ParamError::UnknownName`] or [`ParamError::Invalid`].
     pub fn apply_override(&mut self, assignment: &str) -> Result<(), ParamError> {
-        let (name, value) =
-            assignment
-                .split_once('=')
-                .ok_or_else(|| ParamError::MissingEquals {
-                    input: assignment.to_string(),
-                })?;
-        let (name, value) = (name.trim(), value.trim());
-        let in_override = |e: ParamError| ParamError::InOverride {
-            input: assignment.to_string(),
-            source: Box::new(e),
-        };
-        let index = parameter_index(name).map_err(in_override)?;
-        let number: f64 = value.parse().map_err(|_| ParamError::BadNumber {
-            input: assignment.to_string(),
-            value: value.to_string(),
-        })?;
-        self.set_value(index, number).map_err(in_override)
+        apply_override_to(self, assignment)
     }
 
     /// A complete TOML parameter file with these values, one comment per line (meaning and
     /// unit). [`Params::from_toml_str`] reads it back to `self` exactly.
     pub fn to_commented_toml(&self) -> String {
-        let mut out = String::from(
+        let values: Vec<f64> = (0..PARAMETER_COUNT).map(|i| self.value(i)).collect();
+        commented_toml(
             "# Wheelset parameters, Knudsen, Feldberg & True (1992), table 1, plus the speed V.\n\
              # SI units. Every key is optional: a missing key keeps its default.\n\
              # G = 808e6 N/m^2 (the paper's value) is ~100x below steel's shear modulus;\n\
              # mu enters the equations only through muN.\n",
-        );
-        let width = PARAMETER_NAMES.iter().map(|n| n.len()).max().unwrap_or(0);
-        let values: Vec<String> = (0..PARAMETER_COUNT)
-            .map(|i| format!("{:?}", self.value(i)))
-            .collect();
-        let vwidth = values.iter().map(String::len).max().unwrap_or(0);
-        for (info, value) in PARAMETERS.iter().zip(&values) {
-            out.push_str(&format!(
-                "{:width$} = {:vwidth$}  # {} [{}]\n",
-                info.name, value, info.meaning, info.unit
-            ));
-        }
-        out
+            &PARAMETERS,
+            &values,
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::PARAMETER_NAMES;
 
     #[test]
     fn empty_and_partial_files() {
