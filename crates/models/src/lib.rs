@@ -8,8 +8,13 @@
 //!   ([`params_file`]).
 //! * Replaceable parts: [`CreepLaw`] ([`VermeulenJohnson`], eqs (3)-(7); [`LinearKalker`]) and
 //!   [`FlangeLaw`] ([`DeadBandSpring`], eq (8)).
+//! * [`Bogie`]: a Cooperrider-type two-axle bogie (7 degrees of freedom, a
+//!   [`hunting_ode::System<14>`]) with the same laws, four flange switching surfaces, the
+//!   symmetry `y -> -y`, named parameters ([`BogieParams`]) and the built-in sets L, M, S
+//!   ([`BogieSet`]); a reconstruction ([`RECONSTRUCTION_NOTE`]).
 //! * Capabilities the analysis layer is generic over: [`Symmetry`], [`Parametric`].
 
+pub mod bogie;
 pub mod creep;
 pub mod error;
 pub mod flange;
@@ -18,9 +23,14 @@ pub mod params_file;
 pub mod traits;
 pub mod wheelset;
 
-pub use creep::{CreepForce, CreepLaw, LinearKalker, VermeulenJohnson};
+pub use bogie::params::{
+    BOGIE_DERIVED_G, BOGIE_PARAMETER_COUNT, BOGIE_PARAMETER_NAMES, BOGIE_PARAMETERS, BogieParams,
+};
+pub use bogie::sets::{BOGIE_DEFAULT_SPEED, BogieSet, MPH, RECONSTRUCTION_NOTE, UnknownSet};
+pub use bogie::{BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie};
+pub use creep::{CreepForce, CreepLaw, CreepParams, LinearKalker, VermeulenJohnson};
 pub use error::{ParamError, Rule};
-pub use flange::{DeadBandSpring, FlangeLaw};
+pub use flange::{DeadBandSpring, FlangeLaw, FlangeParams};
 pub use params::{DEFAULT_SPEED, PARAMETER_COUNT, PARAMETER_NAMES, PARAMETERS, ParamInfo, Params};
 pub use traits::{Parametric, Symmetry};
 pub use wheelset::Wheelset;
