@@ -99,17 +99,34 @@ impl BogieSet {
     /// The set as a complete, commented TOML file (the content of
     /// `crates/models/sets/bogie_<name>.toml`).
     pub fn to_toml(self) -> String {
-        let header = format!(
-            "# Bogie parameter set {}: {}.\n\
-             # Note: {}.\n\
-             # SI units; V = 70 mph. Every key is optional: a missing key keeps set L's value.\n\
-             # G (shear modulus) is also accepted: GpiAeBe = G pi a_e b_e.\n",
+        let text = format!(
+            "Bogie parameter set {}: {}. Note: {}. SI units; V = 70 mph. Every key is optional: \
+             a missing key keeps set L's value. G (shear modulus) is also accepted: GpiAeBe = G \
+             pi a_e b_e.",
             self.name(),
             self.origin(),
             RECONSTRUCTION_NOTE
         );
-        self.params().to_commented_toml(&header)
+        self.params().to_commented_toml(&comment_lines(&text, 96))
     }
+}
+
+/// `text` as TOML comment lines (`# ...`) of at most `width` characters where its words allow.
+fn comment_lines(text: &str, width: usize) -> String {
+    let mut out = String::new();
+    let mut line = String::from("#");
+    for word in text.split_whitespace() {
+        if line.len() > 1 && line.len() + 1 + word.len() > width {
+            out.push_str(&line);
+            out.push('\n');
+            line = String::from("#");
+        }
+        line.push(' ');
+        line.push_str(word);
+    }
+    out.push_str(&line);
+    out.push('\n');
+    out
 }
 
 impl fmt::Display for BogieSet {
