@@ -12,13 +12,23 @@
 //! (both printed). As a check of the shared creep code, the 1992 wheelset's Hopf speed is
 //! computed by the same call (the paper: 10.050 m/s).
 //!
+//! Then the sources' two runs (Seydel): from `y1(0) = q1(0) = 0.1` (read as metres, the unit is
+//! not stated; all other states 0) at 60 and 70 mph, 60 s with verner65, for each set: the
+//! largest `|q1|` over the last 5 s (decay, or the amplitude of the attractor reached) and the
+//! number of flange-surface crossings. The error estimate of the amplitude is its difference
+//! between `rtol = 1e-9` and `rtol = 1e-11` (`atol = 1e-3 rtol`).
+//!
 //! Usage: `cargo run -p hunting-analysis --example bogie_hopf`
 
 use hunting_analysis::AnalysisError;
 use hunting_analysis::equilibrium::{
     HopfPoint, backward_error, jacobian, locate_hopf, spectral_abscissa,
 };
-use hunting_models::{Bogie, BogieSet, MPH, Parametric, Params, RECONSTRUCTION_NOTE, Wheelset};
+use hunting_analysis::timeseries::simulate;
+use hunting_models::{
+    Bogie, BogieParams, BogieSet, MPH, Parametric, Params, RECONSTRUCTION_NOTE, Wheelset,
+};
+use hunting_ode::{MethodKind, Options};
 
 /// The speeds of the scan, m/s.
 const SCAN: std::ops::RangeInclusive<u32> = 1..=120;
@@ -76,6 +86,39 @@ fn report(set: BogieSet) -> Result<HopfPoint, AnalysisError> {
     Ok(hopf)
 }
 
+/// The largest `|q1|` over the last 5 s of 60 s from `q1(0) = 0.1` m at `mph`, and the number
+/// of surface crossings, at relative tolerance `rtol`.
+fn source_run(set: BogieSet, mph: f64, rtol: f64) -> Result<(f64, usize), AnalysisError> {
+    let bogie = Bogie::new(BogieParams {
+        v: mph * MPH,
+        ..set.params()
+    })?;
+    let mut y0 = [0.0; 14];
+    y0[0] = 0.1;
+    let opts = Options::with_tol(rtol, 1e-3 * rtol);
+    let ts = simulate(&bogie, y0, 60.0, 0.01, MethodKind::Verner65, opts)?;
+    let last = ts.x[ts.x.len() - 500..]
+        .iter()
+        .map(|y| y[0].abs())
+        .fold(0.0, f64::max);
+    Ok((last, ts.crossings.len()))
+}
+
+fn source_runs() -> Result<(), AnalysisError> {
+    println!("the sources' runs: q1(0) = 0.1 m, 60 s, verner65; max |q1| over t in [55, 60] s");
+    for set in BogieSet::ALL {
+        for mph in [60.0, 70.0] {
+            let (a, crossings) = source_run(set, mph, 1e-9)?;
+            let (b, _) = source_run(set, mph, 1e-11)?;
+            println!(
+                "  set {set}, {mph} mph: {b:.4e} m (+- {:.1e}, rtol 1e-9 vs 1e-11), {crossings} flange-surface crossings",
+                (a - b).abs()
+            );
+        }
+    }
+    Ok(())
+}
+
 fn main() -> Result<(), AnalysisError> {
     println!("Bogie Hopf speeds; {RECONSTRUCTION_NOTE}.");
     for set in BogieSet::ALL {
@@ -87,5 +130,5 @@ fn main() -> Result<(), AnalysisError> {
         "check, the 1992 wheelset with the same creep code: V = {:.9} m/s (+- {:.1e}; the paper: 10.050 m/s)",
         w.value, w.bracket
     );
-    Ok(())
+    source_runs()
 }
