@@ -563,3 +563,18 @@ fn set_rebuilds_the_model() {
         assert!((got - v).abs() <= 4.0 * f64::EPSILON * v, "{name}: {got}");
     }
 }
+
+/// The laws are replaceable parts, as for the wheelset: the linear Kalker law, the
+/// linearisation of Vermeulen-Johnson at zero creepage, gives the same Jacobian at `y = 0` bit
+/// for bit, and a different field at finite creepage.
+#[test]
+fn linear_kalker_bogie_has_the_same_linearisation() {
+    let p = BogieSet::S.params();
+    let vj = Bogie::new(p).unwrap();
+    let lin = Bogie::<hunting_models::LinearKalker, DeadBandSpring>::with_laws(p).unwrap();
+    assert_eq!(lin.linearised_jacobian(), vj.linearised_jacobian());
+    let mut y = [0.0; 14];
+    y[7] = 0.5;
+    assert_ne!(rhs(&lin, &y), rhs(&vj, &y));
+    assert_eq!(lin.creep_law().c, p.g_pi_ae_be);
+}
