@@ -267,6 +267,11 @@ impl<C: CreepLaw, F: FlangeLaw> System<4> for Wheelset<C, F> {
         true
     }
 
+    /// `jacobian` and `jacobian_in_mode` above are analytic.
+    fn has_analytic_jacobian(&self) -> bool {
+        true
+    }
+
     /// Every surface is a level of `x1`: `(0, kink_i)`.
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         Some((0, self.flange.kink(i)))

@@ -235,6 +235,15 @@ pub enum IntegratorError {
         /// Current time.
         t: f64,
     },
+    /// The method needs the system's analytic Jacobian ([`Method::requires_analytic_jacobian`])
+    /// and the system has none ([`System::has_analytic_jacobian`]).
+    #[error(
+        "the {method} method needs the system's analytic Jacobian, and the system supplies none (System::has_analytic_jacobian is false): use an explicit method or implement the Jacobian"
+    )]
+    AnalyticJacobianRequired {
+        /// The method's name ([`Method::name`]).
+        method: &'static str,
+    },
     /// The end time is NaN (which no step could reach: without this check the integration
     /// would run on until the step limit).
     #[error("end time is not a number (NaN), at t = {t:.9e}")]
@@ -280,7 +289,8 @@ pub struct Integrator<S, M, const N: usize> {
 }
 
 impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
-    /// A new integrator at `(t0, x0)`.
+    /// A new integrator at `(t0, x0)`. Fails on unusable tolerances, a non-finite start, or a
+    /// method that needs an analytic Jacobian the system does not have.
     pub fn new(
         sys: S,
         method: M,
@@ -288,6 +298,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         x0: [f64; N],
         opts: Options,
     ) -> Result<Self, IntegratorError> {
+        if method.requires_analytic_jacobian() && !sys.has_analytic_jacobian() {
+            return Err(IntegratorError::AnalyticJacobianRequired {
+                method: method.name(),
+            });
+        }
         if !opts.tol.is_usable() {
             return Err(IntegratorError::InvalidTolerances {
                 rtol: opts.tol.rtol,

@@ -1,7 +1,80 @@
-//! Small dense linear algebra on stack arrays: LU decomposition with partial pivoting and the
-//! corresponding solve, used by the stiff methods (no allocation, no external crate), plus the
-//! matrix product, the infinity norm and the bound `rho(A) <= ||A^k||^(1/k)` (Gelfand's
-//! formula: the bound tends to `rho(A)` as `k -> infinity`) used to estimate stiffness.
+//! Small dense linear algebra on `N x N` arrays: LU decomposition with partial pivoting
+//! (`P A = L U`, Doolittle form, the multipliers of `L` stored below the diagonal of `U`) and
+//! the corresponding forward and back substitution, used by the stiff methods (no external
+//! crate); the matrix product, the infinity norm and the bound
+//! `rho(A) <= ||A^k||^(1/k)` (Gelfand's formula: the bound tends to `rho(A)` as `k -> infinity`)
+//! used to estimate stiffness.
+//!
+//! Each operation comes in two forms: one that works in place on caller-owned storage
+//! ([`lu_in_place`], [`lu_solve`], [`mat_mul_into`], [`spectral_radius_bound_in`]), for
+//! workspaces a method keeps on the heap ([`zero_matrix`]) so that a large `N` neither
+//! overflows a thread's stack nor allocates in the step loop, and a by-value convenience form
+//! on stack arrays ([`Lu`], [`mat_mul`], [`spectral_radius_bound`]) for small `N`. Both forms
+//! perform the same floating-point operations in the same order.
+
+/// An `N x N` matrix of zeros on the heap, built row by row (no `N x N` temporary on the
+/// stack).
+pub fn zero_matrix<const N: usize>() -> Box<[[f64; N]; N]> {
+    let rows: Box<[[f64; N]]> = vec![[0.0; N]; N].into_boxed_slice();
+    match rows.try_into() {
+        Ok(m) => m,
+        Err(_) => unreachable!("a vector of N rows converts to an array of N rows"),
+    }
+}
+
+/// Factorises `a` in place into `P A = L U` with partial pivoting; `perm[i]` is the row of `A`
+/// that became row `i`. `false` (and `a` partly overwritten) if a pivot is zero or not finite.
+pub fn lu_in_place<const N: usize>(lu: &mut [[f64; N]; N], perm: &mut [usize; N]) -> bool {
+    for (i, p) in perm.iter_mut().enumerate() {
+        *p = i;
+    }
+    for k in 0..N {
+        let mut p = k;
+        let mut best = lu[k][k].abs();
+        for i in k + 1..N {
+            if lu[i][k].abs() > best {
+                best = lu[i][k].abs();
+                p = i;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != k {
+            lu.swap(p, k);
+            perm.swap(p, k);
+        }
+        let piv = lu[k][k];
+        for i in k + 1..N {
+            let l = lu[i][k] / piv;
+            lu[i][k] = l;
+            for j in k + 1..N {
+                lu[i][j] -= l * lu[k][j];
+            }
+        }
+    }
+    true
+}
+
+/// Solves `A x = b` with the factorisation of [`lu_in_place`].
+pub fn lu_solve<const N: usize>(lu: &[[f64; N]; N], perm: &[usize; N], b: &[f64; N]) -> [f64; N] {
+    let mut y = [0.0; N];
+    for i in 0..N {
+        let mut s = b[perm[i]];
+        for j in 0..i {
+            s -= lu[i][j] * y[j];
+        }
+        y[i] = s;
+    }
+    for i in (0..N).rev() {
+        let mut s = y[i];
+        for j in i + 1..N {
+            s -= lu[i][j] * y[j];
+        }
+        y[i] = s / lu[i][i];
+    }
+    y
+}
 
 /// An LU factorisation `P A = L U` of an `N x N` matrix, stored in place.
 #[derive(Debug, Clone, Copy)]
@@ -11,74 +84,37 @@ pub struct Lu<const N: usize> {
 }
 
 impl<const N: usize> Lu<N> {
-    /// Factorises `a`; `None` if a pivot is zero or not finite.
+    /// Factorises `a` (see [`lu_in_place`]); `None` if a pivot is zero or not finite.
     pub fn new(a: &[[f64; N]; N]) -> Option<Self> {
         let mut lu = *a;
         let mut perm = [0usize; N];
-        for (i, p) in perm.iter_mut().enumerate() {
-            *p = i;
-        }
-        for k in 0..N {
-            let mut p = k;
-            let mut best = lu[k][k].abs();
-            for i in k + 1..N {
-                if lu[i][k].abs() > best {
-                    best = lu[i][k].abs();
-                    p = i;
-                }
-            }
-            if best == 0.0 || !best.is_finite() {
-                return None;
-            }
-            if p != k {
-                lu.swap(p, k);
-                perm.swap(p, k);
-            }
-            let piv = lu[k][k];
-            for i in k + 1..N {
-                let l = lu[i][k] / piv;
-                lu[i][k] = l;
-                for j in k + 1..N {
-                    lu[i][j] -= l * lu[k][j];
-                }
-            }
-        }
-        Some(Self { lu, perm })
+        lu_in_place(&mut lu, &mut perm).then_some(Self { lu, perm })
     }
 
     /// Solves `A x = b`.
     pub fn solve(&self, b: &[f64; N]) -> [f64; N] {
-        let mut y = [0.0; N];
-        for i in 0..N {
-            let mut s = b[self.perm[i]];
-            for j in 0..i {
-                s -= self.lu[i][j] * y[j];
-            }
-            y[i] = s;
-        }
-        for i in (0..N).rev() {
-            let mut s = y[i];
-            for j in i + 1..N {
-                s -= self.lu[i][j] * y[j];
-            }
-            y[i] = s / self.lu[i][i];
-        }
-        y
+        lu_solve(&self.lu, &self.perm, b)
     }
 }
 
 /// The product `a b`.
 pub fn mat_mul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
     let mut c = [[0.0; N]; N];
-    for i in 0..N {
+    mat_mul_into(a, b, &mut c);
+    c
+}
+
+/// Writes the product `a b` into `c` (which must not be `a` or `b`).
+pub fn mat_mul_into<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N], c: &mut [[f64; N]; N]) {
+    for (ci, ai) in c.iter_mut().zip(a) {
+        *ci = [0.0; N];
         for k in 0..N {
-            let aik = a[i][k];
+            let aik = ai[k];
             for j in 0..N {
-                c[i][j] += aik * b[k][j];
+                ci[j] += aik * b[k][j];
             }
         }
     }
-    c
 }
 
 /// The infinity norm `max_i sum_j |a_ij|` (maximum absolute row sum).
@@ -97,6 +133,19 @@ pub fn norm_inf<const N: usize>(a: &[[f64; N]; N]) -> f64 {
 /// by repeated square roots (no logarithms), the rescalings by products with `1 / s_k`. `NaN` if
 /// `a` has a non-finite entry.
 pub fn spectral_radius_bound<const N: usize>(a: &[[f64; N]; N], squarings: u32) -> f64 {
+    let mut b = [[0.0; N]; N];
+    let mut sq = [[0.0; N]; N];
+    spectral_radius_bound_in(a, squarings, &mut b, &mut sq)
+}
+
+/// [`spectral_radius_bound`] with caller-owned workspaces `b` and `sq` (overwritten), e.g.
+/// heap matrices from [`zero_matrix`]: the same operations, the same result.
+pub fn spectral_radius_bound_in<const N: usize>(
+    a: &[[f64; N]; N],
+    squarings: u32,
+    b: &mut [[f64; N]; N],
+    sq: &mut [[f64; N]; N],
+) -> f64 {
     let s0 = norm_inf(a);
     if !s0.is_finite() {
         return f64::NAN;
@@ -104,11 +153,11 @@ pub fn spectral_radius_bound<const N: usize>(a: &[[f64; N]; N], squarings: u32) 
     if s0 == 0.0 {
         return 0.0;
     }
-    let mut b = scaled(a, 1.0 / s0);
+    scale_into(a, 1.0 / s0, b);
     let mut bound = s0;
     for k in 1..=squarings {
-        let sq = mat_mul(&b, &b);
-        let s = norm_inf(&sq);
+        mat_mul_into(b, b, sq);
+        let s = norm_inf(sq);
         if s == 0.0 {
             return 0.0;
         }
@@ -117,14 +166,18 @@ pub fn spectral_radius_bound<const N: usize>(a: &[[f64; N]; N], squarings: u32) 
             root = root.sqrt();
         }
         bound *= root;
-        b = scaled(&sq, 1.0 / s);
+        scale_into(sq, 1.0 / s, b);
     }
     bound
 }
 
-/// `c a` entry by entry.
-fn scaled<const N: usize>(a: &[[f64; N]; N], c: f64) -> [[f64; N]; N] {
-    a.map(|row| row.map(|v| v * c))
+/// Writes `c a` entry by entry into `out`.
+fn scale_into<const N: usize>(a: &[[f64; N]; N], c: f64, out: &mut [[f64; N]; N]) {
+    for (oi, ai) in out.iter_mut().zip(a) {
+        for (o, v) in oi.iter_mut().zip(ai) {
+            *o = v * c;
+        }
+    }
 }
 
 #[cfg(test)]

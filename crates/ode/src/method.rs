@@ -119,6 +119,13 @@ pub trait Method<const N: usize> {
     /// from earlier steps must not be reused.
     fn reset(&mut self) {}
 
+    /// Whether the method needs the system's analytic Jacobian
+    /// ([`System::has_analytic_jacobian`]); [`crate::Integrator::new`] refuses it for a system
+    /// without one. `false` by default (the explicit methods never evaluate a Jacobian).
+    fn requires_analytic_jacobian(&self) -> bool {
+        false
+    }
+
     /// Which family took the last step.
     fn family(&self) -> Family;
 

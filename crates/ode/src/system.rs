@@ -65,6 +65,18 @@ pub trait System<const N: usize> {
         }
     }
 
+    /// Whether [`System::jacobian`] and [`System::jacobian_in_mode`] are the model's own
+    /// (analytic) Jacobian rather than the finite-difference defaults (default `false`).
+    ///
+    /// The linearly implicit methods ([`crate::method::Rodas4`], [`crate::method::Auto`]) are
+    /// exact only with the exact Jacobian; [`crate::Integrator::new`] refuses them for a system
+    /// that returns `false` ([`crate::IntegratorError::AnalyticJacobianRequired`]) instead of
+    /// silently differencing the vector field. A system that overrides the Jacobian returns
+    /// `true`.
+    fn has_analytic_jacobian(&self) -> bool {
+        false
+    }
+
     /// Number of switching surfaces.
     fn surface_count(&self) -> usize {
         0
@@ -144,6 +156,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
         (**self).jacobian(t, x, jac)
     }
+    fn has_analytic_jacobian(&self) -> bool {
+        (**self).has_analytic_jacobian()
+    }
     fn surface_count(&self) -> usize {
         (**self).surface_count()
     }
@@ -189,6 +204,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
     #[inline]
     fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
         self.sys.jacobian_in_mode(t, x, self.mode, jac)
+    }
+    fn has_analytic_jacobian(&self) -> bool {
+        self.sys.has_analytic_jacobian()
     }
     fn surface_count(&self) -> usize {
         self.sys.surface_count()
@@ -287,6 +305,15 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
 
     fn continues_pieces(&self) -> bool {
         self.system.continues_pieces()
+    }
+
+    /// The system's: the Jacobian of the augmented field `(f, J Phi)` is its
+    /// finite-difference default, which is accurate to about `sqrt(eps)` when `f` and `J`
+    /// are the system's analytic ones (the field is then smooth: linear in `Phi`, analytic in
+    /// `x`), but differences a difference quotient, with errors of order one in its `x`
+    /// columns, when `J` is itself a finite difference.
+    fn has_analytic_jacobian(&self) -> bool {
+        self.system.has_analytic_jacobian()
     }
 
     /// The surfaces read `x` only, so they are affine in `(x, Phi)` when they are in `x`.

@@ -67,6 +67,9 @@ impl System<2> for Kinked {
         let k = if x[0].abs() > 1.0 { 401.0 } else { 1.0 };
         *jac = [[0.0, 1.0], [-k, 0.0]];
     }
+    fn has_analytic_jacobian(&self) -> bool {
+        true
+    }
     fn surface_count(&self) -> usize {
         2
     }

@@ -324,6 +324,11 @@ impl<const N: usize> Method<N> for Auto<N> {
         self.calm_count = 0;
     }
 
+    /// The stiff mode is [`Rodas4`], which needs it.
+    fn requires_analytic_jacobian(&self) -> bool {
+        true
+    }
+
     fn family(&self) -> Family {
         self.last
     }

@@ -36,8 +36,10 @@
 //! `System::jacobian` (the right-hand sides a finite-difference default Jacobian spends
 //! internally are not visible here and not counted), every LU factorisation.
 
+use std::cell::RefCell;
+
 use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
-use crate::linalg::{Lu, spectral_radius_bound};
+use crate::linalg::{lu_in_place, lu_solve, spectral_radius_bound_in, zero_matrix};
 use crate::{System, Tolerances};
 
 /// Diagonal coefficient `gamma` of RODAS.
@@ -138,20 +140,33 @@ const DENSE: [[f64; 5]; 2] = [
 /// Repeated squarings in the spectral-radius bound `||J^16||_inf^(1/16)`.
 const RHO_SQUARINGS: u32 = 4;
 
+/// An `N x N` matrix.
+type Matrix<const N: usize> = [[f64; N]; N];
+
 /// The RODAS Rosenbrock method (order 4(3), six stages, stiffly accurate, L-stable) with
 /// Jacobian/LU reuse on rejected steps and a dense output of order 3.
+///
+/// The `N x N` matrices (the Jacobian, the LU factors and the two workspaces of the
+/// spectral-radius bound) live on the heap, allocated once by [`Rodas4::new`]; a step
+/// allocates nothing, and its stack use grows with `N` only (a few vectors of `N`), so the
+/// method runs with large states (e.g. the variational equations of a 14-state system,
+/// `N = 210`) on a thread with the default stack.
 #[derive(Debug, Clone)]
 pub struct Rodas4<const N: usize> {
     autonomous: bool,
     // Jacobian cache, valid for the key (t, x).
-    jac: [[f64; N]; N],
+    jac: Box<Matrix<N>>,
     ft: [f64; N],
     jac_valid: bool,
     key_t: f64,
     key_x: [f64; N],
-    // LU of I/(h gamma) - J for the step size lu_h.
-    lu: Option<Lu<N>>,
+    // LU of I/(h gamma) - J for the step size lu_h (valid when lu_valid).
+    lu: Box<Matrix<N>>,
+    perm: [usize; N],
+    lu_valid: bool,
     lu_h: f64,
+    // Workspaces of the spectral-radius bound (`&self` methods compute it).
+    rho_work: RefCell<(Box<Matrix<N>>, Box<Matrix<N>>)>,
     // Last attempted step.
     has_step: bool,
     h: f64,
@@ -172,13 +187,16 @@ impl<const N: usize> Rodas4<N> {
     pub fn new() -> Self {
         Self {
             autonomous: false,
-            jac: [[0.0; N]; N],
+            jac: zero_matrix(),
             ft: [0.0; N],
             jac_valid: false,
             key_t: f64::NAN,
             key_x: [f64::NAN; N],
-            lu: None,
+            lu: zero_matrix(),
+            perm: [0; N],
+            lu_valid: false,
             lu_h: f64::NAN,
+            rho_work: RefCell::new((zero_matrix(), zero_matrix())),
             has_step: false,
             h: 0.0,
             x0: [0.0; N],
@@ -210,7 +228,9 @@ impl<const N: usize> Rodas4<N> {
         if !self.jac_valid {
             return None;
         }
-        let r = spectral_radius_bound(&self.jac, RHO_SQUARINGS);
+        let mut work = self.rho_work.borrow_mut();
+        let (b, sq) = &mut *work;
+        let r = spectral_radius_bound_in(&self.jac, RHO_SQUARINGS, b, sq);
         r.is_finite().then_some(r)
     }
 
@@ -225,7 +245,7 @@ impl<const N: usize> Rodas4<N> {
             return Ok(());
         }
         self.jac_valid = false;
-        self.lu = None;
+        self.lu_valid = false;
         sys.jacobian(t, x, &mut self.jac);
         self.evals.jacobian += 1;
         if self.autonomous || sys.autonomous() {
@@ -254,27 +274,28 @@ impl<const N: usize> Rodas4<N> {
         Ok(())
     }
 
-    /// Factorises `I/(h gamma) - J` unless it is cached for this `h`.
-    fn ensure_lu(&mut self, h: f64) -> Result<Lu<N>, AttemptFailure> {
-        if let Some(lu) = self.lu
-            && self.lu_h == h
-        {
-            return Ok(lu);
+    /// Factorises `I/(h gamma) - J` into `lu` unless it is cached for this `h`.
+    fn ensure_lu(&mut self, h: f64) -> Result<(), AttemptFailure> {
+        if self.lu_valid && self.lu_h == h {
+            return Ok(());
         }
-        self.lu = None;
+        self.lu_valid = false;
         let diag = 1.0 / (h * GAMMA);
-        let mut m = [[0.0; N]; N];
-        for i in 0..N {
-            for j in 0..N {
-                m[i][j] = -self.jac[i][j];
+        for (m, j) in self.lu.iter_mut().zip(self.jac.iter()) {
+            for (mij, jij) in m.iter_mut().zip(j) {
+                *mij = -jij;
             }
-            m[i][i] += diag;
+        }
+        for i in 0..N {
+            self.lu[i][i] += diag;
         }
         self.evals.lu += 1;
-        let lu = Lu::new(&m).ok_or(AttemptFailure::SingularMatrix)?;
-        self.lu = Some(lu);
+        if !lu_in_place(&mut self.lu, &mut self.perm) {
+            return Err(AttemptFailure::SingularMatrix);
+        }
+        self.lu_valid = true;
         self.lu_h = h;
-        Ok(lu)
+        Ok(())
     }
 }
 
@@ -301,7 +322,7 @@ impl<const N: usize> Method<N> for Rodas4<N> {
             return Err(AttemptFailure::NonFinite);
         }
         self.ensure_jacobian(sys, t, x)?;
-        let lu = self.ensure_lu(h)?;
+        self.ensure_lu(h)?;
         let inv_h = 1.0 / h;
         let mut u = [[0.0; N]; 6];
         let mut y = [0.0; N];
@@ -326,7 +347,7 @@ impl<const N: usize> Method<N> for Rodas4<N> {
                 }
                 b[i] = acc;
             }
-            u[s] = lu.solve(&b);
+            u[s] = lu_solve(&self.lu, &self.perm, &b);
         }
         // y holds stage 6's point x0 + sum a_5j u_j + u_5 (the embedded solution).
         let mut x1 = [0.0; N];
@@ -385,8 +406,13 @@ impl<const N: usize> Method<N> for Rodas4<N> {
 
     fn reset(&mut self) {
         self.jac_valid = false;
-        self.lu = None;
+        self.lu_valid = false;
         self.has_step = false;
+    }
+
+    /// The Rosenbrock stages are exact only with the exact Jacobian.
+    fn requires_analytic_jacobian(&self) -> bool {
+        true
     }
 
     fn family(&self) -> Family {
