@@ -4,10 +4,13 @@
 //! it), and a process-wide count once caught 4 of its allocations in the first window.
 #![allow(unsafe_code)]
 
+#[path = "common/chain.rs"]
+mod chain;
+
 use std::alloc::{GlobalAlloc, Layout, System as SysAlloc};
 use std::cell::Cell;
 
-use hunting_ode::method::{Auto, Dop853, Rodas4, Verner65};
+use hunting_ode::method::{Auto, Dop853, Family, Rodas4, Verner65};
 use hunting_ode::{Direction, Integrator, Method, Options, Section, System, Variational};
 
 struct Counting;
@@ -108,17 +111,40 @@ fn integration_with_kinks_and_events_does_not_allocate() {
     ] {
         assert_eq!(allocs, 0, "{name}: {allocs} allocations in {steps} steps");
     }
-    // Variational equations too.
+    // Variational equations too, by every method.
     let var = Variational::<Kinked, 2, 6>::new(Kinked);
-    let mut it = Integrator::new(
-        &var,
-        Verner65::<6>::new(),
-        0.0,
-        Variational::<Kinked, 2, 6>::initial(&[1.2, 0.0]),
-        Options::with_tol(1e-9, 1e-12),
-    )
-    .unwrap();
+    let y0 = Variational::<Kinked, 2, 6>::initial(&[1.2, 0.0]);
+    assert!(run(&var, Verner65::<6>::new(), y0, 50.0) > 100);
+    assert!(run(&var, Dop853::<6>::new(), y0, 50.0) > 100);
+    assert!(run(&var, Rodas4::<6>::new(), y0, 50.0) > 100);
+    assert!(run(&var, Auto::<6>::new(), y0, 50.0) > 100);
+}
+
+/// Integrates `sys` from `y0` to `t` with `m` and checks that the step loop allocated nothing:
+/// the accepted steps.
+fn run<S: System<D>, M: Method<D>, const D: usize>(sys: S, m: M, y0: [f64; D], t: f64) -> u64 {
+    let mut it = Integrator::new(sys, m, 0.0, y0, Options::with_tol(1e-9, 1e-12)).unwrap();
     let before = allocations();
-    it.integrate_to(50.0).unwrap();
-    assert_eq!(allocations() - before, 0);
+    it.integrate_to(t).unwrap();
+    assert_eq!(allocations(), before, "allocations in the step loop");
+    it.stats().accepted
+}
+
+/// The stiff methods keep their `D x D` matrices on the heap: allocated when the method is
+/// built, never in the step loop, also with the 210 states of the variational equations of a
+/// 14-state system.
+#[test]
+fn large_states_allocate_only_when_the_method_is_built() {
+    let var = Variational::<chain::Chain, { chain::N }, { chain::D }>::new(chain::Chain {
+        analytic: true,
+    });
+    let y0 = Variational::<chain::Chain, { chain::N }, { chain::D }>::initial(&chain::x0());
+    let before = allocations();
+    let rodas = Rodas4::<{ chain::D }>::new();
+    let auto = Auto::<{ chain::D }>::new().with_mode(Family::Stiff);
+    // Rodas4: the Jacobian, the LU factors and two workspaces; Auto holds one Rodas4.
+    assert_eq!(allocations() - before, 8);
+    assert!(run(&var, rodas, y0, 0.5) > 10);
+    assert!(run(&var, auto, y0, 0.5) > 10);
+    assert!(run(&var, Verner65::<{ chain::D }>::new(), y0, 0.5) > 10);
 }
