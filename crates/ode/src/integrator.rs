@@ -248,14 +248,12 @@ pub struct Integrator<S, M, const N: usize> {
     stats: Stats,
 }
 
-/// The accepted step of [`Integrator::step`] as the surface and event location shape it.
+/// How the accepted step of [`Integrator::step`] ends, as the surface and event location
+/// shape it (its end state and derivative stay with the step).
 #[derive(Debug, Clone, Copy)]
-struct StepEnd<const N: usize> {
+struct StepEnd {
     /// Step size (of the redone step where it was redone to end on a surface).
     h: f64,
-    /// End state and `f` there.
-    x1: [f64; N],
-    f1: [f64; N],
     /// The step size proposed for the next step.
     h_next: f64,
     /// Whether the step ends at the requested end time.

@@ -58,17 +58,19 @@ use crate::events::EventSet;
 use crate::method::Method;
 
 impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
-    /// Ends the accepted step `end` (from `(t0, x0)`, `f0 = f(t0, x0)`) on the first crossing
-    /// of a switching surface: the step is redone with the step size that ends there, and
-    /// `end` says where the solution restarts past it (`theta_end`, `crossing`,
-    /// `end_crossing`). Unchanged where no surface is crossed.
+    /// Ends the accepted step `end` from `(t0, x0)` to `x1` (`f0`, `f1` the field there) on
+    /// the first crossing of a switching surface: the step is redone with the step size that
+    /// ends there (`x1`, `f1` and `end.h` become its), and `end` says where the solution
+    /// restarts past it (`theta_end`, `crossing`, `end_crossing`). Unchanged where no surface
+    /// is crossed.
+    #[inline(always)]
     pub(super) fn end_on_first_crossing(
         &mut self,
         t0: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
+        (x0, f0): (&[f64; N], &[f64; N]),
+        (x1, f1): (&mut [f64; N], &mut [f64; N]),
         t_end: f64,
-        end: &mut StepEnd<N>,
+        end: &mut StepEnd,
     ) -> Result<(), IntegratorError> {
         let h = end.h;
         // Look slightly past the end too: a step that ends a hair before a surface must
@@ -79,7 +81,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             1.0 + OVERSHOOT
         };
         let Some((i, theta, far, rising)) =
-            self.first_surface_crossing_within(t0, h, x0, f0, &end.x1, &end.f1, reach)
+            self.first_surface_crossing_within(t0, h, x0, f0, x1, f1, reach)
         else {
             return Ok(());
         };
@@ -94,8 +96,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         self.stats.redone += 1;
         let mut short = false;
         let (rx1, rf1, rerr) = self.attempt_until_accepted(&mut h_redo, &mut short, t_end)?;
-        end.x1 = rx1;
-        end.f1 = rf1;
+        *x1 = rx1;
+        *f1 = rf1;
         end.h_next = end
             .h_next
             .min(self.next_step_size(h_redo, rerr, false).max(h_redo));
@@ -107,12 +109,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // crossing from there. Otherwise look slightly past its end (the dense output
         // extrapolates accurately over such a fraction of a step) so that the restart is on
         // the far side.
-        if let Some(tau) = self.crossing_at_end(i, rising, t0 + h, h, &end.x1, &end.f1) {
+        if let Some(tau) = self.crossing_at_end(i, rising, t0 + h, h, x1, f1) {
             end.crossing = Some((i, rising));
             end.end_crossing = Some(tau);
             end.theta_end = 1.0 + tau / h;
         } else if let Some((j, _, far, rising)) =
-            self.first_surface_crossing_within(t0, h, x0, f0, &end.x1, &end.f1, 1.0 + OVERSHOOT)
+            self.first_surface_crossing_within(t0, h, x0, f0, x1, f1, 1.0 + OVERSHOOT)
         {
             end.theta_end = far;
             end.crossing = Some((j, rising));
@@ -120,21 +122,21 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         Ok(())
     }
 
-    /// Locates the user events on the final step `end` (from `(t0, x0)`, `f0 = f(t0, x0)`),
-    /// up to `end.theta_end`, and passes them to `on_event` in time order; the first terminal
+    /// Locates the user events on the final step `end` from `(t0, x0)` to `x1` (`f0`, `f1` the
+    /// field there), up to `end.theta_end`, and passes them to `on_event` in time order; the first terminal
     /// one truncates the step there (and cancels a restart on a surface beyond it) and is
     /// returned.
+    #[inline(always)]
     pub(super) fn locate_user_events<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
         &mut self,
         t0: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
+        (x0, f0): (&[f64; N], &[f64; N]),
+        (x1, f1): (&[f64; N], &[f64; N]),
         events: &E,
         on_event: &mut F,
-        end: &mut StepEnd<N>,
+        end: &mut StepEnd,
     ) -> Option<EventRecord<N>> {
         let (h, theta_end) = (end.h, end.theta_end);
-        let (x1, f1) = (&end.x1, &end.f1);
         let mut terminal: Option<EventRecord<N>> = None;
         let mut best: Option<(f64, f64, usize, bool)> = None;
         let mut found = [(0.0f64, 0.0f64, 0usize, false); 2 * SAMPLES + 2];

@@ -263,7 +263,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             h = t_end - self.t;
             reaches_end = true;
         }
-        let (x1, f1, err) = self.attempt_until_accepted(&mut h, &mut reaches_end, t_end)?;
+        let (mut x1, mut f1, err) = self.attempt_until_accepted(&mut h, &mut reaches_end, t_end)?;
         // The accepted step starts here (a surface reached within a rounding-level time may
         // have been crossed by `snap_across` before it).
         let (t0, x0, f0) = (self.t, self.x, self.fx);
@@ -276,8 +276,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         }
         let mut end = StepEnd {
             h,
-            x1,
-            f1,
             h_next,
             reaches_end,
             theta_end: 1.0,
@@ -286,16 +284,16 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         };
         // Switching surfaces: redo the step so that it ends on the first crossing.
         if self.opts.locate_surfaces && self.sys.surface_count() > 0 {
-            self.end_on_first_crossing(t0, &x0, &f0, t_end, &mut end)?;
+            self.end_on_first_crossing(t0, (&x0, &f0), (&mut x1, &mut f1), t_end, &mut end)?;
         }
-        self.set_step(t0, end.h, &x0, &f0, &end.x1, &end.f1);
+        self.set_step(t0, end.h, &x0, &f0, &x1, &f1);
         // User events on the final step, in time order; a terminal one truncates.
         let terminal = if events.count() > 0 {
-            self.locate_user_events(t0, &x0, &f0, events, on_event, &mut end)
+            self.locate_user_events(t0, (&x0, &f0), (&x1, &f1), events, on_event, &mut end)
         } else {
             None
         };
-        self.commit(t0, t_end, &mut end, on_event);
+        self.commit(t0, t_end, (&x1, &f1), &mut end, on_event);
         if let Some(rec) = terminal {
             return Ok(StepOutcome::Terminal(rec));
         }
@@ -305,32 +303,27 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         Ok(StepOutcome::Step)
     }
 
-    /// Commits the (possibly truncated) step `end` from `t0`: the new time, state and
+    /// Commits the (possibly truncated) step `end` from `t0` to `x1`, `f1 = f(x1)`: the new time, state and
     /// derivative (restarted past a crossing where the step was truncated or crosses at its
     /// end; `end.theta_end` then moves strictly past the surface) and the next step size.
+    /// Inlined into [`Integrator::step`], its one caller, as are the surface and event stages:
+    /// the step keeps its end state in place instead of passing it between functions.
+    #[inline(always)]
     fn commit<F: FnMut(&EventRecord<N>)>(
         &mut self,
         t0: f64,
         t_end: f64,
-        end: &mut StepEnd<N>,
+        (x1, f1): (&[f64; N], &[f64; N]),
+        end: &mut StepEnd,
         on_event: &mut F,
     ) {
-        let StepEnd {
-            h,
-            x1,
-            f1,
-            h_next,
-            reaches_end,
-            mut theta_end,
-            crossing,
-            end_crossing,
-        } = *end;
+        let (h, reaches_end) = (end.h, end.reaches_end);
         self.stats.accepted += 1;
         self.method.accepted();
-        let restart = match (end_crossing, crossing) {
+        let restart = match (end.end_crossing, end.crossing) {
             (Some(tau), Some((i, rising))) => {
                 // Just past the crossing, on the tangent at the end of the step.
-                let mut x = x1;
+                let mut x = *x1;
                 for n in 0..N {
                     x[n] += tau * f1[n];
                 }
@@ -339,11 +332,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 Some((t, x, Some((i, EventRecord { kind, t, x, rising }))))
             }
             _ => {
-                let end = reaches_end.then_some(t_end);
-                self.restart_in_step(t0, h, &x1, end, &mut theta_end, crossing)
+                let stop = reaches_end.then_some(t_end);
+                let crossing = end.crossing;
+                self.restart_in_step(t0, h, x1, stop, &mut end.theta_end, crossing)
             }
         };
-        end.theta_end = theta_end;
         if let Some((te, xe, at)) = restart {
             if let Some((i, at)) = at {
                 self.stats.surface_crossings += 1;
@@ -361,10 +354,10 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             self.reset_pending = true;
         } else {
             self.t = if reaches_end { t_end } else { t0 + h };
-            self.x = x1;
-            self.fx = f1;
+            self.x = *x1;
+            self.fx = *f1;
         }
-        self.h = h_next.min(self.opts.h_max);
+        self.h = end.h_next.min(self.opts.h_max);
         // Across a kink the time scales change (the flange spring is stiff): start the other
         // side with the step the controller proposed there after the previous crossing of this
         // kind (in either direction: the step before the kink says nothing about the far side).

@@ -20,6 +20,7 @@
 use super::SAMPLES;
 
 /// The smallest and largest of `v`.
+#[inline]
 pub(super) fn min_max(v: &[f64]) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for &vk in v {
@@ -292,6 +293,7 @@ pub(super) fn cubic_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
 
 /// [`cubic_may_cross`], skipped where [`clear_of_zero`] or [`monotone_one_sign`] already tells
 /// that it rejects.
+#[inline]
 pub(super) fn affine_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
     !clear_of_zero(c, theta_end)
         && !monotone_one_sign(c, theta_end)
@@ -299,6 +301,7 @@ pub(super) fn affine_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
 }
 
 /// The points `x0 + h f0` and `x1 + h f1` from which [`affine_cubic`] takes the slopes.
+#[inline]
 pub(super) fn tangent_points<const N: usize>(
     h: f64,
     x0: &[f64; N],
@@ -318,6 +321,7 @@ pub(super) fn tangent_points<const N: usize>(
 /// along the step's cubic Hermite interpolant: `s(theta, hermite(theta)) = h00 s0 + h10 d0 +
 /// h01 s1 + h11 d1` exactly, with the slopes `d0 = s(1, x0 + h f0) - s0` and
 /// `d1 = s(2, x1 + h f1) - s1` (`tangents` from [`tangent_points`]).
+#[inline]
 pub(super) fn affine_cubic<const N: usize, G: Fn(f64, &[f64; N]) -> f64>(
     s: G,
     x0: &[f64; N],
@@ -410,6 +414,7 @@ pub(super) fn monotone_one_sign(c: &[f64; 4], theta_end: f64) -> bool {
 }
 
 /// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.
+#[inline]
 pub(super) fn hermite<const N: usize>(
     theta: f64,
     h: f64,
