@@ -16,9 +16,19 @@
 //! - [`integrator`]: the stepper-first driver [`Integrator`]: step-size control, event location
 //!   on the dense output (with detection of double crossings inside a step), restarts exactly on
 //!   switching surfaces, and convenience drivers (integrate to a time, sample on a grid).
+//! - [`events`]: user event functions ([`EventSet`], [`Section`]); [`kind`]: run-time choice of
+//!   a method ([`MethodKind`]); [`linalg`]: the dense LU and matrix helpers of the stiff
+//!   methods; [`tolerance`]: the weighted RMS error norm.
 //!
-//! Nothing in the step loop allocates or uses dynamic dispatch: states, stages and Jacobians are
-//! stack arrays inside the method structs.
+//! Nothing in the step loop allocates or uses dynamic dispatch. States and stages are arrays
+//! inside the method structs; the `N x N` matrices of the stiff methods are heap buffers
+//! allocated once when the method is built, so that large states (the variational equations
+//! of a 14-state system have `N = 210`) run on a thread with the default stack.
+//!
+//! Capabilities are checked when an integrator is built: the stiff methods
+//! ([`Method::requires_analytic_jacobian`]) need a system with an analytic Jacobian
+//! ([`System::has_analytic_jacobian`]), and [`Integrator::new`] returns
+//! [`IntegratorError::AnalyticJacobianRequired`] otherwise.
 #![forbid(unsafe_code)]
 
 pub mod events;

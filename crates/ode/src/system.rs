@@ -1,7 +1,9 @@
 //! Vector fields over fixed-size states.
 //!
-//! A [`System`] provides `f(t, x)`, its Jacobian `J = df/dx` (finite differences by default,
-//! an analytic one where the model supplies it) and its switching surfaces `s_i(t, x) = 0`, the
+//! A [`System`] provides `f(t, x)`, its Jacobian `J = df/dx` (forward differences by default,
+//! an analytic one where the model supplies it and says so with
+//! [`System::has_analytic_jacobian`], which the stiff methods require) and its switching
+//! surfaces `s_i(t, x) = 0`, the
 //! places where the vector field is continuous but not differentiable. The integrator locates
 //! every zero of every `s_i` along the solution and restarts the step there, so that no step
 //! straddles a kink.

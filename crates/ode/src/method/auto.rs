@@ -3,7 +3,9 @@
 //! is non-stiff, the Rosenbrock method [`Rodas4`] while it is stiff, decided after every
 //! accepted step by Hairer's stiffness test (Hairer & Wanner, *Solving ODEs II*, IV.2) in one
 //! direction and a bound on `h rho(J)` from the Rosenbrock Jacobian in the other. The
-//! criteria, thresholds and their measured basis are documented on [`Auto`].
+//! criteria and thresholds, and the tests that support them, are documented on [`Auto`].
+//! Like [`Rodas4`], [`Auto`] requires the system's analytic Jacobian
+//! ([`crate::System::has_analytic_jacobian`]).
 
 use super::{Attempt, AttemptFailure, Evaluations, Family, Method, Rodas4, Verner65};
 use crate::{System, Tolerances};
@@ -65,11 +67,9 @@ impl Default for SwitchPolicy {
 /// `rtol lambda^2 >= 10` and `~3.23` at `rtol lambda^2 = 1`, where the embedded order-5
 /// formula's stability function reaches `R^(-3.19) = 1`. At tighter tolerances the stiff
 /// components' error (order reduction) limits the explicit step first and `h rho` drops
-/// (`2.23` at `rtol lambda^2 = 1e-1`, `1.56` at `1e-2`): the test does not fire there. That
-/// regime is close to break-even: on the same problem with `lambda = -1e4` over `[0, 0.5]`
-/// the step counts were Verner65 2241 / RODAS 883 at `rtol = 1e-9`, 3199 / 2293 at `1e-10`,
-/// and 666 / 964 with `lambda = -1e3`, `rtol = 1e-10` (RODAS: 6 right-hand sides, a Jacobian
-/// and an LU per step; Verner65: 8 right-hand sides).
+/// (`2.23` at `rtol lambda^2 = 1e-1`, `1.56` at `1e-2`): the test does not fire there, where
+/// neither method has a clear advantage per step (RODAS: 6 right-hand sides, a Jacobian and
+/// an LU per step; Verner65: 8 right-hand sides).
 ///
 /// **Stiff -> explicit**: after each accepted stiff step, `h rho` is bounded above with the
 /// Jacobian the Rosenbrock step already has, `rho(J) <= ||J^16||_inf^(1/16)` (four rescaled

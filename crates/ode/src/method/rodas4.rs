@@ -32,6 +32,12 @@
 //! systems that declare themselves autonomous ([`System::autonomous`]) or are declared so with
 //! [`Rodas4::with_autonomous`].
 //!
+//! Requirements and storage: the method needs the system's analytic Jacobian
+//! ([`System::has_analytic_jacobian`]; [`crate::Integrator::new`] refuses it otherwise), and
+//! keeps its `N x N` matrices (the Jacobian, the LU factors of `I/(h gamma) - J` and the
+//! workspaces of the spectral-radius bound) on the heap, allocated once by [`Rodas4::new`]:
+//! a step allocates nothing, and its stack use is a few vectors of `N`.
+//!
 //! Evaluation counts: every call of `System::rhs` made here, every call of
 //! `System::jacobian` (the right-hand sides a finite-difference default Jacobian spends
 //! internally are not visible here and not counted), every LU factorisation.

@@ -5,9 +5,8 @@
 //! The stages are written out one by one ([`unrolled`]) rather than looped over: with the
 //! stage index a constant, each stage sum has a constant length and constant coefficients,
 //! so the compiler drops the tableau's zeros and unrolls it into straight-line code (DOP853's
-//! stages 2-12 use 50 nonzero `a_ij` of 66; the loop over the stages, with a zero test per
-//! coefficient, made a figure-4 sweep execute 16% more instructions). The sums are the same
-//! operations in the same order as in the loop, so the results do not change.
+//! stages 2-12 use 50 nonzero `a_ij` of 66). The sums are the same operations in the same
+//! order as a loop over the stages would perform.
 
 /// Expands `$body` once for each stage index listed, with `$i` bound to it as a constant.
 macro_rules! unrolled {
