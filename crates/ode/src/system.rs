@@ -312,8 +312,10 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
     /// The system's: the Jacobian of the augmented field `(f, J Phi)` is its
     /// finite-difference default, which is accurate to about `sqrt(eps)` when `f` and `J`
     /// are the system's analytic ones (the field is then smooth: linear in `Phi`, analytic in
-    /// `x`), but differences a difference quotient, with errors of order one in its `x`
-    /// columns, when `J` is itself a finite difference.
+    /// `x`), but differences a difference quotient when `J` is itself a finite difference:
+    /// the rounding error of the inner quotient, about `sqrt(eps)` relative, divided by the
+    /// outer step, about `sqrt(eps) |x|`, leaves errors as large as the second derivatives
+    /// that the `x` columns of `d(J Phi)/dx` hold.
     fn has_analytic_jacobian(&self) -> bool {
         self.system.has_analytic_jacobian()
     }
