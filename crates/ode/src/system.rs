@@ -1,7 +1,9 @@
 //! Vector fields over fixed-size states.
 //!
-//! A [`System`] provides `f(t, x)`, its Jacobian `J = df/dx` (finite differences by default,
-//! an analytic one where the model supplies it) and its switching surfaces `s_i(t, x) = 0`, the
+//! A [`System`] provides `f(t, x)`, its Jacobian `J = df/dx` (forward differences by default,
+//! an analytic one where the model supplies it and says so with
+//! [`System::has_analytic_jacobian`], which the stiff methods require) and its switching
+//! surfaces `s_i(t, x) = 0`, the
 //! places where the vector field is continuous but not differentiable. The integrator locates
 //! every zero of every `s_i` along the solution and restarts the step there, so that no step
 //! straddles a kink.
@@ -63,6 +65,18 @@ pub trait System<const N: usize> {
             }
             xp[j] = x[j];
         }
+    }
+
+    /// Whether [`System::jacobian`] and [`System::jacobian_in_mode`] are the model's own
+    /// (analytic) Jacobian rather than the finite-difference defaults (default `false`).
+    ///
+    /// The linearly implicit methods ([`crate::method::Rodas4`], [`crate::method::Auto`]) are
+    /// exact only with the exact Jacobian; [`crate::Integrator::new`] refuses them for a system
+    /// that returns `false` ([`crate::IntegratorError::AnalyticJacobianRequired`]) instead of
+    /// silently differencing the vector field. A system that overrides the Jacobian returns
+    /// `true`.
+    fn has_analytic_jacobian(&self) -> bool {
+        false
     }
 
     /// Number of switching surfaces.
@@ -144,6 +158,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
         (**self).jacobian(t, x, jac)
     }
+    fn has_analytic_jacobian(&self) -> bool {
+        (**self).has_analytic_jacobian()
+    }
     fn surface_count(&self) -> usize {
         (**self).surface_count()
     }
@@ -189,6 +206,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
     #[inline]
     fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
         self.sys.jacobian_in_mode(t, x, self.mode, jac)
+    }
+    fn has_analytic_jacobian(&self) -> bool {
+        self.sys.has_analytic_jacobian()
     }
     fn surface_count(&self) -> usize {
         self.sys.surface_count()
@@ -287,6 +307,17 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
 
     fn continues_pieces(&self) -> bool {
         self.system.continues_pieces()
+    }
+
+    /// The system's: the Jacobian of the augmented field `(f, J Phi)` is its
+    /// finite-difference default, which is accurate to about `sqrt(eps)` when `f` and `J`
+    /// are the system's analytic ones (the field is then smooth: linear in `Phi`, analytic in
+    /// `x`), but differences a difference quotient when `J` is itself a finite difference:
+    /// the rounding error of the inner quotient, about `sqrt(eps)` relative, divided by the
+    /// outer step, about `sqrt(eps) |x|`, leaves errors as large as the second derivatives
+    /// that the `x` columns of `d(J Phi)/dx` hold.
+    fn has_analytic_jacobian(&self) -> bool {
+        self.system.has_analytic_jacobian()
     }
 
     /// The surfaces read `x` only, so they are affine in `(x, Phi)` when they are in `x`.
