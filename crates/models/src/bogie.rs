@@ -425,6 +425,11 @@ impl<C: CreepLaw, F: FlangeLaw> System<14> for Bogie<C, F> {
         true
     }
 
+    /// `jacobian` and `jacobian_in_mode` above are analytic.
+    fn has_analytic_jacobian(&self) -> bool {
+        true
+    }
+
     /// Every surface is a level of `q1` (component 0) or `q3` (component 2).
     fn surface_axis(&self, i: usize) -> Option<(usize, f64)> {
         Some(self.surface_level(i))
