@@ -55,37 +55,33 @@
 //!   `lambda = <log |f'(x_n)|>`, per return and per second (divided by the mean return time).
 
 use std::collections::BTreeMap;
-use std::fmt;
 
-use nalgebra::{Matrix4, Vector4};
 use serde::Serialize;
 
 use crate::section::ReturnPair;
 use crate::symbolic::{SymbolicReport, TransitionMatrix};
 
-/// The transition matrix `A` of section 6 (rows and columns `I1..I5`).
-pub const PAPER_A: [[u8; 5]; 5] = [
-    [0, 0, 0, 0, 1],
-    [0, 0, 0, 1, 1],
-    [1, 1, 1, 0, 0],
-    [1, 1, 1, 1, 1],
-    [0, 0, 1, 1, 1],
-];
-
-/// The sign of `f'` the paper requires on `I1..I5`.
-pub const PAPER_SIGNS: [i8; 5] = [1, -1, -1, 1, -1];
-
-/// The bound each of `a..e` must exceed (`0 < a`, `0 < b`, `1 < c`, `1 < d`, `1 < e`).
-pub const PAPER_BOUNDS: [f64; 5] = [0.0, 0.0, 1.0, 1.0, 1.0];
-
-/// The expansion conditions of section 6 as products of the constants (0-based: `a = 0`).
-pub const PAPER_PRODUCTS: [(&str, &[usize]); 5] = [
-    ("aec", &[0, 4, 2]),
-    ("aed", &[0, 4, 3]),
-    ("aee", &[0, 4, 4]),
-    ("bd", &[1, 3]),
-    ("eb", &[4, 1]),
-];
+/// The structure the paper gives the return map (section 6): which transitions the five
+/// intervals admit, the sign of `f'` and the bound of the constant `a..e` on each interval,
+/// the expansion conditions, and the images of the boundary points. The caller supplies it
+/// (the paper's is `hunting_paper::claims::INTERVAL_MODEL`); the analysis measures the map
+/// against it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntervalModel {
+    /// The transition matrix `A` (rows and columns `I1..I5`): `A_ij = 1` iff `f(I_i)`
+    /// covers `I_j`.
+    pub matrix: [[u8; 5]; 5],
+    /// The sign of `f'` required on `I1..I5`.
+    pub signs: [i8; 5],
+    /// The bound each of `a..e` must exceed.
+    pub bounds: [f64; 5],
+    /// The expansion conditions as products of the constants (0-based: `a = 0`), each
+    /// required to exceed 1.
+    pub products: [(&'static str, &'static [usize]); 5],
+    /// The images of the boundary points that make `matrix` exact (a Markov partition):
+    /// `f(b_k) = b_{boundary_cycle[k]}`.
+    pub boundary_cycle: [usize; 6],
+}
 
 const NAMES: [char; 5] = ['a', 'b', 'c', 'd', 'e'];
 
@@ -249,19 +245,14 @@ pub struct BoundaryImage {
     pub image_from_left: Option<f64>,
     /// ... on its right (the first point of `I_{k+1}`).
     pub image_from_right: Option<f64>,
-    /// The boundary point the paper's matrix requires as the image ([`PAPER_BOUNDARY_CYCLE`]).
+    /// The boundary point the model's matrix requires as the image
+    /// ([`IntervalModel::boundary_cycle`]).
     pub target: usize,
     /// `b_target`.
     pub target_x: f64,
     /// Mean of the one-sided images minus `b_target`.
     pub miss: f64,
 }
-
-/// The images of the boundary points that make the paper's `A` exact (a Markov partition):
-/// `f(b0) = b4`, `f(b1) = b5`, `f(b2) = b3`, `f(b3) = b0`, `f(b4) = b5`, `f(b5) = b2`
-/// (`f(I1) = [b4, b5] = I5`, `f(I2) = [b3, b5]`, `f(I3) = [b0, b3]`, `f(I4) = [b0, b5]`,
-/// `f(I5) = [b2, b5]`; the cycle `b0 b4 b5 b2 b3` is the paper's five-cycle).
-pub const PAPER_BOUNDARY_CYCLE: [usize; 6] = [4, 5, 3, 0, 5, 2];
 
 /// The partition of the `x1` axis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -475,7 +466,7 @@ pub struct FlowSymbolics {
     pub partition: Partition,
     /// The contact words per interval (index 0 is I1) with their counts.
     pub interval_words: Vec<BTreeMap<String, usize>>,
-    /// The images of the six boundary points against [`PAPER_BOUNDARY_CYCLE`].
+    /// The images of the six boundary points against [`IntervalModel::boundary_cycle`].
     pub boundary_images: [BoundaryImage; 6],
     /// The slopes per interval.
     pub slopes: Vec<SlopeFit>,
@@ -525,6 +516,7 @@ pub const MIN_INTERVAL_POINTS: usize = 3;
 pub fn analyse(
     pairs: &[ReturnPair],
     opts: &FlowSymbolicOptions,
+    model: &IntervalModel,
     up_to: usize,
 ) -> Result<FlowSymbolics, FlowSymbolicError> {
     opts.validate()?;
@@ -612,7 +604,7 @@ pub fn analyse(
     let boundary_images: [BoundaryImage; 6] = std::array::from_fn(|k| {
         let left = (k >= 1).then(|| pts[k - 1][pts[k - 1].len() - 1].1);
         let right = (k <= 4).then(|| pts[k][0].1);
-        let target = PAPER_BOUNDARY_CYCLE[k];
+        let target = model.boundary_cycle[k];
         let target_x = partition.boundaries[target];
         let mean = match (left, right) {
             (Some(a), Some(b)) => 0.5 * (a + b),
@@ -629,11 +621,13 @@ pub fn analyse(
             miss: mean - target_x,
         }
     });
-    let slopes: Vec<SlopeFit> = (0..5).map(|i| fit_interval(i, &pts[i], opts)).collect();
+    let slopes: Vec<SlopeFit> = (0..5)
+        .map(|i| slopes::fit_interval(i, &pts[i], opts, model.signs[i]))
+        .collect();
     let constants: [SlopeConstant; 5] =
         std::array::from_fn(|i| {
             let s = &slopes[i];
-            let sign = f64::from(PAPER_SIGNS[i]);
+            let sign = f64::from(model.signs[i]);
             let (value, at) = s.bins.iter().map(|b| (sign * b.slope, b.x)).fold(
                 (f64::INFINITY, f64::NAN),
                 |m, q| if q.0 < m.0 { q } else { m },
@@ -643,12 +637,13 @@ pub fn analyse(
                 interval: i as u8 + 1,
                 value,
                 at,
-                bound: PAPER_BOUNDS[i],
-                holds: value > PAPER_BOUNDS[i],
+                bound: model.bounds[i],
+                holds: value > model.bounds[i],
                 turning_point: !s.turning_points.is_empty(),
             }
         });
-    let products = PAPER_PRODUCTS
+    let products = model
+        .products
         .iter()
         .map(|(name, idx)| {
             let value: f64 = idx.iter().map(|&k| constants[k].value).product();
@@ -660,7 +655,7 @@ pub fn analyse(
         })
         .collect();
     let expansion = orbit_expansion(pairs, &labels, &slopes);
-    let transitions = transitions(pairs, &labels, &partition, opts);
+    let transitions = transitions::transitions(pairs, &labels, &partition, opts, &model.matrix);
     let symbolic = TransitionMatrix::new(
         transitions
             .observed
@@ -734,198 +729,6 @@ fn partition(pts: &[Vec<(f64, f64)>; 5]) -> Partition {
         boundaries,
         ordered,
     }
-}
-
-/// Least-squares line through `pts`: (slope, stderr, residual rms).
-fn line_fit(pts: &[(f64, f64)]) -> (f64, f64, f64) {
-    let n = pts.len() as f64;
-    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
-    let (mut sxx, mut sxy) = (0.0, 0.0);
-    for p in pts {
-        let (dx, dy) = (p.0 - mx, p.1 - my);
-        sxx += dx * dx;
-        sxy += dx * dy;
-    }
-    if sxx <= 0.0 {
-        return (f64::NAN, f64::NAN, f64::NAN);
-    }
-    let s = sxy / sxx;
-    let rss: f64 = pts
-        .iter()
-        .map(|p| {
-            let r = p.1 - my - s * (p.0 - mx);
-            r * r
-        })
-        .sum();
-    let stderr = if pts.len() > 2 {
-        (rss / (n - 2.0) / sxx).sqrt()
-    } else {
-        f64::NAN
-    };
-    (s, stderr, (rss / n).sqrt())
-}
-
-/// RMS residual of a least-squares cubic through `pts` (at least 8 points), or NaN.
-fn cubic_residual(pts: &[(f64, f64)]) -> f64 {
-    if pts.len() < 8 {
-        return f64::NAN;
-    }
-    let n = pts.len() as f64;
-    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
-    let h = pts.iter().map(|p| (p.0 - mx).abs()).fold(0.0f64, f64::max);
-    if h <= 0.0 {
-        return f64::NAN;
-    }
-    let mut ata = Matrix4::<f64>::zeros();
-    let mut aty = Vector4::<f64>::zeros();
-    for p in pts {
-        let u = (p.0 - mx) / h;
-        let row = Vector4::new(1.0, u, u * u, u * u * u);
-        ata += row * row.transpose();
-        aty += row * (p.1 - my);
-    }
-    let Some(c) = ata.lu().solve(&aty) else {
-        return f64::NAN;
-    };
-    let rss: f64 = pts
-        .iter()
-        .map(|p| {
-            let u = (p.0 - mx) / h;
-            let r = p.1 - my - (c[0] + u * (c[1] + u * (c[2] + u * c[3])));
-            r * r
-        })
-        .sum();
-    (rss / (n - 4.0)).sqrt()
-}
-
-fn fit_interval(i: usize, pts: &[(f64, f64)], opts: &FlowSymbolicOptions) -> SlopeFit {
-    let sign = PAPER_SIGNS[i];
-    let (slope, slope_stderr, residual_rms) = line_fit(pts);
-    let (lo, hi) = (pts[0].0, pts[pts.len() - 1].0);
-    let nb = (pts.len() / opts.points_per_bin).clamp(1, opts.max_bins);
-    let width = (hi - lo) / nb as f64;
-    let mut bins = Vec::with_capacity(nb);
-    let mut thick = Vec::with_capacity(nb);
-    let mut start = 0;
-    for k in 0..nb {
-        let edge = if k + 1 == nb {
-            f64::INFINITY
-        } else {
-            lo + (k + 1) as f64 * width
-        };
-        let end = start + pts[start..].partition_point(|p| p.0 < edge);
-        let b = &pts[start..end];
-        if b.len() >= opts.min_bin_points {
-            let (s, _, _) = line_fit(b);
-            if s.is_finite() {
-                bins.push(SlopeBin {
-                    x: b.iter().map(|p| p.0).sum::<f64>() / b.len() as f64,
-                    y: b.iter().map(|p| p.1).sum::<f64>() / b.len() as f64,
-                    slope: s,
-                    points: b.len(),
-                });
-            }
-            let r = cubic_residual(b);
-            if r.is_finite() {
-                thick.push(r);
-            }
-        }
-        start = end;
-    }
-    let local_min = bins
-        .iter()
-        .map(|b| (b.slope, b.x))
-        .fold(
-            (f64::INFINITY, f64::NAN),
-            |m, q| if q.0 < m.0 { q } else { m },
-        );
-    let local_max =
-        bins.iter()
-            .map(|b| (b.slope, b.x))
-            .fold(
-                (f64::NEG_INFINITY, f64::NAN),
-                |m, q| {
-                    if q.0 > m.0 { q } else { m }
-                },
-            );
-    let s = f64::from(sign);
-    let local_sign_ok = !bins.is_empty() && bins.iter().all(|b| s * b.slope > 0.0);
-    thick.sort_by(f64::total_cmp);
-    let thickness = if thick.is_empty() {
-        f64::NAN
-    } else {
-        thick[thick.len() / 2]
-    };
-    let turning_points = turning_points(pts, sign, thickness, opts.turning_threshold);
-    SlopeFit {
-        interval: i as u8 + 1,
-        expected_sign: sign,
-        slope,
-        slope_stderr,
-        residual_rms,
-        sign_ok: s * slope > 0.0,
-        bins,
-        bin_width: width,
-        local_min,
-        local_max,
-        local_sign_ok,
-        thickness,
-        turning_points,
-    }
-}
-
-/// Image extremes that are not at the end where the expected sign puts them (module docs).
-fn turning_points(pts: &[(f64, f64)], sign: i8, thickness: f64, factor: f64) -> Vec<TurningPoint> {
-    let (first, last) = (pts[0], pts[pts.len() - 1]);
-    let scale = pts.iter().map(|p| p.1.abs()).fold(0.0f64, f64::max);
-    let floor = 16.0 * f64::EPSILON * scale;
-    let thr = if thickness.is_finite() {
-        (factor * thickness).max(floor)
-    } else {
-        floor
-    };
-    let (imax, pmax) =
-        pts.iter().enumerate().fold(
-            (0, first),
-            |m, (k, p)| if p.1 > m.1.1 { (k, *p) } else { m },
-        );
-    let (imin, pmin) =
-        pts.iter().enumerate().fold(
-            (0, first),
-            |m, (k, p)| if p.1 < m.1.1 { (k, *p) } else { m },
-        );
-    let mut out = Vec::new();
-    // Increasing: the image is lowest at the left end and highest at the right end.
-    let (left, right) = if sign > 0 {
-        (
-            (imin, pmin, first.1 - pmin.1),
-            (imax, pmax, pmax.1 - last.1),
-        )
-    } else {
-        (
-            (imax, pmax, pmax.1 - first.1),
-            (imin, pmin, last.1 - pmin.1),
-        )
-    };
-    if left.0 != 0 && left.2 > thr {
-        out.push(TurningPoint {
-            x: left.1.0,
-            left_end: true,
-            distance: left.1.0 - first.0,
-            overshoot: left.2,
-        });
-    }
-    if right.0 != pts.len() - 1 && right.2 > thr {
-        out.push(TurningPoint {
-            x: right.1.0,
-            left_end: false,
-            distance: last.0 - right.1.0,
-            overshoot: right.2,
-        });
-    }
-    out
 }
 
 fn orbit_expansion(
@@ -1009,362 +812,7 @@ fn orbit_expansion(
     e
 }
 
-fn transitions(
-    pairs: &[ReturnPair],
-    labels: &[Option<u8>],
-    part: &Partition,
-    opts: &FlowSymbolicOptions,
-) -> Transitions {
-    let mut counts = [[0u64; 5]; 5];
-    for k in 0..pairs.len().saturating_sub(1) {
-        if pairs[k + 1].n != pairs[k].n + 1 {
-            continue;
-        }
-        if let (Some(i), Some(j)) = (labels[k], labels[k + 1]) {
-            counts[i as usize - 1][j as usize - 1] += 1;
-        }
-    }
-    let total = counts.iter().flatten().sum();
-    let observed: [[u8; 5]; 5] =
-        std::array::from_fn(|i| std::array::from_fn(|j| u8::from(counts[i][j] >= opts.min_count)));
-    let iv = &part.intervals;
-    let coverage: [[f64; 5]; 5] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            let w = iv[j].width();
-            let ov = iv[i].image_hi.min(iv[j].hi) - iv[i].image_lo.max(iv[j].lo);
-            if w > 0.0 {
-                (ov / w).clamp(0.0, 1.0)
-            } else if iv[j].lo >= iv[i].image_lo && iv[j].hi <= iv[i].image_hi {
-                1.0
-            } else {
-                0.0
-            }
-        })
-    });
-    let covering: [[u8; 5]; 5] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| u8::from(coverage[i][j] >= 1.0 - opts.cover_tolerance))
-    });
-    let diffs = |m: &[[u8; 5]; 5]| -> Vec<Difference> {
-        let mut out = Vec::new();
-        for i in 0..5 {
-            for j in 0..5 {
-                if m[i][j] != PAPER_A[i][j] {
-                    out.push(Difference {
-                        from: i as u8 + 1,
-                        to: j as u8 + 1,
-                        paper: PAPER_A[i][j],
-                        computed: m[i][j],
-                        count: counts[i][j],
-                        coverage: coverage[i][j],
-                        explanation: explain(i, j, &counts, &coverage, part, opts),
-                    });
-                }
-            }
-        }
-        out
-    };
-    let observed_differences = diffs(&observed);
-    let covering_differences = diffs(&covering);
-    let mut rare = Vec::new();
-    for (i, row) in counts.iter().enumerate() {
-        for (j, &c) in row.iter().enumerate() {
-            if c > 0 && c < opts.min_count {
-                rare.push((i as u8 + 1, j as u8 + 1, c));
-            }
-        }
-    }
-    Transitions {
-        counts,
-        total,
-        min_count: opts.min_count,
-        observed,
-        coverage,
-        covering,
-        paper: PAPER_A,
-        observed_equals_paper: observed_differences.is_empty(),
-        observed_differences,
-        covering_equals_paper: covering_differences.is_empty(),
-        covering_differences,
-        rare,
-    }
-}
-
-/// A sentence on the transition `I(i+1) -> I(j+1)` from the counts and hulls.
-fn explain(
-    i: usize,
-    j: usize,
-    counts: &[[u64; 5]; 5],
-    coverage: &[[f64; 5]; 5],
-    part: &Partition,
-    opts: &FlowSymbolicOptions,
-) -> String {
-    let (a, b) = (&part.intervals[i], &part.intervals[j]);
-    let c = counts[i][j];
-    let cov = coverage[i][j];
-    let total_i: u64 = counts[i].iter().sum();
-    let hull = format!(
-        "f(I{}) = [{:.7e}, {:.7e}], I{} = [{:.7e}, {:.7e}]",
-        i + 1,
-        a.image_lo,
-        a.image_hi,
-        j + 1,
-        b.lo,
-        b.hi
-    );
-    if PAPER_A[i][j] == 0 {
-        let reach = if a.image_lo > b.lo && a.image_lo < b.hi {
-            format!(
-                "its lower end reaches {:.3e} m into I{} from the right",
-                b.hi - a.image_lo,
-                j + 1
-            )
-        } else if a.image_hi > b.lo && a.image_hi < b.hi {
-            format!(
-                "its upper end reaches {:.3e} m into I{} from the left",
-                a.image_hi - b.lo,
-                j + 1
-            )
-        } else if cov > 0.0 {
-            format!("it overlaps I{}", j + 1)
-        } else {
-            "the hulls do not overlap".into()
-        };
-        format!(
-            "seen {c} times ({:.2} % of the transitions from I{}); {hull}: {reach} and covers {:.1} % of it. \
-             The paper's A_ij = 1 means f(I_i) covers I_j; a partial overlap makes a transition possible \
-             that A excludes (the boundary points are not an exact periodic orbit of f).",
-            100.0 * c as f64 / total_i.max(1) as f64,
-            i + 1,
-            100.0 * cov,
-        )
-    } else {
-        format!(
-            "seen {c} times (threshold {}); {hull}: f(I{}) covers {:.1} % of I{}",
-            opts.min_count,
-            i + 1,
-            100.0 * cov,
-            j + 1
-        )
-    }
-}
-
-impl fmt::Display for FlowSymbolics {
-    /// A plain-text report: partition, slopes, constants, matrices, differences.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let p = &self.partition;
-        writeln!(
-            f,
-            "{} return pairs, {} labelled by the intervals of figure 14",
-            self.pairs, self.labelled
-        )?;
-        if !self.unlabelled_words.is_empty() {
-            let w: Vec<String> = self
-                .unlabelled_words
-                .iter()
-                .map(|(w, c)| format!("{w} x{c}"))
-                .collect();
-            writeln!(f, "unlabelled contact words: {}", w.join(", "))?;
-        }
-        writeln!(
-            f,
-            "partition of the x1 axis ({}):",
-            if p.ordered {
-                "disjoint, ordered I1 < I2 < I3 < I4 < I5"
-            } else {
-                "NOT disjoint and ordered"
-            }
-        )?;
-        writeln!(
-            f,
-            "  {:<3} {:>6}  {:>14} {:>14}  {:>14} {:>14}",
-            "", "points", "x1 from", "x1 to", "f from", "f to"
-        )?;
-        for iv in &p.intervals {
-            writeln!(
-                f,
-                "  I{}  {:>6}  {:>14.8e} {:>14.8e}  {:>14.8e} {:>14.8e}",
-                iv.interval, iv.points, iv.lo, iv.hi, iv.image_lo, iv.image_hi
-            )?;
-        }
-        for b in &p.borders {
-            writeln!(
-                f,
-                "  border I{}|I{} at {:.8e}: {} {:.3e} m, {} misplaced points",
-                b.left,
-                b.left + 1,
-                b.at,
-                if b.gap > 0.0 { "gap" } else { "OVERLAP" },
-                b.gap.abs(),
-                b.misplaced
-            )?;
-        }
-        writeln!(
-            f,
-            "boundary points and their images (paper: the cycle b0 b4 b5 b2 b3 and b1 -> b5):"
-        )?;
-        for b in &self.boundary_images {
-            let side = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.8e}"));
-            writeln!(
-                f,
-                "  b{} = {:.8e}: f from the left {}, from the right {}; paper b{} = {:.8e}, miss {:+.3e} m",
-                b.k,
-                b.x,
-                side(b.image_from_left),
-                side(b.image_from_right),
-                b.target,
-                b.target_x,
-                b.miss
-            )?;
-        }
-        writeln!(f, "slopes of the map (least squares; local: bin fits):")?;
-        for s in &self.slopes {
-            writeln!(
-                f,
-                "  I{}: f' = {:+.4} +- {:.1e} (rms {:.1e}, sign {} {}), local {:+.4} .. {:+.4} over {} bins of {:.2e} m, thickness {:.1e}",
-                s.interval,
-                s.slope,
-                s.slope_stderr,
-                s.residual_rms,
-                if s.expected_sign > 0 { "+" } else { "-" },
-                if s.sign_ok && s.local_sign_ok {
-                    "ok"
-                } else if s.sign_ok {
-                    "ok overall, not in every bin"
-                } else {
-                    "WRONG"
-                },
-                s.local_min.0,
-                s.local_max.0,
-                s.bins.len(),
-                s.bin_width,
-                s.thickness
-            )?;
-            for t in &s.turning_points {
-                writeln!(
-                    f,
-                    "      turning point {:.2e} m from the {} end (x1 = {:.8e}), image overshoot {:.2e} m",
-                    t.distance,
-                    if t.left_end { "left" } else { "right" },
-                    t.x,
-                    t.overshoot
-                )?;
-            }
-        }
-        writeln!(
-            f,
-            "constants (lower bounds of the sign-corrected bin slopes):"
-        )?;
-        for c in &self.constants {
-            writeln!(
-                f,
-                "  {} = {:.4} on I{} (at x1 = {:.6e}); needs {} < {}: {}{}",
-                c.name,
-                c.value,
-                c.interval,
-                c.at,
-                c.bound,
-                c.name,
-                if c.holds { "holds" } else { "FAILS" },
-                if c.turning_point {
-                    " (away from a turning point, where it fails)"
-                } else {
-                    ""
-                }
-            )?;
-        }
-        let prods: Vec<String> = self
-            .products
-            .iter()
-            .map(|q| {
-                format!(
-                    "{} = {:.4} {}",
-                    q.name,
-                    q.value,
-                    if q.holds { "> 1" } else { "<= 1 FAILS" }
-                )
-            })
-            .collect();
-        writeln!(f, "expansion conditions: {}", prods.join(", "))?;
-        let e = &self.expansion;
-        writeln!(
-            f,
-            "along the orbit: |(f^3)'| from I1 >= {:.4} ({}; {} of {} <= 1), |(f^2)'| from I2 >= {:.4} ({}; {} of {} <= 1)",
-            e.min_i1.0,
-            e.min_i1.1,
-            e.contracting_i1,
-            e.through_i1,
-            e.min_i2.0,
-            e.min_i2.1,
-            e.contracting_i2,
-            e.through_i2
-        )?;
-        writeln!(
-            f,
-            "Lyapunov exponent of the map <log|f'|> = {:.4} per return, mean return time {:.4} s: {:.4} 1/s",
-            e.lyapunov_per_return, e.mean_return_time, e.lyapunov_per_second
-        )?;
-        let t = &self.transitions;
-        writeln!(
-            f,
-            "transitions (counts; observed matrix: count >= {}; [paper's A]; covering fraction of I_j):",
-            t.min_count
-        )?;
-        for i in 0..5 {
-            let cells: Vec<String> = (0..5)
-                .map(|j| {
-                    format!(
-                        "{:>6} {} [{}] {:>5.1}%",
-                        t.counts[i][j],
-                        t.observed[i][j],
-                        t.paper[i][j],
-                        100.0 * t.coverage[i][j]
-                    )
-                })
-                .collect();
-            writeln!(f, "  I{}: {}", i + 1, cells.join(" |"))?;
-        }
-        let rows = |m: &[[u8; 5]; 5]| -> String {
-            m.iter()
-                .map(|r| r.iter().map(|v| v.to_string()).collect::<String>())
-                .collect::<Vec<_>>()
-                .join(",")
-        };
-        writeln!(f, "observed matrix  {}", rows(&t.observed))?;
-        writeln!(f, "covering matrix  {}", rows(&t.covering))?;
-        writeln!(f, "paper's matrix A {}", rows(&t.paper))?;
-        for (name, eq, d) in [
-            ("observed", t.observed_equals_paper, &t.observed_differences),
-            ("covering", t.covering_equals_paper, &t.covering_differences),
-        ] {
-            if eq {
-                writeln!(f, "the {name} matrix equals the paper's")?;
-            } else {
-                writeln!(f, "the {name} matrix differs from the paper's:")?;
-                for x in d {
-                    writeln!(
-                        f,
-                        "  I{} -> I{}: computed {}, paper {}: {}",
-                        x.from, x.to, x.computed, x.paper, x.explanation
-                    )?;
-                }
-            }
-        }
-        for (i, j, c) in &t.rare {
-            writeln!(
-                f,
-                "rare transition I{i} -> I{j}: seen {c} times (below the threshold)"
-            )?;
-        }
-        match (&self.symbolic, &self.symbolic_error) {
-            (Some(r), _) => write!(f, "symbolic dynamics of the observed matrix:\n{r}"),
-            (None, e) => writeln!(
-                f,
-                "no symbolic dynamics of the observed matrix: {}",
-                e.as_deref().unwrap_or("not computed")
-            ),
-        }
-    }
-}
-
+mod slopes;
 #[cfg(test)]
 mod tests;
+mod transitions;

@@ -11,6 +11,8 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
+use crate::cmd::{Ctx, StageOutput};
+
 /// Nonlinear dynamics of railway wheelsets: hunting, bifurcations and chaos
 /// (Knudsen, Feldberg & True 1992). SI units throughout (m, s, N, rad, m/s).
 #[derive(Debug, Parser)]
@@ -20,8 +22,9 @@ struct Cli {
     command: Command,
 }
 
+/// The subcommands.
 #[derive(Debug, Subcommand)]
-enum Command {
+pub(crate) enum Command {
     /// Regenerate the paper: every figure, table 2 and the validation table, in one folder.
     Reproduce(cmd::reproduce::Args),
     /// Integrate the wheelset and write the time series t,x1,x2,x3,x4 (CSV) and a plot.
@@ -77,25 +80,37 @@ fn command_line() -> clap::Command {
     })
 }
 
+/// Parses the arguments of a command line (without the program name first), as the program
+/// does its own.
+pub(crate) fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, clap::Error> {
+    let argv = std::iter::once("hunting".to_string()).chain(args);
+    Ok(Cli::from_arg_matches(&command_line().try_get_matches_from(argv)?)?.command)
+}
+
+/// Runs one command with its output going to `ctx`.
+pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageOutput> {
+    let files = |r: anyhow::Result<()>| r.map(|()| StageOutput::Files);
+    match command {
+        Command::Reproduce(a) => files(cmd::reproduce::run(a)),
+        Command::Simulate(a) => cmd::simulate::run(a, ctx),
+        Command::Eigen(a) => cmd::eigen::run(a, ctx),
+        Command::Hopf(a) => cmd::hopf::run(a, ctx),
+        Command::Follow(a) => cmd::follow::run(a, ctx),
+        Command::Params(a) => cmd::params::run(a, ctx),
+        Command::Lyapunov(a) => files(cmd::lyapunov::run(a, ctx)),
+        Command::Symbolic(a) => cmd::symbolic::run(a, ctx),
+        Command::Sweep(a) => files(cmd::sweep::run(a, ctx)),
+        Command::Section(a) => files(cmd::section::run(a, ctx)),
+        Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
+    }
+}
+
 fn main() -> ExitCode {
     #[cfg(unix)]
     default_sigpipe();
     let cli = Cli::from_arg_matches(&command_line().get_matches()).unwrap_or_else(|e| e.exit());
-    let result = match cli.command {
-        Command::Reproduce(a) => cmd::reproduce::run(a),
-        Command::Simulate(a) => cmd::simulate::run(a),
-        Command::Eigen(a) => cmd::eigen::run(a),
-        Command::Hopf(a) => cmd::hopf::run(a),
-        Command::Follow(a) => cmd::follow::run(a),
-        Command::Params(a) => cmd::params::run(a),
-        Command::Lyapunov(a) => cmd::lyapunov::run(a),
-        Command::Symbolic(a) => cmd::symbolic::run(a),
-        Command::Sweep(a) => cmd::sweep::run(a),
-        Command::Section(a) => cmd::section::run(a),
-        Command::ReturnMap(a) => cmd::return_map::run(a),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
+    match dispatch(cli.command, &mut Ctx::stdout()) {
+        Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -6,6 +6,33 @@ use super::*;
 use crate::section::{ContactRule, ContactWord, ReturnOptions, poincare_section, return_map};
 use hunting_models::{Params, Wheelset};
 use hunting_ode::{MethodKind, Options};
+use slopes::turning_points;
+
+/// The structure section 6 of the paper gives the return map (a copy of
+/// `hunting_paper::claims::INTERVAL_MODEL`: the analysis crate's tests cannot depend on the
+/// paper crate, which depends on this one).
+const MODEL: IntervalModel = IntervalModel {
+    matrix: PAPER_A,
+    signs: [1, -1, -1, 1, -1],
+    bounds: [0.0, 0.0, 1.0, 1.0, 1.0],
+    products: [
+        ("aec", &[0, 4, 2]),
+        ("aed", &[0, 4, 3]),
+        ("aee", &[0, 4, 4]),
+        ("bd", &[1, 3]),
+        ("eb", &[4, 1]),
+    ],
+    boundary_cycle: [4, 5, 3, 0, 5, 2],
+};
+
+/// The paper's transition matrix `A`.
+const PAPER_A: [[u8; 5]; 5] = [
+    [0, 0, 0, 0, 1],
+    [0, 0, 0, 1, 1],
+    [1, 1, 1, 0, 0],
+    [1, 1, 1, 1, 1],
+    [0, 0, 1, 1, 1],
+];
 
 /// A contact word that [`ContactWord::paper_interval`] labels `I(i)`.
 fn word(i: u8) -> ContactWord {
@@ -55,7 +82,13 @@ fn markov_pairs(n: usize) -> Vec<ReturnPair> {
 
 #[test]
 fn markov_map_gives_the_paper_matrix_and_slopes() {
-    let r = analyse(&markov_pairs(6000), &FlowSymbolicOptions::default(), 20).unwrap();
+    let r = analyse(
+        &markov_pairs(6000),
+        &FlowSymbolicOptions::default(),
+        &MODEL,
+        20,
+    )
+    .unwrap();
     assert_eq!(r.labelled, 6000);
     assert!(r.partition.ordered, "{:?}", r.partition);
     let want = [1.0, -2.0, -3.0, 5.0, -3.0];
@@ -117,7 +150,7 @@ fn overlap_is_a_transition_but_not_a_covering() {
         pairs[k].x_n = pairs[k - 1].x_next;
         pairs[k].contacts = word(4);
     }
-    let r = analyse(&pairs, &FlowSymbolicOptions::default(), 10).unwrap();
+    let r = analyse(&pairs, &FlowSymbolicOptions::default(), &MODEL, 10).unwrap();
     let t = &r.transitions;
     assert!(t.covering_equals_paper, "{:?}", t.covering_differences);
     assert_eq!(
@@ -165,7 +198,7 @@ fn fewer_than_five_intervals_is_a_clear_error() {
             p
         })
         .collect();
-    let e = analyse(&pairs, &FlowSymbolicOptions::default(), 10).unwrap_err();
+    let e = analyse(&pairs, &FlowSymbolicOptions::default(), &MODEL, 10).unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("fewer than five intervals"), "{msg}");
     assert!(msg.contains("never I2"), "{msg}");
@@ -173,7 +206,13 @@ fn fewer_than_five_intervals_is_a_clear_error() {
         FlowSymbolicError::MissingIntervals { counts, .. } => assert_eq!(counts[1], 0),
         other => panic!("{other:?}"),
     }
-    let few = analyse(&markov_pairs(5), &FlowSymbolicOptions::default(), 10).unwrap_err();
+    let few = analyse(
+        &markov_pairs(5),
+        &FlowSymbolicOptions::default(),
+        &MODEL,
+        10,
+    )
+    .unwrap_err();
     assert!(matches!(
         few,
         FlowSymbolicError::TooFewPairs { pairs: 5, .. }
@@ -183,7 +222,7 @@ fn fewer_than_five_intervals_is_a_clear_error() {
         ..FlowSymbolicOptions::default()
     };
     assert!(matches!(
-        analyse(&markov_pairs(100), &bad, 10),
+        analyse(&markov_pairs(100), &bad, &MODEL, 10),
         Err(FlowSymbolicError::InvalidOptions(_))
     ));
 }
@@ -220,7 +259,7 @@ fn wheelset_pairs(v: f64, transient: f64, points: usize) -> Vec<ReturnPair> {
 #[test]
 fn v10_125_partition_slopes_and_matrix() {
     let pairs = wheelset_pairs(10.125, 1000.0, 20000);
-    let r = analyse(&pairs, &FlowSymbolicOptions::default(), 20).unwrap();
+    let r = analyse(&pairs, &FlowSymbolicOptions::default(), &MODEL, 20).unwrap();
     eprintln!("{r}");
     assert_eq!(r.labelled, r.pairs, "{:?}", r.unlabelled_words);
     let p = &r.partition;
@@ -262,7 +301,7 @@ fn v10_125_partition_slopes_and_matrix() {
 #[test]
 fn v12_periodic_has_fewer_than_five_intervals() {
     let pairs = wheelset_pairs(12.0, 300.0, 100);
-    let e = analyse(&pairs, &FlowSymbolicOptions::default(), 20).unwrap_err();
+    let e = analyse(&pairs, &FlowSymbolicOptions::default(), &MODEL, 20).unwrap_err();
     assert!(
         matches!(
             e,

@@ -1,5 +1,8 @@
 //! `hunting eigen`: eigenvalues of the Jacobian at the trivial solution x = 0.
 
+use std::io::Write as _;
+
+use super::{Ctx, StageOutput};
 use anyhow::{Context, Result};
 use hunting_analysis::equilibrium::{backward_error, jacobian, matrix_eigenvalues};
 use hunting_report::write::format_f64;
@@ -21,7 +24,7 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let model = a.model.model(a.speed)?;
     let v = model.params().v;
     let speed = format_f64(v);
@@ -33,17 +36,22 @@ pub fn run(a: Args) -> Result<()> {
     // `None`: the largest real part is within the backward error of zero.
     let stable = (abscissa.abs() > err).then_some(abscissa < 0.0);
     if a.json {
-        return super::print_json(&json!({
+        ctx.json(&json!({
             "speed": v, "eigenvalues": ev, "backward_error": err,
             "asymptotically_stable": stable
-        }));
+        }))?;
+        return Ok(StageOutput::Files);
     }
-    println!("eigenvalues of J(0) at V = {speed} m/s:");
+    writeln!(ctx.out, "eigenvalues of J(0) at V = {speed} m/s:")?;
     for e in &ev {
-        println!("  {:+.10e} {:+.10e} i  [1/s]", e.re, e.im);
+        writeln!(ctx.out, "  {:+.10e} {:+.10e} i  [1/s]", e.re, e.im)?;
     }
-    println!("  (exact for J + E with |E| about {err:.1e} 1/s: N eps |J|_F)");
-    println!(
+    writeln!(
+        ctx.out,
+        "  (exact for J + E with |E| about {err:.1e} 1/s: N eps |J|_F)"
+    )?;
+    writeln!(
+        ctx.out,
         "trivial solution {}",
         match stable {
             Some(true) => "asymptotically stable".to_string(),
@@ -52,6 +60,6 @@ pub fn run(a: Args) -> Result<()> {
                 "undecided: max Re lambda = {abscissa:.3e} 1/s is within the backward error"
             ),
         }
-    );
-    Ok(())
+    )?;
+    Ok(StageOutput::Files)
 }

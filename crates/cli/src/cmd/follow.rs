@@ -13,18 +13,21 @@
 //! Markdown table of the located points beside the paper's values (with `--convergence`, the
 //! whole computation is repeated at tighter tolerances and the changes reported).
 
+use std::io::Write as _;
+
+use super::{Ctx, StageOutput};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use hunting_analysis::bifurcation::{Kind, SpecialPoint};
+use hunting_analysis::bifurcation::Kind;
 use hunting_analysis::diagram::{
-    BranchRecord, Diagram, DiagramConfig, Seeding, auto_diagram, diagram, find_periodic_orbit,
-    seed_from_orbit,
+    Diagram, DiagramConfig, Seeding, auto_diagram, diagram, find_periodic_orbit, seed_from_orbit,
 };
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
 use hunting_models::{Parametric, Symmetry, Wheelset};
+use hunting_paper::special_points::{PaperRow, significant, validation_markdown, validation_rows};
 use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
 use hunting_report::write::{
     Provenance, csv_with_header, format_f64, json_pretty, provenance_sidecar,
@@ -199,7 +202,7 @@ struct Output<'a> {
     diagram: &'a Diagram,
     seeds: &'a [String],
     /// The paper's special points matched with the located ones (the validation table).
-    validation: Vec<PaperRow>,
+    validation: &'a [PaperRow],
 }
 
 fn config(a: &Args, scale: f64) -> DiagramConfig {
@@ -313,7 +316,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.segments == 0 || a.segments > 64 {
         bail!("--segments {} must be 1 to 64", a.segments);
     }
@@ -323,10 +326,10 @@ pub fn run(a: Args) -> Result<()> {
     if a.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
-    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a))?.0
+    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a, ctx))?.0
 }
 
-fn run_inner(a: Args) -> Result<()> {
+fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let model = a.model.model(None)?;
     let params = *model.params();
     let start = Instant::now();
@@ -344,7 +347,7 @@ fn run_inner(a: Args) -> Result<()> {
         None
     };
 
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let c = config(&a, 1.0);
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
@@ -368,6 +371,7 @@ fn run_inner(a: Args) -> Result<()> {
         "max_speed_step": c.continuation.dp_max,
     });
     prov.extra = json!({ "wall_s": wall, "auto": a.auto, "depth": c.depth });
+    let validation = validation_rows(&d, tight.as_ref());
     json_pretty(
         &a.out,
         &Output {
@@ -375,7 +379,7 @@ fn run_inner(a: Args) -> Result<()> {
             wall_s: wall,
             diagram: &d,
             seeds: &notes,
-            validation: validation_rows(&d, tight.as_ref()),
+            validation: &validation,
         },
     )?;
     provenance_sidecar(&a.out, &prov)?;
@@ -394,14 +398,16 @@ fn run_inner(a: Args) -> Result<()> {
         hunting_report::write::atomic_write(path, md.as_bytes())?;
     }
     // Summary on stdout.
-    println!(
+    writeln!(
+        ctx.out,
         "{} branches, {} special points in {wall:.1} s ({} errors kept in the JSON)",
         d.branches.len(),
         d.special.len(),
         d.errors.len()
-    );
+    )?;
     for s in significant(&d) {
-        println!(
+        writeln!(
+            ctx.out,
             "  {:<18} V = {:.6} m/s (+- {:.1e})  period {:.4} s  max x1 {:.5} mm  branch {}",
             s.kind.name(),
             s.speed,
@@ -409,24 +415,9 @@ fn run_inner(a: Args) -> Result<()> {
             s.period,
             1e3 * s.max,
             s.branch
-        );
+        )?;
     }
-    Ok(())
-}
-
-/// The special points worth listing: one per (kind, speed to 1e-5), Hopf first.
-fn significant(d: &Diagram) -> Vec<&SpecialPoint> {
-    let mut v: Vec<&SpecialPoint> = Vec::new();
-    for s in &d.special {
-        if !v
-            .iter()
-            .any(|o| o.kind == s.kind && (o.speed - s.speed).abs() < 1e-5)
-        {
-            v.push(s);
-        }
-    }
-    v.sort_by(|a, b| a.speed.total_cmp(&b.speed));
-    v
+    Ok(StageOutput::Follow(validation))
 }
 
 fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
@@ -596,313 +587,4 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
     };
     branches(path, &p)?;
     Ok(())
-}
-
-/// The paper's special points (section 5): value, the kinds that match it, the paper's words.
-const PAPER: [(f64, &[Kind], &str); 12] = [
-    (
-        10.050,
-        &[Kind::Hopf],
-        "supercritical Hopf bifurcation, period 1.64 s",
-    ),
-    (10.056, &[Kind::Grazing], "the flange hits the rail"),
-    (
-        10.32,
-        &[Kind::PeriodDoubling],
-        "reverse period doubling of the asymmetric oscillations (-1)",
-    ),
-    (
-        10.59,
-        &[Kind::SymmetryBreaking],
-        "reverse symmetry breaking (+1)",
-    ),
-    (
-        13.81,
-        &[Kind::PeriodDoubling, Kind::SymmetryBreaking, Kind::Grazing],
-        "another flange contact; a multiplier tends to -1",
-    ),
-    (
-        14.33,
-        &[Kind::SymmetryBreaking, Kind::Fold, Kind::BranchPoint],
-        "decreasing V: +1, the orbit splits into two asymmetric ones",
-    ),
-    (
-        14.38,
-        &[Kind::Fold, Kind::SymmetryBreaking, Kind::BranchPoint],
-        "increasing V: +1, flange contact, broad-band chaos",
-    ),
-    (
-        14.83,
-        &[Kind::PeriodDoubling],
-        "decreasing V: -1, period doubling",
-    ),
-    (
-        17.23,
-        &[Kind::SymmetryBreaking],
-        "reverse symmetry breaking of the asymmetric pair",
-    ),
-    (
-        35.20,
-        &[Kind::Fold, Kind::BranchPoint],
-        "+1, explosive chaos (intermittency)",
-    ),
-    (
-        39.78,
-        &[Kind::PeriodDoubling],
-        "decreasing V: -1, period-doubling sequence",
-    ),
-    (
-        40.58,
-        &[Kind::Fold, Kind::BranchPoint],
-        "increasing V: +1, explosive chaos",
-    ),
-];
-
-fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a SpecialPoint> {
-    d.special
-        .iter()
-        .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
-        // A sign change of a test function across a jump of the multipliers is no crossing.
-        .filter(|s| !s.detail.contains("not a smooth crossing"))
-        .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
-}
-
-fn branch_word(b: &BranchRecord) -> String {
-    format!(
-        "{} branch {} ({})",
-        if b.symmetric {
-            "symmetric"
-        } else {
-            "asymmetric"
-        },
-        b.id,
-        b.origin
-    )
-}
-
-/// One row of the validation table: a paper value and the located point matched to it.
-#[derive(Debug, Serialize)]
-struct PaperRow {
-    /// The paper's speed [m/s].
-    paper: f64,
-    /// What the paper says happens there.
-    event: &'static str,
-    /// The matched located speed [m/s].
-    ours: Option<f64>,
-    /// ours - paper [m/s].
-    difference: Option<f64>,
-    /// Kind, branch, bracket, convergence, multiplier, period, nearby points.
-    method: String,
-    /// agrees / differs with the evidence.
-    verdict: String,
-}
-
-/// The validation rows: every paper value of `PAPER` with its nearest located point of a
-/// compatible kind (see [`nearest`]) and, with `tight`, the change at tolerances / 10.
-fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
-    let mut rows = Vec::new();
-    for (value, kinds, words) in PAPER {
-        let Some(sp) = nearest(d, value, kinds) else {
-            rows.push(PaperRow {
-                paper: value,
-                event: words,
-                ours: None,
-                difference: None,
-                method: format!(
-                    "no located point of kind {} within 0.1 m/s",
-                    kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join("/")
-                ),
-                verdict:
-                    "differs: not found (no located point of a compatible kind within 0.1 m/s)"
-                        .into(),
-            });
-            continue;
-        };
-        let diff = sp.speed - value;
-        let conv = tight
-            .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
-            .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
-            .unwrap_or_default();
-        let b = d
-            .branches
-            .get(sp.branch)
-            .map(branch_word)
-            .unwrap_or_default();
-        let mult = sp
-            .multiplier
-            .map(|m| {
-                if m.im == 0.0 {
-                    format!("; multiplier {:.6}", m.re)
-                } else {
-                    format!("; multiplier {:.4}{:+.4}i", m.re, m.im)
-                }
-            })
-            .unwrap_or_default();
-        let extra = match sp.kind {
-            Kind::Hopf => format!(
-                "; {}; period {:.6} s",
-                if sp.supercritical == Some(true) {
-                    "supercritical"
-                } else {
-                    "not supercritical"
-                },
-                sp.period
-            ),
-            _ => format!("; period {:.5} s, max x1 {:.4} mm", sp.period, 1e3 * sp.max),
-        };
-        let nearby: Vec<String> = d
-            .special
-            .iter()
-            .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
-            .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
-            .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
-            .collect::<std::collections::BTreeSet<_>>()
-            .into_iter()
-            .collect();
-        let nearby = if nearby.is_empty() {
-            String::new()
-        } else {
-            format!("; also within 0.01: {}", nearby.join(", "))
-        };
-        // Evidence for a difference: the critical multiplier on the same branch at the paper's
-        // speed.
-        let at_paper = d.branches.get(sp.branch).and_then(|b| {
-            let q = b
-                .points
-                .iter()
-                .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
-            let target = match sp.kind {
-                Kind::PeriodDoubling => -1.0,
-                _ => 1.0,
-            };
-            let m = q
-                .multipliers
-                .iter()
-                .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
-            Some(format!(
-                "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
-                q.speed,
-                m.re,
-                if m.im != 0.0 {
-                    format!("{:+.4}i", m.im)
-                } else {
-                    String::new()
-                }
-            ))
-        });
-        let verdict = if diff.abs() <= 0.01 {
-            "agrees".to_string()
-        } else {
-            format!(
-                "differs by {diff:+.4} m/s: located to {:.0e}{}{}; not tuned",
-                sp.bracket.max(1e-12),
-                if tight.is_some() {
-                    ", unchanged at tolerances / 10 (conv. column)"
-                } else {
-                    " (run with --convergence for the tolerance study)"
-                },
-                at_paper.unwrap_or_default()
-            )
-        };
-        rows.push(PaperRow {
-            paper: value,
-            event: words,
-            ours: Some(sp.speed),
-            difference: Some(diff),
-            method: format!(
-                "{} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby}",
-                sp.kind.name(),
-                sp.bracket
-            ),
-            verdict,
-        });
-    }
-    rows
-}
-
-fn validation_markdown(
-    d: &Diagram,
-    tight: Option<&Diagram>,
-    wall: f64,
-    prov: &Provenance,
-) -> String {
-    let mut s = String::new();
-    s.push_str("# Validation: special points of the periodic branches\n\n");
-    s.push_str("Generated by `hunting follow` (do not edit by hand). Command:\n\n```\n");
-    s.push_str(&prov.command);
-    s.push_str("\n```\n\n");
-    s.push_str(&format!(
-        "Method: {}. Tolerances: {}. Wall time of the run: {wall:.1} s.\n\n",
-        prov.method, prov.tolerances
-    ));
-    s.push_str(
-        "The symbolic dynamics of section 6 at V = 10.125 m/s (partition of the return map, \
-         transition matrix, slopes, expansion conditions, and the periodic orbit of every \
-         itinerary) are validated beside the paper's values in \
-         [symbolic-10.125.md](symbolic-10.125.md), generated by `hunting symbolic --speed \
-         10.125 ... --markdown`.\n\n",
-    );
-    s.push_str(
-        "Each paper value (Knudsen, Feldberg & True 1992, section 5; 3-4 printed digits) is \
-         matched with the nearest located point of a compatible kind within 0.1 m/s. \
-         'bracket' is the final location bracket in V; 'conv.' is the change of the located \
-         value when the whole computation is repeated with all tolerances divided by 10. \
-         Verdict: agrees when |ours - paper| <= 0.01 m/s (the printed precision), else \
-         differs (with the evidence).\n\n",
-    );
-    s.push_str("| paper V [m/s] | event in the paper | ours V [m/s] | difference | method / accuracy | verdict |\n");
-    s.push_str("|---|---|---|---|---|---|\n");
-    for r in validation_rows(d, tight) {
-        match (r.ours, r.difference) {
-            (Some(o), Some(diff)) => s.push_str(&format!(
-                "| {} | {} | {o:.6} | {diff:+.4} | {} | {} |\n",
-                r.paper, r.event, r.method, r.verdict
-            )),
-            _ => s.push_str(&format!(
-                "| {} | {} | not found | - | {} | {} |\n",
-                r.paper, r.event, r.method, r.verdict
-            )),
-        }
-    }
-    s.push_str("\n## All located points\n\n| kind | V [m/s] | bracket | period [s] | max x1 [mm] | branch | detail |\n|---|---|---|---|---|---|---|\n");
-    for sp in significant(d) {
-        s.push_str(&format!(
-            "| {} | {:.6} | {:.1e} | {:.5} | {:.4} | {} | {} |\n",
-            sp.kind.name(),
-            sp.speed,
-            sp.bracket,
-            sp.period,
-            1e3 * sp.max,
-            sp.branch,
-            sp.detail.replace('|', "/")
-        ));
-    }
-    s.push_str("\n## Branches\n\n| branch | kind | origin | points | V range | end |\n|---|---|---|---|---|---|\n");
-    for b in &d.branches {
-        let (lo, hi) = b
-            .points
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                (l.min(p.speed), h.max(p.speed))
-            });
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {lo:.4} - {hi:.4} | {} |\n",
-            b.id,
-            if b.symmetric {
-                "symmetric"
-            } else {
-                "asymmetric"
-            },
-            b.origin,
-            b.points.len(),
-            b.stop.replace('|', "/")
-        ));
-    }
-    if !d.errors.is_empty() {
-        s.push_str("\n## Branch starts that were skipped or failed\n\n");
-        for e in &d.errors {
-            s.push_str(&format!("- {e}\n"));
-        }
-    }
-    s
 }

@@ -3,7 +3,11 @@
 
 use anyhow::{Result, bail};
 use hunting_analysis::equilibrium::locate_hopf;
+use std::io::Write as _;
 
+use hunting_paper::claims::{HOPF_PERIOD_TEXT, HOPF_SPEED_TEXT};
+
+use super::{Ctx, StageOutput};
 use crate::model_args::{ModelArgs, positive};
 
 /// Arguments of `hunting hopf`.
@@ -26,22 +30,25 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.from >= a.to {
         bail!("--from {} must be below --to {}", a.from, a.to);
     }
     let model = a.model.model(None)?;
     let h = locate_hopf(&model, &[0.0; 4], "V", a.from, a.to, a.tol)?;
     if a.json {
-        return super::print_json(&h);
+        ctx.json(&h)?;
+        return Ok(StageOutput::Hopf(h));
     }
-    println!(
+    writeln!(
+        ctx.out,
         "Hopf point: V = {:.9} m/s (+- {:.1e}), omega = {:.9} rad/s, period = {:.9} s",
         h.value, h.bracket, h.omega, h.period
-    );
-    println!(
-        "transversality d(Re lambda)/dV = {:.6e} 1/m; paper: V = 10.050 m/s, period 1.64 s",
+    )?;
+    writeln!(
+        ctx.out,
+        "transversality d(Re lambda)/dV = {:.6e} 1/m; paper: V = {HOPF_SPEED_TEXT} m/s, period {HOPF_PERIOD_TEXT} s",
         h.transversality
-    );
-    Ok(())
+    )?;
+    Ok(StageOutput::Hopf(h))
 }

@@ -8,6 +8,9 @@
 //! `speed,lambda1..4,stderr1..4,mean_divergence,message` with a provenance sidecar and a plot
 //! of the two largest exponents against speed with their error bars.
 
+use std::io::Write as _;
+
+use super::Ctx;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -126,7 +129,7 @@ impl Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let opts = a.options();
     opts.validate()?;
     match a.speed {
@@ -134,14 +137,14 @@ pub fn run(a: Args) -> Result<()> {
             if a.points.is_some() || a.out.is_some() || a.plot.is_some() {
                 bail!("--points, --out and --plot belong to a scan: give --speed A:B");
             }
-            single(&a, v, &opts)
+            single(&a, v, &opts, ctx)
         }
         SpeedSpec::Range(lo, hi) => {
             let Some(points) = a.points else {
                 bail!("a speed range needs --points N (at least 2)");
             };
             let speeds = grid(lo, hi, points).context("in --speed/--points")?;
-            scan(&a, &speeds, &opts)
+            scan(&a, &speeds, &opts, ctx)
         }
     }
 }
@@ -150,7 +153,7 @@ fn pm(v: f64, e: f64) -> String {
     format!("{v:+.6e} ± {e:.1e}")
 }
 
-fn single(a: &Args, v: f64, opts: &LyapunovOptions) -> Result<()> {
+fn single(a: &Args, v: f64, opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()> {
     let model = a.model.model(Some(v))?;
     let params = *model.params();
     let start = Instant::now();
@@ -159,14 +162,15 @@ fn single(a: &Args, v: f64, opts: &LyapunovOptions) -> Result<()> {
     let wall = start.elapsed().as_secs_f64();
     let (zi, zl, ze) = s.zero_exponent();
     if a.json {
-        return super::print_json(&json!({
+        return ctx.json(&json!({
             "speed": params.v,
             "options": opts,
             "spectrum": s,
             "wall_time_s": wall,
         }));
     }
-    println!(
+    writeln!(
+        ctx.out,
         "V = {} m/s: Lyapunov spectrum [1/s] over {} s ({} segments of {} s) after {} s transient and {} s alignment ({}, rtol {:e}, atol {:e})",
         params.v,
         opts.duration,
@@ -177,34 +181,42 @@ fn single(a: &Args, v: f64, opts: &LyapunovOptions) -> Result<()> {
         opts.method,
         a.rtol,
         a.atol
-    );
+    )?;
     for i in 0..4 {
-        println!("  lambda{} = {}", i + 1, pm(s.exponents[i], s.stderr[i]));
+        writeln!(
+            ctx.out,
+            "  lambda{} = {}",
+            i + 1,
+            pm(s.exponents[i], s.stderr[i])
+        )?;
     }
-    println!(
+    writeln!(
+        ctx.out,
         "  sum = {:+.9e}, mean divergence = {} (relative difference {:.1e})",
         s.sum(),
         pm(s.mean_divergence, s.divergence_stderr),
         s.sum_mismatch()
-    );
+    )?;
     let verdict = if ze > 0.0 && zl.abs() <= 3.0 * ze {
         "zero within 3 standard errors"
     } else {
         "NOT zero within 3 standard errors (equilibrium, or too short a run)"
     };
-    println!(
+    writeln!(
+        ctx.out,
         "  flow direction: lambda{} = {} ({verdict})",
         zi + 1,
         pm(zl, ze)
-    );
-    println!(
+    )?;
+    writeln!(
+        ctx.out,
         "  Kaplan-Yorke dimension {:.4}; {} steps ({} rejected), {} re-orthonormalisations, {:.2} s wall",
         s.kaplan_yorke_dimension(),
         s.stats.accepted,
         s.stats.rejected,
         s.reorthonormalisations,
         wall
-    );
+    )?;
     Ok(())
 }
 
@@ -235,7 +247,7 @@ fn check_output(p: &Path, plot: bool) -> Result<()> {
     Ok(())
 }
 
-fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
+fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()> {
     if let Some(p) = &a.out {
         check_output(p, false)?;
     }
@@ -265,7 +277,7 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let failed = points.iter().filter(|p| p.outcome.is_err()).count();
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
@@ -294,15 +306,17 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
                 Err(e) => json!({"speed": p.value, "error": format!("{e:#}")}),
             })
             .collect();
-        super::print_json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
+        ctx.json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
     } else {
-        println!(
+        writeln!(
+            ctx.out,
             "{:>10} {:>26} {:>26} {:>26} {:>26} {:>14}",
             "V [m/s]", "lambda1 [1/s]", "lambda2", "lambda3", "lambda4", "mean div"
-        );
+        )?;
         for p in &points {
             match &p.outcome {
-                Ok(s) => println!(
+                Ok(s) => writeln!(
+                    ctx.out,
                     "{:>10.5} {:>26} {:>26} {:>26} {:>26} {:>14.6e}",
                     p.value,
                     pm(s.exponents[0], s.stderr[0]),
@@ -310,11 +324,12 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
                     pm(s.exponents[2], s.stderr[2]),
                     pm(s.exponents[3], s.stderr[3]),
                     s.mean_divergence
-                ),
-                Err(e) => println!("{:>10.5} failed: {e:#}", p.value),
+                )?,
+                Err(e) => writeln!(ctx.out, "{:>10.5} failed: {e:#}", p.value)?,
             }
         }
-        println!(
+        writeln!(
+            ctx.out,
             "{} speeds in {:.2} s on {} threads{}",
             points.len(),
             wall,
@@ -324,12 +339,12 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
             } else {
                 String::new()
             }
-        );
+        )?;
         if let Some(out) = &a.out {
-            println!("wrote {}", out.display());
+            writeln!(ctx.out, "wrote {}", out.display())?;
         }
         if let Some(p) = &a.plot {
-            println!("wrote {}", p.display());
+            writeln!(ctx.out, "wrote {}", p.display())?;
         }
     }
     if failed == points.len() {

@@ -1,6 +1,9 @@
 //! `hunting params`: print the parameter set (defaults of table 1, or a file with overrides)
 //! as a commented TOML file that loads back unchanged; or check a file.
 
+use std::io::Write as _;
+
+use super::{Ctx, StageOutput};
 use anyhow::Result;
 
 use crate::model_args::ModelArgs;
@@ -19,15 +22,16 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let p = a.model.params(None)?;
     if a.check {
-        println!("parameters valid");
-        return Ok(());
+        writeln!(ctx.out, "parameters valid")?;
+        return Ok(StageOutput::Files);
     }
     if a.json {
-        return super::print_json(&p);
+        ctx.json(&p)?;
+        return Ok(StageOutput::Files);
     }
-    print!("{}", p.to_commented_toml());
-    Ok(())
+    write!(ctx.out, "{}", p.to_commented_toml())?;
+    Ok(StageOutput::Files)
 }

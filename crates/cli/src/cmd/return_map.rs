@@ -7,6 +7,9 @@
 //! and the observed transitions between intervals next to the paper's transition matrix A
 //! (section 6).
 
+use std::io::Write as _;
+
+use super::Ctx;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -16,6 +19,7 @@ use hunting_analysis::section::{
     ContactRule, ReturnOptions, interval_transitions, poincare_section, return_map,
 };
 use hunting_ode::{MethodKind, Options};
+use hunting_paper::claims::TRANSITION_MATRIX;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
@@ -23,15 +27,6 @@ use serde_json::json;
 use super::simulate::parse_method;
 use super::sweep::{check_plot_path, check_writable, non_negative};
 use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
-
-/// The transition matrix A of section 6 of the paper (rows and columns I1..I5).
-pub const PAPER_A: [[u8; 5]; 5] = [
-    [0, 0, 0, 0, 1],
-    [0, 0, 0, 1, 1],
-    [1, 1, 1, 0, 0],
-    [1, 1, 1, 1, 1],
-    [0, 0, 1, 1, 1],
-];
 
 /// Arguments of `hunting return-map`.
 #[derive(Debug, clap::Args)]
@@ -71,7 +66,7 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
@@ -123,7 +118,7 @@ pub fn run(a: Args) -> Result<()> {
     for p in &pairs {
         per[interval(p).map_or(0, |i| i as usize)] += 1;
     }
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
@@ -134,7 +129,7 @@ pub fn run(a: Args) -> Result<()> {
     prov.extra = json!({"transient_s": a.transient, "x0": a.x0, "stats": sec.run.stats,
         "wall_time_s": wall, "attractor": attractor, "points_per_interval":
         {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
-        "observed_transitions": observed, "paper_transition_matrix": PAPER_A});
+        "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
     provenance_sidecar(&a.out, &prov)?;
 
     for p in &a.plot {
@@ -180,30 +175,35 @@ pub fn run(a: Args) -> Result<()> {
         scatter(p, &plot)?;
         provenance_sidecar(p, &prov)?;
     }
-    println!(
+    writeln!(
+        ctx.out,
         "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
         a.speed,
         pairs.len(),
         a.transient,
         attractor.name(),
         wall
-    );
-    println!(
+    )?;
+    writeln!(
+        ctx.out,
         "points per interval: I1 {}, I2 {}, I3 {}, I4 {}, I5 {}, other {}",
         per[1], per[2], per[3], per[4], per[5], per[0]
-    );
-    println!("observed transitions (rows: from I1..I5; paper's A in brackets):");
+    )?;
+    writeln!(
+        ctx.out,
+        "observed transitions (rows: from I1..I5; paper's A in brackets):"
+    )?;
     for (i, row) in observed.iter().enumerate() {
         let cells: Vec<String> = row
             .iter()
-            .zip(PAPER_A[i])
+            .zip(TRANSITION_MATRIX[i])
             .map(|(c, p)| format!("{c:>6} [{p}]"))
             .collect();
-        println!("  I{}: {}", i + 1, cells.join(" "));
+        writeln!(ctx.out, "  I{}: {}", i + 1, cells.join(" "))?;
     }
-    println!("wrote {} ({n} pairs)", a.out.display());
+    writeln!(ctx.out, "wrote {} ({n} pairs)", a.out.display())?;
     for p in &a.plot {
-        println!("wrote {}", p.display());
+        writeln!(ctx.out, "wrote {}", p.display())?;
     }
     Ok(())
 }

@@ -9,6 +9,9 @@
 //! `--mirror` the lower part is drawn reflected by the symmetry x -> -x, so that an asymmetric
 //! attractor shows as two sets that do not coincide.
 
+use std::io::Write as _;
+
+use super::Ctx;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -71,7 +74,7 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
@@ -116,7 +119,7 @@ pub fn run(a: Args) -> Result<()> {
         &["x1", "x3", "x4", "direction", "t", "n", "contacts"],
         rows,
     )?;
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
@@ -193,7 +196,8 @@ pub fn run(a: Args) -> Result<()> {
         scatter(p, &plot)?;
         provenance_sidecar(p, &prov)?;
     }
-    println!(
+    writeln!(
+        ctx.out,
         "V = {} m/s: {} maxima and {} minima after {} s ({}), {:.2} s wall",
         a.speed,
         sec.run.maxima,
@@ -201,10 +205,10 @@ pub fn run(a: Args) -> Result<()> {
         a.transient,
         attractor.name(),
         wall
-    );
-    println!("wrote {} ({n} points)", a.out.display());
+    )?;
+    writeln!(ctx.out, "wrote {} ({n} points)", a.out.display())?;
     for p in &a.plot {
-        println!("wrote {}", p.display());
+        writeln!(ctx.out, "wrote {}", p.display())?;
     }
     Ok(())
 }

@@ -2,6 +2,9 @@
 //! with the flange contacts located, as CSV (`t,x1,x2,x3,x4`), a provenance sidecar and an
 //! optional plot in the style of the paper's figures 5, 6 and 10.
 
+use std::io::Write as _;
+
+use super::{Ctx, StageOutput};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -70,7 +73,7 @@ pub fn parse_method(s: &str) -> Result<MethodKind, String> {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let model = a.model.model(a.speed)?;
     let params = *model.params();
     let opts = Options {
@@ -95,7 +98,7 @@ pub fn run(a: Args) -> Result<()> {
         .filter(|c| (c.surface == 0) == c.rising)
         .map(|c| (c.t, c.x[0]))
         .collect();
-    let command = super::command_line();
+    let command = ctx.command.clone();
     if let Some(out) = &a.out {
         let rows =
             ts.t.iter()
@@ -149,10 +152,11 @@ pub fn run(a: Args) -> Result<()> {
         "plot": a.plot,
     });
     if a.json {
-        super::print_json(&summary)?;
+        ctx.json(&summary)?;
     } else {
         let x = ts.final_state;
-        println!(
+        writeln!(
+            ctx.out,
             "V = {} m/s, {} s with {}: {} steps ({} rejected), {} rhs evaluations, {} flange contacts, {:.3} s wall",
             params.v,
             a.duration,
@@ -162,17 +166,20 @@ pub fn run(a: Args) -> Result<()> {
             ts.stats.rhs(),
             contacts.len(),
             wall
-        );
-        println!(
+        )?;
+        writeln!(
+            ctx.out,
             "x({}) = [{:.9e}, {:.9e}, {:.9e}, {:.9e}]",
             a.duration, x[0], x[1], x[2], x[3]
-        );
+        )?;
         if let Some(out) = &a.out {
-            println!("wrote {} ({} samples)", out.display(), ts.t.len());
+            writeln!(ctx.out, "wrote {} ({} samples)", out.display(), ts.t.len())?;
         }
         for p in &a.plot {
-            println!("wrote {}", p.display());
+            writeln!(ctx.out, "wrote {}", p.display())?;
         }
     }
-    Ok(())
+    Ok(StageOutput::TimeSeries {
+        flange_contacts: contacts.len(),
+    })
 }

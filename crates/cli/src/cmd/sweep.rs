@@ -8,6 +8,9 @@
 //! complete, so a killed sweep restarted with the same arguments resumes (see
 //! `hunting_analysis::sweep`); the journal is removed once the outputs are written.
 
+use std::io::Write as _;
+
+use super::Ctx;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -253,7 +256,7 @@ pub fn journal_path(out: &Path) -> PathBuf {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points).context("in --speed/--points")?;
     if a.record == 0 {
         bail!("--record must be at least 1");
@@ -345,7 +348,7 @@ pub fn run(a: Args) -> Result<()> {
     let (rows, _) = on_threads(threads, || write_returns(&a.out, &outcome, a.minima))?;
     let rows = rows?;
     write_classes(&classes_path, &outcome)?;
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     if let Some(v) = prov.parameters.get_mut("V") {
@@ -404,7 +407,8 @@ pub fn run(a: Args) -> Result<()> {
     if failed > 0 {
         summary.push(format!("{failed} failed (see the classes file)"));
     }
-    println!(
+    writeln!(
+        ctx.out,
         "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}",
         outcome.results.len(),
         outcome.computed,
@@ -412,11 +416,11 @@ pub fn run(a: Args) -> Result<()> {
         wall,
         threads,
         summary.join(", "),
-    );
-    println!("wrote {} ({rows} returns)", a.out.display());
-    println!("wrote {}", classes_path.display());
+    )?;
+    writeln!(ctx.out, "wrote {} ({rows} returns)", a.out.display())?;
+    writeln!(ctx.out, "wrote {}", classes_path.display())?;
     for p in &a.plot {
-        println!("wrote {}", p.display());
+        writeln!(ctx.out, "wrote {}", p.display())?;
     }
     every_speed_failed(&outcome)
 }

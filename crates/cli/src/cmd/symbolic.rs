@@ -12,9 +12,11 @@
 //! `hunting symbolic --speed 10.125 --points 20000 --flow-lyapunov 10000 --markdown
 //! docs/symbolic-10.125.md`).
 
-mod markdown;
 mod orbits;
 
+use std::io::Write as _;
+
+use super::{Ctx, StageOutput};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -25,10 +27,11 @@ use hunting_analysis::orbits::MAX_ORBIT_LENGTH;
 use hunting_analysis::section::{
     ContactRule, ReturnOptions, ReturnStop, poincare_section, return_map,
 };
-use hunting_analysis::symbolic::{PAPER_MATRIX, SymbolicReport, TransitionMatrix};
-use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, FlowSymbolics, analyse};
+use hunting_analysis::symbolic::{PAPER_MATRIX, TransitionMatrix};
+use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, analyse};
 use hunting_ode::{MethodKind, Options};
-use serde::Serialize;
+use hunting_paper::claims::INTERVAL_MODEL;
+use hunting_paper::symbolic::{FlowLyapunov, FlowRun, FlowText, markdown};
 
 use super::simulate::parse_method;
 use super::sweep::{check_writable, non_negative};
@@ -95,57 +98,10 @@ pub struct Args {
     model: ModelArgs,
 }
 
-/// What `--speed` computes, with the settings (the JSON output).
-#[derive(Debug, Serialize)]
-pub struct FlowRun {
-    /// The command line.
-    pub command: String,
-    /// V [m/s].
-    pub speed: f64,
-    /// Return pairs requested.
-    pub points: usize,
-    /// Transient [s].
-    pub transient_s: f64,
-    /// Initial state.
-    pub x0: [f64; 4],
-    /// Method name.
-    pub method: String,
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance.
-    pub atol: f64,
-    /// Flange clearance delta [m].
-    pub delta: f64,
-    /// The attractor class (`hunting_analysis::attractor`).
-    pub attractor: String,
-    /// Wall time of the integration [s].
-    pub wall_time_s: f64,
-    /// The analysis.
-    pub analysis: FlowSymbolics,
-    /// The largest Lyapunov exponent of the flow with its standard error [1/s] and the
-    /// averaging time [s], when asked for (`--flow-lyapunov`).
-    pub flow_lyapunov: Option<FlowLyapunov>,
-    /// The paper's matrix, for comparison.
-    pub paper: SymbolicReport,
-    /// The periodic orbits per itinerary, when asked for (`--orbits`).
-    pub orbits: Option<orbits::Orbits>,
-}
-
-/// The largest Lyapunov exponent of the flow (`hunting_analysis::lyapunov`).
-#[derive(Debug, Serialize)]
-pub struct FlowLyapunov {
-    /// lambda_1 [1/s].
-    pub lambda1: f64,
-    /// Its standard error over the segments.
-    pub stderr: f64,
-    /// Averaging time [s].
-    pub duration_s: f64,
-}
-
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if let Some(v) = a.speed {
-        return run_flow(&a, v);
+        return run_flow(&a, v, ctx).map(|r| StageOutput::Symbolic(Box::new(r)));
     }
     let m =
         TransitionMatrix::parse(&a.matrix).with_context(|| format!("in --matrix {}", a.matrix))?;
@@ -154,13 +110,14 @@ pub fn run(a: Args) -> Result<()> {
         hunting_report::write::atomic_write(path, report.table_csv().as_bytes())?;
     }
     if a.json {
-        return super::print_json(&report);
+        ctx.json(&report)?;
+    } else {
+        write!(ctx.out, "{report}")?;
     }
-    print!("{report}");
-    Ok(())
+    Ok(StageOutput::Table(report))
 }
 
-fn run_flow(a: &Args, speed: f64) -> Result<()> {
+fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
@@ -212,7 +169,7 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         min_count: a.min_count,
         ..FlowSymbolicOptions::default()
     };
-    let analysis = analyse(&pairs, &fo, a.up_to).with_context(|| {
+    let analysis = analyse(&pairs, &fo, &INTERVAL_MODEL, a.up_to).with_context(|| {
         format!(
             "the return map at V = {speed} m/s ({} pairs after {} s, attractor: {})",
             pairs.len(),
@@ -244,7 +201,7 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         None => None,
     };
     let run = FlowRun {
-        command: super::command_line(),
+        command: ctx.command.clone(),
         speed,
         points: a.points,
         transient_s: a.transient,
@@ -272,27 +229,30 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         hunting_report::write::atomic_write(path, r.table_csv().as_bytes())?;
     }
     if let Some(path) = &a.markdown {
-        hunting_report::write::atomic_write(path, markdown::render(&run).as_bytes())?;
+        hunting_report::write::atomic_write(path, markdown(&run).as_bytes())?;
     }
     if a.json {
-        return super::print_json(&run);
+        ctx.json(&run)?;
+        return Ok(run);
     }
-    println!(
+    writeln!(
+        ctx.out,
         "V = {speed} m/s: {} return pairs after {} s ({}), {:.2} s wall",
         run.analysis.pairs, a.transient, run.attractor, wall
-    );
-    print!("{}", run.analysis);
+    )?;
+    write!(ctx.out, "{}", FlowText(&run.analysis))?;
     if let Some(l) = &run.flow_lyapunov {
-        println!(
+        writeln!(
+            ctx.out,
             "largest Lyapunov exponent of the flow: {:.4} +- {:.1e} 1/s over {} s (map: {:.4} 1/s)",
             l.lambda1, l.stderr, l.duration_s, run.analysis.expansion.lyapunov_per_second
-        );
+        )?;
     }
     if let Some(o) = &run.orbits {
-        print!("{o}");
+        write!(ctx.out, "{o}")?;
     }
     for p in a.markdown.iter().chain(&a.orbits_csv).chain(&a.orbits_plot) {
-        println!("wrote {}", p.display());
+        writeln!(ctx.out, "wrote {}", p.display())?;
     }
-    Ok(())
+    Ok(run)
 }

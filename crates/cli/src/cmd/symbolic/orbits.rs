@@ -2,32 +2,20 @@
 //! of length up to K (`hunting_analysis::orbits`), counted against N(k) of the computed and
 //! of the paper's matrix, as a table, a CSV and a plot over the return map.
 
-use std::fmt;
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use hunting_analysis::orbits::{OrbitSearch, OrbitSearchOptions, find_orbits};
+use hunting_analysis::orbits::{OrbitSearchOptions, find_orbits};
 use hunting_analysis::section::{PoincareSection, ReturnPair};
 use hunting_analysis::symbolic::TransitionMatrix;
 use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, FlowSymbolics, label};
 use hunting_models::Wheelset;
 use hunting_ode::MethodKind;
+use hunting_paper::symbolic::Orbits;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, csv_table};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::Serialize;
-
-/// The orbit search with its settings (part of the JSON output).
-#[derive(Debug, Serialize)]
-pub struct Orbits {
-    /// The computed (observed) matrix the itineraries come from, besides the paper's.
-    pub computed_matrix: String,
-    /// Wall time of the search [s].
-    pub wall_time_s: f64,
-    /// The search.
-    pub search: OrbitSearch,
-}
 
 fn rows_text(m: &[[u8; 5]; 5]) -> String {
     m.iter()
@@ -216,33 +204,4 @@ pub fn plot(
     };
     scatter(path, &plot)?;
     Ok(())
-}
-
-impl fmt::Display for Orbits {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let s = &self.search;
-        writeln!(
-            f,
-            "periodic orbits by itinerary (computed matrix {}, paper's A), {:.1} s:",
-            self.computed_matrix, self.wall_time_s
-        )?;
-        writeln!(
-            f,
-            "   k  N(k) computed  found   N(k) paper  found   not seen on the trajectory"
-        )?;
-        for c in &s.counts {
-            writeln!(
-                f,
-                "{:>4} {:>15} {:>6} {:>12} {:>6} {:>6}",
-                c.k, c.computed_n, c.computed_found, c.paper_n, c.paper_found, c.unseen
-            )?;
-        }
-        if let Some((res, triv, lo, hi)) = s.worst() {
-            writeln!(
-                f,
-                "found orbits: residual <= {res:.1e}, |trivial multiplier - 1| <= {triv:.1e}, leading |multiplier| {lo:.3} .. {hi:.3e}"
-            )?;
-        }
-        Ok(())
-    }
 }

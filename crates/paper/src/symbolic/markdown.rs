@@ -5,24 +5,12 @@
 
 use std::fmt::Write as _;
 
-use hunting_analysis::symbolic_flow::{
-    FlowSymbolics, PAPER_A, PAPER_BOUNDS, PAPER_PRODUCTS, PAPER_SIGNS, SlopeFit,
+use hunting_analysis::symbolic_flow::{FlowSymbolics, SlopeFit};
+
+use super::{FlowRun, Orbits};
+use crate::claims::{
+    COVERING, EXPANSION_PRODUCTS, INTERVAL_WORDS, SLOPE_BOUNDS, SLOPE_SIGNS, TRANSITION_MATRIX,
 };
-
-use super::FlowRun;
-
-/// The paper's description of each interval (text under figure 14): contact at the first
-/// maximum, at the minimum, at the next maximum.
-const PAPER_WORDS: [&str; 5] = [
-    "no / no / yes (either below 10.107 m/s)",
-    "no / yes / yes",
-    "no / yes / no",
-    "yes / yes / either",
-    "yes / no / either",
-];
-
-/// The paper's covering relations (section 6).
-const PAPER_COVER: [&str; 5] = ["I5", "I4 u I5", "I1 u I2 u I3", "I", "I3 u I4 u I5"];
 
 /// What changes at the border `I_k | I_{k+1}` (k = 1..4): the contact that appears or
 /// disappears there, so that the motion grazes a flange at the border.
@@ -57,8 +45,6 @@ pub fn render(run: &FlowRun) -> String {
 }
 
 fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
-    let p = &r.partition;
-    let t = &r.transitions;
     writeln!(
         s,
         "# Symbolic dynamics of the computed return map at V = {} m/s\n",
@@ -90,7 +76,19 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
         run.delta
     )?;
 
-    // 1. Partition.
+    section_partition(s, run, r)?;
+    section_boundary_points(s, run, r)?;
+    section_transition_matrix(s, run, r)?;
+    section_slopes(s, run, r)?;
+    section_expansion(s, run, r)?;
+    section_symbolic_dynamics(s, run, r)?;
+    section_explanations(s, run, r)?;
+    Ok(())
+}
+
+/// Section 1. Partition.
+fn section_partition(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
+    let p = &r.partition;
     writeln!(s, "## 1. Partition of the x1 axis\n")?;
     writeln!(
         s,
@@ -112,7 +110,7 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
             s,
             "| I{} | {} | {} | {} | {} | {} | {} | {} | {} |",
             iv.interval,
-            PAPER_WORDS[i],
+            INTERVAL_WORDS[i],
             words.join(", "),
             iv.points,
             e(iv.lo),
@@ -167,8 +165,11 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
             )
         }
     )?;
+    Ok(())
+}
 
-    // 2. Boundary points.
+/// Section 2. Boundary points.
+fn section_boundary_points(s: &mut String, _run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
     writeln!(s, "## 2. The boundary points\n")?;
     writeln!(
         s,
@@ -197,8 +198,16 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
         )?;
     }
     writeln!(s)?;
+    Ok(())
+}
 
-    // 3. Transitions.
+/// Section 3. Transitions.
+fn section_transition_matrix(
+    s: &mut String,
+    _run: &FlowRun,
+    r: &FlowSymbolics,
+) -> std::fmt::Result {
+    let t = &r.transitions;
     writeln!(s, "## 3. Transition matrix\n")?;
     writeln!(
         s,
@@ -215,14 +224,14 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
         let cells: Vec<String> = (0..5)
             .map(|j| {
                 let c = t.counts[i][j];
-                let mark = if (c >= t.min_count) != (PAPER_A[i][j] == 1) {
+                let mark = if (c >= t.min_count) != (TRANSITION_MATRIX[i][j] == 1) {
                     "**"
                 } else {
                     ""
                 };
                 format!(
                     "{mark}{c}{mark} [{}] {:.1} %",
-                    PAPER_A[i][j],
+                    TRANSITION_MATRIX[i][j],
                     100.0 * t.coverage[i][j]
                 )
             })
@@ -232,13 +241,13 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
             "| I{} | {} | {} |",
             i + 1,
             cells.join(" | "),
-            PAPER_COVER[i]
+            COVERING[i]
         )?;
     }
     writeln!(s)?;
     writeln!(s, "| matrix | rows I1 .. I5 | equals the paper's |")?;
     writeln!(s, "|---|---|---|")?;
-    writeln!(s, "| paper's A | {} | |", matrix_rows(&PAPER_A))?;
+    writeln!(s, "| paper's A | {} | |", matrix_rows(&TRANSITION_MATRIX))?;
     writeln!(
         s,
         "| observed (count >= {}) | {} | {} |",
@@ -274,8 +283,11 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
         )?;
     }
     writeln!(s)?;
+    Ok(())
+}
 
-    // 4. Slopes.
+/// Section 4. Slopes.
+fn section_slopes(s: &mut String, _run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
     writeln!(s, "## 4. Slopes of the map and the constants a .. e\n")?;
     writeln!(
         s,
@@ -291,7 +303,7 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
     writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|")?;
     for (i, sl) in r.slopes.iter().enumerate() {
         let c = &r.constants[i];
-        let req = match (PAPER_SIGNS[i] > 0, PAPER_BOUNDS[i] > 0.0) {
+        let req = match (SLOPE_SIGNS[i] > 0, SLOPE_BOUNDS[i] > 0.0) {
             (true, false) => format!("0 < {} < f'(I{})", c.name, i + 1),
             (false, false) => format!("0 < {} < -f'(I{})", c.name, i + 1),
             (true, true) => format!("1 < {} < f'(I{})", c.name, i + 1),
@@ -339,12 +351,15 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
         )?;
     }
     writeln!(s)?;
+    Ok(())
+}
 
-    // 5. Expansion.
+/// Section 5. Expansion.
+fn section_expansion(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
     writeln!(s, "## 5. Expansion conditions\n")?;
     writeln!(s, "| condition | paper | from the constants | holds |")?;
     writeln!(s, "|---|---|---|---|")?;
-    for (q, (name, _)) in r.products.iter().zip(PAPER_PRODUCTS) {
+    for (q, (name, _)) in r.products.iter().zip(EXPANSION_PRODUCTS) {
         writeln!(
             s,
             "| {name} | > 1 | {:.4} | {} |",
@@ -386,8 +401,11 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
             diff.abs() / l.stderr
         )?;
     }
+    Ok(())
+}
 
-    // 6. Symbolic dynamics.
+/// Section 6. Symbolic dynamics.
+fn section_symbolic_dynamics(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
     writeln!(
         s,
         "## 6. Symbolic dynamics: the paper's A and the observed matrix\n"
@@ -439,8 +457,11 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
             r.symbolic_error.as_deref().unwrap_or("not computed")
         )?,
     }
+    Ok(())
+}
 
-    // 7. Explanations.
+/// Section 7. Explanations.
+fn section_explanations(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Result {
     writeln!(s, "## 7. The differences explained\n")?;
     explain_matrix(s, r)?;
     explain_slopes(s, r)?;
@@ -453,7 +474,7 @@ fn write_doc(s: &mut String, run: &FlowRun, r: &FlowSymbolics) -> std::fmt::Resu
 }
 
 /// Section 8: the periodic orbits by itinerary (`--orbits`).
-fn write_orbits(s: &mut String, o: &super::orbits::Orbits) -> std::fmt::Result {
+fn write_orbits(s: &mut String, o: &Orbits) -> std::fmt::Result {
     let r = &o.search;
     writeln!(s, "## 8. Periodic orbits by itinerary (not in the paper)\n")?;
     writeln!(

@@ -1,0 +1,287 @@
+//! The special points of the periodic branches (section 5) against the located ones: every
+//! claim of [`SPECIAL_POINTS`] is matched with the nearest located point of a compatible kind
+//! within 0.1 m/s and agrees when `|ours - paper| <= 0.01 m/s` (the printed precision), else
+//! differs with the evidence (the location bracket, the change at tolerances / 10, the
+//! critical multiplier on the same branch at the paper's speed).
+
+use hunting_analysis::bifurcation::{Kind, SpecialPoint};
+use hunting_analysis::diagram::{BranchRecord, Diagram};
+use hunting_report::write::Provenance;
+use serde::Serialize;
+
+use crate::claims::{SPECIAL_POINT_TOLERANCE, SPECIAL_POINTS};
+use crate::verdict::{Tolerance, Verdict};
+
+/// The special points worth listing: one per (kind, speed to 1e-5), in the order of the speed.
+pub fn significant(d: &Diagram) -> Vec<&SpecialPoint> {
+    let mut v: Vec<&SpecialPoint> = Vec::new();
+    for s in &d.special {
+        if !v
+            .iter()
+            .any(|o| o.kind == s.kind && (o.speed - s.speed).abs() < 1e-5)
+        {
+            v.push(s);
+        }
+    }
+    v.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+    v
+}
+
+fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a SpecialPoint> {
+    d.special
+        .iter()
+        .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
+        // A sign change of a test function across a jump of the multipliers is no crossing.
+        .filter(|s| !s.detail.contains("not a smooth crossing"))
+        .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
+}
+
+fn branch_word(b: &BranchRecord) -> String {
+    format!(
+        "{} branch {} ({})",
+        if b.symmetric {
+            "symmetric"
+        } else {
+            "asymmetric"
+        },
+        b.id,
+        b.origin
+    )
+}
+
+/// One row of the validation table: a paper value and the located point matched to it.
+#[derive(Debug, Clone, Serialize)]
+pub struct PaperRow {
+    /// The paper's speed [m/s].
+    pub paper: f64,
+    /// What the paper says happens there.
+    pub event: &'static str,
+    /// The matched located speed [m/s].
+    pub ours: Option<f64>,
+    /// ours - paper [m/s].
+    pub difference: Option<f64>,
+    /// Kind, branch, bracket, convergence, multiplier, period, nearby points.
+    pub method: String,
+    /// agrees / differs with the evidence (written as its words).
+    #[serde(serialize_with = "crate::verdict::as_words")]
+    pub verdict: Verdict,
+}
+
+/// The validation rows: every claim of [`SPECIAL_POINTS`] with its nearest located point of a
+/// compatible kind within 0.1 m/s (a sign change of a test function across a jump of the
+/// multipliers is no crossing) and, with `tight`, the change at tolerances / 10.
+pub fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
+    let mut rows = Vec::new();
+    for claim in SPECIAL_POINTS {
+        let (value, kinds, words) = (claim.speed, claim.kinds, claim.words);
+        let Some(sp) = nearest(d, value, kinds) else {
+            rows.push(PaperRow {
+                paper: value,
+                event: words,
+                ours: None,
+                difference: None,
+                method: format!(
+                    "no located point of kind {} within 0.1 m/s",
+                    kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join("/")
+                ),
+                verdict: Verdict::differs(
+                    "not found (no located point of a compatible kind within 0.1 m/s)",
+                ),
+            });
+            continue;
+        };
+        let diff = sp.speed - value;
+        let conv = tight
+            .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
+            .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
+            .unwrap_or_default();
+        let b = d
+            .branches
+            .get(sp.branch)
+            .map(branch_word)
+            .unwrap_or_default();
+        let mult = sp
+            .multiplier
+            .map(|m| {
+                if m.im == 0.0 {
+                    format!("; multiplier {:.6}", m.re)
+                } else {
+                    format!("; multiplier {:.4}{:+.4}i", m.re, m.im)
+                }
+            })
+            .unwrap_or_default();
+        let extra = match sp.kind {
+            Kind::Hopf => format!(
+                "; {}; period {:.6} s",
+                if sp.supercritical == Some(true) {
+                    "supercritical"
+                } else {
+                    "not supercritical"
+                },
+                sp.period
+            ),
+            _ => format!("; period {:.5} s, max x1 {:.4} mm", sp.period, 1e3 * sp.max),
+        };
+        let nearby: Vec<String> = d
+            .special
+            .iter()
+            .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
+            .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
+            .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        let nearby = if nearby.is_empty() {
+            String::new()
+        } else {
+            format!("; also within 0.01: {}", nearby.join(", "))
+        };
+        // Evidence for a difference: the critical multiplier on the same branch at the paper's
+        // speed.
+        let at_paper = d.branches.get(sp.branch).and_then(|b| {
+            let q = b
+                .points
+                .iter()
+                .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
+            let target = match sp.kind {
+                Kind::PeriodDoubling => -1.0,
+                _ => 1.0,
+            };
+            let m = q
+                .multipliers
+                .iter()
+                .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
+            Some(format!(
+                "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
+                q.speed,
+                m.re,
+                if m.im != 0.0 {
+                    format!("{:+.4}i", m.im)
+                } else {
+                    String::new()
+                }
+            ))
+        });
+        let verdict = if diff.abs() <= SPECIAL_POINT_TOLERANCE {
+            Verdict::Agrees {
+                tolerance: Tolerance::Stated(SPECIAL_POINT_TOLERANCE),
+            }
+        } else {
+            Verdict::Differs {
+                by: Some(diff),
+                reason: format!(
+                    "located to {:.0e}{}{}; not tuned",
+                    sp.bracket.max(1e-12),
+                    if tight.is_some() {
+                        ", unchanged at tolerances / 10 (conv. column)"
+                    } else {
+                        " (run with --convergence for the tolerance study)"
+                    },
+                    at_paper.unwrap_or_default()
+                ),
+            }
+        };
+        rows.push(PaperRow {
+            paper: value,
+            event: words,
+            ours: Some(sp.speed),
+            difference: Some(diff),
+            method: format!(
+                "{} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby}",
+                sp.kind.name(),
+                sp.bracket
+            ),
+            verdict,
+        });
+    }
+    rows
+}
+
+/// The Markdown of `hunting follow --validation`: the rows of [`validation_rows`], all
+/// located points, the branches and the branch starts that failed.
+pub fn validation_markdown(
+    d: &Diagram,
+    tight: Option<&Diagram>,
+    wall: f64,
+    prov: &Provenance,
+) -> String {
+    let mut s = String::new();
+    s.push_str("# Validation: special points of the periodic branches\n\n");
+    s.push_str("Generated by `hunting follow` (do not edit by hand). Command:\n\n```\n");
+    s.push_str(&prov.command);
+    s.push_str("\n```\n\n");
+    s.push_str(&format!(
+        "Method: {}. Tolerances: {}. Wall time of the run: {wall:.1} s.\n\n",
+        prov.method, prov.tolerances
+    ));
+    s.push_str(
+        "The symbolic dynamics of section 6 at V = 10.125 m/s (partition of the return map, \
+         transition matrix, slopes, expansion conditions, and the periodic orbit of every \
+         itinerary) are validated beside the paper's values in \
+         [symbolic-10.125.md](symbolic-10.125.md), generated by `hunting symbolic --speed \
+         10.125 ... --markdown`.\n\n",
+    );
+    s.push_str(
+        "Each paper value (Knudsen, Feldberg & True 1992, section 5; 3-4 printed digits) is \
+         matched with the nearest located point of a compatible kind within 0.1 m/s. \
+         'bracket' is the final location bracket in V; 'conv.' is the change of the located \
+         value when the whole computation is repeated with all tolerances divided by 10. \
+         Verdict: agrees when |ours - paper| <= 0.01 m/s (the printed precision), else \
+         differs (with the evidence).\n\n",
+    );
+    s.push_str("| paper V [m/s] | event in the paper | ours V [m/s] | difference | method / accuracy | verdict |\n");
+    s.push_str("|---|---|---|---|---|---|\n");
+    for r in validation_rows(d, tight) {
+        match (r.ours, r.difference) {
+            (Some(o), Some(diff)) => s.push_str(&format!(
+                "| {} | {} | {o:.6} | {diff:+.4} | {} | {} |\n",
+                r.paper, r.event, r.method, r.verdict
+            )),
+            _ => s.push_str(&format!(
+                "| {} | {} | not found | - | {} | {} |\n",
+                r.paper, r.event, r.method, r.verdict
+            )),
+        }
+    }
+    s.push_str("\n## All located points\n\n| kind | V [m/s] | bracket | period [s] | max x1 [mm] | branch | detail |\n|---|---|---|---|---|---|---|\n");
+    for sp in significant(d) {
+        s.push_str(&format!(
+            "| {} | {:.6} | {:.1e} | {:.5} | {:.4} | {} | {} |\n",
+            sp.kind.name(),
+            sp.speed,
+            sp.bracket,
+            sp.period,
+            1e3 * sp.max,
+            sp.branch,
+            sp.detail.replace('|', "/")
+        ));
+    }
+    s.push_str("\n## Branches\n\n| branch | kind | origin | points | V range | end |\n|---|---|---|---|---|---|\n");
+    for b in &d.branches {
+        let (lo, hi) = b
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.speed), h.max(p.speed))
+            });
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {lo:.4} - {hi:.4} | {} |\n",
+            b.id,
+            if b.symmetric {
+                "symmetric"
+            } else {
+                "asymmetric"
+            },
+            b.origin,
+            b.points.len(),
+            b.stop.replace('|', "/")
+        ));
+    }
+    if !d.errors.is_empty() {
+        s.push_str("\n## Branch starts that were skipped or failed\n\n");
+        for e in &d.errors {
+            s.push_str(&format!("- {e}\n"));
+        }
+    }
+    s
+}
