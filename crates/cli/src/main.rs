@@ -6,6 +6,7 @@
 
 mod cmd;
 mod model_args;
+mod options;
 
 use std::process::ExitCode;
 

@@ -8,7 +8,8 @@ use hunting_analysis::equilibrium::{backward_error, jacobian, matrix_eigenvalues
 use hunting_report::write::format_f64;
 use serde_json::json;
 
-use crate::model_args::{ModelArgs, positive};
+use crate::model_args::ModelArgs;
+use crate::options::positive;
 
 /// Arguments of `hunting eigen`.
 #[derive(Debug, clap::Args)]

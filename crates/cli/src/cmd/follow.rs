@@ -35,7 +35,8 @@ use hunting_report::write::{
 use serde::Serialize;
 use serde_json::json;
 
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{Start, StartDefaults, positive, relative_tolerance};
 
 /// Where the first branch starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -163,9 +164,8 @@ pub struct Args {
     /// Worker threads (default: all cores); the diagram does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// Initial state of the simulations (--from orbit and seeds).
-    #[arg(long, value_parser = parse_state, default_value = "0.005,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
+    #[command(flatten)]
+    start: Start<FollowStart>,
     /// Amplitude of the first orbit at the Hopf point [m].
     #[arg(long, default_value_t = 1e-4, value_parser = positive)]
     hopf_amplitude: f64,
@@ -192,6 +192,14 @@ pub struct Args {
     /// and report the change of every located point (for --validation).
     #[arg(long)]
     convergence: bool,
+}
+
+/// The start of the simulations of `hunting follow`.
+#[derive(Debug, Clone)]
+pub struct FollowStart;
+impl StartDefaults for FollowStart {
+    const X0: &'static str = "0.005,0,0,0";
+    const HELP: &'static str = "Initial state of the simulations (--from orbit and seeds)";
 }
 
 #[derive(Serialize)]
@@ -260,7 +268,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                     search_rtol: a.search_rtol,
                     gap_spacing: a.gap_spacing,
                     gap_samples: a.gap_samples,
-                    ..Seeding::new("V", vec![a.x0, [-a.x0[0], 0.0, 0.0, 0.0]])
+                    ..Seeding::new("V", vec![a.start.x0, [-a.start.x0[0], 0.0, 0.0, 0.0]])
                 }
             });
             let (d, notes) = auto_diagram::<_, 4, 20>(
@@ -289,11 +297,11 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
             c.continuation.p_max = a.to;
             let mut m = model.clone();
             m.set("V", v)?;
-            let f = find_periodic_orbit(&m, &a.x0, a.transient, 40, 1e-6, 0, Some(s), &c.integration)?
+            let f = find_periodic_orbit(&m, &a.start.x0, a.transient, 40, 1e-6, 0, Some(s), &c.integration)?
                 .with_context(|| {
                     format!(
                         "no periodic attractor at V = {v} m/s after {} s from x0 = {:?} (chaotic, or a longer --transient is needed)",
-                        a.transient, a.x0
+                        a.transient, a.start.x0
                     )
                 })?;
             let mut x0 = [0.0; 4];

@@ -8,7 +8,8 @@ use std::io::Write as _;
 use hunting_paper::claims::{HOPF_PERIOD_TEXT, HOPF_SPEED_TEXT};
 
 use super::{Ctx, StageOutput};
-use crate::model_args::{ModelArgs, positive};
+use crate::model_args::ModelArgs;
+use crate::options::positive;
 
 /// Arguments of `hunting hopf`.
 #[derive(Debug, clap::Args)]

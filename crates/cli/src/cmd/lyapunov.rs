@@ -18,14 +18,13 @@ use anyhow::{Context, Result, bail};
 use hunting_analysis::lyapunov::{
     LyapunovOptions, ScanPoint, Spectrum, grid, lyapunov_scan, spectrum,
 };
-use hunting_ode::{MethodKind, Options};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
-use super::simulate::parse_method;
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{Integration, IntegrationDefaults, Standard, Start, positive};
 
 /// A single speed or a range `A:B`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,21 +80,10 @@ pub struct Args {
     /// Longest time between re-orthonormalisations [s].
     #[arg(long, default_value_t = 1.0, value_parser = positive)]
     interval: f64,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance (state and tangent vectors).
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance.
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
-    /// Maximum number of step attempts per integration.
-    #[arg(long, default_value_t = 50_000_000)]
-    max_steps: u64,
+    #[command(flatten)]
+    start: Start<Standard>,
+    #[command(flatten)]
+    integration: Integration<LyapunovIntegration>,
     /// Output CSV of a scan.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -110,6 +98,15 @@ pub struct Args {
     quiet: bool,
 }
 
+/// The integration of `hunting lyapunov`.
+#[derive(Debug, Clone)]
+pub struct LyapunovIntegration;
+impl IntegrationDefaults for LyapunovIntegration {
+    const RTOL_HELP: &'static str = "Relative tolerance (state and tangent vectors)";
+    const ATOL_HELP: &'static str = "Absolute tolerance";
+    const MAX_STEPS_HELP: &'static str = "Maximum number of step attempts per integration";
+}
+
 impl Args {
     fn options(&self) -> LyapunovOptions {
         LyapunovOptions {
@@ -118,11 +115,8 @@ impl Args {
             duration: self.duration,
             segments: self.segments,
             interval: self.interval,
-            method: self.method,
-            opts: Options {
-                max_steps: self.max_steps,
-                ..Options::with_tol(self.rtol, self.atol)
-            },
+            method: self.integration.method,
+            opts: self.integration.options(),
             ..LyapunovOptions::default()
         }
     }
@@ -157,7 +151,7 @@ fn single(a: &Args, v: f64, opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()>
     let model = a.model.model(Some(v))?;
     let params = *model.params();
     let start = Instant::now();
-    let s = spectrum::<_, 4, 20>(&model, a.x0, opts)
+    let s = spectrum::<_, 4, 20>(&model, a.start.x0, opts)
         .with_context(|| format!("Lyapunov spectrum at V = {v} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     let (zi, zl, ze) = s.zero_exponent();
@@ -179,8 +173,8 @@ fn single(a: &Args, v: f64, opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()>
         opts.transient,
         opts.align,
         opts.method,
-        a.rtol,
-        a.atol
+        a.integration.rtol,
+        a.integration.atol
     )?;
     for i in 0..4 {
         writeln!(
@@ -270,7 +264,7 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Resu
         b
     };
     let start = Instant::now();
-    let points = lyapunov_scan::<_, _, 4, 20>(&model, "V", speeds, a.x0, opts, |p| {
+    let points = lyapunov_scan::<_, _, 4, 20>(&model, "V", speeds, a.start.x0, opts, |p| {
         bar.set_position(p.done as u64);
         bar.set_message(format!("V = {:.4}", p.value));
     })?;
@@ -282,9 +276,9 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Resu
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
         "variational equations with {} and event-located flange kinks; QR (modified Gram-Schmidt twice) at least every {} s; every speed from x0 = {:?}",
-        a.method, opts.interval, a.x0
+        a.integration.method, opts.interval, a.start.x0
     );
-    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
+    prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
     prov.extra = json!({"options": opts, "speeds": [speeds[0], speeds[speeds.len() - 1]],
         "points": speeds.len(), "failed": failed, "wall_time_s": wall,
         "threads": rayon_threads()});

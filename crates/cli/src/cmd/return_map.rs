@@ -10,7 +10,6 @@
 use std::io::Write as _;
 
 use super::Ctx;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -18,15 +17,15 @@ use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{
     ContactRule, ReturnOptions, interval_transitions, poincare_section, return_map,
 };
-use hunting_ode::{MethodKind, Options};
 use hunting_paper::claims::TRANSITION_MATRIX;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use super::simulate::parse_method;
-use super::sweep::{check_plot_path, check_writable, non_negative};
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+};
 
 /// Arguments of `hunting return-map`.
 #[derive(Debug, clap::Args)]
@@ -42,52 +41,46 @@ pub struct Args {
     /// Transient integrated before recording [s].
     #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
     transient: f64,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
-    /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 200_000_000)]
-    max_steps: u64,
-    /// Output CSV.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Plot (.png or .svg; repeat for both), points coloured by interval.
-    #[arg(long, value_name = "FILE")]
-    plot: Vec<PathBuf>,
+    #[command(flatten)]
+    start: Start<Standard>,
+    #[command(flatten)]
+    integration: Integration<Sections>,
+    #[command(flatten)]
+    output: Output<ReturnMapOutput>,
+}
+
+/// `--out` and `--plot` of `hunting return-map`.
+#[derive(Debug, Clone)]
+pub struct ReturnMapOutput;
+impl OutputDefaults for ReturnMapOutput {
+    const PLOT_HELP: &'static str =
+        "Plot (.png or .svg; repeat for both), points coloured by interval";
 }
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let out = a.output.required()?;
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
-    check_writable(&a.out)?;
-    for p in &a.plot {
-        check_plot_path(p)?;
-        check_writable(p)?;
-    }
+    a.output.check()?;
     let model = a.model.model(Some(a.speed))?;
     let params = *model.params();
-    let opts = Options {
-        max_steps: a.max_steps,
-        ..Options::with_tol(a.rtol, a.atol)
-    };
+    let opts = a.integration.options();
     let ro = ReturnOptions {
         minima: true,
         ..ReturnOptions::paper(a.transient, a.points + 1)
     };
     let start = Instant::now();
-    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
-        .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
+    let sec = poincare_section(
+        &model,
+        a.start.x0,
+        a.integration.method,
+        opts,
+        &ro,
+        &ContactRule::flanges(),
+    )
+    .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
     let pairs = return_map(&sec, 0);
@@ -109,7 +102,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         ]
     });
     let n = csv_table(
-        &a.out,
+        out,
         &["x1_n", "x1_next", "contacts", "interval", "n", "t_n"],
         rows,
     )?;
@@ -123,16 +116,16 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
         "{} with event-located flange kinks; returns: x2 = 0 from + to - (x1 maxima); symbols: flange contacts start.middle.end between returns",
-        a.method
+        a.integration.method
     );
-    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": a.x0, "stats": sec.run.stats,
+    prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
+    prov.extra = json!({"transient_s": a.transient, "x0": a.start.x0, "stats": sec.run.stats,
         "wall_time_s": wall, "attractor": attractor, "points_per_interval":
         {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
         "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
-    provenance_sidecar(&a.out, &prov)?;
+    provenance_sidecar(out, &prov)?;
 
-    for p in &a.plot {
+    for p in &a.output.plot {
         let mut series = Vec::new();
         for i in 1..=5u8 {
             let pts: Vec<(f64, f64)> = pairs
@@ -201,8 +194,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
             .collect();
         writeln!(ctx.out, "  I{}: {}", i + 1, cells.join(" "))?;
     }
-    writeln!(ctx.out, "wrote {} ({n} pairs)", a.out.display())?;
-    for p in &a.plot {
+    writeln!(ctx.out, "wrote {} ({n} pairs)", out.display())?;
+    for p in &a.output.plot {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
     Ok(())

@@ -12,20 +12,19 @@
 use std::io::Write as _;
 
 use super::Ctx;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions, poincare_section};
-use hunting_ode::{MethodKind, Options};
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use super::simulate::parse_method;
-use super::sweep::{check_plot_path, check_writable, non_negative};
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+};
 
 /// Arguments of `hunting section`.
 #[derive(Debug, clap::Args)]
@@ -44,27 +43,12 @@ pub struct Args {
     /// Which crossings to keep: max (upper part), min (lower part) or both.
     #[arg(long, default_value = "both", value_parser = ["max", "min", "both"])]
     parts: String,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
-    /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 200_000_000)]
-    max_steps: u64,
-    /// Output CSV.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Plot (.png or .svg; repeat for both).
-    #[arg(long, value_name = "FILE")]
-    plot: Vec<PathBuf>,
+    #[command(flatten)]
+    start: Start<Standard>,
+    #[command(flatten)]
+    integration: Integration<Sections>,
+    #[command(flatten)]
+    output: Output<CsvOutput>,
     /// Vertical axis of the plot: x3 (yaw angle) or x4 (yaw rate).
     #[arg(long, default_value = "x3", value_parser = ["x3", "x4"])]
     y: String,
@@ -73,29 +57,35 @@ pub struct Args {
     mirror: bool,
 }
 
+/// `--out` and `--plot` of `hunting section`.
+#[derive(Debug, Clone)]
+pub struct CsvOutput;
+impl OutputDefaults for CsvOutput {}
+
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let out = a.output.required()?;
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
-    check_writable(&a.out)?;
-    for p in &a.plot {
-        check_plot_path(p)?;
-        check_writable(p)?;
-    }
+    a.output.check()?;
     let model = a.model.model(Some(a.speed))?;
     let params = *model.params();
-    let opts = Options {
-        max_steps: a.max_steps,
-        ..Options::with_tol(a.rtol, a.atol)
-    };
+    let opts = a.integration.options();
     let ro = ReturnOptions {
         minima: true,
         ..ReturnOptions::paper(a.transient, a.points)
     };
     let start = Instant::now();
-    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
-        .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
+    let sec = poincare_section(
+        &model,
+        a.start.x0,
+        a.integration.method,
+        opts,
+        &ro,
+        &ContactRule::flanges(),
+    )
+    .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
     let keep = |e: Extremum| match a.parts.as_str() {
@@ -115,7 +105,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         ]
     });
     let n = csv_table(
-        &a.out,
+        out,
         &["x1", "x3", "x4", "direction", "t", "n", "contacts"],
         rows,
     )?;
@@ -124,15 +114,15 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
         "{} with event-located flange kinks; section x2 = 0 located on the dense output; max: x2 from + to - (upper part), min: x2 from - to + (lower part)",
-        a.method
+        a.integration.method
     );
-    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": a.x0, "maxima": sec.run.maxima,
+    prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
+    prov.extra = json!({"transient_s": a.transient, "x0": a.start.x0, "maxima": sec.run.maxima,
         "minima": sec.run.minima, "stats": sec.run.stats, "wall_time_s": wall,
         "attractor": attractor, "stop": sec.run.stop});
-    provenance_sidecar(&a.out, &prov)?;
+    provenance_sidecar(out, &prov)?;
 
-    for p in &a.plot {
+    for p in &a.output.plot {
         let yi = if a.y == "x4" { 3 } else { 2 };
         let mut series = Vec::new();
         for (ext, label, colour) in [
@@ -206,8 +196,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         attractor.name(),
         wall
     )?;
-    writeln!(ctx.out, "wrote {} ({n} points)", a.out.display())?;
-    for p in &a.plot {
+    writeln!(ctx.out, "wrote {} ({n} points)", out.display())?;
+    for p in &a.output.plot {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
     Ok(())

@@ -5,17 +5,19 @@
 use std::io::Write as _;
 
 use super::{Ctx, StageOutput};
-use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use hunting_analysis::timeseries::simulate;
-use hunting_ode::{MethodKind, Options};
+use hunting_ode::Options;
 use hunting_report::plot::{TimeSeriesPlot, time_series};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde_json::json;
 
-use crate::model_args::{ModelArgs, non_negative, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, Output, OutputDefaults, Standard, Start, non_negative, positive,
+};
 
 /// Arguments of `hunting simulate`.
 #[derive(Debug, clap::Args)]
@@ -32,44 +34,30 @@ pub struct Args {
     /// starts at t = 0 from the state reached.
     #[arg(long, default_value_t = 0.0, value_parser = non_negative)]
     transient: f64,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
+    #[command(flatten)]
+    start: Start<Standard>,
+    #[command(flatten)]
+    integration: Integration<Standard>,
     /// Sampling interval of the output [s].
     #[arg(long, default_value_t = 0.01, value_parser = positive)]
     every: f64,
-    /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 50_000_000)]
-    max_steps: u64,
     /// Do not locate the flange kinks (for comparison: steps then straddle them).
     #[arg(long)]
     no_kinks: bool,
-    /// Output CSV file.
-    #[arg(long, value_name = "FILE")]
-    out: Option<PathBuf>,
-    /// Plot of x1(t) (.png or .svg; repeat for both).
-    #[arg(long, value_name = "FILE")]
-    plot: Vec<PathBuf>,
+    #[command(flatten)]
+    output: Output<SimulateOutput>,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
 }
 
-/// Parses a method name.
-pub fn parse_method(s: &str) -> Result<MethodKind, String> {
-    MethodKind::parse(s).ok_or_else(|| {
-        let names: Vec<&str> = MethodKind::ALL.iter().map(|k| k.name()).collect();
-        format!("unknown method '{s}'; choose one of {}", names.join(", "))
-    })
+/// `--out` and `--plot` of `hunting simulate`.
+#[derive(Debug, Clone)]
+pub struct SimulateOutput;
+impl OutputDefaults for SimulateOutput {
+    const REQUIRED: bool = false;
+    const OUT_HELP: &'static str = "Output CSV file";
+    const PLOT_HELP: &'static str = "Plot of x1(t) (.png or .svg; repeat for both)";
 }
 
 /// Runs the command.
@@ -77,19 +65,25 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let model = a.model.model(a.speed)?;
     let params = *model.params();
     let opts = Options {
-        max_steps: a.max_steps,
         locate_surfaces: !a.no_kinks,
-        ..Options::with_tol(a.rtol, a.atol)
+        ..a.integration.options()
     };
     let start = Instant::now();
     let x0 = if a.transient > 0.0 {
-        simulate(&model, a.x0, a.transient, a.transient, a.method, opts)
-            .with_context(|| format!("integrating the transient at V = {} m/s", params.v))?
-            .final_state
+        simulate(
+            &model,
+            a.start.x0,
+            a.transient,
+            a.transient,
+            a.integration.method,
+            opts,
+        )
+        .with_context(|| format!("integrating the transient at V = {} m/s", params.v))?
+        .final_state
     } else {
-        a.x0
+        a.start.x0
     };
-    let ts = simulate(&model, x0, a.duration, a.every, a.method, opts)
+    let ts = simulate(&model, x0, a.duration, a.every, a.integration.method, opts)
         .with_context(|| format!("simulating V = {} m/s", params.v))?;
     let wall = start.elapsed().as_secs_f64();
     let contacts: Vec<(f64, f64)> = ts
@@ -99,7 +93,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         .map(|c| (c.t, c.x[0]))
         .collect();
     let command = ctx.command.clone();
-    if let Some(out) = &a.out {
+    if let Some(out) = a.output.out() {
         let rows =
             ts.t.iter()
                 .zip(&ts.x)
@@ -113,12 +107,12 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
             if a.no_kinks { "no" } else { "event-located" },
             a.every
         );
-        prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
-        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": a.x0, "transient": a.transient,
+        prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
+        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": a.start.x0, "transient": a.transient,
             "flange_contacts": contacts.len()});
         provenance_sidecar(out, &prov)?;
     }
-    for plot in &a.plot {
+    for plot in &a.output.plot {
         let title = format!("V = {} m/s", params.v);
         time_series(
             plot,
@@ -136,8 +130,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         "speed": params.v,
         "duration": a.duration,
         "method": ts.method,
-        "rtol": a.rtol,
-        "atol": a.atol,
+        "rtol": a.integration.rtol,
+        "atol": a.integration.atol,
         "locate_kinks": !a.no_kinks,
         "accepted_steps": ts.stats.accepted,
         "rejected_steps": ts.stats.rejected,
@@ -148,8 +142,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         "stiffness_switches": ts.switches,
         "final_state": ts.final_state,
         "wall_time_s": wall,
-        "out": a.out,
-        "plot": a.plot,
+        "out": a.output.out(),
+        "plot": a.output.plot,
     });
     if a.json {
         ctx.json(&summary)?;
@@ -172,10 +166,10 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
             "x({}) = [{:.9e}, {:.9e}, {:.9e}, {:.9e}]",
             a.duration, x[0], x[1], x[2], x[3]
         )?;
-        if let Some(out) = &a.out {
+        if let Some(out) = a.output.out() {
             writeln!(ctx.out, "wrote {} ({} samples)", out.display(), ts.t.len())?;
         }
-        for p in &a.plot {
+        for p in &a.output.plot {
             writeln!(ctx.out, "wrote {}", p.display())?;
         }
     }

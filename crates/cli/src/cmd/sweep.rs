@@ -22,14 +22,16 @@ use hunting_analysis::sweep::{
     Directions, Journal, SpeedGrid, SpeedOutcome, SpeedResult, SweepConfig, SweepMode,
     SweepOutcome, on_threads, sweep,
 };
-use hunting_ode::{MethodKind, Options};
 use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
-use super::simulate::parse_method;
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, IntegrationDefaults, Output, OutputDefaults, Start, StartDefaults, check_writable,
+    non_negative, positive,
+};
 
 /// Arguments of `hunting sweep`.
 #[derive(Debug, clap::Args)]
@@ -57,10 +59,8 @@ pub struct Args {
     /// follow: each speed starts from the previous speed's attractor; fresh: from --x0.
     #[arg(long, default_value = "follow", value_parser = parse_mode)]
     mode: SweepMode,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s] of fresh speeds and of the first
-    /// speed of each follow-mode chunk.
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
+    #[command(flatten)]
+    start: Start<SweepStart>,
     /// Speeds per follow-mode chunk (chunks run in parallel, each starting from --x0 after
     /// --warmup, on the asymmetric twin displaced towards positive x1); 0: one chunk per
     /// direction (strictly sequential).
@@ -70,40 +70,19 @@ pub struct Args {
     /// (default 2 x --transient).
     #[arg(long, value_parser = non_negative, allow_hyphen_values = true)]
     warmup: Option<f64>,
-    /// Integration method. The default, DOP853 at rtol 1e-8, is more accurate and faster
-    /// for amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, "Method and
-    /// tolerance of the sweep").
-    #[arg(long, default_value = "dop853", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance. The default 1e-8 (with DOP853) is what a convergence check justifies
-    /// for amplitude diagrams (10.0-10.7 m/s, 140 speeds, against DOP853 at 1e-10: every
-    /// periodic classification agrees, the maxima of periodic attractors on the same branch
-    /// agree to 7e-11 relative in the median and 8e-9 at worst; only the symmetry flag of
-    /// chaotic attractors differs, as between any two runs); tighten it for accurate single
-    /// orbits.
-    #[arg(long, default_value_t = 1e-8, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
-    /// Maximum number of step attempts per speed.
-    #[arg(long, default_value_t = 50_000_000)]
-    max_steps: u64,
+    #[command(flatten)]
+    integration: Integration<SweepIntegration>,
     /// Relative tolerance for "the same state" in the attractor classification.
     #[arg(long, default_value_t = 1e-6, value_parser = positive)]
     class_tol: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Output CSV of the returns.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
+    #[command(flatten)]
+    output: Output<SweepOutput>,
     /// Output CSV of the per-speed classification (default: <out stem>.classes.csv).
     #[arg(long, value_name = "FILE")]
     classes: Option<PathBuf>,
-    /// Amplitude diagram (.png or .svg; repeat for both).
-    #[arg(long, value_name = "FILE")]
-    plot: Vec<PathBuf>,
     /// Vertical range of the plot LO:HI [m] (default: the data's extent).
     #[arg(long, value_parser = parse_y_range, allow_hyphen_values = true)]
     y_range: Option<(f64, f64)>,
@@ -123,6 +102,37 @@ pub struct Args {
     quiet: bool,
 }
 
+/// The integration of `hunting sweep`: DOP853 at rtol 1e-8, more accurate and faster for
+/// amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, "Method and tolerance of
+/// the sweep"); 1e-8 is what a convergence check justifies for amplitude diagrams (10.0-10.7
+/// m/s, 140 speeds, against DOP853 at 1e-10: every periodic classification agrees, the maxima
+/// of periodic attractors on the same branch agree to 7e-11 relative in the median and 8e-9 at
+/// worst; only the symmetry flag of chaotic attractors differs, as between any two runs).
+#[derive(Debug, Clone)]
+pub struct SweepIntegration;
+impl IntegrationDefaults for SweepIntegration {
+    const METHOD: &'static str = "dop853";
+    const RTOL: &'static str = "0.00000001";
+    const METHOD_HELP: &'static str = "Integration method. The default, DOP853 at rtol 1e-8, is more accurate and faster for amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, \"Method and tolerance of the sweep\")";
+    const RTOL_HELP: &'static str = "Relative tolerance. The default 1e-8 (with DOP853) is what a convergence check justifies for amplitude diagrams (10.0-10.7 m/s, 140 speeds, against DOP853 at 1e-10: every periodic classification agrees, the maxima of periodic attractors on the same branch agree to 7e-11 relative in the median and 8e-9 at worst; only the symmetry flag of chaotic attractors differs, as between any two runs); tighten it for accurate single orbits";
+    const MAX_STEPS_HELP: &'static str = "Maximum number of step attempts per speed";
+}
+
+/// The start of `hunting sweep`.
+#[derive(Debug, Clone)]
+pub struct SweepStart;
+impl StartDefaults for SweepStart {
+    const HELP: &'static str = "Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s] of fresh speeds and of the first speed of each follow-mode chunk";
+}
+
+/// `--out` and `--plot` of `hunting sweep`.
+#[derive(Debug, Clone)]
+pub struct SweepOutput;
+impl OutputDefaults for SweepOutput {
+    const OUT_HELP: &'static str = "Output CSV of the returns";
+    const PLOT_HELP: &'static str = "Amplitude diagram (.png or .svg; repeat for both)";
+}
+
 /// Parses a speed range `A:B`.
 pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
@@ -140,16 +150,6 @@ pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
         }
     };
     Ok((num(a)?, num(b)?))
-}
-
-/// Parses a non-negative finite number.
-pub fn non_negative(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("{s} must be finite and not negative"))
-    }
 }
 
 /// Parses a plot range `LO:HI` (any finite numbers with LO < HI).
@@ -193,52 +193,6 @@ fn parse_mode(s: &str) -> Result<SweepMode, String> {
     }
 }
 
-/// Fails early for a plot path whose extension no plot writer knows.
-pub fn check_plot_path(p: &Path) -> Result<()> {
-    let ext = p
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    if ext != "png" && ext != "svg" {
-        bail!("plot file {} must end in .png or .svg", p.display());
-    }
-    Ok(())
-}
-
-/// Fails early when `path`'s folder does not exist or cannot be written.
-pub fn check_writable(path: &Path) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if path.file_name().is_none() {
-        bail!("output path {} has no file name", path.display());
-    }
-    if path.is_dir() {
-        bail!(
-            "output path {} is a folder; give a file name",
-            path.display()
-        );
-    }
-    if !dir.is_dir() {
-        bail!(
-            "cannot write {}: the folder {} does not exist",
-            path.display(),
-            dir.display()
-        );
-    }
-    let probe = dir.join(format!(".hunting-write-probe-{}", std::process::id()));
-    std::fs::write(&probe, b"").with_context(|| {
-        format!(
-            "cannot write {}: the folder {} is not writable",
-            path.display(),
-            dir.display()
-        )
-    })?;
-    let _ = std::fs::remove_file(&probe);
-    Ok(())
-}
-
 /// `<stem>.<suffix>` beside `path`.
 fn beside(path: &Path, suffix: &str) -> PathBuf {
     let stem = path
@@ -257,6 +211,7 @@ pub fn journal_path(out: &Path) -> PathBuf {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let out = a.output.required()?;
     let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points).context("in --speed/--points")?;
     if a.record == 0 {
         bail!("--record must be at least 1");
@@ -264,13 +219,9 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let classes_path = a
         .classes
         .clone()
-        .unwrap_or_else(|| beside(&a.out, "classes.csv"));
-    check_writable(&a.out)?;
+        .unwrap_or_else(|| beside(out, "classes.csv"));
+    a.output.check()?;
     check_writable(&classes_path)?;
-    for p in &a.plot {
-        check_plot_path(p)?;
-        check_writable(p)?;
-    }
     let model = a.model.model(Some(a.speed.0))?;
     let params = *model.params();
     let cfg = SweepConfig {
@@ -278,19 +229,16 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         grid,
         directions: a.direction,
         mode: a.mode,
-        x0: a.x0,
+        x0: a.start.x0,
         returns: ReturnOptions::paper(a.transient, a.record),
         warmup: a.warmup.unwrap_or(2.0 * a.transient),
         chunk_len: a.chunk_len,
-        method: a.method,
-        opts: Options {
-            max_steps: a.max_steps,
-            ..Options::with_tol(a.rtol, a.atol)
-        },
+        method: a.integration.method,
+        opts: a.integration.options(),
         rule: ContactRule::flanges(),
         classify: ClassifyOptions {
             tol: a.class_tol,
-            floor: (1e3 * a.atol).max(ClassifyOptions::default().floor),
+            floor: (1e3 * a.integration.atol).max(ClassifyOptions::default().floor),
             ..ClassifyOptions::default()
         },
     };
@@ -303,7 +251,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         cfg.identity(),
         serde_json::to_string(&p_id)?
     );
-    let jpath = journal_path(&a.out);
+    let jpath = journal_path(out);
     let journal = Journal::<4>::open(&jpath, &identity, a.restart, !a.no_fsync)?;
     let resumed = journal.loaded().len();
 
@@ -345,7 +293,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     }
 
     // The rows are formatted in parallel, on the sweep's number of threads.
-    let (rows, _) = on_threads(threads, || write_returns(&a.out, &outcome, a.minima))?;
+    let (rows, _) = on_threads(threads, || write_returns(out, &outcome, a.minima))?;
     let rows = rows?;
     write_classes(&classes_path, &outcome)?;
     let command = ctx.command.clone();
@@ -359,7 +307,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     }
     prov.method = format!(
         "{} with event-located flange kinks; section x2 = 0 located on the dense output; {} mode{}",
-        a.method,
+        a.integration.method,
         match a.mode {
             SweepMode::Follow => "follow",
             SweepMode::Fresh => "fresh",
@@ -372,16 +320,17 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
             SweepMode::Fresh => String::new(),
         }
     );
-    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol, "class_tol": a.class_tol});
+    prov.tolerances =
+        json!({"rtol": a.integration.rtol, "atol": a.integration.atol, "class_tol": a.class_tol});
     prov.extra = json!({
         "speed": [a.speed.0, a.speed.1], "points": a.points, "transient_s": a.transient,
-        "record": a.record, "x0": a.x0, "threads": threads,
+        "record": a.record, "x0": a.start.x0, "threads": threads,
         "wall_time_s": wall, "computed": outcome.computed, "resumed": outcome.resumed,
         "classes": classes_path.file_name().map(|n| n.to_string_lossy().into_owned()),
     });
-    provenance_sidecar(&a.out, &prov)?;
+    provenance_sidecar(out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
-    for p in &a.plot {
+    for p in &a.output.plot {
         plot_sweep(
             p,
             &outcome,
@@ -417,9 +366,9 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         threads,
         summary.join(", "),
     )?;
-    writeln!(ctx.out, "wrote {} ({rows} returns)", a.out.display())?;
+    writeln!(ctx.out, "wrote {} ({rows} returns)", out.display())?;
     writeln!(ctx.out, "wrote {}", classes_path.display())?;
-    for p in &a.plot {
+    for p in &a.output.plot {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
     every_speed_failed(&outcome)

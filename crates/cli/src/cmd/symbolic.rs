@@ -21,6 +21,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use clap::Id;
+use clap::builder::Resettable;
 use hunting_analysis::attractor::{Attractor, ClassifyOptions, classify};
 use hunting_analysis::lyapunov::{LyapunovOptions, spectrum};
 use hunting_analysis::orbits::MAX_ORBIT_LENGTH;
@@ -29,13 +31,14 @@ use hunting_analysis::section::{
 };
 use hunting_analysis::symbolic::{PAPER_MATRIX, TransitionMatrix};
 use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, analyse};
-use hunting_ode::{MethodKind, Options};
 use hunting_paper::claims::INTERVAL_MODEL;
 use hunting_paper::symbolic::{FlowLyapunov, FlowRun, FlowText, markdown};
 
-use super::simulate::parse_method;
-use super::sweep::{check_writable, non_negative};
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, IntegrationDefaults, Start, StartDefaults, check_plot_path, check_writable,
+    non_negative, positive,
+};
 
 /// Arguments of `hunting symbolic`.
 #[derive(Debug, clap::Args)]
@@ -64,18 +67,10 @@ pub struct Args {
     /// With --speed: a transition is in the observed matrix when seen at least this often.
     #[arg(long, default_value_t = 3, requires = "speed")]
     min_count: u64,
-    /// With --speed: initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true, requires = "speed")]
-    x0: [f64; 4],
-    /// With --speed: integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method, requires = "speed")]
-    method: MethodKind,
-    /// With --speed: relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, requires = "speed")]
-    rtol: f64,
-    /// With --speed: absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, requires = "speed")]
-    atol: f64,
+    #[command(flatten)]
+    start: Start<SymbolicStart>,
+    #[command(flatten)]
+    integration: Integration<SymbolicIntegration>,
     /// With --speed: also compute the largest Lyapunov exponent of the flow over this many
     /// seconds (`hunting lyapunov`) to compare with the map's <log |f'|> per mean return time.
     #[arg(long, value_name = "SECONDS", value_parser = positive, requires = "speed")]
@@ -96,6 +91,30 @@ pub struct Args {
     markdown: Option<PathBuf>,
     #[command(flatten)]
     model: ModelArgs,
+}
+
+/// The integration of `hunting symbolic --speed V`: long runs, 2e8 steps.
+#[derive(Debug, Clone)]
+pub struct SymbolicIntegration;
+impl IntegrationDefaults for SymbolicIntegration {
+    const MAX_STEPS: &'static str = "200000000";
+    fn requires() -> Resettable<Id> {
+        Resettable::Value(Id::from("speed"))
+    }
+    const METHOD_HELP: &'static str = "With --speed: integration method";
+    const RTOL_HELP: &'static str = "With --speed: relative tolerance";
+    const ATOL_HELP: &'static str = "With --speed: absolute tolerance [state units]";
+    const MAX_STEPS_HELP: &'static str = "With --speed: maximum number of step attempts";
+}
+
+/// The start of `hunting symbolic --speed V`.
+#[derive(Debug, Clone)]
+pub struct SymbolicStart;
+impl StartDefaults for SymbolicStart {
+    fn requires() -> Resettable<Id> {
+        Resettable::Value(Id::from("speed"))
+    }
+    const HELP: &'static str = "With --speed: initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s]";
 }
 
 /// Runs the command.
@@ -135,18 +154,22 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         check_writable(p)?;
     }
     for p in &a.orbits_plot {
-        super::sweep::check_plot_path(p)?;
+        check_plot_path(p)?;
     }
     let model = a.model.model(Some(speed))?;
     let params = *model.params();
-    let opts = Options {
-        max_steps: 200_000_000,
-        ..Options::with_tol(a.rtol, a.atol)
-    };
+    let opts = a.integration.options();
     let ro = ReturnOptions::paper(a.transient, a.points + 1);
     let start = Instant::now();
-    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
-        .with_context(|| format!("recording the returns at V = {speed} m/s"))?;
+    let sec = poincare_section(
+        &model,
+        a.start.x0,
+        a.integration.method,
+        opts,
+        &ro,
+        &ContactRule::flanges(),
+    )
+    .with_context(|| format!("recording the returns at V = {speed} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     if let ReturnStop::NoReturn { t } = sec.run.stop {
         bail!(
@@ -182,11 +205,11 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
             let lo = LyapunovOptions {
                 transient: a.transient,
                 duration,
-                method: a.method,
+                method: a.integration.method,
                 opts,
                 ..LyapunovOptions::default()
             };
-            let sp = spectrum::<_, 4, 20>(&model, a.x0, &lo)
+            let sp = spectrum::<_, 4, 20>(&model, a.start.x0, &lo)
                 .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
             Some(FlowLyapunov {
                 lambda1: sp.exponents[0],
@@ -197,7 +220,13 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         None => None,
     };
     let orbits = match a.orbits {
-        Some(k) => Some(orbits::search(&model, &sec, &analysis, k, a.method)?),
+        Some(k) => Some(orbits::search(
+            &model,
+            &sec,
+            &analysis,
+            k,
+            a.integration.method,
+        )?),
         None => None,
     };
     let run = FlowRun {
@@ -205,10 +234,10 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         speed,
         points: a.points,
         transient_s: a.transient,
-        x0: a.x0,
-        method: a.method.to_string(),
-        rtol: a.rtol,
-        atol: a.atol,
+        x0: a.start.x0,
+        method: a.integration.method.to_string(),
+        rtol: a.integration.rtol,
+        atol: a.integration.atol,
         delta: params.delta,
         attractor: attractor.name().to_string(),
         wall_time_s: wall,

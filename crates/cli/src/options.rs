@@ -1,0 +1,251 @@
+//! The command-line options that several commands share, each defined once and flattened into
+//! the commands' arguments (`#[command(flatten)]`): the integration ([`Integration`]), the start
+//! state ([`Start`]) and the output files ([`Output`]), with the value parsers they use. A
+//! command that needs other defaults (the sweep integrates with DOP853 at rtol 1e-8) names
+//! them by a marker type implementing [`IntegrationDefaults`] or [`StartDefaults`].
+
+use std::fmt::Debug;
+use std::marker::PhantomData;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Id;
+use clap::builder::Resettable;
+use hunting_ode::{MethodKind, Options};
+
+/// The defaults and help of the integration options of one command.
+pub trait IntegrationDefaults: Debug + Clone + Send + Sync + 'static {
+    /// Method name.
+    const METHOD: &'static str = "verner65";
+    /// Relative tolerance, as `f64`'s `Display` writes it (a string: clap's derive keeps
+    /// the text of a typed default in one static per field, shared by every `D`).
+    const RTOL: &'static str = "0.000000001";
+    /// Maximum number of step attempts (a string, as [`IntegrationDefaults::RTOL`]).
+    const MAX_STEPS: &'static str = "50000000";
+    /// The argument the options need (`symbolic` integrates only with `--speed`), or none.
+    fn requires() -> Resettable<Id> {
+        Resettable::Reset
+    }
+    /// Help of `--method`.
+    const METHOD_HELP: &'static str = "Integration method";
+    /// Help of `--rtol`.
+    const RTOL_HELP: &'static str = "Relative tolerance";
+    /// Help of `--atol`.
+    const ATOL_HELP: &'static str = "Absolute tolerance [state units]";
+    /// Help of `--max-steps`.
+    const MAX_STEPS_HELP: &'static str = "Maximum number of step attempts";
+}
+
+/// `--method`, `--rtol`, `--atol`, `--max-steps`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Integration<D: IntegrationDefaults> {
+    #[arg(long, default_value = D::METHOD, value_parser = parse_method, requires = D::requires(), help = D::METHOD_HELP)]
+    pub method: MethodKind,
+    #[arg(long, default_value = D::RTOL, value_parser = relative_tolerance, requires = D::requires(), help = D::RTOL_HELP)]
+    pub rtol: f64,
+    #[arg(long, default_value = "0.000000000001", value_parser = positive, requires = D::requires(), help = D::ATOL_HELP)]
+    pub atol: f64,
+    #[arg(long, default_value = D::MAX_STEPS, requires = D::requires(), help = D::MAX_STEPS_HELP)]
+    pub max_steps: u64,
+    #[arg(skip)]
+    defaults: PhantomData<D>,
+}
+
+impl<D: IntegrationDefaults> Integration<D> {
+    /// The step-size control of the ODE solver: the tolerances and the step limit.
+    pub fn options(&self) -> Options {
+        Options {
+            max_steps: self.max_steps,
+            ..Options::with_tol(self.rtol, self.atol)
+        }
+    }
+}
+
+/// The defaults and help of the start state of one command.
+pub trait StartDefaults: Debug + Clone + Send + Sync + 'static {
+    /// `x1,x2,x3,x4`.
+    const X0: &'static str = "0.001,0,0,0";
+    /// The argument the option needs, or none.
+    fn requires() -> Resettable<Id> {
+        Resettable::Reset
+    }
+    /// Help of `--x0`.
+    const HELP: &'static str = "Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s]";
+}
+
+/// `--x0`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Start<D: StartDefaults> {
+    #[arg(long, value_parser = parse_state, default_value = D::X0, allow_hyphen_values = true, requires = D::requires(), help = D::HELP)]
+    pub x0: [f64; 4],
+    #[arg(skip)]
+    defaults: PhantomData<D>,
+}
+
+/// The defaults of most commands: Verner 6(5) at rtol 1e-9, 5e7 steps, from
+/// `x0 = (0.001, 0, 0, 0)`.
+#[derive(Debug, Clone)]
+pub struct Standard;
+impl IntegrationDefaults for Standard {}
+impl StartDefaults for Standard {}
+
+/// The integration of `hunting section` and `hunting return-map`: long runs, 2e8 steps.
+#[derive(Debug, Clone)]
+pub struct Sections;
+impl IntegrationDefaults for Sections {
+    const MAX_STEPS: &'static str = "200000000";
+}
+
+/// Whether a command must write `--out`.
+pub trait OutputDefaults: Debug + Clone + Send + Sync + 'static {
+    /// `--out` is required.
+    const REQUIRED: bool = true;
+    /// Help of `--out`.
+    const OUT_HELP: &'static str = "Output CSV";
+    /// Help of `--plot`.
+    const PLOT_HELP: &'static str = "Plot (.png or .svg; repeat for both)";
+}
+
+/// `--out FILE` and `--plot FILE` (repeatable).
+#[derive(Debug, Clone, clap::Args)]
+pub struct Output<D: OutputDefaults> {
+    #[arg(long, value_name = "FILE", required = D::REQUIRED, help = D::OUT_HELP)]
+    out: Option<PathBuf>,
+    #[arg(long, value_name = "FILE", help = D::PLOT_HELP)]
+    pub plot: Vec<PathBuf>,
+    #[arg(skip)]
+    defaults: PhantomData<D>,
+}
+
+impl<D: OutputDefaults> Output<D> {
+    /// The output file, when given.
+    pub fn out(&self) -> Option<&Path> {
+        self.out.as_deref()
+    }
+
+    /// The output file of a command that requires it.
+    pub fn required(&self) -> Result<&Path> {
+        self.out().context("--out FILE is required")
+    }
+
+    /// Fails early for an output or plot path that cannot be written.
+    pub fn check(&self) -> Result<()> {
+        if let Some(p) = self.out() {
+            check_writable(p)?;
+        }
+        for p in &self.plot {
+            check_plot_path(p)?;
+            check_writable(p)?;
+        }
+        Ok(())
+    }
+}
+
+/// Parses a method name.
+pub fn parse_method(s: &str) -> Result<MethodKind, String> {
+    MethodKind::parse(s).ok_or_else(|| {
+        let names: Vec<&str> = MethodKind::ALL.iter().map(|k| k.name()).collect();
+        format!("unknown method '{s}'; choose one of {}", names.join(", "))
+    })
+}
+
+/// Parses a comma-separated state `x1,x2,x3,x4`.
+pub fn parse_state(s: &str) -> Result<[f64; 4], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 4 {
+        return Err(format!(
+            "expected 4 comma-separated numbers x1,x2,x3,x4, got {}",
+            parts.len()
+        ));
+    }
+    let mut x = [0.0; 4];
+    for (i, p) in parts.iter().enumerate() {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| format!("x{} = '{p}' is not a number", i + 1))?;
+        if !v.is_finite() {
+            return Err(format!("x{} = {p} is not finite", i + 1));
+        }
+        x[i] = v;
+    }
+    Ok(x)
+}
+
+/// Parses a strictly positive finite number.
+pub fn positive(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be positive and finite"))
+    }
+}
+
+/// Parses the relative tolerance of an integration: positive and below 1 (at 1 or above a step
+/// may be wrong by as much as the solution itself).
+pub fn relative_tolerance(s: &str) -> Result<f64, String> {
+    let v = positive(s)?;
+    if v < 1.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{s} must be below 1: a relative tolerance of 1 or more allows errors as large as the solution"
+        ))
+    }
+}
+
+/// Parses a non-negative finite number.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} must be finite and not negative"))
+    }
+}
+
+/// Fails early for a plot path whose extension no plot writer knows.
+pub fn check_plot_path(p: &Path) -> Result<()> {
+    let ext = p
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext != "png" && ext != "svg" {
+        bail!("plot file {} must end in .png or .svg", p.display());
+    }
+    Ok(())
+}
+
+/// Fails early when `path`'s folder does not exist or cannot be written.
+pub fn check_writable(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if path.file_name().is_none() {
+        bail!("output path {} has no file name", path.display());
+    }
+    if path.is_dir() {
+        bail!(
+            "output path {} is a folder; give a file name",
+            path.display()
+        );
+    }
+    if !dir.is_dir() {
+        bail!(
+            "cannot write {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    let probe = dir.join(format!(".hunting-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").with_context(|| {
+        format!(
+            "cannot write {}: the folder {} is not writable",
+            path.display(),
+            dir.display()
+        )
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
