@@ -14,6 +14,7 @@
 //!   entropy `h = log((3 + sqrt 13 + sqrt(6 (1 + sqrt 13))) / 4)`.
 
 use hunting_analysis::bifurcation::Kind;
+use hunting_analysis::symbolic::TransitionMatrix;
 use hunting_analysis::symbolic_flow::IntervalModel;
 
 /// Speed where the trivial solution loses stability (section 5) [m/s].
@@ -126,6 +127,15 @@ pub const TRANSITION_MATRIX: [[u8; 5]; 5] = [
     [0, 0, 1, 1, 1],
 ];
 
+/// [`TRANSITION_MATRIX`] as rows of digits separated by commas (the `--matrix` syntax).
+pub const TRANSITION_MATRIX_TEXT: &str = "00001,00011,11100,11111,00111";
+
+/// [`TRANSITION_MATRIX`] as the analysis takes it.
+pub fn transition_matrix() -> TransitionMatrix {
+    TransitionMatrix::new(TRANSITION_MATRIX.iter().map(|r| r.to_vec()).collect())
+        .unwrap_or_else(|_| unreachable!("the paper's matrix is a valid 0/1 matrix"))
+}
+
 /// The sign of `f'` the paper requires on `I1..I5`.
 pub const SLOPE_SIGNS: [i8; 5] = [1, -1, -1, 1, -1];
 
@@ -210,10 +220,8 @@ mod tests {
         assert_eq!(HOPF_PERIOD_TEXT.parse::<f64>(), Ok(HOPF_PERIOD));
         assert_eq!(ENTROPY_TEXT.parse::<f64>(), Ok(ENTROPY));
         assert_eq!(SPECIAL_POINTS[0].speed, HOPF_SPEED);
-        assert_eq!(
-            matrix_text(&TRANSITION_MATRIX, ","),
-            "00001,00011,11100,11111,00111"
-        );
+        assert_eq!(matrix_text(&TRANSITION_MATRIX, ","), TRANSITION_MATRIX_TEXT);
+        assert_eq!(transition_matrix().to_string(), TRANSITION_MATRIX_TEXT);
     }
 
     #[test]

@@ -29,9 +29,9 @@ use hunting_analysis::orbits::MAX_ORBIT_LENGTH;
 use hunting_analysis::section::{
     ContactRule, ReturnOptions, ReturnStop, poincare_section, return_map,
 };
-use hunting_analysis::symbolic::{PAPER_MATRIX, TransitionMatrix};
+use hunting_analysis::symbolic::TransitionMatrix;
 use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, analyse};
-use hunting_paper::claims::INTERVAL_MODEL;
+use hunting_paper::claims::{INTERVAL_MODEL, TRANSITION_MATRIX_TEXT, transition_matrix};
 use hunting_paper::symbolic::{FlowLyapunov, FlowRun, FlowText, markdown};
 
 use crate::model_args::ModelArgs;
@@ -44,7 +44,7 @@ use crate::options::{
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Transition matrix, rows separated by commas (default: the paper's matrix A).
-    #[arg(long, default_value = PAPER_MATRIX, conflicts_with = "speed")]
+    #[arg(long, default_value = TRANSITION_MATRIX_TEXT, conflicts_with = "speed")]
     matrix: String,
     /// Largest period k of the table.
     #[arg(long, default_value_t = 20)]
@@ -243,7 +243,7 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         wall_time_s: wall,
         analysis,
         flow_lyapunov,
-        paper: TransitionMatrix::paper().report(a.up_to)?,
+        paper: transition_matrix().report(a.up_to)?,
         orbits,
     };
     if let Some(o) = &run.orbits {

@@ -12,6 +12,7 @@ use hunting_analysis::symbolic::TransitionMatrix;
 use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, FlowSymbolics, label};
 use hunting_models::Wheelset;
 use hunting_ode::MethodKind;
+use hunting_paper::claims::transition_matrix;
 use hunting_paper::symbolic::Orbits;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, csv_table};
@@ -60,7 +61,7 @@ pub fn search(
         "V",
         sec,
         &computed,
-        &TransitionMatrix::paper(),
+        &transition_matrix(),
         &opts,
         |done, total| {
             bar.set_length(total as u64);
