@@ -90,111 +90,124 @@ pub fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
             });
             continue;
         };
-        let diff = sp.speed - value;
-        let conv = tight
-            .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
-            .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
-            .unwrap_or_default();
-        let b = d
-            .branches
-            .get(sp.branch)
-            .map(branch_word)
-            .unwrap_or_default();
-        let mult = sp
-            .multiplier
-            .map(|m| {
-                if m.im == 0.0 {
-                    format!("; multiplier {:.6}", m.re)
-                } else {
-                    format!("; multiplier {:.4}{:+.4}i", m.re, m.im)
-                }
-            })
-            .unwrap_or_default();
-        let extra = match sp.kind {
-            Kind::Hopf => format!(
-                "; {}; period {:.6} s",
-                if sp.supercritical == Some(true) {
-                    "supercritical"
-                } else {
-                    "not supercritical"
-                },
-                sp.period
-            ),
-            _ => format!("; period {:.5} s, max x1 {:.4} mm", sp.period, 1e3 * sp.max),
-        };
-        let nearby: Vec<String> = d
-            .special
-            .iter()
-            .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
-            .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
-            .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
-            .collect::<std::collections::BTreeSet<_>>()
-            .into_iter()
-            .collect();
-        let nearby = if nearby.is_empty() {
-            String::new()
-        } else {
-            format!("; also within 0.01: {}", nearby.join(", "))
-        };
-        // Evidence for a difference: the critical multiplier on the same branch at the paper's
-        // speed.
-        let at_paper = d.branches.get(sp.branch).and_then(|b| {
-            let q = b
-                .points
-                .iter()
-                .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
-            let target = match sp.kind {
-                Kind::PeriodDoubling => -1.0,
-                _ => 1.0,
-            };
-            let m = q
-                .multipliers
-                .iter()
-                .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
-            Some(format!(
-                "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
-                q.speed,
-                m.re,
-                if m.im != 0.0 {
-                    format!("{:+.4}i", m.im)
-                } else {
-                    String::new()
-                }
-            ))
-        });
-        let verdict = if diff.abs() <= SPECIAL_POINT_TOLERANCE {
-            Verdict::Agrees {
-                tolerance: Tolerance::Stated(SPECIAL_POINT_TOLERANCE),
-            }
-        } else {
-            Verdict::Differs {
-                by: Some(diff),
-                reason: format!(
-                    "located to {:.0e}{}{}; not tuned",
-                    sp.bracket.max(1e-12),
-                    if tight.is_some() {
-                        ", unchanged at tolerances / 10 (conv. column)"
-                    } else {
-                        " (run with --convergence for the tolerance study)"
-                    },
-                    at_paper.unwrap_or_default()
-                ),
-            }
-        };
-        rows.push(PaperRow {
-            paper: value,
-            event: words,
-            ours: Some(sp.speed),
-            difference: Some(diff),
-            method: format!(
-                "{} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby}",
-                sp.kind.name(),
-                sp.bracket
-            ),
-            verdict,
-        });
+        rows.push(matched(d, tight, value, words, sp));
     }
     rows
+}
+
+/// The row of a claim at `value` matched with the located point `sp`: the method column
+/// (kind, branch, bracket, convergence, multiplier, period, nearby points) and the verdict
+/// with its evidence.
+fn matched(
+    d: &Diagram,
+    tight: Option<&Diagram>,
+    value: f64,
+    words: &'static str,
+    sp: &SpecialPoint,
+) -> PaperRow {
+    let diff = sp.speed - value;
+    let conv = tight
+        .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
+        .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
+        .unwrap_or_default();
+    let b = d
+        .branches
+        .get(sp.branch)
+        .map(branch_word)
+        .unwrap_or_default();
+    let mult = sp
+        .multiplier
+        .map(|m| {
+            if m.im == 0.0 {
+                format!("; multiplier {:.6}", m.re)
+            } else {
+                format!("; multiplier {:.4}{:+.4}i", m.re, m.im)
+            }
+        })
+        .unwrap_or_default();
+    let extra = match sp.kind {
+        Kind::Hopf => format!(
+            "; {}; period {:.6} s",
+            if sp.supercritical == Some(true) {
+                "supercritical"
+            } else {
+                "not supercritical"
+            },
+            sp.period
+        ),
+        _ => format!("; period {:.5} s, max x1 {:.4} mm", sp.period, 1e3 * sp.max),
+    };
+    let nearby: Vec<String> = d
+        .special
+        .iter()
+        .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
+        .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
+        .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let nearby = if nearby.is_empty() {
+        String::new()
+    } else {
+        format!("; also within 0.01: {}", nearby.join(", "))
+    };
+    // Evidence for a difference: the critical multiplier on the same branch at the paper's
+    // speed.
+    let at_paper = d.branches.get(sp.branch).and_then(|b| {
+        let q = b
+            .points
+            .iter()
+            .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
+        let target = match sp.kind {
+            Kind::PeriodDoubling => -1.0,
+            _ => 1.0,
+        };
+        let m = q
+            .multipliers
+            .iter()
+            .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
+        Some(format!(
+            "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
+            q.speed,
+            m.re,
+            if m.im != 0.0 {
+                format!("{:+.4}i", m.im)
+            } else {
+                String::new()
+            }
+        ))
+    });
+    let verdict = if diff.abs() <= SPECIAL_POINT_TOLERANCE {
+        Verdict::Agrees {
+            tolerance: Tolerance::Stated(SPECIAL_POINT_TOLERANCE),
+        }
+    } else {
+        Verdict::Differs {
+            by: Some(diff),
+            reason: format!(
+                "located to {:.0e}{}{}; not tuned",
+                sp.bracket.max(1e-12),
+                if tight.is_some() {
+                    ", unchanged at tolerances / 10 (conv. column)"
+                } else {
+                    " (run with --convergence for the tolerance study)"
+                },
+                at_paper.unwrap_or_default()
+            ),
+        }
+    };
+    PaperRow {
+        paper: value,
+        event: words,
+        ours: Some(sp.speed),
+        difference: Some(diff),
+        method: format!(
+            "{} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby}",
+            sp.kind.name(),
+            sp.bracket
+        ),
+        verdict,
+    }
 }
 
 /// The Markdown of `hunting follow --validation`: the rows of [`validation_rows`], all

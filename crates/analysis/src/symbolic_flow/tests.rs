@@ -260,7 +260,7 @@ fn wheelset_pairs(v: f64, transient: f64, points: usize) -> Vec<ReturnPair> {
 fn v10_125_partition_slopes_and_matrix() {
     let pairs = wheelset_pairs(10.125, 1000.0, 20000);
     let r = analyse(&pairs, &FlowSymbolicOptions::default(), &MODEL, 20).unwrap();
-    eprintln!("{r}");
+    eprintln!("{:?}", r.transitions);
     assert_eq!(r.labelled, r.pairs, "{:?}", r.unlabelled_words);
     let p = &r.partition;
     assert!(p.ordered, "{p:?}");

@@ -10,12 +10,13 @@
 use std::io::Write as _;
 
 use super::Ctx;
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{
-    ContactRule, ReturnOptions, interval_transitions, poincare_section, return_map,
+    ContactRule, ReturnOptions, ReturnPair, interval_transitions, poincare_section, return_map,
 };
 use hunting_paper::claims::TRANSITION_MATRIX;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
@@ -84,13 +85,6 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
     let pairs = return_map(&sec, 0);
-    let interval = |p: &hunting_analysis::section::ReturnPair| {
-        if p.x_n > 0.0 {
-            p.contacts.paper_interval(b'R', b'L')
-        } else {
-            None
-        }
-    };
     let rows = pairs.iter().map(|p| {
         vec![
             Cell::Num(p.x_n),
@@ -126,46 +120,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     provenance_sidecar(out, &prov)?;
 
     for p in &a.output.plot {
-        let mut series = Vec::new();
-        for i in 1..=5u8 {
-            let pts: Vec<(f64, f64)> = pairs
-                .iter()
-                .filter(|q| interval(q) == Some(i))
-                .map(|q| (q.x_n, q.x_next))
-                .collect();
-            if !pts.is_empty() {
-                series.push(
-                    Series::new(format!("I{i}"), pts)
-                        .colour(Colour::Palette(i as usize))
-                        .marker(Marker::Dot(2)),
-                );
-            }
-        }
-        let other: Vec<(f64, f64)> = pairs
-            .iter()
-            .filter(|q| interval(q).is_none())
-            .map(|q| (q.x_n, q.x_next))
-            .collect();
-        if !other.is_empty() {
-            series.push(
-                Series::new("other contact sequence", other)
-                    .colour(Colour::Palette(0))
-                    .marker(Marker::Dot(1)),
-            );
-        }
-        let d = params.delta;
-        let plot = ScatterPlot {
-            title: format!("First return map of x₁ at x₂ = 0, V = {} m/s", a.speed),
-            x_label: "x₁ at return n [m]".into(),
-            y_label: "x₁ at return n + 1 [m]".into(),
-            series,
-            diagonal: true,
-            vlines: vec![(d, "δ".into())],
-            hlines: vec![(d, "δ".into())],
-            legend: Legend::LowerRight,
-            ..ScatterPlot::default()
-        };
-        scatter(p, &plot)?;
+        plot(p, &pairs, a.speed, params.delta)?;
         provenance_sidecar(p, &prov)?;
     }
     writeln!(
@@ -198,5 +153,58 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     for p in &a.output.plot {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
+    Ok(())
+}
+
+/// The interval I1..I5 of a pair (figure 14), from the flange contacts between its returns.
+fn interval(p: &ReturnPair) -> Option<u8> {
+    if p.x_n > 0.0 {
+        p.contacts.paper_interval(b'R', b'L')
+    } else {
+        None
+    }
+}
+
+/// The return map with the points coloured by interval.
+fn plot(path: &Path, pairs: &[ReturnPair], speed: f64, delta: f64) -> Result<()> {
+    let mut series = Vec::new();
+    for i in 1..=5u8 {
+        let pts: Vec<(f64, f64)> = pairs
+            .iter()
+            .filter(|q| interval(q) == Some(i))
+            .map(|q| (q.x_n, q.x_next))
+            .collect();
+        if !pts.is_empty() {
+            series.push(
+                Series::new(format!("I{i}"), pts)
+                    .colour(Colour::Palette(i as usize))
+                    .marker(Marker::Dot(2)),
+            );
+        }
+    }
+    let other: Vec<(f64, f64)> = pairs
+        .iter()
+        .filter(|q| interval(q).is_none())
+        .map(|q| (q.x_n, q.x_next))
+        .collect();
+    if !other.is_empty() {
+        series.push(
+            Series::new("other contact sequence", other)
+                .colour(Colour::Palette(0))
+                .marker(Marker::Dot(1)),
+        );
+    }
+    let plot = ScatterPlot {
+        title: format!("First return map of x₁ at x₂ = 0, V = {} m/s", speed),
+        x_label: "x₁ at return n [m]".into(),
+        y_label: "x₁ at return n + 1 [m]".into(),
+        series,
+        diagonal: true,
+        vlines: vec![(delta, "δ".into())],
+        hlines: vec![(delta, "δ".into())],
+        legend: Legend::LowerRight,
+        ..ScatterPlot::default()
+    };
+    scatter(path, &plot)?;
     Ok(())
 }

@@ -12,11 +12,14 @@
 use std::io::Write as _;
 
 use super::Ctx;
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
-use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions, poincare_section};
+use hunting_analysis::section::{
+    ContactRule, Extremum, PoincareSection, ReturnOptions, poincare_section,
+};
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
@@ -88,22 +91,21 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
-    let keep = |e: Extremum| match a.parts.as_str() {
-        "max" => e == Extremum::Maximum,
-        "min" => e == Extremum::Minimum,
-        _ => true,
-    };
-    let rows = sec.returns.iter().filter(|r| keep(r.extremum)).map(|r| {
-        vec![
-            Cell::Num(r.x[0]),
-            Cell::Num(r.x[2]),
-            Cell::Num(r.x[3]),
-            Cell::from(r.extremum.name()),
-            Cell::Num(r.t),
-            Cell::from(r.index),
-            Cell::Text(r.contacts.to_string()),
-        ]
-    });
+    let rows = sec
+        .returns
+        .iter()
+        .filter(|r| keep(&a, r.extremum))
+        .map(|r| {
+            vec![
+                Cell::Num(r.x[0]),
+                Cell::Num(r.x[2]),
+                Cell::Num(r.x[3]),
+                Cell::from(r.extremum.name()),
+                Cell::Num(r.t),
+                Cell::from(r.index),
+                Cell::Text(r.contacts.to_string()),
+            ]
+        });
     let n = csv_table(
         out,
         &["x1", "x3", "x4", "direction", "t", "n", "contacts"],
@@ -123,67 +125,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     provenance_sidecar(out, &prov)?;
 
     for p in &a.output.plot {
-        let yi = if a.y == "x4" { 3 } else { 2 };
-        let mut series = Vec::new();
-        for (ext, label, colour) in [
-            (
-                Extremum::Maximum,
-                "upper part: x₁ maxima",
-                Colour::Palette(2),
-            ),
-            (
-                Extremum::Minimum,
-                if a.mirror {
-                    "lower part reflected (x → −x)"
-                } else {
-                    "lower part: x₁ minima"
-                },
-                Colour::Palette(1),
-            ),
-        ] {
-            if !keep(ext) {
-                continue;
-            }
-            let sign = if a.mirror && ext == Extremum::Minimum {
-                -1.0
-            } else {
-                1.0
-            };
-            let pts: Vec<(f64, f64)> = sec
-                .of(ext)
-                .map(|r| (sign * r.x[0], sign * r.x[yi]))
-                .collect();
-            series.push(
-                Series::new(label, pts)
-                    .colour(colour)
-                    .marker(Marker::Dot(1)),
-            );
-        }
-        let d = params.delta;
-        let mut vlines = vec![(d, "x₁ = δ".to_string())];
-        if keep(Extremum::Minimum) && !a.mirror && keep(Extremum::Maximum) {
-            vlines.push((-d, "x₁ = −δ".to_string()));
-        } else if keep(Extremum::Minimum) && !a.mirror {
-            vlines = vec![(-d, "x₁ = −δ".to_string())];
-        }
-        let plot = ScatterPlot {
-            title: format!(
-                "Poincaré section x₂ = 0, V = {} m/s ({})",
-                a.speed,
-                attractor.name()
-            ),
-            x_label: "lateral displacement x₁ [m]".into(),
-            y_label: if yi == 3 {
-                "yaw rate x₄ [rad/s]".into()
-            } else {
-                "yaw angle x₃ [rad]".into()
-            },
-            series,
-            vlines,
-            legend: Legend::LowerRight,
-            ..ScatterPlot::default()
-        };
-        scatter(p, &plot)?;
+        plot(p, &a, &sec, params.delta, attractor.name())?;
         provenance_sidecar(p, &prov)?;
     }
     writeln!(
@@ -200,5 +142,84 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     for p in &a.output.plot {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
+    Ok(())
+}
+
+/// Whether `--parts` keeps the returns at extrema `e`.
+fn keep(a: &Args, e: Extremum) -> bool {
+    match a.parts.as_str() {
+        "max" => e == Extremum::Maximum,
+        "min" => e == Extremum::Minimum,
+        _ => true,
+    }
+}
+
+/// The section: x3 or x4 against x1, upper and lower parts.
+fn plot(
+    path: &Path,
+    a: &Args,
+    sec: &PoincareSection<4>,
+    delta: f64,
+    attractor: &str,
+) -> Result<()> {
+    let yi = if a.y == "x4" { 3 } else { 2 };
+    let mut series = Vec::new();
+    for (ext, label, colour) in [
+        (
+            Extremum::Maximum,
+            "upper part: x₁ maxima",
+            Colour::Palette(2),
+        ),
+        (
+            Extremum::Minimum,
+            if a.mirror {
+                "lower part reflected (x → −x)"
+            } else {
+                "lower part: x₁ minima"
+            },
+            Colour::Palette(1),
+        ),
+    ] {
+        if !keep(a, ext) {
+            continue;
+        }
+        let sign = if a.mirror && ext == Extremum::Minimum {
+            -1.0
+        } else {
+            1.0
+        };
+        let pts: Vec<(f64, f64)> = sec
+            .of(ext)
+            .map(|r| (sign * r.x[0], sign * r.x[yi]))
+            .collect();
+        series.push(
+            Series::new(label, pts)
+                .colour(colour)
+                .marker(Marker::Dot(1)),
+        );
+    }
+    let mut vlines = vec![(delta, "x₁ = δ".to_string())];
+    if keep(a, Extremum::Minimum) && !a.mirror && keep(a, Extremum::Maximum) {
+        vlines.push((-delta, "x₁ = −δ".to_string()));
+    } else if keep(a, Extremum::Minimum) && !a.mirror {
+        vlines = vec![(-delta, "x₁ = −δ".to_string())];
+    }
+    let plot = ScatterPlot {
+        title: format!(
+            "Poincaré section x₂ = 0, V = {} m/s ({})",
+            a.speed, attractor
+        ),
+        x_label: "lateral displacement x₁ [m]".into(),
+        y_label: if yi == 3 {
+            "yaw rate x₄ [rad/s]".into()
+        } else {
+            "yaw angle x₃ [rad]".into()
+        },
+        series,
+        vlines,
+        legend: Legend::LowerRight,
+        ..ScatterPlot::default()
+    };
+    scatter(path, &plot)?;
     Ok(())
 }

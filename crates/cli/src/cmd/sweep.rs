@@ -224,24 +224,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     check_writable(&classes_path)?;
     let model = a.model.model(Some(a.speed.0))?;
     let params = *model.params();
-    let cfg = SweepConfig {
-        parameter: "V",
-        grid,
-        directions: a.direction,
-        mode: a.mode,
-        x0: a.start.x0,
-        returns: ReturnOptions::paper(a.transient, a.record),
-        warmup: a.warmup.unwrap_or(2.0 * a.transient),
-        chunk_len: a.chunk_len,
-        method: a.integration.method,
-        opts: a.integration.options(),
-        rule: ContactRule::flanges(),
-        classify: ClassifyOptions {
-            tol: a.class_tol,
-            floor: (1e3 * a.integration.atol).max(ClassifyOptions::default().floor),
-            ..ClassifyOptions::default()
-        },
-    };
+    let cfg = config(&a, grid);
     cfg.validate()?;
     let mut p_id = params;
     p_id.v = 0.0;
@@ -256,18 +239,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let resumed = journal.loaded().len();
 
     let total = cfg.total();
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} speeds ({eta} left) {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    };
+    let bar = progress_bar(a.quiet, total);
     if resumed > 0 && !a.quiet {
         eprintln!(
             "resuming from {}: {resumed} of {total} speeds already done",
@@ -305,21 +277,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
             a.speed.0, a.speed.1, a.points
         ));
     }
-    prov.method = format!(
-        "{} with event-located flange kinks; section x2 = 0 located on the dense output; {} mode{}",
-        a.integration.method,
-        match a.mode {
-            SweepMode::Follow => "follow",
-            SweepMode::Fresh => "fresh",
-        },
-        match a.mode {
-            SweepMode::Follow => format!(
-                " in chunks of {} speeds, each warmed up for {} s from x0",
-                a.chunk_len, cfg.warmup
-            ),
-            SweepMode::Fresh => String::new(),
-        }
-    );
+    prov.method = method_text(&a, cfg.warmup);
     prov.tolerances =
         json!({"rtol": a.integration.rtol, "atol": a.integration.atol, "class_tol": a.class_tol});
     prov.extra = json!({
@@ -344,18 +302,6 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     }
     journal.remove()?;
 
-    let mut counts = std::collections::BTreeMap::<&str, usize>::new();
-    let mut failed = 0usize;
-    for r in &outcome.results {
-        match &r.attractor {
-            Some(at) => *counts.entry(at.name()).or_default() += 1,
-            None => failed += 1,
-        }
-    }
-    let mut summary: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
-    if failed > 0 {
-        summary.push(format!("{failed} failed (see the classes file)"));
-    }
     writeln!(
         ctx.out,
         "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}",
@@ -364,7 +310,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         outcome.resumed,
         wall,
         threads,
-        summary.join(", "),
+        summary(&outcome),
     )?;
     writeln!(ctx.out, "wrote {} ({rows} returns)", out.display())?;
     writeln!(ctx.out, "wrote {}", classes_path.display())?;
@@ -372,6 +318,80 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
     every_speed_failed(&outcome)
+}
+
+/// The sweep's configuration from the arguments.
+fn config(a: &Args, grid: SpeedGrid) -> SweepConfig<4> {
+    SweepConfig {
+        parameter: "V",
+        grid,
+        directions: a.direction,
+        mode: a.mode,
+        x0: a.start.x0,
+        returns: ReturnOptions::paper(a.transient, a.record),
+        warmup: a.warmup.unwrap_or(2.0 * a.transient),
+        chunk_len: a.chunk_len,
+        method: a.integration.method,
+        opts: a.integration.options(),
+        rule: ContactRule::flanges(),
+        classify: ClassifyOptions {
+            tol: a.class_tol,
+            floor: (1e3 * a.integration.atol).max(ClassifyOptions::default().floor),
+            ..ClassifyOptions::default()
+        },
+    }
+}
+
+/// The progress bar of the speeds on stderr, or none with `--quiet`.
+fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
+    if quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} speeds ({eta} left) {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    }
+}
+
+/// The attractor classes found, with their counts: "12 periodic, 3 not-periodic".
+fn summary(outcome: &SweepOutcome<4>) -> String {
+    let mut counts = std::collections::BTreeMap::<&str, usize>::new();
+    let mut failed = 0usize;
+    for r in &outcome.results {
+        match &r.attractor {
+            Some(at) => *counts.entry(at.name()).or_default() += 1,
+            None => failed += 1,
+        }
+    }
+    let mut parts: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    if failed > 0 {
+        parts.push(format!("{failed} failed (see the classes file)"));
+    }
+    parts.join(", ")
+}
+
+/// The method of the provenance record.
+fn method_text(a: &Args, warmup: f64) -> String {
+    format!(
+        "{} with event-located flange kinks; section x2 = 0 located on the dense output; {} mode{}",
+        a.integration.method,
+        match a.mode {
+            SweepMode::Follow => "follow",
+            SweepMode::Fresh => "fresh",
+        },
+        match a.mode {
+            SweepMode::Follow => format!(
+                " in chunks of {} speeds, each warmed up for {} s from x0",
+                a.chunk_len, warmup
+            ),
+            SweepMode::Fresh => String::new(),
+        }
+    )
 }
 
 /// A sweep in which no speed could be integrated has no result to show: an error (after the

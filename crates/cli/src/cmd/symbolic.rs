@@ -31,6 +31,7 @@ use hunting_analysis::section::{
 };
 use hunting_analysis::symbolic::TransitionMatrix;
 use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, analyse};
+use hunting_models::Wheelset;
 use hunting_paper::claims::{INTERVAL_MODEL, TRANSITION_MATRIX_TEXT, transition_matrix};
 use hunting_paper::symbolic::{FlowLyapunov, FlowRun, FlowText, markdown};
 
@@ -137,25 +138,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
 }
 
 fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
-    if a.points == 0 {
-        bail!("--points must be at least 1");
-    }
-    if a.min_count == 0 {
-        bail!("--min-count must be at least 1");
-    }
-    if let Some(k) = a.orbits
-        && !(1..=MAX_ORBIT_LENGTH).contains(&k)
-    {
-        bail!(
-            "--orbits {k}: the itinerary length must lie in 1..={MAX_ORBIT_LENGTH} (the number of itineraries grows like 3^k; k = 6 has 108 for the paper's matrix)"
-        );
-    }
-    for p in a.csv.iter().chain(&a.markdown).chain(&a.orbits_csv) {
-        check_writable(p)?;
-    }
-    for p in &a.orbits_plot {
-        check_plot_path(p)?;
-    }
+    check_flow_args(a)?;
     let model = a.model.model(Some(speed))?;
     let params = *model.params();
     let opts = a.integration.options();
@@ -201,22 +184,7 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         )
     })?;
     let flow_lyapunov = match a.flow_lyapunov {
-        Some(duration) => {
-            let lo = LyapunovOptions {
-                transient: a.transient,
-                duration,
-                method: a.integration.method,
-                opts,
-                ..LyapunovOptions::default()
-            };
-            let sp = spectrum::<_, 4, 20>(&model, a.start.x0, &lo)
-                .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
-            Some(FlowLyapunov {
-                lambda1: sp.exponents[0],
-                stderr: sp.stderr[0],
-                duration_s: sp.averaging_time,
-            })
-        }
+        Some(duration) => Some(flow_lyapunov(a, &model, duration, speed)?),
         None => None,
     };
     let orbits = match a.orbits {
@@ -264,10 +232,58 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         ctx.json(&run)?;
         return Ok(run);
     }
+    print_flow(a, &run, ctx)?;
+    Ok(run)
+}
+
+/// Checks the settings of `--speed` and the output paths before anything is computed.
+fn check_flow_args(a: &Args) -> Result<()> {
+    if a.points == 0 {
+        bail!("--points must be at least 1");
+    }
+    if a.min_count == 0 {
+        bail!("--min-count must be at least 1");
+    }
+    if let Some(k) = a.orbits
+        && !(1..=MAX_ORBIT_LENGTH).contains(&k)
+    {
+        bail!(
+            "--orbits {k}: the itinerary length must lie in 1..={MAX_ORBIT_LENGTH} (the number of itineraries grows like 3^k; k = 6 has 108 for the paper's matrix)"
+        );
+    }
+    for p in a.csv.iter().chain(&a.markdown).chain(&a.orbits_csv) {
+        check_writable(p)?;
+    }
+    for p in &a.orbits_plot {
+        check_plot_path(p)?;
+    }
+    Ok(())
+}
+
+/// The largest Lyapunov exponent of the flow over `duration` seconds (`--flow-lyapunov`).
+fn flow_lyapunov(a: &Args, model: &Wheelset, duration: f64, speed: f64) -> Result<FlowLyapunov> {
+    let lo = LyapunovOptions {
+        transient: a.transient,
+        duration,
+        method: a.integration.method,
+        opts: a.integration.options(),
+        ..LyapunovOptions::default()
+    };
+    let sp = spectrum::<_, 4, 20>(model, a.start.x0, &lo)
+        .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
+    Ok(FlowLyapunov {
+        lambda1: sp.exponents[0],
+        stderr: sp.stderr[0],
+        duration_s: sp.averaging_time,
+    })
+}
+
+/// The plain-text summary of a flow run.
+fn print_flow(a: &Args, run: &FlowRun, ctx: &mut Ctx) -> Result<()> {
     writeln!(
         ctx.out,
-        "V = {speed} m/s: {} return pairs after {} s ({}), {:.2} s wall",
-        run.analysis.pairs, a.transient, run.attractor, wall
+        "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
+        run.speed, run.analysis.pairs, a.transient, run.attractor, run.wall_time_s
     )?;
     write!(ctx.out, "{}", FlowText(&run.analysis))?;
     if let Some(l) = &run.flow_lyapunov {
@@ -283,5 +299,5 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
     for p in a.markdown.iter().chain(&a.orbits_csv).chain(&a.orbits_plot) {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
-    Ok(run)
+    Ok(())
 }
