@@ -49,11 +49,15 @@ pub enum Block {
     Paragraph(String),
     /// A figure.
     Figure(Figure),
-    /// A table.
+    /// A table (without a caption when its title is empty).
     Table(Table),
+    /// Preformatted text (a command line), shown as is.
+    Code(String),
+    /// A list of items.
+    List(Vec<String>),
 }
 
-/// A titled section.
+/// A section (without a heading when its title is empty: the text under the document's title).
 #[derive(Debug, Clone, Serialize)]
 pub struct Section {
     /// Heading.
@@ -83,7 +87,9 @@ impl Document {
     pub fn markdown(&self) -> String {
         let mut s = format!("# {}\n\n", self.title);
         for sec in &self.sections {
-            let _ = write!(s, "## {}\n\n", sec.title);
+            if !sec.title.is_empty() {
+                let _ = write!(s, "## {}\n\n", sec.title);
+            }
             for b in &sec.blocks {
                 match b {
                     Block::Paragraph(p) => {
@@ -107,8 +113,19 @@ impl Document {
                         }
                         s.push_str("\n\n");
                     }
+                    Block::Code(c) => {
+                        let _ = write!(s, "```\n{c}\n```\n\n");
+                    }
+                    Block::List(items) => {
+                        for i in items {
+                            let _ = writeln!(s, "- {i}");
+                        }
+                        s.push('\n');
+                    }
                     Block::Table(t) => {
-                        let _ = write!(s, "**{}**\n\n", t.title);
+                        if !t.title.is_empty() {
+                            let _ = write!(s, "**{}**\n\n", t.title);
+                        }
                         let _ = writeln!(s, "| {} |", t.header.join(" | "));
                         let _ = writeln!(s, "|{}", "---|".repeat(t.header.len()));
                         for r in &t.rows {
@@ -138,7 +155,9 @@ impl Document {
             esc(&self.title)
         );
         for sec in &self.sections {
-            let _ = writeln!(s, "<h2>{}</h2>", esc(&sec.title));
+            if !sec.title.is_empty() {
+                let _ = writeln!(s, "<h2>{}</h2>", esc(&sec.title));
+            }
             for b in &sec.blocks {
                 match b {
                     Block::Paragraph(p) => {
@@ -164,8 +183,21 @@ impl Document {
                             files.join(", ")
                         );
                     }
+                    Block::Code(c) => {
+                        let _ = writeln!(s, "<pre><code>{}</code></pre>", esc(c));
+                    }
+                    Block::List(items) => {
+                        s.push_str("<ul>");
+                        for i in items {
+                            let _ = write!(s, "<li>{}</li>", esc(i));
+                        }
+                        s.push_str("</ul>\n");
+                    }
                     Block::Table(t) => {
-                        let _ = writeln!(s, "<p><b>{}</b></p><table><tr>", esc(&t.title));
+                        if !t.title.is_empty() {
+                            let _ = write!(s, "<p><b>{}</b></p>", esc(&t.title));
+                        }
+                        s.push_str("<table><tr>\n");
                         for h in &t.header {
                             let _ = write!(s, "<th>{}</th>", esc(h));
                         }
@@ -225,5 +257,34 @@ mod tests {
         );
         let m = d.markdown();
         assert!(m.contains("| 1\\|2 | differs: because |"));
+    }
+
+    #[test]
+    fn untitled_sections_and_tables_code_and_lists() {
+        let d = Document {
+            title: "T".into(),
+            sections: vec![Section {
+                title: String::new(),
+                blocks: vec![
+                    Block::Code("hunting follow".into()),
+                    Block::Table(Table {
+                        title: String::new(),
+                        header: vec!["a".into()],
+                        rows: vec![vec!["1".into()]],
+                    }),
+                    Block::List(vec!["x <y>".into()]),
+                ],
+            }],
+        };
+        assert_eq!(
+            d.markdown(),
+            "# T\n\n```\nhunting follow\n```\n\n| a |\n|---|\n| 1 |\n\n- x <y>\n\n"
+        );
+        let h = d.html();
+        assert!(!h.contains("<h2>") && !h.contains("<b></b>"));
+        assert!(
+            h.contains("<pre><code>hunting follow</code></pre>")
+                && h.contains("<li>x &lt;y&gt;</li>")
+        );
     }
 }
