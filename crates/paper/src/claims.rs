@@ -152,8 +152,10 @@ pub const EXPANSION_PRODUCTS: [(&str, &[usize]); 5] = [
     ("eb", &[4, 1]),
 ];
 
-/// The images of the six boundary points `b0..b5` of the partition that `A` requires: the
-/// cycle `b0 -> b4 -> b5 -> b2 -> b0`... as printed, `b_k -> b_{cycle[k]}`.
+/// The images of the six boundary points `b0..b5` of the partition that make `A` exact (a
+/// Markov partition), `f(b_k) = b_{BOUNDARY_CYCLE[k]}`: `f(b0) = b4`, `f(b1) = b5`,
+/// `f(b2) = b3`, `f(b3) = b0`, `f(b4) = b5`, `f(b5) = b2` (the paper's five-cycle
+/// `b0 b4 b5 b2 b3`, and `b1 -> b5`).
 pub const BOUNDARY_CYCLE: [usize; 6] = [4, 5, 3, 0, 5, 2];
 
 /// The section-6 structure of the return map (all of the above), as the analysis takes it.

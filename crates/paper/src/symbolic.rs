@@ -6,6 +6,7 @@
 //! transition matrices, the slopes of `f` and the expansion conditions `aec, aed, aee, bd,
 //! eb > 1` against [`crate::claims::INTERVAL_MODEL`]; this module words the comparison.
 
+mod explain;
 mod markdown;
 
 use std::fmt;
