@@ -17,27 +17,27 @@ use hunting_analysis::bifurcation::Kind;
 use hunting_analysis::symbolic::TransitionMatrix;
 use hunting_analysis::symbolic_flow::IntervalModel;
 
-/// Speed where the trivial solution loses stability (section 5) [m/s].
+/// Speed where the trivial solution loses stability (section 5) (m/s).
 pub const HOPF_SPEED: f64 = 10.050;
 /// [`HOPF_SPEED`] as printed.
 pub const HOPF_SPEED_TEXT: &str = "10.050";
-/// Half a unit in the last printed digit of [`HOPF_SPEED`] [m/s].
+/// Half a unit in the last printed digit of [`HOPF_SPEED`] (m/s).
 pub const HOPF_SPEED_TOLERANCE: f64 = 0.0005;
-/// Period of the bifurcating periodic solution (section 5) [s].
+/// Period of the bifurcating periodic solution (section 5) (s).
 pub const HOPF_PERIOD: f64 = 1.64;
 /// [`HOPF_PERIOD`] as printed.
 pub const HOPF_PERIOD_TEXT: &str = "1.64";
-/// Half a unit in the last printed digit of [`HOPF_PERIOD`] [s].
+/// Half a unit in the last printed digit of [`HOPF_PERIOD`] (s).
 pub const HOPF_PERIOD_TOLERANCE: f64 = 0.005;
 
 /// Agreement of a special point of the periodic branches with the paper: the printed
-/// precision of section 5 (3-4 significant digits) [m/s].
+/// precision of section 5 (3-4 significant digits) (m/s).
 pub const SPECIAL_POINT_TOLERANCE: f64 = 0.01;
 
 /// A special point of the periodic branches named in section 5.
 #[derive(Debug, Clone, Copy)]
 pub struct SpecialPointClaim {
-    /// The paper's speed [m/s].
+    /// The paper's speed (m/s).
     pub speed: f64,
     /// The kinds of located point that match it (the paper names the multiplier and the
     /// direction, not always the kind of bifurcation).
@@ -114,7 +114,7 @@ const fn claim(speed: f64, kinds: &'static [Kind], words: &'static str) -> Speci
     }
 }
 
-/// The speed of figure 14 and of the symbolic dynamics of section 6 [m/s].
+/// The speed of figure 14 and of the symbolic dynamics of section 6 (m/s).
 pub const SYMBOLIC_SPEED: f64 = 10.125;
 
 /// The transition matrix `A` of section 6 (rows and columns `I1..I5`): `A_ij = 1` iff

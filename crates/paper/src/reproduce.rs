@@ -53,7 +53,7 @@ pub enum StageOutput {
 /// The run of one stage.
 #[derive(Debug)]
 pub struct StageRun {
-    /// Wall time [s].
+    /// Wall time (s).
     pub seconds: f64,
     /// What it produced, or the error message.
     pub result: Result<StageOutput, String>,
@@ -87,13 +87,13 @@ fn stage(id: &'static str, title: &str, args: &str, images: &[&str], data: &[&st
 
 /// Resolutions of the two pipelines.
 pub struct Resolution {
-    /// Recorded time of the time series [s].
+    /// Recorded time of the time series (s).
     pub duration: f64,
-    /// Transient of the time series [s].
+    /// Transient of the time series (s).
     pub transient: f64,
     /// Speeds per sweep.
     pub sweep_points: usize,
-    /// Transient per speed of the sweeps, sections and Lyapunov scans [s].
+    /// Transient per speed of the sweeps, sections and Lyapunov scans (s).
     pub sweep_transient: f64,
     /// Maxima recorded per speed.
     pub record: usize,
@@ -101,7 +101,7 @@ pub struct Resolution {
     pub section_points: usize,
     /// Speeds of the Lyapunov scan.
     pub lyap_points: usize,
-    /// Averaging time of the Lyapunov exponents [s].
+    /// Averaging time of the Lyapunov exponents (s).
     pub lyap_duration: f64,
     /// Return pairs of the symbolic analysis at 10.125 m/s.
     pub symbolic_points: usize,

@@ -53,13 +53,13 @@ fn branch_word(b: &BranchRecord) -> String {
 /// One row of the validation table: a paper value and the located point matched to it.
 #[derive(Debug, Clone, Serialize)]
 pub struct PaperRow {
-    /// The paper's speed [m/s].
+    /// The paper's speed (m/s).
     pub paper: f64,
     /// What the paper says happens there.
     pub event: &'static str,
-    /// The matched located speed [m/s].
+    /// The matched located speed (m/s).
     pub ours: Option<f64>,
-    /// ours - paper [m/s].
+    /// ours - paper (m/s).
     pub difference: Option<f64>,
     /// Kind, branch, bracket, convergence, multiplier, period, nearby points.
     pub method: String,

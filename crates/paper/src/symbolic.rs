@@ -23,11 +23,11 @@ pub use markdown::render as markdown;
 pub struct FlowRun {
     /// The command line.
     pub command: String,
-    /// V [m/s].
+    /// V (m/s).
     pub speed: f64,
     /// Return pairs requested.
     pub points: usize,
-    /// Transient [s].
+    /// Transient (s).
     pub transient_s: f64,
     /// Initial state.
     pub x0: [f64; 4],
@@ -37,16 +37,16 @@ pub struct FlowRun {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: f64,
-    /// Flange clearance delta [m].
+    /// Flange clearance delta (m).
     pub delta: f64,
     /// The attractor class (`hunting_analysis::attractor`).
     pub attractor: String,
-    /// Wall time of the integration [s].
+    /// Wall time of the integration (s).
     pub wall_time_s: f64,
     /// The analysis.
     pub analysis: FlowSymbolics,
-    /// The largest Lyapunov exponent of the flow with its standard error [1/s] and the
-    /// averaging time [s], when asked for (`--flow-lyapunov`).
+    /// The largest Lyapunov exponent of the flow with its standard error (1/s) and the
+    /// averaging time (s), when asked for (`--flow-lyapunov`).
     pub flow_lyapunov: Option<FlowLyapunov>,
     /// The paper's matrix, for comparison.
     pub paper: SymbolicReport,
@@ -57,11 +57,11 @@ pub struct FlowRun {
 /// The largest Lyapunov exponent of the flow (`hunting_analysis::lyapunov`).
 #[derive(Debug, Serialize)]
 pub struct FlowLyapunov {
-    /// lambda_1 [1/s].
+    /// lambda_1 (1/s).
     pub lambda1: f64,
     /// Its standard error over the segments.
     pub stderr: f64,
-    /// Averaging time [s].
+    /// Averaging time (s).
     pub duration_s: f64,
 }
 
@@ -70,7 +70,7 @@ pub struct FlowLyapunov {
 pub struct Orbits {
     /// The computed (observed) matrix the itineraries come from, besides the paper's.
     pub computed_matrix: String,
-    /// Wall time of the search [s].
+    /// Wall time of the search (s).
     pub wall_time_s: f64,
     /// The search.
     pub search: OrbitSearch,
