@@ -100,7 +100,7 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Params(a) => cmd::params::run(a, ctx),
         Command::Lyapunov(a) => files(cmd::lyapunov::run(a, ctx)),
         Command::Symbolic(a) => cmd::symbolic::run(a, ctx),
-        Command::Sweep(a) => files(cmd::sweep::run(a, ctx)),
+        Command::Sweep(a) => cmd::sweep::run(a, ctx),
         Command::Section(a) => files(cmd::section::run(a, ctx)),
         Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
     }

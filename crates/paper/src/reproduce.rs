@@ -46,8 +46,25 @@ pub enum StageOutput {
     Symbolic(Box<FlowRun>),
     /// `hunting follow`: the special points matched with the paper's.
     Follow(Vec<PaperRow>),
-    /// A command whose results are its files (sweeps, sections, the return map, Lyapunov).
+    /// `hunting sweep`: the attractor class at every speed.
+    Sweep(Vec<SweepPoint>),
+    /// A command whose results are its files (sections, the return map, Lyapunov).
     Files,
+}
+
+/// One speed of a sweep, as the report summarises it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPoint {
+    /// `up` or `down`.
+    pub direction: &'static str,
+    /// V (m/s).
+    pub speed: f64,
+    /// The attractor class (`periodic`, `not-periodic`, ...; `failed` without one).
+    pub class: &'static str,
+    /// Distinct maxima per period of a periodic attractor.
+    pub distinct_maxima: Option<usize>,
+    /// Whether the attractor is symmetric (periodic and not periodic ones).
+    pub symmetric: Option<bool>,
 }
 
 /// The run of one stage.

@@ -72,14 +72,7 @@ pub fn run(a: Args) -> Result<()> {
     let stages = stages(res);
     let total = Instant::now();
     let runs = run_stages(&a.out, &stages)?;
-    let doc = document(
-        &stages,
-        &runs,
-        a.quick,
-        res,
-        &a.out,
-        env!("CARGO_PKG_VERSION"),
-    );
+    let doc = document(&stages, &runs, a.quick, res, env!("CARGO_PKG_VERSION"));
     doc.write(&a.out)?;
     eprintln!("stage times:");
     for (s, o) in stages.iter().zip(&runs) {

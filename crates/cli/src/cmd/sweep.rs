@@ -10,7 +10,9 @@
 
 use std::io::Write as _;
 
-use super::Ctx;
+use hunting_paper::reproduce::SweepPoint;
+
+use super::{Ctx, StageOutput};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -210,7 +212,7 @@ pub fn journal_path(out: &Path) -> PathBuf {
 }
 
 /// Runs the command.
-pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let out = a.output.required()?;
     let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points).context("in --speed/--points")?;
     if a.record == 0 {
@@ -317,7 +319,34 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     for p in &a.output.plot {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
-    every_speed_failed(&outcome)
+    every_speed_failed(&outcome)?;
+    Ok(StageOutput::Sweep(points(&outcome)))
+}
+
+/// The attractor class at every speed, for the report.
+fn points(outcome: &SweepOutcome<4>) -> Vec<SweepPoint> {
+    outcome
+        .results
+        .iter()
+        .map(|r| {
+            let (distinct_maxima, symmetric) = match &r.attractor {
+                Some(Attractor::Periodic {
+                    distinct_maxima,
+                    symmetric,
+                    ..
+                }) => (Some(*distinct_maxima), Some(*symmetric)),
+                Some(Attractor::NotPeriodic { symmetric, .. }) => (None, Some(*symmetric)),
+                _ => (None, None),
+            };
+            SweepPoint {
+                direction: r.pass.name(),
+                speed: r.speed,
+                class: r.attractor.as_ref().map_or("failed", |a| a.name()),
+                distinct_maxima,
+                symmetric,
+            }
+        })
+        .collect()
 }
 
 /// The sweep's configuration from the arguments.

@@ -3,8 +3,6 @@
 //! with the paper's text, table 2 beside the paper's, the model caveats and the stage times,
 //! as `hunting_report::document` blocks.
 
-use std::path::Path;
-
 use hunting_analysis::equilibrium::HopfPoint;
 use hunting_analysis::symbolic::SymbolicReport;
 use hunting_report::document::{Block, Document, Figure, Section, Table};
@@ -357,14 +355,14 @@ fn validation(runs: &Runs, r: &Resolution) -> (Vec<ValidationRow>, Vec<Vec<Strin
 }
 
 /// The figures: every stage with images, with the command that makes it alone.
-fn figures(runs: &Runs, dir: &Path) -> Vec<Block> {
+fn figures(runs: &Runs) -> Vec<Block> {
     let mut figures = Vec::new();
     for (s, o) in runs.stages.iter().zip(runs.runs) {
         if s.images.is_empty() {
             continue;
         }
         let comparison = match &o.result {
-            Ok(out) => comparison(s.id, out, dir),
+            Ok(out) => comparison(s.id, out),
             Err(e) => format!("Not produced: the stage failed ({e})."),
         };
         figures.push(Block::Figure(Figure {
@@ -419,13 +417,12 @@ fn timing(runs: &Runs) -> Block {
 }
 
 /// The report of one run of the pipeline: `runs[i]` is the run of `stages[i]`, `quick` and
-/// `r` the resolution, `dir` the report folder (where the sweeps' class files are read).
+/// `r` the resolution, `version` the program's.
 pub fn document(
     stages: &[Stage],
     runs: &[StageRun],
     quick: bool,
     r: &Resolution,
-    dir: &Path,
     version: &str,
 ) -> Document {
     let runs = Runs { stages, runs };
@@ -470,10 +467,57 @@ pub fn document(
         sections: vec![
             section("About this report", vec![Block::Paragraph(about)]),
             section("Validation against the paper", vec![validation]),
-            section("Figures", figures(&runs, dir)),
+            section("Figures", figures(&runs)),
             section("Table 2: periodic orbits of the subshift", vec![table2]),
             section("Model caveats", vec![Block::Paragraph(caveats)]),
             section("Run", vec![timing(&runs)]),
         ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::{QUICK, stages};
+
+    #[test]
+    fn failed_stages_are_rows_that_differ() {
+        let stages = stages(&QUICK);
+        let runs: Vec<StageRun> = stages
+            .iter()
+            .map(|_| StageRun {
+                seconds: 0.0,
+                result: Err("error: broken".into()),
+            })
+            .collect();
+        let md = document(&stages, &runs, true, &QUICK, "0").markdown();
+        assert!(md.contains(
+            "| Hopf speed [m/s] | 10.050 | not computed | - | - | differs: stage failed: error: broken |"
+        ));
+        assert!(md.contains(
+            "| stage follow | - | not computed | - | - | differs: the stage failed: error: broken |"
+        ));
+        assert!(md.contains("Not produced: the stage failed (error: broken)."));
+        assert!(md.contains("| hopf | 0.0 | failed: error: broken |"));
+    }
+
+    #[test]
+    fn the_hopf_point_agrees_within_the_printed_precision() {
+        let h = HopfPoint {
+            parameter: "V".into(),
+            value: HOPF_SPEED + 4e-4,
+            bracket: 1e-9,
+            omega: 3.83,
+            period: HOPF_PERIOD + 0.006,
+            transversality: 1.0,
+            eigenvalues: vec![],
+        };
+        let run = StageRun {
+            seconds: 0.0,
+            result: Err(String::new()),
+        };
+        let rows = hopf_rows(&run, Some(&h));
+        assert!(rows[0].verdict.agrees(), "{:?}", rows[0]);
+        assert!(!rows[1].verdict.agrees(), "{:?}", rows[1]);
     }
 }

@@ -1,45 +1,31 @@
 //! The figures' comparison with the paper's text (the paper's words beside a summary of what
 //! the stage computed: the flange contacts of a time series, the attractor classes of a
-//! sweep read from its class file, the periodic orbits per itinerary) and the model caveats.
-
-use std::path::Path;
+//! sweep, the periodic orbits per itinerary) and the model caveats.
 
 use hunting_analysis::equilibrium::HopfPoint;
 
-use super::StageOutput;
+use super::{StageOutput, SweepPoint};
 use crate::symbolic::Orbits;
 
 /// The attractors found by a sweep, as runs of equal classification along the speed:
 /// "up: 10.00-10.05 decaying; 10.06-10.20 not periodic; ...".
-fn sweep_summary(path: &Path) -> Option<String> {
-    let mut rdr = csv::Reader::from_path(path).ok()?;
-    let headers = rdr.headers().ok()?.clone();
-    let col = |name: &str| headers.iter().position(|h| h == name);
-    let (sp, dir, class, maxima, sym) = (
-        col("speed")?,
-        col("direction")?,
-        col("class")?,
-        col("distinct_maxima")?,
-        col("symmetric")?,
-    );
-    let mut rows: Vec<(String, f64, String)> = Vec::new();
-    for rec in rdr.records().flatten() {
-        let speed: f64 = rec.get(sp)?.parse().ok()?;
-        let mut label = rec.get(class)?.to_string();
-        if label == "periodic" {
-            let k = rec.get(maxima).unwrap_or("?");
-            let symmetric = match rec.get(sym) {
-                Some("yes" | "true") => "symmetric",
-                Some("no" | "false") => "asymmetric",
-                _ => "",
+fn sweep_summary(points: &[SweepPoint]) -> String {
+    let rows: Vec<(&str, f64, String)> = points
+        .iter()
+        .map(|p| {
+            let label = match (p.class, p.distinct_maxima, p.symmetric) {
+                ("periodic", Some(k), Some(sym)) => format!(
+                    "periodic {} with {k} maxima",
+                    if sym { "symmetric" } else { "asymmetric" }
+                ),
+                (class, _, _) => class.to_string(),
             };
-            label = format!("periodic {symmetric} with {k} maxima");
-        }
-        rows.push((rec.get(dir)?.to_string(), speed, label));
-    }
+            (p.direction, p.speed, label)
+        })
+        .collect();
     let mut parts = Vec::new();
     for d in ["up", "down"] {
-        let mut r: Vec<&(String, f64, String)> = rows.iter().filter(|x| x.0 == d).collect();
+        let mut r: Vec<&(&str, f64, String)> = rows.iter().filter(|x| x.0 == d).collect();
         if r.is_empty() {
             continue;
         }
@@ -59,15 +45,18 @@ fn sweep_summary(path: &Path) -> Option<String> {
         }
         parts.push(format!("sweeping {d}: {}", runs.join("; ")));
     }
-    Some(parts.join(". "))
+    parts.join(". ")
 }
 
 /// The comparison with the paper's text for one figure, from what the stage produced.
-pub(super) fn comparison(id: &str, out: &StageOutput, dir: &Path) -> String {
+pub(super) fn comparison(id: &str, out: &StageOutput) -> String {
     let text = paper_text(id, out);
-    match sweep_summary(&dir.join(format!("{id}.classes.csv"))) {
-        Some(ours) => format!("{text} Ours (attractor classification per speed): {ours}."),
-        None => text,
+    match out {
+        StageOutput::Sweep(points) => format!(
+            "{text} Ours (attractor classification per speed): {}.",
+            sweep_summary(points)
+        ),
+        _ => text,
     }
 }
 
@@ -183,4 +172,34 @@ pub(super) fn caveats(paper: Option<&HopfPoint>, steel: Option<&HopfPoint>) -> S
     format!(
         "G = 808 MN/m^2 (table 1) is about 100 times below the shear modulus of steel (about 80 GPa); it is inherited from earlier bogie papers and reproduces the paper's figures, so it is the default. A realistic G is one option away: --set G=8.08e10. {change} The Vermeulen-Johnson creep law is only C^1 at the trivial solution (a |w| w term), so the Hopf bifurcation is classified from the computed branch; spin creep is neglected, as in the paper."
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(direction: &'static str, speed: f64, class: &'static str) -> SweepPoint {
+        SweepPoint {
+            direction,
+            speed,
+            class,
+            distinct_maxima: (class == "periodic").then_some(1),
+            symmetric: Some(true),
+        }
+    }
+
+    #[test]
+    fn a_sweep_is_summarised_as_runs_of_equal_class() {
+        let points = [
+            point("up", 10.1, "periodic"),
+            point("up", 10.0, "periodic"),
+            point("up", 10.2, "not-periodic"),
+            point("down", 10.2, "failed"),
+        ];
+        assert_eq!(
+            sweep_summary(&points),
+            "sweeping up: 10.000-10.100 periodic symmetric with 1 maxima; 10.200-10.200 \
+             not-periodic. sweeping down: 10.200-10.200 failed"
+        );
+    }
 }
