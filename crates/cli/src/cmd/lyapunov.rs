@@ -8,6 +8,9 @@
 //! `speed,lambda1..4,stderr1..4,mean_divergence,message` with a provenance sidecar and a plot
 //! of the two largest exponents against speed with their error bars.
 
+use std::io::Write as _;
+
+use super::Ctx;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -15,14 +18,13 @@ use anyhow::{Context, Result, bail};
 use hunting_analysis::lyapunov::{
     LyapunovOptions, ScanPoint, Spectrum, grid, lyapunov_scan, spectrum,
 };
-use hunting_ode::{MethodKind, Options};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
-use super::simulate::parse_method;
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{Integration, IntegrationDefaults, Standard, Start, positive};
 
 /// A single speed or a range `A:B`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,21 +80,10 @@ pub struct Args {
     /// Longest time between re-orthonormalisations [s].
     #[arg(long, default_value_t = 1.0, value_parser = positive)]
     interval: f64,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance (state and tangent vectors).
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance.
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
-    /// Maximum number of step attempts per integration.
-    #[arg(long, default_value_t = 50_000_000)]
-    max_steps: u64,
+    #[command(flatten)]
+    start: Start<Standard>,
+    #[command(flatten)]
+    integration: Integration<LyapunovIntegration>,
     /// Output CSV of a scan.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -107,6 +98,15 @@ pub struct Args {
     quiet: bool,
 }
 
+/// The integration of `hunting lyapunov`.
+#[derive(Debug, Clone)]
+pub struct LyapunovIntegration;
+impl IntegrationDefaults for LyapunovIntegration {
+    const RTOL_HELP: &'static str = "Relative tolerance (state and tangent vectors)";
+    const ATOL_HELP: &'static str = "Absolute tolerance";
+    const MAX_STEPS_HELP: &'static str = "Maximum number of step attempts per integration";
+}
+
 impl Args {
     fn options(&self) -> LyapunovOptions {
         LyapunovOptions {
@@ -115,18 +115,15 @@ impl Args {
             duration: self.duration,
             segments: self.segments,
             interval: self.interval,
-            method: self.method,
-            opts: Options {
-                max_steps: self.max_steps,
-                ..Options::with_tol(self.rtol, self.atol)
-            },
+            method: self.integration.method,
+            opts: self.integration.options(),
             ..LyapunovOptions::default()
         }
     }
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let opts = a.options();
     opts.validate()?;
     match a.speed {
@@ -134,14 +131,14 @@ pub fn run(a: Args) -> Result<()> {
             if a.points.is_some() || a.out.is_some() || a.plot.is_some() {
                 bail!("--points, --out and --plot belong to a scan: give --speed A:B");
             }
-            single(&a, v, &opts)
+            single(&a, v, &opts, ctx)
         }
         SpeedSpec::Range(lo, hi) => {
             let Some(points) = a.points else {
                 bail!("a speed range needs --points N (at least 2)");
             };
             let speeds = grid(lo, hi, points).context("in --speed/--points")?;
-            scan(&a, &speeds, &opts)
+            scan(&a, &speeds, &opts, ctx)
         }
     }
 }
@@ -150,23 +147,24 @@ fn pm(v: f64, e: f64) -> String {
     format!("{v:+.6e} ± {e:.1e}")
 }
 
-fn single(a: &Args, v: f64, opts: &LyapunovOptions) -> Result<()> {
+fn single(a: &Args, v: f64, opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()> {
     let model = a.model.model(Some(v))?;
     let params = *model.params();
     let start = Instant::now();
-    let s = spectrum::<_, 4, 20>(&model, a.x0, opts)
+    let s = spectrum::<_, 4, 20>(&model, a.start.x0, opts)
         .with_context(|| format!("Lyapunov spectrum at V = {v} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     let (zi, zl, ze) = s.zero_exponent();
     if a.json {
-        return super::print_json(&json!({
+        return ctx.json(&json!({
             "speed": params.v,
             "options": opts,
             "spectrum": s,
             "wall_time_s": wall,
         }));
     }
-    println!(
+    writeln!(
+        ctx.out,
         "V = {} m/s: Lyapunov spectrum [1/s] over {} s ({} segments of {} s) after {} s transient and {} s alignment ({}, rtol {:e}, atol {:e})",
         params.v,
         opts.duration,
@@ -175,36 +173,44 @@ fn single(a: &Args, v: f64, opts: &LyapunovOptions) -> Result<()> {
         opts.transient,
         opts.align,
         opts.method,
-        a.rtol,
-        a.atol
-    );
+        a.integration.rtol,
+        a.integration.atol
+    )?;
     for i in 0..4 {
-        println!("  lambda{} = {}", i + 1, pm(s.exponents[i], s.stderr[i]));
+        writeln!(
+            ctx.out,
+            "  lambda{} = {}",
+            i + 1,
+            pm(s.exponents[i], s.stderr[i])
+        )?;
     }
-    println!(
+    writeln!(
+        ctx.out,
         "  sum = {:+.9e}, mean divergence = {} (relative difference {:.1e})",
         s.sum(),
         pm(s.mean_divergence, s.divergence_stderr),
         s.sum_mismatch()
-    );
+    )?;
     let verdict = if ze > 0.0 && zl.abs() <= 3.0 * ze {
         "zero within 3 standard errors"
     } else {
         "NOT zero within 3 standard errors (equilibrium, or too short a run)"
     };
-    println!(
+    writeln!(
+        ctx.out,
         "  flow direction: lambda{} = {} ({verdict})",
         zi + 1,
         pm(zl, ze)
-    );
-    println!(
+    )?;
+    writeln!(
+        ctx.out,
         "  Kaplan-Yorke dimension {:.4}; {} steps ({} rejected), {} re-orthonormalisations, {:.2} s wall",
         s.kaplan_yorke_dimension(),
         s.stats.accepted,
         s.stats.rejected,
         s.reorthonormalisations,
         wall
-    );
+    )?;
     Ok(())
 }
 
@@ -235,7 +241,7 @@ fn check_output(p: &Path, plot: bool) -> Result<()> {
     Ok(())
 }
 
-fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
+fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()> {
     if let Some(p) = &a.out {
         check_output(p, false)?;
     }
@@ -258,21 +264,21 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
         b
     };
     let start = Instant::now();
-    let points = lyapunov_scan::<_, _, 4, 20>(&model, "V", speeds, a.x0, opts, |p| {
+    let points = lyapunov_scan::<_, _, 4, 20>(&model, "V", speeds, a.start.x0, opts, |p| {
         bar.set_position(p.done as u64);
         bar.set_message(format!("V = {:.4}", p.value));
     })?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let failed = points.iter().filter(|p| p.outcome.is_err()).count();
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
         "variational equations with {} and event-located flange kinks; QR (modified Gram-Schmidt twice) at least every {} s; every speed from x0 = {:?}",
-        a.method, opts.interval, a.x0
+        a.integration.method, opts.interval, a.start.x0
     );
-    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
+    prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
     prov.extra = json!({"options": opts, "speeds": [speeds[0], speeds[speeds.len() - 1]],
         "points": speeds.len(), "failed": failed, "wall_time_s": wall,
         "threads": rayon_threads()});
@@ -294,15 +300,17 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
                 Err(e) => json!({"speed": p.value, "error": format!("{e:#}")}),
             })
             .collect();
-        super::print_json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
+        ctx.json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
     } else {
-        println!(
+        writeln!(
+            ctx.out,
             "{:>10} {:>26} {:>26} {:>26} {:>26} {:>14}",
             "V [m/s]", "lambda1 [1/s]", "lambda2", "lambda3", "lambda4", "mean div"
-        );
+        )?;
         for p in &points {
             match &p.outcome {
-                Ok(s) => println!(
+                Ok(s) => writeln!(
+                    ctx.out,
                     "{:>10.5} {:>26} {:>26} {:>26} {:>26} {:>14.6e}",
                     p.value,
                     pm(s.exponents[0], s.stderr[0]),
@@ -310,11 +318,12 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
                     pm(s.exponents[2], s.stderr[2]),
                     pm(s.exponents[3], s.stderr[3]),
                     s.mean_divergence
-                ),
-                Err(e) => println!("{:>10.5} failed: {e:#}", p.value),
+                )?,
+                Err(e) => writeln!(ctx.out, "{:>10.5} failed: {e:#}", p.value)?,
             }
         }
-        println!(
+        writeln!(
+            ctx.out,
             "{} speeds in {:.2} s on {} threads{}",
             points.len(),
             wall,
@@ -324,12 +333,12 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions) -> Result<()> {
             } else {
                 String::new()
             }
-        );
+        )?;
         if let Some(out) = &a.out {
-            println!("wrote {}", out.display());
+            writeln!(ctx.out, "wrote {}", out.display())?;
         }
         if let Some(p) = &a.plot {
-            println!("wrote {}", p.display());
+            writeln!(ctx.out, "wrote {}", p.display())?;
         }
     }
     if failed == points.len() {

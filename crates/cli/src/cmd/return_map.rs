@@ -7,31 +7,26 @@
 //! and the observed transitions between intervals next to the paper's transition matrix A
 //! (section 6).
 
-use std::path::PathBuf;
+use std::io::Write as _;
+
+use super::Ctx;
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{
-    ContactRule, ReturnOptions, interval_transitions, poincare_section, return_map,
+    ContactRule, ReturnOptions, ReturnPair, interval_transitions, poincare_section, return_map,
 };
-use hunting_ode::{MethodKind, Options};
+use hunting_paper::claims::TRANSITION_MATRIX;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use super::simulate::parse_method;
-use super::sweep::{check_plot_path, check_writable, non_negative};
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
-
-/// The transition matrix A of section 6 of the paper (rows and columns I1..I5).
-pub const PAPER_A: [[u8; 5]; 5] = [
-    [0, 0, 0, 0, 1],
-    [0, 0, 0, 1, 1],
-    [1, 1, 1, 0, 0],
-    [1, 1, 1, 1, 1],
-    [0, 0, 1, 1, 1],
-];
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+};
 
 /// Arguments of `hunting return-map`.
 #[derive(Debug, clap::Args)]
@@ -47,62 +42,49 @@ pub struct Args {
     /// Transient integrated before recording [s].
     #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
     transient: f64,
-    /// Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true)]
-    x0: [f64; 4],
-    /// Integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method)]
-    method: MethodKind,
-    /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance)]
-    rtol: f64,
-    /// Absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive)]
-    atol: f64,
-    /// Maximum number of step attempts.
-    #[arg(long, default_value_t = 200_000_000)]
-    max_steps: u64,
-    /// Output CSV.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Plot (.png or .svg; repeat for both), points coloured by interval.
-    #[arg(long, value_name = "FILE")]
-    plot: Vec<PathBuf>,
+    #[command(flatten)]
+    start: Start<Standard>,
+    #[command(flatten)]
+    integration: Integration<Sections>,
+    #[command(flatten)]
+    output: Output<ReturnMapOutput>,
+}
+
+/// `--out` and `--plot` of `hunting return-map`.
+#[derive(Debug, Clone)]
+pub struct ReturnMapOutput;
+impl OutputDefaults for ReturnMapOutput {
+    const PLOT_HELP: &'static str =
+        "Plot (.png or .svg; repeat for both), points coloured by interval";
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let out = a.output.required()?;
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
-    check_writable(&a.out)?;
-    for p in &a.plot {
-        check_plot_path(p)?;
-        check_writable(p)?;
-    }
+    a.output.check()?;
     let model = a.model.model(Some(a.speed))?;
     let params = *model.params();
-    let opts = Options {
-        max_steps: a.max_steps,
-        ..Options::with_tol(a.rtol, a.atol)
-    };
+    let opts = a.integration.options();
     let ro = ReturnOptions {
         minima: true,
         ..ReturnOptions::paper(a.transient, a.points + 1)
     };
     let start = Instant::now();
-    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
-        .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
+    let sec = poincare_section(
+        &model,
+        a.start.x0,
+        a.integration.method,
+        opts,
+        &ro,
+        &ContactRule::flanges(),
+    )
+    .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
     let pairs = return_map(&sec, 0);
-    let interval = |p: &hunting_analysis::section::ReturnPair| {
-        if p.x_n > 0.0 {
-            p.contacts.paper_interval(b'R', b'L')
-        } else {
-            None
-        }
-    };
     let rows = pairs.iter().map(|p| {
         vec![
             Cell::Num(p.x_n),
@@ -114,7 +96,7 @@ pub fn run(a: Args) -> Result<()> {
         ]
     });
     let n = csv_table(
-        &a.out,
+        out,
         &["x1_n", "x1_next", "contacts", "interval", "n", "t_n"],
         rows,
     )?;
@@ -123,87 +105,106 @@ pub fn run(a: Args) -> Result<()> {
     for p in &pairs {
         per[interval(p).map_or(0, |i| i as usize)] += 1;
     }
-    let command = super::command_line();
+    let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
     prov.parameters = serde_json::to_value(params)?;
     prov.method = format!(
         "{} with event-located flange kinks; returns: x2 = 0 from + to - (x1 maxima); symbols: flange contacts start.middle.end between returns",
-        a.method
+        a.integration.method
     );
-    prov.tolerances = json!({"rtol": a.rtol, "atol": a.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": a.x0, "stats": sec.run.stats,
+    prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
+    prov.extra = json!({"transient_s": a.transient, "x0": a.start.x0, "stats": sec.run.stats,
         "wall_time_s": wall, "attractor": attractor, "points_per_interval":
         {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
-        "observed_transitions": observed, "paper_transition_matrix": PAPER_A});
-    provenance_sidecar(&a.out, &prov)?;
+        "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
+    provenance_sidecar(out, &prov)?;
 
-    for p in &a.plot {
-        let mut series = Vec::new();
-        for i in 1..=5u8 {
-            let pts: Vec<(f64, f64)> = pairs
-                .iter()
-                .filter(|q| interval(q) == Some(i))
-                .map(|q| (q.x_n, q.x_next))
-                .collect();
-            if !pts.is_empty() {
-                series.push(
-                    Series::new(format!("I{i}"), pts)
-                        .colour(Colour::Palette(i as usize))
-                        .marker(Marker::Dot(2)),
-                );
-            }
-        }
-        let other: Vec<(f64, f64)> = pairs
-            .iter()
-            .filter(|q| interval(q).is_none())
-            .map(|q| (q.x_n, q.x_next))
-            .collect();
-        if !other.is_empty() {
-            series.push(
-                Series::new("other contact sequence", other)
-                    .colour(Colour::Palette(0))
-                    .marker(Marker::Dot(1)),
-            );
-        }
-        let d = params.delta;
-        let plot = ScatterPlot {
-            title: format!("First return map of x₁ at x₂ = 0, V = {} m/s", a.speed),
-            x_label: "x₁ at return n [m]".into(),
-            y_label: "x₁ at return n + 1 [m]".into(),
-            series,
-            diagonal: true,
-            vlines: vec![(d, "δ".into())],
-            hlines: vec![(d, "δ".into())],
-            legend: Legend::LowerRight,
-            ..ScatterPlot::default()
-        };
-        scatter(p, &plot)?;
+    for p in &a.output.plot {
+        plot(p, &pairs, a.speed, params.delta)?;
         provenance_sidecar(p, &prov)?;
     }
-    println!(
+    writeln!(
+        ctx.out,
         "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
         a.speed,
         pairs.len(),
         a.transient,
         attractor.name(),
         wall
-    );
-    println!(
+    )?;
+    writeln!(
+        ctx.out,
         "points per interval: I1 {}, I2 {}, I3 {}, I4 {}, I5 {}, other {}",
         per[1], per[2], per[3], per[4], per[5], per[0]
-    );
-    println!("observed transitions (rows: from I1..I5; paper's A in brackets):");
+    )?;
+    writeln!(
+        ctx.out,
+        "observed transitions (rows: from I1..I5; paper's A in brackets):"
+    )?;
     for (i, row) in observed.iter().enumerate() {
         let cells: Vec<String> = row
             .iter()
-            .zip(PAPER_A[i])
+            .zip(TRANSITION_MATRIX[i])
             .map(|(c, p)| format!("{c:>6} [{p}]"))
             .collect();
-        println!("  I{}: {}", i + 1, cells.join(" "));
+        writeln!(ctx.out, "  I{}: {}", i + 1, cells.join(" "))?;
     }
-    println!("wrote {} ({n} pairs)", a.out.display());
-    for p in &a.plot {
-        println!("wrote {}", p.display());
+    writeln!(ctx.out, "wrote {} ({n} pairs)", out.display())?;
+    for p in &a.output.plot {
+        writeln!(ctx.out, "wrote {}", p.display())?;
     }
+    Ok(())
+}
+
+/// The interval I1..I5 of a pair (figure 14), from the flange contacts between its returns.
+fn interval(p: &ReturnPair) -> Option<u8> {
+    if p.x_n > 0.0 {
+        p.contacts.paper_interval(b'R', b'L')
+    } else {
+        None
+    }
+}
+
+/// The return map with the points coloured by interval.
+fn plot(path: &Path, pairs: &[ReturnPair], speed: f64, delta: f64) -> Result<()> {
+    let mut series = Vec::new();
+    for i in 1..=5u8 {
+        let pts: Vec<(f64, f64)> = pairs
+            .iter()
+            .filter(|q| interval(q) == Some(i))
+            .map(|q| (q.x_n, q.x_next))
+            .collect();
+        if !pts.is_empty() {
+            series.push(
+                Series::new(format!("I{i}"), pts)
+                    .colour(Colour::Palette(i as usize))
+                    .marker(Marker::Dot(2)),
+            );
+        }
+    }
+    let other: Vec<(f64, f64)> = pairs
+        .iter()
+        .filter(|q| interval(q).is_none())
+        .map(|q| (q.x_n, q.x_next))
+        .collect();
+    if !other.is_empty() {
+        series.push(
+            Series::new("other contact sequence", other)
+                .colour(Colour::Palette(0))
+                .marker(Marker::Dot(1)),
+        );
+    }
+    let plot = ScatterPlot {
+        title: format!("First return map of x₁ at x₂ = 0, V = {} m/s", speed),
+        x_label: "x₁ at return n [m]".into(),
+        y_label: "x₁ at return n + 1 [m]".into(),
+        series,
+        diagonal: true,
+        vlines: vec![(delta, "δ".into())],
+        hlines: vec![(delta, "δ".into())],
+        legend: Legend::LowerRight,
+        ..ScatterPlot::default()
+    };
+    scatter(path, &plot)?;
     Ok(())
 }

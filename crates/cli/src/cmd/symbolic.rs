@@ -12,33 +12,40 @@
 //! `hunting symbolic --speed 10.125 --points 20000 --flow-lyapunov 10000 --markdown
 //! docs/symbolic-10.125.md`).
 
-mod markdown;
 mod orbits;
 
+use std::io::Write as _;
+
+use super::{Ctx, StageOutput};
 use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use clap::Id;
+use clap::builder::Resettable;
 use hunting_analysis::attractor::{Attractor, ClassifyOptions, classify};
 use hunting_analysis::lyapunov::{LyapunovOptions, spectrum};
 use hunting_analysis::orbits::MAX_ORBIT_LENGTH;
 use hunting_analysis::section::{
     ContactRule, ReturnOptions, ReturnStop, poincare_section, return_map,
 };
-use hunting_analysis::symbolic::{PAPER_MATRIX, SymbolicReport, TransitionMatrix};
-use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, FlowSymbolics, analyse};
-use hunting_ode::{MethodKind, Options};
-use serde::Serialize;
+use hunting_analysis::symbolic::TransitionMatrix;
+use hunting_analysis::symbolic_flow::{FlowSymbolicOptions, analyse};
+use hunting_models::Wheelset;
+use hunting_paper::claims::{INTERVAL_MODEL, TRANSITION_MATRIX_TEXT, transition_matrix};
+use hunting_paper::symbolic::{FlowLyapunov, FlowRun, FlowText, markdown};
 
-use super::simulate::parse_method;
-use super::sweep::{check_writable, non_negative};
-use crate::model_args::{ModelArgs, parse_state, positive, relative_tolerance};
+use crate::model_args::ModelArgs;
+use crate::options::{
+    Integration, IntegrationDefaults, Start, StartDefaults, check_plot_path, check_writable,
+    non_negative, positive,
+};
 
 /// Arguments of `hunting symbolic`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Transition matrix, rows separated by commas (default: the paper's matrix A).
-    #[arg(long, default_value = PAPER_MATRIX, conflicts_with = "speed")]
+    #[arg(long, default_value = TRANSITION_MATRIX_TEXT, conflicts_with = "speed")]
     matrix: String,
     /// Largest period k of the table.
     #[arg(long, default_value_t = 20)]
@@ -61,18 +68,10 @@ pub struct Args {
     /// With --speed: a transition is in the observed matrix when seen at least this often.
     #[arg(long, default_value_t = 3, requires = "speed")]
     min_count: u64,
-    /// With --speed: initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s].
-    #[arg(long, value_parser = parse_state, default_value = "0.001,0,0,0", allow_hyphen_values = true, requires = "speed")]
-    x0: [f64; 4],
-    /// With --speed: integration method.
-    #[arg(long, default_value = "verner65", value_parser = parse_method, requires = "speed")]
-    method: MethodKind,
-    /// With --speed: relative tolerance.
-    #[arg(long, default_value_t = 1e-9, value_parser = relative_tolerance, requires = "speed")]
-    rtol: f64,
-    /// With --speed: absolute tolerance [state units].
-    #[arg(long, default_value_t = 1e-12, value_parser = positive, requires = "speed")]
-    atol: f64,
+    #[command(flatten)]
+    start: Start<SymbolicStart>,
+    #[command(flatten)]
+    integration: Integration<SymbolicIntegration>,
     /// With --speed: also compute the largest Lyapunov exponent of the flow over this many
     /// seconds (`hunting lyapunov`) to compare with the map's <log |f'|> per mean return time.
     #[arg(long, value_name = "SECONDS", value_parser = positive, requires = "speed")]
@@ -95,57 +94,34 @@ pub struct Args {
     model: ModelArgs,
 }
 
-/// What `--speed` computes, with the settings (the JSON output).
-#[derive(Debug, Serialize)]
-pub struct FlowRun {
-    /// The command line.
-    pub command: String,
-    /// V [m/s].
-    pub speed: f64,
-    /// Return pairs requested.
-    pub points: usize,
-    /// Transient [s].
-    pub transient_s: f64,
-    /// Initial state.
-    pub x0: [f64; 4],
-    /// Method name.
-    pub method: String,
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance.
-    pub atol: f64,
-    /// Flange clearance delta [m].
-    pub delta: f64,
-    /// The attractor class (`hunting_analysis::attractor`).
-    pub attractor: String,
-    /// Wall time of the integration [s].
-    pub wall_time_s: f64,
-    /// The analysis.
-    pub analysis: FlowSymbolics,
-    /// The largest Lyapunov exponent of the flow with its standard error [1/s] and the
-    /// averaging time [s], when asked for (`--flow-lyapunov`).
-    pub flow_lyapunov: Option<FlowLyapunov>,
-    /// The paper's matrix, for comparison.
-    pub paper: SymbolicReport,
-    /// The periodic orbits per itinerary, when asked for (`--orbits`).
-    pub orbits: Option<orbits::Orbits>,
+/// The integration of `hunting symbolic --speed V`: long runs, 2e8 steps.
+#[derive(Debug, Clone)]
+pub struct SymbolicIntegration;
+impl IntegrationDefaults for SymbolicIntegration {
+    const MAX_STEPS: &'static str = "200000000";
+    fn requires() -> Resettable<Id> {
+        Resettable::Value(Id::from("speed"))
+    }
+    const METHOD_HELP: &'static str = "With --speed: integration method";
+    const RTOL_HELP: &'static str = "With --speed: relative tolerance";
+    const ATOL_HELP: &'static str = "With --speed: absolute tolerance [state units]";
+    const MAX_STEPS_HELP: &'static str = "With --speed: maximum number of step attempts";
 }
 
-/// The largest Lyapunov exponent of the flow (`hunting_analysis::lyapunov`).
-#[derive(Debug, Serialize)]
-pub struct FlowLyapunov {
-    /// lambda_1 [1/s].
-    pub lambda1: f64,
-    /// Its standard error over the segments.
-    pub stderr: f64,
-    /// Averaging time [s].
-    pub duration_s: f64,
+/// The start of `hunting symbolic --speed V`.
+#[derive(Debug, Clone)]
+pub struct SymbolicStart;
+impl StartDefaults for SymbolicStart {
+    fn requires() -> Resettable<Id> {
+        Resettable::Value(Id::from("speed"))
+    }
+    const HELP: &'static str = "With --speed: initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s]";
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if let Some(v) = a.speed {
-        return run_flow(&a, v);
+        return run_flow(&a, v, ctx).map(|r| StageOutput::Symbolic(Box::new(r)));
     }
     let m =
         TransitionMatrix::parse(&a.matrix).with_context(|| format!("in --matrix {}", a.matrix))?;
@@ -154,42 +130,29 @@ pub fn run(a: Args) -> Result<()> {
         hunting_report::write::atomic_write(path, report.table_csv().as_bytes())?;
     }
     if a.json {
-        return super::print_json(&report);
+        ctx.json(&report)?;
+    } else {
+        write!(ctx.out, "{report}")?;
     }
-    print!("{report}");
-    Ok(())
+    Ok(StageOutput::Table(report))
 }
 
-fn run_flow(a: &Args, speed: f64) -> Result<()> {
-    if a.points == 0 {
-        bail!("--points must be at least 1");
-    }
-    if a.min_count == 0 {
-        bail!("--min-count must be at least 1");
-    }
-    if let Some(k) = a.orbits
-        && !(1..=MAX_ORBIT_LENGTH).contains(&k)
-    {
-        bail!(
-            "--orbits {k}: the itinerary length must lie in 1..={MAX_ORBIT_LENGTH} (the number of itineraries grows like 3^k; k = 6 has 108 for the paper's matrix)"
-        );
-    }
-    for p in a.csv.iter().chain(&a.markdown).chain(&a.orbits_csv) {
-        check_writable(p)?;
-    }
-    for p in &a.orbits_plot {
-        super::sweep::check_plot_path(p)?;
-    }
+fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
+    check_flow_args(a)?;
     let model = a.model.model(Some(speed))?;
     let params = *model.params();
-    let opts = Options {
-        max_steps: 200_000_000,
-        ..Options::with_tol(a.rtol, a.atol)
-    };
+    let opts = a.integration.options();
     let ro = ReturnOptions::paper(a.transient, a.points + 1);
     let start = Instant::now();
-    let sec = poincare_section(&model, a.x0, a.method, opts, &ro, &ContactRule::flanges())
-        .with_context(|| format!("recording the returns at V = {speed} m/s"))?;
+    let sec = poincare_section(
+        &model,
+        a.start.x0,
+        a.integration.method,
+        opts,
+        &ro,
+        &ContactRule::flanges(),
+    )
+    .with_context(|| format!("recording the returns at V = {speed} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     if let ReturnStop::NoReturn { t } = sec.run.stop {
         bail!(
@@ -212,7 +175,7 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         min_count: a.min_count,
         ..FlowSymbolicOptions::default()
     };
-    let analysis = analyse(&pairs, &fo, a.up_to).with_context(|| {
+    let analysis = analyse(&pairs, &fo, &INTERVAL_MODEL, a.up_to).with_context(|| {
         format!(
             "the return map at V = {speed} m/s ({} pairs after {} s, attractor: {})",
             pairs.len(),
@@ -221,43 +184,34 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         )
     })?;
     let flow_lyapunov = match a.flow_lyapunov {
-        Some(duration) => {
-            let lo = LyapunovOptions {
-                transient: a.transient,
-                duration,
-                method: a.method,
-                opts,
-                ..LyapunovOptions::default()
-            };
-            let sp = spectrum::<_, 4, 20>(&model, a.x0, &lo)
-                .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
-            Some(FlowLyapunov {
-                lambda1: sp.exponents[0],
-                stderr: sp.stderr[0],
-                duration_s: sp.averaging_time,
-            })
-        }
+        Some(duration) => Some(flow_lyapunov(a, &model, duration, speed)?),
         None => None,
     };
     let orbits = match a.orbits {
-        Some(k) => Some(orbits::search(&model, &sec, &analysis, k, a.method)?),
+        Some(k) => Some(orbits::search(
+            &model,
+            &sec,
+            &analysis,
+            k,
+            a.integration.method,
+        )?),
         None => None,
     };
     let run = FlowRun {
-        command: super::command_line(),
+        command: ctx.command.clone(),
         speed,
         points: a.points,
         transient_s: a.transient,
-        x0: a.x0,
-        method: a.method.to_string(),
-        rtol: a.rtol,
-        atol: a.atol,
+        x0: a.start.x0,
+        method: a.integration.method.to_string(),
+        rtol: a.integration.rtol,
+        atol: a.integration.atol,
         delta: params.delta,
         attractor: attractor.name().to_string(),
         wall_time_s: wall,
         analysis,
         flow_lyapunov,
-        paper: TransitionMatrix::paper().report(a.up_to)?,
+        paper: transition_matrix().report(a.up_to)?,
         orbits,
     };
     if let Some(o) = &run.orbits {
@@ -272,27 +226,78 @@ fn run_flow(a: &Args, speed: f64) -> Result<()> {
         hunting_report::write::atomic_write(path, r.table_csv().as_bytes())?;
     }
     if let Some(path) = &a.markdown {
-        hunting_report::write::atomic_write(path, markdown::render(&run).as_bytes())?;
+        hunting_report::write::atomic_write(path, markdown(&run).as_bytes())?;
     }
     if a.json {
-        return super::print_json(&run);
+        ctx.json(&run)?;
+        return Ok(run);
     }
-    println!(
-        "V = {speed} m/s: {} return pairs after {} s ({}), {:.2} s wall",
-        run.analysis.pairs, a.transient, run.attractor, wall
-    );
-    print!("{}", run.analysis);
-    if let Some(l) = &run.flow_lyapunov {
-        println!(
-            "largest Lyapunov exponent of the flow: {:.4} +- {:.1e} 1/s over {} s (map: {:.4} 1/s)",
-            l.lambda1, l.stderr, l.duration_s, run.analysis.expansion.lyapunov_per_second
+    print_flow(a, &run, ctx)?;
+    Ok(run)
+}
+
+/// Checks the settings of `--speed` and the output paths before anything is computed.
+fn check_flow_args(a: &Args) -> Result<()> {
+    if a.points == 0 {
+        bail!("--points must be at least 1");
+    }
+    if a.min_count == 0 {
+        bail!("--min-count must be at least 1");
+    }
+    if let Some(k) = a.orbits
+        && !(1..=MAX_ORBIT_LENGTH).contains(&k)
+    {
+        bail!(
+            "--orbits {k}: the itinerary length must lie in 1..={MAX_ORBIT_LENGTH} (the number of itineraries grows like 3^k; k = 6 has 108 for the paper's matrix)"
         );
     }
+    for p in a.csv.iter().chain(&a.markdown).chain(&a.orbits_csv) {
+        check_writable(p)?;
+    }
+    for p in &a.orbits_plot {
+        check_plot_path(p)?;
+    }
+    Ok(())
+}
+
+/// The largest Lyapunov exponent of the flow over `duration` seconds (`--flow-lyapunov`).
+fn flow_lyapunov(a: &Args, model: &Wheelset, duration: f64, speed: f64) -> Result<FlowLyapunov> {
+    let lo = LyapunovOptions {
+        transient: a.transient,
+        duration,
+        method: a.integration.method,
+        opts: a.integration.options(),
+        ..LyapunovOptions::default()
+    };
+    let sp = spectrum::<_, 4, 20>(model, a.start.x0, &lo)
+        .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
+    Ok(FlowLyapunov {
+        lambda1: sp.exponents[0],
+        stderr: sp.stderr[0],
+        duration_s: sp.averaging_time,
+    })
+}
+
+/// The plain-text summary of a flow run.
+fn print_flow(a: &Args, run: &FlowRun, ctx: &mut Ctx) -> Result<()> {
+    writeln!(
+        ctx.out,
+        "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
+        run.speed, run.analysis.pairs, a.transient, run.attractor, run.wall_time_s
+    )?;
+    write!(ctx.out, "{}", FlowText(&run.analysis))?;
+    if let Some(l) = &run.flow_lyapunov {
+        writeln!(
+            ctx.out,
+            "largest Lyapunov exponent of the flow: {:.4} +- {:.1e} 1/s over {} s (map: {:.4} 1/s)",
+            l.lambda1, l.stderr, l.duration_s, run.analysis.expansion.lyapunov_per_second
+        )?;
+    }
     if let Some(o) = &run.orbits {
-        print!("{o}");
+        write!(ctx.out, "{o}")?;
     }
     for p in a.markdown.iter().chain(&a.orbits_csv).chain(&a.orbits_plot) {
-        println!("wrote {}", p.display());
+        writeln!(ctx.out, "wrote {}", p.display())?;
     }
     Ok(())
 }
