@@ -100,13 +100,13 @@ write_conf() {
     cat >"$CONF" <<EOF
 # Written by tools/slurm/local-cluster.sh: a single-node test cluster. Do not edit.
 ClusterName=hunting-local
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CryptoType=crypto/munge
 # A requeued job waits cred_expire+1 s before it may start again (default 120 s).
-AuthInfo=cred_expire=10
+AuthInfo=cred_expire=5
 StateSaveLocation=$DIR/state
 SlurmdSpoolDir=$DIR/spool
 SlurmctldPidFile=$DIR/slurmctld.pid
@@ -128,7 +128,11 @@ JobCompType=jobcomp/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerType=sched/backfill
-# Short times for tests: finished jobs stay visible to scontrol for MinJobAge seconds.
+# Test pending jobs every second (main loop default 60 s, backfill 30 s): otherwise a requeued
+# task, eligible only after cred_expire, waits up to 30 s for the backfill pass.
+SchedulerParameters=sched_interval=1,bf_interval=1,batch_sched_delay=0
+# Finished jobs stay visible to scontrol for MinJobAge s (default 300). Without accounting this is
+# the only record of a finished task, and `scontrol requeue` of a cancelled task needs it.
 MinJobAge=60
 KillWait=2
 InactiveLimit=0
@@ -244,7 +248,7 @@ cmd_status() {
         if pid=$(live_pid "$name"); then
             echo "$name: running (pid $pid)"
         else
-            echo "$name: not started by this script"
+            echo "$name: not running (as started by this script)"
             [[ $name == munged ]] && munge_works && echo "munged: another munged answers" && continue
             up=1
         fi

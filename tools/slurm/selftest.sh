@@ -36,6 +36,8 @@ cleanup() {
     exit "$rc"
 }
 trap cleanup EXIT
+trap "exit 143" TERM
+trap "exit 130" INT
 
 # wait_until SECONDS WHAT CMD...: poll CMD every 0.1 s for at most SECONDS of wall time.
 wait_until() {
@@ -136,14 +138,15 @@ merge = rd("merge_start")[0]
 first = [starts[k][0] - t_submit for k in range(n)]
 print(f"selftest: submit -> first payload line, per task (s): " + " ".join(f"{x:.2f}" for x in first))
 # With 2 cores the tasks run two at a time: a later task starts when an earlier one ends.
-evts = sorted(s for k in range(n) for s in starts[k])
+# First runs only: the requeued run waits for cred_expire, reported separately below.
+evts = sorted(starts[k][0] for k in range(n))
 endsall = sorted(e for k in range(n) for e in ends[k])
 gaps = []
 for s in evts:
     prev = [e for e in endsall if e <= s]
     if prev:
         gaps.append(s - max(prev))
-print("selftest: end of a task -> start of the next queued one (s): " + (" ".join(f"{g:.2f}" for g in gaps) or "none"))
+print("selftest: end of a task -> start of a task waiting for its core (s): " + (" ".join(f"{g:.2f}" for g in gaps) or "none"))
 print(f"selftest: scontrol requeue -> requeued task's first line (s): {starts[kill][1] - t_requeue:.2f}")
 print(f"selftest: last part written -> merge job's first line (s): {merge - max(endsall):.2f}")
 print(f"selftest: payload {sleep_s:.0f} s per task; wall from submit to merge start: {merge - t_submit:.2f} s")
