@@ -132,7 +132,7 @@ SchedulerType=sched/backfill
 # task, eligible only after cred_expire, waits up to 30 s for the backfill pass.
 SchedulerParameters=sched_interval=1,bf_interval=1,batch_sched_delay=0
 # Finished jobs stay visible to scontrol for MinJobAge s (default 300). Without accounting this is
-# the only record of a finished task, and `scontrol requeue` of a cancelled task needs it.
+# the only record of a finished task, and scontrol requeue of a cancelled task needs it.
 MinJobAge=60
 KillWait=2
 InactiveLimit=0
