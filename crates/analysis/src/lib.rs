@@ -3,6 +3,7 @@
 //! Dynamics of the models, generic over the model traits ([`hunting_ode::System`],
 //! [`hunting_models::Parametric`], [`hunting_models::Symmetry`]):
 //! - [`bifurcation`]: Hopf start, classification of special points of periodic branches, branch switching;
+//! - [`critical`]: critical speeds of a parameter set (V_L, V_NL, bistable range) and two-parameter curves;
 //! - [`continuation`]: pseudo-arclength continuation with located test-function zeros;
 //! - [`diagram`]: whole diagrams: Hopf start, following, switching, seeded branches;
 //! - [`floquet`]: Floquet multipliers from segment matrices in product (periodic Schur) form;
@@ -20,6 +21,7 @@
 pub mod attractor;
 pub mod bifurcation;
 pub mod continuation;
+pub mod critical;
 pub mod diagram;
 pub mod equilibrium;
 mod error;

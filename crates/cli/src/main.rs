@@ -33,6 +33,9 @@ enum Command {
     /// Follow periodic orbits in the speed (PATH): Floquet multipliers, stability, folds,
     /// pitchforks, period doublings, grazing; `--auto` for the whole diagram.
     Follow(cmd::follow::Args),
+    /// Critical speeds of a parameter set: V_L (Hopf), V_NL (lowest hunting speed), the
+    /// bistable range, with attractor searches and the ramping method as cross-checks.
+    Critical(cmd::critical::Args),
     /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
     Params(cmd::params::Args),
     /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
         Command::Eigen(a) => cmd::eigen::run(a),
         Command::Hopf(a) => cmd::hopf::run(a),
         Command::Follow(a) => cmd::follow::run(a),
+        Command::Critical(a) => cmd::critical::run(a),
         Command::Params(a) => cmd::params::run(a),
         Command::Lyapunov(a) => cmd::lyapunov::run(a),
         Command::Symbolic(a) => cmd::symbolic::run(a),

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod critical;
 pub mod eigen;
 pub mod follow;
 pub mod hopf;

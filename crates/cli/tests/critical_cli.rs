@@ -1,0 +1,40 @@
+//! `hunting critical` on good and bad input.
+
+mod common;
+
+use common::{fails_with, hunting};
+
+#[test]
+fn bad_input_is_reported() {
+    fails_with(&["critical", "--set", "nope=1"], "unknown parameter");
+    fails_with(&["critical", "--set", "m=-1"], "invalid");
+    fails_with(&["critical", "--to", "5"], "no Hopf point");
+    fails_with(&["critical", "--from", "30", "--to", "20"], "--from");
+    fails_with(&["critical", "--rates", "0.01"], "--rates");
+    fails_with(&["critical", "--floor", "20"], "floor");
+}
+
+#[test]
+fn k2_1e5_json() {
+    let o = hunting(&[
+        "critical",
+        "--set",
+        "k2=1e5",
+        "--json",
+        "--search-duration",
+        "300",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["criticality"], "supercritical");
+    assert_eq!(v["nonlinear"]["method"], "fold");
+    let vnl = v["nonlinear"]["speed"].as_f64().unwrap();
+    assert!((vnl - 26.209417).abs() < 1e-5, "{vnl}");
+    assert_eq!(v["search"]["confirms"], true);
+    let ramp = v["ramp"]["runs"].as_array().unwrap();
+    assert_eq!(ramp.len(), 2);
+    // The ramp's speeds lie below V_NL, the faster ramp lower.
+    let v1 = ramp[0]["speed"].as_f64().unwrap();
+    let v2 = ramp[1]["speed"].as_f64().unwrap();
+    assert!(v1 < v2 && v2 < vnl, "{v1} {v2} {vnl}");
+}
