@@ -45,11 +45,14 @@
 //!
 //! ## Two-parameter curves
 //! [`hopf_curve`] continues the Hopf condition in the plane of the speed and a second named
-//! parameter.
+//! parameter; [`samples`] computes `V_NL` at sample values of that parameter (point by point,
+//! not yet a continuation of the fold of periodic orbits).
 
 pub mod check;
+pub mod hopf_curve;
 
 pub mod ramp;
+pub mod samples;
 
 use hunting_models::{ParamError, Parametric};
 use hunting_ode::System;
@@ -76,7 +79,7 @@ pub enum CriticalError {
     InvalidInput(String),
     /// A parameter could not be set to a value (unknown name, or a value that makes the
     /// model invalid).
-    #[error("cannot set {name} = {value}: {source}")]
+    #[error("cannot set {name} = {value}")]
     Parameter {
         /// The parameter's name.
         name: String,
@@ -503,6 +506,55 @@ fn range_for(config: &CriticalConfig, v_l: f64) -> Result<(f64, f64), CriticalEr
     Ok((floor, ceiling))
 }
 
+/// The branch from the Hopf point with the given shooting; where it ends early (a Newton
+/// failure, typically next to a grazing contact), once more with 4 shooting segments, and
+/// the one that got further (to the floor or the ceiling, else with more points) is kept.
+/// Returns the branch, the criticality, the formulation and the settings used.
+#[allow(clippy::type_complexity)]
+fn follow_robustly<S, const N: usize, const D: usize>(
+    sys: &S,
+    hopf: &HopfPoint,
+    symmetry: Option<[[f64; N]; N]>,
+    config: &CriticalConfig,
+    (floor, ceiling): (f64, f64),
+    notes: &mut Vec<String>,
+) -> Result<(Branch<OrbitInfo>, Criticality, bool, DiagramConfig), CriticalError>
+where
+    S: System<N> + Parametric + Clone,
+{
+    let d = &config.diagram;
+    let first = follow_from_hopf::<S, N, D>(sys, hopf, symmetry, d, floor, ceiling)?;
+    if first.0.stop == Stop::ParameterBound || d.segments >= 4 {
+        return Ok((first.0, first.1, first.2, d.clone()));
+    }
+    let multi = DiagramConfig {
+        segments: 4,
+        ..d.clone()
+    };
+    let second = follow_from_hopf::<S, N, D>(sys, hopf, symmetry, &multi, floor, ceiling);
+    let better = second
+        .as_ref()
+        .is_ok_and(|b| b.0.stop == Stop::ParameterBound || b.0.points.len() > first.0.points.len());
+    notes.push(format!(
+        "the branch with {} shooting segment(s) ended early ({}); with 4 segments: {}",
+        d.segments,
+        stop_words(&first.0.stop),
+        match &second {
+            Ok(b) => format!(
+                "{} ({} points){}",
+                stop_words(&b.0.stop),
+                b.0.points.len(),
+                if better { ", kept" } else { ", not kept" }
+            ),
+            Err(e) => error_text(e),
+        }
+    ));
+    match second {
+        Ok(b) if better => Ok((b.0, b.1, b.2, multi)),
+        _ => Ok((first.0, first.1, first.2, d.clone())),
+    }
+}
+
 /// The settings at tolerances / 10.
 fn tightened(c: &DiagramConfig) -> DiagramConfig {
     let mut t = c.clone();
@@ -531,13 +583,22 @@ where
     let hopf = linear_critical_speed(sys, config)?;
     let (floor, ceiling) = range_for(config, hopf.value)?;
     let amp = config.diagram.amp;
-    let (branch, criticality, symmetric) =
-        follow_from_hopf::<S, N, D>(sys, &hopf, symmetry, &config.diagram, floor, ceiling)?;
-    let nonlinear = nonlinear_on_branch(&branch, &hopf, criticality, floor, amp);
     let mut notes = Vec::new();
+    let (branch, criticality, symmetric, diagram) =
+        follow_robustly::<S, N, D>(sys, &hopf, symmetry, config, (floor, ceiling), &mut notes)?;
+    let nonlinear = nonlinear_on_branch(&branch, &hopf, criticality, floor, amp).map(|mut v| {
+        if branch.stop != Stop::ParameterBound && v.bound == Bound::Located {
+            v.bound = Bound::AtMost;
+            v.detail.push_str(&format!(
+                "; the branch ended early ({}): a lower stable part further along is not excluded, so V_NL is at most this",
+                stop_words(&branch.stop)
+            ));
+        }
+        v
+    });
     let convergence = match (&nonlinear, config.convergence) {
         (Some(v), true) => {
-            let tight = tightened(&config.diagram);
+            let tight = tightened(&diagram);
             let (b2, c2, _) =
                 follow_from_hopf::<S, N, D>(sys, &hopf, symmetry, &tight, floor, ceiling)?;
             match nonlinear_on_branch(&b2, &hopf, c2, floor, amp) {

@@ -38,3 +38,44 @@ fn k2_1e5_json() {
     let v2 = ramp[1]["speed"].as_f64().unwrap();
     assert!(v1 < v2 && v2 < vnl, "{v1} {v2} {vnl}");
 }
+
+#[test]
+fn two_parameter_mode_writes_the_curves() {
+    let dir = common::temp_in("critical", "k2");
+    let plot = dir.join("k2.svg");
+    let o = hunting(&[
+        "critical",
+        "--vary",
+        "k2=0:1e5",
+        "--at",
+        "1e3,1e4",
+        "--samples",
+        "3",
+        "--csv",
+        dir.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("k2 = 1e3: V_L = 10.2601097"), "{text}");
+    let csv = std::fs::read_to_string(dir.join("hopf_curve.csv")).unwrap();
+    assert!(csv.lines().count() > 200, "{csv}");
+    let nl = std::fs::read_to_string(dir.join("nonlinear.csv")).unwrap();
+    assert_eq!(
+        nl.lines().filter(|l| !l.starts_with('#')).count(),
+        4,
+        "{nl}"
+    );
+    assert!(plot.exists());
+    // Bad input: the parameter name, the range, a --plot without --vary.
+    fails_with(&["critical", "--vary", "k9=0:1"], "unknown parameter");
+    fails_with(&["critical", "--vary", "k2=1:0"], "must increase");
+    fails_with(&["critical", "--vary", "m=-1:10"], "invalid");
+    fails_with(&["critical", "--plot", "x.png"], "--vary");
+    // A range in which V_L leaves for infinite speed: partial results, non-zero exit.
+    fails_with(
+        &["critical", "--vary", "k2=1e5:1e6", "--samples", "0"],
+        "infinite speed",
+    );
+}

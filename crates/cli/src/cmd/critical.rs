@@ -3,7 +3,10 @@
 //! of a hunting attractor, from the periodic branch followed across every fold) with the
 //! orbit there, the bistable range `[V_NL, V_L]`, and the cross-checks (attractor searches
 //! from large disturbances just above and below `V_NL`, the ramping method at two rates).
+//! With `--vary NAME=LO:HI`: the two-parameter curves instead ([`curve`]).
 //! See `hunting_analysis::critical` and docs/critical.md.
+
+mod curve;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -73,6 +76,23 @@ pub struct Args {
     /// Print as JSON.
     #[arg(long)]
     json: bool,
+    /// Two-parameter mode: continue the Hopf curve V_L(NAME) over LO..HI (any model
+    /// parameter, e.g. k2=0:1e6) and compute V_NL at --samples values.
+    #[arg(long, value_name = "NAME=LO:HI", value_parser = curve::parse_vary)]
+    vary: Option<curve::Vary>,
+    /// With --vary: parameter values where the Hopf curve is evaluated exactly (comma
+    /// separated).
+    #[arg(long, value_delimiter = ',')]
+    at: Vec<f64>,
+    /// With --vary: number of evenly spaced values at which V_NL is computed (0: none).
+    #[arg(long, default_value_t = 11)]
+    samples: usize,
+    /// With --vary: folder for hopf_curve.csv and nonlinear.csv.
+    #[arg(long, value_name = "DIR")]
+    csv: Option<PathBuf>,
+    /// With --vary: the figure (.png or .svg): V_L and V_NL against the parameter.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
 }
 
 /// The whole output.
@@ -123,6 +143,26 @@ fn flange_states(model: &Wheelset) -> Vec<(String, [f64; 4])> {
 
 fn run_inner(a: Args) -> Result<()> {
     let model = a.model.model(None)?;
+    if let Some(vary) = &a.vary {
+        let mut config = config(&a);
+        config.convergence = false;
+        return curve::run(
+            &model,
+            curve::Request {
+                vary,
+                at: &a.at,
+                samples: a.samples,
+                config,
+                csv: a.csv.as_ref(),
+                out: a.out.as_ref(),
+                plot: a.plot.as_ref(),
+                json: a.json,
+            },
+        );
+    }
+    if a.csv.is_some() || a.plot.is_some() || !a.at.is_empty() {
+        bail!("--csv, --plot and --at belong to the two-parameter mode: add --vary NAME=LO:HI");
+    }
     let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
     let t0 = Instant::now();
     let c = config(&a);

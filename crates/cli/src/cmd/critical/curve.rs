@@ -1,0 +1,305 @@
+//! `hunting critical --vary NAME=LO:HI`: the Hopf curve `V_L(p)` by continuation of the Hopf
+//! condition, `V_NL` at sample values of `p` (point by point), their CSV and JSON files and a
+//! figure (critical speed against the parameter, the bistable band shaded).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use hunting_analysis::critical::CriticalConfig;
+use hunting_analysis::critical::hopf_curve::{CurveConfig, HopfCurve, hopf_curve};
+use hunting_analysis::critical::samples::{Sample, nonlinear_samples};
+use hunting_analysis::periodic::matrix_of;
+use hunting_models::{Symmetry, Wheelset};
+use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
+use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
+use serde::Serialize;
+use serde_json::json;
+
+/// A parameter and its range, `NAME=LO:HI`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    /// The parameter.
+    pub name: String,
+    /// The range.
+    pub range: (f64, f64),
+}
+
+/// Parses `NAME=LO:HI`.
+pub fn parse_vary(s: &str) -> Result<Vary, String> {
+    let (name, range) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not NAME=LO:HI"))?;
+    let (lo, hi) = range
+        .split_once(':')
+        .ok_or_else(|| format!("'{range}' is not a range LO:HI"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("'{t}' in '{s}' is not a finite number"))
+    };
+    let (lo, hi) = (num(lo)?, num(hi)?);
+    if lo >= hi {
+        return Err(format!("the range {lo}:{hi} in '{s}' must increase"));
+    }
+    Ok(Vary {
+        name: name.trim().to_string(),
+        range: (lo, hi),
+    })
+}
+
+/// What the curve mode computes and writes.
+pub struct Request<'a> {
+    /// The parameter and its range.
+    pub vary: &'a Vary,
+    /// Values where the Hopf curve is evaluated exactly.
+    pub at: &'a [f64],
+    /// Number of `V_NL` samples (0: none).
+    pub samples: usize,
+    /// The settings of one parameter set.
+    pub config: CriticalConfig,
+    /// Folder for hopf_curve.csv and nonlinear.csv.
+    pub csv: Option<&'a PathBuf>,
+    /// JSON file.
+    pub out: Option<&'a PathBuf>,
+    /// Figure (.png or .svg).
+    pub plot: Option<&'a PathBuf>,
+    /// Print JSON.
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Output<'a> {
+    hopf_curve: &'a HopfCurve,
+    nonlinear_samples: &'a [Sample],
+    wall_s: f64,
+}
+
+/// Runs the curve mode.
+pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let values: Vec<f64> = match r.samples {
+        0 => vec![],
+        1 => vec![r.vary.range.0],
+        n => (0..n)
+            .map(|k| r.vary.range.0 + (r.vary.range.1 - r.vary.range.0) * k as f64 / (n - 1) as f64)
+            .collect(),
+    };
+    let curve_config = CurveConfig {
+        at: r.at.iter().chain(&values).copied().collect(),
+        ..CurveConfig::new(&r.vary.name, r.vary.range)
+    };
+    let mut curve = hopf_curve::<_, 4>(model, &r.config, &curve_config)
+        .with_context(|| format!("continuing the Hopf curve in {}", r.vary.name))?;
+    // Each sample searches its Hopf point within 2 % of the curve's V_L there.
+    let searches: Vec<(f64, Option<(f64, f64)>)> = values
+        .iter()
+        .map(|v| {
+            let on = curve.at.iter().find(|p| p.parameter == *v);
+            (*v, on.map(|p| (0.98 * p.speed, 1.02 * p.speed)))
+        })
+        .collect();
+    curve.at.retain(|p| r.at.contains(&p.parameter));
+    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
+    let samples = nonlinear_samples::<_, 4, 20>(model, Some(s), &r.config, &r.vary.name, &searches);
+    let out = Output {
+        hopf_curve: &curve,
+        nonlinear_samples: &samples,
+        wall_s: t0.elapsed().as_secs_f64(),
+    };
+    let mut prov = Provenance::new(crate::cmd::command_line());
+    prov.parameters = serde_json::to_value(model.params())?;
+    prov.method = "Hopf curve: pseudo-arclength continuation of Re lambda(V, p) = 0 for the critical pair of J(0; V, p), derivatives w^T J_q v / w^T v; V_NL: the periodic branch from the Hopf point followed at each sample value".into();
+    prov.tolerances = json!({"hopf_corrector": "|Re lambda| <= max(1e-13 |lambda|, 10 N eps |J|_F) on the step hyperplane"});
+    if let Some(path) = r.out {
+        json_pretty(path, &out)?;
+        provenance_sidecar(path, &prov)?;
+    }
+    if let Some(dir) = r.csv {
+        write_csv(dir, &curve, &samples, &prov)?;
+    }
+    if let Some(path) = r.plot {
+        plot(path, &curve, &samples)?;
+    }
+    if r.json {
+        return crate::cmd::print_json(&out);
+    }
+    print_text(&curve, &samples);
+    println!("wall time {:.2} s", out.wall_s);
+    if !curve.complete {
+        bail!(
+            "the Hopf curve is incomplete (partial results above and in the files): {}",
+            curve.stop
+        );
+    }
+    Ok(())
+}
+
+fn print_text(c: &HopfCurve, samples: &[Sample]) {
+    let first = c.points.first();
+    let last = c.points.last();
+    println!(
+        "Hopf curve in {} over [{}, {}]: {} points, {}; from V_L = {:.6} to {:.6} m/s",
+        c.parameter,
+        c.range.0,
+        c.range.1,
+        c.points.len(),
+        c.stop,
+        first.map_or(f64::NAN, |p| p.speed),
+        last.map_or(f64::NAN, |p| p.speed)
+    );
+    let not_first = c.points.iter().filter(|p| !p.first_loss).count();
+    if not_first > 0 {
+        println!(
+            "  at {not_first} points another eigenvalue has Re >= 0: the curve is not the stability boundary there"
+        );
+    }
+    for p in &c.at {
+        println!(
+            "  {} = {:e}: V_L = {:.9} m/s, omega = {:.6} rad/s, dV_L/d{} = {:.6e} (Re lambda = {:.1e})",
+            c.parameter, p.parameter, p.speed, p.omega, c.parameter, p.slope, p.residual
+        );
+    }
+    for s in samples {
+        match (&s.nonlinear, &s.error) {
+            (Some(v), _) => println!(
+                "  {} = {:e}: V_L = {:.6}, V_NL = {:.6} m/s ({:?}, {:?})",
+                c.parameter,
+                s.parameter,
+                s.linear.unwrap_or(f64::NAN),
+                v.speed,
+                v.method,
+                s.criticality
+            ),
+            (None, Some(e)) => println!("  {} = {:e}: {e}", c.parameter, s.parameter),
+            (None, None) => println!(
+                "  {} = {:e}: V_L = {:.6}, no stable orbit on the branch",
+                c.parameter,
+                s.parameter,
+                s.linear.unwrap_or(f64::NAN)
+            ),
+        }
+    }
+}
+
+fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("hopf_curve.csv");
+    let rows = c.points.iter().map(|p| {
+        vec![
+            p.parameter,
+            p.speed,
+            p.omega,
+            p.period,
+            p.slope,
+            p.transversality,
+            p.residual,
+            if p.first_loss { 1.0 } else { 0.0 },
+        ]
+    });
+    csv_with_header(
+        &path,
+        &[
+            "parameter",
+            "V_L",
+            "omega",
+            "period",
+            "dV_L_dp",
+            "dRe_dV",
+            "re_lambda",
+            "first_loss",
+        ],
+        rows,
+    )?;
+    provenance_sidecar(&path, prov)?;
+    let path = dir.join("nonlinear.csv");
+    let rows = samples.iter().map(|s| {
+        let v = s.nonlinear.as_ref();
+        vec![
+            s.parameter,
+            s.linear.unwrap_or(f64::NAN),
+            v.map_or(f64::NAN, |v| v.speed),
+            v.map_or(f64::NAN, |v| v.error),
+            v.map_or(f64::NAN, |v| v.amplitude),
+            v.map_or(f64::NAN, |v| v.period),
+        ]
+    });
+    csv_with_header(
+        &path,
+        &[
+            "parameter",
+            "V_L",
+            "V_NL",
+            "V_NL_error",
+            "amplitude",
+            "period",
+        ],
+        rows,
+    )?;
+    provenance_sidecar(&path, prov)?;
+    Ok(())
+}
+
+fn plot(path: &Path, c: &HopfCurve, samples: &[Sample]) -> Result<()> {
+    // Speeds above three times the largest sampled V_NL (or the curve's start) are cut, so
+    // that a curve rising to infinite speed does not flatten the rest.
+    let top = samples
+        .iter()
+        .filter_map(|s| s.nonlinear.as_ref().map(|v| v.speed))
+        .chain(c.points.first().map(|p| p.speed))
+        .fold(0.0f64, f64::max)
+        * 3.0;
+    let mut curves = vec![Curve {
+        label: "V_L (Hopf curve, continuation)".into(),
+        points: c
+            .points
+            .iter()
+            .map(|p| (p.parameter, if p.speed <= top { p.speed } else { f64::NAN }))
+            .collect(),
+        colour: Colour::Palette(0),
+        ..Curve::default()
+    }];
+    let nl: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.nonlinear.is_some() && s.linear.is_some())
+        .collect();
+    if !nl.is_empty() {
+        let pts: Vec<(f64, f64)> = nl
+            .iter()
+            .map(|s| {
+                (
+                    s.parameter,
+                    s.nonlinear.as_ref().map_or(f64::NAN, |v| v.speed),
+                )
+            })
+            .collect();
+        let band = nl
+            .iter()
+            .zip(&pts)
+            .map(|(s, p)| (p.1, s.linear.unwrap_or(p.1).max(p.1)))
+            .collect();
+        curves.push(Curve {
+            label: "V_NL (branch followed at each sample)".into(),
+            points: pts,
+            colour: Colour::Palette(1),
+            dashed: true,
+            marker: Some(Marker::Dot(3)),
+            band: Some(band),
+            band_label: "bistable: x = 0 and hunting both stable".into(),
+            ..Curve::default()
+        });
+    }
+    let p = LinePlot {
+        title: format!("Critical speeds of the wheelset against {}", c.parameter),
+        x_label: hunting_models::PARAMETERS
+            .iter()
+            .find(|q| q.name == c.parameter)
+            .map_or(c.parameter.clone(), |q| format!("{} [{}]", q.name, q.unit)),
+        y_label: "critical speed [m/s]".into(),
+        curves,
+        ..LinePlot::default()
+    };
+    line_xy(path, &p)?;
+    Ok(())
+}
