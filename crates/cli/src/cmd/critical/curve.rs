@@ -164,13 +164,15 @@ fn print_text(c: &HopfCurve, samples: &[Sample]) {
     for s in samples {
         match (&s.nonlinear, &s.error) {
             (Some(v), _) => println!(
-                "  {} = {:e}: V_L = {:.6}, V_NL = {:.6} m/s ({:?}, {:?})",
+                "  {} = {:e}: V_L = {:.6}, V_NL = {:.6} m/s ({:?}, {:?}, Hopf point {})",
                 c.parameter,
                 s.parameter,
                 s.linear.unwrap_or(f64::NAN),
                 v.speed,
                 v.method,
+                v.bound,
                 s.criticality
+                    .map_or("-".into(), |c| format!("{c:?}").to_lowercase())
             ),
             (None, Some(e)) => println!("  {} = {:e}: {e}", c.parameter, s.parameter),
             (None, None) => println!(
