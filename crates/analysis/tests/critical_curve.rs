@@ -98,3 +98,78 @@ fn hopf_curve_bad_input() {
     let c = CurveConfig::new("k2", (1.7e5, 1e6));
     assert!(hopf_curve::<_, 4>(&m, &speed, &c).is_err());
 }
+
+/// The fold-of-cycles curve from the fold that sets `V_NL` at k2 = 1e5 N/m: every point of
+/// it is a fold of the branch from the Hopf point at its own k2, so `critical_speeds` there
+/// finds `V_NL` at the curve's speed.
+#[test]
+fn fold_curve_points_are_folds_of_the_branch() {
+    use hunting_analysis::continuation::Settings;
+    use hunting_analysis::critical::critical_speeds;
+    use hunting_analysis::critical::fold_curve::{FoldStart, fold_curve};
+    use hunting_analysis::periodic::matrix_of;
+    use hunting_models::Symmetry;
+
+    let mut m = Wheelset::new(Params::default()).unwrap();
+    m.set("k2", 1e5).unwrap();
+    let s = Some(matrix_of(|x: &[f64; 4]| m.symmetry(x)));
+    let quick = CriticalConfig {
+        convergence: false,
+        ..CriticalConfig::default()
+    };
+    let v = critical_speeds::<_, 4, 20>(&m, s, &quick)
+        .unwrap()
+        .nonlinear
+        .unwrap();
+    let mut x0 = [0.0; 4];
+    x0.copy_from_slice(&v.x0);
+    let start = FoldStart {
+        parameter: "k2".into(),
+        p0: 1e5,
+        speed: v.speed,
+        x0,
+        period: v.period,
+    };
+    let settings = Settings {
+        p_weight: 1e4,
+        ds: 0.05,
+        ds_max: 0.2,
+        ds_min: 1e-6,
+        dp_max: 1e3,
+        max_points: 8,
+        residual_tol: 1e-9,
+        step_tol: 1e-8,
+        ..Settings::default()
+    };
+    let c = fold_curve::<_, 4, 20>(
+        &m,
+        "V",
+        &start,
+        s,
+        Default::default(),
+        0,
+        (9.5e4, 1.05e5),
+        settings,
+    )
+    .unwrap();
+    assert!(c.points.len() >= 5, "{:?}", c.stops);
+    let far = c
+        .points
+        .iter()
+        .max_by(|a, b| a.parameter.total_cmp(&b.parameter))
+        .unwrap();
+    assert!(far.parameter > 1.01e5, "{far:?}");
+    let mut here = m.clone();
+    here.set("k2", far.parameter).unwrap();
+    let w = critical_speeds::<_, 4, 20>(&here, s, &quick)
+        .unwrap()
+        .nonlinear
+        .unwrap();
+    assert!(
+        (w.speed - far.speed).abs() < 1e-6,
+        "{} against {}",
+        w.speed,
+        far.speed
+    );
+    assert!(c.points.iter().all(|q| q.fold_test.abs() < 1e-8));
+}

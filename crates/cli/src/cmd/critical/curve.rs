@@ -5,9 +5,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+use hunting_analysis::continuation::Settings;
 use hunting_analysis::critical::CriticalConfig;
+use hunting_analysis::critical::fold_curve::{FoldCurve, FoldStart, fold_curve};
 use hunting_analysis::critical::hopf_curve::{CurveConfig, HopfCurve, hopf_curve};
 use hunting_analysis::critical::samples::{Sample, nonlinear_samples};
+use hunting_analysis::critical::{Bound, NonlinearMethod};
 use hunting_analysis::periodic::matrix_of;
 use hunting_models::{Symmetry, Wheelset};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
@@ -73,7 +76,94 @@ pub struct Request<'a> {
 struct Output<'a> {
     hopf_curve: &'a HopfCurve,
     nonlinear_samples: &'a [Sample],
+    fold_curve: Option<&'a FoldCurve>,
+    /// Where the fold curve crosses the Hopf curve: (parameter, speed).
+    fold_meets_hopf: Vec<(f64, f64)>,
     wall_s: f64,
+}
+
+/// `V_L` at `p` on the Hopf curve, by linear interpolation between its points (the first
+/// segment that contains `p`).
+fn hopf_at(c: &HopfCurve, p: f64) -> Option<f64> {
+    c.points.windows(2).find_map(|w| {
+        let (a, b) = (&w[0], &w[1]);
+        ((a.parameter - p) * (b.parameter - p) <= 0.0 && a.parameter != b.parameter).then(|| {
+            a.speed + (b.speed - a.speed) * (p - a.parameter) / (b.parameter - a.parameter)
+        })
+    })
+}
+
+/// The points where `V_fold(p) - V_L(p)` changes sign along the fold curve, by linear
+/// interpolation between its points.
+fn fold_meets_hopf(fold: &FoldCurve, hopf: &HopfCurve) -> Vec<(f64, f64)> {
+    let d: Vec<Option<(f64, f64, f64)>> = fold
+        .points
+        .iter()
+        .map(|q| hopf_at(hopf, q.parameter).map(|v| (q.parameter, q.speed, q.speed - v)))
+        .collect();
+    d.windows(2)
+        .filter_map(|w| match (w[0], w[1]) {
+            (Some(a), Some(b)) if a.2 * b.2 < 0.0 => {
+                let f = a.2 / (a.2 - b.2);
+                Some((a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1)))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The fold curve through the sample whose `V_NL` is a located fold with the widest bistable
+/// range (a fold away from the flange's grazing, where the fold condition is smooth).
+fn fold_from_samples(
+    model: &Wheelset,
+    vary: &Vary,
+    samples: &[Sample],
+) -> Option<Result<FoldCurve>> {
+    let (p0, v) = samples
+        .iter()
+        .filter_map(|s| {
+            s.nonlinear
+                .as_ref()
+                .filter(|v| v.method == NonlinearMethod::Fold && v.bound == Bound::Located)
+                .map(|v| (s.parameter, v, s.linear.unwrap_or(v.speed) - v.speed))
+        })
+        .max_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(p, v, _)| (p, v))?;
+    let mut x0 = [0.0; 4];
+    x0.copy_from_slice(&v.x0);
+    let start = FoldStart {
+        parameter: vary.name.clone(),
+        p0,
+        speed: v.speed,
+        x0,
+        period: v.period,
+    };
+    let width = vary.range.1 - vary.range.0;
+    let settings = Settings {
+        p_weight: width,
+        ds: 0.01,
+        ds_max: 0.05,
+        ds_min: 1e-6,
+        dp_max: width / 50.0,
+        max_points: 500,
+        residual_tol: 1e-9,
+        step_tol: 1e-8,
+        ..Settings::default()
+    };
+    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
+    Some(
+        fold_curve::<_, 4, 20>(
+            model,
+            "V",
+            &start,
+            Some(s),
+            Default::default(),
+            0,
+            vary.range,
+            settings,
+        )
+        .map_err(anyhow::Error::from),
+    )
 }
 
 /// Runs the curve mode.
@@ -103,9 +193,20 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
     curve.at.retain(|p| r.at.contains(&p.parameter));
     let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
     let samples = nonlinear_samples::<_, 4, 20>(model, Some(s), &r.config, &r.vary.name, &searches);
+    let fold = match fold_from_samples(model, r.vary, &samples) {
+        Some(Ok(f)) => Some(f),
+        Some(Err(e)) => {
+            eprintln!("the fold curve could not be started: {e:#}");
+            None
+        }
+        None => None,
+    };
+    let meets = fold.as_ref().map_or(vec![], |f| fold_meets_hopf(f, &curve));
     let out = Output {
         hopf_curve: &curve,
         nonlinear_samples: &samples,
+        fold_curve: fold.as_ref(),
+        fold_meets_hopf: meets.clone(),
         wall_s: t0.elapsed().as_secs_f64(),
     };
     let mut prov = Provenance::new(crate::cmd::command_line());
@@ -118,14 +219,49 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
     }
     if let Some(dir) = r.csv {
         write_csv(dir, &curve, &samples, &prov)?;
+        if let Some(f) = &fold {
+            let path = dir.join("fold_curve.csv");
+            let rows = f
+                .points
+                .iter()
+                .map(|q| vec![q.parameter, q.speed, q.period, q.amplitude, q.fold_test]);
+            csv_with_header(
+                &path,
+                &["parameter", "V_fold", "period", "amplitude", "fold_test"],
+                rows,
+            )?;
+            provenance_sidecar(&path, &prov)?;
+        }
     }
     if let Some(path) = r.plot {
-        plot(path, &curve, &samples)?;
+        plot(path, &curve, &samples, fold.as_ref())?;
     }
     if r.json {
         return crate::cmd::print_json(&out);
     }
     print_text(&curve, &samples);
+    if let Some(f) = &fold {
+        let (lo, hi) = f
+            .points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(q.parameter), b.max(q.parameter))
+            });
+        println!(
+            "fold-of-cycles curve (continuation of the fold of the widest bistable sample): {} points, {} in [{lo:e}, {hi:e}]; towards lower {}: {}; towards higher: {}",
+            f.points.len(),
+            f.parameter,
+            f.parameter,
+            f.stops.0,
+            f.stops.1
+        );
+        for (p, v) in &meets {
+            println!(
+                "  the fold curve crosses the Hopf curve at {} = {p:.6e}, V = {v:.6} m/s (linear interpolation between fold points): V_NL separates from V_L there",
+                f.parameter
+            );
+        }
+    }
     println!("wall time {:.2} s", out.wall_s);
     if !curve.complete {
         bail!(
@@ -243,7 +379,7 @@ fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -
     Ok(())
 }
 
-fn plot(path: &Path, c: &HopfCurve, samples: &[Sample]) -> Result<()> {
+fn plot(path: &Path, c: &HopfCurve, samples: &[Sample], fold: Option<&FoldCurve>) -> Result<()> {
     // Speeds above three times the largest sampled V_NL (or the curve's start) are cut, so
     // that a curve rising to infinite speed does not flatten the rest.
     let top = samples
@@ -289,6 +425,18 @@ fn plot(path: &Path, c: &HopfCurve, samples: &[Sample]) -> Result<()> {
             marker: Some(Marker::Dot(3)),
             band: Some(band),
             band_label: "bistable: x = 0 and hunting both stable".into(),
+            ..Curve::default()
+        });
+    }
+    if let Some(f) = fold {
+        curves.push(Curve {
+            label: "fold of periodic orbits (continuation)".into(),
+            points: f
+                .points
+                .iter()
+                .map(|q| (q.parameter, if q.speed <= top { q.speed } else { f64::NAN }))
+                .collect(),
+            colour: Colour::Palette(2),
             ..Curve::default()
         });
     }
