@@ -172,8 +172,10 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
     let values: Vec<f64> = match r.samples {
         0 => vec![],
         1 => vec![r.vary.range.0],
+        // Rounded to 12 significant digits, so that 0.03 + 4 * 0.01 prints as 0.07.
         n => (0..n)
             .map(|k| r.vary.range.0 + (r.vary.range.1 - r.vary.range.0) * k as f64 / (n - 1) as f64)
+            .map(|v| format!("{v:.11e}").parse().unwrap_or(v))
             .collect(),
     };
     let curve_config = CurveConfig {
