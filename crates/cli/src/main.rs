@@ -37,6 +37,9 @@ pub(crate) enum Command {
     /// Follow periodic orbits in the speed (PATH): Floquet multipliers, stability, folds,
     /// pitchforks, period doublings, grazing; `--auto` for the whole diagram.
     Follow(cmd::follow::Args),
+    /// Critical speeds of a parameter set: V_L (Hopf), V_NL (lowest hunting speed), the
+    /// bistable range, with attractor searches and the ramping method as cross-checks.
+    Critical(cmd::critical::Args),
     /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
     Params(cmd::params::Args),
     /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
@@ -97,6 +100,7 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Eigen(a) => cmd::eigen::run(a, ctx),
         Command::Hopf(a) => cmd::hopf::run(a, ctx),
         Command::Follow(a) => cmd::follow::run(a, ctx),
+        Command::Critical(a) => files(cmd::critical::run(a)),
         Command::Params(a) => cmd::params::run(a, ctx),
         Command::Lyapunov(a) => files(cmd::lyapunov::run(a, ctx)),
         Command::Symbolic(a) => cmd::symbolic::run(a, ctx),

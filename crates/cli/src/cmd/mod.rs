@@ -4,6 +4,7 @@
 //! returns what it computed as a typed [`StageOutput`] (which `hunting reproduce` assembles
 //! into the report without spawning a process).
 
+pub mod critical;
 pub mod eigen;
 pub mod follow;
 pub mod hopf;
