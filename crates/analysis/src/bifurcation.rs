@@ -43,8 +43,11 @@ use serde::{Deserialize, Serialize};
 use crate::AnalysisError;
 use crate::continuation::{Branch, Continuation, Point, Settings, Special, TestKind};
 use crate::equilibrium::HopfPoint;
+use crate::error::{InvalidInput, NewtonFailure};
 use crate::floquet::Multiplier;
-use crate::periodic::{Integration, OrbitInfo, PeriodicProblem, flow, hopf_orbit, options_for};
+use crate::periodic::{
+    Integration, OrbitInfo, PeriodicProblem, PeriodicTest, flow, hopf_orbit, options_for,
+};
 
 /// The kind of a special point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -126,6 +129,30 @@ pub struct SpecialPoint {
     /// The unknowns of the located point (for branch switching).
     #[serde(skip)]
     pub u: Vec<f64>,
+    /// Where the test function changed sign across a jump of the multipliers instead of a
+    /// smooth crossing (see [`MultiplierJump`]); `None` for a smooth crossing.
+    #[serde(skip)]
+    pub jump: Option<MultiplierJump>,
+}
+
+impl SpecialPoint {
+    /// Whether the point is a smooth crossing of its test function (no jump of the
+    /// multipliers inside the location bracket).
+    pub fn is_smooth_crossing(&self) -> bool {
+        self.jump.is_none()
+    }
+}
+
+/// A test function that changed sign without passing through zero: the location did not
+/// converge and no multiplier lies near the crossing value at the located point, because the
+/// multipliers jump inside the bracket (the Jacobian of the flow of a nonsmooth field is
+/// discontinuous where a contact appears or disappears).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultiplierJump {
+    /// The value a multiplier should cross (+1 or -1).
+    pub target: f64,
+    /// The multiplier nearest it at the located point.
+    pub nearest: Multiplier,
 }
 
 /// Below this relative symmetry defect `|S x(T/2) - x(0)| / |x|` an orbit of a general branch
@@ -182,7 +209,7 @@ fn dominant(m: &[Multiplier]) -> f64 {
 /// computed in the symmetric formulation; `sym_defect(orbit, p)` measures the symmetry of a
 /// general orbit (`None` when the model has no symmetry).
 pub fn classify(
-    branch: &Branch<OrbitInfo>,
+    branch: &Branch<OrbitInfo, PeriodicTest>,
     symmetric: bool,
     mut sym_defect: impl FnMut(&OrbitInfo, f64) -> Option<f64>,
 ) -> Vec<SpecialPoint> {
@@ -195,13 +222,14 @@ pub fn classify(
         let plus_here = branch
             .special
             .iter()
-            .any(|o| o.after == sp.after && o.test == TestKind::Problem(0));
+            .any(|o| o.after == sp.after && o.test == TestKind::Problem(PeriodicTest::PlusOne));
         let info = &sp.point.info;
         let gamma = &info.map_multipliers;
         let full = |g: Multiplier| if symmetric { g.square() } else { g };
         let mut kind;
         let mut crossed = None;
         let mut detail = String::new();
+        let mut jump = None;
         match sp.test {
             TestKind::Turning => {
                 if plus_here {
@@ -223,7 +251,7 @@ pub fn classify(
                     detail.push_str("turning point of the branch");
                 }
             }
-            TestKind::Problem(0) => {
+            TestKind::Problem(PeriodicTest::PlusOne) => {
                 crossed = nearest(gamma, 1.0, 0.0);
                 let defect = if symmetric {
                     None
@@ -247,7 +275,7 @@ pub fn classify(
                     }
                 }
             }
-            TestKind::Problem(1) => {
+            TestKind::Problem(PeriodicTest::MinusOne) => {
                 crossed = nearest(gamma, -1.0, 0.0);
                 if symmetric {
                     kind = Kind::SymmetryBreaking;
@@ -257,7 +285,7 @@ pub fn classify(
                     detail.push_str("multiplier through -1");
                 }
             }
-            TestKind::Problem(2) => {
+            TestKind::Problem(PeriodicTest::NeimarkSacker) => {
                 // The pair with the product nearest 1.
                 let mut best: Option<(usize, usize, f64)> = None;
                 for i in 0..gamma.len() {
@@ -290,8 +318,7 @@ pub fn classify(
                     detail.push_str("; a double -1 of the full orbit");
                 }
             }
-            TestKind::Problem(k) => {
-                let s = k - 3;
+            TestKind::Problem(PeriodicTest::Grazing { surface: s }) => {
                 let after = &branch.points[sp.after];
                 let before = &branch.points[sp.after - 1];
                 let cb = before.info.profile.crossings.get(s).copied();
@@ -331,8 +358,8 @@ pub fn classify(
             // discontinuous where a contact appears or disappears), which is not a smooth
             // crossing of +-1.
             let target = match sp.test {
-                TestKind::Problem(1) => Some(-1.0),
-                TestKind::Problem(0) | TestKind::Turning => Some(1.0),
+                TestKind::Problem(PeriodicTest::MinusOne) => Some(-1.0),
+                TestKind::Problem(PeriodicTest::PlusOne) | TestKind::Turning => Some(1.0),
                 _ => None,
             };
             if let (Some(t), Some(m)) = (target, crossed)
@@ -341,6 +368,10 @@ pub fn classify(
             {
                 let before = &branch.points[sp.after - 1];
                 let after = &branch.points[sp.after];
+                jump = Some(MultiplierJump {
+                    target: t,
+                    nearest: m,
+                });
                 detail.push_str(&format!(
                     "; no multiplier near {t:+} at the located point (nearest {:.3}): the multipliers jump inside the bracket, not a smooth crossing (contacts per period {:?} -> {:?}, dominant multiplier {:.3} -> {:.3} between the branch points at {:.6} and {:.6})",
                     m.re,
@@ -383,6 +414,7 @@ pub fn classify(
             detail,
             x0: info.x0.clone(),
             u: sp.point.u.clone(),
+            jump,
         });
     }
     out
@@ -417,9 +449,12 @@ where
     S: System<N> + Parametric + Clone,
 {
     if !(amplitude > 0.0 && amplitude.is_finite()) || amp >= N {
-        return Err(AnalysisError::InvalidInput(format!(
-            "Hopf start amplitude {amplitude} must be positive and component {amp} < {N}"
-        )));
+        return Err(InvalidInput::HopfAmplitude {
+            amplitude,
+            component: amp,
+            dim: N,
+        }
+        .into());
     }
     let mut model = sys.clone();
     model.set(&hopf.parameter, hopf.value)?;
@@ -476,12 +511,14 @@ where
         normal[i] = -b[i];
     }
     let mut engine = Continuation::new(prob, settings);
-    let first = engine.first_point(&u0, hopf.value, &normal, &normal).map_err(|e| {
-        AnalysisError::Newton(format!(
-            "the first periodic orbit at amplitude {amplitude:.3e} near the Hopf point {} = {:.8} did not converge: {}",
-            hopf.parameter, hopf.value, crate::continuation::error_text(&e)
-        ))
-    })?;
+    let first = engine
+        .first_point(&u0, hopf.value, &normal, &normal)
+        .map_err(|e| AnalysisError::HopfStart {
+            amplitude,
+            parameter: hopf.parameter.clone(),
+            value: hopf.value,
+            cause: Box::new(e),
+        })?;
     let side = (first.p - hopf.value) * hopf.transversality;
     let supercritical = side > 0.0 && first.info.stable;
     Ok((BranchStart { engine, first }, supercritical))
@@ -520,12 +557,8 @@ where
     let doubling = match (sp.kind, parent.is_symmetric()) {
         (Kind::SymmetryBreaking, true) => false,
         (Kind::PeriodDoubling, false) => true,
-        (k, s) => {
-            return Err(AnalysisError::InvalidInput(format!(
-                "no branch switching at a {} point of a {} branch",
-                k.name(),
-                if s { "symmetric" } else { "general" }
-            )));
+        (kind, symmetric) => {
+            return Err(InvalidInput::NoSwitching { kind, symmetric }.into());
         }
     };
     let p = sp.speed;
@@ -548,9 +581,7 @@ where
     }
     let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();
     if !(wn > 0.0) {
-        return Err(AnalysisError::InvalidInput(
-            "the critical eigenvector is parallel to the flow".into(),
-        ));
+        return Err(InvalidInput::ParallelEigenvector.into());
     }
     let mut x1 = x;
     for i in 0..N {
@@ -583,14 +614,15 @@ where
     let mut normal = vec![0.0; n + 1];
     normal[..N].copy_from_slice(&w);
     let mut engine = Continuation::new(prob, settings);
-    let first = engine.first_point(&u0, p, &normal, &normal).map_err(|e| {
-        AnalysisError::Newton(format!(
-            "branch switching at the {} point {} = {p:.8}: {}",
-            sp.kind.name(),
-            parent.parameter(),
-            crate::continuation::error_text(&e)
-        ))
-    })?;
+    let first =
+        engine
+            .first_point(&u0, p, &normal, &normal)
+            .map_err(|e| AnalysisError::Switch {
+                kind: sp.kind,
+                parameter: parent.parameter().to_string(),
+                p,
+                cause: Box::new(e),
+            })?;
     // The new orbit must not be the parent's kind again: symmetric (after a pitchfork) or of
     // half the period (after a period doubling).
     let (fx, fperiod) = PeriodicProblem::<S, N, D>::orbit_of(&first.u);
@@ -610,33 +642,37 @@ where
         }
     };
     if back < 0.2 * eps {
-        return Err(AnalysisError::Newton(format!(
-            "branch switching at the {} point {} = {p:.8} with perturbation {eps:.1e} fell back onto the parent branch (defect {back:.1e}, at {} = {:.8})",
-            sp.kind.name(),
-            parent.parameter(),
-            parent.parameter(),
-            first.p
-        )));
+        return Err(NewtonFailure::FellBack {
+            kind: sp.kind,
+            parameter: parent.parameter().to_string(),
+            p,
+            eps,
+            defect: back,
+            at: first.p,
+        }
+        .into());
     }
     // The new orbit must lie near the switching point: a converged point far away is a
     // different orbit (e.g. the parent traversed twice).
     let dp = (first.p - p).abs();
     let dt = (first.info.period - new_period).abs();
     if dp > 0.01 * p.abs().max(1.0) || dt > 0.05 * new_period {
-        return Err(AnalysisError::Newton(format!(
-            "branch switching at the {} point {} = {p:.8} with perturbation {eps:.1e} converged to a distant orbit ({} = {:.8}, period {:.6} s for {new_period:.6} s)",
-            sp.kind.name(),
-            parent.parameter(),
-            parent.parameter(),
-            first.p,
-            first.info.period
-        )));
+        return Err(NewtonFailure::Distant {
+            kind: sp.kind,
+            parameter: parent.parameter().to_string(),
+            p,
+            eps,
+            at: first.p,
+            period: first.info.period,
+            expected: new_period,
+        }
+        .into());
     }
     Ok(BranchStart { engine, first })
 }
 
 /// Re-exported for the callers that classify: the located zero type.
-pub type Located = Special<OrbitInfo>;
+pub type Located = Special<OrbitInfo, PeriodicTest>;
 
 #[cfg(test)]
 mod tests;

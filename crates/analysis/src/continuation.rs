@@ -32,10 +32,18 @@
 //! tolerance (or `|phi| = 0`). The sign of the tangent's `p` component is a built-in
 //! test function that marks turning points.
 
+use std::fmt;
+
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
+use crate::error::{ErrorChain, InvalidInput, NewtonFailure, RangeFault};
+
+mod locate;
+mod stepper;
+
+pub use stepper::{Step, StepFailure, Tracer};
 
 /// What a converged point analysis returns: the problem's own data, the test-function values
 /// and the residual (scaled, max norm).
@@ -53,6 +61,8 @@ pub struct Analysed<I> {
 pub trait ContinuationProblem {
     /// The problem's data at a converged point.
     type Info: Clone;
+    /// The names of the problem's test functions (e.g. "a multiplier through +1").
+    type Test: Copy + Eq + fmt::Debug;
 
     /// The number of unknowns `n` (and of equations).
     fn dim(&self) -> usize;
@@ -70,6 +80,9 @@ pub trait ContinuationProblem {
         fu: &mut DMatrix<f64>,
         fp: &mut [f64],
     ) -> Result<(), AnalysisError>;
+
+    /// The name of the test function at `index` of [`Analysed::tests`].
+    fn test(&self, index: usize) -> Self::Test;
 
     /// Analyses a converged point: data, test functions, residual.
     fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<Self::Info>, AnalysisError>;
@@ -146,14 +159,16 @@ impl Default for Settings {
 impl Settings {
     /// Checks the settings for consistency.
     pub fn validate(&self) -> Result<(), AnalysisError> {
-        let bad = |m: String| Err(AnalysisError::InvalidInput(m));
-        if self.p_min.is_nan() || self.p_max.is_nan() || self.p_min >= self.p_max {
-            return bad(format!(
-                "parameter range {}..{} is empty",
-                self.p_min, self.p_max
-            ));
+        if let Some(fault) = RangeFault::of(self.p_min, self.p_max, false) {
+            return Err(InvalidInput::Range {
+                what: "parameter range",
+                start: self.p_min,
+                end: self.p_max,
+                fault,
+            }
+            .into());
         }
-        for (name, v) in [
+        for (name, value) in [
             ("p_weight", self.p_weight),
             ("ds", self.ds),
             ("ds_min", self.ds_min),
@@ -165,22 +180,40 @@ impl Settings {
             ("locate_tol", self.locate_tol),
             ("max_correction", self.max_correction),
         ] {
-            if !(v > 0.0) {
-                return bad(format!(
-                    "continuation setting {name} = {v} must be positive"
-                ));
+            if !(value > 0.0) {
+                return Err(InvalidInput::ContinuationSetting { name, value }.into());
             }
         }
         if !(self.ds_min <= self.ds && self.ds <= self.ds_max) {
-            return bad(format!(
-                "steps must satisfy ds_min {} <= ds {} <= ds_max {}",
-                self.ds_min, self.ds, self.ds_max
-            ));
+            return Err(InvalidInput::StepOrder {
+                ds_min: self.ds_min,
+                ds: self.ds,
+                ds_max: self.ds_max,
+            }
+            .into());
         }
-        if self.max_points < 2 || self.newton_max_iter == 0 || self.locate_max_iter == 0 {
-            return bad(
-                "max_points >= 2, newton_max_iter >= 1, locate_max_iter >= 1 required".into(),
-            );
+        for (what, count, min) in [
+            ("points on a branch (max_points)", self.max_points, 2),
+            (
+                "Newton iterations (newton_max_iter)",
+                self.newton_max_iter,
+                1,
+            ),
+            (
+                "location iterations (locate_max_iter)",
+                self.locate_max_iter,
+                1,
+            ),
+        ] {
+            if count < min {
+                return Err(InvalidInput::TooFew {
+                    what,
+                    count,
+                    min,
+                    why: "",
+                }
+                .into());
+            }
         }
         Ok(())
     }
@@ -208,19 +241,19 @@ pub struct Point<I> {
 }
 
 /// Which test function changed sign at a special point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TestKind {
-    /// Test function `k` of the problem.
-    Problem(usize),
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TestKind<T> {
+    /// A test function of the problem, by its name ([`ContinuationProblem::Test`]).
+    Problem(T),
     /// The `p` component of the tangent: a turning point (fold in the parameter).
     Turning,
 }
 
 /// A located zero of a test function on a branch.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Special<I> {
+#[derive(Debug, Clone)]
+pub struct Special<I, T> {
     /// Which test function.
-    pub test: TestKind,
+    pub test: TestKind<T>,
     /// The point at the zero.
     pub point: Point<I>,
     /// Index of the branch point after the zero (it lies between points `after - 1` and
@@ -246,7 +279,7 @@ pub enum Verdict {
 }
 
 /// Why a branch ended.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub enum Stop {
     /// The parameter left `[p_min, p_max]`.
     ParameterBound,
@@ -261,21 +294,37 @@ pub enum Stop {
         /// The step that failed.
         ds: f64,
         /// Why the last attempt failed.
-        reason: String,
+        reason: StepFailure,
     },
-    /// A problem error stopped the branch.
-    Error(String),
+    /// A problem error stopped the branch (e.g. invalid settings).
+    Error(AnalysisError),
     /// The caller's check stopped the branch.
     Caller(String),
 }
 
+impl fmt::Display for Stop {
+    /// The stop as the diagrams report it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Stop::ParameterBound => f.write_str("left the parameter range"),
+            Stop::MaxPoints => f.write_str("maximum number of points"),
+            Stop::Closed => f.write_str("closed loop"),
+            Stop::StepFloor { p, ds, reason } => {
+                write!(f, "step-size floor at p = {p:.8} (ds = {ds:.2e}): {reason}")
+            }
+            Stop::Error(e) => write!(f, "error: {}", ErrorChain(e)),
+            Stop::Caller(e) => write!(f, "stopped: {e}"),
+        }
+    }
+}
+
 /// A computed branch: its points in order, the located special points and why it ended.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Branch<I> {
+#[derive(Debug, Clone)]
+pub struct Branch<I, T> {
     /// The points in arclength order.
     pub points: Vec<Point<I>>,
     /// Located special points, in order along the branch.
-    pub special: Vec<Special<I>>,
+    pub special: Vec<Special<I, T>>,
     /// Why the branch ended.
     pub stop: Stop,
     /// Newton failures (retried with a shorter step).
@@ -302,21 +351,6 @@ pub struct Continuation<P> {
     pub problem: P,
     /// The settings.
     pub settings: Settings,
-}
-
-/// The message of an error followed by its sources (`a: b: c`).
-pub fn error_text(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut src = e.source();
-    while let Some(c) = src {
-        let m = c.to_string();
-        if !s.contains(&m) {
-            s.push_str(": ");
-            s.push_str(&m);
-        }
-        src = c.source();
-    }
-    s
 }
 
 fn inf_norm(v: &[f64]) -> f64 {
@@ -358,6 +392,9 @@ impl<P: ContinuationProblem> Continuation<P> {
         self.correct_scaled(u0, p0, normal, orient, &w)
     }
 
+    /// The corrector on the hyperplane `normal . (z - z0) = 0` in the scaling `w` (module
+    /// docs): Newton's method, switching to Broyden's rank-one updates once the convergence
+    /// is only linear.
     fn correct_scaled(
         &mut self,
         u0: &DVector<f64>,
@@ -372,7 +409,7 @@ impl<P: ContinuationProblem> Continuation<P> {
         let mut ns = normal.component_mul(w);
         let nn = ns.norm();
         if !(nn > 0.0) {
-            return Err(AnalysisError::InvalidInput("zero constraint normal".into()));
+            return Err(InvalidInput::ZeroNormal.into());
         }
         ns /= nn;
         let mut u = u0.clone();
@@ -400,43 +437,26 @@ impl<P: ContinuationProblem> Continuation<P> {
             }
             let res = inf_norm(&r);
             if !res.is_finite() {
-                return Err(AnalysisError::Newton(format!(
-                    "non-finite residual at iteration {it}, p = {p:.10}"
-                )));
+                return Err(NewtonFailure::NonFiniteResidual { iteration: it, p }.into());
             }
             if res > 2.0 * last_res && res > 10.0 * s.residual_tol {
                 growth += 1;
                 if growth >= 2 {
-                    return Err(AnalysisError::Newton(format!(
-                        "residual grows ({last_res:.3e} -> {res:.3e}) at iteration {it}, p = {p:.10}"
-                    )));
+                    return Err(NewtonFailure::ResidualGrows {
+                        from: last_res,
+                        to: res,
+                        iteration: it,
+                        p,
+                    }
+                    .into());
                 }
             }
             let slow = it >= 2 && res > 0.3 * last_res;
             last_res = res;
             if broyden {
-                // a <- a + (y - a s) s^T / (s . s) on the rows of F.
-                let ss = dz_old.norm_squared();
-                if ss > 0.0 {
-                    for i in 0..n {
-                        let mut as_i = 0.0;
-                        for j in 0..=n {
-                            as_i += a[(i, j)] * dz_old[j];
-                        }
-                        let c = (r[i] - r_old[i] - as_i) / ss;
-                        for j in 0..=n {
-                            a[(i, j)] += c * dz_old[j];
-                        }
-                    }
-                }
+                broyden_update(&mut a, &r, &r_old, &dz_old);
             } else {
-                // Scaled bordered matrix.
-                for i in 0..n {
-                    for j in 0..n {
-                        a[(i, j)] = fu[(i, j)] * w[j];
-                    }
-                    a[(i, n)] = fp[i] * w[n];
-                }
+                bordered(&mut a, &fu, &fp, w);
             }
             for i in 0..n {
                 rhs[i] = -r[i];
@@ -450,31 +470,7 @@ impl<P: ContinuationProblem> Continuation<P> {
             a[(n, n)] = ns[n];
             rhs[n] = -g / nn;
             if last_step <= s.step_tol && res <= s.residual_tol {
-                // Converged: the tangent from this Jacobian, [F_z; o] t = e_{n+1} with the
-                // orientation direction o in the last row.
-                let mut e = DVector::zeros(n + 1);
-                e[n] = 1.0;
-                let mut b = a.clone();
-                let mut os = orient.component_div(w);
-                let on = os.norm();
-                if on > 0.0 {
-                    os /= on;
-                } else {
-                    os = ns.clone();
-                }
-                for j in 0..=n {
-                    b[(n, j)] = os[j];
-                }
-                let mut t = b.lu().solve(&e).unwrap_or_else(|| os.clone());
-                let tn = t.norm();
-                if tn > 0.0 && tn.is_finite() {
-                    t /= tn;
-                } else {
-                    t = os.clone();
-                }
-                if t.dot(&os) < 0.0 {
-                    t = -t;
-                }
+                let t = converged_tangent(&a, orient, &ns, w);
                 return Ok(Corrected {
                     u,
                     p,
@@ -490,13 +486,11 @@ impl<P: ContinuationProblem> Continuation<P> {
             }
             r_old.copy_from_slice(&r);
             let lu = a.clone().lu();
-            let mut dz = lu.solve(&rhs).ok_or_else(|| {
-                AnalysisError::Newton(format!("singular Jacobian at iteration {it}, p = {p:.10}"))
-            })?;
+            let mut dz = lu
+                .solve(&rhs)
+                .ok_or(NewtonFailure::SingularJacobian { iteration: it, p })?;
             if dz.iter().any(|v| !v.is_finite()) {
-                return Err(AnalysisError::Newton(format!(
-                    "non-finite Newton step at iteration {it}, p = {p:.10}"
-                )));
+                return Err(NewtonFailure::NonFiniteStep { iteration: it, p }.into());
             }
             let big = dz.amax();
             if big > s.max_correction {
@@ -512,10 +506,12 @@ impl<P: ContinuationProblem> Continuation<P> {
                 eprintln!("newton it {it} res {res:.3e} step {last_step:.3e} p {p:.12}");
             }
         }
-        Err(AnalysisError::Newton(format!(
-            "no convergence in {} iterations (last residual {last_res:.3e}) near p = {p:.10}",
-            s.newton_max_iter
-        )))
+        Err(NewtonFailure::NoConvergence {
+            iterations: s.newton_max_iter,
+            residual: last_res,
+            p,
+        }
+        .into())
     }
 
     fn make_point(&mut self, c: Corrected, ds: f64) -> Result<Point<P::Info>, AnalysisError> {
@@ -544,13 +540,13 @@ impl<P: ContinuationProblem> Continuation<P> {
     ) -> Result<Point<P::Info>, AnalysisError> {
         let n = self.problem.dim();
         if u0.len() != n || normal.len() != n + 1 || orient.len() != n + 1 {
-            return Err(AnalysisError::InvalidInput(format!(
-                "start point of length {} (want {n}), normal {} and orientation {} (want {})",
-                u0.len(),
-                normal.len(),
-                orient.len(),
-                n + 1
-            )));
+            return Err(InvalidInput::StartLengths {
+                u: u0.len(),
+                normal: normal.len(),
+                orient: orient.len(),
+                n,
+            }
+            .into());
         }
         let c = self.correct(
             &DVector::from_column_slice(u0),
@@ -560,537 +556,73 @@ impl<P: ContinuationProblem> Continuation<P> {
         )?;
         self.make_point(c, 0.0)
     }
+}
 
-    /// Follows the branch from the converged point `start` along its tangent until a
-    /// [`Stop`] condition. Never returns an error: failures end the branch with the points
-    /// computed so far.
-    pub fn follow(&mut self, start: Point<P::Info>) -> Branch<P::Info> {
-        self.follow_with(start, |_, _| Verdict::Accept)
-    }
-
-    /// As [`Continuation::follow`], with a check called at every converged point, with the
-    /// special points located in the step that led to it, that may accept it, reject it
-    /// (the step is halved, as after a failed correction) or stop the branch there.
-    pub fn follow_with<F: FnMut(&Point<P::Info>, &[Special<P::Info>]) -> Verdict>(
-        &mut self,
-        start: Point<P::Info>,
-        mut check: F,
-    ) -> Branch<P::Info> {
-        let s = self.settings;
-        let n = self.problem.dim();
-        let mut branch = Branch {
-            points: vec![],
-            special: vec![],
-            stop: Stop::MaxPoints,
-            failures: 0,
-        };
-        if let Err(e) = s.validate() {
-            branch.stop = Stop::Error(error_text(&e));
-            branch.points.push(start);
-            return branch;
-        }
-        self.problem.accept(&start.u, start.p);
-        branch.points.push(start);
-        let mut ds = s.ds;
-        let mut fail_ds: Option<f64> = None;
-        let mut leapt = false;
-        let mut last_reason = String::new();
-        let cos_max = s.max_angle.cos();
-        loop {
-            if branch.points.len() >= s.max_points {
-                branch.stop = Stop::MaxPoints;
-                return branch;
-            }
-            let a = branch.points.last().expect("non-empty");
-            let ua = DVector::from_column_slice(&a.u);
-            let ta = DVector::from_column_slice(&a.tangent);
-            let w = self.weights(&a.u, a.p);
-            // Unit tangent in the current scaling.
-            let mut tas = ta.component_div(&w);
-            let tn = tas.norm();
-            if tn > 0.0 {
-                tas /= tn;
-            }
-            let t_unscaled = tas.component_mul(&w);
-            let attempt = {
-                let mut u0 = ua.clone();
-                for j in 0..n {
-                    u0[j] += ds * t_unscaled[j];
-                }
-                let p0 = a.p + ds * t_unscaled[n];
-                // normal . dz (unscaled) with normal = t_scaled / w (so that the scaled
-                // normal is t_scaled).
-                let normal = tas.component_div(&w);
-                self.correct_scaled(&u0, p0, &normal, &t_unscaled, &w)
-            };
-            let ok = match attempt {
-                Ok(c) => {
-                    let tb = c.tangent.component_div(&w);
-                    let cosang = tb.dot(&tas) / (tb.norm() * tas.norm()).max(f64::MIN_POSITIVE);
-                    let dp = (c.p - a.p).abs();
-                    if cosang < cos_max && ds > s.ds_min * 2.0 {
-                        last_reason = format!(
-                            "tangent turned by {:.3} rad",
-                            cosang.clamp(-1.0, 1.0).acos()
-                        );
-                        None
-                    } else if dp > s.dp_max && ds > s.ds_min * 2.0 {
-                        last_reason = format!("parameter step {dp:.3e} above dp_max");
-                        ds *= (0.9 * s.dp_max / dp).clamp(0.1, 0.9) * 2.0;
-                        None
-                    } else {
-                        Some(c)
-                    }
-                }
-                Err(e) => {
-                    last_reason = error_text(&e);
-                    branch.failures += 1;
-                    None
-                }
-            };
-            let Some(c) = ok else {
-                // After a run of failures, try once to leap over the trouble (e.g. a grazing
-                // contact, where the Jacobian of a nonsmooth problem is not Lipschitz) with a
-                // step twice the one that first failed; then go on halving to the floor.
-                let first = *fail_ds.get_or_insert(ds);
-                if !leapt && ds < first / 64.0 {
-                    leapt = true;
-                    ds = (2.0 * first).min(s.ds_max);
-                    continue;
-                }
-                ds *= 0.5;
-                if ds < s.ds_min {
-                    let a = branch.points.last().expect("non-empty");
-                    branch.stop = Stop::StepFloor {
-                        p: a.p,
-                        ds,
-                        reason: last_reason,
-                    };
-                    return branch;
-                }
-                continue;
-            };
-            fail_ds = None;
-            leapt = false;
-            let iters = c.iterations;
-            let b = match self.make_point(c, ds) {
-                Ok(b) => b,
-                Err(e) => {
-                    last_reason = error_text(&e);
-                    branch.failures += 1;
-                    ds *= 0.5;
-                    if ds < s.ds_min {
-                        let a = branch.points.last().expect("non-empty");
-                        branch.stop = Stop::StepFloor {
-                            p: a.p,
-                            ds,
-                            reason: last_reason,
-                        };
-                        return branch;
-                    }
-                    continue;
-                }
-            };
-            // Special points between a and b.
-            let idx = branch.points.len();
-            let a = branch.points.last().expect("non-empty").clone();
-            let mut found = self.locate_all(&a, &b, &w, idx);
-            found.sort_by(|x, y| {
-                let dx = (x.point.p - a.p).abs();
-                let dy = (y.point.p - a.p).abs();
-                dx.total_cmp(&dy)
-            });
-            let stop = match check(&b, &found) {
-                Verdict::Accept => None,
-                Verdict::Stop(reason) => Some(reason),
-                Verdict::Reject(reason) => {
-                    last_reason = reason;
-                    branch.failures += 1;
-                    ds *= 0.5;
-                    if ds < s.ds_min {
-                        let a = branch.points.last().expect("non-empty");
-                        branch.stop = Stop::StepFloor {
-                            p: a.p,
-                            ds,
-                            reason: last_reason,
-                        };
-                        return branch;
-                    }
-                    continue;
-                }
-            };
-            branch.special.extend(found);
-            let pb = b.p;
-            self.problem.accept(&b.u, b.p);
-            branch.points.push(b);
-            if let Some(reason) = stop {
-                branch.stop = Stop::Caller(reason);
-                return branch;
-            }
-            if pb < s.p_min || pb > s.p_max {
-                branch.stop = Stop::ParameterBound;
-                return branch;
-            }
-            if branch.points.len() > 8 && self.near_start(&branch, &w) {
-                branch.stop = Stop::Closed;
-                return branch;
-            }
-            // Step adaptation on the Newton iteration count.
-            let fac = match iters {
-                0..=2 => 1.6,
-                3 => 1.25,
-                4 => 1.0,
-                5 => 0.8,
-                _ => 0.6,
-            };
-            ds = (ds * fac).clamp(s.ds_min, s.ds_max);
-        }
-    }
-
-    fn near_start(&self, branch: &Branch<P::Info>, w: &DVector<f64>) -> bool {
-        let first = &branch.points[0];
-        let last = branch.points.last().expect("non-empty");
-        let n = first.u.len();
-        let mut d = 0.0f64;
+/// The scaled bordered matrix `[F_u W, F_p w_p]` into the first `n` rows of `a`.
+fn bordered(a: &mut DMatrix<f64>, fu: &DMatrix<f64>, fp: &[f64], w: &DVector<f64>) {
+    let n = fp.len();
+    for i in 0..n {
         for j in 0..n {
-            d = d.max(((last.u[j] - first.u[j]) / w[j]).abs());
+            a[(i, j)] = fu[(i, j)] * w[j];
         }
-        d = d.max(((last.p - first.p) / w[n]).abs());
-        d < 0.5 * last.ds
-            && last
-                .tangent
-                .iter()
-                .zip(&first.tangent)
-                .map(|(a, b)| a * b)
-                .sum::<f64>()
-                > 0.0
+        a[(i, n)] = fp[i] * w[n];
     }
+}
 
-    fn locate_all(
-        &mut self,
-        a: &Point<P::Info>,
-        b: &Point<P::Info>,
-        w: &DVector<f64>,
-        after: usize,
-    ) -> Vec<Special<P::Info>> {
-        let n = a.u.len();
-        let mut out = Vec::new();
-        let k = a.tests.len().min(b.tests.len());
-        for i in 0..k {
-            let (ga, gb) = (a.tests[i], b.tests[i]);
-            if ga.is_finite()
-                && gb.is_finite()
-                && ga * gb < 0.0
-                && let Some(sp) = self.locate(a, b, w, TestKind::Problem(i), after)
-            {
-                out.push(sp);
+/// Broyden's update of the first `n` rows of the bordered matrix,
+/// `a <- a + (y - a s) s^T / (s . s)`, with `y = r - r_old` and `s = dz_old`.
+fn broyden_update(a: &mut DMatrix<f64>, r: &[f64], r_old: &[f64], dz_old: &DVector<f64>) {
+    let n = r.len();
+    let ss = dz_old.norm_squared();
+    if ss > 0.0 {
+        for i in 0..n {
+            let mut as_i = 0.0;
+            for j in 0..=n {
+                as_i += a[(i, j)] * dz_old[j];
+            }
+            let c = (r[i] - r_old[i] - as_i) / ss;
+            for j in 0..=n {
+                a[(i, j)] += c * dz_old[j];
             }
         }
-        if a.tangent[n] * b.tangent[n] < 0.0
-            && let Some(sp) = self.locate(a, b, w, TestKind::Turning, after)
-        {
-            out.push(sp);
-        }
-        out
     }
+}
 
-    fn test_value(p: &Point<P::Info>, kind: TestKind) -> f64 {
-        match kind {
-            TestKind::Problem(i) => p.tests[i],
-            TestKind::Turning => p.tangent[p.tangent.len() - 1],
-        }
+/// The unit tangent (scaled) at a converged point: `[F_z; o] t = e_{n+1}` with the
+/// orientation direction `o` (`orient` scaled, or the constraint normal `ns` when zero) in
+/// the last row of the bordered matrix `a`, oriented along `o`.
+fn converged_tangent(
+    a: &DMatrix<f64>,
+    orient: &DVector<f64>,
+    ns: &DVector<f64>,
+    w: &DVector<f64>,
+) -> DVector<f64> {
+    let n = ns.len() - 1;
+    let mut e = DVector::zeros(n + 1);
+    e[n] = 1.0;
+    let mut b = a.clone();
+    let mut os = orient.component_div(w);
+    let on = os.norm();
+    if on > 0.0 {
+        os /= on;
+    } else {
+        os = ns.clone();
     }
-
-    /// Locates the zero of a test function between `a` and `b` (Illinois on the secant).
-    fn locate(
-        &mut self,
-        a: &Point<P::Info>,
-        b: &Point<P::Info>,
-        w: &DVector<f64>,
-        kind: TestKind,
-        after: usize,
-    ) -> Option<Special<P::Info>> {
-        let s = self.settings;
-        let n = a.u.len();
-        let za = DVector::from_column_slice(&a.u).push(a.p);
-        let zb = DVector::from_column_slice(&b.u).push(b.p);
-        let d = &zb - &za;
-        // Constraint normal (unscaled) such that the scaled normal is the scaled secant.
-        let ds_sec = d.component_div(w);
-        let seclen = ds_sec.norm();
-        let normal = ds_sec.component_div(w);
-        let orient = DVector::from_column_slice(&b.tangent);
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        let (mut glo, mut ghi) = (Self::test_value(a, kind), Self::test_value(b, kind));
-        let (mut plo, mut phi) = (a.p, b.p);
-        let mut best: Option<Point<P::Info>> = None;
-        let mut side = 0i32;
-        let mut bisect = false;
-        for it in 1..=s.locate_max_iter {
-            // Converged when the bracket is narrow in the parameter or, near a turning point
-            // where the parameter hardly moves, along the branch (scaled arclength).
-            if (phi - plo).abs() <= s.locate_tol
-                || (hi - lo) * seclen * s.p_weight <= s.locate_tol
-                || hi - lo < 1e-14
-            {
-                let pt = best.clone().unwrap_or_else(|| {
-                    if glo.abs() < ghi.abs() {
-                        a.clone()
-                    } else {
-                        b.clone()
-                    }
-                });
-                return Some(Special {
-                    test: kind,
-                    point: pt,
-                    after,
-                    p_bracket: (phi - plo).abs(),
-                    converged: true,
-                    iterations: it - 1,
-                });
-            }
-            // Illinois steps first; bisection after 8 of them (a test function with a kink at
-            // its zero, as the grazing measure, defeats the secant).
-            let mut th = hi - ghi * (hi - lo) / (ghi - glo);
-            if !(th > lo && th < hi) || it > 8 || bisect {
-                th = 0.5 * (lo + hi);
-            }
-            let z0 = &za + &d * th;
-            let u0 = z0.rows(0, n).into_owned();
-            let c = match self.correct_scaled(&u0, z0[n], &normal, &orient, w) {
-                Ok(c) => c,
-                Err(_) if !bisect => {
-                    // Retry from the middle of the bracket.
-                    bisect = true;
-                    continue;
-                }
-                Err(_) => break,
-            };
-            bisect = false;
-            let pt = match self.make_point(c, 0.0) {
-                Ok(p) => p,
-                Err(_) => break,
-            };
-            let g = Self::test_value(&pt, kind);
-            if !g.is_finite() {
-                break;
-            }
-            let pp = pt.p;
-            best = Some(pt);
-            if g == 0.0 {
-                return Some(Special {
-                    test: kind,
-                    point: best.expect("set"),
-                    after,
-                    p_bracket: 0.0,
-                    converged: true,
-                    iterations: it,
-                });
-            }
-            if (g < 0.0) == (glo < 0.0) {
-                lo = th;
-                glo = g;
-                plo = pp;
-                if side == -1 {
-                    ghi *= 0.5;
-                }
-                side = -1;
-            } else {
-                hi = th;
-                ghi = g;
-                phi = pp;
-                if side == 1 {
-                    glo *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        let pt = best.unwrap_or_else(|| {
-            if glo.abs() < ghi.abs() {
-                a.clone()
-            } else {
-                b.clone()
-            }
-        });
-        Some(Special {
-            test: kind,
-            point: pt,
-            after,
-            p_bracket: (phi - plo).abs(),
-            converged: false,
-            iterations: s.locate_max_iter,
-        })
+    for j in 0..=n {
+        b[(n, j)] = os[j];
     }
+    let mut t = b.lu().solve(&e).unwrap_or_else(|| os.clone());
+    let tn = t.norm();
+    if tn > 0.0 && tn.is_finite() {
+        t /= tn;
+    } else {
+        t = os.clone();
+    }
+    if t.dot(&os) < 0.0 {
+        t = -t;
+    }
+    t
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The circle u^2 + p^2 = 1 with test function u (zero at p = +-1... no: at u = 0).
-    struct Circle;
-    impl ContinuationProblem for Circle {
-        type Info = ();
-        fn dim(&self) -> usize {
-            1
-        }
-        fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
-            r[0] = u[0] * u[0] + p * p - 1.0;
-            Ok(())
-        }
-        fn jacobian(
-            &mut self,
-            u: &[f64],
-            p: f64,
-            r: &mut [f64],
-            fu: &mut DMatrix<f64>,
-            fp: &mut [f64],
-        ) -> Result<(), AnalysisError> {
-            self.residual(u, p, r)?;
-            fu[(0, 0)] = 2.0 * u[0];
-            fp[0] = 2.0 * p;
-            Ok(())
-        }
-        fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<()>, AnalysisError> {
-            Ok(Analysed {
-                info: (),
-                tests: vec![u[0] - 0.5, p - 0.25],
-                residual: (u[0] * u[0] + p * p - 1.0).abs(),
-            })
-        }
-    }
-
-    #[test]
-    fn circle_turning_points_and_closed_loop() {
-        let settings = Settings {
-            ds: 0.05,
-            ds_max: 0.1,
-            max_points: 1000,
-            locate_tol: 1e-10,
-            ..Settings::default()
-        };
-        let mut c = Continuation::new(Circle, settings);
-        let start = c
-            .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-            .unwrap();
-        let br = c.follow(start);
-        assert_eq!(br.stop, Stop::Closed, "{:?}", br.stop);
-        let turning: Vec<f64> = br
-            .special
-            .iter()
-            .filter(|s| s.test == TestKind::Turning)
-            .map(|s| s.point.p)
-            .collect();
-        assert_eq!(turning.len(), 2, "{turning:?}");
-        assert!(turning.iter().any(|p| (p - 1.0).abs() < 1e-9));
-        assert!(turning.iter().any(|p| (p + 1.0).abs() < 1e-9));
-        // u = 0.5 at p = +-sqrt(3)/2, p = 0.25 twice.
-        let zeros: Vec<&Special<()>> = br
-            .special
-            .iter()
-            .filter(|s| s.test == TestKind::Problem(0))
-            .collect();
-        assert_eq!(zeros.len(), 2);
-        for z in zeros {
-            assert!((z.point.p.abs() - 0.75f64.sqrt()).abs() < 1e-9);
-            assert!(z.converged);
-        }
-        let q: Vec<&Special<()>> = br
-            .special
-            .iter()
-            .filter(|s| s.test == TestKind::Problem(1))
-            .collect();
-        assert_eq!(q.len(), 2);
-        for z in q {
-            assert!((z.point.p - 0.25).abs() < 1e-10);
-        }
-    }
-
-    #[test]
-    fn parameter_bound_and_step_floor() {
-        let settings = Settings {
-            p_min: -0.5,
-            p_max: 0.5,
-            ..Settings::default()
-        };
-        let mut c = Continuation::new(Circle, settings);
-        let start = c
-            .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-            .unwrap();
-        let br = c.follow(start);
-        assert_eq!(br.stop, Stop::ParameterBound);
-        assert!(br.points.last().unwrap().p > 0.5);
-        // No solution near u = 3, p = 3: the first correction fails with a clear error.
-        let mut c = Continuation::new(
-            Circle,
-            Settings {
-                newton_max_iter: 3,
-                ..settings
-            },
-        );
-        let e = c
-            .first_point(&[0.0], 3.0, &[0.0, 1.0], &[0.0, 1.0])
-            .unwrap_err();
-        assert!(matches!(e, AnalysisError::Newton(_)), "{e}");
-    }
-
-    /// F = u^2 - p: a fold at p = 0 with F_u singular there; and a problem that fails for
-    /// p > 0.3, so that the step floor is reached.
-    struct Wall;
-    impl ContinuationProblem for Wall {
-        type Info = ();
-        fn dim(&self) -> usize {
-            1
-        }
-        fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
-            if p > 0.3 {
-                return Err(AnalysisError::InvalidInput("wall".into()));
-            }
-            r[0] = u[0] - p;
-            Ok(())
-        }
-        fn jacobian(
-            &mut self,
-            u: &[f64],
-            p: f64,
-            r: &mut [f64],
-            fu: &mut DMatrix<f64>,
-            fp: &mut [f64],
-        ) -> Result<(), AnalysisError> {
-            self.residual(u, p, r)?;
-            fu[(0, 0)] = 1.0;
-            fp[0] = -1.0;
-            Ok(())
-        }
-        fn analyse(&mut self, _u: &[f64], _p: f64) -> Result<Analysed<()>, AnalysisError> {
-            Ok(Analysed {
-                info: (),
-                tests: vec![],
-                residual: 0.0,
-            })
-        }
-    }
-
-    #[test]
-    fn step_floor_keeps_the_partial_branch() {
-        let mut c = Continuation::new(
-            Wall,
-            Settings {
-                ds_min: 1e-6,
-                ..Settings::default()
-            },
-        );
-        let start = c
-            .first_point(&[0.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-            .unwrap();
-        let br = c.follow(start);
-        match &br.stop {
-            Stop::StepFloor { p, reason, .. } => {
-                assert!(*p <= 0.3 && *p > 0.29, "{p}");
-                assert!(reason.contains("wall"), "{reason}");
-            }
-            s => panic!("unexpected stop {s:?}"),
-        }
-        assert!(br.points.len() > 5);
-    }
-}
+mod tests;

@@ -15,8 +15,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
 use crate::bifurcation::{BranchStart, Kind, SpecialPoint, hopf_start};
-use crate::continuation::{Continuation, Point, Settings, Stop};
+use crate::continuation::{Continuation, Point, Settings};
 use crate::equilibrium::HopfPoint;
+use crate::error::{ErrorChain, InvalidInput};
 use crate::floquet::Multiplier;
 use crate::periodic::{Integration, OrbitInfo, PeriodicProblem, Profile, profile};
 
@@ -156,19 +157,6 @@ pub struct Diagram {
     pub special: Vec<SpecialPoint>,
     /// Errors of branch starts that failed (the diagram is kept without them).
     pub errors: Vec<String>,
-}
-
-fn stop_text(s: &Stop) -> String {
-    match s {
-        Stop::ParameterBound => "left the parameter range".into(),
-        Stop::MaxPoints => "maximum number of points".into(),
-        Stop::Closed => "closed loop".into(),
-        Stop::StepFloor { p, ds, reason } => {
-            format!("step-size floor at p = {p:.8} (ds = {ds:.2e}): {reason}")
-        }
-        Stop::Error(e) => format!("error: {e}"),
-        Stop::Caller(e) => format!("stopped: {e}"),
-    }
 }
 
 /// How [`auto_diagram`] seeds the branches that are not connected to its starts.
@@ -326,6 +314,7 @@ where
         ),
         x0: x_e.to_vec(),
         u: vec![],
+        jump: None,
     };
     Ok((sp, start))
 }
@@ -382,13 +371,13 @@ where
             && s.gap_spacing >= 0.0
             && !s.x_inits.is_empty())
     {
-        return Err(AnalysisError::InvalidInput(format!(
-            "seeding: transient {} must be >= 0, search rtol {} > 0, gap spacing {} >= 0, and at least one initial state (got {})",
-            s.transient,
-            s.search_rtol,
-            s.gap_spacing,
-            s.x_inits.len()
-        )));
+        return Err(InvalidInput::Seeding {
+            transient: s.transient,
+            search_rtol: s.search_rtol,
+            gap_spacing: s.gap_spacing,
+            states: s.x_inits.len(),
+        }
+        .into());
     }
     let first = match hopf {
         Some(h) => {
@@ -558,9 +547,12 @@ where
     S: System<N>,
 {
     if !(transient >= 0.0 && transient.is_finite()) || returns < 4 || !(tol > 0.0) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "transient {transient} s must be >= 0, returns {returns} >= 4, tol {tol} > 0"
-        )));
+        return Err(InvalidInput::OrbitSearch {
+            transient,
+            returns,
+            tol,
+        }
+        .into());
     }
     let size = x_init.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-6);
     let opts = crate::periodic::options_for(integration, size);
@@ -693,17 +685,14 @@ where
                     Err(e) => notes.push(format!(
                         "{parameter} = {v}: periodic attractor (period {:.6} s) did not converge: {}",
                         f.period,
-                        crate::continuation::error_text(&e)
+                        ErrorChain(&e)
                     )),
                 }
             }
             Ok(None) => notes.push(format!(
                 "{parameter} = {v}: no periodic attractor (chaos or long transient)"
             )),
-            Err(e) => notes.push(format!(
-                "{parameter} = {v}: {}",
-                crate::continuation::error_text(&e)
-            )),
+            Err(e) => notes.push(format!("{parameter} = {v}: {}", ErrorChain(&e))),
         }
     }
     (starts, notes)

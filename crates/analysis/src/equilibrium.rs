@@ -26,6 +26,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
+use crate::error::{InvalidInput, NoHopf, NonFiniteMatrix};
 
 /// An eigenvalue `re + i im`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -57,14 +58,17 @@ pub fn eigenvalues<S: System<N>, const N: usize>(
 pub fn matrix_eigenvalues<const N: usize>(
     a: &[[f64; N]; N],
 ) -> Result<Vec<Eigenvalue>, AnalysisError> {
-    if let Some((i, j)) = (0..N * N)
+    if let Some((row, col)) = (0..N * N)
         .map(|k| (k / N, k % N))
         .find(|&(i, j)| !a[i][j].is_finite())
     {
-        return Err(AnalysisError::NonFinite(format!(
-            "the matrix has the non-finite entry ({i}, {j}) = {}; its eigenvalues are not defined (a parameter out of the model's range, e.g. a speed so low that the creep terms overflow?)",
-            a[i][j]
-        )));
+        return Err(NonFiniteMatrix {
+            row,
+            col,
+            value: a[row][col],
+            at: None,
+        }
+        .into());
     }
     let m = DMatrix::from_fn(N, N, |i, j| a[i][j]);
     let mut ev: Vec<Eigenvalue> = m
@@ -127,23 +131,19 @@ pub fn locate_hopf<S, const N: usize>(
 where
     S: System<N> + Parametric + Clone,
 {
-    if !(from.is_finite() && to.is_finite() && from < to) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "the search range {from}..{to} must be finite and increasing"
-        )));
-    }
+    InvalidInput::range("search range", from, to, true)?;
     if !(tol > 0.0) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "tolerance {tol} must be positive"
-        )));
+        return Err(InvalidInput::value("tolerance", tol, "", "positive"));
     }
     let mut model = sys.clone();
     let mut abscissa = |v: f64| -> Result<f64, AnalysisError> {
         model.set(parameter, v)?;
         spectral_abscissa(&model, x).map_err(|e| match e {
-            AnalysisError::NonFinite(m) => {
-                AnalysisError::NonFinite(format!("the Jacobian at {parameter} = {v:e}: {m}"))
+            AnalysisError::NonFinite(m) => NonFiniteMatrix {
+                at: Some((parameter.to_string(), v)),
+                ..m
             }
+            .into(),
             other => other,
         })
     };
@@ -151,9 +151,12 @@ where
     let mut a = from;
     let mut fa = abscissa(a)?;
     if fa >= 0.0 {
-        return Err(AnalysisError::NoHopf(format!(
-            "the equilibrium is already unstable at {parameter} = {from} (max Re lambda = {fa:.3e}); start lower"
-        )));
+        return Err(NoHopf::AlreadyUnstable {
+            parameter: parameter.to_string(),
+            from,
+            abscissa: fa,
+        }
+        .into());
     }
     let mut bracket = None;
     for k in 1..=scan {
@@ -167,10 +170,10 @@ where
         fa = fb;
     }
     let _ = fa;
-    let (mut lo, mut hi) = bracket.ok_or_else(|| {
-        AnalysisError::NoHopf(format!(
-            "the equilibrium stays stable for {parameter} in [{from}, {to}]"
-        ))
+    let (mut lo, mut hi) = bracket.ok_or_else(|| NoHopf::StaysStable {
+        parameter: parameter.to_string(),
+        from,
+        to,
     })?;
     while hi - lo > 2.0 * tol {
         let mid = 0.5 * (lo + hi);
@@ -191,9 +194,11 @@ where
     let ev = eigenvalues(&model, x)?;
     let omega = ev.first().map_or(0.0, |e| e.im.abs());
     if omega == 0.0 {
-        return Err(AnalysisError::NoHopf(format!(
-            "a real eigenvalue crosses zero at {parameter} = {value:.8}: a stationary bifurcation, not a Hopf point"
-        )));
+        return Err(NoHopf::RealCrossing {
+            parameter: parameter.to_string(),
+            value,
+        }
+        .into());
     }
     Ok(HopfPoint {
         parameter: parameter.to_string(),

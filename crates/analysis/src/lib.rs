@@ -33,4 +33,6 @@ pub mod symbolic;
 pub mod symbolic_flow;
 pub mod timeseries;
 
-pub use error::AnalysisError;
+pub use error::{
+    AnalysisError, ErrorChain, InvalidInput, NewtonFailure, NoHopf, NonFiniteMatrix, RangeFault,
+};

@@ -67,6 +67,7 @@ use serde::Serialize;
 use serde::ser::SerializeStruct;
 
 use crate::AnalysisError;
+use crate::error::InvalidInput;
 
 /// Settings of a Lyapunov-spectrum computation. Times in the units of the system (seconds for
 /// the wheelset).
@@ -115,47 +116,60 @@ impl LyapunovOptions {
     /// # Errors
     /// [`AnalysisError::InvalidInput`] naming the first bad setting.
     pub fn validate(&self) -> Result<(), AnalysisError> {
-        let bad = |m: String| Err(AnalysisError::InvalidInput(m));
-        if !(self.transient.is_finite() && self.transient >= 0.0) {
-            return bad(format!(
-                "Lyapunov transient {} must be finite and not negative",
-                self.transient
-            ));
-        }
-        if !(self.align.is_finite() && self.align >= 0.0) {
-            return bad(format!(
-                "Lyapunov alignment time {} must be finite and not negative",
-                self.align
-            ));
-        }
-        if !(self.duration.is_finite() && self.duration > 0.0) {
-            return bad(format!(
-                "Lyapunov averaging duration {} must be positive and finite",
-                self.duration
-            ));
+        for (what, value, rule, ok) in [
+            (
+                "Lyapunov transient",
+                self.transient,
+                "finite and not negative",
+                self.transient >= 0.0,
+            ),
+            (
+                "Lyapunov alignment time",
+                self.align,
+                "finite and not negative",
+                self.align >= 0.0,
+            ),
+            (
+                "Lyapunov averaging duration",
+                self.duration,
+                "positive and finite",
+                self.duration > 0.0,
+            ),
+        ] {
+            if !(value.is_finite() && ok) {
+                return Err(InvalidInput::value(what, value, "", rule));
+            }
         }
         if self.segments < 2 {
-            return bad(format!(
-                "{} segments: at least 2 are needed for an error estimate",
-                self.segments
+            return Err(InvalidInput::too_few(
+                "segments",
+                self.segments,
+                2,
+                " for an error estimate",
             ));
         }
         if self.segments > 1_000_000 {
-            return bad(format!(
-                "{} segments is more than the limit of 1000000",
-                self.segments
+            return Err(InvalidInput::too_many(
+                "segments",
+                self.segments,
+                1_000_000,
+                "",
             ));
         }
         if !(self.interval.is_finite() && self.interval > 0.0) {
-            return bad(format!(
-                "re-orthonormalisation interval {} must be positive and finite",
-                self.interval
+            return Err(InvalidInput::value(
+                "re-orthonormalisation interval",
+                self.interval,
+                "",
+                "positive and finite",
             ));
         }
         if !(self.growth.is_finite() && self.growth > 1.0) {
-            return bad(format!(
-                "re-orthonormalisation growth threshold {} must be finite and above 1",
-                self.growth
+            return Err(InvalidInput::value(
+                "re-orthonormalisation growth threshold",
+                self.growth,
+                "",
+                "finite and above 1",
             ));
         }
         Ok(())
@@ -293,13 +307,7 @@ pub fn spectrum<S: System<N>, const N: usize, const D: usize>(
     opts: &LyapunovOptions,
 ) -> Result<Spectrum<N>, AnalysisError> {
     opts.validate()?;
-    if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "initial state component {} = {} is not finite",
-            i + 1,
-            x0[i]
-        )));
-    }
+    InvalidInput::finite_state(&x0)?;
     let (x, transient_steps) = if opts.transient > 0.0 {
         opts.method.visit(Transient {
             sys,
@@ -506,11 +514,11 @@ where
     while it.t() < t_end {
         let target = (t_qr + cfg.interval).min(t_end);
         if target <= it.t() {
-            return Err(AnalysisError::InvalidInput(format!(
-                "re-orthonormalisation interval {:e} s is below the resolution of the time t = {:.6e} s: no step would advance",
-                cfg.interval,
-                it.t()
-            )));
+            return Err(InvalidInput::TimeResolution {
+                interval: cfg.interval,
+                t: it.t(),
+            }
+            .into());
         }
         let outcome = it.step(target, &NoEvents, &mut |_| {})?;
         let mut t1 = it.t();
@@ -556,11 +564,10 @@ where
         }
         if reached || out_of_range {
             reorthonormalise::<N, D>(&mut y, &mut sums.logs).map_err(|j| {
-                AnalysisError::InvalidInput(format!(
-                    "tangent vector {} became numerically dependent on the others at t = {t1:.6e}; \
-                     reduce the re-orthonormalisation interval or the growth threshold",
-                    j + 1
-                ))
+                AnalysisError::from(InvalidInput::DependentTangent {
+                    vector: j + 1,
+                    t: t1,
+                })
             })?;
             it.restart(t1, y)?;
             *reorth += 1;
@@ -708,30 +715,12 @@ fn reorthonormalise<const N: usize, const D: usize>(
 /// [`AnalysisError::InvalidInput`] for a non-finite, empty or reversed range or fewer than two
 /// points.
 pub fn grid(a: f64, b: f64, points: usize) -> Result<Vec<f64>, AnalysisError> {
-    if !(a.is_finite() && b.is_finite()) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "range {a}:{b} is not finite"
-        )));
-    }
-    if a == b {
-        return Err(AnalysisError::InvalidInput(format!(
-            "range {a}:{b} is empty; give A < B"
-        )));
-    }
-    if a > b {
-        return Err(AnalysisError::InvalidInput(format!(
-            "range {a}:{b} is reversed; give A < B"
-        )));
-    }
+    InvalidInput::range("range", a, b, true)?;
     if points < 2 {
-        return Err(AnalysisError::InvalidInput(format!(
-            "{points} points: a range needs at least 2"
-        )));
+        return Err(InvalidInput::too_few("points", points, 2, " for a range"));
     }
     if points > 10_000_000 {
-        return Err(AnalysisError::InvalidInput(format!(
-            "{points} points is more than the limit of 10000000"
-        )));
+        return Err(InvalidInput::too_many("points", points, 10_000_000, ""));
     }
     let n = (points - 1) as f64;
     Ok((0..points)
@@ -788,14 +777,10 @@ where
 {
     opts.validate()?;
     if values.is_empty() {
-        return Err(AnalysisError::InvalidInput(
-            "no parameter values to scan".into(),
-        ));
+        return Err(InvalidInput::too_few("parameter values to scan", 0, 1, ""));
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "scan value {v} is not finite"
-        )));
+        return Err(InvalidInput::value("scan value", *v, "", "finite"));
     }
     model.clone().set(parameter, values[0])?;
     let done = AtomicUsize::new(0);

@@ -53,7 +53,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::AnalysisError;
-use crate::continuation::{ContinuationProblem, error_text};
+use crate::continuation::ContinuationProblem;
+use crate::error::{ErrorChain, InvalidInput, NewtonFailure};
 use crate::floquet::Multiplier;
 use crate::periodic::{Integration, PeriodicProblem, flow, options_for, profile};
 use crate::section::{
@@ -101,21 +102,24 @@ impl Default for OrbitSearchOptions {
 impl OrbitSearchOptions {
     fn validate(&self) -> Result<(), AnalysisError> {
         if self.max_len == 0 || self.max_len > MAX_ORBIT_LENGTH {
-            return Err(AnalysisError::InvalidInput(format!(
-                "itinerary length {} must lie in 1..={MAX_ORBIT_LENGTH} (the number of itineraries grows like 3^k)",
-                self.max_len
-            )));
+            return Err(InvalidInput::OutOfRange {
+                what: "itinerary length",
+                value: self.max_len,
+                min: 1,
+                max: MAX_ORBIT_LENGTH,
+                why: " (the number of itineraries grows like 3^k)",
+            }
+            .into());
         }
         if self.seeds == 0 {
-            return Err(AnalysisError::InvalidInput(
-                "at least one seed per itinerary is needed".into(),
-            ));
+            return Err(InvalidInput::too_few("seeds per itinerary", 0, 1, ""));
         }
         if !(self.residual_tol > 0.0 && self.residual_tol < 1e-3) || self.max_iter == 0 {
-            return Err(AnalysisError::InvalidInput(format!(
-                "Newton residual tolerance {} must lie in (0, 1e-3) and the iteration limit {} be positive",
-                self.residual_tol, self.max_iter
-            )));
+            return Err(InvalidInput::NewtonSettings {
+                residual_tol: self.residual_tol,
+                max_iter: self.max_iter,
+            }
+            .into());
         }
         Ok(())
     }
@@ -436,16 +440,13 @@ where
     let maxima: Vec<&Return<4>> = section.of(Extremum::Maximum).collect();
     let pairs = return_map(section, 0);
     if pairs.is_empty() {
-        return Err(AnalysisError::InvalidInput(
-            "the section has fewer than two maxima: no return map to seed periodic orbits from"
-                .into(),
-        ));
+        return Err(InvalidInput::FewMaxima.into());
     }
     let labels: Vec<Option<u8>> = pairs.iter().map(|p| label(p, &opts.symbols)).collect();
     let scale = section_scale(&maxima);
     let seen = windows(&labels, &maxima, &scale, opts.max_len, opts.seeds);
     let branches = Branches::new(&pairs, &labels);
-    let sym_err = |e: crate::symbolic::SymbolicError| AnalysisError::InvalidInput(e.to_string());
+    let sym_err = |e| AnalysisError::from(InvalidInput::Symbolic(e));
     let mut jobs: Vec<(Itinerary, bool, bool)> = Vec::new();
     for k in 1..=opts.max_len {
         let c = computed.admissible_itineraries(k).map_err(sym_err)?;
@@ -568,9 +569,9 @@ fn search_one<S: System<4> + Parametric + Clone>(
                         Itinerary { symbols: word }
                     ));
                 }
-                Err(e) => o.failure = Some(error_text(&e)),
+                Err(e) => o.failure = Some(ErrorChain(&e).to_string()),
             },
-            Err(e) => o.failure = Some(error_text(&e)),
+            Err(e) => o.failure = Some(ErrorChain(&e).to_string()),
         }
     }
     o
@@ -622,7 +623,7 @@ fn converge<S: System<4> + Parametric + Clone>(
         .x0
         .as_slice()
         .try_into()
-        .map_err(|_| AnalysisError::Newton("state of the wrong dimension".into()))?;
+        .map_err(|_| NewtonFailure::Dimension)?;
     Ok(Converged {
         x0,
         period: info.period,
@@ -660,9 +661,7 @@ fn damped_newton<P: ContinuationProblem>(
             .clone()
             .lu()
             .solve(&DVector::from_iterator(n, r.iter().map(|v| -v)))
-            .ok_or_else(|| {
-                AnalysisError::Newton(format!("singular shooting Jacobian at iteration {it}"))
-            })?;
+            .ok_or(NewtonFailure::SingularShooting { iteration: it })?;
         let mut lambda = 1.0;
         loop {
             for i in 0..n {
@@ -675,9 +674,11 @@ fn damped_newton<P: ContinuationProblem>(
             }
             lambda *= 0.5;
             if lambda < 1.0 / 64.0 {
-                return Err(AnalysisError::Newton(format!(
-                    "no decrease of the residual {res:.3e} along the Newton direction at iteration {it}"
-                )));
+                return Err(NewtonFailure::NoDecrease {
+                    residual: res,
+                    iteration: it,
+                }
+                .into());
             }
         }
     }
@@ -686,10 +687,12 @@ fn damped_newton<P: ContinuationProblem>(
     if res <= opts.residual_tol {
         return Ok(u);
     }
-    Err(AnalysisError::Newton(format!(
-        "residual {res:.3e} after {} iterations (tolerance {:.1e})",
-        opts.max_iter, opts.residual_tol
-    )))
+    Err(NewtonFailure::Residual {
+        residual: res,
+        iterations: opts.max_iter,
+        tol: opts.residual_tol,
+    }
+    .into())
 }
 
 /// `|phi_T(x0) - x0|` with DOP853, each component scaled by its largest modulus along the
@@ -735,20 +738,17 @@ fn itinerary_of<S: System<4>>(
     )?;
     let pairs = return_map(&sec, 0);
     if pairs.len() < k {
-        return Err(AnalysisError::Newton(format!(
-            "the converged orbit made {} returns to the section instead of {k}",
-            pairs.len()
-        )));
+        return Err(NewtonFailure::Returns {
+            got: pairs.len(),
+            want: k,
+        }
+        .into());
     }
     let word = pairs[..k]
         .iter()
         .map(|p| label(p, &opts.symbols).map(|s| s - 1))
         .collect::<Option<Vec<u8>>>()
-        .ok_or_else(|| {
-            AnalysisError::Newton(
-                "the converged orbit has a return outside the intervals I1..I5".into(),
-            )
-        })?;
+        .ok_or(NewtonFailure::Outside)?;
     Ok((word, pairs[..k].iter().map(|p| p.x_n).collect()))
 }
 

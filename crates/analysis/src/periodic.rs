@@ -63,6 +63,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
 use crate::continuation::{Analysed, ContinuationProblem};
+use crate::error::{InvalidInput, NewtonFailure};
 use crate::floquet::{Multiplier, deflated_multipliers};
 
 /// Integration settings of the shooting.
@@ -661,20 +662,29 @@ where
         integration: Integration,
     ) -> Result<Self, AnalysisError> {
         if segments == 0 || segments > 64 {
-            return Err(AnalysisError::InvalidInput(format!(
-                "{segments} shooting segments: choose 1 to 64"
-            )));
+            return Err(InvalidInput::OutOfRange {
+                what: "the number of shooting segments",
+                value: segments,
+                min: 1,
+                max: 64,
+                why: "",
+            }
+            .into());
         }
         if !(period.is_finite() && period > 0.0) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "period {period} must be positive and finite"
-            )));
+            return Err(InvalidInput::value(
+                "period",
+                period,
+                "",
+                "positive and finite",
+            ));
         }
         if !(integration.rtol > 0.0 && integration.rtol < 1e-3 && integration.atol_scale > 0.0) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "integration tolerances rtol = {}, atol_scale = {} must be positive (rtol < 1e-3)",
-                integration.rtol, integration.atol_scale
-            )));
+            return Err(InvalidInput::Tolerances {
+                rtol: integration.rtol,
+                atol_scale: integration.atol_scale,
+            }
+            .into());
         }
         let current = sys.get(param)?;
         let mut me = Self {
@@ -733,10 +743,11 @@ where
             || !fractions.iter().all(|f| f.is_finite() && *f > 0.0)
             || !(sum.is_finite() && sum > 0.0)
         {
-            return Err(AnalysisError::InvalidInput(format!(
-                "segment fractions {fractions:?}: want {} positive finite values",
-                self.fractions.len()
-            )));
+            return Err(InvalidInput::Fractions {
+                fractions: fractions.to_vec(),
+                want: self.fractions.len(),
+            }
+            .into());
         }
         self.fractions = fractions.iter().map(|f| f / sum).collect();
         Ok(())
@@ -840,7 +851,7 @@ where
         let m = self.fractions.len();
         let period = u[m * N];
         if !(period.is_finite() && period > 0.0) {
-            return Err(AnalysisError::Newton(format!("the period became {period}")));
+            return Err(NewtonFailure::Period { period }.into());
         }
         let opts = self.options();
         let durs: Vec<f64> = self.durations(period).collect();
@@ -881,7 +892,7 @@ where
         let m = self.fractions.len();
         let period = u[m * N];
         if !(period.is_finite() && period > 0.0) {
-            return Err(AnalysisError::Newton(format!("the period became {period}")));
+            return Err(NewtonFailure::Period { period }.into());
         }
         let opts = self.options();
         let durs: Vec<f64> = self.durations(period).collect();
@@ -961,6 +972,41 @@ where
     }
 }
 
+/// The test functions of the periodic problem, watched for sign changes along a branch of
+/// periodic orbits (values from the nontrivial multipliers `gamma_i` of the shooting map and
+/// the orbit's profile, in this order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PeriodicTest {
+    /// `Re prod_i (gamma_i - 1) / (1 + |gamma_i|)`: a multiplier through +1 (fold, branch
+    /// point, pitchfork).
+    PlusOne,
+    /// `Re prod_i (gamma_i + 1) / (1 + |gamma_i|)`: a multiplier through -1 (period doubling;
+    /// in the symmetric formulation, where `gamma` are those of the half-period map, a
+    /// symmetry-breaking pitchfork).
+    MinusOne,
+    /// `Re prod_{i<j} (gamma_i gamma_j - 1) / ((1 + |gamma_i|)(1 + |gamma_j|))`: a complex
+    /// pair through the unit circle (Neimark-Sacker).
+    NeimarkSacker,
+    /// The nearest extremum of the contact measure of a surface: a grazing contact.
+    Grazing {
+        /// The contact surface, from 0.
+        surface: usize,
+    },
+}
+
+impl PeriodicTest {
+    /// The test function at `index` of the values.
+    pub fn at(index: usize) -> Self {
+        match index {
+            0 => Self::PlusOne,
+            1 => Self::MinusOne,
+            2 => Self::NeimarkSacker,
+            k => Self::Grazing { surface: k - 3 },
+        }
+    }
+}
+
+/// The values of the [`PeriodicTest`] functions, in their order.
 fn test_functions(gamma: &[Multiplier], prof: &Profile) -> Vec<f64> {
     let c = |g: &Multiplier| Complex::new(g.re, g.im);
     let mut plus = Complex::new(1.0, 0.0);
@@ -984,6 +1030,11 @@ where
     S: System<N> + Parametric + Clone,
 {
     type Info = OrbitInfo;
+    type Test = PeriodicTest;
+
+    fn test(&self, index: usize) -> PeriodicTest {
+        PeriodicTest::at(index)
+    }
 
     fn dim(&self) -> usize {
         self.fractions.len() * N + 1
@@ -1046,11 +1097,7 @@ where
             .iter()
             .map(|f| DVector::from_column_slice(f))
             .collect();
-        let d = deflated_multipliers(&a, &f).ok_or_else(|| {
-            AnalysisError::Newton(format!(
-                "no Floquet multipliers at p = {p:.10} (zero flow vector or non-finite matrices)"
-            ))
-        })?;
+        let d = deflated_multipliers(&a, &f).ok_or(NewtonFailure::NoMultipliers { p })?;
         let (x0, period) = Self::orbit_of(u);
         let prof = profile(
             &self.sys,

@@ -66,6 +66,7 @@ use hunting_ode::{
 use serde::Serialize;
 
 use crate::AnalysisError;
+use crate::error::InvalidInput;
 
 /// The most switching surfaces a [`ContactRule`] can describe.
 pub const MAX_SURFACES: usize = 4;
@@ -134,18 +135,21 @@ impl ContactRule {
     /// More than [`MAX_SURFACES`] surfaces, or a symbol that is not an ASCII letter.
     pub fn new(surfaces: &[ContactSurface]) -> Result<Self, AnalysisError> {
         if surfaces.len() > MAX_SURFACES {
-            return Err(AnalysisError::InvalidInput(format!(
-                "a contact rule describes at most {MAX_SURFACES} surfaces, got {}",
-                surfaces.len()
-            )));
+            return Err(InvalidInput::too_many(
+                "contact surfaces",
+                surfaces.len(),
+                MAX_SURFACES,
+                " in a contact rule",
+            ));
         }
         let mut out = [None; MAX_SURFACES];
         for (i, s) in surfaces.iter().enumerate() {
             if !s.symbol.is_ascii_alphabetic() {
-                return Err(AnalysisError::InvalidInput(format!(
-                    "contact symbol {:?} of surface {i} is not an ASCII letter",
-                    s.symbol as char
-                )));
+                return Err(InvalidInput::ContactSymbol {
+                    surface: i,
+                    symbol: s.symbol as char,
+                }
+                .into());
             }
             out[i] = Some(*s);
         }
@@ -468,27 +472,39 @@ impl ReturnOptions {
     /// An index outside the state, non-finite values, a negative transient, a non-positive
     /// gap limit, zero maxima.
     pub fn validate(&self, n: usize) -> Result<(), AnalysisError> {
-        let bad = |m: String| Err(AnalysisError::InvalidInput(m));
         if self.index >= n {
-            return bad(format!(
-                "section component {} is outside the state (dimension {n})",
-                self.index
-            ));
+            return Err(InvalidInput::SectionComponent {
+                index: self.index,
+                dim: n,
+            }
+            .into());
         }
         if !self.value.is_finite() {
-            return bad(format!("section level {} is not finite", self.value));
+            return Err(InvalidInput::value(
+                "section level",
+                self.value,
+                "",
+                "finite",
+            ));
         }
         if !(self.transient.is_finite() && self.transient >= 0.0) {
-            return bad(format!(
-                "transient {} s must be finite and not negative",
-                self.transient
+            return Err(InvalidInput::value(
+                "transient",
+                self.transient,
+                " s",
+                "finite and not negative",
             ));
         }
         if !(self.max_gap.is_finite() && self.max_gap > 0.0) {
-            return bad(format!("gap limit {} s must be positive", self.max_gap));
+            return Err(InvalidInput::value(
+                "gap limit",
+                self.max_gap,
+                " s",
+                "positive",
+            ));
         }
         if self.maxima == 0 {
-            return bad("the number of returns to record must be at least 1".into());
+            return Err(InvalidInput::too_few("returns to record", 0, 1, ""));
         }
         Ok(())
     }
@@ -563,9 +579,9 @@ pub fn collect_returns<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
             return Ok(run);
         }
     }
-    Err(AnalysisError::InvalidInput(
-        "section run found no start with the section screened from t = 0 (internal)".into(),
-    ))
+    Err(AnalysisError::Internal {
+        what: "section run found no start with the section screened from t = 0",
+    })
 }
 
 struct Collect<'a, S, F, const N: usize> {

@@ -63,7 +63,7 @@ use serde::Serialize;
 
 use crate::AnalysisError;
 use crate::attractor::{Attractor, ClassifyOptions, classify};
-use crate::continuation::error_text;
+use crate::error::{ErrorChain, InvalidInput};
 use crate::section::{
     ContactRule, ContactWord, Extremum, Return, ReturnOptions, ReturnStop, poincare_section,
 };
@@ -90,30 +90,17 @@ impl SpeedGrid {
     /// Non-finite ends, `start >= end` (an empty or reversed range), zero points or more than
     /// [`MAX_POINTS`].
     pub fn new(start: f64, end: f64, points: usize) -> Result<Self, AnalysisError> {
-        if !(start.is_finite() && end.is_finite()) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "speed range {start}:{end} is not finite"
-            )));
-        }
-        if start == end {
-            return Err(AnalysisError::InvalidInput(format!(
-                "speed range {start}:{end} is empty; give start < end"
-            )));
-        }
-        if start > end {
-            return Err(AnalysisError::InvalidInput(format!(
-                "speed range {start}:{end} is reversed; give start < end (use --direction down to sweep downwards)"
-            )));
-        }
+        InvalidInput::range("speed range", start, end, true)?;
         if points == 0 {
-            return Err(AnalysisError::InvalidInput(
-                "the number of points must be at least 1".into(),
-            ));
+            return Err(InvalidInput::too_few("points", 0, 1, ""));
         }
         if points > MAX_POINTS {
-            return Err(AnalysisError::InvalidInput(format!(
-                "{points} points are too many: at most {MAX_POINTS} (every speed's result is kept in memory)"
-            )));
+            return Err(InvalidInput::too_many(
+                "points",
+                points,
+                MAX_POINTS,
+                " (every speed's result is kept in memory)",
+            ));
         }
         Ok(Self { start, end, points })
     }
@@ -222,18 +209,14 @@ impl<const N: usize> SweepConfig<N> {
     pub fn validate(&self) -> Result<(), AnalysisError> {
         self.returns.validate(N)?;
         if !(self.warmup.is_finite() && self.warmup >= 0.0) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "warm-up {} s must be finite and not negative",
-                self.warmup
-            )));
+            return Err(InvalidInput::value(
+                "warm-up",
+                self.warmup,
+                " s",
+                "finite and not negative",
+            ));
         }
-        if self.x0.iter().any(|v| !v.is_finite()) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "initial state {:?} is not finite",
-                self.x0
-            )));
-        }
-        Ok(())
+        InvalidInput::finite_state(&self.x0)
     }
 
     /// The passes this configuration makes.
@@ -813,10 +796,10 @@ where
     };
     let outcome = match m.set(cfg.parameter, speed) {
         Err(e) => SpeedOutcome::Failed {
-            message: error_text(&e),
+            message: ErrorChain(&e).to_string(),
         },
         Ok(()) => record(&m).unwrap_or_else(|e| SpeedOutcome::Failed {
-            message: error_text(&e),
+            message: ErrorChain(&e).to_string(),
         }),
     };
     let mut r = SpeedResult {
@@ -1031,15 +1014,19 @@ pub fn on_threads<T: Send, F: FnOnce() -> T + Send>(
     f: F,
 ) -> Result<(T, usize), AnalysisError> {
     if threads > MAX_THREADS {
-        return Err(AnalysisError::InvalidInput(format!(
-            "{threads} worker threads requested; at most {MAX_THREADS}"
-        )));
+        return Err(InvalidInput::too_many(
+            "worker threads",
+            threads,
+            MAX_THREADS,
+            "",
+        ));
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| {
-            AnalysisError::InvalidInput(format!("cannot start {threads} worker threads: {e}"))
+        .map_err(|e| InvalidInput::ThreadPool {
+            threads,
+            cause: std::sync::Arc::new(e),
         })?;
     let n = pool.current_num_threads();
     Ok((pool.install(f), n))

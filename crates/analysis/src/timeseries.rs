@@ -14,6 +14,7 @@ use hunting_ode::{
 use serde::Serialize;
 
 use crate::AnalysisError;
+use crate::error::InvalidInput;
 
 /// A crossing of a switching surface.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -66,20 +67,29 @@ pub fn simulate<S: System<N>, const N: usize>(
     opts: Options,
 ) -> Result<TimeSeries<N>, AnalysisError> {
     if !(duration.is_finite() && duration > 0.0) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "duration {duration} s must be positive and finite"
-        )));
+        return Err(InvalidInput::value(
+            "duration",
+            duration,
+            " s",
+            "positive and finite",
+        ));
     }
     if !(every.is_finite() && every > 0.0) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "sampling interval {every} s must be positive and finite"
-        )));
+        return Err(InvalidInput::value(
+            "sampling interval",
+            every,
+            " s",
+            "positive and finite",
+        ));
     }
     let samples = (duration / every).floor() + 1.0;
     if samples > 5e7 {
-        return Err(AnalysisError::InvalidInput(format!(
-            "{samples:.3e} samples requested (duration {duration} s / interval {every} s), more than 5e7: lengthen the sampling interval (--every) or shorten the duration"
-        )));
+        return Err(InvalidInput::TooManySamples {
+            samples,
+            duration,
+            every,
+        }
+        .into());
     }
     method.visit(Run {
         sys,

@@ -116,7 +116,7 @@ fn period_doubling_located_and_switched() {
         assert!((m[0].re + (-0.05 * two_pi).exp()).abs() < 1e-8, "{m:?}");
         assert!((m[1].re + (-two_pi).exp()).abs() < 1e-8, "{m:?}");
         let br = c.follow(first);
-        assert_eq!(br.stop, Stop::ParameterBound);
+        assert!(matches!(br.stop, Stop::ParameterBound), "{:?}", br.stop);
         let sps = classify(&br, false, |_, _| None);
         assert_eq!(sps.len(), 1, "{sps:?}");
         let pd = &sps[0];
@@ -137,7 +137,7 @@ fn period_doubling_located_and_switched() {
         .unwrap();
         let mut eng = start.engine;
         let br2 = eng.follow(start.first);
-        assert_eq!(br2.stop, Stop::ParameterBound, "{:?}", br2.stop);
+        assert!(matches!(br2.stop, Stop::ParameterBound), "{:?}", br2.stop);
         assert!(br2.points.len() > 3);
         for pt in br2.points.iter().filter(|p| p.p > 1e-3) {
             let l = pt.p;

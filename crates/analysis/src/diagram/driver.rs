@@ -15,15 +15,16 @@ use hunting_ode::System;
 use super::pool::{Pool, Task};
 use super::{
     BranchRecord, Diagram, DiagramConfig, FoundOrbit, PointRecord, Seeding, find_periodic_orbit,
-    gap_samples, on_known_branch, seed_from_orbit, stable_gaps, stop_text,
+    gap_samples, on_known_branch, seed_from_orbit, stable_gaps,
 };
 use crate::AnalysisError;
 use crate::bifurcation::{
     BranchStart, Kind, SYMMETRIC_DEFECT, SpecialPoint, classify, switch_branch, symmetry_defect,
 };
-use crate::continuation::{Branch, Continuation, Point, Stop, TestKind, Verdict, error_text};
+use crate::continuation::{Branch, Continuation, Point, Stop, TestKind, Verdict};
 use crate::equilibrium::HopfPoint;
-use crate::periodic::{Integration, OrbitInfo, PeriodicProblem};
+use crate::error::ErrorChain;
+use crate::periodic::{Integration, OrbitInfo, PeriodicProblem, PeriodicTest};
 
 type Matrix<const N: usize> = [[f64; N]; N];
 
@@ -36,7 +37,7 @@ pub(crate) enum Out<S, const N: usize, const D: usize> {
 
 pub(crate) struct Followed<S, const N: usize, const D: usize> {
     start: BranchStart<S, N, D>,
-    branch: Branch<OrbitInfo>,
+    branch: Branch<OrbitInfo, PeriodicTest>,
     covered: Option<usize>,
     wall: f64,
 }
@@ -147,75 +148,78 @@ where
     let mut halved = 0usize;
     let mut covered: Option<usize> = None;
     let mut last_defect: Option<f64> = None;
-    let mut check = |pt: &Point<OrbitInfo>, found: &[crate::continuation::Special<OrbitInfo>]| {
-        let size = pt
-            .info
-            .profile
-            .max
-            .iter()
-            .chain(&pt.info.profile.min)
-            .fold(0.0f64, |m, v| m.max(v.abs()));
-        if size < collapse {
-            return Verdict::Stop(format!(
-                "the orbit shrank onto the equilibrium (size {size:.2e}) at {:.6}",
-                pt.p
-            ));
-        }
-        // An orbit that closes after a half or a third of its period is a shorter one
-        // covered several times (a doubled branch that has run back onto its parent, or a
-        // long symmetric orbit that has become the primary one traversed three times).
-        match cover_defect(&pt.info) {
-            Some((d, k)) if d < 1e-3 => {
-                halved += 1;
-                covered = Some(k);
-                if halved >= 2 {
+    let mut check =
+        |pt: &Point<OrbitInfo>, found: &[crate::continuation::Special<OrbitInfo, PeriodicTest>]| {
+            let size = pt
+                .info
+                .profile
+                .max
+                .iter()
+                .chain(&pt.info.profile.min)
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if size < collapse {
+                return Verdict::Stop(format!(
+                    "the orbit shrank onto the equilibrium (size {size:.2e}) at {:.6}",
+                    pt.p
+                ));
+            }
+            // An orbit that closes after a half or a third of its period is a shorter one
+            // covered several times (a doubled branch that has run back onto its parent, or a
+            // long symmetric orbit that has become the primary one traversed three times).
+            match cover_defect(&pt.info) {
+                Some((d, k)) if d < 1e-3 => {
+                    halved += 1;
+                    covered = Some(k);
+                    if halved >= 2 {
+                        return Verdict::Stop(format!(
+                            "ran onto an orbit covered {k} times at {:.6}",
+                            pt.p
+                        ));
+                    }
+                }
+                _ => halved = 0,
+            }
+            if symmetric || sym_mat.is_none() {
+                return Verdict::Accept;
+            }
+            // Where a general branch reaches a symmetric orbit (a pitchfork, located as a
+            // multiplier through +1 there), it ends: beyond it the continuation would retrace
+            // the symmetric branch or the mirror image.
+            for sp in found {
+                if matches!(
+                    sp.test,
+                    TestKind::Problem(PeriodicTest::PlusOne) | TestKind::Turning
+                ) && sp.converged
+                    && let Some(d) = defect(&sp.point.info)
+                    && d < SYMMETRIC_DEFECT
+                {
                     return Verdict::Stop(format!(
-                        "ran onto an orbit covered {k} times at {:.6}",
-                        pt.p
+                        "reached the symmetric branch at the pitchfork {:.6}",
+                        sp.point.p
                     ));
                 }
             }
-            _ => halved = 0,
-        }
-        if symmetric || sym_mat.is_none() {
-            return Verdict::Accept;
-        }
-        // Where a general branch reaches a symmetric orbit (a pitchfork, located as a
-        // multiplier through +1 there), it ends: beyond it the continuation would retrace
-        // the symmetric branch or the mirror image.
-        for sp in found {
-            if matches!(sp.test, TestKind::Problem(0) | TestKind::Turning)
-                && sp.converged
-                && let Some(d) = defect(&sp.point.info)
+            let d = defect(&pt.info);
+            // A sudden drop of the asymmetry is a jump onto the symmetric branch: refine.
+            if let (Some(d), Some(prev)) = (d, last_defect)
+                && d < 0.1 * prev
                 && d < SYMMETRIC_DEFECT
             {
-                return Verdict::Stop(format!(
-                    "reached the symmetric branch at the pitchfork {:.6}",
-                    sp.point.p
+                return Verdict::Reject(format!(
+                    "the step jumped onto symmetric orbits (defect {prev:.1e} -> {d:.1e})"
                 ));
             }
-        }
-        let d = defect(&pt.info);
-        // A sudden drop of the asymmetry is a jump onto the symmetric branch: refine.
-        if let (Some(d), Some(prev)) = (d, last_defect)
-            && d < 0.1 * prev
-            && d < SYMMETRIC_DEFECT
-        {
-            return Verdict::Reject(format!(
-                "the step jumped onto symmetric orbits (defect {prev:.1e} -> {d:.1e})"
-            ));
-        }
-        match d {
-            Some(d) if d < 0.1 * SYMMETRIC_DEFECT => on_symmetric += 1,
-            _ => on_symmetric = 0,
-        }
-        last_defect = d;
-        if on_symmetric >= 2 {
-            return Verdict::Stop(format!("ran onto symmetric orbits at {:.6}", pt.p));
-        }
-        Verdict::Accept
-    };
-    let mut branch: Branch<OrbitInfo> = start.engine.follow_with(first, &mut check);
+            match d {
+                Some(d) if d < 0.1 * SYMMETRIC_DEFECT => on_symmetric += 1,
+                _ => on_symmetric = 0,
+            }
+            last_defect = d;
+            if on_symmetric >= 2 {
+                return Verdict::Stop(format!("ran onto symmetric orbits at {:.6}", pt.p));
+            }
+            Verdict::Accept
+        };
+    let mut branch: Branch<OrbitInfo, PeriodicTest> = start.engine.follow_with(first, &mut check);
     // At a fold that coincides with a grazing (a nonsmooth turning point) the step may shrink
     // to the floor; once, the branch is continued from its last point with a floor 100 times
     // lower (steps that small are what it takes to turn there).
@@ -270,7 +274,7 @@ where
 
 /// Whether the last orbit of a branch is its first one again (parameter within 0.05, period
 /// and extremes of the amplitude component within 1e-3 relative).
-fn back_at_start(branch: &Branch<OrbitInfo>) -> bool {
+fn back_at_start(branch: &Branch<OrbitInfo, PeriodicTest>) -> bool {
     let (Some(a), Some(b)) = (branch.points.first(), branch.points.last()) else {
         return false;
     };
@@ -299,15 +303,18 @@ fn switch<S, const N: usize, const D: usize>(
 where
     S: System<N> + Parametric + Clone,
 {
-    let mut result = Err(AnalysisError::InvalidInput("no perturbation tried".into()));
-    for f in [1.0, 3.0, 1.0 / 3.0, 1.0 / 9.0] {
+    let mut attempt = |f: f64| {
         let eps = config.switch_eps * f;
         let mut settings = config.continuation;
         settings.ds = (0.25 * eps).clamp(settings.ds_min, settings.ds);
-        result = switch_branch(&mut parent, sp, eps, settings);
+        switch_branch(&mut parent, sp, eps, settings)
+    };
+    let mut result = attempt(1.0);
+    for f in [3.0, 1.0 / 3.0, 1.0 / 9.0] {
         if result.is_ok() {
             break;
         }
+        result = attempt(f);
     }
     Out::Switched(Box::new(result))
 }
@@ -398,7 +405,7 @@ where
                             });
                             Ok((fwd, m, back))
                         }
-                        Err(e) => Err(error_text(&e)),
+                        Err(e) => Err(ErrorChain(&e).to_string()),
                     };
                     self.switches.insert(id, v);
                 }
@@ -418,13 +425,13 @@ where
                             s.note = Some(format!(
                                 "periodic attractor (period {:.6} s) did not converge: {}",
                                 f.period,
-                                error_text(&e)
+                                ErrorChain(&e)
                             ));
                         }
                         (Ok(_), _) => {
                             s.note = Some("no periodic attractor (chaos or long transient)".into())
                         }
-                        (Err(e), _) => s.note = Some(error_text(&e)),
+                        (Err(e), _) => s.note = Some(ErrorChain(&e).to_string()),
                     }
                 }
             }
@@ -673,7 +680,7 @@ where
             origin: m.origin.clone(),
             parent: m.parent,
             points: branch.points.iter().map(PointRecord::of).collect(),
-            stop: stop_text(&branch.stop),
+            stop: branch.stop.to_string(),
             failures: branch.failures,
             wall_s: wall,
         });
@@ -737,7 +744,7 @@ where
                     Err(e) => self
                         .out
                         .errors
-                        .push(format!("the {origin} did not converge: {}", error_text(&e))),
+                        .push(format!("the {origin} did not converge: {}", ErrorChain(&e))),
                 }
             }
         }
@@ -768,7 +775,7 @@ where
                     Err(e) => self
                         .out
                         .errors
-                        .push(format!("the {origin} did not converge: {}", error_text(&e))),
+                        .push(format!("the {origin} did not converge: {}", ErrorChain(&e))),
                 }
             }
         }

@@ -163,7 +163,7 @@ fn hopf_normal_form_branch_from_the_hopf_point() {
         first.p
     );
     let br = c.follow(first);
-    assert_eq!(br.stop, Stop::ParameterBound, "{:?}", br.stop);
+    assert!(matches!(br.stop, Stop::ParameterBound), "{:?}", br.stop);
     assert!(br.points.len() > 10);
     for pt in &br.points {
         let r = pt.info.profile.max[0];

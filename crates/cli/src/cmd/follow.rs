@@ -663,7 +663,7 @@ fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a Special
         .iter()
         .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
         // A sign change of a test function across a jump of the multipliers is no crossing.
-        .filter(|s| !s.detail.contains("not a smooth crossing"))
+        .filter(|s| s.is_smooth_crossing())
         .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
 }
 

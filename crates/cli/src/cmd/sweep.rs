@@ -12,13 +12,14 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions};
 use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
     Directions, Journal, SpeedGrid, SpeedOutcome, SpeedResult, SweepConfig, SweepMode,
     SweepOutcome, on_threads, sweep,
 };
+use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
 use hunting_ode::{MethodKind, Options};
 use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
@@ -254,7 +255,15 @@ pub fn journal_path(out: &Path) -> PathBuf {
 
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
-    let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points).context("in --speed/--points")?;
+    let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points)
+        .map_err(|e| match e {
+            AnalysisError::InvalidInput(InvalidInput::Range {
+                fault: RangeFault::Reversed,
+                ..
+            }) => anyhow!("{e} (use --direction down to sweep downwards)"),
+            e => e.into(),
+        })
+        .context("in --speed/--points")?;
     if a.record == 0 {
         bail!("--record must be at least 1");
     }
