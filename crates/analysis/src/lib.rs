@@ -5,6 +5,7 @@
 //! - [`bifurcation`]: Hopf start, classification of special points of periodic branches, branch switching;
 //! - [`continuation`]: pseudo-arclength continuation with located test-function zeros;
 //! - [`diagram`]: whole diagrams: Hopf start, following, switching, seeded branches;
+//! - [`flow`]: flows, variational flows and orbit profiles with a run-time chosen method;
 //! - [`floquet`]: Floquet multipliers from segment matrices in product (periodic Schur) form;
 //! - [`periodic`]: periodic orbits by simple/multiple shooting (symmetric or general), with multipliers;
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
@@ -24,6 +25,7 @@ pub mod diagram;
 pub mod equilibrium;
 mod error;
 pub mod floquet;
+pub mod flow;
 pub mod lyapunov;
 pub mod orbits;
 pub mod periodic;
