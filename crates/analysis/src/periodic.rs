@@ -39,15 +39,18 @@
 //! `G`, where it is degenerate for the full map (Swift & Wiesenfeld, Phys. Rev. Lett. 52
 //! (1984) 705).
 //!
-//! ## Test functions (in this order)
-//! 0. `prod (gamma_i - 1)`: a real multiplier through `+1` (fold, or a branch point);
-//! 1. `prod (gamma_i + 1)`: a real multiplier through `-1` (period doubling of a general
-//!    orbit, symmetry breaking of a symmetric one);
-//! 2. `prod_{i<j} (gamma_i gamma_j - 1)`: a complex pair through the unit circle
-//!    (Neimark-Sacker) or a real reciprocal pair (filtered out by the classification);
-//! 3. one per switching surface `s_k` of the system: the signed value of the local
-//!    extremum of `s_k` along the orbit nearest to zero: it vanishes where the orbit grazes
-//!    the surface (the flange contact begins or ends; no multiplier crosses there).
+//! ## Test functions ([`PeriodicTest`], in this order of the values)
+//! - [`PeriodicTest::PlusOne`], `prod (gamma_i - 1)`: a real multiplier through `+1` (fold,
+//!   or a branch point);
+//! - [`PeriodicTest::MinusOne`], `prod (gamma_i + 1)`: a real multiplier through `-1`
+//!   (period doubling of a general orbit, symmetry breaking of a symmetric one);
+//! - [`PeriodicTest::NeimarkSacker`], `prod_{i<j} (gamma_i gamma_j - 1)`: a complex pair
+//!   through the unit circle (Neimark-Sacker) or a real reciprocal pair (filtered out by the
+//!   classification);
+//! - [`PeriodicTest::Grazing`], one per switching surface `s_k` of the system: the signed
+//!   value of the local extremum of `s_k` along the orbit nearest to zero: it vanishes where
+//!   the orbit grazes the surface (the flange contact begins or ends; no multiplier crosses
+//!   there).
 //!
 //! Factors are divided by `1 + |gamma|` so that huge multipliers do not dominate the secant
 //! location of the zeros.
