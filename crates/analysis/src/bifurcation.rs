@@ -205,6 +205,24 @@ fn dominant(m: &[Multiplier]) -> f64 {
         .map_or(f64::NAN, |m| m.re)
 }
 
+/// A classified zero before it becomes a [`SpecialPoint`]: its kind, the multiplier (of the
+/// map solved for) that crossed, and the words.
+struct Classified {
+    kind: Kind,
+    crossed: Option<Multiplier>,
+    detail: String,
+}
+
+impl Classified {
+    fn new(kind: Kind, crossed: Option<Multiplier>, detail: impl Into<String>) -> Self {
+        Self {
+            kind,
+            crossed,
+            detail: detail.into(),
+        }
+    }
+}
+
 /// Classifies the located zeros of a branch. `symmetric` says whether the branch was
 /// computed in the symmetric formulation; `sym_defect(orbit, p)` measures the symmetry of a
 /// general orbit (`None` when the model has no symmetry).
@@ -215,209 +233,267 @@ pub fn classify(
 ) -> Vec<SpecialPoint> {
     let mut out = Vec::new();
     for sp in &branch.special {
-        let turning_here = branch
-            .special
-            .iter()
-            .any(|o| o.after == sp.after && o.test == TestKind::Turning);
-        let plus_here = branch
-            .special
-            .iter()
-            .any(|o| o.after == sp.after && o.test == TestKind::Problem(PeriodicTest::PlusOne));
+        let here = |t: TestKind<PeriodicTest>| {
+            branch
+                .special
+                .iter()
+                .any(|o| o.after == sp.after && o.test == t)
+        };
         let info = &sp.point.info;
         let gamma = &info.map_multipliers;
-        let full = |g: Multiplier| if symmetric { g.square() } else { g };
-        let mut kind;
-        let mut crossed = None;
-        let mut detail = String::new();
-        let mut jump = None;
-        match sp.test {
+        let defect = |f: &mut dyn FnMut(&OrbitInfo, f64) -> Option<f64>| {
+            if symmetric { None } else { f(info, sp.point.p) }
+        };
+        let c = match sp.test {
             TestKind::Turning => {
-                if plus_here {
+                if here(TestKind::Problem(PeriodicTest::PlusOne)) {
                     continue;
                 }
-                crossed = nearest(gamma, 1.0, 0.0);
-                let defect = if symmetric {
-                    None
-                } else {
-                    sym_defect(info, sp.point.p)
-                };
-                if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
-                    kind = Kind::SymmetryBreaking;
-                    detail.push_str(&format!(
-                        "turning point where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"
-                    ));
-                } else {
-                    kind = Kind::Fold;
-                    detail.push_str("turning point of the branch");
-                }
+                turning(gamma, defect(&mut sym_defect))
             }
             TestKind::Problem(PeriodicTest::PlusOne) => {
-                crossed = nearest(gamma, 1.0, 0.0);
-                let defect = if symmetric {
-                    None
-                } else {
-                    sym_defect(info, sp.point.p)
-                };
-                let genuine = crossed.is_some_and(|m| m.dist(1.0, 0.0) < 0.05);
-                if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT && genuine) {
-                    kind = Kind::SymmetryBreaking;
-                    detail.push_str(&format!(
-                        "multiplier through +1 where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"
-                    ));
-                } else if turning_here {
-                    kind = Kind::Fold;
-                    detail.push_str("multiplier through +1 at a turning point");
-                } else {
-                    kind = Kind::BranchPoint;
-                    detail.push_str("multiplier through +1 without a turning point");
-                    if let Some(d) = defect {
-                        detail.push_str(&format!("; symmetry defect {d:.2e}"));
-                    }
-                }
+                plus_one(gamma, defect(&mut sym_defect), here(TestKind::Turning))
             }
-            TestKind::Problem(PeriodicTest::MinusOne) => {
-                crossed = nearest(gamma, -1.0, 0.0);
-                if symmetric {
-                    kind = Kind::SymmetryBreaking;
-                    detail.push_str("half-period map multiplier through -1 (full multiplier through +1, antisymmetric)");
-                } else {
-                    kind = Kind::PeriodDoubling;
-                    detail.push_str("multiplier through -1");
-                }
-            }
+            TestKind::Problem(PeriodicTest::MinusOne) => minus_one(gamma, symmetric),
             TestKind::Problem(PeriodicTest::NeimarkSacker) => {
-                // The pair with the product nearest 1.
-                let mut best: Option<(usize, usize, f64)> = None;
-                for i in 0..gamma.len() {
-                    for j in i + 1..gamma.len() {
-                        let (a, b) = (gamma[i], gamma[j]);
-                        let pr = Multiplier {
-                            re: a.re * b.re - a.im * b.im,
-                            im: a.re * b.im + a.im * b.re,
-                        };
-                        let d = pr.dist(1.0, 0.0);
-                        if best.is_none_or(|(_, _, e)| d < e) {
-                            best = Some((i, j, d));
-                        }
-                    }
-                }
-                let Some((i, _, _)) = best else { continue };
-                let g = gamma[i];
-                if g.im.abs() < 1e-6 * g.abs().max(1.0) {
-                    continue; // a real reciprocal pair: neutral saddle, no bifurcation
-                }
-                kind = Kind::NeimarkSacker;
-                crossed = Some(g);
-                let f = full(g);
-                detail.push_str(&format!(
-                    "complex pair through the unit circle at angle {:.4} rad (full orbit: {:.4} rad)",
-                    g.im.atan2(g.re).abs(),
-                    f.im.atan2(f.re).abs()
-                ));
-                if symmetric && (f.im.atan2(f.re).abs() - std::f64::consts::PI).abs() < 0.05 {
-                    detail.push_str("; a double -1 of the full orbit");
-                }
-            }
-            TestKind::Problem(PeriodicTest::Grazing { surface: s }) => {
-                let after = &branch.points[sp.after];
-                let before = &branch.points[sp.after - 1];
-                let cb = before.info.profile.crossings.get(s).copied();
-                let ca = after.info.profile.crossings.get(s).copied();
-                if cb == ca {
-                    continue; // the nearest extremum switched: no contact change
-                }
-                let v = info
-                    .profile
-                    .nearest_extremum
-                    .get(s)
-                    .copied()
-                    .unwrap_or(f64::NAN);
-                let size = info
-                    .profile
-                    .max
-                    .iter()
-                    .chain(&info.profile.min)
-                    .fold(0.0f64, |m, x| m.max(x.abs()));
-                if !(v.abs() <= 1e-6 * size.max(f64::MIN_POSITIVE)) && sp.p_bracket > 0.0 {
+                let Some(c) = neimark_sacker(gamma, symmetric) else {
                     continue;
-                }
-                kind = Kind::Grazing;
-                detail.push_str(&format!(
-                    "surface {s}: {} -> {} crossings per period (contacts '{}' -> '{}')",
-                    cb.unwrap_or(0),
-                    ca.unwrap_or(0),
-                    before.info.profile.contacts,
-                    after.info.profile.contacts
-                ));
+                };
+                c
             }
-        }
-        if !sp.converged {
-            detail.push_str("; location did not converge to the tolerance");
-            // A test function that changes sign without passing through zero: the
-            // multipliers jumped (the Jacobian of the flow of a nonsmooth field is
-            // discontinuous where a contact appears or disappears), which is not a smooth
-            // crossing of +-1.
-            let target = match sp.test {
-                TestKind::Problem(PeriodicTest::MinusOne) => Some(-1.0),
-                TestKind::Problem(PeriodicTest::PlusOne) | TestKind::Turning => Some(1.0),
-                _ => None,
-            };
-            if let (Some(t), Some(m)) = (target, crossed)
-                && m.dist(t, 0.0) > 0.05
-                && sp.after >= 1
-            {
-                let before = &branch.points[sp.after - 1];
-                let after = &branch.points[sp.after];
-                jump = Some(MultiplierJump {
-                    target: t,
-                    nearest: m,
-                });
-                detail.push_str(&format!(
-                    "; no multiplier near {t:+} at the located point (nearest {:.3}): the multipliers jump inside the bracket, not a smooth crossing (contacts per period {:?} -> {:?}, dominant multiplier {:.3} -> {:.3} between the branch points at {:.6} and {:.6})",
-                    m.re,
-                    before.info.profile.crossings,
-                    after.info.profile.crossings,
-                    dominant(&before.info.multipliers),
-                    dominant(&after.info.multipliers),
-                    before.p,
-                    after.p
-                ));
+            TestKind::Problem(PeriodicTest::Grazing { surface }) => {
+                let Some(c) = grazing(branch, sp, surface) else {
+                    continue;
+                };
+                c
             }
-        }
-        if kind == Kind::BranchPoint && symmetric {
-            kind = Kind::BranchPoint;
-        }
-        detail.push_str(&format!(
-            "; multipliers {}",
-            info.multipliers
-                .iter()
-                .map(|m| if m.im == 0.0 {
-                    format!("{:.6}", m.re)
-                } else {
-                    format!("{:.6}{:+.6}i", m.re, m.im)
-                })
-                .collect::<Vec<_>>()
-                .join(", ")
-        ));
-        out.push(SpecialPoint {
-            kind,
-            speed: sp.point.p,
-            bracket: sp.p_bracket,
-            converged: sp.converged,
-            period: info.period,
-            max: info.profile.max.first().copied().unwrap_or(f64::NAN),
-            min: info.profile.min.first().copied().unwrap_or(f64::NAN),
-            multiplier: crossed.map(full),
-            map_multiplier: crossed,
-            branch: 0,
-            supercritical: None,
-            detail,
-            x0: info.x0.clone(),
-            u: sp.point.u.clone(),
-            jump,
-        });
+        };
+        out.push(special_point(branch, sp, c, symmetric));
     }
     out
+}
+
+/// A turning point: a fold, or (on a general branch at a symmetric orbit) the pitchfork seen
+/// from the asymmetric branch.
+fn turning(gamma: &[Multiplier], defect: Option<f64>) -> Classified {
+    let crossed = nearest(gamma, 1.0, 0.0);
+    if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT) {
+        Classified::new(
+            Kind::SymmetryBreaking,
+            crossed,
+            format!(
+                "turning point where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"
+            ),
+        )
+    } else {
+        Classified::new(Kind::Fold, crossed, "turning point of the branch")
+    }
+}
+
+/// A multiplier through +1: the pitchfork seen from the asymmetric branch, a fold (at a
+/// turning point) or a branch point.
+fn plus_one(gamma: &[Multiplier], defect: Option<f64>, turning_here: bool) -> Classified {
+    let crossed = nearest(gamma, 1.0, 0.0);
+    let genuine = crossed.is_some_and(|m| m.dist(1.0, 0.0) < 0.05);
+    if let Some(d) = defect.filter(|d| *d < SYMMETRIC_DEFECT && genuine) {
+        Classified::new(
+            Kind::SymmetryBreaking,
+            crossed,
+            format!(
+                "multiplier through +1 where the orbit is symmetric (defect {d:.1e}): the pitchfork seen from the asymmetric branch"
+            ),
+        )
+    } else if turning_here {
+        Classified::new(
+            Kind::Fold,
+            crossed,
+            "multiplier through +1 at a turning point",
+        )
+    } else {
+        let mut detail = String::from("multiplier through +1 without a turning point");
+        if let Some(d) = defect {
+            detail.push_str(&format!("; symmetry defect {d:.2e}"));
+        }
+        Classified::new(Kind::BranchPoint, crossed, detail)
+    }
+}
+
+/// A multiplier through -1: symmetry breaking of a symmetric orbit (a half-period map
+/// multiplier), period doubling of a general one.
+fn minus_one(gamma: &[Multiplier], symmetric: bool) -> Classified {
+    let crossed = nearest(gamma, -1.0, 0.0);
+    if symmetric {
+        Classified::new(
+            Kind::SymmetryBreaking,
+            crossed,
+            "half-period map multiplier through -1 (full multiplier through +1, antisymmetric)",
+        )
+    } else {
+        Classified::new(Kind::PeriodDoubling, crossed, "multiplier through -1")
+    }
+}
+
+/// A complex pair through the unit circle (the pair with the product nearest 1); `None` for
+/// a real reciprocal pair (a neutral saddle, no bifurcation).
+fn neimark_sacker(gamma: &[Multiplier], symmetric: bool) -> Option<Classified> {
+    let mut best: Option<(usize, usize, f64)> = None;
+    for i in 0..gamma.len() {
+        for j in i + 1..gamma.len() {
+            let (a, b) = (gamma[i], gamma[j]);
+            let pr = Multiplier {
+                re: a.re * b.re - a.im * b.im,
+                im: a.re * b.im + a.im * b.re,
+            };
+            let d = pr.dist(1.0, 0.0);
+            if best.is_none_or(|(_, _, e)| d < e) {
+                best = Some((i, j, d));
+            }
+        }
+    }
+    let (i, _, _) = best?;
+    let g = gamma[i];
+    if g.im.abs() < 1e-6 * g.abs().max(1.0) {
+        return None;
+    }
+    let f = if symmetric { g.square() } else { g };
+    let mut detail = format!(
+        "complex pair through the unit circle at angle {:.4} rad (full orbit: {:.4} rad)",
+        g.im.atan2(g.re).abs(),
+        f.im.atan2(f.re).abs()
+    );
+    if symmetric && (f.im.atan2(f.re).abs() - std::f64::consts::PI).abs() < 0.05 {
+        detail.push_str("; a double -1 of the full orbit");
+    }
+    Some(Classified::new(Kind::NeimarkSacker, Some(g), detail))
+}
+
+/// A grazing of the surface `s`: the crossings per period change across the zero and the
+/// extremum of the surface is at zero there; `None` when only the nearest extremum switched.
+fn grazing(branch: &Branch<OrbitInfo, PeriodicTest>, sp: &Located, s: usize) -> Option<Classified> {
+    let info = &sp.point.info;
+    let after = &branch.points[sp.after];
+    let before = &branch.points[sp.after - 1];
+    let cb = before.info.profile.crossings.get(s).copied();
+    let ca = after.info.profile.crossings.get(s).copied();
+    if cb == ca {
+        return None; // the nearest extremum switched: no contact change
+    }
+    let v = info
+        .profile
+        .nearest_extremum
+        .get(s)
+        .copied()
+        .unwrap_or(f64::NAN);
+    let size = info
+        .profile
+        .max
+        .iter()
+        .chain(&info.profile.min)
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(v.abs() <= 1e-6 * size.max(f64::MIN_POSITIVE)) && sp.p_bracket > 0.0 {
+        return None;
+    }
+    Some(Classified::new(
+        Kind::Grazing,
+        None,
+        format!(
+            "surface {s}: {} -> {} crossings per period (contacts '{}' -> '{}')",
+            cb.unwrap_or(0),
+            ca.unwrap_or(0),
+            before.info.profile.contacts,
+            after.info.profile.contacts
+        ),
+    ))
+}
+
+/// Where the location did not converge: a test function that changes sign without passing
+/// through zero means the multipliers jumped (the Jacobian of the flow of a nonsmooth field
+/// is discontinuous where a contact appears or disappears), which is not a smooth crossing
+/// of +-1. Appends the words and returns the jump, if any.
+fn unconverged_note(
+    branch: &Branch<OrbitInfo, PeriodicTest>,
+    sp: &Located,
+    crossed: Option<Multiplier>,
+    detail: &mut String,
+) -> Option<MultiplierJump> {
+    detail.push_str("; location did not converge to the tolerance");
+    let target = match sp.test {
+        TestKind::Problem(PeriodicTest::MinusOne) => Some(-1.0),
+        TestKind::Problem(PeriodicTest::PlusOne) | TestKind::Turning => Some(1.0),
+        _ => None,
+    };
+    let (Some(t), Some(m)) = (target, crossed) else {
+        return None;
+    };
+    if !(m.dist(t, 0.0) > 0.05 && sp.after >= 1) {
+        return None;
+    }
+    let before = &branch.points[sp.after - 1];
+    let after = &branch.points[sp.after];
+    detail.push_str(&format!(
+        "; no multiplier near {t:+} at the located point (nearest {:.3}): the multipliers jump inside the bracket, not a smooth crossing (contacts per period {:?} -> {:?}, dominant multiplier {:.3} -> {:.3} between the branch points at {:.6} and {:.6})",
+        m.re,
+        before.info.profile.crossings,
+        after.info.profile.crossings,
+        dominant(&before.info.multipliers),
+        dominant(&after.info.multipliers),
+        before.p,
+        after.p
+    ));
+    Some(MultiplierJump {
+        target: t,
+        nearest: m,
+    })
+}
+
+/// The record of a classified zero.
+fn special_point(
+    branch: &Branch<OrbitInfo, PeriodicTest>,
+    sp: &Located,
+    c: Classified,
+    symmetric: bool,
+) -> SpecialPoint {
+    let info = &sp.point.info;
+    let Classified {
+        kind,
+        crossed,
+        mut detail,
+    } = c;
+    let jump = if sp.converged {
+        None
+    } else {
+        unconverged_note(branch, sp, crossed, &mut detail)
+    };
+    detail.push_str(&format!(
+        "; multipliers {}",
+        info.multipliers
+            .iter()
+            .map(|m| if m.im == 0.0 {
+                format!("{:.6}", m.re)
+            } else {
+                format!("{:.6}{:+.6}i", m.re, m.im)
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    let full = |g: Multiplier| if symmetric { g.square() } else { g };
+    SpecialPoint {
+        kind,
+        speed: sp.point.p,
+        bracket: sp.p_bracket,
+        converged: sp.converged,
+        period: info.period,
+        max: info.profile.max.first().copied().unwrap_or(f64::NAN),
+        min: info.profile.min.first().copied().unwrap_or(f64::NAN),
+        multiplier: crossed.map(full),
+        map_multiplier: crossed,
+        branch: 0,
+        supercritical: None,
+        detail,
+        x0: info.x0.clone(),
+        u: sp.point.u.clone(),
+        jump,
+    }
 }
 
 /// A periodic problem with its first point, ready to follow.
@@ -623,6 +699,26 @@ where
                 p,
                 cause: Box::new(e),
             })?;
+    check_switched(parent, sp, &first, doubling, eps, size, new_period)?;
+    Ok(BranchStart { engine, first })
+}
+
+/// Checks the first orbit after a switch at `sp` (perturbation `eps`): it must not be the
+/// parent's kind again (symmetric after a pitchfork, of half the period after a period
+/// doubling) and must lie near the switching point.
+fn check_switched<S, const N: usize, const D: usize>(
+    parent: &PeriodicProblem<S, N, D>,
+    sp: &SpecialPoint,
+    first: &Point<OrbitInfo>,
+    doubling: bool,
+    eps: f64,
+    size: f64,
+    new_period: f64,
+) -> Result<(), AnalysisError>
+where
+    S: System<N> + Parametric + Clone,
+{
+    let p = sp.speed;
     // The new orbit must not be the parent's kind again: symmetric (after a pitchfork) or of
     // half the period (after a period doubling).
     let (fx, fperiod) = PeriodicProblem::<S, N, D>::orbit_of(&first.u);
@@ -668,7 +764,7 @@ where
         }
         .into());
     }
-    Ok(BranchStart { engine, first })
+    Ok(())
 }
 
 /// Re-exported for the callers that classify: the located zero type.

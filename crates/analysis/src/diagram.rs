@@ -491,6 +491,7 @@ where
 
 mod driver;
 mod pool;
+mod tasks;
 #[cfg(test)]
 mod tests;
 

@@ -61,9 +61,7 @@ use serde::Serialize;
 use crate::AnalysisError;
 use crate::attractor::{Attractor, ClassifyOptions, classify};
 use crate::error::{ErrorChain, InvalidInput};
-use crate::section::{
-    ContactRule, Return, ReturnOptions, ReturnStop, poincare_section,
-};
+use crate::section::{ContactRule, Return, ReturnOptions, ReturnStop, poincare_section};
 
 /// The most values a [`SpeedGrid`] may have: the sweep keeps every speed's result in memory
 /// (the figure-4 sweep has 1400).

@@ -13,39 +13,18 @@ use hunting_models::Parametric;
 use hunting_ode::System;
 
 use super::pool::{Pool, Task};
+use super::tasks::{Followed, FoundSeed, Out, follow, reversed, switch};
 use super::{
     BranchRecord, Diagram, DiagramConfig, FoundOrbit, PointRecord, Seeding, find_periodic_orbit,
     gap_samples, on_known_branch, seed_from_orbit, stable_gaps,
 };
-use crate::AnalysisError;
-use crate::bifurcation::{
-    BranchStart, Kind, SYMMETRIC_DEFECT, SpecialPoint, classify, switch_branch, symmetry_defect,
-};
-use crate::continuation::{Branch, Continuation, Point, Stop, TestKind, Verdict};
+use crate::bifurcation::{BranchStart, Kind, SpecialPoint, classify, symmetry_defect};
+use crate::continuation::{Point, Stop};
 use crate::equilibrium::HopfPoint;
 use crate::error::ErrorChain;
-use crate::periodic::{Integration, OrbitInfo, PeriodicProblem, PeriodicTest};
+use crate::periodic::{Integration, OrbitInfo};
 
 type Matrix<const N: usize> = [[f64; N]; N];
-
-/// What a task returns.
-pub(crate) enum Out<S, const N: usize, const D: usize> {
-    Followed(Box<Followed<S, N, D>>),
-    Switched(Box<Result<BranchStart<S, N, D>, AnalysisError>>),
-    Found(Box<FoundSeed<S, N, D>>),
-}
-
-pub(crate) struct Followed<S, const N: usize, const D: usize> {
-    start: BranchStart<S, N, D>,
-    branch: Branch<OrbitInfo, PeriodicTest>,
-    covered: Option<usize>,
-    wall: f64,
-}
-
-pub(crate) struct FoundSeed<S, const N: usize, const D: usize> {
-    found: Result<Option<FoundOrbit>, AnalysisError>,
-    start: Option<Result<BranchStart<S, N, D>, AnalysisError>>,
-}
 
 /// A finished switch: the follow task of the new branch with its bookkeeping, and the one of
 /// the arm back towards the pitchfork; or why switching failed.
@@ -120,215 +99,6 @@ struct Driver<'p, 'a, S, const N: usize, const D: usize> {
     /// Period of the first orbit of the first start (for the speculation before any branch
     /// is known).
     first_period: Option<f64>,
-}
-
-/// Follows one branch (the work of a task): the continuation with the stops of a diagram
-/// (collapse onto the equilibrium, a multiply covered orbit, a general branch reaching
-/// symmetric orbits).
-fn follow<S, const N: usize, const D: usize>(
-    mut start: BranchStart<S, N, D>,
-    sym_mat: Option<Matrix<N>>,
-    collapse: f64,
-) -> Out<S, N, D>
-where
-    S: System<N> + Parametric + Clone,
-{
-    let t0 = std::time::Instant::now();
-    let first = start.first.clone();
-    let symmetric = start.engine.problem.is_symmetric();
-    let defect = |info: &OrbitInfo| -> Option<f64> {
-        let s = sym_mat?;
-        Some(info.profile.symmetry_defect(&s, &info.x0)).filter(|d| d.is_finite())
-    };
-    let cover_defect = |info: &OrbitInfo| -> Option<(f64, usize)> {
-        let (d, k) = info.profile.cover_defect(&info.x0);
-        d.is_finite().then_some((d, k))
-    };
-    let mut on_symmetric = 0usize;
-    let mut halved = 0usize;
-    let mut covered: Option<usize> = None;
-    let mut last_defect: Option<f64> = None;
-    let mut check =
-        |pt: &Point<OrbitInfo>, found: &[crate::continuation::Special<OrbitInfo, PeriodicTest>]| {
-            let size = pt
-                .info
-                .profile
-                .max
-                .iter()
-                .chain(&pt.info.profile.min)
-                .fold(0.0f64, |m, v| m.max(v.abs()));
-            if size < collapse {
-                return Verdict::Stop(format!(
-                    "the orbit shrank onto the equilibrium (size {size:.2e}) at {:.6}",
-                    pt.p
-                ));
-            }
-            // An orbit that closes after a half or a third of its period is a shorter one
-            // covered several times (a doubled branch that has run back onto its parent, or a
-            // long symmetric orbit that has become the primary one traversed three times).
-            match cover_defect(&pt.info) {
-                Some((d, k)) if d < 1e-3 => {
-                    halved += 1;
-                    covered = Some(k);
-                    if halved >= 2 {
-                        return Verdict::Stop(format!(
-                            "ran onto an orbit covered {k} times at {:.6}",
-                            pt.p
-                        ));
-                    }
-                }
-                _ => halved = 0,
-            }
-            if symmetric || sym_mat.is_none() {
-                return Verdict::Accept;
-            }
-            // Where a general branch reaches a symmetric orbit (a pitchfork, located as a
-            // multiplier through +1 there), it ends: beyond it the continuation would retrace
-            // the symmetric branch or the mirror image.
-            for sp in found {
-                if matches!(
-                    sp.test,
-                    TestKind::Problem(PeriodicTest::PlusOne) | TestKind::Turning
-                ) && sp.converged
-                    && let Some(d) = defect(&sp.point.info)
-                    && d < SYMMETRIC_DEFECT
-                {
-                    return Verdict::Stop(format!(
-                        "reached the symmetric branch at the pitchfork {:.6}",
-                        sp.point.p
-                    ));
-                }
-            }
-            let d = defect(&pt.info);
-            // A sudden drop of the asymmetry is a jump onto the symmetric branch: refine.
-            if let (Some(d), Some(prev)) = (d, last_defect)
-                && d < 0.1 * prev
-                && d < SYMMETRIC_DEFECT
-            {
-                return Verdict::Reject(format!(
-                    "the step jumped onto symmetric orbits (defect {prev:.1e} -> {d:.1e})"
-                ));
-            }
-            match d {
-                Some(d) if d < 0.1 * SYMMETRIC_DEFECT => on_symmetric += 1,
-                _ => on_symmetric = 0,
-            }
-            last_defect = d;
-            if on_symmetric >= 2 {
-                return Verdict::Stop(format!("ran onto symmetric orbits at {:.6}", pt.p));
-            }
-            Verdict::Accept
-        };
-    let mut branch: Branch<OrbitInfo, PeriodicTest> = start.engine.follow_with(first, &mut check);
-    // At a fold that coincides with a grazing (a nonsmooth turning point) the step may shrink
-    // to the floor; once, the branch is continued from its last point with a floor 100 times
-    // lower (steps that small are what it takes to turn there).
-    let mut retried = false;
-    let mut restarts = 0;
-    loop {
-        let floor = matches!(branch.stop, Stop::StepFloor { .. }) && !retried;
-        // A continued branch checks its closure against the point it was continued from;
-        // it is closed only when it is back at its very first orbit.
-        let false_loop = retried
-            && matches!(branch.stop, Stop::Closed)
-            && restarts < 3
-            && !back_at_start(&branch);
-        if !(floor || false_loop) {
-            break;
-        }
-        let Some(last) = branch.points.last().cloned() else {
-            break;
-        };
-        let saved = start.engine.settings;
-        if floor {
-            retried = true;
-            start.engine.settings.ds_min = saved.ds_min / 100.0;
-            start.engine.settings.ds = saved.ds_min;
-        } else {
-            restarts += 1;
-        }
-        let more = start.engine.follow_with(last, &mut check);
-        start.engine.settings = saved;
-        let offset = branch.points.len() - 1;
-        branch.failures += more.failures;
-        if more.points.len() > 1 {
-            branch.points.extend(more.points.into_iter().skip(1));
-            branch
-                .special
-                .extend(more.special.into_iter().map(|mut sp| {
-                    sp.after += offset;
-                    sp
-                }));
-            branch.stop = more.stop;
-        } else if !floor {
-            break;
-        }
-    }
-    Out::Followed(Box::new(Followed {
-        start,
-        branch,
-        covered,
-        wall: t0.elapsed().as_secs_f64(),
-    }))
-}
-
-/// Whether the last orbit of a branch is its first one again (parameter within 0.05, period
-/// and extremes of the amplitude component within 1e-3 relative).
-fn back_at_start(branch: &Branch<OrbitInfo, PeriodicTest>) -> bool {
-    let (Some(a), Some(b)) = (branch.points.first(), branch.points.last()) else {
-        return false;
-    };
-    let rel = |x: f64, y: f64| (x - y).abs() <= 1e-3 * x.abs().max(y.abs());
-    let ext = |p: &Point<OrbitInfo>| {
-        (
-            p.info.profile.max.first().copied().unwrap_or(f64::NAN),
-            p.info.profile.min.first().copied().unwrap_or(f64::NAN),
-        )
-    };
-    let (ea, eb) = (ext(a), ext(b));
-    (a.p - b.p).abs() < 0.05
-        && rel(a.info.period, b.info.period)
-        && rel(ea.0, eb.0)
-        && rel(ea.1, eb.1)
-}
-
-/// Branch switching at `sp` (the work of a task): smaller perturbations until the first
-/// orbit converges; the first steps are short against the perturbation, so that the
-/// corrector cannot fall back onto the parent branch.
-fn switch<S, const N: usize, const D: usize>(
-    mut parent: PeriodicProblem<S, N, D>,
-    sp: &SpecialPoint,
-    config: &DiagramConfig,
-) -> Out<S, N, D>
-where
-    S: System<N> + Parametric + Clone,
-{
-    let mut attempt = |f: f64| {
-        let eps = config.switch_eps * f;
-        let mut settings = config.continuation;
-        settings.ds = (0.25 * eps).clamp(settings.ds_min, settings.ds);
-        switch_branch(&mut parent, sp, eps, settings)
-    };
-    let mut result = attempt(1.0);
-    for f in [3.0, 1.0 / 3.0, 1.0 / 9.0] {
-        if result.is_ok() {
-            break;
-        }
-        result = attempt(f);
-    }
-    Out::Switched(Box::new(result))
-}
-
-fn reversed<S, const N: usize, const D: usize>(start: &BranchStart<S, N, D>) -> BranchStart<S, N, D>
-where
-    S: System<N> + Parametric + Clone,
-{
-    let mut back = start.first.clone();
-    back.tangent.iter_mut().for_each(|v| *v = -*v);
-    BranchStart {
-        engine: Continuation::new(start.engine.problem.clone(), start.engine.settings),
-        first: back,
-    }
 }
 
 /// Whether two attractors look like the same family (same symmetry, maxima count and
@@ -783,6 +553,57 @@ where
         self.out.special.extend(specials);
     }
 
+    /// Refinement: the speeds where no computed branch is stable (in `range`) hold
+    /// attractors that are not on them (chaos, or periodic windows on branches not reached
+    /// yet); searches there at the seeding's gap spacing, with the tolerances `search`.
+    fn search_gaps(
+        &mut self,
+        sys: &'a S,
+        s: &'a Seeding<N>,
+        range: (f64, f64),
+        search: Integration,
+    ) {
+        let (p_lo, p_hi) = range;
+        if !(s.gap_spacing > 0.0 && s.gap_samples > 0) {
+            return;
+        }
+        let gaps = stable_gaps(&self.out.branches, p_lo, p_hi);
+        let mut n_samples = 0;
+        for &(a, b) in &gaps {
+            let vs = gap_samples(a, b, s.gap_spacing, s.gap_samples);
+            if vs.is_empty() {
+                continue;
+            }
+            self.notes.push(format!(
+                "gap in the stable coverage {} = {a:.4} .. {b:.4}: {} searches at spacing {:.4}",
+                s.parameter,
+                vs.len(),
+                (b - a) / (vs.len() + 1) as f64
+            ));
+            for v in vs {
+                n_samples += 1;
+                let id = self.id();
+                submit_search(
+                    self.pool,
+                    id,
+                    sys,
+                    &s.parameter,
+                    v,
+                    s.x_inits[..s.x_inits.len().min(1)].to_vec(),
+                    s.transient,
+                    self.symmetry,
+                    search,
+                    self.config,
+                );
+                self.sweep.push(SweepSeed::pending(v, id));
+            }
+        }
+        if n_samples == 0 {
+            self.notes
+                .push("no gap in the stable coverage wider than the spacing".into());
+        }
+    }
+
     /// Queues a start followed both ways.
     fn push_pair(
         &mut self,
@@ -1041,45 +862,7 @@ where
             d.drain();
         }
         if let Some(s) = seeding {
-            // Refinement: the speeds where no computed branch is stable hold attractors that
-            // are not on them (chaos, or periodic windows on branches not reached yet).
-            if s.gap_spacing > 0.0 && s.gap_samples > 0 {
-                let gaps = stable_gaps(&d.out.branches, p_lo, p_hi);
-                let mut n_samples = 0;
-                for &(a, b) in &gaps {
-                    let vs = gap_samples(a, b, s.gap_spacing, s.gap_samples);
-                    if vs.is_empty() {
-                        continue;
-                    }
-                    d.notes.push(format!(
-                        "gap in the stable coverage {} = {a:.4} .. {b:.4}: {} searches at spacing {:.4}",
-                        s.parameter,
-                        vs.len(),
-                        (b - a) / (vs.len() + 1) as f64
-                    ));
-                    for v in vs {
-                        n_samples += 1;
-                        let id = d.id();
-                        submit_search(
-                            &pool,
-                            id,
-                            sys,
-                            &s.parameter,
-                            v,
-                            s.x_inits[..s.x_inits.len().min(1)].to_vec(),
-                            s.transient,
-                            symmetry,
-                            search(s),
-                            config,
-                        );
-                        d.sweep.push(SweepSeed::pending(v, id));
-                    }
-                }
-                if n_samples == 0 {
-                    d.notes
-                        .push("no gap in the stable coverage wider than the spacing".into());
-                }
-            }
+            d.search_gaps(sys, s, (p_lo, p_hi), search(s));
             d.sweep_seeds(parameter);
         }
         pool.shutdown();

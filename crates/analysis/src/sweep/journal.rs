@@ -14,10 +14,10 @@ use crate::section::{ContactWord, Extremum, Return, ReturnStop};
 
 /// The first word of a journal; the version is that of its line format.
 const MAGIC_PREFIX: &str = "hunting-sweep-journal";
-const MAGIC: &str = "hunting-sweep-journal v2";
+pub(super) const MAGIC: &str = "hunting-sweep-journal v2";
 
 /// FNV-1a, 64 bits: the journal fingerprint of a configuration identity.
-fn fnv1a(text: &str) -> u64 {
+pub(super) fn fnv1a(text: &str) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= u64::from(b);
@@ -212,7 +212,7 @@ impl<const N: usize> Journal<N> {
 /// One journal line: `S pass index speed stop t_final final[N] count {ext t x[N] word}* E`,
 /// or `F pass index speed message`; every `f64` as the hexadecimal digits of its bits
 /// ([`push_bits`]).
-fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
+pub(super) fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
     let mut s = String::with_capacity(64 + r.returns().len() * (N + 2) * 18);
     match &r.outcome {
         SpeedOutcome::Done {
@@ -258,7 +258,7 @@ fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
 
 /// Appends a space and the bits of `v` in hexadecimal (without leading zeros), as `{:x}`
 /// writes them but without the formatting machinery (a journal line has thousands).
-fn push_bits(s: &mut String, v: f64) {
+pub(super) fn push_bits(s: &mut String, v: f64) {
     const HEX: &[u8; 16] = b"0123456789abcdef";
     let bits = v.to_bits();
     let digits = (64 - bits.leading_zeros()).div_ceil(4).max(1) as usize;
@@ -271,13 +271,13 @@ fn push_bits(s: &mut String, v: f64) {
 }
 
 /// The `f64` whose bits [`push_bits`] wrote.
-fn parse_bits(s: &str) -> Result<f64, String> {
+pub(super) fn parse_bits(s: &str) -> Result<f64, String> {
     u64::from_str_radix(s, 16)
         .map(f64::from_bits)
         .map_err(|_| format!("bad number '{s}'"))
 }
 
-fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
+pub(super) fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
     let Some(body) = line.strip_suffix('\n') else {
         return Err("cut short (no line end)".into());
     };

@@ -1,6 +1,12 @@
 //! Tests of the sweep: grid, journal format, determinism across thread counts, resuming.
 
+use std::fs::OpenOptions;
+use std::io::Write;
+use std::path::Path;
+
+use super::journal::{MAGIC, fnv1a, format_line, parse_bits, parse_line, push_bits};
 use super::*;
+use crate::section::Extremum;
 use hunting_models::{Params, Wheelset};
 
 fn model() -> Wheelset {

@@ -45,7 +45,7 @@ impl CharPoly {
     }
 }
 
-fn bigint_to_f64(c: &BigInt) -> f64 {
+pub(super) fn bigint_to_f64(c: &BigInt) -> f64 {
     match i128::try_from(c) {
         Ok(v) => v as f64,
         Err(_) => c.to_string().parse().unwrap_or(f64::NAN),

@@ -1,6 +1,7 @@
 //! Tests of the symbolic dynamics: table 2 of Knudsen, Feldberg & True (1992), the trace
 //! recursion, the entropy, exact big-integer traces, bad input, graph properties, itineraries.
 
+use super::poly::bigint_to_f64;
 use super::*;
 use proptest::prelude::*;
 
