@@ -81,16 +81,9 @@ impl<P: ContinuationProblem> Continuation<P> {
                 || (hi - lo) * seclen * s.p_weight <= s.locate_tol
                 || hi - lo < 1e-14
             {
-                let pt = best.clone().unwrap_or_else(|| {
-                    if glo.abs() < ghi.abs() {
-                        a.clone()
-                    } else {
-                        b.clone()
-                    }
-                });
                 return Some(Special {
                     test: kind,
-                    point: pt,
+                    point: best.unwrap_or_else(|| nearer_end(a, b, glo, ghi)),
                     after,
                     p_bracket: (phi - plo).abs(),
                     converged: true,
@@ -153,20 +146,22 @@ impl<P: ContinuationProblem> Continuation<P> {
                 side = 1;
             }
         }
-        let pt = best.unwrap_or_else(|| {
-            if glo.abs() < ghi.abs() {
-                a.clone()
-            } else {
-                b.clone()
-            }
-        });
         Some(Special {
             test: kind,
-            point: pt,
+            point: best.unwrap_or_else(|| nearer_end(a, b, glo, ghi)),
             after,
             p_bracket: (phi - plo).abs(),
             converged: false,
             iterations: s.locate_max_iter,
         })
+    }
+}
+
+/// The end of the bracket `[a, b]` whose test-function value is smaller in magnitude.
+fn nearer_end<I: Clone>(a: &Point<I>, b: &Point<I>, glo: f64, ghi: f64) -> Point<I> {
+    if glo.abs() < ghi.abs() {
+        a.clone()
+    } else {
+        b.clone()
     }
 }

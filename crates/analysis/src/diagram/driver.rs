@@ -425,6 +425,48 @@ where
         self.process(m, *f);
     }
 
+    /// Submits a branch switch at every converged pitchfork of a symmetric branch and
+    /// period doubling of a general one among `specials` of branch `id` (found at `depth`),
+    /// except where one was switched at already.
+    fn submit_switches(
+        &mut self,
+        start: &BranchStart<S, N, D>,
+        specials: &[SpecialPoint],
+        id: usize,
+        depth: usize,
+    ) {
+        let symmetric = start.engine.problem.is_symmetric();
+        for sp in specials {
+            let can = matches!(
+                (sp.kind, symmetric),
+                (Kind::SymmetryBreaking, true) | (Kind::PeriodDoubling, false)
+            );
+            if !can || !sp.converged {
+                continue;
+            }
+            let dup = self.switched.iter().any(|&(k, p, t)| {
+                k == sp.kind && (p - sp.speed).abs() < 1e-4 && (t - sp.period).abs() < 1e-4 * t
+            });
+            if dup {
+                continue;
+            }
+            self.switched.push((sp.kind, sp.speed, sp.period));
+            let task = self.id();
+            let parent = start.engine.problem.clone();
+            let spc = sp.clone();
+            let config = self.config;
+            let t: Task<'a, Out<S, N, D>> = Box::new(move || switch(parent, &spc, config));
+            self.switch_kind.insert(task, sp.kind);
+            self.pool.submit(task, 0, t);
+            self.queue.push_back(Entry::Switch {
+                task,
+                sp: Box::new(sp.clone()),
+                parent: id,
+                depth: depth + 1,
+            });
+        }
+    }
+
     /// Records a followed branch and queues what it leads to.
     fn process(&mut self, m: Meta, f: Followed<S, N, D>) {
         let Followed {
@@ -456,35 +498,7 @@ where
         });
         let depth = m.depth;
         if depth < self.config.depth {
-            for sp in &specials {
-                let can = matches!(
-                    (sp.kind, symmetric),
-                    (Kind::SymmetryBreaking, true) | (Kind::PeriodDoubling, false)
-                );
-                if !can || !sp.converged {
-                    continue;
-                }
-                let dup = self.switched.iter().any(|&(k, p, t)| {
-                    k == sp.kind && (p - sp.speed).abs() < 1e-4 && (t - sp.period).abs() < 1e-4 * t
-                });
-                if dup {
-                    continue;
-                }
-                self.switched.push((sp.kind, sp.speed, sp.period));
-                let task = self.id();
-                let parent = start.engine.problem.clone();
-                let spc = sp.clone();
-                let config = self.config;
-                let t: Task<'a, Out<S, N, D>> = Box::new(move || switch(parent, &spc, config));
-                self.switch_kind.insert(task, sp.kind);
-                self.pool.submit(task, 0, t);
-                self.queue.push_back(Entry::Switch {
-                    task,
-                    sp: Box::new(sp.clone()),
-                    parent: id,
-                    depth: depth + 1,
-                });
-            }
+            self.submit_switches(&start, &specials, id, depth);
         }
         let param_name = start.engine.problem.parameter().to_string();
         let integ = start.engine.problem.integration;
