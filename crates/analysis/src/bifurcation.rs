@@ -102,8 +102,9 @@ impl Kind {
 pub struct SpecialPoint {
     /// The kind.
     pub kind: Kind,
-    /// The parameter value (speed, m/s, for the wheelset).
-    pub speed: f64,
+    /// The parameter value (speed, m/s, for the wheelset; serialised as `speed`).
+    #[serde(rename = "speed")]
+    pub value: f64,
     /// Width of the final location bracket in the parameter (its error bound).
     pub bracket: f64,
     /// Whether the location converged to the requested tolerance.
@@ -479,7 +480,7 @@ fn special_point(
     let full = |g: Multiplier| if symmetric { g.square() } else { g };
     SpecialPoint {
         kind,
-        speed: sp.point.p,
+        value: sp.point.p,
         bracket: sp.p_bracket,
         converged: sp.converged,
         period: info.period,
@@ -637,7 +638,7 @@ where
             return Err(InvalidInput::NoSwitching { kind, symmetric }.into());
         }
     };
-    let p = sp.speed;
+    let p = sp.value;
     let map = parent.map_matrix(&sp.u, p)?;
     let v = real_eigenvector(&map, -1.0);
     let (x, period) = PeriodicProblem::<S, N, D>::orbit_of(&sp.u);
@@ -718,7 +719,7 @@ fn check_switched<S, const N: usize, const D: usize>(
 where
     S: System<N> + Parametric + Clone,
 {
-    let p = sp.speed;
+    let p = sp.value;
     // The new orbit must not be the parent's kind again: symmetric (after a pitchfork) or of
     // half the period (after a period doubling).
     let (fx, fperiod) = PeriodicProblem::<S, N, D>::orbit_of(&first.u);

@@ -71,8 +71,9 @@ impl Default for DiagramConfig {
 /// One point of a branch, as written to the output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointRecord {
-    /// Parameter (speed, m/s).
-    pub speed: f64,
+    /// Parameter (speed, m/s, for the wheelset; serialised as `speed`).
+    #[serde(rename = "speed")]
+    pub value: f64,
     /// Period (s).
     pub period: f64,
     /// Maximum of the amplitude component.
@@ -106,7 +107,7 @@ impl PointRecord {
     pub fn of(p: &Point<OrbitInfo>) -> Self {
         let i = &p.info;
         Self {
-            speed: p.p,
+            value: p.p,
             period: i.period,
             max: i.profile.max.first().copied().unwrap_or(f64::NAN),
             min: i.profile.min.first().copied().unwrap_or(f64::NAN),
@@ -179,8 +180,8 @@ pub struct Diagram {
 pub struct Seeding<const N: usize> {
     /// The parameter varied.
     pub parameter: String,
-    /// The coarse grid.
-    pub speeds: Vec<f64>,
+    /// The coarse grid of parameter values.
+    pub values: Vec<f64>,
     /// Initial states, tried in turn at a coarse speed until one leads to a periodic
     /// attractor (only the first at a gap speed).
     pub x_inits: Vec<[f64; N]>,
@@ -202,7 +203,7 @@ impl<const N: usize> Seeding<N> {
     pub fn new(parameter: &str, x_inits: Vec<[f64; N]>) -> Self {
         Self {
             parameter: parameter.into(),
-            speeds: vec![],
+            values: vec![],
             x_inits,
             transient: 300.0,
             search_rtol: 1e-8,
@@ -223,9 +224,9 @@ pub fn stable_gaps(branches: &[BranchRecord], lo: f64, hi: f64) -> Vec<(f64, f64
             if !p.stable {
                 continue;
             }
-            spans.push((p.speed, p.speed));
+            spans.push((p.value, p.value));
             if let Some(q) = pts.get(i + 1).filter(|q| q.stable) {
-                spans.push((p.speed.min(q.speed), p.speed.max(q.speed)));
+                spans.push((p.value.min(q.value), p.value.max(q.value)));
             }
         }
     }
@@ -289,7 +290,7 @@ where
     )?;
     let sp = SpecialPoint {
         kind: Kind::Hopf,
-        speed: h.value,
+        value: h.value,
         bracket: h.bracket,
         converged: true,
         period: h.period,
@@ -403,16 +404,16 @@ pub fn on_known_branch(branches: &[BranchRecord], p: f64, info: &OrbitInfo) -> O
     for b in branches {
         for w in b.points.windows(2) {
             let (a, c) = (&w[0], &w[1]);
-            let (lo, hi) = if a.speed <= c.speed {
-                (a.speed, c.speed)
+            let (lo, hi) = if a.value <= c.value {
+                (a.value, c.value)
             } else {
-                (c.speed, a.speed)
+                (c.value, a.value)
             };
             if p < lo - 1e-9 || p > hi + 1e-9 {
                 continue;
             }
             let th = if hi > lo {
-                (p - a.speed) / (c.speed - a.speed)
+                (p - a.value) / (c.value - a.value)
             } else {
                 0.0
             };

@@ -63,13 +63,13 @@ use crate::attractor::{Attractor, ClassifyOptions, classify};
 use crate::error::{ErrorChain, InvalidInput};
 use crate::section::{ContactRule, Return, ReturnOptions, ReturnStop, poincare_section};
 
-/// The most values a [`SpeedGrid`] may have: the sweep keeps every speed's result in memory
+/// The most values a [`ParameterGrid`] may have: the sweep keeps every speed's result in memory
 /// (the figure-4 sweep has 1400).
 pub const MAX_POINTS: usize = 10_000_000;
 
 /// An evenly spaced grid of `points` parameter values from `start` to `end` inclusive.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SpeedGrid {
+pub struct ParameterGrid {
     /// First value.
     pub start: f64,
     /// Last value.
@@ -78,7 +78,7 @@ pub struct SpeedGrid {
     pub points: usize,
 }
 
-impl SpeedGrid {
+impl ParameterGrid {
     /// A grid from `start` to `end` with `points` values (`points = 1`: `start` alone).
     ///
     /// # Errors
@@ -172,7 +172,7 @@ pub struct SweepConfig<const N: usize> {
     /// Name of the swept parameter ([`Parametric::set`]), `"V"` for the speed.
     pub parameter: &'static str,
     /// The parameter values.
-    pub grid: SpeedGrid,
+    pub grid: ParameterGrid,
     /// Passes (follow mode).
     pub directions: Directions,
     /// Follow or fresh.
@@ -280,7 +280,7 @@ impl<const N: usize> SweepConfig<N> {
 
 /// What happened at one speed.
 #[derive(Debug, Clone, PartialEq)]
-pub enum SpeedOutcome<const N: usize> {
+pub enum GridOutcome<const N: usize> {
     /// Returns were recorded.
     Done {
         /// Maxima and minima in time order.
@@ -301,25 +301,25 @@ pub enum SpeedOutcome<const N: usize> {
 
 /// The result at one speed.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SpeedResult<const N: usize> {
+pub struct GridResult<const N: usize> {
     /// The pass.
     pub pass: Pass,
     /// Grid index.
     pub index: usize,
     /// Parameter value.
-    pub speed: f64,
+    pub value: f64,
     /// What happened.
-    pub outcome: SpeedOutcome<N>,
+    pub outcome: GridOutcome<N>,
     /// The classification of the attractor (`None` after a failure).
     pub attractor: Option<Attractor>,
 }
 
-impl<const N: usize> SpeedResult<N> {
+impl<const N: usize> GridResult<N> {
     /// The recorded returns (empty after a failure).
     pub fn returns(&self) -> &[Return<N>] {
         match &self.outcome {
-            SpeedOutcome::Done { returns, .. } => returns,
-            SpeedOutcome::Failed { .. } => &[],
+            GridOutcome::Done { returns, .. } => returns,
+            GridOutcome::Failed { .. } => &[],
         }
     }
 }
@@ -331,8 +331,8 @@ pub struct Progress {
     pub done: usize,
     /// Speeds in the sweep.
     pub total: usize,
-    /// The speed just finished.
-    pub speed: f64,
+    /// The parameter value just finished.
+    pub value: f64,
     /// Its pass.
     pub pass: Pass,
 }
@@ -341,7 +341,7 @@ pub struct Progress {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepOutcome<const N: usize> {
     /// Results in output order: by pass (up, down, fresh), then in sweep order.
-    pub results: Vec<SpeedResult<N>>,
+    pub results: Vec<GridResult<N>>,
     /// Whether every speed is done (false when the progress callback stopped the sweep).
     pub complete: bool,
     /// Speeds computed by this call.
@@ -428,20 +428,20 @@ fn run_speed<S, const N: usize>(
     index: usize,
     x0: [f64; N],
     warm: bool,
-) -> SpeedResult<N>
+) -> GridResult<N>
 where
     S: System<N> + Parametric + Symmetry<N> + Clone,
 {
     let speed = cfg.grid.value(index);
     let mut m = model.clone();
-    let record = |m: &S| -> Result<SpeedOutcome<N>, AnalysisError> {
+    let record = |m: &S| -> Result<GridOutcome<N>, AnalysisError> {
         let start = if warm { warm_up(m, cfg, x0)? } else { x0 };
         let ro = ReturnOptions {
             minima: true,
             ..cfg.returns
         };
         let sec = poincare_section(m, start, cfg.method, cfg.opts, &ro, &cfg.rule)?;
-        Ok(SpeedOutcome::Done {
+        Ok(GridOutcome::Done {
             returns: sec.returns,
             stop: sec.run.stop,
             final_state: sec.run.final_state,
@@ -449,17 +449,17 @@ where
         })
     };
     let outcome = match m.set(cfg.parameter, speed) {
-        Err(e) => SpeedOutcome::Failed {
+        Err(e) => GridOutcome::Failed {
             message: ErrorChain(&e).to_string(),
         },
-        Ok(()) => record(&m).unwrap_or_else(|e| SpeedOutcome::Failed {
+        Ok(()) => record(&m).unwrap_or_else(|e| GridOutcome::Failed {
             message: ErrorChain(&e).to_string(),
         }),
     };
-    let mut r = SpeedResult {
+    let mut r = GridResult {
         pass,
         index,
-        speed,
+        value: speed,
         outcome,
         attractor: None,
     };
@@ -469,12 +469,12 @@ where
 
 fn classify_result<Sym: Symmetry<N>, const N: usize>(
     sym: &Sym,
-    r: &SpeedResult<N>,
+    r: &GridResult<N>,
     opts: &ClassifyOptions,
 ) -> Option<Attractor> {
     match &r.outcome {
-        SpeedOutcome::Done { returns, .. } => Some(classify(sym, returns, opts)),
-        SpeedOutcome::Failed { .. } => None,
+        GridOutcome::Done { returns, .. } => Some(classify(sym, returns, opts)),
+        GridOutcome::Failed { .. } => None,
     }
 }
 
@@ -486,7 +486,7 @@ fn classify_result<Sym: Symmetry<N>, const N: usize>(
 ///
 /// # Errors
 /// An invalid configuration, a journal that cannot be written. A failed integration at one
-/// speed is a result ([`SpeedOutcome::Failed`]), not an error.
+/// speed is a result ([`GridOutcome::Failed`]), not an error.
 pub fn sweep<S, P, const N: usize>(
     model: &S,
     cfg: &SweepConfig<N>,
@@ -528,7 +528,7 @@ where
     // takes the next unit not yet started, so the tail of the sweep is the last unit started.
     let order = start_order(&units);
     let next = AtomicUsize::new(0);
-    let slots: Vec<Mutex<Vec<SpeedResult<N>>>> =
+    let slots: Vec<Mutex<Vec<GridResult<N>>>> =
         units.iter().map(|_| Mutex::new(Vec::new())).collect();
     rayon::broadcast(|_| {
         while let Some(&u) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
@@ -543,7 +543,7 @@ where
     if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
-    let results: Vec<SpeedResult<N>> = slots
+    let results: Vec<GridResult<N>> = slots
         .into_iter()
         .flat_map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
         .collect();

@@ -121,7 +121,7 @@ fn period_doubling_located_and_switched() {
         assert_eq!(sps.len(), 1, "{sps:?}");
         let pd = &sps[0];
         assert_eq!(pd.kind, Kind::PeriodDoubling);
-        assert!(pd.speed.abs() < 1e-8, "PD at lambda = {}", pd.speed);
+        assert!(pd.value.abs() < 1e-8, "PD at lambda = {}", pd.value);
         assert!((pd.multiplier.unwrap().re + 1.0).abs() < 1e-6);
 
         // Switch onto the doubled orbit and follow it.

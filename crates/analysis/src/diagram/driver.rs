@@ -245,7 +245,7 @@ where
                 .special
                 .iter()
                 .filter(|sp| matches!(sp.kind, Kind::SymmetryBreaking | Kind::PeriodDoubling))
-                .map(|sp| (sp.speed - s.speed).abs())
+                .map(|sp| (sp.value - s.speed).abs())
                 .fold(f64::INFINITY, f64::min);
             cand.push((dist, i));
         }
@@ -336,10 +336,10 @@ where
                 } => match self.wait_switch(task) {
                     Ok((fwd, mut m, towards)) => {
                         m.origin =
-                            format!("{} at {:.6} on branch {parent}", sp.kind.name(), sp.speed);
+                            format!("{} at {:.6} on branch {parent}", sp.kind.name(), sp.value);
                         m.parent = Some(parent);
                         m.depth = depth;
-                        m.switch = Some((sp.kind, sp.speed, sp.period));
+                        m.switch = Some((sp.kind, sp.value, sp.period));
                         let mut front = vec![Entry::Follow(fwd, m)];
                         // After a pitchfork also the short arm back towards it, which may hold
                         // bifurcations between the pitchfork and the first point.
@@ -347,7 +347,7 @@ where
                             mt.origin = format!(
                                 "{} at {:.6} on branch {parent} (towards it)",
                                 sp.kind.name(),
-                                sp.speed
+                                sp.value
                             );
                             mt.parent = Some(parent);
                             mt.depth = depth;
@@ -360,7 +360,7 @@ where
                     Err(e) => self.out.errors.push(format!(
                         "switching at the {} point {:.6} of branch {parent}: {e}",
                         sp.kind.name(),
-                        sp.speed
+                        sp.value
                     )),
                 },
                 Entry::Follow(id, m) => self.run_follow(id, m),
@@ -399,7 +399,7 @@ where
                             matches!(
                                 s.kind,
                                 Kind::Fold | Kind::BranchPoint | Kind::SymmetryBreaking
-                            ) && (s.speed - p).abs() < 1e-3
+                            ) && (s.value - p).abs() < 1e-3
                                 && (s.period - t).abs() < 1e-3 * t
                         })
                 });
@@ -445,12 +445,12 @@ where
                 continue;
             }
             let dup = self.switched.iter().any(|&(k, p, t)| {
-                k == sp.kind && (p - sp.speed).abs() < 1e-4 && (t - sp.period).abs() < 1e-4 * t
+                k == sp.kind && (p - sp.value).abs() < 1e-4 && (t - sp.period).abs() < 1e-4 * t
             });
             if dup {
                 continue;
             }
-            self.switched.push((sp.kind, sp.speed, sp.period));
+            self.switched.push((sp.kind, sp.value, sp.period));
             let task = self.id();
             let parent = start.engine.problem.clone();
             let spc = sp.clone();
@@ -834,7 +834,7 @@ where
         };
         // The coarse searches start at once (they do not depend on any branch).
         if let Some(s) = seeding {
-            for &v in s.speeds.iter().filter(|v| **v > p_lo && **v < p_hi) {
+            for &v in s.values.iter().filter(|v| **v > p_lo && **v < p_hi) {
                 let id = d.id();
                 submit_search(
                     &pool,

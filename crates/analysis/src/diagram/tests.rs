@@ -106,7 +106,7 @@ fn explore() {
         ) {
             eprintln!(
                 "  V {:.6} T {:.6} max {:.6e} min {:.6e} st {} it {} res {:.1e} triv {:.1e} cr {:?} mult {:?}",
-                p.speed,
+                p.value,
                 p.period,
                 p.max,
                 p.min,
@@ -126,7 +126,7 @@ fn explore() {
         eprintln!(
             "{} V {:.6} (+-{:.1e}) T {:.5} max {:.5e} {}",
             s.kind.name(),
-            s.speed,
+            s.value,
             s.bracket,
             s.period,
             s.max,
@@ -207,11 +207,11 @@ fn first_branch_grazes_then_breaks_symmetry() {
     let b = &d.branches[0];
     assert!(b.symmetric);
     for p in &b.points {
-        assert!(p.residual < 1e-9, "{}: residual {}", p.speed, p.residual);
+        assert!(p.residual < 1e-9, "{}: residual {}", p.value, p.residual);
         assert!(
             !p.stable || p.trivial_error < 1e-7,
             "{}: {}",
-            p.speed,
+            p.value,
             p.trivial_error
         );
     }
@@ -225,9 +225,9 @@ fn first_branch_grazes_then_breaks_symmetry() {
     // rtol 1e-12 and residual 1e-11, see docs/validation.md).
     for g in &graze {
         assert!(
-            (g.speed - 10.0555364).abs() < 2e-6,
+            (g.value - 10.0555364).abs() < 2e-6,
             "grazing at {}",
-            g.speed
+            g.value
         );
         // The bracket in V (~5e-8) bounds the located amplitude to ~1e-7 (dmax/dV ~ 1.6).
         assert!((g.max - 9.1e-3).abs() < 1e-6, "{}", g.max);
@@ -239,21 +239,21 @@ fn first_branch_grazes_then_breaks_symmetry() {
         .collect();
     assert_eq!(sb.len(), 1);
     assert!(
-        sb[0].speed > graze[0].speed && sb[0].speed < 10.0560,
+        sb[0].value > graze[0].value && sb[0].value < 10.0560,
         "{}",
-        sb[0].speed
+        sb[0].value
     );
     // Stable before the symmetry breaking, unstable after it.
     assert!(
         b.points
             .iter()
-            .filter(|p| p.speed < sb[0].speed - 1e-5)
+            .filter(|p| p.value < sb[0].value - 1e-5)
             .all(|p| p.stable)
     );
     assert!(
         b.points
             .iter()
-            .filter(|p| p.speed > sb[0].speed + 1e-5)
+            .filter(|p| p.value > sb[0].value + 1e-5)
             .all(|p| !p.stable)
     );
 }
@@ -341,25 +341,25 @@ fn pitchfork_is_found_again_from_the_asymmetric_branch() {
         "{:?}",
         d.special
             .iter()
-            .map(|s| (s.kind, s.speed))
+            .map(|s| (s.kind, s.value))
             .collect::<Vec<_>>()
     );
     // The pitchfork at 17.23 (paper: 17.23), where the asymmetric pair born at 13.81 rejoins
     // the symmetric branch, located from both sides.
     let near = |v: &[&SpecialPoint], x: f64| {
         v.iter()
-            .map(|s| (s.speed - x).abs())
+            .map(|s| (s.value - x).abs())
             .fold(f64::INFINITY, f64::min)
     };
     let from_sym = sym
         .iter()
-        .map(|s| s.speed)
+        .map(|s| s.value)
         .find(|v| (v - 17.23).abs() < 0.01)
         .expect("the pitchfork near 17.23 on the symmetric branch");
     assert!(
         near(&asym, from_sym) < 1e-6,
         "pitchfork {from_sym} not found again from the asymmetric side: {:?}",
-        asym.iter().map(|s| s.speed).collect::<Vec<_>>()
+        asym.iter().map(|s| s.value).collect::<Vec<_>>()
     );
 }
 
@@ -381,7 +381,7 @@ fn bad_input_gives_clear_errors() {
 
 fn point(speed: f64, stable: bool) -> PointRecord {
     PointRecord {
-        speed,
+        value: speed,
         period: 1.0,
         max: 1.0,
         min: -1.0,
@@ -527,7 +527,7 @@ fn gap_seeding_finds_an_attractor_off_the_computed_branches_the_same_on_1_and_2_
     );
     for b in &seeded {
         let f = &b.points[0];
-        let v = f.speed;
+        let v = f.value;
         assert!(
             gaps.iter().any(|&(a, z)| v > a && v < z),
             "seed at {v} outside the gaps {gaps:?}"
@@ -535,7 +535,7 @@ fn gap_seeding_finds_an_attractor_off_the_computed_branches_the_same_on_1_and_2_
         // Not an orbit of the branches connected to the Hopf point.
         let on_tree = tree.iter().any(|o| {
             o.points.windows(2).any(|q| {
-                let (lo, hi) = (q[0].speed.min(q[1].speed), q[0].speed.max(q[1].speed));
+                let (lo, hi) = (q[0].value.min(q[1].value), q[0].value.max(q[1].value));
                 v >= lo && v <= hi && (q[0].period - f.period).abs() < 1e-2 * f.period
             })
         });

@@ -9,7 +9,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use super::{Pass, SpeedOutcome, SpeedResult, SweepError};
+use super::{GridOutcome, GridResult, Pass, SweepError};
 use crate::section::{ContactWord, Extremum, Return, ReturnStop};
 
 /// The first word of a journal; the version is that of its line format.
@@ -32,7 +32,7 @@ pub struct Journal<const N: usize> {
     path: PathBuf,
     file: Mutex<File>,
     durable: bool,
-    loaded: Vec<SpeedResult<N>>,
+    loaded: Vec<GridResult<N>>,
 }
 
 impl<const N: usize> Journal<N> {
@@ -111,7 +111,7 @@ impl<const N: usize> Journal<N> {
             }
         }
         let mut offset = text.find('\n').map_or(text.len(), |i| i + 1);
-        let mut loaded: Vec<SpeedResult<N>> = Vec::new();
+        let mut loaded: Vec<GridResult<N>> = Vec::new();
         let mut keep = offset;
         let mut bad: Option<(usize, String)> = None;
         for (k, line) in lines.enumerate() {
@@ -165,18 +165,18 @@ impl<const N: usize> Journal<N> {
     }
 
     /// Results read back when the journal was opened.
-    pub fn loaded(&self) -> &[SpeedResult<N>] {
+    pub fn loaded(&self) -> &[GridResult<N>] {
         &self.loaded
     }
 
-    pub(super) fn find(&self, pass: Pass, index: usize) -> Option<&SpeedResult<N>> {
+    pub(super) fn find(&self, pass: Pass, index: usize) -> Option<&GridResult<N>> {
         self.loaded
             .iter()
             .find(|r| r.pass == pass && r.index == index)
     }
 
     /// Appends one finished speed.
-    pub(super) fn append(&self, r: &SpeedResult<N>) -> Result<(), SweepError> {
+    pub(super) fn append(&self, r: &GridResult<N>) -> Result<(), SweepError> {
         let line = format_line(r);
         let mut f = self.file.lock().unwrap_or_else(|e| e.into_inner());
         let io = |action: &'static str| {
@@ -212,10 +212,10 @@ impl<const N: usize> Journal<N> {
 /// One journal line: `S pass index speed stop t_final final[N] count {ext t x[N] word}* E`,
 /// or `F pass index speed message`; every `f64` as the hexadecimal digits of its bits
 /// ([`push_bits`]).
-pub(super) fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
+pub(super) fn format_line<const N: usize>(r: &GridResult<N>) -> String {
     let mut s = String::with_capacity(64 + r.returns().len() * (N + 2) * 18);
     match &r.outcome {
-        SpeedOutcome::Done {
+        GridOutcome::Done {
             returns,
             stop,
             final_state,
@@ -226,7 +226,7 @@ pub(super) fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
                 ReturnStop::NoReturn { .. } => 'g',
             };
             let _ = write!(s, "S {} {}", r.pass.name(), r.index);
-            push_bits(&mut s, r.speed);
+            push_bits(&mut s, r.value);
             let _ = write!(s, " {stop}");
             push_bits(&mut s, *t_final);
             for v in final_state {
@@ -243,13 +243,13 @@ pub(super) fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
             }
             s.push_str(" E\n");
         }
-        SpeedOutcome::Failed { message } => {
+        GridOutcome::Failed { message } => {
             let msg: String = message
                 .chars()
                 .map(|c| if c == '\n' || c == '\r' { ' ' } else { c })
                 .collect();
             let _ = write!(s, "F {} {}", r.pass.name(), r.index);
-            push_bits(&mut s, r.speed);
+            push_bits(&mut s, r.value);
             let _ = writeln!(s, " {msg} E");
         }
     }
@@ -277,7 +277,7 @@ pub(super) fn parse_bits(s: &str) -> Result<f64, String> {
         .map_err(|_| format!("bad number '{s}'"))
 }
 
-pub(super) fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
+pub(super) fn parse_line<const N: usize>(line: &str) -> Result<GridResult<N>, String> {
     let Some(body) = line.strip_suffix('\n') else {
         return Err("cut short (no line end)".into());
     };
@@ -294,7 +294,7 @@ pub(super) fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, S
     let outcome = match kind {
         "F" => {
             let rest: Vec<&str> = tok.collect();
-            SpeedOutcome::Failed {
+            GridOutcome::Failed {
                 message: rest.join(" "),
             }
         }
@@ -335,7 +335,7 @@ pub(super) fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, S
             if tok.next().is_some() {
                 return Err("trailing data".into());
             }
-            SpeedOutcome::Done {
+            GridOutcome::Done {
                 returns,
                 stop,
                 final_state,
@@ -344,10 +344,10 @@ pub(super) fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, S
         }
         _ => return Err(format!("unknown record kind '{kind}'")),
     };
-    Ok(SpeedResult {
+    Ok(GridResult {
         pass,
         index,
-        speed,
+        value: speed,
         outcome,
         attractor: None,
     })

@@ -10,7 +10,7 @@ use hunting_models::{Parametric, Symmetry};
 use hunting_ode::System;
 
 use super::{
-    Journal, Pass, Progress, SpeedOutcome, SpeedResult, SweepConfig, SweepError, SweepMode,
+    GridOutcome, GridResult, Journal, Pass, Progress, SweepConfig, SweepError, SweepMode,
     classify_result, run_speed,
 };
 use crate::AnalysisError;
@@ -52,7 +52,7 @@ where
 {
     /// The speeds `indices` of one unit in turn, each (in follow mode) from the final state of
     /// the one before; a speed in the journal is taken from it.
-    pub(super) fn run_unit(&self, pass: Pass, indices: &[usize]) -> Vec<SpeedResult<N>> {
+    pub(super) fn run_unit(&self, pass: Pass, indices: &[usize]) -> Vec<GridResult<N>> {
         let cfg = self.cfg;
         let mut out = Vec::with_capacity(indices.len());
         let mut x0 = cfg.x0;
@@ -73,11 +73,11 @@ where
                 r
             };
             match (&r.outcome, cfg.mode) {
-                (SpeedOutcome::Done { final_state, .. }, SweepMode::Follow) => {
+                (GridOutcome::Done { final_state, .. }, SweepMode::Follow) => {
                     x0 = *final_state;
                     warm = false;
                 }
-                (SpeedOutcome::Failed { .. }, SweepMode::Follow) => {
+                (GridOutcome::Failed { .. }, SweepMode::Follow) => {
                     x0 = cfg.x0;
                     warm = true;
                 }
@@ -90,7 +90,7 @@ where
 
     /// Appends a computed speed to the journal and reports the progress; false when the
     /// journal failed (the sweep then stops).
-    fn record(&self, r: &SpeedResult<N>) -> bool {
+    fn record(&self, r: &GridResult<N>) -> bool {
         if let Some(j) = self.journal
             && let Err(e) = j.append(r)
         {
@@ -104,7 +104,7 @@ where
         let flow = (self.progress)(&Progress {
             done: d,
             total: self.total,
-            speed: r.speed,
+            value: r.value,
             pass: r.pass,
         });
         if flow.is_break() {

@@ -17,7 +17,7 @@ fn model() -> Wheelset {
 fn config(directions: Directions, mode: SweepMode) -> SweepConfig<4> {
     SweepConfig {
         parameter: "V",
-        grid: SpeedGrid::new(10.3, 10.7, 6).unwrap(),
+        grid: ParameterGrid::new(10.3, 10.7, 6).unwrap(),
         directions,
         mode,
         x0: [0.001, 0.0, 0.0, 0.0],
@@ -44,7 +44,7 @@ fn go(cfg: &SweepConfig<4>, journal: Option<&Journal<4>>) -> SweepOutcome<4> {
 
 #[test]
 fn grid_checks_and_end_points() {
-    let g = SpeedGrid::new(10.0, 10.7, 1400).unwrap();
+    let g = ParameterGrid::new(10.0, 10.7, 1400).unwrap();
     assert_eq!(g.value(0), 10.0);
     assert_eq!(g.value(1399), 10.7);
     assert!((g.value(700) - (10.0 + 0.7 * 700.0 / 1399.0)).abs() < 1e-14);
@@ -55,7 +55,7 @@ fn grid_checks_and_end_points() {
         (f64::NAN, 10.7, 5, "not finite"),
         (10.0, 10.7, MAX_POINTS + 1, "too many"),
     ] {
-        let e = SpeedGrid::new(a, b, n).unwrap_err().to_string();
+        let e = ParameterGrid::new(a, b, n).unwrap_err().to_string();
         assert!(e.contains(what), "{e}");
     }
 }
@@ -83,26 +83,26 @@ fn journal_lines_round_trip_exactly() {
     let cfg = config(Directions::Up, SweepMode::Follow);
     let out = go(
         &SweepConfig {
-            grid: SpeedGrid::new(10.3, 10.31, 2).unwrap(),
+            grid: ParameterGrid::new(10.3, 10.31, 2).unwrap(),
             ..cfg
         },
         None,
     );
     let mut samples = out.results.clone();
-    samples.push(SpeedResult {
+    samples.push(GridResult {
         pass: Pass::Down,
         index: 7,
-        speed: 1.0 / 3.0,
-        outcome: SpeedOutcome::Failed {
+        value: 1.0 / 3.0,
+        outcome: GridOutcome::Failed {
             message: "maximum number of steps (5)\nreached".into(),
         },
         attractor: None,
     });
-    samples.push(SpeedResult {
+    samples.push(GridResult {
         pass: Pass::Fresh,
         index: 0,
-        speed: 5.0,
-        outcome: SpeedOutcome::Done {
+        value: 5.0,
+        outcome: GridOutcome::Done {
             returns: Vec::new(),
             stop: ReturnStop::NoReturn { t: 160.25 },
             final_state: [1e-300, -0.0, f64::MIN_POSITIVE, 3.0],
@@ -115,14 +115,14 @@ fn journal_lines_round_trip_exactly() {
         let back = parse_line::<4>(&line).unwrap();
         let mut expect = r.clone();
         expect.attractor = None;
-        if let SpeedOutcome::Failed { message } = &mut expect.outcome {
+        if let GridOutcome::Failed { message } = &mut expect.outcome {
             *message = message.replace('\n', " ");
         }
         assert_eq!(back, expect, "{line}");
         // Bitwise, not only ==: -0.0 and the subnormal survive.
         if let (
-            SpeedOutcome::Done { final_state: a, .. },
-            SpeedOutcome::Done { final_state: b, .. },
+            GridOutcome::Done { final_state: a, .. },
+            GridOutcome::Done { final_state: b, .. },
         ) = (&back.outcome, &expect.outcome)
         {
             assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()));
@@ -154,7 +154,7 @@ fn results_do_not_depend_on_the_thread_count() {
             .iter()
             .filter(|q| q.extremum == Extremum::Maximum)
             .count();
-        assert_eq!(m, 12, "{}", r.speed);
+        assert_eq!(m, 12, "{}", r.value);
         assert!(r.attractor.is_some());
     }
 }
@@ -165,7 +165,7 @@ fn results_do_not_depend_on_the_thread_count() {
 fn follow_mode_starts_from_the_previous_attractor() {
     let cfg = config(Directions::Up, SweepMode::Follow);
     let out = go(&cfg, None);
-    let SpeedOutcome::Done { final_state, .. } = &out.results[0].outcome else {
+    let GridOutcome::Done { final_state, .. } = &out.results[0].outcome else {
         panic!("first speed failed");
     };
     let again = run_speed(&model(), &cfg, Pass::Up, 1, *final_state, false);
@@ -287,7 +287,7 @@ fn warm_up_chooses_the_positive_twin() {
     let base = config(Directions::Up, SweepMode::Follow);
     for x0 in [base.x0, base.x0.map(|v| -v)] {
         let cfg = SweepConfig {
-            grid: SpeedGrid::new(10.35, 10.55, 3).unwrap(),
+            grid: ParameterGrid::new(10.35, 10.55, 3).unwrap(),
             chunk_len: 1,
             x0,
             ..base.clone()
@@ -307,11 +307,11 @@ fn check_positive_twin(out: &SweepOutcome<4>) {
                 })
             ),
             "{}: {:?}",
-            r.speed,
+            r.value,
             r.attractor
         );
         let mean: f64 = r.returns().iter().map(|q| q.x[0]).sum::<f64>() / r.returns().len() as f64;
-        assert!(mean > 0.0, "{}: mean x1 {mean}", r.speed);
+        assert!(mean > 0.0, "{}: mean x1 {mean}", r.value);
     }
 }
 
@@ -324,7 +324,7 @@ fn check_positive_twin(out: &SweepOutcome<4>) {
 #[test]
 fn figure_4_asymmetric_pair_then_symmetric_orbit() {
     let cfg = SweepConfig {
-        grid: SpeedGrid::new(10.28, 10.64, 37).unwrap(),
+        grid: ParameterGrid::new(10.28, 10.64, 37).unwrap(),
         returns: ReturnOptions::paper(400.0, 60),
         warmup: 600.0,
         chunk_len: 4,
@@ -333,7 +333,7 @@ fn figure_4_asymmetric_pair_then_symmetric_orbit() {
     };
     let out = go(&cfg, None);
     for r in &out.results {
-        let v = r.speed;
+        let v = r.value;
         let at = r.attractor.unwrap();
         let period_one = |sym: bool| matches!(at, Attractor::Periodic { returns_per_period: 1, symmetric, .. } if symmetric == sym);
         if (10.32 - 1e-9..=10.58 + 1e-9).contains(&v) {
@@ -369,7 +369,7 @@ fn journal_numbers_are_the_hex_digits_of_their_bits() {
 #[test]
 fn units_start_from_the_largest_speeds() {
     let cfg = SweepConfig {
-        grid: SpeedGrid::new(10.0, 10.5, 6).unwrap(),
+        grid: ParameterGrid::new(10.0, 10.5, 6).unwrap(),
         chunk_len: 4,
         ..config(Directions::Both, SweepMode::Follow)
     };

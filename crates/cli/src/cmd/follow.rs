@@ -252,7 +252,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                 speeds.sort_by(f64::total_cmp);
                 speeds.dedup();
                 Seeding {
-                    speeds,
+                    values: speeds,
                     transient: a.transient,
                     search_rtol: a.search_rtol,
                     gap_spacing: a.gap_spacing,
@@ -404,7 +404,7 @@ fn run_inner(a: Args) -> Result<()> {
         println!(
             "  {:<18} V = {:.6} m/s (+- {:.1e})  period {:.4} s  max x1 {:.5} mm  branch {}",
             s.kind.name(),
-            s.speed,
+            s.value,
             s.bracket,
             s.period,
             1e3 * s.max,
@@ -420,12 +420,12 @@ fn significant(d: &Diagram) -> Vec<&SpecialPoint> {
     for s in &d.special {
         if !v
             .iter()
-            .any(|o| o.kind == s.kind && (o.speed - s.speed).abs() < 1e-5)
+            .any(|o| o.kind == s.kind && (o.value - s.value).abs() < 1e-5)
         {
             v.push(s);
         }
     }
-    v.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+    v.sort_by(|a, b| a.value.total_cmp(&b.value));
     v
 }
 
@@ -453,7 +453,7 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
         }
         let rows = b.points.iter().map(|p| {
             let mut r = vec![
-                p.speed,
+                p.value,
                 p.period,
                 p.max,
                 p.min,
@@ -486,7 +486,7 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
     let rows = d.special.iter().map(|s| {
         vec![
             kinds.iter().position(|k| *k == s.kind).unwrap_or(0) as f64,
-            s.speed,
+            s.value,
             s.bracket,
             s.period,
             s.max,
@@ -561,7 +561,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
             } else {
                 String::new()
             },
-            points: b.points.iter().map(|p| (p.speed, p.max)).collect(),
+            points: b.points.iter().map(|p| (p.value, p.max)).collect(),
             stable: b.points.iter().map(|p| p.stable).collect(),
             colour,
         });
@@ -569,7 +569,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
             // The mirror image under S: its maximum is minus this branch's minimum.
             lines.push(BranchLine {
                 label: String::new(),
-                points: b.points.iter().map(|p| (p.speed, -p.min)).collect(),
+                points: b.points.iter().map(|p| (p.value, -p.min)).collect(),
                 stable: b.points.iter().map(|p| p.stable).collect(),
                 colour,
             });
@@ -577,7 +577,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
     }
     let special = significant(d)
         .into_iter()
-        .map(|s| (s.speed, s.max, s.kind.label().to_string()))
+        .map(|s| (s.value, s.max, s.kind.label().to_string()))
         .collect();
     let p = BranchPlot {
         title: "Periodic orbits of the wheelset (max x1 per period)".into(),
@@ -661,10 +661,10 @@ const PAPER: [(f64, &[Kind], &str); 12] = [
 fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a SpecialPoint> {
     d.special
         .iter()
-        .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
+        .filter(|s| kinds.contains(&s.kind) && (s.value - value).abs() < 0.1)
         // A sign change of a test function across a jump of the multipliers is no crossing.
         .filter(|s| s.is_smooth_crossing())
-        .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
+        .min_by(|a, b| (a.value - value).abs().total_cmp(&(b.value - value).abs()))
 }
 
 fn branch_word(b: &BranchRecord) -> String {
@@ -718,10 +718,10 @@ fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
             });
             continue;
         };
-        let diff = sp.speed - value;
+        let diff = sp.value - value;
         let conv = tight
-            .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
-            .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
+            .and_then(|t| nearest(t, sp.value, &[sp.kind]))
+            .map(|t| format!("; conv. {:+.1e}", t.value - sp.value))
             .unwrap_or_default();
         let b = d
             .branches
@@ -753,9 +753,9 @@ fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
         let nearby: Vec<String> = d
             .special
             .iter()
-            .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
-            .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
-            .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
+            .filter(|o| (o.value - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
+            .filter(|o| o.kind != sp.kind || (o.value - sp.value).abs() > 1e-5)
+            .map(|o| format!("{} {:.6}", o.kind.name(), o.value))
             .collect::<std::collections::BTreeSet<_>>()
             .into_iter()
             .collect();
@@ -770,7 +770,7 @@ fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
             let q = b
                 .points
                 .iter()
-                .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
+                .min_by(|x, y| (x.value - value).abs().total_cmp(&(y.value - value).abs()))?;
             let target = match sp.kind {
                 Kind::PeriodDoubling => -1.0,
                 _ => 1.0,
@@ -781,7 +781,7 @@ fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
                 .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
             Some(format!(
                 "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
-                q.speed,
+                q.value,
                 m.re,
                 if m.im != 0.0 {
                     format!("{:+.4}i", m.im)
@@ -807,7 +807,7 @@ fn validation_rows(d: &Diagram, tight: Option<&Diagram>) -> Vec<PaperRow> {
         rows.push(PaperRow {
             paper: value,
             event: words,
-            ours: Some(sp.speed),
+            ours: Some(sp.value),
             difference: Some(diff),
             method: format!(
                 "{} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby}",
@@ -869,7 +869,7 @@ fn validation_markdown(
         s.push_str(&format!(
             "| {} | {:.6} | {:.1e} | {:.5} | {:.4} | {} | {} |\n",
             sp.kind.name(),
-            sp.speed,
+            sp.value,
             sp.bracket,
             sp.period,
             1e3 * sp.max,
@@ -883,7 +883,7 @@ fn validation_markdown(
             .points
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                (l.min(p.speed), h.max(p.speed))
+                (l.min(p.value), h.max(p.value))
             });
         s.push_str(&format!(
             "| {} | {} | {} | {} | {lo:.4} - {hi:.4} | {} |\n",

@@ -16,7 +16,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions};
 use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
-    Directions, Journal, SpeedGrid, SpeedOutcome, SpeedResult, SweepConfig, SweepMode,
+    Directions, GridOutcome, GridResult, Journal, ParameterGrid, SweepConfig, SweepMode,
     SweepOutcome, on_threads, sweep,
 };
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
@@ -255,7 +255,7 @@ pub fn journal_path(out: &Path) -> PathBuf {
 
 /// Runs the command.
 pub fn run(a: Args) -> Result<()> {
-    let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points)
+    let grid = ParameterGrid::new(a.speed.0, a.speed.1, a.points)
         .map_err(|e| match e {
             AnalysisError::InvalidInput(InvalidInput::Range {
                 fault: RangeFault::Reversed,
@@ -336,7 +336,7 @@ pub fn run(a: Args) -> Result<()> {
     let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
         sweep(&model, &cfg, Some(&journal), |p| {
             bar.set_position(p.done as u64);
-            bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.speed));
+            bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.value));
             ControlFlow::Continue(())
         })
     })?;
@@ -433,10 +433,10 @@ pub fn run(a: Args) -> Result<()> {
 /// A sweep in which no speed could be integrated has no result to show: an error (after the
 /// files, which hold every speed's reason), with the first failure's reason.
 fn every_speed_failed(outcome: &SweepOutcome<4>) -> Result<()> {
-    fn failure(r: &SpeedResult<4>) -> Option<(f64, &str)> {
+    fn failure(r: &GridResult<4>) -> Option<(f64, &str)> {
         match &r.outcome {
-            SpeedOutcome::Failed { message } => Some((r.speed, message)),
-            SpeedOutcome::Done { .. } => None,
+            GridOutcome::Failed { message } => Some((r.value, message)),
+            GridOutcome::Done { .. } => None,
         }
     }
     match outcome.results.first().and_then(failure) {
@@ -461,13 +461,13 @@ fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result
         "contacts",
     ];
     // One block of rows per speed, formatted in parallel.
-    let rows = |r: &SpeedResult<4>| {
+    let rows = |r: &GridResult<4>| {
         r.returns()
             .iter()
             .filter(|q| minima || q.extremum == Extremum::Maximum)
             .map(|q| {
                 vec![
-                    Cell::Num(r.speed),
+                    Cell::Num(r.value),
                     Cell::Num(q.x[0]),
                     Cell::Num(q.x[2]),
                     Cell::Num(q.x[3]),
@@ -516,7 +516,7 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
                 Cell::Num(v)
             }
         };
-        let mut row = vec![Cell::Num(r.speed), Cell::from(r.pass.name())];
+        let mut row = vec![Cell::Num(r.value), Cell::from(r.pass.name())];
         match &r.attractor {
             None => {
                 row.push(Cell::from("failed"));
@@ -566,8 +566,8 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
         row.push(range(lo));
         row.push(range(hi));
         row.push(match &r.outcome {
-            SpeedOutcome::Failed { message } => Cell::Text(message.clone()),
-            SpeedOutcome::Done { stop, .. } => match stop {
+            GridOutcome::Failed { message } => Cell::Text(message.clone()),
+            GridOutcome::Done { stop, .. } => match stop {
                 hunting_analysis::section::ReturnStop::Complete => empty(),
                 hunting_analysis::section::ReturnStop::NoReturn { t } => {
                     Cell::Text(format!("no return to the section after t = {t} s"))
@@ -599,7 +599,7 @@ fn plot_sweep(
                     r.returns()
                         .iter()
                         .filter(|q| q.extremum == Extremum::Minimum)
-                        .map(move |q| (r.speed, -q.x[0]))
+                        .map(move |q| (r.value, -q.x[0]))
                 })
                 .collect();
             let colour = if k == 0 {
@@ -630,7 +630,7 @@ fn plot_sweep(
                     r.returns()
                         .iter()
                         .filter(move |q| q.extremum == ext)
-                        .map(move |q| (r.speed, q.x[0]))
+                        .map(move |q| (r.value, q.x[0]))
                 })
                 .collect();
             let colour = match (k, ext) {
