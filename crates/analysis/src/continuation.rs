@@ -345,6 +345,74 @@ pub struct Corrected {
 }
 
 /// The continuation engine: a problem and settings.
+///
+/// The unit circle `u^2 + p^2 = 1` followed from `(u, p) = (1, 0)`, with the test function
+/// `u - 1/2` named `CircleTest::Half` by the problem; stepped one step per call until the parameter
+/// leaves `[-2, 0.9]`:
+///
+/// ```
+/// use hunting_analysis::AnalysisError;
+/// use hunting_analysis::continuation::{
+///     Analysed, Continuation, ContinuationProblem, Settings, Step, Stop, TestKind, Verdict,
+/// };
+/// use nalgebra::DMatrix;
+///
+/// #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// enum CircleTest {
+///     Half,
+/// }
+///
+/// struct Circle;
+/// impl ContinuationProblem for Circle {
+///     type Info = ();
+///     type Test = CircleTest;
+///     fn dim(&self) -> usize {
+///         1
+///     }
+///     fn test(&self, _index: usize) -> CircleTest {
+///         CircleTest::Half
+///     }
+///     fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
+///         r[0] = u[0] * u[0] + p * p - 1.0;
+///         Ok(())
+///     }
+///     fn jacobian(
+///         &mut self,
+///         u: &[f64],
+///         p: f64,
+///         r: &mut [f64],
+///         fu: &mut DMatrix<f64>,
+///         fp: &mut [f64],
+///     ) -> Result<(), AnalysisError> {
+///         self.residual(u, p, r)?;
+///         fu[(0, 0)] = 2.0 * u[0];
+///         fp[0] = 2.0 * p;
+///         Ok(())
+///     }
+///     fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<()>, AnalysisError> {
+///         let residual = (u[0] * u[0] + p * p - 1.0).abs();
+///         Ok(Analysed { info: (), tests: vec![u[0] - 0.5], residual })
+///     }
+/// }
+///
+/// let settings = Settings { p_min: -2.0, p_max: 0.9, ds: 0.05, ..Settings::default() };
+/// let mut c = Continuation::new(Circle, settings);
+/// // A first point on the line p = 0, oriented towards increasing p.
+/// let start = c.first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])?;
+/// let mut tracer = c.begin(start);
+/// let mut accept = |_: &_, _: &[_]| Verdict::Accept;
+/// let stop = loop {
+///     if let Step::Stopped(stop) = c.step(&mut tracer, &mut accept) {
+///         break stop;
+///     }
+/// };
+/// assert!(matches!(stop, Stop::ParameterBound));
+/// // u = 1/2 at p = sqrt(3)/2 lies on the way: located as a named special point.
+/// let sp = &tracer.branch.special[0];
+/// assert_eq!(sp.test, TestKind::Problem(CircleTest::Half));
+/// assert!((sp.point.p - 0.75f64.sqrt()).abs() < 1e-7);
+/// # Ok::<(), AnalysisError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Continuation<P> {
     /// The problem.

@@ -120,6 +120,24 @@ pub struct HopfPoint {
 /// Locates where the equilibrium `x` of `sys` loses stability as `parameter` goes from `from`
 /// to `to`: a scan of `scan` points brackets the first sign change of the spectral abscissa,
 /// bisection narrows the bracket to `tol`.
+///
+/// The wheelset of Knudsen et al. (1992) with the parameters of table 1 loses stability at
+/// `V = 10.0504 m/s` (§5):
+///
+/// ```
+/// use hunting_analysis::equilibrium::locate_hopf;
+/// use hunting_models::{Params, Wheelset};
+///
+/// let w = Wheelset::new(Params::default()).unwrap();
+/// let h = locate_hopf(&w, &[0.0; 4], "V", 5.0, 20.0, 1e-8).unwrap();
+/// assert!((h.value - 10.0504).abs() < 1e-4 && h.bracket <= 1e-8);
+/// assert!(h.omega > 0.0 && (h.period - 2.0 * std::f64::consts::PI / h.omega).abs() < 1e-12);
+/// ```
+///
+/// # Errors
+/// [`AnalysisError::InvalidInput`] for a bad range or tolerance, [`AnalysisError::NoHopf`]
+/// when the equilibrium is unstable at `from`, stays stable up to `to` or loses stability
+/// through a real eigenvalue, [`AnalysisError::NonFinite`] for a non-finite Jacobian.
 pub fn locate_hopf<S, const N: usize>(
     sys: &S,
     x: &[f64; N],

@@ -664,6 +664,24 @@ pub struct NonFiniteMatrix {
 /// Displays an error followed by the messages of its sources, `a: b: c`, each said once (a
 /// source whose message the text already holds is skipped): how an error is rendered into an
 /// output record such as a diagram note or a sweep's failure message.
+///
+/// ```
+/// use hunting_analysis::{AnalysisError, ErrorChain, NewtonFailure};
+///
+/// let cause = AnalysisError::from(NewtonFailure::Period { period: -1.0 });
+/// let e = AnalysisError::HopfStart {
+///     amplitude: 1e-4,
+///     parameter: "V".into(),
+///     value: 10.05,
+///     cause: Box::new(cause),
+/// };
+/// assert_eq!(
+///     ErrorChain(&e).to_string(),
+///     "Newton iteration did not converge: the first periodic orbit at amplitude 1.000e-4 \
+///      near the Hopf point V = 10.05000000 did not converge: \
+///      Newton iteration did not converge: the period became -1"
+/// );
+/// ```
 pub struct ErrorChain<'a>(pub &'a dyn std::error::Error);
 
 impl fmt::Display for ErrorChain<'_> {

@@ -714,6 +714,12 @@ fn reorthonormalise<const N: usize, const D: usize>(
 /// # Errors
 /// [`AnalysisError::InvalidInput`] for a non-finite, empty or reversed range or fewer than two
 /// points.
+///
+/// ```
+/// let v = hunting_analysis::lyapunov::grid(10.0, 11.0, 5).unwrap();
+/// assert_eq!(v, [10.0, 10.25, 10.5, 10.75, 11.0]);
+/// assert!(hunting_analysis::lyapunov::grid(10.0, 11.0, 1).is_err());
+/// ```
 pub fn grid(a: f64, b: f64, points: usize) -> Result<Vec<f64>, AnalysisError> {
     InvalidInput::range("range", a, b, true)?;
     if points < 2 {

@@ -84,8 +84,23 @@ impl ParameterGrid {
     /// # Errors
     /// Non-finite ends, `start >= end` (an empty or reversed range), zero points or more than
     /// [`MAX_POINTS`].
+    ///
+    /// ```
+    /// use hunting_analysis::sweep::ParameterGrid;
+    /// use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
+    ///
+    /// let g = ParameterGrid::new(10.0, 10.7, 8).unwrap();
+    /// assert_eq!((g.value(0), g.value(7)), (10.0, 10.7));
+    /// // A reversed range is a typed error: the caller matches the fault, not a message.
+    /// let e = ParameterGrid::new(10.7, 10.0, 8).unwrap_err();
+    /// assert!(matches!(
+    ///     e,
+    ///     AnalysisError::InvalidInput(InvalidInput::Range { fault: RangeFault::Reversed, .. })
+    /// ));
+    /// assert_eq!(e.to_string(), "invalid input: parameter range 10.7:10 is reversed; give start < end");
+    /// ```
     pub fn new(start: f64, end: f64, points: usize) -> Result<Self, AnalysisError> {
-        InvalidInput::range("speed range", start, end, true)?;
+        InvalidInput::range("parameter range", start, end, true)?;
         if points == 0 {
             return Err(InvalidInput::too_few("points", 0, 1, ""));
         }

@@ -459,6 +459,17 @@ impl TransitionMatrix {
 
     /// The exact numbers `N(k)` of periodic orbits of prime period `k`, `k = 1 ..= up_to`
     /// (element `k - 1` is `N(k)`).
+    ///
+    /// For the paper's matrix `A` these are the first numbers of table 2, from the traces
+    /// `tr(A^k)` by Moebius inversion:
+    ///
+    /// ```
+    /// use hunting_analysis::symbolic::{Exact, TransitionMatrix};
+    ///
+    /// let a = TransitionMatrix::paper();
+    /// let n: Vec<Exact> = a.prime_orbit_counts(3).unwrap();
+    /// assert_eq!(n, [3u64, 2, 8].map(Exact::from));
+    /// ```
     pub fn prime_orbit_counts(&self, up_to: usize) -> Result<Vec<Exact>, SymbolicError> {
         prime_orbit_counts_from_traces(&self.traces(up_to)?)
     }
