@@ -316,18 +316,28 @@ impl fmt::Display for ContactWord {
     }
 }
 
+/// A text that is not the display form of a [`ContactWord`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("'{text}' is not a contact word (start.middle.end, e.g. R.L.-)")]
+pub struct ParseContactWordError {
+    /// The text.
+    pub text: String,
+}
+
 impl FromStr for ContactWord {
-    type Err = String;
+    type Err = ParseContactWordError;
 
     /// Parses the display form (the inverse of `Display`).
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("'{s}' is not a contact word (start.middle.end, e.g. R.L.-)");
+    fn from_str(s: &str) -> Result<Self, ParseContactWordError> {
+        let bad = || ParseContactWordError {
+            text: s.to_string(),
+        };
         let mut parts = s.split('.');
         let (a, m, b) = match (parts.next(), parts.next(), parts.next(), parts.next()) {
             (Some(a), Some(m), Some(b), None) => (a, m, b),
             _ => return Err(bad()),
         };
-        let one = |p: &str| -> Result<u8, String> {
+        let one = |p: &str| -> Result<u8, ParseContactWordError> {
             match p.as_bytes() {
                 [b'-'] => Ok(0),
                 [c] if c.is_ascii_alphabetic() => Ok(*c),

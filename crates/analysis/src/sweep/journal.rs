@@ -321,7 +321,7 @@ pub(super) fn parse_line<const N: usize>(line: &str) -> Result<GridResult<N>, St
                 for v in &mut x {
                     *v = num(next("state")?)?;
                 }
-                let contacts: ContactWord = next("word")?.parse()?;
+                let contacts: ContactWord = next("word")?.parse().map_err(|e| format!("{e}"))?;
                 let k = usize::from(ext == Extremum::Minimum);
                 returns.push(Return {
                     index: counts[k],
