@@ -150,9 +150,7 @@ where
     S: System<N> + Parametric + Clone,
 {
     InvalidInput::range("search range", from, to, true)?;
-    if !(tol > 0.0) {
-        return Err(InvalidInput::value("tolerance", tol, "", "positive"));
-    }
+    InvalidInput::require(tol > 0.0, "tolerance", tol, "", "positive")?;
     let mut model = sys.clone();
     let mut abscissa = |v: f64| -> Result<f64, AnalysisError> {
         model.set(parameter, v)?;

@@ -398,6 +398,21 @@ impl InvalidInput {
         .into()
     }
 
+    /// `Ok` where `ok`, else [`InvalidInput::Value`] as an [`AnalysisError`].
+    pub(crate) fn require(
+        ok: bool,
+        what: &'static str,
+        value: f64,
+        unit: &'static str,
+        rule: &'static str,
+    ) -> Result<(), AnalysisError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(Self::value(what, value, unit, rule))
+        }
+    }
+
     /// [`InvalidInput::TooFew`] as an [`AnalysisError`].
     pub(crate) fn too_few(
         what: &'static str,

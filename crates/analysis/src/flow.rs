@@ -104,6 +104,26 @@ where
     })?)
 }
 
+/// [`drive`] without events or step callbacks: `phi_duration(x0)`.
+fn drive_plain<Sys: System<K>, const K: usize>(
+    method: MethodKind,
+    sys: Sys,
+    x0: [f64; K],
+    duration: f64,
+    opts: Options,
+) -> Result<[f64; K], AnalysisError> {
+    drive(
+        method,
+        sys,
+        x0,
+        duration,
+        opts,
+        &NoEvents,
+        &mut |_| {},
+        &mut |_| {},
+    )
+}
+
 /// Extrema of the amplitude component (zeros of `f_amp`), extrema of each switching surface
 /// (zeros of `d s_k / dt`, by a central difference along `f`) and the crossings of the
 /// surfaces themselves (as user events, so that they are counted whether or not the
@@ -459,18 +479,7 @@ pub fn flow<S: System<N>, const N: usize>(
     opts: Options,
     method: MethodKind,
 ) -> Result<[f64; N], AnalysisError> {
-    retry_without_kinks(opts, |o| {
-        drive(
-            method,
-            sys,
-            *x0,
-            duration,
-            o,
-            &NoEvents,
-            &mut |_| {},
-            &mut |_| {},
-        )
-    })
+    retry_without_kinks(opts, |o| drive_plain(method, sys, *x0, duration, o))
 }
 
 /// Flows `x0` over `duration` with the variational equations: the end state and the
@@ -487,16 +496,7 @@ pub fn flow_variational<S: System<N>, const N: usize, const D: usize>(
     let var = Variational::<&S, N, D>::new(sys);
     let y0 = Variational::<&S, N, D>::initial(x0);
     retry_without_kinks(opts, |o| {
-        let y1 = drive(
-            method,
-            var,
-            y0,
-            duration,
-            o,
-            &NoEvents,
-            &mut |_| {},
-            &mut |_| {},
-        )?;
+        let y1 = drive_plain(method, var, y0, duration, o)?;
         Ok(Variational::<&S, N, D>::split(&y1))
     })
 }

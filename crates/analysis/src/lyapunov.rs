@@ -136,9 +136,7 @@ impl LyapunovOptions {
                 self.duration > 0.0,
             ),
         ] {
-            if !(value.is_finite() && ok) {
-                return Err(InvalidInput::value(what, value, "", rule));
-            }
+            InvalidInput::require(value.is_finite() && ok, what, value, "", rule)?;
         }
         if self.segments < 2 {
             return Err(InvalidInput::too_few(
@@ -156,22 +154,20 @@ impl LyapunovOptions {
                 "",
             ));
         }
-        if !(self.interval.is_finite() && self.interval > 0.0) {
-            return Err(InvalidInput::value(
-                "re-orthonormalisation interval",
-                self.interval,
-                "",
-                "positive and finite",
-            ));
-        }
-        if !(self.growth.is_finite() && self.growth > 1.0) {
-            return Err(InvalidInput::value(
-                "re-orthonormalisation growth threshold",
-                self.growth,
-                "",
-                "finite and above 1",
-            ));
-        }
+        InvalidInput::require(
+            self.interval.is_finite() && self.interval > 0.0,
+            "re-orthonormalisation interval",
+            self.interval,
+            "",
+            "positive and finite",
+        )?;
+        InvalidInput::require(
+            self.growth.is_finite() && self.growth > 1.0,
+            "re-orthonormalisation growth threshold",
+            self.growth,
+            "",
+            "finite and above 1",
+        )?;
         Ok(())
     }
 

@@ -150,14 +150,13 @@ where
             }
             .into());
         }
-        if !(period.is_finite() && period > 0.0) {
-            return Err(InvalidInput::value(
-                "period",
-                period,
-                "",
-                "positive and finite",
-            ));
-        }
+        InvalidInput::require(
+            period.is_finite() && period > 0.0,
+            "period",
+            period,
+            "",
+            "positive and finite",
+        )?;
         if !(integration.rtol > 0.0 && integration.rtol < 1e-3 && integration.atol_scale > 0.0) {
             return Err(InvalidInput::Tolerances {
                 rtol: integration.rtol,

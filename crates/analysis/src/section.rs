@@ -497,22 +497,20 @@ impl ReturnOptions {
                 "finite",
             ));
         }
-        if !(self.transient.is_finite() && self.transient >= 0.0) {
-            return Err(InvalidInput::value(
-                "transient",
-                self.transient,
-                " s",
-                "finite and not negative",
-            ));
-        }
-        if !(self.max_gap.is_finite() && self.max_gap > 0.0) {
-            return Err(InvalidInput::value(
-                "gap limit",
-                self.max_gap,
-                " s",
-                "positive",
-            ));
-        }
+        InvalidInput::require(
+            self.transient.is_finite() && self.transient >= 0.0,
+            "transient",
+            self.transient,
+            " s",
+            "finite and not negative",
+        )?;
+        InvalidInput::require(
+            self.max_gap.is_finite() && self.max_gap > 0.0,
+            "gap limit",
+            self.max_gap,
+            " s",
+            "positive",
+        )?;
         if self.maxima == 0 {
             return Err(InvalidInput::too_few("returns to record", 0, 1, ""));
         }

@@ -218,14 +218,13 @@ impl<const N: usize> SweepConfig<N> {
     /// Invalid return options or a negative or non-finite warm-up.
     pub fn validate(&self) -> Result<(), AnalysisError> {
         self.returns.validate(N)?;
-        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
-            return Err(InvalidInput::value(
-                "warm-up",
-                self.warmup,
-                " s",
-                "finite and not negative",
-            ));
-        }
+        InvalidInput::require(
+            self.warmup.is_finite() && self.warmup >= 0.0,
+            "warm-up",
+            self.warmup,
+            " s",
+            "finite and not negative",
+        )?;
         InvalidInput::finite_state(&self.x0)
     }
 

@@ -66,22 +66,20 @@ pub fn simulate<S: System<N>, const N: usize>(
     method: MethodKind,
     opts: Options,
 ) -> Result<TimeSeries<N>, AnalysisError> {
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(InvalidInput::value(
-            "duration",
-            duration,
-            " s",
-            "positive and finite",
-        ));
-    }
-    if !(every.is_finite() && every > 0.0) {
-        return Err(InvalidInput::value(
-            "sampling interval",
-            every,
-            " s",
-            "positive and finite",
-        ));
-    }
+    InvalidInput::require(
+        duration.is_finite() && duration > 0.0,
+        "duration",
+        duration,
+        " s",
+        "positive and finite",
+    )?;
+    InvalidInput::require(
+        every.is_finite() && every > 0.0,
+        "sampling interval",
+        every,
+        " s",
+        "positive and finite",
+    )?;
     let samples = (duration / every).floor() + 1.0;
     if samples > 5e7 {
         return Err(InvalidInput::TooManySamples {
