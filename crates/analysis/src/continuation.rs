@@ -31,6 +31,13 @@
 //! until the bracket in `p` (or, at a turning point, along the branch) is below the user's
 //! tolerance (or `|phi| = 0`). The sign of the tangent's `p` component is a built-in
 //! test function that marks turning points.
+//!
+//! The test functions carry the problem's names ([`ContinuationProblem::Test`], reported as
+//! [`TestKind::Problem`]). The engine is a stepper ([`Continuation::begin`],
+//! [`Continuation::step`], module `stepper`): one predictor-corrector step per call, which
+//! says what happened ([`Step`]: a point accepted with the special points located on the
+//! way, a retry with the failure, or the [`Stop`]); [`Continuation::trace`] is the loop with
+//! an observer, [`Continuation::follow`] and [`Continuation::follow_with`] its thin wrappers.
 
 use std::fmt;
 

@@ -8,7 +8,7 @@
 //!
 //! Every helper is retried once without kink restarts when the integrator gets stuck on a
 //! switching surface ([`retry_without_kinks`]); the method is chosen at run time and
-//! dispatched once, in [`drive`].
+//! dispatched once, in the private `drive`.
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::{

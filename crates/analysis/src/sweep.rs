@@ -24,7 +24,7 @@
 //! chunk starts from `x0` with a warm-up of `warmup` seconds before its ordinary transient
 //! (so that it can settle on an attractor from the fixed state); the following ones follow.
 //! The units run in parallel on the threads of the rayon pool, which take them from a queue,
-//! the units of the largest speeds first ([`start_order`]); each is computed by the same
+//! the units of the largest speeds first (`queue::start_order`); each is computed by the same
 //! sequence of floating-point operations whatever the number of threads, so the output is the
 //! same for any thread count (and any scheduling).
 //!

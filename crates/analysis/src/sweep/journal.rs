@@ -37,7 +37,7 @@ pub struct Journal<const N: usize> {
 
 impl<const N: usize> Journal<N> {
     /// Opens the journal at `path` for a sweep whose results depend on `identity` (the
-    /// configuration's [`SweepConfig::identity`] plus whatever else matters, e.g. the model
+    /// configuration's [`super::SweepConfig::identity`] plus whatever else matters, e.g. the model
     /// parameters). An existing journal of the same identity is read back (a last line cut
     /// short is dropped); `restart` discards any existing journal. With `durable`, every line
     /// is `fsync`ed (survives a power cut, not only a killed process).

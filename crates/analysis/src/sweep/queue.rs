@@ -119,7 +119,7 @@ where
 pub const MAX_THREADS: usize = 1024;
 
 /// Runs `f` on a rayon pool of `threads` worker threads (0: one per core) and returns its
-/// value with the number of threads used: the way to choose the parallelism of [`sweep`].
+/// value with the number of threads used: the way to choose the parallelism of [`super::sweep`].
 ///
 /// # Errors
 /// More than [`MAX_THREADS`] threads, or the pool cannot be started.
