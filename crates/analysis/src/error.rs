@@ -214,6 +214,9 @@ pub enum InvalidInput {
         /// Why, with a leading space, or empty.
         why: &'static str,
     },
+    /// A scan without parameter values.
+    #[error("no parameter values to scan")]
+    NoValues,
     /// A component of an initial state is NaN or infinite.
     #[error("initial state component {component} = {value} is not finite")]
     NonFiniteState {

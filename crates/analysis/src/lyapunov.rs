@@ -779,7 +779,7 @@ where
 {
     opts.validate()?;
     if values.is_empty() {
-        return Err(InvalidInput::too_few("parameter values to scan", 0, 1, ""));
+        return Err(InvalidInput::NoValues.into());
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(InvalidInput::value("scan value", *v, "", "finite"));
