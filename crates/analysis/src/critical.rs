@@ -60,11 +60,13 @@ use hunting_ode::System;
 use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
+use crate::ErrorChain;
 use crate::bifurcation::{SpecialPoint, classify, hopf_start};
-use crate::continuation::{Branch, Point, Stop, TestKind, error_text};
+use crate::continuation::{Branch, Point, Stop, TestKind};
 use crate::diagram::{DiagramConfig, PointRecord};
 use crate::equilibrium::{HopfPoint, locate_hopf};
 use crate::periodic::OrbitInfo;
+use crate::periodic::PeriodicTest;
 
 pub use check::{AttractorCheck, CheckConfig};
 pub use ramp::{RampCheck, RampConfig};
@@ -286,7 +288,7 @@ where
             parameter: config.speed.clone(),
             from,
             to,
-            reason,
+            reason: reason.to_string(),
         },
         other => other.into(),
     })
@@ -300,7 +302,7 @@ fn follow_from_hopf<S, const N: usize, const D: usize>(
     config: &DiagramConfig,
     floor: f64,
     ceiling: f64,
-) -> Result<(Branch<OrbitInfo>, Criticality, bool), CriticalError>
+) -> Result<(Branch<OrbitInfo, PeriodicTest>, Criticality, bool), CriticalError>
 where
     S: System<N> + Parametric + Clone,
 {
@@ -320,7 +322,7 @@ where
     )
     .map_err(|e| CriticalError::BranchStart {
         speed: h.value,
-        reason: error_text(&e),
+        reason: ErrorChain(&e).to_string(),
     })?;
     let criticality = if supercritical {
         Criticality::Supercritical
@@ -336,15 +338,17 @@ where
 }
 
 /// The words of a test function's zero.
-fn test_words(t: TestKind) -> &'static str {
+fn test_words(t: TestKind<PeriodicTest>) -> &'static str {
     match t {
         TestKind::Turning => "turning point of the branch (fold of periodic orbits)",
-        TestKind::Problem(0) => "a multiplier through +1",
-        TestKind::Problem(1) => {
+        TestKind::Problem(PeriodicTest::PlusOne) => "a multiplier through +1",
+        TestKind::Problem(PeriodicTest::MinusOne) => {
             "a multiplier through -1 (symmetry breaking of the half-period map)"
         }
-        TestKind::Problem(2) => "a complex pair through the unit circle",
-        TestKind::Problem(_) => "a grazing contact with a switching surface",
+        TestKind::Problem(PeriodicTest::NeimarkSacker) => "a complex pair through the unit circle",
+        TestKind::Problem(PeriodicTest::Grazing { .. }) => {
+            "a grazing contact with a switching surface"
+        }
     }
 }
 
@@ -360,7 +364,7 @@ fn orbit_speed(p: &Point<OrbitInfo>, amp: usize) -> (f64, f64, f64, Vec<f64>) {
 
 /// `V_NL` on `branch` (see the module docs), `None` when no orbit is stable.
 pub fn nonlinear_on_branch(
-    branch: &Branch<OrbitInfo>,
+    branch: &Branch<OrbitInfo, PeriodicTest>,
     hopf: &HopfPoint,
     criticality: Criticality,
     floor: f64,
@@ -454,11 +458,19 @@ pub fn nonlinear_on_branch(
 }
 
 /// The candidate from the lowest stable point `i` itself.
-fn lowest_point(branch: &Branch<OrbitInfo>, i: usize, floor: f64, amp: usize) -> NonlinearSpeed {
+fn lowest_point(
+    branch: &Branch<OrbitInfo, PeriodicTest>,
+    i: usize,
+    floor: f64,
+    amp: usize,
+) -> NonlinearSpeed {
     let pts = &branch.points;
     let p = &pts[i];
     let last = i + 1 == pts.len();
-    let (bound, detail) = if last && branch.stop == Stop::ParameterBound && p.p <= floor + 1e-9 {
+    let (bound, detail) = if last
+        && matches!(branch.stop, Stop::ParameterBound)
+        && p.p <= floor + 1e-9
+    {
         (
             Bound::BelowFloor,
             format!("the branch is still stable at the floor {floor}: V_NL is at most this"),
@@ -519,13 +531,21 @@ fn follow_robustly<S, const N: usize, const D: usize>(
     config: &CriticalConfig,
     (floor, ceiling): (f64, f64),
     notes: &mut Vec<String>,
-) -> Result<(Branch<OrbitInfo>, Criticality, bool, DiagramConfig), CriticalError>
+) -> Result<
+    (
+        Branch<OrbitInfo, PeriodicTest>,
+        Criticality,
+        bool,
+        DiagramConfig,
+    ),
+    CriticalError,
+>
 where
     S: System<N> + Parametric + Clone,
 {
     let d = &config.diagram;
     let first = follow_from_hopf::<S, N, D>(sys, hopf, symmetry, d, floor, ceiling)?;
-    if first.0.stop == Stop::ParameterBound || d.segments >= 4 {
+    if matches!(first.0.stop, Stop::ParameterBound) || d.segments >= 4 {
         return Ok((first.0, first.1, first.2, d.clone()));
     }
     let multi = DiagramConfig {
@@ -533,9 +553,9 @@ where
         ..d.clone()
     };
     let second = follow_from_hopf::<S, N, D>(sys, hopf, symmetry, &multi, floor, ceiling);
-    let better = second
-        .as_ref()
-        .is_ok_and(|b| b.0.stop == Stop::ParameterBound || b.0.points.len() > first.0.points.len());
+    let better = second.as_ref().is_ok_and(|b| {
+        matches!(b.0.stop, Stop::ParameterBound) || b.0.points.len() > first.0.points.len()
+    });
     notes.push(format!(
         "the branch with {} shooting segment(s) ended early ({}); with 4 segments: {}",
         d.segments,
@@ -547,7 +567,7 @@ where
                 b.0.points.len(),
                 if better { ", kept" } else { ", not kept" }
             ),
-            Err(e) => error_text(e),
+            Err(e) => ErrorChain(e).to_string(),
         }
     ));
     match second {
@@ -588,7 +608,7 @@ where
     let (branch, criticality, symmetric, diagram) =
         follow_robustly::<S, N, D>(sys, &hopf, symmetry, config, (floor, ceiling), &mut notes)?;
     let nonlinear = nonlinear_on_branch(&branch, &hopf, criticality, floor, amp).map(|mut v| {
-        if branch.stop != Stop::ParameterBound && v.bound == Bound::Located {
+        if !matches!(branch.stop, Stop::ParameterBound) && v.bound == Bound::Located {
             v.bound = Bound::AtMost;
             v.detail.push_str(&format!(
                 "; the branch ended early ({}): a lower stable part further along is not excluded, so V_NL is at most this",

@@ -15,8 +15,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
 use crate::bifurcation::{BranchStart, Kind, SpecialPoint, hopf_start};
-use crate::continuation::{Continuation, Point, Settings, Stop};
+use crate::continuation::{Continuation, Point, Settings};
 use crate::equilibrium::HopfPoint;
+use crate::error::{ErrorChain, InvalidInput};
 use crate::floquet::Multiplier;
 use crate::periodic::{Integration, OrbitInfo, PeriodicProblem, Profile, profile};
 
@@ -70,8 +71,9 @@ impl Default for DiagramConfig {
 /// One point of a branch, as written to the output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointRecord {
-    /// Parameter (speed, m/s).
-    pub speed: f64,
+    /// Parameter (speed, m/s, for the wheelset; serialised as `speed`).
+    #[serde(rename = "speed")]
+    pub value: f64,
     /// Period (s).
     pub period: f64,
     /// Maximum of the amplitude component.
@@ -105,7 +107,7 @@ impl PointRecord {
     pub fn of(p: &Point<OrbitInfo>) -> Self {
         let i = &p.info;
         Self {
-            speed: p.p,
+            value: p.p,
             period: i.period,
             max: i.profile.max.first().copied().unwrap_or(f64::NAN),
             min: i.profile.min.first().copied().unwrap_or(f64::NAN),
@@ -158,19 +160,6 @@ pub struct Diagram {
     pub errors: Vec<String>,
 }
 
-fn stop_text(s: &Stop) -> String {
-    match s {
-        Stop::ParameterBound => "left the parameter range".into(),
-        Stop::MaxPoints => "maximum number of points".into(),
-        Stop::Closed => "closed loop".into(),
-        Stop::StepFloor { p, ds, reason } => {
-            format!("step-size floor at p = {p:.8} (ds = {ds:.2e}): {reason}")
-        }
-        Stop::Error(e) => format!("error: {e}"),
-        Stop::Caller(e) => format!("stopped: {e}"),
-    }
-}
-
 /// How [`auto_diagram`] seeds the branches that are not connected to its starts.
 ///
 /// Two stages, both by simulation from given initial states (an attractor is periodic when
@@ -191,8 +180,8 @@ fn stop_text(s: &Stop) -> String {
 pub struct Seeding<const N: usize> {
     /// The parameter varied.
     pub parameter: String,
-    /// The coarse grid.
-    pub speeds: Vec<f64>,
+    /// The coarse grid of parameter values.
+    pub values: Vec<f64>,
     /// Initial states, tried in turn at a coarse speed until one leads to a periodic
     /// attractor (only the first at a gap speed).
     pub x_inits: Vec<[f64; N]>,
@@ -214,7 +203,7 @@ impl<const N: usize> Seeding<N> {
     pub fn new(parameter: &str, x_inits: Vec<[f64; N]>) -> Self {
         Self {
             parameter: parameter.into(),
-            speeds: vec![],
+            values: vec![],
             x_inits,
             transient: 300.0,
             search_rtol: 1e-8,
@@ -235,9 +224,9 @@ pub fn stable_gaps(branches: &[BranchRecord], lo: f64, hi: f64) -> Vec<(f64, f64
             if !p.stable {
                 continue;
             }
-            spans.push((p.speed, p.speed));
+            spans.push((p.value, p.value));
             if let Some(q) = pts.get(i + 1).filter(|q| q.stable) {
-                spans.push((p.speed.min(q.speed), p.speed.max(q.speed)));
+                spans.push((p.value.min(q.value), p.value.max(q.value)));
             }
         }
     }
@@ -301,7 +290,7 @@ where
     )?;
     let sp = SpecialPoint {
         kind: Kind::Hopf,
-        speed: h.value,
+        value: h.value,
         bracket: h.bracket,
         converged: true,
         period: h.period,
@@ -326,6 +315,7 @@ where
         ),
         x0: x_e.to_vec(),
         u: vec![],
+        jump: None,
     };
     Ok((sp, start))
 }
@@ -382,13 +372,13 @@ where
             && s.gap_spacing >= 0.0
             && !s.x_inits.is_empty())
     {
-        return Err(AnalysisError::InvalidInput(format!(
-            "seeding: transient {} must be >= 0, search rtol {} > 0, gap spacing {} >= 0, and at least one initial state (got {})",
-            s.transient,
-            s.search_rtol,
-            s.gap_spacing,
-            s.x_inits.len()
-        )));
+        return Err(InvalidInput::Seeding {
+            transient: s.transient,
+            search_rtol: s.search_rtol,
+            gap_spacing: s.gap_spacing,
+            states: s.x_inits.len(),
+        }
+        .into());
     }
     let first = match hopf {
         Some(h) => {
@@ -414,16 +404,16 @@ pub fn on_known_branch(branches: &[BranchRecord], p: f64, info: &OrbitInfo) -> O
     for b in branches {
         for w in b.points.windows(2) {
             let (a, c) = (&w[0], &w[1]);
-            let (lo, hi) = if a.speed <= c.speed {
-                (a.speed, c.speed)
+            let (lo, hi) = if a.value <= c.value {
+                (a.value, c.value)
             } else {
-                (c.speed, a.speed)
+                (c.value, a.value)
             };
             if p < lo - 1e-9 || p > hi + 1e-9 {
                 continue;
             }
             let th = if hi > lo {
-                (p - a.speed) / (c.speed - a.speed)
+                (p - a.value) / (c.value - a.value)
             } else {
                 0.0
             };
@@ -502,6 +492,7 @@ where
 
 mod driver;
 mod pool;
+mod tasks;
 #[cfg(test)]
 mod tests;
 
@@ -558,9 +549,12 @@ where
     S: System<N>,
 {
     if !(transient >= 0.0 && transient.is_finite()) || returns < 4 || !(tol > 0.0) {
-        return Err(AnalysisError::InvalidInput(format!(
-            "transient {transient} s must be >= 0, returns {returns} >= 4, tol {tol} > 0"
-        )));
+        return Err(InvalidInput::OrbitSearch {
+            transient,
+            returns,
+            tol,
+        }
+        .into());
     }
     let size = x_init.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-6);
     let opts = crate::periodic::options_for(integration, size);
@@ -693,17 +687,14 @@ where
                     Err(e) => notes.push(format!(
                         "{parameter} = {v}: periodic attractor (period {:.6} s) did not converge: {}",
                         f.period,
-                        crate::continuation::error_text(&e)
+                        ErrorChain(&e)
                     )),
                 }
             }
             Ok(None) => notes.push(format!(
                 "{parameter} = {v}: no periodic attractor (chaos or long transient)"
             )),
-            Err(e) => notes.push(format!(
-                "{parameter} = {v}: {}",
-                crate::continuation::error_text(&e)
-            )),
+            Err(e) => notes.push(format!("{parameter} = {v}: {}", ErrorChain(&e))),
         }
     }
     (starts, notes)

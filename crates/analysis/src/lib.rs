@@ -6,6 +6,7 @@
 //! - [`critical`]: critical speeds of a parameter set (V_L, V_NL, bistable range) and two-parameter curves;
 //! - [`continuation`]: pseudo-arclength continuation with located test-function zeros;
 //! - [`diagram`]: whole diagrams: Hopf start, following, switching, seeded branches;
+//! - [`flow`]: flows, variational flows and orbit profiles with a run-time chosen method;
 //! - [`floquet`]: Floquet multipliers from segment matrices in product (periodic Schur) form;
 //! - [`periodic`]: periodic orbits by simple/multiple shooting (symmetric or general), with multipliers;
 //! - [`equilibrium`]: eigenvalues of equilibria and the Hopf point (Knudsen et al. 1992, §5);
@@ -26,6 +27,7 @@ pub mod diagram;
 pub mod equilibrium;
 mod error;
 pub mod floquet;
+pub mod flow;
 pub mod lyapunov;
 pub mod orbits;
 pub mod periodic;
@@ -35,4 +37,6 @@ pub mod symbolic;
 pub mod symbolic_flow;
 pub mod timeseries;
 
-pub use error::AnalysisError;
+pub use error::{
+    AnalysisError, ErrorChain, InvalidInput, NewtonFailure, NoHopf, NonFiniteMatrix, RangeFault,
+};

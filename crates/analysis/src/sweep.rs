@@ -24,7 +24,7 @@
 //! chunk starts from `x0` with a warm-up of `warmup` seconds before its ordinary transient
 //! (so that it can settle on an attractor from the fixed state); the following ones follow.
 //! The units run in parallel on the threads of the rayon pool, which take them from a queue,
-//! the units of the largest speeds first ([`start_order`]); each is computed by the same
+//! the units of the largest speeds first (`queue::start_order`); each is computed by the same
 //! sequence of floating-point operations whatever the number of threads, so the output is the
 //! same for any thread count (and any scheduling).
 //!
@@ -49,11 +49,8 @@
 //! kill is detected (it lacks its end marker) and dropped. The journal starts with a
 //! fingerprint of the configuration; a journal of another configuration is refused.
 
-use std::fmt::Write as _;
-use std::fs::{File, OpenOptions};
-use std::io::{Read, Seek, SeekFrom, Write};
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -63,18 +60,16 @@ use serde::Serialize;
 
 use crate::AnalysisError;
 use crate::attractor::{Attractor, ClassifyOptions, classify};
-use crate::continuation::error_text;
-use crate::section::{
-    ContactRule, ContactWord, Extremum, Return, ReturnOptions, ReturnStop, poincare_section,
-};
+use crate::error::{ErrorChain, InvalidInput};
+use crate::section::{ContactRule, Return, ReturnOptions, ReturnStop, poincare_section};
 
-/// The most values a [`SpeedGrid`] may have: the sweep keeps every speed's result in memory
+/// The most values a [`ParameterGrid`] may have: the sweep keeps every speed's result in memory
 /// (the figure-4 sweep has 1400).
 pub const MAX_POINTS: usize = 10_000_000;
 
 /// An evenly spaced grid of `points` parameter values from `start` to `end` inclusive.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SpeedGrid {
+pub struct ParameterGrid {
     /// First value.
     pub start: f64,
     /// Last value.
@@ -83,37 +78,39 @@ pub struct SpeedGrid {
     pub points: usize,
 }
 
-impl SpeedGrid {
+impl ParameterGrid {
     /// A grid from `start` to `end` with `points` values (`points = 1`: `start` alone).
     ///
     /// # Errors
     /// Non-finite ends, `start >= end` (an empty or reversed range), zero points or more than
     /// [`MAX_POINTS`].
+    ///
+    /// ```
+    /// use hunting_analysis::sweep::ParameterGrid;
+    /// use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
+    ///
+    /// let g = ParameterGrid::new(10.0, 10.7, 8).unwrap();
+    /// assert_eq!((g.value(0), g.value(7)), (10.0, 10.7));
+    /// // A reversed range is a typed error: the caller matches the fault, not a message.
+    /// let e = ParameterGrid::new(10.7, 10.0, 8).unwrap_err();
+    /// assert!(matches!(
+    ///     e,
+    ///     AnalysisError::InvalidInput(InvalidInput::Range { fault: RangeFault::Reversed, .. })
+    /// ));
+    /// assert_eq!(e.to_string(), "invalid input: parameter range 10.7:10 is reversed; give start < end");
+    /// ```
     pub fn new(start: f64, end: f64, points: usize) -> Result<Self, AnalysisError> {
-        if !(start.is_finite() && end.is_finite()) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "speed range {start}:{end} is not finite"
-            )));
-        }
-        if start == end {
-            return Err(AnalysisError::InvalidInput(format!(
-                "speed range {start}:{end} is empty; give start < end"
-            )));
-        }
-        if start > end {
-            return Err(AnalysisError::InvalidInput(format!(
-                "speed range {start}:{end} is reversed; give start < end (use --direction down to sweep downwards)"
-            )));
-        }
+        InvalidInput::range("parameter range", start, end, true)?;
         if points == 0 {
-            return Err(AnalysisError::InvalidInput(
-                "the number of points must be at least 1".into(),
-            ));
+            return Err(InvalidInput::too_few("points", 0, 1, ""));
         }
         if points > MAX_POINTS {
-            return Err(AnalysisError::InvalidInput(format!(
-                "{points} points are too many: at most {MAX_POINTS} (every speed's result is kept in memory)"
-            )));
+            return Err(InvalidInput::too_many(
+                "points",
+                points,
+                MAX_POINTS,
+                " (every speed's result is kept in memory)",
+            ));
         }
         Ok(Self { start, end, points })
     }
@@ -190,7 +187,7 @@ pub struct SweepConfig<const N: usize> {
     /// Name of the swept parameter ([`Parametric::set`]), `"V"` for the speed.
     pub parameter: &'static str,
     /// The parameter values.
-    pub grid: SpeedGrid,
+    pub grid: ParameterGrid,
     /// Passes (follow mode).
     pub directions: Directions,
     /// Follow or fresh.
@@ -221,19 +218,14 @@ impl<const N: usize> SweepConfig<N> {
     /// Invalid return options or a negative or non-finite warm-up.
     pub fn validate(&self) -> Result<(), AnalysisError> {
         self.returns.validate(N)?;
-        if !(self.warmup.is_finite() && self.warmup >= 0.0) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "warm-up {} s must be finite and not negative",
-                self.warmup
-            )));
-        }
-        if self.x0.iter().any(|v| !v.is_finite()) {
-            return Err(AnalysisError::InvalidInput(format!(
-                "initial state {:?} is not finite",
-                self.x0
-            )));
-        }
-        Ok(())
+        InvalidInput::require(
+            self.warmup.is_finite() && self.warmup >= 0.0,
+            "warm-up",
+            self.warmup,
+            " s",
+            "finite and not negative",
+        )?;
+        InvalidInput::finite_state(&self.x0)
     }
 
     /// The passes this configuration makes.
@@ -302,7 +294,7 @@ impl<const N: usize> SweepConfig<N> {
 
 /// What happened at one speed.
 #[derive(Debug, Clone, PartialEq)]
-pub enum SpeedOutcome<const N: usize> {
+pub enum GridOutcome<const N: usize> {
     /// Returns were recorded.
     Done {
         /// Maxima and minima in time order.
@@ -323,25 +315,25 @@ pub enum SpeedOutcome<const N: usize> {
 
 /// The result at one speed.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SpeedResult<const N: usize> {
+pub struct GridResult<const N: usize> {
     /// The pass.
     pub pass: Pass,
     /// Grid index.
     pub index: usize,
     /// Parameter value.
-    pub speed: f64,
+    pub value: f64,
     /// What happened.
-    pub outcome: SpeedOutcome<N>,
+    pub outcome: GridOutcome<N>,
     /// The classification of the attractor (`None` after a failure).
     pub attractor: Option<Attractor>,
 }
 
-impl<const N: usize> SpeedResult<N> {
+impl<const N: usize> GridResult<N> {
     /// The recorded returns (empty after a failure).
     pub fn returns(&self) -> &[Return<N>] {
         match &self.outcome {
-            SpeedOutcome::Done { returns, .. } => returns,
-            SpeedOutcome::Failed { .. } => &[],
+            GridOutcome::Done { returns, .. } => returns,
+            GridOutcome::Failed { .. } => &[],
         }
     }
 }
@@ -353,8 +345,8 @@ pub struct Progress {
     pub done: usize,
     /// Speeds in the sweep.
     pub total: usize,
-    /// The speed just finished.
-    pub speed: f64,
+    /// The parameter value just finished.
+    pub value: f64,
     /// Its pass.
     pub pass: Pass,
 }
@@ -363,7 +355,7 @@ pub struct Progress {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepOutcome<const N: usize> {
     /// Results in output order: by pass (up, down, fresh), then in sweep order.
-    pub results: Vec<SpeedResult<N>>,
+    pub results: Vec<GridResult<N>>,
     /// Whether every speed is done (false when the progress callback stopped the sweep).
     pub complete: bool,
     /// Speeds computed by this call.
@@ -408,350 +400,9 @@ pub enum SweepError {
     },
 }
 
-/// The first word of a journal; the version is that of its line format.
-const MAGIC_PREFIX: &str = "hunting-sweep-journal";
-const MAGIC: &str = "hunting-sweep-journal v2";
-
 /// Returns of each kind recorded at the end of a follow-mode warm-up to choose the twin of an
 /// asymmetric attractor (module docs).
 pub const WARMUP_PROBE: usize = 32;
-
-/// FNV-1a, 64 bits: the journal fingerprint of a configuration identity.
-fn fnv1a(text: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-/// An append-only record of finished speeds (module docs).
-#[derive(Debug)]
-pub struct Journal<const N: usize> {
-    path: PathBuf,
-    file: Mutex<File>,
-    durable: bool,
-    loaded: Vec<SpeedResult<N>>,
-}
-
-impl<const N: usize> Journal<N> {
-    /// Opens the journal at `path` for a sweep whose results depend on `identity` (the
-    /// configuration's [`SweepConfig::identity`] plus whatever else matters, e.g. the model
-    /// parameters). An existing journal of the same identity is read back (a last line cut
-    /// short is dropped); `restart` discards any existing journal. With `durable`, every line
-    /// is `fsync`ed (survives a power cut, not only a killed process).
-    ///
-    /// # Errors
-    /// The file cannot be created, read or written; it belongs to another identity; a line
-    /// other than the last cannot be read back.
-    pub fn open(
-        path: impl AsRef<Path>,
-        identity: &str,
-        restart: bool,
-        durable: bool,
-    ) -> Result<Self, SweepError> {
-        let path = path.as_ref().to_path_buf();
-        let io = |action: &'static str| {
-            let p = path.clone();
-            move |source| SweepError::Io {
-                path: p,
-                action,
-                source,
-            }
-        };
-        let header = format!(
-            "{MAGIC} {:016x}\n# {}\n",
-            fnv1a(identity),
-            identity.replace('\n', " ")
-        );
-        if restart || !path.exists() {
-            let mut f = File::create(&path).map_err(io(
-                "cannot create (does the folder exist and is it writable?)",
-            ))?;
-            f.write_all(header.as_bytes()).map_err(io("cannot write"))?;
-            if durable {
-                f.sync_data().map_err(io("cannot sync"))?;
-            }
-            return Ok(Self {
-                path,
-                file: Mutex::new(f),
-                durable,
-                loaded: Vec::new(),
-            });
-        }
-        let mut f = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .open(&path)
-            .map_err(io("cannot open for resuming"))?;
-        let mut text = String::new();
-        f.read_to_string(&mut text).map_err(io("cannot read"))?;
-        let expected_first = header.lines().next().unwrap_or_default();
-        let mut lines = text.split_inclusive('\n');
-        match lines.next() {
-            Some(l) if l.trim_end() == expected_first => {}
-            Some(l) if l.starts_with(MAGIC) => return Err(SweepError::Mismatch { path }),
-            Some(l) if l.starts_with(MAGIC_PREFIX) => {
-                return Err(SweepError::Corrupt {
-                    path,
-                    line: 1,
-                    message: format!(
-                        "written in another journal format ({}, this version reads {MAGIC}); discard it (--restart)",
-                        l.split(' ').take(2).collect::<Vec<_>>().join(" ")
-                    ),
-                });
-            }
-            _ => {
-                return Err(SweepError::Corrupt {
-                    path,
-                    line: 1,
-                    message: "not a sweep journal (bad header)".into(),
-                });
-            }
-        }
-        let mut offset = text.find('\n').map_or(text.len(), |i| i + 1);
-        let mut loaded: Vec<SpeedResult<N>> = Vec::new();
-        let mut keep = offset;
-        let mut bad: Option<(usize, String)> = None;
-        for (k, line) in lines.enumerate() {
-            let lineno = k + 2;
-            let start = offset;
-            offset += line.len();
-            if let Some((l, m)) = bad.take() {
-                // A bad line followed by more lines is corruption, not a cut-short last line.
-                return Err(SweepError::Corrupt {
-                    path,
-                    line: l,
-                    message: m,
-                });
-            }
-            if line.starts_with('#') {
-                keep = offset;
-                continue;
-            }
-            match parse_line::<N>(line) {
-                Ok(mut r) => {
-                    if !loaded
-                        .iter()
-                        .any(|o| o.pass == r.pass && o.index == r.index)
-                    {
-                        r.attractor = None;
-                        loaded.push(r);
-                    }
-                    keep = offset;
-                }
-                Err(m) => {
-                    bad = Some((lineno, m));
-                    keep = start;
-                }
-            }
-        }
-        // Drop a cut-short last line, then append after the last good one.
-        f.set_len(keep as u64)
-            .map_err(io("cannot truncate a cut-short last line"))?;
-        f.seek(SeekFrom::End(0)).map_err(io("cannot seek"))?;
-        Ok(Self {
-            path,
-            file: Mutex::new(f),
-            durable,
-            loaded,
-        })
-    }
-
-    /// The journal's path.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
-    /// Results read back when the journal was opened.
-    pub fn loaded(&self) -> &[SpeedResult<N>] {
-        &self.loaded
-    }
-
-    fn find(&self, pass: Pass, index: usize) -> Option<&SpeedResult<N>> {
-        self.loaded
-            .iter()
-            .find(|r| r.pass == pass && r.index == index)
-    }
-
-    /// Appends one finished speed.
-    fn append(&self, r: &SpeedResult<N>) -> Result<(), SweepError> {
-        let line = format_line(r);
-        let mut f = self.file.lock().unwrap_or_else(|e| e.into_inner());
-        let io = |action: &'static str| {
-            let p = self.path.clone();
-            move |source| SweepError::Io {
-                path: p,
-                action,
-                source,
-            }
-        };
-        f.write_all(line.as_bytes()).map_err(io("cannot append"))?;
-        if self.durable {
-            f.sync_data().map_err(io("cannot sync"))?;
-        }
-        Ok(())
-    }
-
-    /// Deletes the journal file (after the final outputs have been written).
-    ///
-    /// # Errors
-    /// The file cannot be removed.
-    pub fn remove(self) -> Result<(), SweepError> {
-        let Journal { path, file, .. } = self;
-        drop(file);
-        std::fs::remove_file(&path).map_err(|source| SweepError::Io {
-            path,
-            action: "cannot remove after completion",
-            source,
-        })
-    }
-}
-
-/// One journal line: `S pass index speed stop t_final final[N] count {ext t x[N] word}* E`,
-/// or `F pass index speed message`; every `f64` as the hexadecimal digits of its bits
-/// ([`push_bits`]).
-fn format_line<const N: usize>(r: &SpeedResult<N>) -> String {
-    let mut s = String::with_capacity(64 + r.returns().len() * (N + 2) * 18);
-    match &r.outcome {
-        SpeedOutcome::Done {
-            returns,
-            stop,
-            final_state,
-            t_final,
-        } => {
-            let stop = match stop {
-                ReturnStop::Complete => 'c',
-                ReturnStop::NoReturn { .. } => 'g',
-            };
-            let _ = write!(s, "S {} {}", r.pass.name(), r.index);
-            push_bits(&mut s, r.speed);
-            let _ = write!(s, " {stop}");
-            push_bits(&mut s, *t_final);
-            for v in final_state {
-                push_bits(&mut s, *v);
-            }
-            let _ = write!(s, " {}", returns.len());
-            for q in returns {
-                let _ = write!(s, " {}", q.extremum.name());
-                push_bits(&mut s, q.t);
-                for v in &q.x {
-                    push_bits(&mut s, *v);
-                }
-                let _ = write!(s, " {}", q.contacts);
-            }
-            s.push_str(" E\n");
-        }
-        SpeedOutcome::Failed { message } => {
-            let msg: String = message
-                .chars()
-                .map(|c| if c == '\n' || c == '\r' { ' ' } else { c })
-                .collect();
-            let _ = write!(s, "F {} {}", r.pass.name(), r.index);
-            push_bits(&mut s, r.speed);
-            let _ = writeln!(s, " {msg} E");
-        }
-    }
-    s
-}
-
-/// Appends a space and the bits of `v` in hexadecimal (without leading zeros), as `{:x}`
-/// writes them but without the formatting machinery (a journal line has thousands).
-fn push_bits(s: &mut String, v: f64) {
-    const HEX: &[u8; 16] = b"0123456789abcdef";
-    let bits = v.to_bits();
-    let digits = (64 - bits.leading_zeros()).div_ceil(4).max(1) as usize;
-    let mut text = [b' '; 17];
-    for k in 0..digits {
-        text[digits - k] = HEX[((bits >> (4 * k)) & 0xf) as usize];
-    }
-    // ASCII by construction.
-    s.push_str(std::str::from_utf8(&text[..=digits]).unwrap_or_default());
-}
-
-/// The `f64` whose bits [`push_bits`] wrote.
-fn parse_bits(s: &str) -> Result<f64, String> {
-    u64::from_str_radix(s, 16)
-        .map(f64::from_bits)
-        .map_err(|_| format!("bad number '{s}'"))
-}
-
-fn parse_line<const N: usize>(line: &str) -> Result<SpeedResult<N>, String> {
-    let Some(body) = line.strip_suffix('\n') else {
-        return Err("cut short (no line end)".into());
-    };
-    let Some(body) = body.strip_suffix(" E") else {
-        return Err("cut short (no end marker)".into());
-    };
-    let mut tok = body.split(' ');
-    let mut next = |what: &str| tok.next().ok_or_else(|| format!("missing {what}"));
-    let kind = next("record kind")?;
-    let pass = Pass::parse(next("pass")?).ok_or("bad pass")?;
-    let index: usize = next("index")?.parse().map_err(|_| "bad index")?;
-    let speed = parse_bits(next("speed")?)?;
-    let num = parse_bits;
-    let outcome = match kind {
-        "F" => {
-            let rest: Vec<&str> = tok.collect();
-            SpeedOutcome::Failed {
-                message: rest.join(" "),
-            }
-        }
-        "S" => {
-            let stop = next("stop")?;
-            let t_final = num(next("t_final")?)?;
-            let stop = match stop {
-                "c" => ReturnStop::Complete,
-                "g" => ReturnStop::NoReturn { t: t_final },
-                _ => return Err("bad stop".into()),
-            };
-            let mut final_state = [0.0; N];
-            for v in &mut final_state {
-                *v = num(next("final state")?)?;
-            }
-            let count: usize = next("count")?.parse().map_err(|_| "bad count")?;
-            // The count is read from the file: reserve no more than a typical speed needs.
-            let mut returns = Vec::with_capacity(count.min(1 << 12));
-            let mut counts = [0usize; 2];
-            for _ in 0..count {
-                let ext = Extremum::parse(next("extremum")?).ok_or("bad extremum")?;
-                let t = num(next("time")?)?;
-                let mut x = [0.0; N];
-                for v in &mut x {
-                    *v = num(next("state")?)?;
-                }
-                let contacts: ContactWord = next("word")?.parse()?;
-                let k = usize::from(ext == Extremum::Minimum);
-                returns.push(Return {
-                    index: counts[k],
-                    extremum: ext,
-                    t,
-                    x,
-                    contacts,
-                });
-                counts[k] += 1;
-            }
-            if tok.next().is_some() {
-                return Err("trailing data".into());
-            }
-            SpeedOutcome::Done {
-                returns,
-                stop,
-                final_state,
-                t_final,
-            }
-        }
-        _ => return Err(format!("unknown record kind '{kind}'")),
-    };
-    Ok(SpeedResult {
-        pass,
-        index,
-        speed,
-        outcome,
-        attractor: None,
-    })
-}
 
 /// The state after the follow-mode warm-up from `x0` (module docs): `warmup` seconds, then
 /// [`WARMUP_PROBE`] maxima and the minima between them; mirrored by `S` when their mean `x1`
@@ -791,20 +442,20 @@ fn run_speed<S, const N: usize>(
     index: usize,
     x0: [f64; N],
     warm: bool,
-) -> SpeedResult<N>
+) -> GridResult<N>
 where
     S: System<N> + Parametric + Symmetry<N> + Clone,
 {
     let speed = cfg.grid.value(index);
     let mut m = model.clone();
-    let record = |m: &S| -> Result<SpeedOutcome<N>, AnalysisError> {
+    let record = |m: &S| -> Result<GridOutcome<N>, AnalysisError> {
         let start = if warm { warm_up(m, cfg, x0)? } else { x0 };
         let ro = ReturnOptions {
             minima: true,
             ..cfg.returns
         };
         let sec = poincare_section(m, start, cfg.method, cfg.opts, &ro, &cfg.rule)?;
-        Ok(SpeedOutcome::Done {
+        Ok(GridOutcome::Done {
             returns: sec.returns,
             stop: sec.run.stop,
             final_state: sec.run.final_state,
@@ -812,17 +463,17 @@ where
         })
     };
     let outcome = match m.set(cfg.parameter, speed) {
-        Err(e) => SpeedOutcome::Failed {
-            message: error_text(&e),
+        Err(e) => GridOutcome::Failed {
+            message: ErrorChain(&e).to_string(),
         },
-        Ok(()) => record(&m).unwrap_or_else(|e| SpeedOutcome::Failed {
-            message: error_text(&e),
+        Ok(()) => record(&m).unwrap_or_else(|e| GridOutcome::Failed {
+            message: ErrorChain(&e).to_string(),
         }),
     };
-    let mut r = SpeedResult {
+    let mut r = GridResult {
         pass,
         index,
-        speed,
+        value: speed,
         outcome,
         attractor: None,
     };
@@ -832,110 +483,12 @@ where
 
 fn classify_result<Sym: Symmetry<N>, const N: usize>(
     sym: &Sym,
-    r: &SpeedResult<N>,
+    r: &GridResult<N>,
     opts: &ClassifyOptions,
 ) -> Option<Attractor> {
     match &r.outcome {
-        SpeedOutcome::Done { returns, .. } => Some(classify(sym, returns, opts)),
-        SpeedOutcome::Failed { .. } => None,
-    }
-}
-
-/// The order in which the units start: decreasing in their largest grid index (stable, so
-/// the passes of a speed keep their order). For the speed `V` the dearest units come first:
-/// the steps per second of motion grow with `V` (about 16 at 10.3 m/s, 41 at 25 m/s;
-/// docs/benchmarks.md), and the units near the low end, on the stable equilibrium, are the
-/// cheapest. Started last, the cheap units fill the end of the sweep, and the thread that
-/// finishes first waits less for the other (the order changes no result).
-fn start_order(units: &[(Pass, Vec<usize>)]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..units.len()).collect();
-    order.sort_by_key(|&u| std::cmp::Reverse(units[u].1.iter().max().copied()));
-    order
-}
-
-/// What the threads of a [`sweep`] share.
-struct Shared<'a, S, P, const N: usize> {
-    model: &'a S,
-    cfg: &'a SweepConfig<N>,
-    journal: Option<&'a Journal<N>>,
-    progress: P,
-    total: usize,
-    /// Speeds finished, the journal's included.
-    done: AtomicUsize,
-    /// Speeds computed here.
-    computed: AtomicUsize,
-    /// Set to stop after the speeds in flight.
-    stop: AtomicBool,
-    /// The first journal error.
-    failure: Mutex<Option<SweepError>>,
-}
-
-impl<S, P, const N: usize> Shared<'_, S, P, N>
-where
-    S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
-    P: Fn(&Progress) -> ControlFlow<()> + Sync,
-{
-    /// The speeds `indices` of one unit in turn, each (in follow mode) from the final state of
-    /// the one before; a speed in the journal is taken from it.
-    fn run_unit(&self, pass: Pass, indices: &[usize]) -> Vec<SpeedResult<N>> {
-        let cfg = self.cfg;
-        let mut out = Vec::with_capacity(indices.len());
-        let mut x0 = cfg.x0;
-        let mut warm = cfg.mode == SweepMode::Follow;
-        for &i in indices {
-            let r = if let Some(old) = self.journal.and_then(|j| j.find(pass, i)) {
-                let mut r = old.clone();
-                r.attractor = classify_result(self.model, &r, &cfg.classify);
-                r
-            } else {
-                if self.stop.load(Ordering::Relaxed) {
-                    break;
-                }
-                let r = run_speed(self.model, cfg, pass, i, x0, warm);
-                if !self.record(&r) {
-                    break;
-                }
-                r
-            };
-            match (&r.outcome, cfg.mode) {
-                (SpeedOutcome::Done { final_state, .. }, SweepMode::Follow) => {
-                    x0 = *final_state;
-                    warm = false;
-                }
-                (SpeedOutcome::Failed { .. }, SweepMode::Follow) => {
-                    x0 = cfg.x0;
-                    warm = true;
-                }
-                _ => {}
-            }
-            out.push(r);
-        }
-        out
-    }
-
-    /// Appends a computed speed to the journal and reports the progress; false when the
-    /// journal failed (the sweep then stops).
-    fn record(&self, r: &SpeedResult<N>) -> bool {
-        if let Some(j) = self.journal
-            && let Err(e) = j.append(r)
-        {
-            self.stop.store(true, Ordering::Relaxed);
-            let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-            f.get_or_insert(e);
-            return false;
-        }
-        self.computed.fetch_add(1, Ordering::Relaxed);
-        let d = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        let flow = (self.progress)(&Progress {
-            done: d,
-            total: self.total,
-            speed: r.speed,
-            pass: r.pass,
-        });
-        if flow.is_break() {
-            self.stop.store(true, Ordering::Relaxed);
-        }
-        true
+        GridOutcome::Done { returns, .. } => Some(classify(sym, returns, opts)),
+        GridOutcome::Failed { .. } => None,
     }
 }
 
@@ -947,7 +500,7 @@ where
 ///
 /// # Errors
 /// An invalid configuration, a journal that cannot be written. A failed integration at one
-/// speed is a result ([`SpeedOutcome::Failed`]), not an error.
+/// speed is a result ([`GridOutcome::Failed`]), not an error.
 pub fn sweep<S, P, const N: usize>(
     model: &S,
     cfg: &SweepConfig<N>,
@@ -989,7 +542,7 @@ where
     // takes the next unit not yet started, so the tail of the sweep is the last unit started.
     let order = start_order(&units);
     let next = AtomicUsize::new(0);
-    let slots: Vec<Mutex<Vec<SpeedResult<N>>>> =
+    let slots: Vec<Mutex<Vec<GridResult<N>>>> =
         units.iter().map(|_| Mutex::new(Vec::new())).collect();
     rayon::broadcast(|_| {
         while let Some(&u) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
@@ -1004,7 +557,7 @@ where
     if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
-    let results: Vec<SpeedResult<N>> = slots
+    let results: Vec<GridResult<N>> = slots
         .into_iter()
         .flat_map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
         .collect();
@@ -1017,33 +570,12 @@ where
     })
 }
 
-/// The most worker threads [`on_threads`] starts: far more than any machine's cores, and few
-/// enough that a mistyped count fails at once instead of spending minutes starting threads.
-pub const MAX_THREADS: usize = 1024;
+mod journal;
+mod queue;
 
-/// Runs `f` on a rayon pool of `threads` worker threads (0: one per core) and returns its
-/// value with the number of threads used: the way to choose the parallelism of [`sweep`].
-///
-/// # Errors
-/// More than [`MAX_THREADS`] threads, or the pool cannot be started.
-pub fn on_threads<T: Send, F: FnOnce() -> T + Send>(
-    threads: usize,
-    f: F,
-) -> Result<(T, usize), AnalysisError> {
-    if threads > MAX_THREADS {
-        return Err(AnalysisError::InvalidInput(format!(
-            "{threads} worker threads requested; at most {MAX_THREADS}"
-        )));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| {
-            AnalysisError::InvalidInput(format!("cannot start {threads} worker threads: {e}"))
-        })?;
-    let n = pool.current_num_threads();
-    Ok((pool.install(f), n))
-}
+pub use journal::Journal;
+pub use queue::{MAX_THREADS, on_threads};
+use queue::{Shared, start_order};
 
 #[cfg(test)]
 mod tests;

@@ -55,12 +55,10 @@
 //! work or memory); at most [`MAX_ITINERARIES`] enumerated itineraries. Beyond them the
 //! functions return an error that says so.
 
-use std::cmp::Ordering;
 use std::fmt;
 use std::str::FromStr;
 
 use num_bigint::{BigInt, BigUint};
-use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The transition matrix of Knudsen, Feldberg & True (1992), section 6, rows `I_1 .. I_5`:
@@ -169,139 +167,6 @@ pub enum SymbolicError {
     /// An arithmetic identity that must hold failed (this indicates a bug).
     #[error("internal inconsistency in the symbolic dynamics: {0}")]
     Internal(String),
-}
-
-// ---------------------------------------------------------------------------------------------
-// Exact non-negative integers
-// ---------------------------------------------------------------------------------------------
-
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
-enum Repr {
-    Small(u128),
-    /// Invariant: the value is larger than `u128::MAX`.
-    Big(BigUint),
-}
-
-/// An exact non-negative integer: a `u128` where the value fits, a [`BigUint`] beyond.
-///
-/// Serialises as a decimal string (JSON numbers lose precision beyond 2^53).
-#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(try_from = "String", into = "String")]
-pub struct Exact(Repr);
-
-impl Exact {
-    /// The value as an exact big integer.
-    pub fn to_biguint(&self) -> BigUint {
-        match &self.0 {
-            Repr::Small(v) => BigUint::from(*v),
-            Repr::Big(v) => v.clone(),
-        }
-    }
-
-    /// The value as `u128`, or `None` when it does not fit.
-    pub fn as_u128(&self) -> Option<u128> {
-        match &self.0 {
-            Repr::Small(v) => Some(*v),
-            Repr::Big(_) => None,
-        }
-    }
-
-    /// Whether the value fits in a `u128`.
-    pub fn fits_u128(&self) -> bool {
-        matches!(self.0, Repr::Small(_))
-    }
-
-    /// Number of significant bits (0 for zero).
-    pub fn bits(&self) -> u64 {
-        match &self.0 {
-            Repr::Small(v) => u64::from(128 - v.leading_zeros()),
-            Repr::Big(v) => v.bits(),
-        }
-    }
-
-    /// Nearest `f64` (may be `inf` for astronomically large values).
-    pub fn to_f64(&self) -> f64 {
-        match &self.0 {
-            Repr::Small(v) => *v as f64,
-            Repr::Big(v) => v.to_string().parse().unwrap_or(f64::INFINITY),
-        }
-    }
-}
-
-impl From<BigUint> for Exact {
-    fn from(v: BigUint) -> Self {
-        match u128::try_from(&v) {
-            Ok(s) => Exact(Repr::Small(s)),
-            Err(_) => Exact(Repr::Big(v)),
-        }
-    }
-}
-
-impl From<u128> for Exact {
-    fn from(v: u128) -> Self {
-        Exact(Repr::Small(v))
-    }
-}
-
-impl From<u64> for Exact {
-    fn from(v: u64) -> Self {
-        Exact(Repr::Small(u128::from(v)))
-    }
-}
-
-impl From<Exact> for BigUint {
-    fn from(v: Exact) -> Self {
-        match v.0 {
-            Repr::Small(s) => BigUint::from(s),
-            Repr::Big(b) => b,
-        }
-    }
-}
-
-impl Ord for Exact {
-    fn cmp(&self, other: &Self) -> Ordering {
-        match (&self.0, &other.0) {
-            (Repr::Small(a), Repr::Small(b)) => a.cmp(b),
-            (Repr::Small(_), Repr::Big(_)) => Ordering::Less,
-            (Repr::Big(_), Repr::Small(_)) => Ordering::Greater,
-            (Repr::Big(a), Repr::Big(b)) => a.cmp(b),
-        }
-    }
-}
-
-impl PartialOrd for Exact {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl fmt::Display for Exact {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.0 {
-            Repr::Small(v) => fmt::Display::fmt(v, f),
-            Repr::Big(v) => fmt::Display::fmt(v, f),
-        }
-    }
-}
-
-impl FromStr for Exact {
-    type Err = num_bigint::ParseBigIntError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Ok(Exact::from(BigUint::from_str(s)?))
-    }
-}
-
-impl From<Exact> for String {
-    fn from(v: Exact) -> Self {
-        v.to_string()
-    }
-}
-
-impl TryFrom<String> for Exact {
-    type Error = num_bigint::ParseBigIntError;
-    fn try_from(s: String) -> Result<Self, Self::Error> {
-        Exact::from_str(&s)
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -594,6 +459,17 @@ impl TransitionMatrix {
 
     /// The exact numbers `N(k)` of periodic orbits of prime period `k`, `k = 1 ..= up_to`
     /// (element `k - 1` is `N(k)`).
+    ///
+    /// For the paper's matrix `A` these are the first numbers of table 2, from the traces
+    /// `tr(A^k)` by Moebius inversion:
+    ///
+    /// ```
+    /// use hunting_analysis::symbolic::{Exact, TransitionMatrix};
+    ///
+    /// let a = TransitionMatrix::paper();
+    /// let n: Vec<Exact> = a.prime_orbit_counts(3).unwrap();
+    /// assert_eq!(n, [3u64, 2, 8].map(Exact::from));
+    /// ```
     pub fn prime_orbit_counts(&self, up_to: usize) -> Result<Vec<Exact>, SymbolicError> {
         prime_orbit_counts_from_traces(&self.traces(up_to)?)
     }
@@ -960,282 +836,13 @@ pub fn prime_orbit_counts_from_traces(traces: &[Exact]) -> Result<Vec<Exact>, Sy
     Ok(out)
 }
 
-// ---------------------------------------------------------------------------------------------
-// Characteristic polynomial and trace recursion
-// ---------------------------------------------------------------------------------------------
+mod exact;
+mod poly;
+mod report;
 
-/// The characteristic polynomial `det(xI - A) = sum_{i=0}^{n} c_i x^(n-i)`, `c_0 = 1`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct CharPoly {
-    /// `c_0 = 1, c_1, ..., c_n`.
-    pub coefficients: Vec<BigInt>,
-}
-
-impl CharPoly {
-    /// The degree `n`.
-    pub fn degree(&self) -> usize {
-        self.coefficients.len() - 1
-    }
-
-    /// Multiplicity `m` of the root 0 (number of trailing zero coefficients).
-    pub fn zero_root_multiplicity(&self) -> usize {
-        self.coefficients
-            .iter()
-            .rev()
-            .take_while(|c| **c == BigInt::ZERO)
-            .count()
-    }
-
-    /// The value at `x` in `f64` (Horner; coefficients rounded to `f64`).
-    pub fn evaluate(&self, x: f64) -> f64 {
-        self.coefficients
-            .iter()
-            .fold(0.0, |acc, c| acc * x + bigint_to_f64(c))
-    }
-
-    /// The trace recursion implied by Cayley-Hamilton (see the module docs).
-    pub fn recursion(&self) -> TraceRecursion {
-        let d = self.degree() - self.zero_root_multiplicity();
-        TraceRecursion {
-            coefficients: self.coefficients[1..=d].iter().map(|c| -c).collect(),
-            valid_from: d + 1,
-        }
-    }
-}
-
-fn bigint_to_f64(c: &BigInt) -> f64 {
-    match i128::try_from(c) {
-        Ok(v) => v as f64,
-        Err(_) => c.to_string().parse().unwrap_or(f64::NAN),
-    }
-}
-
-/// Writes `coef * term` as the next term of a sum (`first` for the leading term).
-fn write_term(f: &mut fmt::Formatter<'_>, first: bool, coef: &BigInt, term: &str) -> fmt::Result {
-    let negative = *coef < BigInt::ZERO;
-    let magnitude = coef.magnitude();
-    match (first, negative) {
-        (true, true) => f.write_str("-")?,
-        (true, false) => {}
-        (false, true) => f.write_str(" - ")?,
-        (false, false) => f.write_str(" + ")?,
-    }
-    if term.is_empty() {
-        write!(f, "{magnitude}")
-    } else if *magnitude == BigUint::from(1u8) {
-        f.write_str(term)
-    } else {
-        write!(f, "{magnitude}{term}")
-    }
-}
-
-impl fmt::Display for CharPoly {
-    /// As the paper would write it, e.g. `x^5 - 3x^4 + x^3 - 3x^2 + x`.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let n = self.degree();
-        let mut first = true;
-        for (i, c) in self.coefficients.iter().enumerate() {
-            if *c == BigInt::ZERO {
-                continue;
-            }
-            let term = match n - i {
-                0 => String::new(),
-                1 => "x".to_string(),
-                p => format!("x^{p}"),
-            };
-            write_term(f, first, c, &term)?;
-            first = false;
-        }
-        Ok(())
-    }
-}
-
-/// `tr(A^k) = sum_{i=1}^{d} a_i tr(A^(k-i))` for `k >= valid_from = d + 1`.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct TraceRecursion {
-    /// `a_1, ..., a_d` (`a_i = -c_i`).
-    pub coefficients: Vec<BigInt>,
-    /// The smallest `k` for which the recursion holds (`d + 1`).
-    pub valid_from: usize,
-}
-
-impl TraceRecursion {
-    /// The order `d` of the recursion.
-    pub fn order(&self) -> usize {
-        self.coefficients.len()
-    }
-
-    /// The next trace from the `d` previous ones, `previous = [tr(A^(k-d)), ..., tr(A^(k-1))]`;
-    /// `None` if `previous` does not have length `d`.
-    pub fn next(&self, previous: &[BigInt]) -> Option<BigInt> {
-        let d = self.order();
-        if previous.len() != d {
-            return None;
-        }
-        let mut s = BigInt::ZERO;
-        for (i, a) in self.coefficients.iter().enumerate() {
-            s += a * &previous[d - 1 - i];
-        }
-        Some(s)
-    }
-}
-
-impl fmt::Display for TraceRecursion {
-    /// As the paper writes it, e.g.
-    /// `tr(A^k) = 3 tr(A^{k-1}) - tr(A^{k-2}) + 3 tr(A^{k-3}) - tr(A^{k-4}), k > 4`.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("tr(A^k) = ")?;
-        let mut first = true;
-        for (i, a) in self.coefficients.iter().enumerate() {
-            if *a == BigInt::ZERO {
-                continue;
-            }
-            let magnitude_one = *a.magnitude() == BigUint::from(1u8);
-            let term = if magnitude_one {
-                format!("tr(A^{{k-{}}})", i + 1)
-            } else {
-                format!(" tr(A^{{k-{}}})", i + 1)
-            };
-            write_term(f, first, a, &term)?;
-            first = false;
-        }
-        if first {
-            f.write_str("0")?;
-        }
-        write!(f, ", k > {}", self.valid_from - 1)
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Itineraries and the report
-// ---------------------------------------------------------------------------------------------
-
-/// A prime periodic itinerary: the repeating block of a periodic orbit, as 0-based symbols
-/// (`0` is the paper's `I_1`), in its lexicographically least rotation.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct Itinerary {
-    /// The symbols `s_0 .. s_{k-1}`, 0-based.
-    pub symbols: Vec<u8>,
-}
-
-impl Itinerary {
-    /// The length (prime period) `k`.
-    pub fn len(&self) -> usize {
-        self.symbols.len()
-    }
-
-    /// Whether the itinerary is empty (never for enumerated itineraries).
-    pub fn is_empty(&self) -> bool {
-        self.symbols.is_empty()
-    }
-}
-
-impl fmt::Display for Itinerary {
-    /// 1-based symbols as in the paper, concatenated (`"245"`) when all are single digits,
-    /// otherwise separated by dots (`"3.10.12"`).
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let digits = self.symbols.iter().all(|&s| s < 9);
-        for (i, &s) in self.symbols.iter().enumerate() {
-            if i > 0 && !digits {
-                f.write_str(".")?;
-            }
-            write!(f, "{}", u32::from(s) + 1)?;
-        }
-        Ok(())
-    }
-}
-
-/// One row of table 2: `k`, `tr(A^k)` and `N(k)` (exact; serialised as decimal strings).
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct PeriodRow {
-    /// The period `k`.
-    pub k: usize,
-    /// `tr(A^k)`, the number of points of period `k` (not necessarily prime).
-    pub trace: Exact,
-    /// `N(k)`, the number of periodic orbits of prime period `k`.
-    pub prime_orbits: Exact,
-}
-
-/// The symbolic-dynamics summary of a transition matrix, for JSON/CSV output.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SymbolicReport {
-    /// The matrix as comma-separated rows.
-    pub matrix: String,
-    /// Number of symbols.
-    pub symbols: usize,
-    /// Whether the graph is strongly connected.
-    pub irreducible: bool,
-    /// The gcd of the cycle lengths.
-    pub period: usize,
-    /// Whether the period is 1.
-    pub aperiodic: bool,
-    /// Irreducible and aperiodic.
-    pub primitive: bool,
-    /// `det(xI - A)`, printed (e.g. `x^5 - 3x^4 + x^3 - 3x^2 + x`).
-    pub characteristic_polynomial: String,
-    /// `c_0 .. c_n` as decimal strings.
-    pub characteristic_coefficients: Vec<String>,
-    /// The trace recursion, printed as in the paper.
-    pub recursion: String,
-    /// `rho(A)`.
-    pub spectral_radius: f64,
-    /// Collatz-Wielandt bounds `[lower, upper]` on `rho(A)`.
-    pub spectral_radius_bounds: [f64; 2],
-    /// Topological entropy `log rho(A)`.
-    pub entropy: f64,
-    /// `k, tr(A^k), N(k)` for `k = 1 .. up_to`.
-    pub rows: Vec<PeriodRow>,
-}
-
-impl SymbolicReport {
-    /// The table as CSV with the header `k,trace,prime_orbits`.
-    pub fn table_csv(&self) -> String {
-        let mut s = String::from("k,trace,prime_orbits\n");
-        for r in &self.rows {
-            s.push_str(&format!("{},{},{}\n", r.k, r.trace, r.prime_orbits));
-        }
-        s
-    }
-}
-
-impl fmt::Display for SymbolicReport {
-    /// A plain-text summary followed by the table (table 2 of the paper for its matrix).
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "transition matrix   {}", self.matrix)?;
-        writeln!(
-            f,
-            "irreducible {}, period {}, primitive {}",
-            self.irreducible, self.period, self.primitive
-        )?;
-        writeln!(f, "det(xI - A)         {}", self.characteristic_polynomial)?;
-        writeln!(f, "recursion           {}", self.recursion)?;
-        writeln!(
-            f,
-            "spectral radius     {:.15} (bounds {:.15} .. {:.15})",
-            self.spectral_radius, self.spectral_radius_bounds[0], self.spectral_radius_bounds[1]
-        )?;
-        writeln!(f, "entropy log(rho)    {:.15}", self.entropy)?;
-        let wt = self
-            .rows
-            .iter()
-            .map(|r| r.trace.to_string().len())
-            .max()
-            .unwrap_or(0)
-            .max(8);
-        let wn = self
-            .rows
-            .iter()
-            .map(|r| r.prime_orbits.to_string().len())
-            .max()
-            .unwrap_or(0)
-            .max(4);
-        writeln!(f, "{:>4}  {:>wt$}  {:>wn$}", "k", "tr(A^k)", "N(k)")?;
-        for r in &self.rows {
-            writeln!(f, "{:>4}  {:>wt$}  {:>wn$}", r.k, r.trace, r.prime_orbits)?;
-        }
-        Ok(())
-    }
-}
+pub use exact::Exact;
+pub use poly::{CharPoly, TraceRecursion};
+pub use report::{Itinerary, PeriodRow, SymbolicReport};
 
 #[cfg(test)]
 mod tests;

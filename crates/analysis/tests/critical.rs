@@ -68,7 +68,7 @@ fn k2_1e5_folds_back_below_the_hopf_point() {
     let (lo, hi) = r.bistable.unwrap();
     assert_eq!((lo, hi), (v.speed, r.hopf.value));
     // The branch reaches above V_L first (the grazing fold at 26.6316 m/s) and turns.
-    assert!(r.branch.iter().any(|p| p.speed > 26.63));
+    assert!(r.branch.iter().any(|p| p.value > 26.63));
     // Brute force: a hunting attractor persists 300 s just above V_NL, none just below.
     let check = CheckConfig {
         duration: 300.0,

@@ -19,22 +19,22 @@ pub fn significant(d: &Diagram) -> Vec<&SpecialPoint> {
     for s in &d.special {
         if !v
             .iter()
-            .any(|o| o.kind == s.kind && (o.speed - s.speed).abs() < 1e-5)
+            .any(|o| o.kind == s.kind && (o.value - s.value).abs() < 1e-5)
         {
             v.push(s);
         }
     }
-    v.sort_by(|a, b| a.speed.total_cmp(&b.speed));
+    v.sort_by(|a, b| a.value.total_cmp(&b.value));
     v
 }
 
 fn nearest<'a>(d: &'a Diagram, value: f64, kinds: &[Kind]) -> Option<&'a SpecialPoint> {
     d.special
         .iter()
-        .filter(|s| kinds.contains(&s.kind) && (s.speed - value).abs() < 0.1)
+        .filter(|s| kinds.contains(&s.kind) && (s.value - value).abs() < 0.1)
         // A sign change of a test function across a jump of the multipliers is no crossing.
-        .filter(|s| !s.detail.contains("not a smooth crossing"))
-        .min_by(|a, b| (a.speed - value).abs().total_cmp(&(b.speed - value).abs()))
+        .filter(|s| s.is_smooth_crossing())
+        .min_by(|a, b| (a.value - value).abs().total_cmp(&(b.value - value).abs()))
 }
 
 fn branch_word(b: &BranchRecord) -> String {
@@ -106,10 +106,10 @@ fn matched(
     words: &'static str,
     sp: &SpecialPoint,
 ) -> PaperRow {
-    let diff = sp.speed - value;
+    let diff = sp.value - value;
     let conv = tight
-        .and_then(|t| nearest(t, sp.speed, &[sp.kind]))
-        .map(|t| format!("; conv. {:+.1e}", t.speed - sp.speed))
+        .and_then(|t| nearest(t, sp.value, &[sp.kind]))
+        .map(|t| format!("; conv. {:+.1e}", t.value - sp.value))
         .unwrap_or_default();
     let b = d
         .branches
@@ -141,9 +141,9 @@ fn matched(
     let nearby: Vec<String> = d
         .special
         .iter()
-        .filter(|o| (o.speed - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
-        .filter(|o| o.kind != sp.kind || (o.speed - sp.speed).abs() > 1e-5)
-        .map(|o| format!("{} {:.6}", o.kind.name(), o.speed))
+        .filter(|o| (o.value - value).abs() <= 0.01 && !std::ptr::eq(*o, sp))
+        .filter(|o| o.kind != sp.kind || (o.value - sp.value).abs() > 1e-5)
+        .map(|o| format!("{} {:.6}", o.kind.name(), o.value))
         .collect::<std::collections::BTreeSet<_>>()
         .into_iter()
         .collect();
@@ -158,7 +158,7 @@ fn matched(
         let q = b
             .points
             .iter()
-            .min_by(|x, y| (x.speed - value).abs().total_cmp(&(y.speed - value).abs()))?;
+            .min_by(|x, y| (x.value - value).abs().total_cmp(&(y.value - value).abs()))?;
         let target = match sp.kind {
             Kind::PeriodDoubling => -1.0,
             _ => 1.0,
@@ -169,7 +169,7 @@ fn matched(
             .min_by(|x, y| x.dist(target, 0.0).total_cmp(&y.dist(target, 0.0)))?;
         Some(format!(
             "; on that branch at V = {:.4} the multiplier nearest {target:+} is {:.4}{}",
-            q.speed,
+            q.value,
             m.re,
             if m.im != 0.0 {
                 format!("{:+.4}i", m.im)
@@ -200,7 +200,7 @@ fn matched(
     PaperRow {
         paper: value,
         event: words,
-        ours: Some(sp.speed),
+        ours: Some(sp.value),
         difference: Some(diff),
         method: format!(
             "{} on {b}; bracket {:.1e}{conv}{mult}{extra}{nearby}",
@@ -319,7 +319,7 @@ fn located_table(d: &Diagram) -> Block {
         .map(|sp| {
             vec![
                 sp.kind.name().to_string(),
-                format!("{:.6}", sp.speed),
+                format!("{:.6}", sp.value),
                 format!("{:.1e}", sp.bracket),
                 format!("{:.5}", sp.period),
                 format!("{:.4}", 1e3 * sp.max),
@@ -352,7 +352,7 @@ fn branch_table(d: &Diagram) -> Block {
                 .points
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
-                    (l.min(p.speed), h.max(p.speed))
+                    (l.min(p.value), h.max(p.value))
                 });
             vec![
                 b.id.to_string(),

@@ -35,7 +35,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{CriticalError, with_parameter};
 use crate::AnalysisError;
-use crate::continuation::{Analysed, Continuation, ContinuationProblem, Settings, error_text};
+use crate::NewtonFailure;
+use crate::continuation::{Analysed, Continuation, ContinuationProblem, Settings};
 use crate::periodic::{Integration, flow_variational, options_for, profile};
 
 /// One point of the fold curve.
@@ -88,7 +89,10 @@ struct FoldProblem<S, const N: usize, const D: usize> {
 fn analysis(e: CriticalError) -> AnalysisError {
     match e {
         CriticalError::Analysis(a) => a,
-        other => AnalysisError::InvalidInput(error_text(&other)),
+        CriticalError::Parameter { source, .. } => AnalysisError::Param(source),
+        _ => AnalysisError::Internal {
+            what: "a critical-speed error inside the fold system",
+        },
     }
 }
 
@@ -120,7 +124,7 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> FoldProb
         x0.copy_from_slice(&z[..N]);
         let period = z[N];
         if !(period.is_finite() && period > 0.0) {
-            return Err(AnalysisError::Newton(format!("the period became {period}")));
+            return Err(AnalysisError::Newton(NewtonFailure::Period { period }));
         }
         let half = if self.sym.is_some() { 0.5 } else { 1.0 };
         let size = self.scale.iter().fold(f64::INFINITY, |a, b| a.min(*b));
@@ -154,8 +158,8 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> FoldProb
         Ok((r, fu))
     }
 
-    /// The fold test `g` of the bordered system.
-    fn fold_test(&self, fu: &DMatrix<f64>) -> Result<f64, AnalysisError> {
+    /// The fold test `g` of the bordered system at the parameter `p`.
+    fn fold_test(&self, fu: &DMatrix<f64>, p: f64) -> Result<f64, AnalysisError> {
         let n = fu.nrows();
         let mut m = DMatrix::zeros(n + 1, n + 1);
         m.view_mut((0, 0), (n, n)).copy_from(fu);
@@ -168,13 +172,16 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> FoldProb
         m.lu()
             .solve(&rhs)
             .map(|x| x[n])
-            .ok_or_else(|| AnalysisError::Newton("the bordered fold system is singular".into()))
+            .ok_or(AnalysisError::Newton(NewtonFailure::SingularJacobian {
+                iteration: 0,
+                p,
+            }))
     }
 
     fn full(&self, z: &[f64], p: f64, r: &mut [f64]) -> Result<DMatrix<f64>, AnalysisError> {
         let (f, fu) = self.shoot(z, p)?;
         r[..N + 1].copy_from_slice(f.as_slice());
-        r[N + 1] = self.fold_test(&fu)?;
+        r[N + 1] = self.fold_test(&fu, p)?;
         Ok(fu)
     }
 
@@ -208,6 +215,12 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> Continua
     for FoldProblem<S, N, D>
 {
     type Info = FoldPoint;
+    /// The fold system watches no test functions.
+    type Test = std::convert::Infallible;
+
+    fn test(&self, _index: usize) -> Self::Test {
+        unreachable!("the fold system returns no test-function values")
+    }
 
     fn dim(&self) -> usize {
         N + 2

@@ -40,7 +40,7 @@ use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
 use super::{CriticalConfig, CriticalError, linear_critical_speed, with_parameter};
-use crate::continuation::error_text;
+use crate::ErrorChain;
 use crate::equilibrium::{Eigenvalue, backward_error, jacobian, matrix_eigenvalues};
 
 /// Settings of [`hopf_curve`].
@@ -448,7 +448,7 @@ where
                         config.parameter,
                         last.vp.1,
                         config.ds_min,
-                        error_text(&e)
+                        ErrorChain(&e)
                     );
                     break;
                 }

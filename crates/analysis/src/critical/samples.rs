@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{CriticalConfig, Criticality, NonlinearSpeed, critical_speeds, with_parameter};
-use crate::continuation::error_text;
+use crate::ErrorChain;
 
 /// `V_L` and `V_NL` at one value of the second parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,7 +62,7 @@ where
                     linear: None,
                     criticality: None,
                     nonlinear: None,
-                    error: Some(error_text(&e)),
+                    error: Some(ErrorChain(&e).to_string()),
                 },
             }
         })

@@ -239,7 +239,7 @@ fn print_text(o: &Output) {
         println!(
             "  {:<18} V = {:.9} m/s  period {:.6} s  max x1 {:.5} mm",
             sp.kind.name(),
-            sp.speed,
+            sp.value,
             sp.period,
             1e3 * sp.max
         );

@@ -263,7 +263,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                 speeds.sort_by(f64::total_cmp);
                 speeds.dedup();
                 Seeding {
-                    speeds,
+                    values: speeds,
                     transient: a.transient,
                     search_rtol: a.search_rtol,
                     gap_spacing: a.gap_spacing,
@@ -418,7 +418,7 @@ fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
             ctx.out,
             "  {:<18} V = {:.6} m/s (+- {:.1e})  period {:.4} s  max x1 {:.5} mm  branch {}",
             s.kind.name(),
-            s.speed,
+            s.value,
             s.bracket,
             s.period,
             1e3 * s.max,
@@ -452,7 +452,7 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
         }
         let rows = b.points.iter().map(|p| {
             let mut r = vec![
-                p.speed,
+                p.value,
                 p.period,
                 p.max,
                 p.min,
@@ -485,7 +485,7 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
     let rows = d.special.iter().map(|s| {
         vec![
             kinds.iter().position(|k| *k == s.kind).unwrap_or(0) as f64,
-            s.speed,
+            s.value,
             s.bracket,
             s.period,
             s.max,
@@ -560,7 +560,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
             } else {
                 String::new()
             },
-            points: b.points.iter().map(|p| (p.speed, p.max)).collect(),
+            points: b.points.iter().map(|p| (p.value, p.max)).collect(),
             stable: b.points.iter().map(|p| p.stable).collect(),
             colour,
         });
@@ -568,7 +568,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
             // The mirror image under S: its maximum is minus this branch's minimum.
             lines.push(BranchLine {
                 label: String::new(),
-                points: b.points.iter().map(|p| (p.speed, -p.min)).collect(),
+                points: b.points.iter().map(|p| (p.value, -p.min)).collect(),
                 stable: b.points.iter().map(|p| p.stable).collect(),
                 colour,
             });
@@ -576,7 +576,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
     }
     let special = significant(d)
         .into_iter()
-        .map(|s| (s.speed, s.max, s.kind.label().to_string()))
+        .map(|s| (s.value, s.max, s.kind.label().to_string()))
         .collect();
     let p = BranchPlot {
         title: "Periodic orbits of the wheelset (max x1 per period)".into(),

@@ -17,13 +17,14 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions};
 use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
-    Directions, Journal, SpeedGrid, SpeedOutcome, SpeedResult, SweepConfig, SweepMode,
+    Directions, GridOutcome, GridResult, Journal, ParameterGrid, SweepConfig, SweepMode,
     SweepOutcome, on_threads, sweep,
 };
+use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
 use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -214,7 +215,15 @@ pub fn journal_path(out: &Path) -> PathBuf {
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let out = a.output.required()?;
-    let grid = SpeedGrid::new(a.speed.0, a.speed.1, a.points).context("in --speed/--points")?;
+    let grid = ParameterGrid::new(a.speed.0, a.speed.1, a.points)
+        .map_err(|e| match e {
+            AnalysisError::InvalidInput(InvalidInput::Range {
+                fault: RangeFault::Reversed,
+                ..
+            }) => anyhow!("{e} (use --direction down to sweep downwards)"),
+            e => e.into(),
+        })
+        .context("in --speed/--points")?;
     if a.record == 0 {
         bail!("--record must be at least 1");
     }
@@ -252,7 +261,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
         sweep(&model, &cfg, Some(&journal), |p| {
             bar.set_position(p.done as u64);
-            bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.speed));
+            bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.value));
             ControlFlow::Continue(())
         })
     })?;
@@ -340,7 +349,7 @@ fn points(outcome: &SweepOutcome<4>) -> Vec<SweepPoint> {
             };
             SweepPoint {
                 direction: r.pass.name(),
-                speed: r.speed,
+                speed: r.value,
                 class: r.attractor.as_ref().map_or("failed", |a| a.name()),
                 distinct_maxima,
                 symmetric,
@@ -350,7 +359,7 @@ fn points(outcome: &SweepOutcome<4>) -> Vec<SweepPoint> {
 }
 
 /// The sweep's configuration from the arguments.
-fn config(a: &Args, grid: SpeedGrid) -> SweepConfig<4> {
+fn config(a: &Args, grid: ParameterGrid) -> SweepConfig<4> {
     SweepConfig {
         parameter: "V",
         grid,
@@ -426,10 +435,10 @@ fn method_text(a: &Args, warmup: f64) -> String {
 /// A sweep in which no speed could be integrated has no result to show: an error (after the
 /// files, which hold every speed's reason), with the first failure's reason.
 fn every_speed_failed(outcome: &SweepOutcome<4>) -> Result<()> {
-    fn failure(r: &SpeedResult<4>) -> Option<(f64, &str)> {
+    fn failure(r: &GridResult<4>) -> Option<(f64, &str)> {
         match &r.outcome {
-            SpeedOutcome::Failed { message } => Some((r.speed, message)),
-            SpeedOutcome::Done { .. } => None,
+            GridOutcome::Failed { message } => Some((r.value, message)),
+            GridOutcome::Done { .. } => None,
         }
     }
     match outcome.results.first().and_then(failure) {
@@ -454,13 +463,13 @@ fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result
         "contacts",
     ];
     // One block of rows per speed, formatted in parallel.
-    let rows = |r: &SpeedResult<4>| {
+    let rows = |r: &GridResult<4>| {
         r.returns()
             .iter()
             .filter(|q| minima || q.extremum == Extremum::Maximum)
             .map(|q| {
                 vec![
-                    Cell::Num(r.speed),
+                    Cell::Num(r.value),
                     Cell::Num(q.x[0]),
                     Cell::Num(q.x[2]),
                     Cell::Num(q.x[3]),
@@ -509,7 +518,7 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
                 Cell::Num(v)
             }
         };
-        let mut row = vec![Cell::Num(r.speed), Cell::from(r.pass.name())];
+        let mut row = vec![Cell::Num(r.value), Cell::from(r.pass.name())];
         match &r.attractor {
             None => {
                 row.push(Cell::from("failed"));
@@ -559,8 +568,8 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
         row.push(range(lo));
         row.push(range(hi));
         row.push(match &r.outcome {
-            SpeedOutcome::Failed { message } => Cell::Text(message.clone()),
-            SpeedOutcome::Done { stop, .. } => match stop {
+            GridOutcome::Failed { message } => Cell::Text(message.clone()),
+            GridOutcome::Done { stop, .. } => match stop {
                 hunting_analysis::section::ReturnStop::Complete => empty(),
                 hunting_analysis::section::ReturnStop::NoReturn { t } => {
                     Cell::Text(format!("no return to the section after t = {t} s"))
@@ -592,7 +601,7 @@ fn plot_sweep(
                     r.returns()
                         .iter()
                         .filter(|q| q.extremum == Extremum::Minimum)
-                        .map(move |q| (r.speed, -q.x[0]))
+                        .map(move |q| (r.value, -q.x[0]))
                 })
                 .collect();
             let colour = if k == 0 {
@@ -623,7 +632,7 @@ fn plot_sweep(
                     r.returns()
                         .iter()
                         .filter(move |q| q.extremum == ext)
-                        .map(move |q| (r.speed, q.x[0]))
+                        .map(move |q| (r.value, q.x[0]))
                 })
                 .collect();
             let colour = match (k, ext) {
