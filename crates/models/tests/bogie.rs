@@ -71,29 +71,45 @@ fn away_from_kinks(b: &Bogie, y: &State, h: &State) -> bool {
 }
 
 /// Central differences of `f` against the analytic `j` at `y`: relative error 1e-6 of the
-/// entry, plus 1e-9 of the row's scaled size and the rounding of the difference quotient.
+/// entry, plus 1e-9 of the row's scaled size, the rounding of the difference quotient, and the
+/// quotient's own truncation error, estimated by Richardson from the steps `h` and `h / 2`
+/// (near zero creepage the field is only C^1 and its third derivative grows like 1 / |xi|, so
+/// a fixed tolerance would fail for a correct Jacobian there; a wrong entry still differs by
+/// far more than the two quotients differ from each other).
 fn check_against_differences(
     f: impl Fn(&State) -> State,
     j: &[[f64; 14]; 14],
     y: &State,
     h: &State,
 ) -> Result<(), String> {
-    for col in 0..14 {
+    let quotients = |col: usize, step: f64| {
         let (mut yp, mut ym) = (*y, *y);
-        yp[col] += h[col];
-        ym[col] -= h[col];
+        yp[col] += step;
+        ym[col] -= step;
         let (fp, fm) = (f(&yp), f(&ym));
+        let fd: State = std::array::from_fn(|row| (fp[row] - fm[row]) / (2.0 * step));
+        let rounding: State =
+            std::array::from_fn(|row| 4.0 * f64::EPSILON * fp[row].abs().max(fm[row].abs()) / step);
+        (fd, rounding)
+    };
+    for col in 0..14 {
+        let (fd, rounding) = quotients(col, h[col]);
+        let (fd_half, rounding_half) = quotients(col, 0.5 * h[col]);
         for row in 0..14 {
-            let fd = (fp[row] - fm[row]) / (2.0 * h[col]);
+            let extrapolated = (4.0 * fd_half[row] - fd[row]) / 3.0;
+            let truncation = (fd_half[row] - fd[row]).abs();
             let row_scale = (0..14)
                 .map(|k| (j[row][k] * SCALE[k]).abs())
                 .fold(0.0, f64::max);
-            let rounding = 4.0 * f64::EPSILON * fp[row].abs().max(fm[row].abs()) / h[col];
-            let tol = 1e-6 * j[row][col].abs() + 1e-9 * row_scale / SCALE[col] + rounding;
-            if (fd - j[row][col]).abs() > tol {
+            let tol = 1e-6 * j[row][col].abs()
+                + 1e-9 * row_scale / SCALE[col]
+                + rounding[row]
+                + 2.0 * rounding_half[row]
+                + truncation;
+            if (extrapolated - j[row][col]).abs() > tol {
                 return Err(format!(
-                    "J[{row}][{col}] = {} but central difference {fd} at y = {y:?}",
-                    j[row][col]
+                    "J[{row}][{col}] = {} but central differences {} (h) and {} (h/2) at y = {y:?}",
+                    j[row][col], fd[row], fd_half[row]
                 ));
             }
         }
