@@ -8,6 +8,12 @@
 //! A segment between consecutive points i and i+1 is drawn solid when both points are stable
 //! and dashed otherwise, so a stability change shows as the first dashed segment after the
 //! last stable point; the special point located between them marks the exact place.
+//!
+//! The legend names every branch family, not every branch: the branches of one family (its
+//! entry of `families`, else its `label`; an unnamed branch joins the nearest earlier family of its
+//! colour, or "other branches") are all drawn in the colour of the family's first branch,
+//! and the swatch is drawn with that colour, so legend and lines match by construction.
+//! Special-point labels are placed by the collision-avoiding placer of the `labels` module.
 
 use std::path::Path;
 
@@ -15,7 +21,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
-use super::{Colour, DEFAULT_SIZE, Figure, Legend, Marker, check_lines, check_range, render};
+use super::legend::Entries;
+use super::{
+    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_lines,
+    check_range, render,
+};
 use crate::ReportError;
 
 /// One branch of a [`BranchPlot`].
@@ -27,7 +37,7 @@ pub struct BranchLine {
     pub points: Vec<(f64, f64)>,
     /// Stability of each point (the same length as `points`).
     pub stable: Vec<bool>,
-    /// Line colour.
+    /// Line colour (the family's first branch gives the colour of the whole family).
     pub colour: Colour,
 }
 
@@ -43,6 +53,10 @@ pub struct BranchPlot {
     pub y_label: String,
     /// The branches.
     pub branches: Vec<BranchLine>,
+    /// The family of each branch, named in the legend ("symmetric", "asymmetric",
+    /// "period 2"), by index into `branches`; missing or empty: the branch's label, or the
+    /// family of the nearest earlier branch of the same colour, or "other branches".
+    pub families: Vec<String>,
     /// Special points (x, y, label), marked with a black square and labelled ("H", "SN",
     /// "PD", "graze").
     pub special: Vec<(f64, f64, String)>,
@@ -58,10 +72,22 @@ pub struct BranchPlot {
     pub hlines: Vec<(f64, String)>,
     /// Vertical reference lines (x, label).
     pub vlines: Vec<(f64, String)>,
-    /// Legend position.
+    /// Legend position; default below the plot, outside the data.
     pub legend: Legend,
+    /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
+    pub x_units: AxisUnits,
+    /// Units of the y tick labels; default mm for a `[m]` axis under 0.1 m.
+    pub y_units: AxisUnits,
+    /// Resolution written into a PNG, dots per inch.
+    pub dpi: u32,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
+}
+
+/// A legend family: its name and colour.
+struct Family {
+    name: String,
+    colour: Colour,
 }
 
 impl Default for BranchPlot {
@@ -71,6 +97,7 @@ impl Default for BranchPlot {
             x_label: String::new(),
             y_label: String::new(),
             branches: Vec::new(),
+            families: Vec::new(),
             special: Vec::new(),
             overlay: Vec::new(),
             overlay_label: String::new(),
@@ -78,7 +105,10 @@ impl Default for BranchPlot {
             y_range: None,
             hlines: Vec::new(),
             vlines: Vec::new(),
-            legend: Legend::UpperLeft,
+            legend: Legend::Below,
+            x_units: AxisUnits::Auto,
+            y_units: AxisUnits::Auto,
+            dpi: DEFAULT_DPI,
             size: DEFAULT_SIZE,
         }
     }
@@ -88,9 +118,149 @@ impl Default for BranchPlot {
 ///
 /// Errors: an extension other than `.png`/`.svg`, a branch whose `stable` flags do not match
 /// its points in number, an invalid range or reference line, an unwritable path.
-pub fn branches(path: impl AsRef<Path>, plot: &BranchPlot) -> Result<(), ReportError> {
+///
+/// Returns the warnings: a given range that holds no data, labels that found no place.
+pub fn branches(
+    path: impl AsRef<Path>,
+    plot: &BranchPlot,
+) -> Result<Vec<PlotWarning>, ReportError> {
     render(path.as_ref(), plot)
 }
+
+impl BranchPlot {
+    /// The same plot with the given x range (`None`: automatic).
+    pub fn with_x_range(mut self, r: Option<(f64, f64)>) -> Self {
+        self.x_range = r;
+        self
+    }
+
+    /// The same plot with the given y range (`None`: automatic).
+    pub fn with_y_range(mut self, r: Option<(f64, f64)>) -> Self {
+        self.y_range = r;
+        self
+    }
+
+    /// The same plot with the given units on both axes.
+    pub fn with_units(mut self, units: AxisUnits) -> Self {
+        self.x_units = units;
+        self.y_units = units;
+        self
+    }
+
+    /// The same plot with the given legend position.
+    pub fn with_legend(mut self, legend: Legend) -> Self {
+        self.legend = legend;
+        self
+    }
+
+    /// The same plot with the given PNG resolution.
+    pub fn with_dpi(mut self, dpi: u32) -> Self {
+        self.dpi = dpi;
+        self
+    }
+
+    /// The families in order of first appearance and the family index of each branch.
+    fn families(&self) -> (Vec<Family>, Vec<usize>) {
+        let mut fams: Vec<Family> = Vec::new();
+        let mut of = Vec::with_capacity(self.branches.len());
+        for (i, b) in self.branches.iter().enumerate() {
+            let family = self.families.get(i).map_or("", String::as_str);
+            let name = if !family.is_empty() {
+                Some(family)
+            } else if !b.label.is_empty() {
+                Some(b.label.as_str())
+            } else {
+                None
+            };
+            let found = match name {
+                Some(n) => fams.iter().position(|f| f.name == n),
+                None => fams
+                    .iter()
+                    .rposition(|f| f.colour == b.colour)
+                    .or_else(|| fams.iter().position(|f| f.name == OTHER)),
+            };
+            let k = found.unwrap_or_else(|| {
+                fams.push(Family {
+                    name: name.unwrap_or(OTHER).to_owned(),
+                    colour: b.colour,
+                });
+                fams.len() - 1
+            });
+            of.push(k);
+        }
+        (fams, of)
+    }
+
+    /// The legend: one line per family, then stable/unstable, special point, overlay.
+    fn entries(&self, fams: &[Family], any_unstable: bool) -> Entries {
+        let mut e = Entries::default();
+        let line = |colour, dashed| {
+            Glyph::Line(Stroke {
+                colour,
+                width: 2,
+                dashed,
+            })
+        };
+        for f in fams {
+            e.push(&f.name, line(f.colour.rgb(), false));
+        }
+        if any_unstable {
+            e.push("stable", line(BLACK, false));
+            e.push("unstable", line(BLACK, true));
+        }
+        if !self.special.is_empty() {
+            e.push("special point", Glyph::Marker(SPECIAL, BLACK));
+        }
+        e.push(&self.overlay_label, Glyph::Marker(Marker::Dot(1), OVERLAY));
+        e
+    }
+
+    /// Draws one branch in `colour`: runs of stable segments solid, the others dashed.
+    fn draw_branch<DB: DrawingBackend>(
+        c: &Canvas<DB>,
+        b: &BranchLine,
+        colour: RGBColor,
+    ) -> Result<(), DrawFail> {
+        let n = b.points.len();
+        let mut i = 0;
+        while i + 1 < n {
+            // A maximal run of segments with the same stability.
+            let seg_stable = |k: usize| b.stable[k] && b.stable[k + 1];
+            let st = seg_stable(i);
+            let mut j = i + 1;
+            while j + 1 < n && seg_stable(j) == st {
+                j += 1;
+            }
+            c.polyline(
+                b.points[i..=j].iter().copied(),
+                Stroke {
+                    colour,
+                    width: 2,
+                    dashed: !st,
+                },
+            )?;
+            i = j;
+        }
+        if n == 1 {
+            let m = if b.stable[0] {
+                Marker::Dot(3)
+            } else {
+                Marker::Ring(3)
+            };
+            c.marker(b.points[0], m, colour)?;
+        }
+        Ok(())
+    }
+}
+
+/// The family name of unnamed branches that match no named family by colour.
+const OTHER: &str = "other branches";
+
+/// The marker of special points.
+const SPECIAL: Marker = Marker::Square(4);
+
+/// The colour of the overlaid sweep points.
+const OVERLAY: RGBColor = RGBColor(140, 140, 140);
 
 impl Figure for BranchPlot {
     fn size(&self) -> (u32, u32) {
@@ -114,7 +284,14 @@ impl Figure for BranchPlot {
         check_lines("vertical line", &self.vlines)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawFail> {
+    fn dpi(&self) -> u32 {
+        self.dpi
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
         let all = || {
             self.branches
                 .iter()
@@ -131,6 +308,11 @@ impl Figure for BranchPlot {
             self.y_range,
             all().map(|p| p.1).chain(self.hlines.iter().map(|l| l.0)),
         );
+        let (fams, of) = self.families();
+        let any_unstable = self
+            .branches
+            .iter()
+            .any(|b| b.stable.windows(2).any(|w| !(w[0] && w[1])));
         let mut c = Canvas::new(
             root,
             &Frame {
@@ -139,6 +321,10 @@ impl Figure for BranchPlot {
                 y_label: &self.y_label,
                 x,
                 y,
+                x_units: self.x_units,
+                y_units: self.y_units,
+                legend: self.legend,
+                entries: self.entries(&fams, any_unstable),
             },
         )?;
         for (v, l) in &self.hlines {
@@ -147,78 +333,29 @@ impl Figure for BranchPlot {
         for (v, l) in &self.vlines {
             c.vline(*v, l)?;
         }
-        let grey = Colour::Rgb(140, 140, 140).rgb();
-        c.points(self.overlay.iter().copied(), Marker::Dot(1), grey)?;
-
-        let mut any_unstable = false;
-        for b in &self.branches {
-            let n = b.points.len();
-            let mut i = 0;
-            while i + 1 < n {
-                // A maximal run of segments with the same stability.
-                let seg_stable = |k: usize| b.stable[k] && b.stable[k + 1];
-                let st = seg_stable(i);
-                let mut j = i + 1;
-                while j + 1 < n && seg_stable(j) == st {
-                    j += 1;
-                }
-                any_unstable |= !st;
-                c.polyline(
-                    b.points[i..=j].iter().copied(),
-                    Stroke {
-                        colour: b.colour.rgb(),
-                        width: 2,
-                        dashed: !st,
-                    },
-                )?;
-                i = j;
-            }
-            if n == 1 {
-                let m = if b.stable[0] {
-                    Marker::Dot(3)
-                } else {
-                    Marker::Ring(3)
-                };
-                c.marker(b.points[0], m, b.colour.rgb())?;
-            }
+        c.points(self.overlay.iter().copied(), Marker::Dot(1), OVERLAY)?;
+        for (b, &k) in self.branches.iter().zip(&of) {
+            Self::draw_branch(&c, b, fams[k].colour.rgb())?;
         }
-        let mark = Marker::Square(4);
         for (sx, sy, _) in &self.special {
-            c.marker((*sx, *sy), mark, BLACK)?;
+            c.marker((*sx, *sy), SPECIAL, BLACK)?;
         }
         for (sx, sy, label) in &self.special {
             c.label_at((*sx, *sy), label, BLACK)?;
         }
-        if !seen {
+        let shown = all().any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1);
+        let mut warnings = Vec::new();
+        if !seen || !shown {
             c.no_data()?;
         }
-
-        for b in &self.branches {
-            c.legend_entry(
-                &b.label,
-                Glyph::Line(Stroke {
-                    colour: b.colour.rgb(),
-                    width: 2,
-                    dashed: false,
-                }),
-            )?;
-        }
-        if any_unstable {
-            for (label, dashed) in [("stable", false), ("unstable", true)] {
-                c.legend_entry(
-                    label,
-                    Glyph::Line(Stroke {
-                        colour: BLACK,
-                        width: 2,
-                        dashed,
-                    }),
-                )?;
+        if seen && !shown {
+            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
+                if let Some(range) = r {
+                    warnings.push(PlotWarning::EmptyRange { axis, range });
+                }
             }
         }
-        if !self.special.is_empty() {
-            c.legend_entry("special point", Glyph::Marker(mark, BLACK))?;
-        }
-        c.legend_entry(&self.overlay_label, Glyph::Marker(Marker::Dot(1), grey))?;
-        c.finish(self.legend)
+        warnings.extend(c.finish()?);
+        Ok(warnings)
     }
 }

@@ -16,7 +16,9 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::{Legend, Marker};
+use super::labels::{Rect, nearest_on_box, place_labels};
+use super::legend::{self, Entries, Layout};
+use super::{AxisUnits, Legend, Marker, PlotWarning};
 use crate::FONT_FAMILY;
 
 /// A drawing failure with plotters' message.
@@ -36,13 +38,32 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoor
 const X_TICKS: usize = 10;
 const Y_TICKS: usize = 8;
 
-/// Titles, labels and ranges of one chart.
+/// Titles, labels, ranges, units and legend of one chart.
 pub(crate) struct Frame<'t> {
     pub title: &'t str,
     pub x_label: &'t str,
     pub y_label: &'t str,
     pub x: (f64, f64),
     pub y: (f64, f64),
+    pub x_units: AxisUnits,
+    pub y_units: AxisUnits,
+    pub legend: Legend,
+    pub entries: Entries,
+}
+
+/// The factor by which tick values are multiplied and the axis label to show, for `units`
+/// on an axis labelled `label` showing `range`.
+pub(crate) fn apply_units(units: AxisUnits, label: &str, range: (f64, f64)) -> (f64, String) {
+    let milli = |l: &str| l.replace("[m]", "[mm]").replace("[rad]", "[mrad]");
+    let has_unit = label.contains("[m]") || label.contains("[rad]");
+    match units {
+        AxisUnits::AsGiven => (1.0, label.to_owned()),
+        AxisUnits::Milli => (1e3, milli(label)),
+        AxisUnits::Auto if has_unit && range.0.abs().max(range.1.abs()) < 0.1 => {
+            (1e3, milli(label))
+        }
+        AxisUnits::Auto => (1.0, label.to_owned()),
+    }
 }
 
 /// How a line is stroked.
@@ -55,6 +76,7 @@ pub(crate) struct Stroke {
 }
 
 /// What a legend entry shows beside its label.
+#[derive(Clone, Copy)]
 pub(crate) enum Glyph {
     Marker(Marker, RGBColor),
     Line(Stroke),
@@ -225,9 +247,14 @@ pub(crate) struct Canvas<'a, DB: DrawingBackend> {
     x: (f64, f64),
     y: (f64, f64),
     px: (Range<i32>, Range<i32>),
-    entries: usize,
+    legend: Legend,
+    entries: Entries,
+    /// The legend's layout and top left corner when it goes below the plot.
+    below: Option<(Layout, (i32, i32))>,
     /// Annotations drawn last, over the data, on a translucent white box.
     notes: Vec<Note>,
+    /// Point labels, placed by [`place_labels`] when the canvas is finished.
+    labels: Vec<(String, (i32, i32), RGBColor)>,
 }
 
 /// A deferred annotation: text, device position, size at the default scale, colour, anchor.
@@ -237,6 +264,36 @@ struct Note {
     size: f64,
     colour: RGBColor,
     anchor: (HPos, VPos),
+}
+
+/// Font size of point labels at the default image size.
+const LABEL_SIZE: f64 = 18.0;
+
+/// Draws a marker centred on device pixel `q` at scale `s`.
+pub(crate) fn draw_marker<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    q: (i32, i32),
+    m: Marker,
+    c: RGBColor,
+    s: f64,
+) -> Result<(), DrawFail> {
+    let r = |r: u32| (r as f64 * s).round().max(1.0) as i32;
+    let thin = c.stroke_width((1.5 * s).round().max(1.0) as u32);
+    match m {
+        Marker::Pixel => root.draw_pixel(q, &c)?,
+        Marker::Dot(k) => root.draw(&Circle::new(q, r(k), c.filled()))?,
+        Marker::Ring(k) => root.draw(&Circle::new(q, r(k), thin))?,
+        Marker::Cross(k) => root.draw(&Cross::new(q, r(k), thin))?,
+        Marker::Square(k) => {
+            let k = r(k);
+            root.draw(&Rectangle::new(
+                [(q.0 - k, q.1 - k), (q.0 + k, q.1 + k)],
+                c.filled(),
+            ))?
+        }
+        Marker::Triangle(k) => root.draw(&TriangleMarker::new(q, r(k), thin))?,
+    }
+    Ok(())
 }
 
 impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
@@ -249,37 +306,50 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
 
         let tick_font = TextStyle::from((FONT_FAMILY, sz(19.0)).into_font());
         let desc_size = sz(24.0);
+        let (xf, x_label) = apply_units(f.x_units, f.x_label, f.x);
+        let (yf, y_label) = apply_units(f.y_units, f.y_label, f.y);
         let xstep = tick_step(f.x, X_TICKS);
         let ystep = tick_step(f.y, Y_TICKS);
         let mut y_tick_w = 0u32;
+        let scaled = |r: (f64, f64), k: f64| (r.0 * k, r.1 * k);
         for v in ticks(f.y, ystep) {
-            let (tw, _) = root.estimate_text_size(&format_tick(v, ystep, f.y), &tick_font)?;
+            let label = format_tick(v * yf, ystep * yf, scaled(f.y, yf));
+            let (tw, _) = root.estimate_text_size(&label, &tick_font)?;
             y_tick_w = y_tick_w.max(tw);
         }
+        let y_area = y_tick_w + (desc_size + sz(36.0)) as u32;
+        let below = match (f.legend, f.entries.0.is_empty()) {
+            (Legend::Below, false) => {
+                let max_w = w as i32 - y_area as i32 - sz(50.0) as i32;
+                Some(legend::layout(root, &f.entries, max_w, s, false)?)
+            }
+            _ => None,
+        };
+        let reserve = below.as_ref().map_or(0, |l| l.size.1 + sz(8.0) as i32);
 
         let mut b = ChartBuilder::on(root);
         b.margin_top(sz(20.0) as u32)
             .margin_right(sz(36.0) as u32)
             .margin_left(sz(14.0) as u32)
-            .margin_bottom(sz(10.0) as u32)
+            .margin_bottom(sz(10.0) as u32 + reserve as u32)
             .x_label_area_size((sz(19.0) + desc_size + sz(34.0)) as u32)
-            .y_label_area_size(y_tick_w + (desc_size + sz(36.0)) as u32);
+            .y_label_area_size(y_area);
         if !f.title.is_empty() {
             b.caption(f.title, (FONT_FAMILY, sz(28.0)));
         }
         let mut chart = b.build_cartesian_2d(f.x.0..f.x.1, f.y.0..f.y.1)?;
 
         let (fx, fy) = (f.x, f.y);
-        let xfmt = move |v: &f64| format_tick(*v, xstep, fx);
-        let yfmt = move |v: &f64| format_tick(*v, ystep, fy);
+        let xfmt = move |v: &f64| format_tick(*v * xf, xstep * xf, scaled(fx, xf));
+        let yfmt = move |v: &f64| format_tick(*v * yf, ystep * yf, scaled(fy, yf));
         chart
             .configure_mesh()
             .x_labels(X_TICKS)
             .y_labels(Y_TICKS)
             .x_label_formatter(&xfmt)
             .y_label_formatter(&yfmt)
-            .x_desc(f.x_label)
-            .y_desc(f.y_label)
+            .x_desc(x_label)
+            .y_desc(y_label)
             .axis_desc_style((FONT_FAMILY, desc_size))
             .label_style((FONT_FAMILY, sz(19.0)))
             .bold_line_style(RGBColor(230, 230, 230))
@@ -288,6 +358,10 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             .set_all_tick_mark_size(sz(6.0) as u32)
             .draw()?;
         let px = chart.plotting_area().get_pixel_range();
+        let below = below.map(|l| {
+            let top = h as i32 - sz(10.0) as i32 - l.size.1;
+            (l, (px.0.start, top))
+        });
         Ok(Self {
             root,
             chart,
@@ -295,8 +369,11 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             x: f.x,
             y: f.y,
             px,
-            entries: 0,
+            legend: f.legend,
+            entries: f.entries.clone(),
+            below,
             notes: Vec::new(),
+            labels: Vec::new(),
         })
     }
 
@@ -314,30 +391,18 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
     }
 
     fn marker_at(&self, q: (i32, i32), m: Marker, c: RGBColor) -> Result<(), DrawFail> {
-        let r = |r: u32| self.len(r as f64);
-        match m {
-            Marker::Pixel => self.root.draw_pixel(q, &c)?,
-            Marker::Dot(k) => self.root.draw(&Circle::new(q, r(k), c.filled()))?,
-            Marker::Ring(k) => {
-                self.root
-                    .draw(&Circle::new(q, r(k), c.stroke_width(self.len(1.5) as u32)))?
-            }
-            Marker::Cross(k) => {
-                self.root
-                    .draw(&Cross::new(q, r(k), c.stroke_width(self.len(1.5) as u32)))?
-            }
-            Marker::Square(k) => {
-                let k = r(k);
-                self.root.draw(&Rectangle::new(
-                    [(q.0 - k, q.1 - k), (q.0 + k, q.1 + k)],
-                    c.filled(),
-                ))?
-            }
-            Marker::Triangle(k) => self.root.draw(&TriangleMarker::new(
-                q,
-                r(k),
-                c.stroke_width(self.len(1.5) as u32),
-            ))?,
+        draw_marker(self.root, q, m, c, self.s)
+    }
+
+    /// The device pixel of a data point inside the ranges, or `None`.
+    pub fn pixel_of(&self, p: (f64, f64)) -> Option<(i32, i32)> {
+        self.inside(p).then(|| self.to_px(p))
+    }
+
+    /// Draws a marker at a device pixel if that pixel is inside the plotting area.
+    pub fn marker_px(&self, q: (i32, i32), m: Marker, c: RGBColor) -> Result<(), DrawFail> {
+        if self.px.0.contains(&q.0) && self.px.1.contains(&q.1) {
+            self.marker_at(q, m, c)?;
         }
         Ok(())
     }
@@ -495,22 +560,13 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         Ok(())
     }
 
-    /// Draws a text label next to a data point (to its upper right, or upper left near the
-    /// right edge), if the point is inside.
+    /// Queues a text label for a data point (if inside); [`Canvas::finish`] places all labels
+    /// so that none overlaps another, a reference-line label, the legend or a labelled point,
+    /// and none leaves the plotting area.
     pub fn label_at(&mut self, p: (f64, f64), text: &str, c: RGBColor) -> Result<(), DrawFail> {
-        if !self.inside(p) || text.is_empty() {
-            return Ok(());
+        if self.inside(p) && !text.is_empty() {
+            self.labels.push((text.to_owned(), self.to_px(p), c));
         }
-        let q = self.to_px(p);
-        let off = self.len(7.0);
-        let est = (text.chars().count() as f64 * 10.0 * self.s) as i32;
-        let right = q.0 + off + est < self.px.0.end;
-        let top = q.1 - off - self.len(20.0) > self.px.1.start;
-        let h = if right { HPos::Left } else { HPos::Right };
-        let v = if top { VPos::Bottom } else { VPos::Top };
-        let x = if right { q.0 + off } else { q.0 - off };
-        let y = if top { q.1 - off } else { q.1 + off };
-        self.note(text, (x, y), 18.0, c, (h, v));
         Ok(())
     }
 
@@ -603,124 +659,131 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         )
     }
 
-    /// Adds a legend entry (drawn by [`Canvas::finish`]).
-    pub fn legend_entry(&mut self, label: &str, glyph: Glyph) -> Result<(), DrawFail> {
-        if label.is_empty() {
-            return Ok(());
-        }
-        self.entries += 1;
-        let s = self.s;
-        let l = move |v: f64| (v * s).round().max(1.0) as i32;
-        let anno = self
-            .chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?;
-        anno.label(label);
-        match glyph {
-            Glyph::Marker(m, c) => {
-                let thin = c.stroke_width(l(1.5) as u32);
-                match m {
-                    Marker::Pixel | Marker::Dot(_) => {
-                        let r = match m {
-                            Marker::Dot(k) => l(k.max(3) as f64),
-                            _ => l(3.0),
-                        };
-                        anno.legend(move |(x, y)| Circle::new((x + l(10.0), y), r, c.filled()))
-                    }
-                    Marker::Ring(k) => {
-                        anno.legend(move |(x, y)| Circle::new((x + l(10.0), y), l(k as f64), thin))
-                    }
-                    Marker::Cross(k) => {
-                        anno.legend(move |(x, y)| Cross::new((x + l(10.0), y), l(k as f64), thin))
-                    }
-                    Marker::Square(k) => anno.legend(move |(x, y)| {
-                        let k = l(k as f64);
-                        let x = x + l(10.0);
-                        Rectangle::new([(x - k, y - k), (x + k, y + k)], c.filled())
-                    }),
-                    Marker::Triangle(k) => anno.legend(move |(x, y)| {
-                        TriangleMarker::new((x + l(10.0), y), l(k as f64), thin)
-                    }),
-                };
-            }
-            Glyph::Line(st) => {
-                let style = st.colour.stroke_width(l(st.width as f64) as u32);
-                if st.dashed {
-                    anno.legend(move |(x, y)| {
-                        DashedPathElement::new(
-                            vec![(x, y), (x + l(24.0), y)],
-                            l(7.0),
-                            l(4.0),
-                            style,
-                        )
-                    });
-                } else {
-                    anno.legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + l(24.0), y)], style)
-                    });
-                }
-            }
-            Glyph::Band(c) => {
-                anno.legend(move |(x, y)| {
-                    Rectangle::new(
-                        [(x, y - l(6.0)), (x + l(24.0), y + l(6.0))],
-                        c.mix(0.25).filled(),
-                    )
-                });
-            }
-        }
-        Ok(())
+    /// The box of a note's text on the device, padded by `m`.
+    fn note_box(&self, n: &Note, m: i32) -> Result<Rect, DrawFail> {
+        let size = (n.size * self.s).round().max(1.0);
+        let style = TextStyle::from((FONT_FAMILY, size).into_font());
+        let (w, h) = self.root.estimate_text_size(&n.text, &style)?;
+        let (w, h) = (w as i32, h as i32);
+        let x0 = match n.anchor.0 {
+            HPos::Left => n.pos.0,
+            HPos::Center => n.pos.0 - w / 2,
+            HPos::Right => n.pos.0 - w,
+        };
+        let y0 = match n.anchor.1 {
+            VPos::Top => n.pos.1,
+            VPos::Center => n.pos.1 - h / 2,
+            VPos::Bottom => n.pos.1 - h,
+        };
+        Ok((x0 - m, y0 - m, x0 + w + m, y0 + h + m))
     }
 
-    /// Draws the legend (if any entries and `legend` is not `None`) and the frame.
-    pub fn finish(mut self, legend: Legend) -> Result<(), DrawFail> {
-        let pos = match legend {
-            Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
-            Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
-            Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
-            Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
-            Legend::None => None,
+    /// The legend's layout and corner when it goes in a box inside the plotting area.
+    fn boxed_legend(&self) -> Result<Option<(Layout, (i32, i32))>, DrawFail> {
+        if self.entries.0.is_empty() || matches!(self.legend, Legend::Below | Legend::None) {
+            return Ok(None);
+        }
+        let lay = legend::layout(self.root, &self.entries, i32::MAX, self.s, true)?;
+        let m = self.len(12.0);
+        let (w, h) = lay.size;
+        let left = self.px.0.start + m;
+        let right = self.px.0.end - m - w;
+        let top = self.px.1.start + m;
+        let bottom = self.px.1.end - m - h;
+        let corner = match self.legend {
+            Legend::UpperLeft => (left, top),
+            Legend::LowerRight => (right, bottom),
+            Legend::LowerLeft => (left, bottom),
+            _ => (right, top),
         };
+        Ok(Some((lay, corner)))
+    }
+
+    /// Places the point labels (see [`place_labels`]) around the fixed `obstacles` and turns
+    /// them into notes, with a leader line where a label had to move away; returns the labels
+    /// left out.
+    fn place(&mut self, obstacles: &[Rect]) -> Result<Vec<PlotWarning>, DrawFail> {
+        let size = (LABEL_SIZE * self.s).round().max(1.0);
+        let style = TextStyle::from((FONT_FAMILY, size).into_font());
+        let m = self.len(2.0);
+        let mut sizes = Vec::new();
+        for (text, _, _) in &self.labels {
+            let (w, h) = self.root.estimate_text_size(text, &style)?;
+            sizes.push((w as i32 + 2 * m, h as i32 + 2 * m));
+        }
+        let anchors: Vec<(i32, i32)> = self.labels.iter().map(|l| l.1).collect();
+        let area = (
+            self.px.0.start,
+            self.px.1.start,
+            self.px.0.end,
+            self.px.1.end,
+        );
+        let placed = place_labels(
+            &anchors,
+            &sizes,
+            area,
+            obstacles,
+            self.len(4.0),
+            self.len(6.0),
+        );
+        let mut warnings = Vec::new();
+        for ((text, p, c), spot) in std::mem::take(&mut self.labels).into_iter().zip(placed) {
+            let Some((r, leader)) = spot else {
+                warnings.push(PlotWarning::LabelDropped { text });
+                continue;
+            };
+            if leader {
+                let end = nearest_on_box(r, p);
+                self.root.draw(&PathElement::new(
+                    vec![p, end],
+                    RGBColor(90, 90, 90).stroke_width(1),
+                ))?;
+            }
+            self.note(
+                &text,
+                (r.0 + m, r.1 + m),
+                LABEL_SIZE,
+                c,
+                (HPos::Left, VPos::Top),
+            );
+        }
+        Ok(warnings)
+    }
+
+    /// Places and draws the labels and notes, the legend (unless `None` or empty) and the
+    /// frame; returns the labels that found no place.
+    pub fn finish(mut self) -> Result<Vec<PlotWarning>, DrawFail> {
         let frame = [
             (self.px.0.start, self.px.1.start),
             (self.px.0.end - 1, self.px.1.end - 1),
         ];
+        let boxed = self.boxed_legend()?;
+        let m = self.len(2.0);
+        let mut obstacles = Vec::new();
         for n in &self.notes {
-            let size = (n.size * self.s).round().max(1.0);
-            let style = TextStyle::from((FONT_FAMILY, size).into_font());
-            let (w, h) = self.root.estimate_text_size(&n.text, &style)?;
-            let (w, h) = (w as i32, h as i32);
-            let x0 = match n.anchor.0 {
-                HPos::Left => n.pos.0,
-                HPos::Center => n.pos.0 - w / 2,
-                HPos::Right => n.pos.0 - w,
-            };
-            let y0 = match n.anchor.1 {
-                VPos::Top => n.pos.1,
-                VPos::Center => n.pos.1 - h / 2,
-                VPos::Bottom => n.pos.1 - h,
-            };
-            let m = self.len(2.0);
+            obstacles.push(self.note_box(n, m)?);
+        }
+        if let Some((lay, at)) = &boxed {
+            obstacles.push(legend::bounds(lay, *at));
+        }
+        let warnings = self.place(&obstacles)?;
+        for n in &self.notes {
+            let r = self.note_box(n, m)?;
             self.root.draw(&Rectangle::new(
-                [(x0 - m, y0 - m), (x0 + w + m, y0 + h + m)],
+                [(r.0, r.1), (r.2, r.3)],
                 WHITE.mix(0.9).filled(),
             ))?;
             self.text_px(&n.text, n.pos, n.size, n.colour, n.anchor)?;
         }
         self.root
             .draw(&Rectangle::new(frame, BLACK.stroke_width(1)))?;
-        if let (Some(pos), true) = (pos, self.entries > 0) {
-            let s = self.s;
-            self.chart
-                .configure_series_labels()
-                .position(pos)
-                .margin((12.0 * s).round() as u32)
-                .legend_area_size((36.0 * s).round() as u32)
-                .label_font((FONT_FAMILY, (19.0 * s).round().max(1.0)))
-                .background_style(WHITE.mix(0.92))
-                .border_style(RGBColor(120, 120, 120))
-                .draw()?;
+        if let Some((lay, at)) = boxed {
+            legend::draw(self.root, &self.entries, &lay, at, self.s, true)?;
         }
-        Ok(())
+        if let (Some((lay, at)), false) = (&self.below, self.legend == Legend::None) {
+            legend::draw(self.root, &self.entries, lay, *at, self.s, false)?;
+        }
+        Ok(warnings)
     }
 }
 

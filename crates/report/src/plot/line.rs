@@ -9,7 +9,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
-use super::{Colour, DEFAULT_SIZE, Figure, Legend, Marker, check_lines, check_range, render};
+use super::legend::Entries;
+use super::{
+    AxisUnits, Colour, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_lines, check_range,
+    render,
+};
 use crate::ReportError;
 
 /// One curve of a [`LinePlot`].
@@ -91,7 +95,31 @@ impl Default for LinePlot {
 /// Errors: an extension other than `.png`/`.svg`, error bars or a band whose length differs
 /// from the curve's, a negative error, an invalid range or reference line, an unwritable path.
 pub fn line_xy(path: impl AsRef<Path>, plot: &LinePlot) -> Result<(), ReportError> {
-    render(path.as_ref(), plot)
+    // A line plot has no automatic zoom and no point labels: nothing to warn about.
+    render(path.as_ref(), plot).map(|_| ())
+}
+
+impl LinePlot {
+    /// The legend entries: a line (or a marker for a single point) per curve, a band swatch
+    /// per labelled band.
+    fn entries(&self) -> Entries {
+        let mut e = Entries::default();
+        for c in &self.curves {
+            let glyph = match c.marker {
+                Some(m) if c.points.len() < 2 => Glyph::Marker(m, c.colour.rgb()),
+                _ => Glyph::Line(Stroke {
+                    colour: c.colour.rgb(),
+                    width: 2,
+                    dashed: c.dashed,
+                }),
+            };
+            e.push(&c.label, glyph);
+            if c.band.is_some() {
+                e.push(&c.band_label, Glyph::Band(c.colour.rgb()));
+            }
+        }
+        e
+    }
 }
 
 impl Figure for LinePlot {
@@ -133,7 +161,10 @@ impl Figure for LinePlot {
         check_lines("vertical line", &self.vlines)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawFail> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
         let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
         let (x, seen) = axis_range(
             self.x_range,
@@ -167,6 +198,10 @@ impl Figure for LinePlot {
                 y_label: &self.y_label,
                 x,
                 y,
+                x_units: AxisUnits::Auto,
+                y_units: AxisUnits::Auto,
+                legend: self.legend,
+                entries: self.entries(),
             },
         )?;
         for (v, l) in &self.hlines {
@@ -225,20 +260,6 @@ impl Figure for LinePlot {
         if !seen {
             cv.no_data()?;
         }
-        for c in &self.curves {
-            let glyph = match c.marker {
-                Some(m) if c.points.len() < 2 => Glyph::Marker(m, c.colour.rgb()),
-                _ => Glyph::Line(Stroke {
-                    colour: c.colour.rgb(),
-                    width: 2,
-                    dashed: c.dashed,
-                }),
-            };
-            cv.legend_entry(&c.label, glyph)?;
-            if c.band.is_some() {
-                cv.legend_entry(&c.band_label, Glyph::Band(c.colour.rgb()))?;
-            }
-        }
-        cv.finish(self.legend)
+        cv.finish()
     }
 }

@@ -32,7 +32,10 @@
 
 mod branches;
 mod draw;
+mod labels;
+mod legend;
 mod line;
+mod range;
 mod scatter;
 mod time_series;
 
@@ -42,6 +45,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use branches::{BranchLine, BranchPlot, branches};
+pub use labels::place_labels;
 pub use line::{Curve, LinePlot, line_xy};
 pub use scatter::{ScatterPlot, Series, scatter};
 pub use time_series::{TimeSeriesPlot, time_series};
@@ -127,10 +131,13 @@ impl Default for Marker {
     }
 }
 
-/// Where the legend box goes inside the plotting area; `None` draws no legend.
+/// Where the legend goes: below the plot (outside the data, the default of the scatter and
+/// branch plots), or in a box in a corner of the plotting area; `None` draws no legend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Legend {
-    /// Upper right corner (the default).
+    /// Below the x-axis label, outside the data, entries in rows as wide as the plot.
+    Below,
+    /// Upper right corner (the default of time series and line plots).
     #[default]
     UpperRight,
     /// Upper left corner.
@@ -142,6 +149,78 @@ pub enum Legend {
     /// No legend.
     None,
 }
+
+/// How an axis labels its values. The data and the given ranges stay in the caller's units;
+/// only tick labels and the unit in the axis label change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AxisUnits {
+    /// Millimetres (milliradians) when the label's unit is `[m]` (`[rad]`) and every value
+    /// shown is below 0.1 in magnitude (the wheelset's lateral displacements, with
+    /// delta = 9.1 mm); the label as given otherwise.
+    #[default]
+    Auto,
+    /// The values and label as given.
+    AsGiven,
+    /// Values times 1000, `[m]` written `[mm]` and `[rad]` written `[mrad]`.
+    Milli,
+}
+
+/// How the points of different series that fall on the same device pixel are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Overlap {
+    /// Such points are drawn side by side, shifted horizontally by one marker width per series
+    /// (the first series leftmost), so that coinciding up and down sweeps both show; points on
+    /// pixels of their own series only are drawn exactly where they are.
+    #[default]
+    Dodge,
+    /// Later series are painted over earlier ones.
+    Overdraw,
+}
+
+/// Something a plot wants its caller to know; returned, never printed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlotWarning {
+    /// A given axis range holds none of the data, so the plot shows no data.
+    EmptyRange {
+        /// "x" or "y".
+        axis: &'static str,
+        /// The given range.
+        range: (f64, f64),
+    },
+    /// Automatic zoom to the dense band left this many points outside the y range.
+    PointsOutside {
+        /// Points not shown.
+        count: usize,
+    },
+    /// A label found no free place inside the plot and was left out.
+    LabelDropped {
+        /// The label's text.
+        text: String,
+    },
+}
+
+impl std::fmt::Display for PlotWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlotWarning::EmptyRange { axis, range } => write!(
+                f,
+                "the {axis} range ({}, {}) holds no data; the plot is empty",
+                range.0, range.1
+            ),
+            PlotWarning::PointsOutside { count } => write!(
+                f,
+                "{count} outlying points lie outside the automatic y range (give a y range to show them)"
+            ),
+            PlotWarning::LabelDropped { text } => {
+                write!(f, "label {text:?} found no free place and was left out")
+            }
+        }
+    }
+}
+
+/// The resolution written into every PNG (pHYs chunk): 150 dots per inch, so that the default
+/// 1200 x 800 px image is 8 x 5.3 inches, a page-wide figure.
+pub const DEFAULT_DPI: u32 = 150;
 
 /// The image format, from the file extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -171,12 +250,19 @@ pub(crate) trait Figure {
     fn size(&self) -> (u32, u32);
     /// Checks the data; the message becomes [`ReportError::InvalidData`].
     fn validate(&self) -> Result<(), String>;
-    /// Draws the whole figure on `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawFail>;
+    /// Resolution of a PNG in dots per inch.
+    fn dpi(&self) -> u32 {
+        DEFAULT_DPI
+    }
+    /// Draws the whole figure on `root`; returns the warnings.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<PlotWarning>, DrawFail>;
 }
 
-/// Renders `fig` to `path` (PNG or SVG by extension), atomically.
-pub(crate) fn render<F: Figure>(path: &Path, fig: &F) -> Result<(), ReportError> {
+/// Renders `fig` to `path` (PNG or SVG by extension), atomically; returns the warnings.
+pub(crate) fn render<F: Figure>(path: &Path, fig: &F) -> Result<Vec<PlotWarning>, ReportError> {
     let format = format_of(path)?;
     let invalid = |message: String| ReportError::InvalidData {
         path: path.to_path_buf(),
@@ -188,44 +274,59 @@ pub(crate) fn render<F: Figure>(path: &Path, fig: &F) -> Result<(), ReportError>
             "image size {w} x {h} px is outside 16..=20000 px"
         )));
     }
+    if !(1..=100_000).contains(&fig.dpi()) {
+        return Err(invalid(format!(
+            "resolution {} dpi is outside 1..=100000",
+            fig.dpi()
+        )));
+    }
     fig.validate().map_err(invalid)?;
     crate::register_font()?;
     let render_err = |e: DrawFail| ReportError::Render {
         path: path.to_path_buf(),
         message: e.0,
     };
+    let warnings;
     match format {
         Format::Png => {
             let mut rgb = vec![0u8; w as usize * h as usize * 3];
             {
                 let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-                fig.draw(&root).map_err(render_err)?;
+                warnings = fig.draw(&root).map_err(render_err)?;
                 root.present().map_err(|e| render_err(e.into()))?;
             }
-            let png = encode_png(&rgb, (w, h)).map_err(|e| render_err(DrawFail(e.to_string())))?;
-            crate::write::atomic_write(path, &png)
+            let png = encode_png(&rgb, (w, h), fig.dpi())
+                .map_err(|e| render_err(DrawFail(e.to_string())))?;
+            crate::write::atomic_write(path, &png)?;
         }
         Format::Svg => {
             let mut text = String::new();
             {
                 let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-                fig.draw(&root).map_err(render_err)?;
+                warnings = fig.draw(&root).map_err(render_err)?;
                 root.present().map_err(|e| render_err(e.into()))?;
             }
-            crate::write::atomic_write(path, text.as_bytes())
+            crate::write::atomic_write(path, text.as_bytes())?;
         }
     }
+    Ok(warnings)
 }
 
 /// The PNG file of an 8-bit RGB image of `size` (width, height) pixels, rows top to bottom, with
 /// the adaptive filter (the best of the five PNG filters for each row: plots have long runs of
-/// one colour).
-fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, png::EncodingError> {
+/// one colour), and a pHYs chunk giving `dpi` dots per inch (as dots per metre, rounded).
+fn encode_png(rgb: &[u8], size: (u32, u32), dpi: u32) -> Result<Vec<u8>, png::EncodingError> {
     let mut out = Vec::new();
     let mut encoder = png::Encoder::new(&mut out, size.0, size.1);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let per_metre = (f64::from(dpi) / 0.0254).round() as u32;
+    encoder.set_pixel_dims(Some(png::PixelDimensions {
+        xppu: per_metre,
+        yppu: per_metre,
+        unit: png::Unit::Meter,
+    }));
     let mut writer = encoder.write_header()?;
     writer.write_image_data(rgb)?;
     writer.finish()?;

@@ -4,13 +4,19 @@
 //! first return maps (x1 at return n against x1 at return n+1, with the identity line and
 //! points coloured by their flange-contact symbol, figure 14).
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range};
-use super::{Colour, DEFAULT_SIZE, Figure, Legend, Marker, check_lines, check_range, render};
+use super::legend::Entries;
+use super::range::robust_range;
+use super::{
+    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Overlap, PlotWarning,
+    check_lines, check_range, render,
+};
 use crate::ReportError;
 
 /// One labelled point set of a [`ScatterPlot`].
@@ -63,7 +69,9 @@ pub struct ScatterPlot {
     pub series: Vec<Series>,
     /// The x range shown; default the data's extent, padded.
     pub x_range: Option<(f64, f64)>,
-    /// The y range shown; default the data's extent, padded.
+    /// The y range shown; default the band where the data is dense (see the `range` module:
+    /// the 0.2 % and 99.8 % quantiles when outliers would take more than half the height,
+    /// with a reference line kept if near), padded.
     pub y_range: Option<(f64, f64)>,
     /// Horizontal reference lines (y, label), dashed grey: the flange clearance delta.
     pub hlines: Vec<(f64, String)>,
@@ -71,8 +79,16 @@ pub struct ScatterPlot {
     pub vlines: Vec<(f64, String)>,
     /// Draw the identity line y = x (for return maps).
     pub diagonal: bool,
-    /// Legend position.
+    /// Legend position; default below the plot, outside the data.
     pub legend: Legend,
+    /// How points of different series on one pixel are drawn; default side by side.
+    pub overlap: Overlap,
+    /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
+    pub x_units: AxisUnits,
+    /// Units of the y tick labels; default mm for a `[m]` axis under 0.1 m.
+    pub y_units: AxisUnits,
+    /// Resolution written into a PNG, dots per inch.
+    pub dpi: u32,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
 }
@@ -89,18 +105,114 @@ impl Default for ScatterPlot {
             hlines: Vec::new(),
             vlines: Vec::new(),
             diagonal: false,
-            legend: Legend::UpperRight,
+            legend: Legend::Below,
+            overlap: Overlap::Dodge,
+            x_units: AxisUnits::Auto,
+            y_units: AxisUnits::Auto,
+            dpi: DEFAULT_DPI,
             size: DEFAULT_SIZE,
         }
     }
 }
 
-/// Draws the point sets to `path`, PNG or SVG by extension.
+/// Draws the point sets to `path`, PNG or SVG by extension; returns the warnings (a given
+/// range that holds no data, points left outside the automatic y range).
 ///
 /// Errors: an extension other than `.png`/`.svg`, an invalid range or reference line, an
 /// unwritable path.
-pub fn scatter(path: impl AsRef<Path>, plot: &ScatterPlot) -> Result<(), ReportError> {
+pub fn scatter(
+    path: impl AsRef<Path>,
+    plot: &ScatterPlot,
+) -> Result<Vec<PlotWarning>, ReportError> {
     render(path.as_ref(), plot)
+}
+
+impl ScatterPlot {
+    /// The same plot with the given x range (`None`: automatic).
+    pub fn with_x_range(mut self, r: Option<(f64, f64)>) -> Self {
+        self.x_range = r;
+        self
+    }
+
+    /// The same plot with the given y range (`None`: automatic).
+    pub fn with_y_range(mut self, r: Option<(f64, f64)>) -> Self {
+        self.y_range = r;
+        self
+    }
+
+    /// The same plot with the given units on both axes.
+    pub fn with_units(mut self, units: AxisUnits) -> Self {
+        self.x_units = units;
+        self.y_units = units;
+        self
+    }
+
+    /// The same plot with the given legend position.
+    pub fn with_legend(mut self, legend: Legend) -> Self {
+        self.legend = legend;
+        self
+    }
+
+    /// The same plot with the given treatment of coinciding points.
+    pub fn with_overlap(mut self, overlap: Overlap) -> Self {
+        self.overlap = overlap;
+        self
+    }
+
+    /// The same plot with the given PNG resolution.
+    pub fn with_dpi(mut self, dpi: u32) -> Self {
+        self.dpi = dpi;
+        self
+    }
+
+    /// Draws the series, dodging points of different series that share a pixel (see
+    /// [`Overlap::Dodge`]); returns how many points were drawn.
+    fn draw_series<DB: DrawingBackend>(&self, c: &Canvas<DB>) -> Result<usize, DrawFail> {
+        let pixels: Vec<Vec<(i32, i32)>> = self
+            .series
+            .iter()
+            .map(|s| {
+                let mut seen = std::collections::HashSet::new();
+                s.points
+                    .iter()
+                    .filter_map(|&p| c.pixel_of(p))
+                    .filter(|q| seen.insert(*q))
+                    .collect()
+            })
+            .collect();
+        let mut owners: HashMap<(i32, i32), u64> = HashMap::new();
+        if self.overlap == Overlap::Dodge {
+            for (k, px) in pixels.iter().enumerate().take(64) {
+                for q in px {
+                    *owners.entry(*q).or_default() |= 1u64 << k;
+                }
+            }
+        }
+        let mut drawn = 0;
+        for (k, (s, px)) in self.series.iter().zip(&pixels).enumerate() {
+            let step = match s.marker {
+                Marker::Pixel => 1.0,
+                Marker::Dot(r)
+                | Marker::Ring(r)
+                | Marker::Cross(r)
+                | Marker::Square(r)
+                | Marker::Triangle(r) => (2 * r + 1) as f64 * c.s,
+            };
+            for &q in px {
+                let mask = owners.get(&q).copied().unwrap_or(0);
+                let n = mask.count_ones();
+                let dx = if n > 1 && k < 64 {
+                    let rank = (mask & ((1u64 << k) - 1)).count_ones() as f64;
+                    ((rank - (n - 1) as f64 / 2.0) * step).round() as i32
+                } else {
+                    0
+                };
+                c.marker_px((q.0 + dx, q.1), s.marker, s.colour.rgb())?;
+            }
+            drawn += px.len();
+        }
+        Ok(drawn)
+    }
 }
 
 impl Figure for ScatterPlot {
@@ -115,7 +227,14 @@ impl Figure for ScatterPlot {
         check_lines("vertical line", &self.vlines)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawFail> {
+    fn dpi(&self) -> u32 {
+        self.dpi
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
         let all = || self.series.iter().flat_map(|s| s.points.iter().copied());
         let (x, seen) = axis_range(
             self.x_range,
@@ -124,13 +243,17 @@ impl Figure for ScatterPlot {
                 .map(|p| p.0)
                 .chain(self.vlines.iter().map(|l| l.0)),
         );
-        let (y, _) = axis_range(
+        let in_x = |p: &(f64, f64)| p.0 >= x.0 && p.0 <= x.1;
+        let refs: Vec<f64> = self.hlines.iter().map(|l| l.0).collect();
+        let (y, _, outside) = robust_range(
             self.y_range,
-            all()
-                .filter(|p| p.0.is_finite())
-                .map(|p| p.1)
-                .chain(self.hlines.iter().map(|l| l.0)),
+            all().filter(|p| p.0.is_finite() && in_x(p)).map(|p| p.1),
+            &refs,
         );
+        let mut entries = Entries::default();
+        for s in &self.series {
+            entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
+        }
         let mut c = Canvas::new(
             root,
             &Frame {
@@ -139,6 +262,10 @@ impl Figure for ScatterPlot {
                 y_label: &self.y_label,
                 x,
                 y,
+                x_units: self.x_units,
+                y_units: self.y_units,
+                legend: self.legend,
+                entries,
             },
         )?;
         if self.diagonal {
@@ -150,15 +277,22 @@ impl Figure for ScatterPlot {
         for (v, l) in &self.vlines {
             c.vline(*v, l)?;
         }
-        for s in &self.series {
-            c.points(s.points.iter().copied(), s.marker, s.colour.rgb())?;
-        }
-        if !seen {
+        let drawn = self.draw_series(&c)?;
+        let mut warnings = Vec::new();
+        if !seen || drawn == 0 {
             c.no_data()?;
         }
-        for s in &self.series {
-            c.legend_entry(&s.label, Glyph::Marker(s.marker, s.colour.rgb()))?;
+        if seen && drawn == 0 {
+            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
+                if let Some(range) = r {
+                    warnings.push(PlotWarning::EmptyRange { axis, range });
+                }
+            }
         }
-        c.finish(self.legend)
+        if self.y_range.is_none() && outside > 0 {
+            warnings.push(PlotWarning::PointsOutside { count: outside });
+        }
+        warnings.extend(c.finish()?);
+        Ok(warnings)
     }
 }

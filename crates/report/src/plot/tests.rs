@@ -58,7 +58,7 @@ fn time_series_writes_png_and_svg() {
     time_series(dir.join("ts.svg"), &plot).unwrap();
     let s = svg_text(&dir.join("ts.svg"));
     assert!(s.contains("time t [s]"));
-    assert!(s.contains("lateral displacement x₁ [m]"));
+    assert!(s.contains("lateral displacement x₁ [mm]"));
     assert!(s.contains("V = 25 m/s"));
     assert!(s.contains("flange contact"));
     assert!(s.contains(FONT_FAMILY));
@@ -112,7 +112,7 @@ fn scatter_writes_png_and_svg() {
     check_png(&dir.join("s.png"), DEFAULT_SIZE);
     scatter(dir.join("s.svg"), &plot).unwrap();
     let s = svg_text(&dir.join("s.svg"));
-    assert!(s.contains("speed V [m/s]") && s.contains("max x₁ [m]"));
+    assert!(s.contains("speed V [m/s]") && s.contains("max x₁ [mm]"));
     assert!(s.contains("sweep up") && s.contains("linear critical speed"));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -211,7 +211,7 @@ fn branches_write_png_and_svg_with_dashes() {
     check_png(&dir.join("b.png"), DEFAULT_SIZE);
     branches(dir.join("b.svg"), &plot).unwrap();
     let s = svg_text(&dir.join("b.svg"));
-    assert!(s.contains("speed V [m/s]") && s.contains("amplitude max |x₁| [m]"));
+    assert!(s.contains("speed V [m/s]") && s.contains("amplitude max |x₁| [mm]"));
     assert!(s.contains("unstable") && s.contains("SN") && s.contains("brute-force sweep"));
     // The unstable parts are dashed: many short polylines, far more than the solid runs.
     assert!(s.matches("<polyline").count() > 30);

@@ -9,7 +9,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
-use super::{Colour, DEFAULT_SIZE, Figure, Legend, Marker, check_range, render};
+use super::legend::Entries;
+use super::{
+    AxisUnits, Colour, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_range, render,
+};
 use crate::ReportError;
 
 /// The data of a time-series plot. Build it with struct-update syntax from
@@ -60,7 +63,12 @@ impl Default for TimeSeriesPlot<'_> {
 ///
 /// Errors: an extension other than `.png`/`.svg`, `t` and `x1` of different lengths, a
 /// non-positive or non-finite `delta`, an invalid range, an unwritable path.
-pub fn time_series(path: impl AsRef<Path>, plot: &TimeSeriesPlot<'_>) -> Result<(), ReportError> {
+///
+/// Returns the warnings (labels of reference lines that found no place).
+pub fn time_series(
+    path: impl AsRef<Path>,
+    plot: &TimeSeriesPlot<'_>,
+) -> Result<Vec<PlotWarning>, ReportError> {
     render(path.as_ref(), plot)
 }
 
@@ -88,13 +96,28 @@ impl Figure for TimeSeriesPlot<'_> {
         check_range("y_range", self.y_range)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawFail> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
         let (x, seen) = axis_range(self.t_range, self.t.iter().copied());
         let deltas = self.delta.map(|d| [-d, d]).unwrap_or([f64::NAN; 2]);
         let (mut y, _) = axis_range(self.y_range, self.x1.iter().copied().chain(deltas));
         if self.y_range.is_none() && self.legend != Legend::None {
             // Headroom above the curve for the legend box.
             y.1 += 0.15 * (y.1 - y.0);
+        }
+        let line = Stroke {
+            colour: Colour::Palette(0).rgb(),
+            width: 1,
+            dashed: false,
+        };
+        let red = Colour::Palette(1).rgb();
+        let contact = Marker::Ring(5);
+        let mut entries = Entries::default();
+        entries.push("x₁(t)", Glyph::Line(line));
+        if !self.contacts.is_empty() {
+            entries.push("flange contact", Glyph::Marker(contact, red));
         }
         let mut c = Canvas::new(
             root,
@@ -104,30 +127,23 @@ impl Figure for TimeSeriesPlot<'_> {
                 y_label: self.y_label,
                 x,
                 y,
+                x_units: AxisUnits::Auto,
+                y_units: AxisUnits::Auto,
+                legend: self.legend,
+                entries,
             },
         )?;
         if let Some(d) = self.delta {
             c.hline(d, "+δ (flange)")?;
             c.hline(-d, "−δ (flange)")?;
         }
-        let line = Stroke {
-            colour: Colour::Palette(0).rgb(),
-            width: 1,
-            dashed: false,
-        };
         c.polyline(self.t.iter().copied().zip(self.x1.iter().copied()), line)?;
-        let red = Colour::Palette(1).rgb();
-        let contact = Marker::Ring(5);
         for &p in self.contacts {
             c.marker(p, contact, red)?;
         }
         if !seen {
             c.no_data()?;
         }
-        c.legend_entry("x₁(t)", Glyph::Line(line))?;
-        if !self.contacts.is_empty() {
-            c.legend_entry("flange contact", Glyph::Marker(contact, red))?;
-        }
-        c.finish(self.legend)
+        c.finish()
     }
 }
