@@ -45,7 +45,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use branches::{BranchLine, BranchPlot, branches};
-pub use labels::place_labels;
+pub use labels::{Rect, place_labels};
 pub use line::{Curve, LinePlot, line_xy};
 pub use scatter::{ScatterPlot, Series, scatter};
 pub use time_series::{TimeSeriesPlot, time_series};

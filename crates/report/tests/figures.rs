@@ -1,0 +1,187 @@
+//! Checks of the drawn figures by their pixels: legend swatches have the colours of their
+//! lines, coinciding series both show, the PNG carries its resolution, and an empty explicit
+//! range is reported.
+
+use std::path::PathBuf;
+
+use hunting_report::plot::{
+    BranchLine, BranchPlot, Colour, DEFAULT_DPI, Marker, Overlap, PlotWarning, ScatterPlot, Series,
+    branches, scatter,
+};
+
+/// A fresh folder under the system temp dir, unique to this process and test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hunting-figures-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The decoded RGB image: width, height and pixels row by row.
+fn pixels(path: &PathBuf) -> (usize, usize, Vec<[u8; 3]>) {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    let px = buf[..info.buffer_size()]
+        .chunks(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (info.width as usize, info.height as usize, px)
+}
+
+/// How many pixels of exactly colour `c` lie in rows `rows`.
+fn count(img: &(usize, usize, Vec<[u8; 3]>), rows: std::ops::Range<usize>, c: [u8; 3]) -> usize {
+    let (w, _, px) = img;
+    rows.flat_map(|r| px[r * w..(r + 1) * w].iter())
+        .filter(|p| **p == c)
+        .count()
+}
+
+const RED: [u8; 3] = [200, 30, 30];
+const GREEN: [u8; 3] = [30, 170, 30];
+const BLUE: [u8; 3] = [30, 30, 200];
+
+fn rgb(c: [u8; 3]) -> Colour {
+    Colour::Rgb(c[0], c[1], c[2])
+}
+
+fn branch(label: &str, colour: [u8; 3], level: f64) -> BranchLine {
+    let points: Vec<(f64, f64)> = (0..50)
+        .map(|i| (10.0 + 0.1 * i as f64, level + 1e-4 * i as f64))
+        .collect();
+    BranchLine {
+        label: label.into(),
+        stable: vec![true; points.len()],
+        points,
+        colour: rgb(colour),
+    }
+}
+
+#[test]
+fn follow_legend_swatches_are_the_colours_of_their_lines() {
+    let dir = scratch("swatch");
+    let path = dir.join("follow.png");
+    // Family "alpha": a red branch and an unnamed green one given to the family, which must
+    // therefore be drawn red; family "beta": blue.
+    let plot = BranchPlot {
+        x_label: "speed V [m/s]".into(),
+        y_label: "amplitude max x₁ [m]".into(),
+        branches: vec![
+            branch("alpha", RED, 0.002),
+            branch("", GREEN, 0.004),
+            branch("beta", BLUE, 0.006),
+        ],
+        families: vec!["alpha".into(), "alpha".into()],
+        special: vec![(12.0, 0.0062, "PD".into())],
+        ..BranchPlot::default()
+    };
+    branches(&path, &plot).unwrap();
+    let img = pixels(&path);
+    let h = img.1;
+    // The legend is below the plot: the bottom 8 % of the image; the data above 80 %.
+    let legend = (h * 92 / 100)..h;
+    let data = 0..(h * 80 / 100);
+    for c in [RED, BLUE] {
+        assert!(
+            count(&img, legend.clone(), c) >= 20,
+            "{c:?}: no legend swatch"
+        );
+        assert!(count(&img, data.clone(), c) >= 100, "{c:?}: no line");
+    }
+    assert_eq!(
+        count(&img, 0..h, GREEN),
+        0,
+        "a branch of family alpha is not red"
+    );
+    // Every family is named once, the unnamed branch adds no entry.
+    let svg = dir.join("follow.svg");
+    branches(&svg, &plot).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let named = |name: &str| text.lines().filter(|l| l.trim() == name).count();
+    assert_eq!(named("alpha"), 1, "alpha named once");
+    assert_eq!(named("beta"), 1, "beta named once");
+    assert!(!text.contains("other branches"));
+}
+
+fn sweeps(overlap: Overlap) -> ScatterPlot {
+    let points: Vec<(f64, f64)> = (0..40)
+        .flat_map(|i| (0..5).map(move |k| (10.0 + 0.1 * i as f64, 0.008 + 2e-4 * k as f64)))
+        .collect();
+    ScatterPlot {
+        x_label: "speed V [m/s]".into(),
+        y_label: "x₁ at the maxima [m]".into(),
+        series: vec![
+            Series::new("maxima (up)", points.clone())
+                .colour(rgb(BLUE))
+                .marker(Marker::Dot(1)),
+            Series::new("maxima (down)", points)
+                .colour(rgb(RED))
+                .marker(Marker::Dot(1)),
+        ],
+        overlap,
+        ..ScatterPlot::default()
+    }
+}
+
+#[test]
+fn coinciding_up_and_down_sweeps_both_show() {
+    let dir = scratch("dodge");
+    let path = dir.join("sweep.png");
+    scatter(&path, &sweeps(Overlap::default())).unwrap();
+    let img = pixels(&path);
+    let data = 0..(img.1 * 85 / 100);
+    let (up, down) = (
+        count(&img, data.clone(), BLUE),
+        count(&img, data.clone(), RED),
+    );
+    // 200 points of each, a dot of radius 1 covers several pixels.
+    assert!(up >= 200 && down >= 200, "up {up} px, down {down} px");
+    // Painted over, the up sweep vanishes: the check above can fail.
+    scatter(&path, &sweeps(Overlap::Overdraw)).unwrap();
+    let img = pixels(&path);
+    assert_eq!(count(&img, data, BLUE), 0);
+}
+
+#[test]
+fn png_carries_its_resolution() {
+    let dir = scratch("dpi");
+    let path = dir.join("dpi.png");
+    for dpi in [DEFAULT_DPI, 300] {
+        scatter(&path, &sweeps(Overlap::Dodge).with_dpi(dpi)).unwrap();
+        let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+        let reader = decoder.read_info().unwrap();
+        let dims = reader.info().pixel_dims.expect("no pHYs chunk");
+        let per_metre = (f64::from(dpi) / 0.0254).round() as u32;
+        assert_eq!((dims.xppu, dims.yppu), (per_metre, per_metre));
+        assert_eq!(dims.unit, png::Unit::Meter);
+    }
+}
+
+#[test]
+fn an_explicit_range_without_data_is_reported() {
+    let dir = scratch("empty");
+    let path = dir.join("empty.png");
+    let w = scatter(&path, &sweeps(Overlap::Dodge)).unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    let plot = sweeps(Overlap::Dodge).with_y_range(Some((0.02, 0.03)));
+    let w = scatter(&path, &plot).unwrap();
+    assert_eq!(
+        w,
+        vec![PlotWarning::EmptyRange {
+            axis: "y",
+            range: (0.02, 0.03)
+        }]
+    );
+    let plot = BranchPlot {
+        branches: vec![branch("alpha", RED, 0.002)],
+        x_range: Some((50.0, 60.0)),
+        ..BranchPlot::default()
+    };
+    let w = branches(&path, &plot).unwrap();
+    assert!(
+        matches!(w[..], [PlotWarning::EmptyRange { axis: "x", .. }]),
+        "{w:?}"
+    );
+}
