@@ -250,12 +250,15 @@ pub(crate) struct Canvas<'a, DB: DrawingBackend> {
     legend: Legend,
     entries: Entries,
     /// The legend's layout and top left corner when it goes below the plot.
-    below: Option<(Layout, (i32, i32))>,
+    below: Option<Placed>,
     /// Annotations drawn last, over the data, on a translucent white box.
     notes: Vec<Note>,
     /// Point labels, placed by [`place_labels`] when the canvas is finished.
     labels: Vec<(String, (i32, i32), RGBColor)>,
 }
+
+/// A legend layout and the device position of its top left corner.
+type Placed = (Layout, (i32, i32));
 
 /// A deferred annotation: text, device position, size at the default scale, colour, anchor.
 struct Note {
@@ -679,7 +682,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
     }
 
     /// The legend's layout and corner when it goes in a box inside the plotting area.
-    fn boxed_legend(&self) -> Result<Option<(Layout, (i32, i32))>, DrawFail> {
+    fn boxed_legend(&self) -> Result<Option<Placed>, DrawFail> {
         if self.entries.0.is_empty() || matches!(self.legend, Legend::Below | Legend::None) {
             return Ok(None);
         }
