@@ -22,9 +22,10 @@ use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
 use super::legend::Entries;
+use super::panels::cluster;
 use super::{
-    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_lines,
-    check_range, render,
+    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Panels, PlotWarning,
+    check_lines, check_range, render,
 };
 use crate::ReportError;
 
@@ -72,6 +73,11 @@ pub struct BranchPlot {
     pub hlines: Vec<(f64, String)>,
     /// Vertical reference lines (x, label).
     pub vlines: Vec<(f64, String)>,
+    /// Whether the cluster of special points gets a zoomed panel above the whole diagram
+    /// (see the `panels` module); default where the special points cluster.
+    pub panels: Panels,
+    /// The y band of the zoomed panel; `None`: found from the special points.
+    pub zoom: Option<(f64, f64)>,
     /// Legend position; default below the plot, outside the data.
     pub legend: Legend,
     /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
@@ -105,6 +111,8 @@ impl Default for BranchPlot {
             y_range: None,
             hlines: Vec::new(),
             vlines: Vec::new(),
+            panels: Panels::Auto,
+            zoom: None,
             legend: Legend::Below,
             x_units: AxisUnits::Auto,
             y_units: AxisUnits::Auto,
@@ -150,6 +158,13 @@ impl BranchPlot {
     /// The same plot with the given legend position.
     pub fn with_legend(mut self, legend: Legend) -> Self {
         self.legend = legend;
+        self
+    }
+
+    /// The same plot with the given panel rule and zoom band (`None`: automatic).
+    pub fn with_zoom(mut self, panels: Panels, zoom: Option<(f64, f64)>) -> Self {
+        self.panels = panels;
+        self.zoom = zoom;
         self
     }
 
@@ -280,6 +295,7 @@ impl Figure for BranchPlot {
         }
         check_range("x_range", self.x_range)?;
         check_range("y_range", self.y_range)?;
+        check_range("zoom", self.zoom)?;
         check_lines("horizontal line", &self.hlines)?;
         check_lines("vertical line", &self.vlines)
     }
@@ -292,39 +308,100 @@ impl Figure for BranchPlot {
         &self,
         root: &DrawingArea<DB, Shift>,
     ) -> Result<Vec<PlotWarning>, DrawFail> {
-        let all = || {
-            self.branches
-                .iter()
-                .flat_map(|b| b.points.iter().copied())
-                .chain(self.special.iter().map(|s| (s.0, s.1)))
-                .chain(self.overlay.iter().copied())
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-        };
         let (x, seen) = axis_range(
             self.x_range,
-            all().map(|p| p.0).chain(self.vlines.iter().map(|l| l.0)),
+            self.all()
+                .map(|p| p.0)
+                .chain(self.vlines.iter().map(|l| l.0)),
         );
         let (y, _) = axis_range(
             self.y_range,
-            all().map(|p| p.1).chain(self.hlines.iter().map(|l| l.0)),
+            self.all()
+                .map(|p| p.1)
+                .chain(self.hlines.iter().map(|l| l.0)),
         );
+        let zoom = match (self.zoom, self.panels, self.y_range) {
+            (Some(z), _, _) => Some(z),
+            (None, Panels::Single, _) | (None, _, Some(_)) => None,
+            (None, _, None) => {
+                let ys: Vec<f64> = self
+                    .special
+                    .iter()
+                    .filter(|s| s.0 >= x.0 && s.0 <= x.1)
+                    .map(|s| s.1)
+                    .collect();
+                cluster(&ys, y)
+            }
+        };
+        let (w, h) = root.dim_in_pixel();
+        let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        let shown = self
+            .all()
+            .any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1);
+        let mut warnings = Vec::new();
+        if let Some(z) = zoom {
+            let areas = root.split_by_breakpoints(Vec::<i32>::new(), [(h as f64 * 0.55) as i32]);
+            warnings.extend(self.panel(&areas[0], x, z, (true, false), scale, None)?);
+            warnings.extend(self.panel(&areas[1], x, y, (false, true), scale, Some(z))?);
+        } else {
+            warnings.extend(self.panel(root, x, y, (true, true), scale, None)?);
+        }
+        if seen && !shown {
+            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
+                if let Some(range) = r {
+                    warnings.push(PlotWarning::EmptyRange { axis, range });
+                }
+            }
+        }
+        Ok(warnings)
+    }
+}
+
+impl BranchPlot {
+    /// Every finite point of the plot: branch points, special points, overlay.
+    fn all(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.branches
+            .iter()
+            .flat_map(|b| b.points.iter().copied())
+            .chain(self.special.iter().map(|s| (s.0, s.1)))
+            .chain(self.overlay.iter().copied())
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+    }
+
+    /// Draws one panel (`ends`: whether it has the title, and the x label and legend); the
+    /// special points inside `zoomed` (shown in the zoom panel) are not labelled again.
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        x: (f64, f64),
+        y: (f64, f64),
+        (top, bottom): (bool, bool),
+        scale: f64,
+        zoomed: Option<(f64, f64)>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
         let (fams, of) = self.families();
         let any_unstable = self
             .branches
             .iter()
             .any(|b| b.stable.windows(2).any(|w| !(w[0] && w[1])));
+        let entries = if bottom {
+            self.entries(&fams, any_unstable)
+        } else {
+            Entries::default()
+        };
         let mut c = Canvas::new(
-            root,
+            area,
             &Frame {
-                title: &self.title,
-                x_label: &self.x_label,
+                title: if top { &self.title } else { "" },
+                x_label: if bottom { &self.x_label } else { "" },
                 y_label: &self.y_label,
                 x,
                 y,
                 x_units: self.x_units,
                 y_units: self.y_units,
                 legend: self.legend,
-                entries: self.entries(&fams, any_unstable),
+                entries,
+                scale: Some(scale),
             },
         )?;
         for (v, l) in &self.hlines {
@@ -341,21 +418,26 @@ impl Figure for BranchPlot {
             c.marker((*sx, *sy), SPECIAL, BLACK)?;
         }
         for (sx, sy, label) in &self.special {
-            c.label_at((*sx, *sy), label, BLACK)?;
-        }
-        let shown = all().any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1);
-        let mut warnings = Vec::new();
-        if !seen || !shown {
-            c.no_data()?;
-        }
-        if seen && !shown {
-            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
-                if let Some(range) = r {
-                    warnings.push(PlotWarning::EmptyRange { axis, range });
-                }
+            if !zoomed.is_some_and(|z| *sy >= z.0 && *sy <= z.1) {
+                c.label_at((*sx, *sy), label, BLACK)?;
             }
         }
-        warnings.extend(c.finish()?);
-        Ok(warnings)
+        if let Some(z) = zoomed {
+            c.polyline(
+                [(x.0, z.0), (x.1, z.0), (x.1, z.1), (x.0, z.1), (x.0, z.0)],
+                Stroke {
+                    colour: RGBColor(120, 120, 120),
+                    width: 1,
+                    dashed: true,
+                },
+            )?;
+        }
+        if !self
+            .all()
+            .any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1)
+        {
+            c.no_data()?;
+        }
+        c.finish()
     }
 }

@@ -49,6 +49,9 @@ pub(crate) struct Frame<'t> {
     pub y_units: AxisUnits,
     pub legend: Legend,
     pub entries: Entries,
+    /// The scale of fonts and margins when the chart is one panel of a larger image
+    /// (`None`: from this area's size).
+    pub scale: Option<f64>,
 }
 
 /// The factor by which tick values are multiplied and the axis label to show, for `units`
@@ -303,7 +306,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
     /// Fills the background and draws title, axes, ticks, axis labels and grid.
     pub fn new(root: &'a DrawingArea<DB, Shift>, f: &Frame) -> Result<Self, DrawFail> {
         let (w, h) = root.dim_in_pixel();
-        let s = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        let s = f.scale.unwrap_or((w as f64 / 1200.0).min(h as f64 / 800.0));
         let sz = |v: f64| (v * s).round().max(1.0);
         root.fill(&WHITE)?;
 
@@ -335,7 +338,11 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             .margin_right(sz(36.0) as u32)
             .margin_left(sz(14.0) as u32)
             .margin_bottom(sz(10.0) as u32 + reserve as u32)
-            .x_label_area_size((sz(19.0) + desc_size + sz(34.0)) as u32)
+            .x_label_area_size(if f.x_label.is_empty() {
+                (sz(19.0) + sz(16.0)) as u32
+            } else {
+                (sz(19.0) + desc_size + sz(34.0)) as u32
+            })
             .y_label_area_size(y_area);
         if !f.title.is_empty() {
             b.caption(f.title, (FONT_FAMILY, sz(28.0)));

@@ -202,6 +202,7 @@ impl Figure for LinePlot {
                 y_units: AxisUnits::Auto,
                 legend: self.legend,
                 entries: self.entries(),
+                scale: None,
             },
         )?;
         for (v, l) in &self.hlines {

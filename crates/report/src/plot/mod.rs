@@ -35,6 +35,7 @@ mod draw;
 mod labels;
 mod legend;
 mod line;
+mod panels;
 mod range;
 mod scatter;
 mod time_series;
@@ -175,6 +176,19 @@ pub enum Overlap {
     Dodge,
     /// Later series are painted over earlier ones.
     Overdraw,
+}
+
+/// Whether a plot may be drawn as stacked panels sharing the x axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Panels {
+    /// Panels where the plot's own rule finds them useful: y bands far apart in a parameter
+    /// sweep (scatter plots), a cluster of special points (branch plots).
+    #[default]
+    Auto,
+    /// Always one panel.
+    Single,
+    /// Panels whenever the y values fall into bands far apart, for any scatter plot.
+    Bands,
 }
 
 /// Something a plot wants its caller to know; returned, never printed.

@@ -12,10 +12,11 @@ use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range};
 use super::legend::Entries;
+use super::panels::bands;
 use super::range::robust_range;
 use super::{
-    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Overlap, PlotWarning,
-    check_lines, check_range, render,
+    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Overlap, Panels,
+    PlotWarning, check_lines, check_range, render,
 };
 use crate::ReportError;
 
@@ -83,6 +84,8 @@ pub struct ScatterPlot {
     pub legend: Legend,
     /// How points of different series on one pixel are drawn; default side by side.
     pub overlap: Overlap,
+    /// Whether y bands far apart get stacked panels of their own (see the `panels` module).
+    pub panels: Panels,
     /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
     pub x_units: AxisUnits,
     /// Units of the y tick labels; default mm for a `[m]` axis under 0.1 m.
@@ -107,6 +110,7 @@ impl Default for ScatterPlot {
             diagonal: false,
             legend: Legend::Below,
             overlap: Overlap::Dodge,
+            panels: Panels::Auto,
             x_units: AxisUnits::Auto,
             y_units: AxisUnits::Auto,
             dpi: DEFAULT_DPI,
@@ -156,6 +160,12 @@ impl ScatterPlot {
     /// The same plot with the given treatment of coinciding points.
     pub fn with_overlap(mut self, overlap: Overlap) -> Self {
         self.overlap = overlap;
+        self
+    }
+
+    /// The same plot with the given panel rule.
+    pub fn with_panels(mut self, panels: Panels) -> Self {
+        self.panels = panels;
         self
     }
 
@@ -244,21 +254,99 @@ impl Figure for ScatterPlot {
                 .chain(self.vlines.iter().map(|l| l.0)),
         );
         let in_x = |p: &(f64, f64)| p.0 >= x.0 && p.0 <= x.1;
+        let ys: Vec<f64> = all()
+            .filter(|p| p.0.is_finite() && in_x(p))
+            .map(|p| p.1)
+            .filter(|y| y.is_finite())
+            .collect();
         let refs: Vec<f64> = self.hlines.iter().map(|l| l.0).collect();
-        let (y, _, outside) = robust_range(
-            self.y_range,
-            all().filter(|p| p.0.is_finite() && in_x(p)).map(|p| p.1),
-            &refs,
-        );
+        let bands = match (self.y_range, self.panels_wanted()) {
+            (None, true) => bands(ys.iter().copied()),
+            _ => Vec::new(),
+        };
+        let mut ranges = Vec::new();
+        if bands.len() >= 2 {
+            for b in &bands {
+                let inside = ys.iter().copied().filter(|y| *y >= b.0 && *y <= b.1);
+                ranges.push(robust_range(None, inside, &refs).0);
+            }
+        } else {
+            ranges.push(robust_range(self.y_range, ys.iter().copied(), &refs).0);
+        }
+        let (w, h) = root.dim_in_pixel();
+        let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        let areas = if ranges.len() > 1 {
+            root.split_evenly((ranges.len(), 1))
+        } else {
+            vec![root.clone()]
+        };
+        let (mut drawn, mut warnings) = (0, Vec::new());
+        let last = ranges.len() - 1;
+        for (i, (area, y)) in areas.iter().zip(&ranges).enumerate() {
+            let (d, w) = self.panel(area, x, *y, (i == 0, i == last), scale, seen)?;
+            drawn += d;
+            warnings.extend(w);
+        }
+        if seen && drawn == 0 {
+            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
+                if let Some(range) = r {
+                    warnings.push(PlotWarning::EmptyRange { axis, range });
+                }
+            }
+        }
+        let outside = ys
+            .iter()
+            .filter(|y| !ranges.iter().any(|r| **y >= r.0 && **y <= r.1))
+            .count();
+        if self.y_range.is_none() && outside > 0 {
+            warnings.push(PlotWarning::PointsOutside { count: outside });
+        }
+        Ok(warnings)
+    }
+}
+
+impl ScatterPlot {
+    /// Whether bands far apart may go in panels of their own: [`Panels::Bands`], or
+    /// [`Panels::Auto`] for a parameter sweep (no diagonal; the x values on a grid of at
+    /// most a tenth as many distinct values as points, as the speeds of a sweep).
+    fn panels_wanted(&self) -> bool {
+        match self.panels {
+            Panels::Single => false,
+            Panels::Bands => true,
+            Panels::Auto => {
+                let xs: std::collections::HashSet<u64> = self
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.0.to_bits()))
+                    .collect();
+                let n: usize = self.series.iter().map(|s| s.points.len()).sum();
+                !self.diagonal && n >= 100 && xs.len() * 10 <= n
+            }
+        }
+    }
+
+    /// Draws one panel (`ends`: whether it is the top one, with the title, and the bottom
+    /// one, with the x label and the legend); returns the points drawn and the warnings.
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        x: (f64, f64),
+        y: (f64, f64),
+        (top, bottom): (bool, bool),
+        scale: f64,
+        seen: bool,
+    ) -> Result<(usize, Vec<PlotWarning>), DrawFail> {
         let mut entries = Entries::default();
-        for s in &self.series {
-            entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
+        if bottom {
+            for s in &self.series {
+                entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
+            }
         }
         let mut c = Canvas::new(
-            root,
+            area,
             &Frame {
-                title: &self.title,
-                x_label: &self.x_label,
+                title: if top { &self.title } else { "" },
+                x_label: if bottom { &self.x_label } else { "" },
                 y_label: &self.y_label,
                 x,
                 y,
@@ -266,6 +354,7 @@ impl Figure for ScatterPlot {
                 y_units: self.y_units,
                 legend: self.legend,
                 entries,
+                scale: Some(scale),
             },
         )?;
         if self.diagonal {
@@ -278,21 +367,9 @@ impl Figure for ScatterPlot {
             c.vline(*v, l)?;
         }
         let drawn = self.draw_series(&c)?;
-        let mut warnings = Vec::new();
         if !seen || drawn == 0 {
             c.no_data()?;
         }
-        if seen && drawn == 0 {
-            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
-                if let Some(range) = r {
-                    warnings.push(PlotWarning::EmptyRange { axis, range });
-                }
-            }
-        }
-        if self.y_range.is_none() && outside > 0 {
-            warnings.push(PlotWarning::PointsOutside { count: outside });
-        }
-        warnings.extend(c.finish()?);
-        Ok(warnings)
+        Ok((drawn, c.finish()?))
     }
 }

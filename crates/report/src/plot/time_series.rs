@@ -131,6 +131,7 @@ impl Figure for TimeSeriesPlot<'_> {
                 y_units: AxisUnits::Auto,
                 legend: self.legend,
                 entries,
+                scale: None,
             },
         )?;
         if let Some(d) = self.delta {
