@@ -367,7 +367,14 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             .axis_style(BLACK)
             .set_all_tick_mark_size(sz(6.0) as u32)
             .draw()?;
-        let px = chart.plotting_area().get_pixel_range();
+        // Device coordinates relative to this area (a panel need not start at the image's
+        // corner), as the area's own drawing calls expect.
+        let base = root.get_base_pixel();
+        let (rx, ry) = chart.plotting_area().get_pixel_range();
+        let px = (
+            rx.start - base.0..rx.end - base.0,
+            ry.start - base.1..ry.end - base.1,
+        );
         let below = below.map(|l| {
             let top = h as i32 - sz(10.0) as i32 - l.size.1;
             (l, (px.0.start, top))
@@ -393,7 +400,9 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
     }
 
     fn to_px(&self, p: (f64, f64)) -> (i32, i32) {
-        self.chart.backend_coord(&p)
+        let q = self.chart.backend_coord(&p);
+        let base = self.root.get_base_pixel();
+        (q.0 - base.0, q.1 - base.1)
     }
 
     fn inside(&self, p: (f64, f64)) -> bool {

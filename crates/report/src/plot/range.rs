@@ -7,8 +7,9 @@
 //! ranks floor(0.002 (n - 1)) and ceil(0.998 (n - 1))), used only when it is less than half
 //! of the full extent, that is when the outliers would waste more than half the height;
 //! a reference line (the flange clearance delta) within a quarter of the band's width of
-//! the band is kept in view, and the result is padded by 4 %. With fewer than 200 values
-//! the plain extent is used (a quantile of a few points is no statistic).
+//! the band (or of the extent, when that is used) is kept in view, a farther one is not, and
+//! the result is padded by 4 %. With fewer than 200 values the extent is the band (a
+//! quantile of a few points is no statistic).
 
 use super::draw::axis_range;
 
@@ -28,25 +29,32 @@ pub(crate) fn robust_range(
     let mut v: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
     let count_outside =
         |r: (f64, f64), v: &[f64]| v.iter().filter(|&&x| x < r.0 || x > r.1).count();
-    if given.is_some() || v.len() < MIN_VALUES {
+    if given.is_some() || v.is_empty() {
         let (r, seen) = axis_range(given, v.iter().copied().chain(refs.iter().copied()));
         return (r, seen, count_outside(r, &v));
     }
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    let lo_q = v[(TAIL * (n - 1) as f64).floor() as usize];
-    let hi_q = v[(((1.0 - TAIL) * (n - 1) as f64).ceil() as usize).min(n - 1)];
     let (lo, hi) = (v[0], v[n - 1]);
-    if hi_q - lo_q >= 0.5 * (hi - lo) {
-        let (r, seen) = axis_range(None, v.iter().copied().chain(refs.iter().copied()));
-        return (r, seen, 0);
-    }
-    let reach = 0.25 * (hi_q - lo_q).max(f64::MIN_POSITIVE);
+    let (lo_q, hi_q) = if n < MIN_VALUES {
+        (lo, hi)
+    } else {
+        (
+            v[(TAIL * (n - 1) as f64).floor() as usize],
+            v[(((1.0 - TAIL) * (n - 1) as f64).ceil() as usize).min(n - 1)],
+        )
+    };
+    let (lo_b, hi_b) = if hi_q - lo_q >= 0.5 * (hi - lo) {
+        (lo, hi)
+    } else {
+        (lo_q, hi_q)
+    };
+    let reach = 0.25 * (hi_b - lo_b);
     let near = refs
         .iter()
         .copied()
-        .filter(|&r| r.is_finite() && r >= lo_q - reach && r <= hi_q + reach);
-    let (r, seen) = axis_range(None, [lo_q, hi_q].into_iter().chain(near));
+        .filter(|&r| r.is_finite() && r >= lo_b - reach && r <= hi_b + reach);
+    let (r, seen) = axis_range(None, [lo_b, hi_b].into_iter().chain(near));
     (r, seen, count_outside(r, &v))
 }
 
