@@ -20,7 +20,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
+use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, y_tick_width};
 use super::legend::Entries;
 use super::panels::cluster;
 use super::{
@@ -341,10 +341,14 @@ impl Figure for BranchPlot {
         let mut warnings = Vec::new();
         if let Some(z) = zoom {
             let areas = root.split_by_breakpoints(Vec::<i32>::new(), [(h as f64 * 0.55) as i32]);
-            warnings.extend(self.panel(&areas[0], x, z, (true, false), scale, None)?);
-            warnings.extend(self.panel(&areas[1], x, y, (false, true), scale, Some(z))?);
+            let w = |r| y_tick_width(root, r, self.y_units, &self.y_label, scale);
+            let tick_w = w(z)?.max(w(y)?);
+            let (top, bottom) = ((true, false), (false, true));
+            warnings.extend(self.panel(&areas[0], (x, z), top, (scale, tick_w), None)?);
+            warnings.extend(self.panel(&areas[1], (x, y), bottom, (scale, tick_w), Some(z))?);
         } else {
-            warnings.extend(self.panel(root, x, y, (true, true), scale, None)?);
+            let all = (true, true);
+            warnings.extend(self.panel(root, (x, y), all, (scale, 0), None)?);
         }
         if seen && !shown {
             for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
@@ -368,15 +372,15 @@ impl BranchPlot {
             .filter(|p| p.0.is_finite() && p.1.is_finite())
     }
 
-    /// Draws one panel (`ends`: whether it has the title, and the x label and legend); the
-    /// special points inside `zoomed` (shown in the zoom panel) are not labelled again.
+    /// Draws one panel with ranges `(x, y)` (`ends`: whether it has the title, and the x label
+    /// and legend; the image's scale and the shared width of the y tick labels); the special
+    /// points inside `zoomed` (shown in the zoom panel) are not labelled again.
     fn panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
-        x: (f64, f64),
-        y: (f64, f64),
+        (x, y): ((f64, f64), (f64, f64)),
         (top, bottom): (bool, bool),
-        scale: f64,
+        (scale, tick_w): (f64, u32),
         zoomed: Option<(f64, f64)>,
     ) -> Result<Vec<PlotWarning>, DrawFail> {
         let (fams, of) = self.families();
@@ -402,6 +406,7 @@ impl BranchPlot {
                 legend: self.legend,
                 entries,
                 scale: Some(scale),
+                y_tick_w: tick_w,
             },
         )?;
         for (v, l) in &self.hlines {

@@ -52,6 +52,27 @@ pub(crate) struct Frame<'t> {
     /// The scale of fonts and margins when the chart is one panel of a larger image
     /// (`None`: from this area's size).
     pub scale: Option<f64>,
+    /// The least width of the y tick labels in pixels, so that stacked panels align.
+    pub y_tick_w: u32,
+}
+
+/// The width in pixels of the widest y tick label of a chart with y range `y` at scale `s`.
+pub(crate) fn y_tick_width<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    y: (f64, f64),
+    units: AxisUnits,
+    label: &str,
+    s: f64,
+) -> Result<u32, DrawFail> {
+    let tick_font = TextStyle::from((FONT_FAMILY, (19.0 * s).round().max(1.0)).into_font());
+    let (yf, _) = apply_units(units, label, y);
+    let ystep = tick_step(y, Y_TICKS);
+    let mut w = 0;
+    for v in ticks(y, ystep) {
+        let text = format_tick(v * yf, ystep * yf, (y.0 * yf, y.1 * yf));
+        w = w.max(root.estimate_text_size(&text, &tick_font)?.0);
+    }
+    Ok(w)
 }
 
 /// The factor by which tick values are multiplied and the axis label to show, for `units`
@@ -310,19 +331,13 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         let sz = |v: f64| (v * s).round().max(1.0);
         root.fill(&WHITE)?;
 
-        let tick_font = TextStyle::from((FONT_FAMILY, sz(19.0)).into_font());
         let desc_size = sz(24.0);
         let (xf, x_label) = apply_units(f.x_units, f.x_label, f.x);
         let (yf, y_label) = apply_units(f.y_units, f.y_label, f.y);
         let xstep = tick_step(f.x, X_TICKS);
         let ystep = tick_step(f.y, Y_TICKS);
-        let mut y_tick_w = 0u32;
         let scaled = |r: (f64, f64), k: f64| (r.0 * k, r.1 * k);
-        for v in ticks(f.y, ystep) {
-            let label = format_tick(v * yf, ystep * yf, scaled(f.y, yf));
-            let (tw, _) = root.estimate_text_size(&label, &tick_font)?;
-            y_tick_w = y_tick_w.max(tw);
-        }
+        let y_tick_w = y_tick_width(root, f.y, f.y_units, f.y_label, s)?.max(f.y_tick_w);
         let y_area = y_tick_w + (desc_size + sz(36.0)) as u32;
         let below = match (f.legend, f.entries.0.is_empty()) {
             (Legend::Below, false) => {

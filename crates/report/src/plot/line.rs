@@ -203,6 +203,7 @@ impl Figure for LinePlot {
                 legend: self.legend,
                 entries: self.entries(),
                 scale: None,
+                y_tick_w: 0,
             },
         )?;
         for (v, l) in &self.hlines {

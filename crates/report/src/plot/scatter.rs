@@ -10,7 +10,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range};
+use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range, y_tick_width};
 use super::legend::Entries;
 use super::panels::bands;
 use super::range::robust_range;
@@ -117,6 +117,18 @@ impl Default for ScatterPlot {
             size: DEFAULT_SIZE,
         }
     }
+}
+
+/// How one of the stacked panels is laid out.
+struct Layout {
+    /// Whether the panel is the top one (with the title) and the bottom one (x label, legend).
+    ends: (bool, bool),
+    /// The scale of the whole image.
+    scale: f64,
+    /// The width of the y tick labels shared by all panels.
+    tick_w: u32,
+    /// Whether this panel shows the y label.
+    y_label: bool,
 }
 
 /// Draws the point sets to `path`, PNG or SVG by extension; returns the warnings (a given
@@ -282,8 +294,20 @@ impl Figure for ScatterPlot {
         };
         let (mut drawn, mut warnings) = (0, Vec::new());
         let last = ranges.len() - 1;
+        let mut tick_w = 0;
+        for y in &ranges {
+            tick_w = tick_w.max(y_tick_width(root, *y, self.y_units, &self.y_label, scale)?);
+        }
         for (i, (area, y)) in areas.iter().zip(&ranges).enumerate() {
-            let (d, w) = self.panel(area, x, *y, (i == 0, i == last), scale, seen)?;
+            // A long y label fits one of three stacked panels only: the middle one.
+            let label = ranges.len() <= 2 || i == ranges.len() / 2;
+            let layout = Layout {
+                ends: (i == 0, i == last),
+                scale,
+                tick_w,
+                y_label: label,
+            };
+            let (d, w) = self.panel(area, x, *y, &layout, seen)?;
             drawn += d;
             warnings.extend(w);
         }
@@ -332,10 +356,10 @@ impl ScatterPlot {
         area: &DrawingArea<DB, Shift>,
         x: (f64, f64),
         y: (f64, f64),
-        (top, bottom): (bool, bool),
-        scale: f64,
+        layout: &Layout,
         seen: bool,
     ) -> Result<(usize, Vec<PlotWarning>), DrawFail> {
+        let (top, bottom) = layout.ends;
         let mut entries = Entries::default();
         if bottom {
             for s in &self.series {
@@ -347,14 +371,15 @@ impl ScatterPlot {
             &Frame {
                 title: if top { &self.title } else { "" },
                 x_label: if bottom { &self.x_label } else { "" },
-                y_label: &self.y_label,
+                y_label: if layout.y_label { &self.y_label } else { "" },
                 x,
                 y,
                 x_units: self.x_units,
                 y_units: self.y_units,
                 legend: self.legend,
                 entries,
-                scale: Some(scale),
+                scale: Some(layout.scale),
+                y_tick_w: layout.tick_w,
             },
         )?;
         if self.diagonal {

@@ -132,6 +132,7 @@ impl Figure for TimeSeriesPlot<'_> {
                 legend: self.legend,
                 entries,
                 scale: None,
+                y_tick_w: 0,
             },
         )?;
         if let Some(d) = self.delta {
