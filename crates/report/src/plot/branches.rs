@@ -341,8 +341,11 @@ impl Figure for BranchPlot {
         let mut warnings = Vec::new();
         if let Some(z) = zoom {
             let areas = root.split_by_breakpoints(Vec::<i32>::new(), [(h as f64 * 0.55) as i32]);
-            let w = |r| y_tick_width(root, r, self.y_units, &self.y_label, scale);
-            let tick_w = w(z)?.max(w(y)?);
+            let w = |r, a: &DrawingArea<DB, Shift>| {
+                let at = (r, a.dim_in_pixel().1);
+                y_tick_width(root, at, self.y_units, &self.y_label, scale)
+            };
+            let tick_w = w(z, &areas[0])?.max(w(y, &areas[1])?);
             let (top, bottom) = ((true, false), (false, true));
             warnings.extend(self.panel(&areas[0], (x, z), top, (scale, tick_w), None)?);
             warnings.extend(self.panel(&areas[1], (x, y), bottom, (scale, tick_w), Some(z))?);

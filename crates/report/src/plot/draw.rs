@@ -56,17 +56,36 @@ pub(crate) struct Frame<'t> {
     pub y_tick_w: u32,
 }
 
-/// The width in pixels of the widest y tick label of a chart with y range `y` at scale `s`.
+/// The most y ticks for an area `h` pixels high at scale `s`: [`Y_TICKS`] on a full-height
+/// chart, fewer on a stacked panel (at least 3), so that tick labels never crowd.
+pub(crate) fn y_tick_count(h: u32, s: f64) -> usize {
+    ((h as f64 / (800.0 * s)) * Y_TICKS as f64)
+        .round()
+        .clamp(3.0, Y_TICKS as f64) as usize
+}
+
+/// The units `units` resolves to for an axis labelled `label` showing `range`: `Milli` or
+/// `AsGiven` (so that panels without a label keep the decision of the whole plot).
+pub(crate) fn resolve_units(units: AxisUnits, label: &str, range: (f64, f64)) -> AxisUnits {
+    if apply_units(units, label, range).0 == 1.0 {
+        AxisUnits::AsGiven
+    } else {
+        AxisUnits::Milli
+    }
+}
+
+/// The width in pixels of the widest y tick label of a chart with y range `y` at scale `s`
+/// in an area `h` pixels high.
 pub(crate) fn y_tick_width<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    y: (f64, f64),
+    (y, h): ((f64, f64), u32),
     units: AxisUnits,
     label: &str,
     s: f64,
 ) -> Result<u32, DrawFail> {
     let tick_font = TextStyle::from((FONT_FAMILY, (19.0 * s).round().max(1.0)).into_font());
     let (yf, _) = apply_units(units, label, y);
-    let ystep = tick_step(y, Y_TICKS);
+    let ystep = tick_step(y, y_tick_count(h, s));
     let mut w = 0;
     for v in ticks(y, ystep) {
         let text = format_tick(v * yf, ystep * yf, (y.0 * yf, y.1 * yf));
@@ -335,9 +354,10 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         let (xf, x_label) = apply_units(f.x_units, f.x_label, f.x);
         let (yf, y_label) = apply_units(f.y_units, f.y_label, f.y);
         let xstep = tick_step(f.x, X_TICKS);
-        let ystep = tick_step(f.y, Y_TICKS);
+        let y_ticks = y_tick_count(h, s);
+        let ystep = tick_step(f.y, y_ticks);
         let scaled = |r: (f64, f64), k: f64| (r.0 * k, r.1 * k);
-        let y_tick_w = y_tick_width(root, f.y, f.y_units, f.y_label, s)?.max(f.y_tick_w);
+        let y_tick_w = y_tick_width(root, (f.y, h), f.y_units, f.y_label, s)?.max(f.y_tick_w);
         let y_area = y_tick_w + (desc_size + sz(36.0)) as u32;
         let below = match (f.legend, f.entries.0.is_empty()) {
             (Legend::Below, false) => {
@@ -370,7 +390,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         chart
             .configure_mesh()
             .x_labels(X_TICKS)
-            .y_labels(Y_TICKS)
+            .y_labels(y_ticks)
             .x_label_formatter(&xfmt)
             .y_label_formatter(&yfmt)
             .x_desc(x_label)

@@ -10,7 +10,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range, y_tick_width};
+use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range, resolve_units, y_tick_width};
 use super::legend::Entries;
 use super::panels::bands;
 use super::range::robust_range;
@@ -129,6 +129,8 @@ struct Layout {
     tick_w: u32,
     /// Whether this panel shows the y label.
     y_label: bool,
+    /// The y units of all panels.
+    units: AxisUnits,
 }
 
 /// Draws the point sets to `path`, PNG or SVG by extension; returns the warnings (a given
@@ -294,9 +296,16 @@ impl Figure for ScatterPlot {
         };
         let (mut drawn, mut warnings) = (0, Vec::new());
         let last = ranges.len() - 1;
+        let hull = ranges
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+                (a.0.min(r.0), a.1.max(r.1))
+            });
+        let units = resolve_units(self.y_units, &self.y_label, hull);
         let mut tick_w = 0;
-        for y in &ranges {
-            tick_w = tick_w.max(y_tick_width(root, *y, self.y_units, &self.y_label, scale)?);
+        for (area, y) in areas.iter().zip(&ranges) {
+            let at = (*y, area.dim_in_pixel().1);
+            tick_w = tick_w.max(y_tick_width(root, at, units, &self.y_label, scale)?);
         }
         for (i, (area, y)) in areas.iter().zip(&ranges).enumerate() {
             // A long y label fits one of three stacked panels only: the middle one.
@@ -306,6 +315,7 @@ impl Figure for ScatterPlot {
                 scale,
                 tick_w,
                 y_label: label,
+                units,
             };
             let (d, w) = self.panel(area, x, *y, &layout, seen)?;
             drawn += d;
@@ -375,7 +385,7 @@ impl ScatterPlot {
                 x,
                 y,
                 x_units: self.x_units,
-                y_units: self.y_units,
+                y_units: layout.units,
                 legend: self.legend,
                 entries,
                 scale: Some(layout.scale),
