@@ -17,7 +17,21 @@
 //! Drawing rules shared by all plots:
 //! - Non-finite points are skipped. Axis ranges are the given ones, or the data's extent
 //!   (including reference lines) padded by 4 %; a degenerate range is widened around its
-//!   value. A given range must be finite with lo < hi, or the call fails.
+//!   value. A given range must be finite with lo < hi, or the call fails. Scatter plots
+//!   zoom their automatic y range to the dense band (robust quantiles, `range` module) and
+//!   stack panels for y bands far apart; branch plots add a zoomed panel for a cluster of
+//!   special points (`panels` module). A given range that holds no data is returned as a
+//!   [`PlotWarning`], never printed.
+//! - Legends are drawn by the crate, each swatch with the exact colour, width and dash of its
+//!   series: below the plot (outside the data; the default of scatter and branch plots) or in
+//!   a corner box. Point labels are placed so that none overlaps another label, a
+//!   reference-line label, the legend or a marked point, and none leaves the plotting area
+//!   (`labels` module); a label that finds no place is left out and reported.
+//! - Axes labelled `[m]` (`[rad]`) showing values below 0.1 are labelled in mm (mrad) by
+//!   default ([`AxisUnits`]); the data stay in SI units.
+//! - Points of different series on one pixel are drawn side by side ([`Overlap::Dodge`]),
+//!   so that an up sweep under a down sweep stays visible.
+//! - PNGs carry a pHYs chunk of [`DEFAULT_DPI`] (or the plot's `dpi`).
 //! - Everything is clipped to the plotting area (points outside are dropped, lines are cut at
 //!   the frame with the Liang-Barsky algorithm, bands with Sutherland-Hodgman), because
 //!   plotters does not clip.
@@ -31,6 +45,7 @@
 //!   ([`crate::write::temp_path`]).
 
 mod branches;
+mod clip;
 mod draw;
 mod labels;
 mod legend;
