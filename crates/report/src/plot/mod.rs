@@ -122,7 +122,7 @@ impl Colour {
 
 /// How the points of a series are drawn. Sizes are radii (half-widths) in pixels at the
 /// default image size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Marker {
     /// A single pixel: the right choice for very dense sets, such as brute-force amplitude
     /// diagrams with more than about 50 000 points, where `Dot(1)` turns a chaotic band into
@@ -184,9 +184,10 @@ pub enum AxisUnits {
 /// How the points of different series that fall on the same device pixel are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Overlap {
-    /// Such points are drawn side by side, shifted horizontally by one marker width per series
-    /// (the first series leftmost), so that coinciding up and down sweeps both show; points on
-    /// pixels of their own series only are drawn exactly where they are.
+    /// Such points of series with the same marker are drawn side by side, shifted
+    /// horizontally by one marker width per series (the first series leftmost), so that
+    /// coinciding up and down sweeps both show; all other points are drawn exactly where
+    /// they are.
     #[default]
     Dodge,
     /// Later series are painted over earlier ones.

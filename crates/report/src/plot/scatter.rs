@@ -204,11 +204,13 @@ impl ScatterPlot {
                     .collect()
             })
             .collect();
-        let mut owners: HashMap<(i32, i32), u64> = HashMap::new();
+        // Only series with the same marker are dodged (up and down sweeps); a ring marking
+        // a periodic orbit on a cloud of dots stays where it is.
+        let mut owners: HashMap<((i32, i32), Marker), u64> = HashMap::new();
         if self.overlap == Overlap::Dodge {
-            for (k, px) in pixels.iter().enumerate().take(64) {
+            for (k, (px, s)) in pixels.iter().zip(&self.series).enumerate().take(64) {
                 for q in px {
-                    *owners.entry(*q).or_default() |= 1u64 << k;
+                    *owners.entry((*q, s.marker)).or_default() |= 1u64 << k;
                 }
             }
         }
@@ -223,7 +225,7 @@ impl ScatterPlot {
                 | Marker::Triangle(r) => (2 * r + 1) as f64 * c.s,
             };
             for &q in px {
-                let mask = owners.get(&q).copied().unwrap_or(0);
+                let mask = owners.get(&(q, s.marker)).copied().unwrap_or(0);
                 let n = mask.count_ones();
                 let dx = if n > 1 && k < 64 {
                     let rank = (mask & ((1u64 << k) - 1)).count_ones() as f64;
