@@ -230,7 +230,96 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ..Default::default()
             },
         )?;
+        hysteresis_and_families(&|name: &str| dir.join(format!("{name}.{ext}")))?;
     }
     println!("wrote examples to {}", dir.display());
+    Ok(())
+}
+
+/// An up and a down sweep that coincide except in a hysteresis loop (drawn side by side where
+/// they coincide), and a follow diagram with branch families and a cluster of special points
+/// near the flange (a zoomed panel, labels placed without overlap).
+fn hysteresis_and_families(
+    out: &dyn Fn(&str) -> PathBuf,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let amplitude = |v: f64, up: bool| {
+        let hunting = if up { v > 10.6 } else { v > 10.2 };
+        if hunting {
+            0.0088 + 0.0004 * (v - 10.0)
+        } else {
+            0.0
+        }
+    };
+    let sweep = |up: bool| -> Vec<(f64, f64)> {
+        (0..=100)
+            .flat_map(|i| {
+                let v = 10.0 + 0.01 * i as f64;
+                (0..5).map(move |k| (v, amplitude(v, up) + 1e-5 * k as f64))
+            })
+            .collect()
+    };
+    let warnings = scatter(
+        out("hysteresis"),
+        &ScatterPlot {
+            title: "up and down sweeps (synthetic)".into(),
+            x_label: "speed V [m/s]".into(),
+            y_label: "x₁ at the maxima [m]".into(),
+            series: vec![
+                Series::new("maxima (up)", sweep(true)).colour(2),
+                Series::new("maxima (down)", sweep(false)).colour(1),
+            ],
+            hlines: vec![(DELTA, "δ (flange)".into())],
+            ..Default::default()
+        },
+    )?;
+    for w in warnings {
+        println!("hysteresis: {w}");
+    }
+    let arc = |v0: f64, a0: f64, slope: f64| -> Vec<(f64, f64)> {
+        (0..=40)
+            .map(|i| (v0 + 0.01 * i as f64, a0 + slope * i as f64))
+            .collect()
+    };
+    let line = |points: Vec<(f64, f64)>, colour: usize| BranchLine {
+        label: String::new(),
+        stable: (0..points.len()).map(|i| i % 20 < 12).collect(),
+        points,
+        colour: Colour::Palette(colour),
+    };
+    let rise: Vec<(f64, f64)> = (0..=30).map(|i| (10.05, 0.0003 * i as f64)).collect();
+    let plot = BranchPlot {
+        title: "branch families (synthetic)".into(),
+        x_label: "speed V [m/s]".into(),
+        y_label: "amplitude max x₁ [m]".into(),
+        branches: vec![
+            line(rise, 0),
+            line(arc(10.05, 0.0090, 2e-6), 0),
+            line(arc(10.1, 0.0091, 3e-6), 2),
+            line(arc(10.1, 0.0091, -2e-6), 2),
+            line(arc(10.2, 0.00915, 1e-6), 3),
+        ],
+        families: [
+            "symmetric",
+            "symmetric",
+            "asymmetric",
+            "asymmetric",
+            "period 2",
+        ]
+        .map(String::from)
+        .to_vec(),
+        special: vec![
+            (10.05, 0.0, "H".into()),
+            (10.05, 0.0090, "SN".into()),
+            (10.1, 0.0091, "PD".into()),
+            (10.1, 0.00911, "LP".into()),
+            (10.2, 0.00915, "PD".into()),
+            (10.2, 0.00912, "G".into()),
+        ],
+        hlines: vec![(DELTA, "δ".into())],
+        ..Default::default()
+    };
+    for w in branches(out("families"), &plot)? {
+        println!("families: {w}");
+    }
     Ok(())
 }
