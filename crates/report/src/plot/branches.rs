@@ -8,14 +8,25 @@
 //! A segment between consecutive points i and i+1 is drawn solid when both points are stable
 //! and dashed otherwise, so a stability change shows as the first dashed segment after the
 //! last stable point; the special point located between them marks the exact place.
+//!
+//! The legend names every branch family, not every branch: the branches of one family (its
+//! entry of `families`, else its `label`; an unnamed branch joins the nearest earlier family of its
+//! colour, or "other branches") are all drawn in the colour of the family's first branch,
+//! and the swatch is drawn with that colour, so legend and lines match by construction.
+//! Special-point labels are placed by the collision-avoiding placer of the `labels` module.
 
 use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
-use super::{Colour, DEFAULT_SIZE, Figure, Legend, Marker, check_lines, check_range, render};
+use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, y_tick_width};
+use super::legend::Entries;
+use super::panels::cluster;
+use super::{
+    AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Panels, PlotWarning,
+    check_lines, check_range, render,
+};
 use crate::ReportError;
 
 /// One branch of a [`BranchPlot`].
@@ -27,7 +38,7 @@ pub struct BranchLine {
     pub points: Vec<(f64, f64)>,
     /// Stability of each point (the same length as `points`).
     pub stable: Vec<bool>,
-    /// Line colour.
+    /// Line colour (the family's first branch gives the colour of the whole family).
     pub colour: Colour,
 }
 
@@ -43,6 +54,10 @@ pub struct BranchPlot {
     pub y_label: String,
     /// The branches.
     pub branches: Vec<BranchLine>,
+    /// The family of each branch, named in the legend ("symmetric", "asymmetric",
+    /// "period 2"), by index into `branches`; missing or empty: the branch's label, or the
+    /// family of the nearest earlier branch of the same colour, or "other branches".
+    pub families: Vec<String>,
     /// Special points (x, y, label), marked with a black square and labelled ("H", "SN",
     /// "PD", "graze").
     pub special: Vec<(f64, f64, String)>,
@@ -58,10 +73,27 @@ pub struct BranchPlot {
     pub hlines: Vec<(f64, String)>,
     /// Vertical reference lines (x, label).
     pub vlines: Vec<(f64, String)>,
-    /// Legend position.
+    /// Whether the cluster of special points gets a zoomed panel above the whole diagram
+    /// (see the `panels` module); default where the special points cluster.
+    pub panels: Panels,
+    /// The y band of the zoomed panel; `None`: found from the special points.
+    pub zoom: Option<(f64, f64)>,
+    /// Legend position; default below the plot, outside the data.
     pub legend: Legend,
+    /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
+    pub x_units: AxisUnits,
+    /// Units of the y tick labels; default mm for a `[m]` axis under 0.1 m.
+    pub y_units: AxisUnits,
+    /// Resolution written into a PNG, dots per inch.
+    pub dpi: u32,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
+}
+
+/// A legend family: its name and colour.
+struct Family {
+    name: String,
+    colour: Colour,
 }
 
 impl Default for BranchPlot {
@@ -71,6 +103,7 @@ impl Default for BranchPlot {
             x_label: String::new(),
             y_label: String::new(),
             branches: Vec::new(),
+            families: Vec::new(),
             special: Vec::new(),
             overlay: Vec::new(),
             overlay_label: String::new(),
@@ -78,7 +111,12 @@ impl Default for BranchPlot {
             y_range: None,
             hlines: Vec::new(),
             vlines: Vec::new(),
-            legend: Legend::UpperLeft,
+            panels: Panels::Auto,
+            zoom: None,
+            legend: Legend::Below,
+            x_units: AxisUnits::Auto,
+            y_units: AxisUnits::Auto,
+            dpi: DEFAULT_DPI,
             size: DEFAULT_SIZE,
         }
     }
@@ -88,9 +126,156 @@ impl Default for BranchPlot {
 ///
 /// Errors: an extension other than `.png`/`.svg`, a branch whose `stable` flags do not match
 /// its points in number, an invalid range or reference line, an unwritable path.
-pub fn branches(path: impl AsRef<Path>, plot: &BranchPlot) -> Result<(), ReportError> {
+///
+/// Returns the warnings: a given range that holds no data, labels that found no place.
+pub fn branches(
+    path: impl AsRef<Path>,
+    plot: &BranchPlot,
+) -> Result<Vec<PlotWarning>, ReportError> {
     render(path.as_ref(), plot)
 }
+
+impl BranchPlot {
+    /// The same plot with the given x range (`None`: automatic).
+    pub fn with_x_range(mut self, r: Option<(f64, f64)>) -> Self {
+        self.x_range = r;
+        self
+    }
+
+    /// The same plot with the given y range (`None`: automatic).
+    pub fn with_y_range(mut self, r: Option<(f64, f64)>) -> Self {
+        self.y_range = r;
+        self
+    }
+
+    /// The same plot with the given units on both axes.
+    pub fn with_units(mut self, units: AxisUnits) -> Self {
+        self.x_units = units;
+        self.y_units = units;
+        self
+    }
+
+    /// The same plot with the given legend position.
+    pub fn with_legend(mut self, legend: Legend) -> Self {
+        self.legend = legend;
+        self
+    }
+
+    /// The same plot with the given panel rule and zoom band (`None`: automatic).
+    pub fn with_zoom(mut self, panels: Panels, zoom: Option<(f64, f64)>) -> Self {
+        self.panels = panels;
+        self.zoom = zoom;
+        self
+    }
+
+    /// The same plot with the given PNG resolution.
+    pub fn with_dpi(mut self, dpi: u32) -> Self {
+        self.dpi = dpi;
+        self
+    }
+
+    /// The families in order of first appearance and the family index of each branch.
+    fn families(&self) -> (Vec<Family>, Vec<usize>) {
+        let mut fams: Vec<Family> = Vec::new();
+        let mut of = Vec::with_capacity(self.branches.len());
+        for (i, b) in self.branches.iter().enumerate() {
+            let family = self.families.get(i).map_or("", String::as_str);
+            let name = if !family.is_empty() {
+                Some(family)
+            } else if !b.label.is_empty() {
+                Some(b.label.as_str())
+            } else {
+                None
+            };
+            let found = match name {
+                Some(n) => fams.iter().position(|f| f.name == n),
+                None => fams
+                    .iter()
+                    .rposition(|f| f.colour == b.colour)
+                    .or_else(|| fams.iter().position(|f| f.name == OTHER)),
+            };
+            let k = found.unwrap_or_else(|| {
+                fams.push(Family {
+                    name: name.unwrap_or(OTHER).to_owned(),
+                    colour: b.colour,
+                });
+                fams.len() - 1
+            });
+            of.push(k);
+        }
+        (fams, of)
+    }
+
+    /// The legend: one line per family, then stable/unstable, special point, overlay.
+    fn entries(&self, fams: &[Family], any_unstable: bool) -> Entries {
+        let mut e = Entries::default();
+        let line = |colour, dashed| {
+            Glyph::Line(Stroke {
+                colour,
+                width: 2,
+                dashed,
+            })
+        };
+        for f in fams {
+            e.push(&f.name, line(f.colour.rgb(), false));
+        }
+        if any_unstable {
+            e.push("stable", line(BLACK, false));
+            e.push("unstable", line(BLACK, true));
+        }
+        if !self.special.is_empty() {
+            e.push("special point", Glyph::Marker(SPECIAL, BLACK));
+        }
+        e.push(&self.overlay_label, Glyph::Marker(Marker::Dot(1), OVERLAY));
+        e
+    }
+
+    /// Draws one branch in `colour`: runs of stable segments solid, the others dashed.
+    fn draw_branch<DB: DrawingBackend>(
+        c: &Canvas<DB>,
+        b: &BranchLine,
+        colour: RGBColor,
+    ) -> Result<(), DrawFail> {
+        let n = b.points.len();
+        let mut i = 0;
+        while i + 1 < n {
+            // A maximal run of segments with the same stability.
+            let seg_stable = |k: usize| b.stable[k] && b.stable[k + 1];
+            let st = seg_stable(i);
+            let mut j = i + 1;
+            while j + 1 < n && seg_stable(j) == st {
+                j += 1;
+            }
+            c.polyline(
+                b.points[i..=j].iter().copied(),
+                Stroke {
+                    colour,
+                    width: 2,
+                    dashed: !st,
+                },
+            )?;
+            i = j;
+        }
+        if n == 1 {
+            let m = if b.stable[0] {
+                Marker::Dot(3)
+            } else {
+                Marker::Ring(3)
+            };
+            c.marker(b.points[0], m, colour)?;
+        }
+        Ok(())
+    }
+}
+
+/// The family name of unnamed branches that match no named family by colour.
+const OTHER: &str = "other branches";
+
+/// The marker of special points.
+const SPECIAL: Marker = Marker::Square(4);
+
+/// The colour of the overlaid sweep points.
+const OVERLAY: RGBColor = RGBColor(140, 140, 140);
 
 impl Figure for BranchPlot {
     fn size(&self) -> (u32, u32) {
@@ -110,35 +295,121 @@ impl Figure for BranchPlot {
         }
         check_range("x_range", self.x_range)?;
         check_range("y_range", self.y_range)?;
+        check_range("zoom", self.zoom)?;
         check_lines("horizontal line", &self.hlines)?;
         check_lines("vertical line", &self.vlines)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawFail> {
-        let all = || {
-            self.branches
-                .iter()
-                .flat_map(|b| b.points.iter().copied())
-                .chain(self.special.iter().map(|s| (s.0, s.1)))
-                .chain(self.overlay.iter().copied())
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-        };
+    fn dpi(&self) -> u32 {
+        self.dpi
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
         let (x, seen) = axis_range(
             self.x_range,
-            all().map(|p| p.0).chain(self.vlines.iter().map(|l| l.0)),
+            self.all()
+                .map(|p| p.0)
+                .chain(self.vlines.iter().map(|l| l.0)),
         );
         let (y, _) = axis_range(
             self.y_range,
-            all().map(|p| p.1).chain(self.hlines.iter().map(|l| l.0)),
+            self.all()
+                .map(|p| p.1)
+                .chain(self.hlines.iter().map(|l| l.0)),
         );
+        let zoom = match (self.zoom, self.panels, self.y_range) {
+            (Some(z), _, _) => Some(z),
+            (None, Panels::Single, _) | (None, _, Some(_)) => None,
+            (None, _, None) => {
+                let ys: Vec<f64> = self
+                    .special
+                    .iter()
+                    .filter(|s| s.0 >= x.0 && s.0 <= x.1)
+                    .map(|s| s.1)
+                    .collect();
+                cluster(&ys, y)
+            }
+        };
+        let (w, h) = root.dim_in_pixel();
+        let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        let shown = self
+            .all()
+            .any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1);
+        let mut warnings = Vec::new();
+        if let Some(z) = zoom {
+            let areas = root.split_by_breakpoints(Vec::<i32>::new(), [(h as f64 * 0.55) as i32]);
+            let w = |r, a: &DrawingArea<DB, Shift>| {
+                let at = (r, a.dim_in_pixel().1);
+                y_tick_width(root, at, self.y_units, &self.y_label, scale)
+            };
+            let tick_w = w(z, &areas[0])?.max(w(y, &areas[1])?);
+            let (top, bottom) = ((true, false), (false, true));
+            warnings.extend(self.panel(&areas[0], (x, z), top, (scale, tick_w), None)?);
+            warnings.extend(self.panel(&areas[1], (x, y), bottom, (scale, tick_w), Some(z))?);
+        } else {
+            let all = (true, true);
+            warnings.extend(self.panel(root, (x, y), all, (scale, 0), None)?);
+        }
+        if seen && !shown {
+            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
+                if let Some(range) = r {
+                    warnings.push(PlotWarning::EmptyRange { axis, range });
+                }
+            }
+        }
+        Ok(warnings)
+    }
+}
+
+impl BranchPlot {
+    /// Every finite point of the plot: branch points, special points, overlay.
+    fn all(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.branches
+            .iter()
+            .flat_map(|b| b.points.iter().copied())
+            .chain(self.special.iter().map(|s| (s.0, s.1)))
+            .chain(self.overlay.iter().copied())
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+    }
+
+    /// Draws one panel with ranges `(x, y)` (`ends`: whether it has the title, and the x label
+    /// and legend; the image's scale and the shared width of the y tick labels); the special
+    /// points inside `zoomed` (shown in the zoom panel) are not labelled again.
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        (x, y): ((f64, f64), (f64, f64)),
+        (top, bottom): (bool, bool),
+        (scale, tick_w): (f64, u32),
+        zoomed: Option<(f64, f64)>,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
+        let (fams, of) = self.families();
+        let any_unstable = self
+            .branches
+            .iter()
+            .any(|b| b.stable.windows(2).any(|w| !(w[0] && w[1])));
+        let entries = if bottom {
+            self.entries(&fams, any_unstable)
+        } else {
+            Entries::default()
+        };
         let mut c = Canvas::new(
-            root,
+            area,
             &Frame {
-                title: &self.title,
-                x_label: &self.x_label,
+                title: if top { &self.title } else { "" },
+                x_label: if bottom { &self.x_label } else { "" },
                 y_label: &self.y_label,
                 x,
                 y,
+                x_units: self.x_units,
+                y_units: self.y_units,
+                legend: self.legend,
+                entries,
+                scale: Some(scale),
+                y_tick_w: tick_w,
             },
         )?;
         for (v, l) in &self.hlines {
@@ -147,78 +418,34 @@ impl Figure for BranchPlot {
         for (v, l) in &self.vlines {
             c.vline(*v, l)?;
         }
-        let grey = Colour::Rgb(140, 140, 140).rgb();
-        c.points(self.overlay.iter().copied(), Marker::Dot(1), grey)?;
-
-        let mut any_unstable = false;
-        for b in &self.branches {
-            let n = b.points.len();
-            let mut i = 0;
-            while i + 1 < n {
-                // A maximal run of segments with the same stability.
-                let seg_stable = |k: usize| b.stable[k] && b.stable[k + 1];
-                let st = seg_stable(i);
-                let mut j = i + 1;
-                while j + 1 < n && seg_stable(j) == st {
-                    j += 1;
-                }
-                any_unstable |= !st;
-                c.polyline(
-                    b.points[i..=j].iter().copied(),
-                    Stroke {
-                        colour: b.colour.rgb(),
-                        width: 2,
-                        dashed: !st,
-                    },
-                )?;
-                i = j;
-            }
-            if n == 1 {
-                let m = if b.stable[0] {
-                    Marker::Dot(3)
-                } else {
-                    Marker::Ring(3)
-                };
-                c.marker(b.points[0], m, b.colour.rgb())?;
-            }
+        c.points(self.overlay.iter().copied(), Marker::Dot(1), OVERLAY)?;
+        for (b, &k) in self.branches.iter().zip(&of) {
+            Self::draw_branch(&c, b, fams[k].colour.rgb())?;
         }
-        let mark = Marker::Square(4);
         for (sx, sy, _) in &self.special {
-            c.marker((*sx, *sy), mark, BLACK)?;
+            c.marker((*sx, *sy), SPECIAL, BLACK)?;
         }
         for (sx, sy, label) in &self.special {
-            c.label_at((*sx, *sy), label, BLACK)?;
-        }
-        if !seen {
-            c.no_data()?;
-        }
-
-        for b in &self.branches {
-            c.legend_entry(
-                &b.label,
-                Glyph::Line(Stroke {
-                    colour: b.colour.rgb(),
-                    width: 2,
-                    dashed: false,
-                }),
-            )?;
-        }
-        if any_unstable {
-            for (label, dashed) in [("stable", false), ("unstable", true)] {
-                c.legend_entry(
-                    label,
-                    Glyph::Line(Stroke {
-                        colour: BLACK,
-                        width: 2,
-                        dashed,
-                    }),
-                )?;
+            if !zoomed.is_some_and(|z| *sy >= z.0 && *sy <= z.1) {
+                c.label_at((*sx, *sy), label, BLACK)?;
             }
         }
-        if !self.special.is_empty() {
-            c.legend_entry("special point", Glyph::Marker(mark, BLACK))?;
+        if let Some(z) = zoomed {
+            c.polyline(
+                [(x.0, z.0), (x.1, z.0), (x.1, z.1), (x.0, z.1), (x.0, z.0)],
+                Stroke {
+                    colour: RGBColor(120, 120, 120),
+                    width: 1,
+                    dashed: true,
+                },
+            )?;
         }
-        c.legend_entry(&self.overlay_label, Glyph::Marker(Marker::Dot(1), grey))?;
-        c.finish(self.legend)
+        if !self
+            .all()
+            .any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1)
+        {
+            c.no_data()?;
+        }
+        c.finish()
     }
 }
