@@ -127,7 +127,7 @@ fn main() -> Result<(), AnalysisError> {
     let wheelset = Wheelset::new(Params::default())?;
     let w = locate_hopf(&wheelset, &[0.0; 4], "V", 1.0, 20.0, 1e-9)?;
     println!(
-        "check, the 1992 wheelset with the same creep code: V = {:.9} m/s (+- {:.1e}; the paper: 10.050 m/s)",
+        "check, the 1992 wheelset with the same creep code: V = {:.9} m/s (+- {:.1e}; `hunting hopf` gives the same)",
         w.value, w.bracket
     );
     source_runs()

@@ -286,14 +286,14 @@ fn hysteresis_and_families(
         points,
         colour: Colour::Palette(colour),
     };
-    let rise: Vec<(f64, f64)> = (0..=30).map(|i| (10.05, 0.0003 * i as f64)).collect();
+    let rise: Vec<(f64, f64)> = (0..=30).map(|i| (10.04, 0.0003 * i as f64)).collect();
     let plot = BranchPlot {
         title: "branch families (synthetic)".into(),
         x_label: "speed V [m/s]".into(),
         y_label: "amplitude max x₁ [m]".into(),
         branches: vec![
             line(rise, 0),
-            line(arc(10.05, 0.0090, 2e-6), 0),
+            line(arc(10.04, 0.0090, 2e-6), 0),
             line(arc(10.1, 0.0091, 3e-6), 2),
             line(arc(10.1, 0.0091, -2e-6), 2),
             line(arc(10.2, 0.00915, 1e-6), 3),
@@ -308,8 +308,8 @@ fn hysteresis_and_families(
         .map(String::from)
         .to_vec(),
         special: vec![
-            (10.05, 0.0, "H".into()),
-            (10.05, 0.0090, "SN".into()),
+            (10.04, 0.0, "H".into()),
+            (10.04, 0.0090, "SN".into()),
             (10.1, 0.0091, "PD".into()),
             (10.1, 0.00911, "LP".into()),
             (10.2, 0.00915, "PD".into()),
