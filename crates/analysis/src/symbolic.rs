@@ -4,7 +4,7 @@
 //! at V = 10.125 m/s (their figure 14) to the subshift of finite type `sigma_A` on the sequence
 //! space `Sigma_A` of a 0/1 transition matrix `A`: `A_ij = 1` when `f(I_i)` covers `I_j`, and an
 //! itinerary `s_0 s_1 s_2 ...` is allowed when `A_{s_i s_{i+1}} = 1` for every `i`
-//! (Wiggins 1988, pp. 101-108). The paper's matrix (rows `I_1 .. I_5`) is [`PAPER_MATRIX`].
+//! (Wiggins 1988, pp. 101-108). The paper's matrix is `hunting_paper::claims::transition_matrix()`.
 //!
 //! This module computes, for any such matrix:
 //!
@@ -60,11 +60,6 @@ use std::str::FromStr;
 
 use num_bigint::{BigInt, BigUint};
 use thiserror::Error;
-
-/// The transition matrix of Knudsen, Feldberg & True (1992), section 6, rows `I_1 .. I_5`:
-/// `f(I_1) > I_5`, `f(I_2) > I_4 u I_5`, `f(I_3) > I_1 u I_2 u I_3`, `f(I_4) > I`,
-/// `f(I_5) > I_3 u I_4 u I_5`.
-pub const PAPER_MATRIX: &str = "00001,00011,11100,11111,00111";
 
 /// Largest number of symbols accepted (the graph algorithms use one `u64` bit set per row).
 pub const MAX_SYMBOLS: usize = 64;
@@ -266,12 +261,6 @@ impl TransitionMatrix {
         Self::new(rows)
     }
 
-    /// The matrix of the paper ([`PAPER_MATRIX`]).
-    pub fn paper() -> Self {
-        // The constant is valid; `parse` cannot fail on it (checked by a test).
-        Self::parse(PAPER_MATRIX).unwrap_or_else(|_| unreachable!("PAPER_MATRIX is valid"))
-    }
-
     /// Number of symbols `n`.
     pub fn size(&self) -> usize {
         self.n
@@ -466,7 +455,8 @@ impl TransitionMatrix {
     /// ```
     /// use hunting_analysis::symbolic::{Exact, TransitionMatrix};
     ///
-    /// let a = TransitionMatrix::paper();
+    /// // The matrix of section 6 of the paper, rows I_1 .. I_5.
+    /// let a = TransitionMatrix::parse("00001,00011,11100,11111,00111").unwrap();
     /// let n: Vec<Exact> = a.prime_orbit_counts(3).unwrap();
     /// assert_eq!(n, [3u64, 2, 8].map(Exact::from));
     /// ```
@@ -738,7 +728,7 @@ impl TransitionMatrix {
     }
 
     /// Everything in one serialisable report, with the table of `tr(A^k)` and `N(k)` for
-    /// `k = 1 ..= up_to` (the paper's table 2 is `up_to = 20` for [`PAPER_MATRIX`]).
+    /// `k = 1 ..= up_to` (the paper's table 2 is `up_to = 20` for its matrix).
     pub fn report(&self, up_to: usize) -> Result<SymbolicReport, SymbolicError> {
         let traces = self.traces(up_to)?;
         let counts = prime_orbit_counts_from_traces(&traces)?;

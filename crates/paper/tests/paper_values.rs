@@ -45,15 +45,6 @@ const TEXTS: [&str; 4] = [
     "3 tr(A^{k-1}) - tr(A^{k-2})",
 ];
 
-/// Places where a paper value may still stand, each with the reason; keep this list empty
-/// unless a change outside this crate is pending.
-const PENDING: [(&str, &str); 1] = [(
-    "crates/analysis/src/symbolic.rs",
-    "PAPER_MATRIX and TransitionMatrix::paper(): the analysis crate is being rewritten in \
-     parallel; nothing outside its own tests uses them any more (hunting_paper::claims::\
-     transition_matrix replaces them), so they are to be deleted there",
-)];
-
 fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -128,9 +119,6 @@ fn findings() -> Vec<String> {
             .to_string_lossy()
             .replace('\\', "/");
         let rel = rel.trim_start_matches("./").to_string();
-        if PENDING.iter().any(|(p, _)| rel.ends_with(p)) {
-            continue;
-        }
         let text = std::fs::read_to_string(&f).expect("a source file is readable");
         for (n, line) in code_lines(&text) {
             for v in NUMBERS.iter().filter(|v| has_number(line, v)) {

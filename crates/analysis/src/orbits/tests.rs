@@ -34,7 +34,7 @@ fn chaotic_section(maxima: usize) -> (Wheelset, PoincareSection<4>) {
 #[test]
 fn bad_options_are_errors() {
     let (m, sec) = chaotic_section(30);
-    let a = TransitionMatrix::paper();
+    let a = TransitionMatrix::parse("00001,00011,11100,11111,00111").unwrap();
     for o in [
         OrbitSearchOptions {
             max_len: 0,
@@ -61,7 +61,7 @@ fn bad_options_are_errors() {
 #[test]
 fn short_unstable_orbits_at_10_125() {
     let (m, sec) = chaotic_section(1500);
-    let paper = TransitionMatrix::paper();
+    let paper = TransitionMatrix::parse("00001,00011,11100,11111,00111").unwrap();
     let opts = OrbitSearchOptions {
         max_len: 3,
         ..OrbitSearchOptions::default()

@@ -17,6 +17,13 @@ const TABLE2_PRIME: [u64; 20] = [
     6243048, 17484624, 49125744, 138399030,
 ];
 
+/// The transition matrix of the paper's section 6, rows `I_1 .. I_5` (the oracle's matrix).
+const PAPER_MATRIX: &str = "00001,00011,11100,11111,00111";
+
+fn paper() -> TransitionMatrix {
+    m(PAPER_MATRIX)
+}
+
 fn m(text: &str) -> TransitionMatrix {
     TransitionMatrix::parse(text).expect("valid test matrix")
 }
@@ -27,7 +34,7 @@ fn big(e: &Exact) -> BigInt {
 
 #[test]
 fn paper_matrix_parses_and_prints_back() {
-    let a = TransitionMatrix::paper();
+    let a = paper();
     assert_eq!(a.size(), 5);
     assert_eq!(a.to_string(), PAPER_MATRIX);
     assert_eq!(a.transitions(), 14);
@@ -40,7 +47,7 @@ fn paper_matrix_parses_and_prints_back() {
 
 #[test]
 fn table_2_traces_and_prime_orbits() {
-    let a = TransitionMatrix::paper();
+    let a = paper();
     let traces = a.traces(20).unwrap();
     let counts = a.prime_orbit_counts(20).unwrap();
     for k in 1..=20 {
@@ -66,7 +73,7 @@ fn table_2_traces_and_prime_orbits() {
 
 #[test]
 fn characteristic_polynomial_and_recursion_of_the_paper() {
-    let a = TransitionMatrix::paper();
+    let a = paper();
     let p = a.characteristic_polynomial().unwrap();
     let expected: Vec<BigInt> = [1, -3, 1, -3, 1, 0]
         .iter()
@@ -122,7 +129,7 @@ fn small_polynomials_print_correctly() {
 
 #[test]
 fn entropy_of_the_paper() {
-    let a = TransitionMatrix::paper();
+    let a = paper();
     let h = a.entropy();
     assert!((h - 1.0870701).abs() < 1e-7, "h = {h}");
     let s13 = 13f64.sqrt();
@@ -274,7 +281,7 @@ fn bad_input_is_reported() {
             max: MAX_SYMBOLS
         })
     );
-    let a = TransitionMatrix::paper();
+    let a = paper();
     assert_eq!(a.traces(0), Err(ZeroPeriod));
     assert_eq!(a.trace(0), Err(ZeroPeriod));
     assert_eq!(a.max_period(), MAX_PERIOD);
@@ -327,7 +334,7 @@ fn bad_input_is_reported() {
 
 #[test]
 fn irreducibility_and_period() {
-    let a = TransitionMatrix::paper();
+    let a = paper();
     assert!(a.is_irreducible() && a.is_aperiodic() && a.is_primitive());
     assert_eq!(a.period(), 1);
     let cycle3 = m("010,001,100");
@@ -354,7 +361,7 @@ fn irreducibility_and_period() {
 
 #[test]
 fn itineraries_of_the_paper_match_n_k() {
-    let a = TransitionMatrix::paper();
+    let a = paper();
     let counts = a.prime_orbit_counts(8).unwrap();
     for k in 1..=8 {
         let its = a.admissible_itineraries(k).unwrap();
