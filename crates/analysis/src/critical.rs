@@ -49,6 +49,7 @@
 //! not yet a continuation of the fold of periodic orbits).
 
 pub mod check;
+mod error;
 pub mod fold_curve;
 pub mod hopf_curve;
 
@@ -69,49 +70,8 @@ use crate::periodic::OrbitInfo;
 use crate::periodic::PeriodicTest;
 
 pub use check::{AttractorCheck, CheckConfig};
+pub use error::{CriticalError, CriticalInput, HopfCurveFailure};
 pub use ramp::{RampCheck, RampConfig};
-
-/// What went wrong in a critical-speed computation.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum CriticalError {
-    /// An error of the analysis layer (integration, Newton, eigenvalues, ...).
-    #[error(transparent)]
-    Analysis(#[from] AnalysisError),
-    /// Bad input (a range, a tolerance, a count).
-    #[error("invalid input: {0}")]
-    InvalidInput(String),
-    /// A parameter could not be set to a value (unknown name, or a value that makes the
-    /// model invalid).
-    #[error("cannot set {name} = {value}")]
-    Parameter {
-        /// The parameter's name.
-        name: String,
-        /// The value that was refused.
-        value: f64,
-        /// Why.
-        source: ParamError,
-    },
-    /// No Hopf point of the trivial solution in the search range.
-    #[error("no Hopf point of the trivial solution for {parameter} in [{from}, {to}]: {reason}")]
-    NoHopf {
-        /// The speed's name.
-        parameter: String,
-        /// Lower end of the search.
-        from: f64,
-        /// Upper end of the search.
-        to: f64,
-        /// What the search found.
-        reason: String,
-    },
-    /// The periodic branch could not be started at the Hopf point.
-    #[error("the periodic branch could not be started at the Hopf point {speed}: {reason}")]
-    BranchStart {
-        /// The Hopf speed.
-        speed: f64,
-        /// Why.
-        reason: String,
-    },
-}
 
 /// Settings of [`critical_speeds`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -288,7 +248,7 @@ where
             parameter: config.speed.clone(),
             from,
             to,
-            reason: reason.to_string(),
+            reason,
         },
         other => other.into(),
     })
@@ -320,9 +280,9 @@ where
         config.integration,
         settings,
     )
-    .map_err(|e| CriticalError::BranchStart {
+    .map_err(|source| CriticalError::BranchStart {
         speed: h.value,
-        reason: ErrorChain(&e).to_string(),
+        source,
     })?;
     let criticality = if supercritical {
         Criticality::Supercritical
@@ -512,9 +472,12 @@ fn range_for(config: &CriticalConfig, v_l: f64) -> Result<(f64, f64), CriticalEr
     let floor = config.floor.unwrap_or(0.1 * v_l);
     let ceiling = config.ceiling.unwrap_or(v_l + (0.1 * v_l).max(1.0));
     if !(floor.is_finite() && ceiling.is_finite() && floor > 0.0 && floor < v_l && v_l < ceiling) {
-        return Err(CriticalError::InvalidInput(format!(
-            "the floor {floor} and the ceiling {ceiling} must be positive, finite and bracket V_L = {v_l}"
-        )));
+        return Err(CriticalInput::Bracket {
+            floor,
+            ceiling,
+            v_l,
+        }
+        .into());
     }
     Ok((floor, ceiling))
 }

@@ -7,7 +7,8 @@
 
 use hunting_analysis::critical::check::{CheckConfig, attractor_check, disturbances};
 use hunting_analysis::critical::{
-    Bound, CriticalConfig, CriticalError, Criticality, NonlinearMethod, critical_speeds,
+    Bound, CriticalConfig, CriticalError, CriticalInput, Criticality, NonlinearMethod,
+    critical_speeds,
 };
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::matrix_of;
@@ -122,5 +123,11 @@ fn bad_input_is_a_typed_error() {
         ..quick()
     };
     let e = critical_speeds::<_, 4, 20>(&m, sym(&m), &c).unwrap_err();
-    assert!(matches!(e, CriticalError::InvalidInput(_)), "{e}");
+    assert!(
+        matches!(
+            e,
+            CriticalError::InvalidInput(CriticalInput::Bracket { .. })
+        ),
+        "{e}"
+    );
 }

@@ -84,13 +84,13 @@ pub enum ParamError {
         found: &'static str,
     },
     /// An error located on a line of a parameter file.
-    #[error("parameter file, line {line}: {source}")]
+    #[error("parameter file, line {line}: {cause}")]
     InFile {
         /// 1-based line of the offending entry.
         line: usize,
-        /// What is wrong with it.
-        #[source]
-        source: Box<ParamError>,
+        /// What is wrong with it (part of the message, so not also a `source()`: a chain
+        /// printer would say it twice).
+        cause: Box<ParamError>,
     },
     /// A `--set` override without `=`.
     #[error("override `{input}` is not of the form NAME=VALUE (missing `=`)")]
@@ -107,12 +107,12 @@ pub enum ParamError {
         value: String,
     },
     /// An error in a `--set` override.
-    #[error("override `{input}`: {source}")]
+    #[error("override `{input}`: {cause}")]
     InOverride {
         /// The override as given.
         input: String,
-        /// What is wrong with it.
-        #[source]
-        source: Box<ParamError>,
+        /// What is wrong with it (part of the message, so not also a `source()`: a chain
+        /// printer would say it twice).
+        cause: Box<ParamError>,
     },
 }

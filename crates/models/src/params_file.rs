@@ -56,7 +56,7 @@ pub fn read_toml_onto<T: Parametric>(src: &str, mut target: T) -> Result<T, Para
         let key_line = line_column(src, key.span().start).0;
         let in_file = |e: ParamError| ParamError::InFile {
             line: key_line,
-            source: Box::new(e),
+            cause: Box::new(e),
         };
         // The name first: an unknown key is reported as such whatever its value.
         target.get(key.get_ref()).map_err(in_file)?;
@@ -94,7 +94,7 @@ pub fn apply_override_to<T: Parametric + ?Sized>(
     let (name, value) = (name.trim(), value.trim());
     let in_override = |e: ParamError| ParamError::InOverride {
         input: assignment.to_string(),
-        source: Box::new(e),
+        cause: Box::new(e),
     };
     target.get(name).map_err(in_override)?;
     let number: f64 = value.parse().map_err(|_| ParamError::BadNumber {

@@ -16,7 +16,7 @@ pub enum ReportError {
         ext: String,
     },
     /// An operating-system error while creating, writing or renaming a file.
-    #[error("{}: {action}: {source}", path.display())]
+    #[error("{}: {action}", path.display())]
     Io {
         /// The file concerned.
         path: PathBuf,
@@ -44,7 +44,7 @@ pub enum ReportError {
         message: String,
     },
     /// The CSV writer failed.
-    #[error("{}: writing CSV: {source}", path.display())]
+    #[error("{}: writing CSV", path.display())]
     Csv {
         /// The CSV file concerned.
         path: PathBuf,
@@ -53,7 +53,7 @@ pub enum ReportError {
         source: csv::Error,
     },
     /// Serialising JSON failed.
-    #[error("{}: writing JSON: {source}", path.display())]
+    #[error("{}: writing JSON", path.display())]
     Json {
         /// The JSON file concerned.
         path: PathBuf,

@@ -19,7 +19,7 @@ use hunting_ode::System;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{CriticalError, with_parameter};
+use super::{CriticalError, CriticalInput, with_parameter};
 use crate::periodic::{Integration, flow, maxima_in, options_for};
 
 /// Step limit of one long run (a stiff parameter set, e.g. `G = 8.08e10`, takes steps of
@@ -171,10 +171,14 @@ where
         || disturbances.iter().any(|d| d.x0.len() != N)
         || amp >= N
     {
-        return Err(CriticalError::InvalidInput(format!(
-            "attractor check: offset {} > 0, 0 < record {} < duration {}, threshold {} > 0 and at least one state of length {N} required",
-            c.offset, c.record, c.duration, c.threshold
-        )));
+        return Err(CriticalInput::Check {
+            offset: c.offset,
+            record: c.record,
+            duration: c.duration,
+            threshold: c.threshold,
+            dim: N,
+        }
+        .into());
     }
     let (above, below) = (v_nl + c.offset, v_nl - c.offset);
     let models = [

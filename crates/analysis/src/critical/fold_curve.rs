@@ -33,7 +33,7 @@ use hunting_ode::System;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use super::{CriticalError, with_parameter};
+use super::{CriticalError, CriticalInput, with_parameter};
 use crate::AnalysisError;
 use crate::NewtonFailure;
 use crate::continuation::{Analysed, Continuation, ContinuationProblem, Settings};
@@ -338,10 +338,11 @@ where
     S: System<N> + Parametric + Clone,
 {
     if !(range.0 < range.1 && start.p0 >= range.0 && start.p0 <= range.1) || amp >= N {
-        return Err(CriticalError::InvalidInput(format!(
-            "fold curve: the start {} must lie in the range {:?}",
-            start.p0, range
-        )));
+        return Err(CriticalInput::FoldStart {
+            start: start.p0,
+            range,
+        }
+        .into());
     }
     let m = with_parameter(
         &with_parameter(sys, speed, start.speed)?,

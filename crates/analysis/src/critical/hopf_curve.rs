@@ -39,7 +39,10 @@ use hunting_ode::System;
 use nalgebra::{Complex, DMatrix};
 use serde::{Deserialize, Serialize};
 
-use super::{CriticalConfig, CriticalError, linear_critical_speed, with_parameter};
+use super::{
+    CriticalConfig, CriticalError, CriticalInput, HopfCurveFailure, linear_critical_speed,
+    with_parameter,
+};
 use crate::ErrorChain;
 use crate::equilibrium::{Eigenvalue, backward_error, jacobian, matrix_eigenvalues};
 
@@ -206,10 +209,7 @@ where
         Err(_) => (jac(x)?, x),
     };
     if xa == xb {
-        return Err(CriticalError::InvalidInput(format!(
-            "the model admits neither {} + {h:e} nor {} - {h:e}",
-            x, x
-        )));
+        return Err(HopfCurveFailure::NoDifferenceStep { value: x, step: h }.into());
     }
     let mut d = [[0.0; N]; N];
     for r in 0..N {
@@ -239,10 +239,12 @@ where
         .filter(|&i| ev[i].im > 0.0)
         .min_by(|&a, &b| dist(&ev[a], guess).total_cmp(&dist(&ev[b], guess)))
         .ok_or_else(|| {
-            CriticalError::InvalidInput(format!(
-                "J(0) has no complex pair at {} = {v}, {} = {p}: the Hopf curve ends",
-                names.0, names.1
-            ))
+            CriticalError::from(HopfCurveFailure::NoComplexPair {
+                speed: names.0.to_string(),
+                v,
+                parameter: names.1.to_string(),
+                p,
+            })
         })?;
     let lambda = Complex::new(ev[k].re, ev[k].im);
     let c = (0..ev.len())
@@ -306,9 +308,7 @@ impl<S: System<N> + Parametric + Clone, const N: usize> Tracker<'_, S, N> {
             let h = n.0 * (y.0 - y0.0) + n.1 * (y.1 - y0.1);
             let det = gy.0 * n.1 - gy.1 * n.0;
             if !(det.is_finite() && det != 0.0 && g.is_finite()) {
-                return Err(CriticalError::InvalidInput(format!(
-                    "the Hopf condition is singular along the step at {vp:?} (det {det:e})"
-                )));
+                return Err(HopfCurveFailure::Singular { at: vp, det }.into());
             }
             let d = ((-g * n.1 + h * gy.1) / det, (-h * gy.0 + g * n.0) / det);
             if g.abs() <= eval.tol && h.abs() <= 1e-12 {
@@ -320,10 +320,11 @@ impl<S: System<N> + Parametric + Clone, const N: usize> Tracker<'_, S, N> {
             }
             y = (y.0 + d.0, y.1 + d.1);
         }
-        Err(CriticalError::InvalidInput(format!(
-            "the Hopf corrector did not converge in 12 iterations near {:?}",
-            self.unscaled(y0)
-        )))
+        Err(HopfCurveFailure::NoConvergence {
+            iterations: 12,
+            near: self.unscaled(y0),
+        }
+        .into())
     }
 
     /// The unit tangent at `c` in scaled coordinates, oriented along the unscaled direction
@@ -380,10 +381,15 @@ fn validate(c: &CurveConfig) -> Result<(), CriticalError> {
         || !(c.speed_max > 0.0)
         || c.at.iter().any(|a| !(*a >= lo && *a <= hi))
     {
-        return Err(CriticalError::InvalidInput(format!(
-            "Hopf curve: the range {lo}..{hi} must be finite and increasing, 0 < ds_min {} <= ds {}, max_points {} >= 2, and the requested values {:?} inside the range",
-            c.ds_min, c.ds, c.max_points, c.at
-        )));
+        return Err(CriticalInput::HopfCurve {
+            lo,
+            hi,
+            ds_min: c.ds_min,
+            ds: c.ds,
+            max_points: c.max_points,
+            at: c.at.clone(),
+        }
+        .into());
     }
     Ok(())
 }

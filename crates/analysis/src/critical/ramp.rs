@@ -27,7 +27,7 @@ use hunting_ode::System;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{CriticalError, with_parameter};
+use super::{CriticalError, CriticalInput, with_parameter};
 use crate::periodic::{Integration, flow, maxima_in, options_for};
 
 /// Settings of [`ramp_check`].
@@ -232,10 +232,15 @@ where
         && c.x_init.len() == N
         && amp < N)
     {
-        return Err(CriticalError::InvalidInput(format!(
-            "ramp: at least two distinct positive rates ({:?}), start {} > end {} > 0, settle {} >= 0, 0 < fraction {} < 1 and an initial state of length {N} required",
-            c.rates, c.start, c.end, c.settle, c.fraction
-        )));
+        return Err(CriticalInput::Ramp {
+            rates: c.rates.clone(),
+            start: c.start,
+            end: c.end,
+            settle: c.settle,
+            fraction: c.fraction,
+            dim: N,
+        }
+        .into());
     }
     let runs = c
         .rates

@@ -23,6 +23,21 @@ pub fn fails_with(args: &[&str], needle: &str) {
         err.contains(needle),
         "{args:?}: expected '{needle}' in: {err}"
     );
+    said_once(args, &err);
+}
+
+/// Asserts that no part of an error line is printed twice: an error whose message includes
+/// its cause and also returns it as `source()` reads "a: b: b" through a chain printer.
+pub fn said_once(args: &[&str], err: &str) {
+    for line in err.lines().filter(|l| l.starts_with("error: ")) {
+        let parts: Vec<&str> = line.split(": ").map(str::trim).collect();
+        for (i, a) in parts.iter().enumerate() {
+            let repeated = parts[i + 1..]
+                .iter()
+                .any(|b| a.len() >= 12 && (b.contains(a) || a.contains(b) && b.len() >= 12));
+            assert!(!repeated, "{args:?}: `{a}` is said twice in: {line}");
+        }
+    }
 }
 
 /// A path `name` in a scratch folder of this test process, one folder per `group`.
