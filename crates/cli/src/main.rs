@@ -5,6 +5,7 @@
 //! and turns every error into one clear message on stderr and a non-zero exit status.
 
 mod cmd;
+mod model;
 mod model_args;
 mod options;
 
@@ -28,7 +29,8 @@ struct Cli {
 pub(crate) enum Command {
     /// Regenerate the paper: every figure, table 2 and the validation table, in one folder.
     Reproduce(cmd::reproduce::Args),
-    /// Integrate the wheelset and write the time series t,x1,x2,x3,x4 (CSV) and a plot.
+    /// Integrate a model (`--model wheelset|bogie`) and write its time series (CSV: t and the
+    /// model's coordinates) and a plot.
     Simulate(cmd::simulate::Args),
     /// Eigenvalues of the Jacobian at the trivial solution (x = 0).
     Eigen(cmd::eigen::Args),
@@ -40,7 +42,8 @@ pub(crate) enum Command {
     /// Critical speeds of a parameter set: V_L (Hopf), V_NL (lowest hunting speed), the
     /// bistable range, with attractor searches and the ramping method as cross-checks.
     Critical(cmd::critical::Args),
-    /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
+    /// Print a model's parameters (the wheelset: table 1) as a commented TOML file, or
+    /// validate a file.
     Params(cmd::params::Args),
     /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
     Lyapunov(cmd::lyapunov::Args),

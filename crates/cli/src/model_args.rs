@@ -1,16 +1,34 @@
-//! Model parameters from the command line: defaults (table 1), an optional TOML file, then
-//! `--set NAME=VALUE` overrides, then a command's own `--speed`; validated into a
-//! [`Wheelset`] before any computation sees them.
+//! Model options from the command line: `--model` (the vehicle), `--creep` and `--flange` (the
+//! force laws), `--set-name` (a built-in parameter set), `--params FILE.toml` and
+//! `--set NAME=VALUE`. The model's [`crate::model::ModelSpec`] reads them: defaults (or the
+//! named set), then the file, then the overrides, then a command's own `--speed`; validated
+//! before any computation sees them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use hunting_models::{Params, Wheelset};
 
-/// Parameter options shared by every command that builds a model.
+use crate::model::{CreepKind, FlangeKind, ModelKind};
+
+/// Model options shared by every command that builds a model.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArgs {
-    /// TOML parameter file (see `hunting params`); missing keys keep the defaults of table 1.
+    /// The vehicle: the 1992 wheelset (4 states) or the two-axle bogie (14 states, a
+    /// reconstruction).
+    #[arg(long, value_enum, default_value_t = ModelKind::Wheelset)]
+    pub model: ModelKind,
+    /// Built-in parameter set of the model (the bogie: L, M or S; default L).
+    #[arg(long, value_name = "NAME")]
+    pub set_name: Option<String>,
+    /// The creep force law of every wheel.
+    #[arg(long, value_enum, default_value_t = CreepKind::VermeulenJohnson)]
+    pub creep: CreepKind,
+    /// The flange force law of every wheelset.
+    #[arg(long, value_enum, default_value_t = FlangeKind::DeadBand)]
+    pub flange: FlangeKind,
+    /// TOML parameter file (see `hunting params`); missing keys keep the model's defaults
+    /// (the wheelset: table 1; the bogie: the set of --set-name).
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
     /// Override one parameter, e.g. `--set G=8.08e10` (repeatable; applied after --params).
@@ -19,29 +37,32 @@ pub struct ModelArgs {
 }
 
 impl ModelArgs {
-    /// The validated parameters, with the speed overridden by `speed` when given.
-    pub fn params(&self, speed: Option<f64>) -> Result<Params> {
-        let mut p = match &self.params {
-            Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("cannot read parameter file {}", path.display()))?;
-                Params::from_toml_str(&text)
-                    .with_context(|| format!("in parameter file {}", path.display()))?
-            }
-            None => Params::default(),
-        };
-        for s in &self.set {
-            p.apply_override(s)
-                .with_context(|| format!("in --set {s}"))?;
-        }
-        if let Some(v) = speed {
-            p.apply_override(&format!("V={v}")).context("in --speed")?;
-        }
-        Ok(p)
+    /// The text of a parameter file.
+    ///
+    /// # Errors
+    /// A file that cannot be read.
+    pub fn read_params_file(&self, path: &Path) -> Result<String> {
+        std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read parameter file {}", path.display()))
     }
 
-    /// The validated model.
-    pub fn model(&self, speed: Option<f64>) -> Result<Wheelset> {
-        Ok(Wheelset::new(self.params(speed)?)?)
+    /// The wheelset with the paper's laws, for the commands that know no other model
+    /// (`symbolic`); another `--model`, `--creep` or `--set-name` is an error.
+    ///
+    /// # Errors
+    /// Another model or law, or invalid parameters.
+    pub fn wheelset_only(&self, command: &str, speed: Option<f64>) -> Result<Wheelset> {
+        if self.model != ModelKind::Wheelset
+            || self.creep != CreepKind::VermeulenJohnson
+            || self.set_name.is_some()
+        {
+            bail!(
+                "`hunting {command}` runs only the wheelset with the paper's laws (no --model, --creep or --set-name)"
+            );
+        }
+        let p: Params = <crate::model::WheelsetSpec as crate::model::ModelSpec<4>>::params(
+            self, speed,
+        )?;
+        Ok(Wheelset::new(p)?)
     }
 }

@@ -13,6 +13,8 @@ use clap::Id;
 use clap::builder::Resettable;
 use hunting_ode::{MethodKind, Options};
 
+use crate::model::{ModelSpec, resolve_state};
+
 /// The defaults and help of the integration options of one command.
 pub trait IntegrationDefaults: Debug + Clone + Send + Sync + 'static {
     /// Method name.
@@ -63,23 +65,35 @@ impl<D: IntegrationDefaults> Integration<D> {
 
 /// The defaults and help of the start state of one command.
 pub trait StartDefaults: Debug + Clone + Send + Sync + 'static {
-    /// `x1,x2,x3,x4`.
-    const X0: &'static str = "0.001,0,0,0";
+    /// The default start: this value in the model's first coordinate (the wheelset's `x1`, the
+    /// bogie's `q1`, in m), zero elsewhere.
+    const FIRST: f64 = 0.001;
     /// The argument the option needs, or none.
     fn requires() -> Resettable<Id> {
         Resettable::Reset
     }
     /// Help of `--x0`.
-    const HELP: &'static str = "Initial state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s]";
+    const HELP: &'static str = "Initial state: one number per state of the model, comma-separated (the wheelset: x1 [m], x2 [m/s], x3 [rad], x4 [rad/s]), or named coordinates `q1=0.005,dq1=0.1` (the others zero); default 0.001 m in the first coordinate, zero elsewhere";
 }
 
-/// `--x0`.
+/// `--x0`, read against the model's coordinates by [`Start::state`].
 #[derive(Debug, Clone, clap::Args)]
 pub struct Start<D: StartDefaults> {
-    #[arg(long, value_parser = parse_state, default_value = D::X0, allow_hyphen_values = true, requires = D::requires(), help = D::HELP)]
-    pub x0: [f64; 4],
+    #[arg(long, value_name = "STATE", allow_hyphen_values = true, requires = D::requires(), help = D::HELP)]
+    x0: Option<String>,
     #[arg(skip)]
     defaults: PhantomData<D>,
+}
+
+impl<D: StartDefaults> Start<D> {
+    /// The start state of model `M`.
+    ///
+    /// # Errors
+    /// A wrong count of numbers or an unknown coordinate (the message names the model's
+    /// coordinates), or a value that is not a finite number.
+    pub fn state<M: ModelSpec<N>, const N: usize>(&self) -> Result<[f64; N]> {
+        resolve_state(self.x0.as_deref(), D::FIRST, M::NAME, &M::STATE_NAMES)
+    }
 }
 
 /// The defaults of most commands: Verner 6(5) at rtol 1e-9, 5e7 steps, from
@@ -147,28 +161,6 @@ pub fn parse_method(s: &str) -> Result<MethodKind, String> {
         let names: Vec<&str> = MethodKind::ALL.iter().map(|k| k.name()).collect();
         format!("unknown method '{s}'; choose one of {}", names.join(", "))
     })
-}
-
-/// Parses a comma-separated state `x1,x2,x3,x4`.
-pub fn parse_state(s: &str) -> Result<[f64; 4], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 4 {
-        return Err(format!(
-            "expected 4 comma-separated numbers x1,x2,x3,x4, got {}",
-            parts.len()
-        ));
-    }
-    let mut x = [0.0; 4];
-    for (i, p) in parts.iter().enumerate() {
-        let v: f64 = p
-            .parse()
-            .map_err(|_| format!("x{} = '{p}' is not a number", i + 1))?;
-        if !v.is_finite() {
-            return Err(format!("x{} = {p} is not finite", i + 1));
-        }
-        x[i] = v;
-    }
-    Ok(x)
 }
 
 /// Parses a strictly positive finite number.

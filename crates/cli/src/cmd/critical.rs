@@ -19,11 +19,12 @@ use hunting_analysis::critical::{
     critical_speeds,
 };
 use hunting_analysis::periodic::matrix_of;
-use hunting_models::{Symmetry, Wheelset};
+use hunting_models::Symmetry;
 use hunting_report::write::{Provenance, json_pretty, provenance_sidecar};
 use serde::Serialize;
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{positive, relative_tolerance};
 
@@ -133,22 +134,22 @@ fn config(a: &Args) -> CriticalConfig {
     c
 }
 
-/// The flange states `(f delta, 0, 0, 0)`, f = 1, 1.5, 2, added to the searches.
-fn flange_states(model: &Wheelset) -> Vec<(String, [f64; 4])> {
-    let d = model.params().delta;
-    [1.0, 1.5, 2.0]
-        .iter()
-        .map(|f| (format!("x1 = {f} delta, at rest"), [f * d, 0.0, 0.0, 0.0]))
-        .collect()
+fn run_inner(a: Args) -> Result<()> {
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a))
 }
 
-fn run_inner(a: Args) -> Result<()> {
-    let model = a.model.model(None)?;
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -> Result<()> {
+    let m = Loaded::<M, L, N>::new(&a.model, None)?;
+    let model = &m.model;
+    for line in m.banner() {
+        eprintln!("{line}");
+    }
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
         config.convergence = false;
-        return curve::run(
-            &model,
+        return curve::run::<M, L, N, D>(
+            &m,
             curve::Request {
                 vary,
                 at: &a.at,
@@ -164,10 +165,11 @@ fn run_inner(a: Args) -> Result<()> {
     if a.csv.is_some() || a.plot.is_some() || !a.at.is_empty() {
         bail!("--csv, --plot and --at belong to the two-parameter mode: add --vary NAME=LO:HI");
     }
-    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
+    let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     let t0 = Instant::now();
     let c = config(&a);
-    let speeds = critical_speeds::<_, 4, 20>(&model, Some(s), &c)?;
+    let speeds = critical_speeds::<_, N, D>(model, Some(s), &c)?;
+    let flange_states = M::flange_states(&m.params);
     let mut search = None;
     let mut ramp = None;
     if let Some(v) = &speeds.nonlinear {
@@ -177,14 +179,17 @@ fn run_inner(a: Args) -> Result<()> {
                 duration: a.search_duration,
                 ..CheckConfig::default()
             };
-            let d = disturbances(&v.x0, &flange_states(&model));
-            search = Some(attractor_check(&model, "V", v.speed, d, 0, &cc)?);
+            let d = disturbances(&v.x0, &flange_states);
+            search = Some(attractor_check(model, "V", v.speed, d, 0, &cc)?);
         }
         if !a.no_ramp {
-            let x_init = vec![model.params().delta, 0.0, 0.0, 0.0];
+            // At rest against the flange: the first of the flange states.
+            let x_init = flange_states
+                .first()
+                .map_or_else(|| vec![0.0; N], |(_, x)| x.to_vec());
             let mut rc = RampConfig::new(speeds.hopf.value, v.speed, speeds.floor, x_init);
             rc.rates = a.rates.clone();
-            ramp = Some(ramp_check(&model, "V", 0, &rc)?);
+            ramp = Some(ramp_check(model, "V", 0, &rc)?);
         }
     }
     let out = Output {
@@ -195,7 +200,7 @@ fn run_inner(a: Args) -> Result<()> {
     };
     if let Some(path) = &a.out {
         let mut prov = Provenance::new(super::command_line());
-        prov.parameters = serde_json::to_value(model.params())?;
+        prov.parameters = m.parameters_json()?;
         prov.method = "V_L: bisection on the spectral abscissa of J(0; V); V_NL: the periodic branch from the Hopf point by pseudo-arclength continuation of the symmetric shooting equations (Floquet multipliers in periodic Schur form), lowest stable speed; cross-checks: attractor searches, ramping".into();
         prov.tolerances = json!({
             "integration_rtol": c.diagram.integration.rtol,

@@ -1,4 +1,5 @@
-//! `hunting eigen`: eigenvalues of the Jacobian at the trivial solution x = 0.
+//! `hunting eigen`: eigenvalues of the Jacobian of a model (`--model`) at the trivial
+//! solution x = 0.
 
 use std::io::Write as _;
 
@@ -8,6 +9,7 @@ use hunting_analysis::equilibrium::{backward_error, jacobian, matrix_eigenvalues
 use hunting_report::write::format_f64;
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::positive;
 
@@ -26,10 +28,18 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let model = a.model.model(a.speed)?;
-    let v = model.params().v;
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let m = Loaded::<M, L, N>::new(&a.model, a.speed)?;
+    let v = m.speed();
     let speed = format_f64(v);
-    let jac = jacobian(&model, &[0.0; 4]);
+    let jac = jacobian(&m.model, &[0.0; N]);
     let ev =
         matrix_eigenvalues(&jac).with_context(|| format!("the Jacobian at V = {speed} m/s"))?;
     let err = backward_error(&jac);
@@ -37,11 +47,18 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     // `None`: the largest real part is within the backward error of zero.
     let stable = (abscissa.abs() > err).then_some(abscissa < 0.0);
     if a.json {
-        ctx.json(&json!({
+        let mut out = json!({
             "speed": v, "eigenvalues": ev, "backward_error": err,
             "asymptotically_stable": stable
-        }))?;
+        });
+        if let Some(note) = M::note(&m.params) {
+            out["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});
+        }
+        ctx.json(&out)?;
         return Ok(StageOutput::Files);
+    }
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
     }
     writeln!(ctx.out, "eigenvalues of J(0) at V = {speed} m/s:")?;
     for e in &ev {

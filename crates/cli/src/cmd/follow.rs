@@ -26,7 +26,7 @@ use hunting_analysis::diagram::{
 };
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
-use hunting_models::{Parametric, Symmetry, Wheelset};
+use hunting_models::{Parametric, Symmetry};
 use hunting_paper::special_points::{PaperRow, significant, validation_markdown, validation_rows};
 use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
 use hunting_report::write::{
@@ -35,6 +35,7 @@ use hunting_report::write::{
 use serde::Serialize;
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{Start, StartDefaults, positive, relative_tolerance};
 
@@ -198,7 +199,7 @@ pub struct Args {
 #[derive(Debug, Clone)]
 pub struct FollowStart;
 impl StartDefaults for FollowStart {
-    const X0: &'static str = "0.005,0,0,0";
+    const FIRST: f64 = 0.005;
     const HELP: &'static str = "Initial state of the simulations (--from orbit and seeds)";
 }
 
@@ -233,8 +234,13 @@ fn config(a: &Args, scale: f64) -> DiagramConfig {
 }
 
 /// Computes the diagram with the given tolerance scale.
-fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<String>)> {
-    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
+fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: &Args,
+    model: &M::Model<L>,
+    x_start: [f64; N],
+    scale: f64,
+) -> Result<(Diagram, Vec<String>)> {
+    let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     let mut c = config(a, scale);
     match a.from {
         From::Hopf => {
@@ -242,7 +248,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
             if lo >= a.to {
                 bail!("--speed {lo} must be below --to {}", a.to);
             }
-            let h = locate_hopf(model, &[0.0; 4], "V", lo, a.to, 1e-10).with_context(|| {
+            let h = locate_hopf(model, &[0.0; N], "V", lo, a.to, 1e-10).with_context(|| {
                 format!(
                     "looking for the Hopf point in {}..{} m/s",
                     format_f64(lo),
@@ -268,12 +274,12 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
                     search_rtol: a.search_rtol,
                     gap_spacing: a.gap_spacing,
                     gap_samples: a.gap_samples,
-                    ..Seeding::new("V", vec![a.start.x0, [-a.start.x0[0], 0.0, 0.0, 0.0]])
+                    ..Seeding::new("V", vec![x_start, mirrored_first(x_start)])
                 }
             });
-            let (d, notes) = auto_diagram::<_, 4, 20>(
+            let (d, notes) = auto_diagram::<_, N, D>(
                 model,
-                &[0.0; 4],
+                &[0.0; N],
                 Some(&h),
                 Some(s),
                 vec![],
@@ -297,16 +303,16 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
             c.continuation.p_max = a.to;
             let mut m = model.clone();
             m.set("V", v)?;
-            let f = find_periodic_orbit(&m, &a.start.x0, a.transient, 40, 1e-6, 0, Some(s), &c.integration)?
+            let f = find_periodic_orbit(&m, &x_start, a.transient, 40, 1e-6, 0, Some(s), &c.integration)?
                 .with_context(|| {
                     format!(
                         "no periodic attractor at V = {v} m/s after {} s from x0 = {:?} (chaotic, or a longer --transient is needed)",
-                        a.transient, a.start.x0
+                        a.transient, &x_start[..]
                     )
                 })?;
-            let mut x0 = [0.0; 4];
+            let mut x0 = [0.0; N];
             x0.copy_from_slice(&f.x0);
-            let start = seed_from_orbit::<_, 4, 20>(
+            let start = seed_from_orbit::<_, N, D>(
                 model,
                 "V",
                 v,
@@ -317,7 +323,7 @@ fn compute(a: &Args, model: &Wheelset, scale: f64) -> Result<(Diagram, Vec<Strin
             )
             .with_context(|| format!("converging the attractor at V = {v} m/s"))?;
             let note = format!("V = {v}: {f}");
-            let d = diagram::<_, 4, 20>(model, &[0.0; 4], None, Some(s), vec![start], &c)?;
+            let d = diagram::<_, N, D>(model, &[0.0; N], None, Some(s), vec![start], &c)?;
             Ok((d, vec![note]))
         }
     }
@@ -334,18 +340,37 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
-    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a, ctx))?.0
+    let choice = a.model.clone();
+    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || {
+        with_model!(choice, run_inner(a, ctx))
+    })?
+    .0
 }
 
-fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let model = a.model.model(None)?;
-    let params = *model.params();
+/// `x` with its first coordinate negated and the others zero: the mirror start of `--auto`.
+fn mirrored_first<const N: usize>(x: [f64; N]) -> [f64; N] {
+    let mut y = [0.0; N];
+    y[0] = -x[0];
+    y
+}
+
+fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let wheelset = M::NAME == WheelsetSpec::NAME;
+    if !wheelset && a.validation.is_some() {
+        bail!("--validation compares with the 1992 paper: only for --model wheelset");
+    }
+    let x_start = a.start.state::<M, N>()?;
+    let m = Loaded::<M, L, N>::new(&a.model, None)?;
+    let model = &m.model;
     let start = Instant::now();
-    let (d, notes) = compute(&a, &model, 1.0)?;
+    let (d, notes) = compute::<M, L, N, D>(&a, model, x_start, 1.0)?;
     let wall = start.elapsed().as_secs_f64();
     let tight = if a.convergence {
         let t0 = Instant::now();
-        let r = compute(&a, &model, 0.1)?;
+        let r = compute::<M, L, N, D>(&a, model, x_start, 0.1)?;
         eprintln!(
             "convergence run (tolerances / 10): {:.1} s",
             t0.elapsed().as_secs_f64()
@@ -358,7 +383,7 @@ fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let command = ctx.command.clone();
     let c = config(&a, 1.0);
     let mut prov = Provenance::new(command);
-    prov.parameters = serde_json::to_value(params)?;
+    prov.parameters = m.parameters_json()?;
     prov.method = format!(
         "periodic orbits by {} shooting ({} segment(s)) with the variational equations ({}), \
          symmetric orbits via the half-period map S phi(T/2); pseudo-arclength continuation in V; \
@@ -379,7 +404,12 @@ fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         "max_speed_step": c.continuation.dp_max,
     });
     prov.extra = json!({ "wall_s": wall, "auto": a.auto, "depth": c.depth });
-    let validation = validation_rows(&d, tight.as_ref());
+    let validation = if wheelset {
+        validation_rows(&d, tight.as_ref())
+    } else {
+        Vec::new()
+    };
+    let measure = M::STATE_NAMES[M::SECTION.measure];
     json_pretty(
         &a.out,
         &Output {
@@ -392,20 +422,23 @@ fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     )?;
     provenance_sidecar(&a.out, &prov)?;
     if let Some(dir) = &a.csv {
-        write_csv(dir, &d, &prov)?;
+        write_csv(dir, &d, &prov, measure)?;
     }
     if let Some(path) = &a.plot {
         let overlay = match &a.overlay {
             Some(p) => read_overlay(p)?,
             None => vec![],
         };
-        plot(path, &d, overlay)?;
+        plot::<M, N>(path, &d, overlay, M::delta(&m.params))?;
     }
     if let Some(path) = &a.validation {
         let md = validation_markdown(&d, tight.as_ref(), wall, &prov);
         hunting_report::write::atomic_write(path, md.as_bytes())?;
     }
     // Summary on stdout.
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
+    }
     writeln!(
         ctx.out,
         "{} branches, {} special points in {wall:.1} s ({} errors kept in the JSON)",
@@ -416,7 +449,7 @@ fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     for s in significant(&d) {
         writeln!(
             ctx.out,
-            "  {:<18} V = {:.6} m/s (+- {:.1e})  period {:.4} s  max x1 {:.5} mm  branch {}",
+            "  {:<18} V = {:.6} m/s (+- {:.1e})  period {:.4} s  max {measure} {:.5} mm  branch {}",
             s.kind.name(),
             s.value,
             s.bracket,
@@ -428,7 +461,8 @@ fn run_inner(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     Ok(StageOutput::Follow(validation))
 }
 
-fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
+fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance, measure: &str) -> Result<()> {
+    let (max_name, min_name) = (format!("max_{measure}"), format!("min_{measure}"));
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     for b in &d.branches {
         let path = dir.join(format!("branch_{:02}.csv", b.id));
@@ -436,8 +470,8 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
         let mut header: Vec<String> = [
             "speed",
             "period",
-            "max_x1",
-            "min_x1",
+            &max_name,
+            &min_name,
             "stable",
             "unstable_dimension",
             "trivial_error",
@@ -498,7 +532,7 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance) -> Result<()> {
     csv_with_header(
         &path,
         &[
-            "kind", "speed", "bracket", "period", "max_x1", "min_x1", "branch", "mu_re", "mu_im",
+            "kind", "speed", "bracket", "period", &max_name, &min_name, "branch", "mu_re", "mu_im",
         ],
         rows,
     )?;
@@ -542,7 +576,14 @@ fn read_overlay(path: &Path) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
-fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
+fn plot<M: ModelSpec<N>, const N: usize>(
+    path: &Path,
+    d: &Diagram,
+    overlay: Vec<(f64, f64)>,
+    delta: f64,
+) -> Result<()> {
+    let (mx, _) = M::plot_names();
+    let plain = M::STATE_NAMES[M::SECTION.measure];
     let mut lines = Vec::new();
     for b in &d.branches {
         let colour = Colour::Palette(if b.symmetric { 0 } else { 1 + b.id % 6 });
@@ -579,9 +620,9 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
         .map(|s| (s.value, s.max, s.kind.label().to_string()))
         .collect();
     let p = BranchPlot {
-        title: "Periodic orbits of the wheelset (max x1 per period)".into(),
+        title: format!("Periodic orbits of {} (max {plain} per period)", M::TITLE),
         x_label: "speed V [m/s]".into(),
-        y_label: "amplitude max x₁ [m]".into(),
+        y_label: format!("amplitude max {mx} [m]"),
         branches: lines,
         special,
         overlay_label: if overlay.is_empty() {
@@ -590,7 +631,7 @@ fn plot(path: &Path, d: &Diagram, overlay: Vec<(f64, f64)>) -> Result<()> {
             "sweep".into()
         },
         overlay,
-        hlines: vec![(9.1e-3, "flange δ".into())],
+        hlines: vec![(delta, "flange δ".into())],
         ..BranchPlot::default()
     };
     branches(path, &p)?;

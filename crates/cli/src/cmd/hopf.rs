@@ -8,6 +8,7 @@ use std::io::Write as _;
 use hunting_paper::claims::{HOPF_PERIOD_TEXT, HOPF_SPEED_TEXT};
 
 use super::{Ctx, StageOutput};
+use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::positive;
 
@@ -35,20 +36,36 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.from >= a.to {
         bail!("--from {} must be below --to {}", a.from, a.to);
     }
-    let model = a.model.model(None)?;
-    let h = locate_hopf(&model, &[0.0; 4], "V", a.from, a.to, a.tol)?;
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let m = Loaded::<M, L, N>::new(&a.model, None)?;
+    let h = locate_hopf(&m.model, &[0.0; N], "V", a.from, a.to, a.tol)?;
     if a.json {
         ctx.json(&h)?;
         return Ok(StageOutput::Hopf(h));
+    }
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
     }
     writeln!(
         ctx.out,
         "Hopf point: V = {:.9} m/s (+- {:.1e}), omega = {:.9} rad/s, period = {:.9} s",
         h.value, h.bracket, h.omega, h.period
     )?;
+    let paper = if M::NAME == WheelsetSpec::NAME {
+        format!("; paper: V = {HOPF_SPEED_TEXT} m/s, period {HOPF_PERIOD_TEXT} s")
+    } else {
+        format!(" ({:.6} mph)", h.value / hunting_models::MPH)
+    };
     writeln!(
         ctx.out,
-        "transversality d(Re lambda)/dV = {:.6e} 1/m; paper: V = {HOPF_SPEED_TEXT} m/s, period {HOPF_PERIOD_TEXT} s",
+        "transversality d(Re lambda)/dV = {:.6e} 1/m{paper}",
         h.transversality
     )?;
     Ok(StageOutput::Hopf(h))

@@ -23,6 +23,7 @@ use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{Integration, IntegrationDefaults, Standard, Start, positive};
 
@@ -124,6 +125,14 @@ impl Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<()> {
     let opts = a.options();
     opts.validate()?;
     match a.speed {
@@ -131,14 +140,14 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
             if a.points.is_some() || a.out.is_some() || a.plot.is_some() {
                 bail!("--points, --out and --plot belong to a scan: give --speed A:B");
             }
-            single(&a, v, &opts, ctx)
+            single::<M, L, N, D>(&a, v, &opts, ctx)
         }
         SpeedSpec::Range(lo, hi) => {
             let Some(points) = a.points else {
                 bail!("a speed range needs --points N (at least 2)");
             };
             let speeds = grid(lo, hi, points).context("in --speed/--points")?;
-            scan(&a, &speeds, &opts, ctx)
+            scan::<M, L, N, D>(&a, &speeds, &opts, ctx)
         }
     }
 }
@@ -147,26 +156,38 @@ fn pm(v: f64, e: f64) -> String {
     format!("{v:+.6e} ± {e:.1e}")
 }
 
-fn single(a: &Args, v: f64, opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()> {
-    let model = a.model.model(Some(v))?;
-    let params = *model.params();
+fn single<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: &Args,
+    v: f64,
+    opts: &LyapunovOptions,
+    ctx: &mut Ctx,
+) -> Result<()> {
+    let x0 = a.start.state::<M, N>()?;
+    let m = Loaded::<M, L, N>::new(&a.model, Some(v))?;
     let start = Instant::now();
-    let s = spectrum::<_, 4, 20>(&model, a.start.x0, opts)
+    let s = spectrum::<_, N, D>(&m.model, x0, opts)
         .with_context(|| format!("Lyapunov spectrum at V = {v} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     let (zi, zl, ze) = s.zero_exponent();
     if a.json {
-        return ctx.json(&json!({
-            "speed": params.v,
+        let mut out = json!({
+            "speed": m.speed(),
             "options": opts,
             "spectrum": s,
             "wall_time_s": wall,
-        }));
+        });
+        if let Some(note) = M::note(&m.params) {
+            out["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});
+        }
+        return ctx.json(&out);
+    }
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
     }
     writeln!(
         ctx.out,
         "V = {} m/s: Lyapunov spectrum [1/s] over {} s ({} segments of {} s) after {} s transient and {} s alignment ({}, rtol {:e}, atol {:e})",
-        params.v,
+        m.speed(),
         opts.duration,
         opts.segments,
         opts.segment_length(),
@@ -176,7 +197,7 @@ fn single(a: &Args, v: f64, opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()>
         a.integration.rtol,
         a.integration.atol
     )?;
-    for i in 0..4 {
+    for i in 0..N {
         writeln!(
             ctx.out,
             "  lambda{} = {}",
@@ -241,15 +262,20 @@ fn check_output(p: &Path, plot: bool) -> Result<()> {
     Ok(())
 }
 
-fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Result<()> {
+fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: &Args,
+    speeds: &[f64],
+    opts: &LyapunovOptions,
+    ctx: &mut Ctx,
+) -> Result<()> {
     if let Some(p) = &a.out {
         check_output(p, false)?;
     }
     if let Some(p) = &a.plot {
         check_output(p, true)?;
     }
-    let model = a.model.model(Some(speeds[0]))?;
-    let params = *model.params();
+    let x0 = a.start.state::<M, N>()?;
+    let m = Loaded::<M, L, N>::new(&a.model, Some(speeds[0]))?;
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {
@@ -264,7 +290,7 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Resu
         b
     };
     let start = Instant::now();
-    let points = lyapunov_scan::<_, _, 4, 20>(&model, "V", speeds, a.start.x0, opts, |p| {
+    let points = lyapunov_scan::<_, _, N, D>(&m.model, "V", speeds, x0, opts, |p| {
         bar.set_position(p.done as u64);
         bar.set_message(format!("V = {:.4}", p.value));
     })?;
@@ -273,10 +299,10 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Resu
     let failed = points.iter().filter(|p| p.outcome.is_err()).count();
     let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
-    prov.parameters = serde_json::to_value(params)?;
+    prov.parameters = m.parameters_json()?;
     prov.method = format!(
         "variational equations with {} and event-located flange kinks; QR (modified Gram-Schmidt twice) at least every {} s; every speed from x0 = {:?}",
-        a.integration.method, opts.interval, a.start.x0
+        a.integration.method, opts.interval, &x0[..]
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
     prov.extra = json!({"options": opts, "speeds": [speeds[0], speeds[speeds.len() - 1]],
@@ -294,7 +320,7 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Resu
         let rows: Vec<_> = points
             .iter()
             .map(|p| match &p.outcome {
-                Ok(s) => json!({"speed": p.value, "exponents": s.exponents, "stderr": s.stderr,
+                Ok(s) => json!({"speed": p.value, "exponents": &s.exponents[..], "stderr": &s.stderr[..],
                     "mean_divergence": s.mean_divergence, "sum_mismatch": s.sum_mismatch(),
                     "zero_index": s.zero_exponent().0}),
                 Err(e) => json!({"speed": p.value, "error": format!("{e:#}")}),
@@ -302,23 +328,28 @@ fn scan(a: &Args, speeds: &[f64], opts: &LyapunovOptions, ctx: &mut Ctx) -> Resu
             .collect();
         ctx.json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
     } else {
-        writeln!(
-            ctx.out,
-            "{:>10} {:>26} {:>26} {:>26} {:>26} {:>14}",
-            "V [m/s]", "lambda1 [1/s]", "lambda2", "lambda3", "lambda4", "mean div"
-        )?;
+        for line in m.banner() {
+            writeln!(ctx.out, "{line}")?;
+        }
+        let mut head = format!("{:>10}", "V [m/s]");
+        for i in 0..N {
+            let name = if i == 0 {
+                "lambda1 [1/s]".to_string()
+            } else {
+                format!("lambda{}", i + 1)
+            };
+            head.push_str(&format!(" {name:>26}"));
+        }
+        writeln!(ctx.out, "{head} {:>14}", "mean div")?;
         for p in &points {
             match &p.outcome {
-                Ok(s) => writeln!(
-                    ctx.out,
-                    "{:>10.5} {:>26} {:>26} {:>26} {:>26} {:>14.6e}",
-                    p.value,
-                    pm(s.exponents[0], s.stderr[0]),
-                    pm(s.exponents[1], s.stderr[1]),
-                    pm(s.exponents[2], s.stderr[2]),
-                    pm(s.exponents[3], s.stderr[3]),
-                    s.mean_divergence
-                )?,
+                Ok(s) => {
+                    let mut line = format!("{:>10.5}", p.value);
+                    for i in 0..N {
+                        line.push_str(&format!(" {:>26}", pm(s.exponents[i], s.stderr[i])));
+                    }
+                    writeln!(ctx.out, "{line} {:>14.6e}", s.mean_divergence)?;
+                }
                 Err(e) => writeln!(ctx.out, "{:>10.5} failed: {e:#}", p.value)?,
             }
         }
@@ -356,20 +387,12 @@ fn rayon_threads() -> usize {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-fn write_csv(path: &Path, points: &[ScanPoint<4>]) -> Result<usize> {
-    let header = [
-        "speed",
-        "lambda1",
-        "lambda2",
-        "lambda3",
-        "lambda4",
-        "stderr1",
-        "stderr2",
-        "stderr3",
-        "stderr4",
-        "mean_divergence",
-        "message",
-    ];
+fn write_csv<const N: usize>(path: &Path, points: &[ScanPoint<N>]) -> Result<usize> {
+    let mut names = vec!["speed".to_string()];
+    names.extend((1..=N).map(|i| format!("lambda{i}")));
+    names.extend((1..=N).map(|i| format!("stderr{i}")));
+    names.extend(["mean_divergence".to_string(), "message".to_string()]);
+    let header: Vec<&str> = names.iter().map(String::as_str).collect();
     let rows = points.iter().map(|p| {
         let mut row = vec![Cell::Num(p.value)];
         match &p.outcome {
@@ -380,7 +403,7 @@ fn write_csv(path: &Path, points: &[ScanPoint<4>]) -> Result<usize> {
                 row.push(Cell::Text(String::new()));
             }
             Err(e) => {
-                row.extend((0..9).map(|_| Cell::Text(String::new())));
+                row.extend((0..=2 * N).map(|_| Cell::Text(String::new())));
                 row.push(Cell::Text(format!("{e:#}")));
             }
         }
@@ -389,8 +412,12 @@ fn write_csv(path: &Path, points: &[ScanPoint<4>]) -> Result<usize> {
     csv_table(path, &header, rows).with_context(|| format!("writing {}", path.display()))
 }
 
-fn plot_scan(path: &Path, points: &[ScanPoint<4>], opts: &LyapunovOptions) -> Result<()> {
-    let ok: Vec<(f64, &Spectrum<4>)> = points
+fn plot_scan<const N: usize>(
+    path: &Path,
+    points: &[ScanPoint<N>],
+    opts: &LyapunovOptions,
+) -> Result<()> {
+    let ok: Vec<(f64, &Spectrum<N>)> = points
         .iter()
         .filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s)))
         .collect();

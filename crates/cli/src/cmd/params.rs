@@ -1,4 +1,4 @@
-//! `hunting params`: print the parameter set (defaults of table 1, or a file with overrides)
+//! `hunting params`: print a model's parameter set (defaults, or a file with overrides)
 //! as a commented TOML file that loads back unchanged; or check a file.
 
 use std::io::Write as _;
@@ -6,6 +6,7 @@ use std::io::Write as _;
 use super::{Ctx, StageOutput};
 use anyhow::Result;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 
 /// Arguments of `hunting params`.
@@ -23,15 +24,27 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let p = a.model.params(None)?;
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let m = Loaded::<M, L, N>::new(&a.model, None)?;
+    let p = m.params;
     if a.check {
         writeln!(ctx.out, "parameters valid")?;
+        if let Some(note) = M::note(&p) {
+            writeln!(ctx.out, "model {}: {note}", M::NAME)?;
+        }
         return Ok(StageOutput::Files);
     }
     if a.json {
-        ctx.json(&p)?;
+        ctx.json(&m.parameters_json()?)?;
         return Ok(StageOutput::Files);
     }
-    write!(ctx.out, "{}", p.to_commented_toml())?;
+    write!(ctx.out, "{}", M::to_toml(&p))?;
     Ok(StageOutput::Files)
 }

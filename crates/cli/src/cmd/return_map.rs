@@ -16,13 +16,14 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{
-    ContactRule, ReturnOptions, ReturnPair, interval_transitions, poincare_section, return_map,
+    ReturnOptions, ReturnPair, interval_transitions, poincare_section, return_map,
 };
 use hunting_paper::claims::TRANSITION_MATRIX;
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
@@ -60,31 +61,43 @@ impl OutputDefaults for ReturnMapOutput {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<()> {
     let out = a.output.required()?;
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
     a.output.check()?;
-    let model = a.model.model(Some(a.speed))?;
-    let params = *model.params();
+    let x0 = a.start.state::<M, N>()?;
+    let m = Loaded::<M, L, N>::new(&a.model, Some(a.speed))?;
+    let model = &m.model;
     let opts = a.integration.options();
     let ro = ReturnOptions {
         minima: true,
+        index: M::SECTION.index,
         ..ReturnOptions::paper(a.transient, a.points + 1)
     };
     let start = Instant::now();
     let sec = poincare_section(
-        &model,
-        a.start.x0,
+        model,
+        x0,
         a.integration.method,
         opts,
         &ro,
-        &ContactRule::flanges(),
+        &M::contacts(),
     )
     .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
-    let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
-    let pairs = return_map(&sec, 0);
+    let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
+    let measure = M::STATE_NAMES[M::SECTION.measure];
+    let section = M::STATE_NAMES[M::SECTION.index];
+    let pairs = return_map(&sec, M::SECTION.measure);
     let rows = pairs.iter().map(|p| {
         vec![
             Cell::Num(p.x_n),
@@ -95,9 +108,10 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
             Cell::Num(p.t_n),
         ]
     });
+    let (x_n, x_next) = (format!("{measure}_n"), format!("{measure}_next"));
     let n = csv_table(
         out,
-        &["x1_n", "x1_next", "contacts", "interval", "n", "t_n"],
+        &[&x_n, &x_next, "contacts", "interval", "n", "t_n"],
         rows,
     )?;
     let observed = interval_transitions(&pairs, b'R', b'L');
@@ -107,21 +121,24 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     }
     let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
-    prov.parameters = serde_json::to_value(params)?;
+    prov.parameters = m.parameters_json()?;
     prov.method = format!(
-        "{} with event-located flange kinks; returns: x2 = 0 from + to - (x1 maxima); symbols: flange contacts start.middle.end between returns",
+        "{} with event-located flange kinks; returns: {section} = 0 from + to - ({measure} maxima); symbols: flange contacts start.middle.end between returns",
         a.integration.method
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": a.start.x0, "stats": sec.run.stats,
+    prov.extra = json!({"transient_s": a.transient, "x0": &x0[..], "stats": sec.run.stats,
         "wall_time_s": wall, "attractor": attractor, "points_per_interval":
         {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
         "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
     provenance_sidecar(out, &prov)?;
 
     for p in &a.output.plot {
-        plot(p, &pairs, a.speed, params.delta)?;
+        plot::<M, N>(p, &pairs, a.speed, M::delta(&m.params))?;
         provenance_sidecar(p, &prov)?;
+    }
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
     }
     writeln!(
         ctx.out,
@@ -166,7 +183,13 @@ fn interval(p: &ReturnPair) -> Option<u8> {
 }
 
 /// The return map with the points coloured by interval.
-fn plot(path: &Path, pairs: &[ReturnPair], speed: f64, delta: f64) -> Result<()> {
+fn plot<M: ModelSpec<N>, const N: usize>(
+    path: &Path,
+    pairs: &[ReturnPair],
+    speed: f64,
+    delta: f64,
+) -> Result<()> {
+    let (mx, sx) = M::plot_names();
     let mut series = Vec::new();
     for i in 1..=5u8 {
         let pts: Vec<(f64, f64)> = pairs
@@ -195,9 +218,9 @@ fn plot(path: &Path, pairs: &[ReturnPair], speed: f64, delta: f64) -> Result<()>
         );
     }
     let plot = ScatterPlot {
-        title: format!("First return map of x₁ at x₂ = 0, V = {} m/s", speed),
-        x_label: "x₁ at return n [m]".into(),
-        y_label: "x₁ at return n + 1 [m]".into(),
+        title: format!("First return map of {mx} at {sx} = 0, V = {speed} m/s"),
+        x_label: format!("{mx} at return n [m]"),
+        y_label: format!("{mx} at return n + 1 [m]"),
         series,
         diagonal: true,
         vlines: vec![(delta, "δ".into())],

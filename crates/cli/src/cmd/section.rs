@@ -18,12 +18,13 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{
-    ContactRule, Extremum, PoincareSection, ReturnOptions, poincare_section,
+    Extremum, PoincareSection, ReturnOptions, poincare_section,
 };
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
@@ -52,9 +53,10 @@ pub struct Args {
     integration: Integration<Sections>,
     #[command(flatten)]
     output: Output<CsvOutput>,
-    /// Vertical axis of the plot: x3 (yaw angle) or x4 (yaw rate).
-    #[arg(long, default_value = "x3", value_parser = ["x3", "x4"])]
-    y: String,
+    /// Vertical axis of the plot: a coordinate of the model (default: the wheelset's x3, the
+    /// yaw angle; the bogie's q2, the leading wheelset's yaw angle).
+    #[arg(long, value_name = "COORDINATE")]
+    y: Option<String>,
     /// Draw the lower part reflected by x -> -x (shows the asymmetry).
     #[arg(long)]
     mirror: bool,
@@ -67,66 +69,82 @@ impl OutputDefaults for CsvOutput {}
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<()> {
     let out = a.output.required()?;
     if a.points == 0 {
         bail!("--points must be at least 1");
     }
     a.output.check()?;
-    let model = a.model.model(Some(a.speed))?;
-    let params = *model.params();
+    let yi = match &a.y {
+        Some(name) => M::coordinate(name).context("in --y")?,
+        None => M::SECTION_Y,
+    };
+    let x0 = a.start.state::<M, N>()?;
+    let m = Loaded::<M, L, N>::new(&a.model, Some(a.speed))?;
+    let model = &m.model;
     let opts = a.integration.options();
     let ro = ReturnOptions {
         minima: true,
+        index: M::SECTION.index,
         ..ReturnOptions::paper(a.transient, a.points)
     };
     let start = Instant::now();
     let sec = poincare_section(
-        &model,
-        a.start.x0,
+        model,
+        x0,
         a.integration.method,
         opts,
         &ro,
-        &ContactRule::flanges(),
+        &M::contacts(),
     )
     .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
-    let attractor = classify(&model, &sec.returns, &ClassifyOptions::default());
+    let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
+    let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
     let rows = sec
         .returns
         .iter()
         .filter(|r| keep(&a, r.extremum))
         .map(|r| {
-            vec![
-                Cell::Num(r.x[0]),
-                Cell::Num(r.x[2]),
-                Cell::Num(r.x[3]),
+            let mut row: Vec<Cell> = columns.iter().map(|&i| Cell::Num(r.x[i])).collect();
+            row.extend([
                 Cell::from(r.extremum.name()),
                 Cell::Num(r.t),
                 Cell::from(r.index),
                 Cell::Text(r.contacts.to_string()),
-            ]
+            ]);
+            row
         });
-    let n = csv_table(
-        out,
-        &["x1", "x3", "x4", "direction", "t", "n", "contacts"],
-        rows,
-    )?;
+    let mut header: Vec<&str> = columns.iter().map(|&i| M::STATE_NAMES[i]).collect();
+    header.extend(["direction", "t", "n", "contacts"]);
+    let n = csv_table(out, &header, rows)?;
     let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
-    prov.parameters = serde_json::to_value(params)?;
+    prov.parameters = m.parameters_json()?;
+    let s = M::STATE_NAMES[M::SECTION.index];
     prov.method = format!(
-        "{} with event-located flange kinks; section x2 = 0 located on the dense output; max: x2 from + to - (upper part), min: x2 from - to + (lower part)",
+        "{} with event-located flange kinks; section {s} = 0 located on the dense output; max: {s} from + to - (upper part), min: {s} from - to + (lower part)",
         a.integration.method
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": a.start.x0, "maxima": sec.run.maxima,
+    prov.extra = json!({"transient_s": a.transient, "x0": &x0[..], "maxima": sec.run.maxima,
         "minima": sec.run.minima, "stats": sec.run.stats, "wall_time_s": wall,
         "attractor": attractor, "stop": sec.run.stop});
     provenance_sidecar(out, &prov)?;
 
     for p in &a.output.plot {
-        plot(p, &a, &sec, params.delta, attractor.name())?;
+        plot::<M, N>(p, &a, yi, &sec, M::delta(&m.params), attractor.name())?;
         provenance_sidecar(p, &prov)?;
+    }
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
     }
     writeln!(
         ctx.out,
@@ -155,19 +173,21 @@ fn keep(a: &Args, e: Extremum) -> bool {
 }
 
 /// The section: x3 or x4 against x1, upper and lower parts.
-fn plot(
+fn plot<M: ModelSpec<N>, const N: usize>(
     path: &Path,
     a: &Args,
-    sec: &PoincareSection<4>,
+    yi: usize,
+    sec: &PoincareSection<N>,
     delta: f64,
     attractor: &str,
 ) -> Result<()> {
-    let yi = if a.y == "x4" { 3 } else { 2 };
+    let (mx, sx) = M::plot_names();
+    let (upper, lower) = (format!("upper part: {mx} maxima"), format!("lower part: {mx} minima"));
     let mut series = Vec::new();
     for (ext, label, colour) in [
         (
             Extremum::Maximum,
-            "upper part: x₁ maxima",
+            upper.as_str(),
             Colour::Palette(2),
         ),
         (
@@ -175,7 +195,7 @@ fn plot(
             if a.mirror {
                 "lower part reflected (x → −x)"
             } else {
-                "lower part: x₁ minima"
+                lower.as_str()
             },
             Colour::Palette(1),
         ),
@@ -190,7 +210,7 @@ fn plot(
         };
         let pts: Vec<(f64, f64)> = sec
             .of(ext)
-            .map(|r| (sign * r.x[0], sign * r.x[yi]))
+            .map(|r| (sign * r.x[M::SECTION.measure], sign * r.x[yi]))
             .collect();
         series.push(
             Series::new(label, pts)
@@ -198,23 +218,19 @@ fn plot(
                 .marker(Marker::Dot(1)),
         );
     }
-    let mut vlines = vec![(delta, "x₁ = δ".to_string())];
+    let mut vlines = vec![(delta, format!("{mx} = δ"))];
     if keep(a, Extremum::Minimum) && !a.mirror && keep(a, Extremum::Maximum) {
-        vlines.push((-delta, "x₁ = −δ".to_string()));
+        vlines.push((-delta, format!("{mx} = −δ")));
     } else if keep(a, Extremum::Minimum) && !a.mirror {
-        vlines = vec![(-delta, "x₁ = −δ".to_string())];
+        vlines = vec![(-delta, format!("{mx} = −δ"))];
     }
     let plot = ScatterPlot {
         title: format!(
-            "Poincaré section x₂ = 0, V = {} m/s ({})",
+            "Poincaré section {sx} = 0, V = {} m/s ({})",
             a.speed, attractor
         ),
-        x_label: "lateral displacement x₁ [m]".into(),
-        y_label: if yi == 3 {
-            "yaw rate x₄ [rad/s]".into()
-        } else {
-            "yaw angle x₃ [rad]".into()
-        },
+        x_label: M::axis_label(M::SECTION.measure),
+        y_label: M::axis_label(yi),
         series,
         vlines,
         legend: Legend::LowerRight,

@@ -1,6 +1,7 @@
-//! `hunting simulate`: a time series of the wheelset, sampled on a grid from the dense output,
-//! with the flange contacts located, as CSV (`t,x1,x2,x3,x4`), a provenance sidecar and an
-//! optional plot in the style of the paper's figures 5, 6 and 10.
+//! `hunting simulate`: a time series of a model (`--model`), sampled on a grid from the dense
+//! output, with the flange contacts located, as CSV (`t` and the model's coordinates: the
+//! wheelset's `t,x1,x2,x3,x4`, the bogie's `t,q1..q7,dq1..dq7`), a provenance sidecar and an
+//! optional plot of the first coordinate in the style of the paper's figures 5, 6 and 10.
 
 use std::io::Write as _;
 
@@ -14,6 +15,7 @@ use hunting_report::plot::{TimeSeriesPlot, time_series};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, Output, OutputDefaults, Standard, Start, non_negative, positive,
@@ -62,8 +64,18 @@ impl OutputDefaults for SimulateOutput {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let model = a.model.model(a.speed)?;
-    let params = *model.params();
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let m = Loaded::<M, L, N>::new(&a.model, a.speed)?;
+    let model = &m.model;
+    let v = m.speed();
+    let x_start = a.start.state::<M, N>()?;
     let opts = Options {
         locate_surfaces: !a.no_kinks,
         ..a.integration.options()
@@ -71,36 +83,41 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let start = Instant::now();
     let x0 = if a.transient > 0.0 {
         simulate(
-            &model,
-            a.start.x0,
+            model,
+            x_start,
             a.transient,
             a.transient,
             a.integration.method,
             opts,
         )
-        .with_context(|| format!("integrating the transient at V = {} m/s", params.v))?
+        .with_context(|| format!("integrating the transient at V = {v} m/s"))?
         .final_state
     } else {
-        a.start.x0
+        x_start
     };
-    let ts = simulate(&model, x0, a.duration, a.every, a.integration.method, opts)
-        .with_context(|| format!("simulating V = {} m/s", params.v))?;
+    let ts = simulate(model, x0, a.duration, a.every, a.integration.method, opts)
+        .with_context(|| format!("simulating V = {v} m/s"))?;
+    let rule = M::contacts();
     let wall = start.elapsed().as_secs_f64();
     let contacts: Vec<(f64, f64)> = ts
         .crossings
         .iter()
-        .filter(|c| (c.surface == 0) == c.rising)
+        .filter(|c| rule.entering(c.surface, c.rising).is_some())
         .map(|c| (c.t, c.x[0]))
         .collect();
     let command = ctx.command.clone();
     if let Some(out) = a.output.out() {
-        let rows =
-            ts.t.iter()
-                .zip(&ts.x)
-                .map(|(t, x)| [*t, x[0], x[1], x[2], x[3]]);
-        csv_with_header(out, &["t", "x1", "x2", "x3", "x4"], rows)?;
+        let rows = ts.t.iter().zip(&ts.x).map(|(t, x)| {
+            let mut row = Vec::with_capacity(N + 1);
+            row.push(*t);
+            row.extend_from_slice(x);
+            row
+        });
+        let mut header = vec!["t"];
+        header.extend(M::STATE_NAMES);
+        csv_with_header(out, &header, rows)?;
         let mut prov = Provenance::new(command.clone());
-        prov.parameters = serde_json::to_value(params)?;
+        prov.parameters = m.parameters_json()?;
         prov.method = format!(
             "{} with {} flange-kink location; samples from the dense output every {} s",
             ts.method,
@@ -108,26 +125,40 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
             a.every
         );
         prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": a.start.x0, "transient": a.transient,
+        prov.extra = json!({"stats": ts.stats, "wall_time_s": wall, "x0": &x_start[..], "transient": a.transient,
             "flange_contacts": contacts.len()});
         provenance_sidecar(out, &prov)?;
     }
     for plot in &a.output.plot {
-        let title = format!("V = {} m/s", params.v);
+        let title = if M::NAME == WheelsetSpec::NAME {
+            format!("V = {v} m/s")
+        } else {
+            format!("{}, V = {v} m/s", M::TITLE)
+        };
+        let y_label = if M::NAME == WheelsetSpec::NAME {
+            String::new()
+        } else {
+            format!("{} [{}]", M::STATE_NAMES[0], M::STATE_UNITS[0])
+        };
         time_series(
             plot,
             &TimeSeriesPlot {
                 title: &title,
                 t: &ts.t,
                 x1: &ts.x.iter().map(|x| x[0]).collect::<Vec<_>>(),
-                delta: Some(params.delta),
+                delta: Some(M::delta(&m.params)),
                 contacts: &contacts,
+                y_label: if y_label.is_empty() {
+                    TimeSeriesPlot::default().y_label
+                } else {
+                    &y_label
+                },
                 ..TimeSeriesPlot::default()
             },
         )?;
     }
-    let summary = json!({
-        "speed": params.v,
+    let mut summary = json!({
+        "speed": v,
         "duration": a.duration,
         "method": ts.method,
         "rtol": a.integration.rtol,
@@ -140,19 +171,24 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         "flange_crossings": ts.crossings.len(),
         "flange_contacts": contacts.len(),
         "stiffness_switches": ts.switches,
-        "final_state": ts.final_state,
+        "final_state": &ts.final_state[..],
         "wall_time_s": wall,
         "out": a.output.out(),
         "plot": a.output.plot,
     });
+    if let Some(note) = M::note(&m.params) {
+        summary["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});
+    }
     if a.json {
         ctx.json(&summary)?;
     } else {
-        let x = ts.final_state;
+        for line in m.banner() {
+            writeln!(ctx.out, "{line}")?;
+        }
         writeln!(
             ctx.out,
             "V = {} m/s, {} s with {}: {} steps ({} rejected), {} rhs evaluations, {} flange contacts, {:.3} s wall",
-            params.v,
+            v,
             a.duration,
             ts.method,
             ts.stats.accepted,
@@ -161,11 +197,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
             contacts.len(),
             wall
         )?;
-        writeln!(
-            ctx.out,
-            "x({}) = [{:.9e}, {:.9e}, {:.9e}, {:.9e}]",
-            a.duration, x[0], x[1], x[2], x[3]
-        )?;
+        let x: Vec<String> = ts.final_state.iter().map(|v| format!("{v:.9e}")).collect();
+        writeln!(ctx.out, "x({}) = [{}]", a.duration, x.join(", "))?;
         if let Some(out) = a.output.out() {
             writeln!(ctx.out, "wrote {} ({} samples)", out.display(), ts.t.len())?;
         }

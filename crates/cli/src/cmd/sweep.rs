@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions};
-use hunting_analysis::section::{ContactRule, Extremum, ReturnOptions};
+use hunting_analysis::section::{Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
     Directions, GridOutcome, GridResult, Journal, ParameterGrid, SweepConfig, SweepMode,
     SweepOutcome, on_threads, sweep,
@@ -30,6 +30,7 @@ use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, prove
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
+use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, IntegrationDefaults, Output, OutputDefaults, Start, StartDefaults, check_writable,
@@ -214,6 +215,14 @@ pub fn journal_path(out: &Path) -> PathBuf {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
     let out = a.output.required()?;
     let grid = ParameterGrid::new(a.speed.0, a.speed.1, a.points)
         .map_err(|e| match e {
@@ -233,20 +242,18 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         .unwrap_or_else(|| beside(out, "classes.csv"));
     a.output.check()?;
     check_writable(&classes_path)?;
-    let model = a.model.model(Some(a.speed.0))?;
-    let params = *model.params();
-    let cfg = config(&a, grid);
+    let m = Loaded::<M, L, N>::new(&a.model, Some(a.speed.0))?;
+    let model = &m.model;
+    let cfg = config::<M, N>(&a, grid)?;
     cfg.validate()?;
-    let mut p_id = params;
-    p_id.v = 0.0;
     let identity = format!(
         "hunting {} {} params={}",
         env!("CARGO_PKG_VERSION"),
         cfg.identity(),
-        serde_json::to_string(&p_id)?
+        M::identity(&m.params)?
     );
     let jpath = journal_path(out);
-    let journal = Journal::<4>::open(&jpath, &identity, a.restart, !a.no_fsync)?;
+    let journal = Journal::<N>::open(&jpath, &identity, a.restart, !a.no_fsync)?;
     let resumed = journal.loaded().len();
 
     let total = cfg.total();
@@ -259,7 +266,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     }
     let start = Instant::now();
     let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
-        sweep(&model, &cfg, Some(&journal), |p| {
+        sweep(model, &cfg, Some(&journal), |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.value));
             ControlFlow::Continue(())
@@ -276,35 +283,39 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     }
 
     // The rows are formatted in parallel, on the sweep's number of threads.
-    let (rows, _) = on_threads(threads, || write_returns(out, &outcome, a.minima))?;
+    let (rows, _) = on_threads(threads, || write_returns::<M, N>(out, &outcome, a.minima))?;
     let rows = rows?;
-    write_classes(&classes_path, &outcome)?;
+    write_classes::<M, N>(&classes_path, &outcome)?;
     let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
-    prov.parameters = serde_json::to_value(params)?;
-    if let Some(v) = prov.parameters.get_mut("V") {
+    prov.parameters = m.parameters_json()?;
+    let values = match prov.parameters.get_mut("values") {
+        Some(v) => v,
+        None => &mut prov.parameters,
+    };
+    if let Some(v) = values.get_mut("V") {
         *v = json!(format!(
             "swept: {}:{} with {} points",
             a.speed.0, a.speed.1, a.points
         ));
     }
-    prov.method = method_text(&a, cfg.warmup);
+    prov.method = method_text(&a, cfg.warmup, M::STATE_NAMES[M::SECTION.index]);
     prov.tolerances =
         json!({"rtol": a.integration.rtol, "atol": a.integration.atol, "class_tol": a.class_tol});
     prov.extra = json!({
         "speed": [a.speed.0, a.speed.1], "points": a.points, "transient_s": a.transient,
-        "record": a.record, "x0": a.start.x0, "threads": threads,
+        "record": a.record, "x0": &cfg.x0[..], "threads": threads,
         "wall_time_s": wall, "computed": outcome.computed, "resumed": outcome.resumed,
         "classes": classes_path.file_name().map(|n| n.to_string_lossy().into_owned()),
     });
     provenance_sidecar(out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
     for p in &a.output.plot {
-        plot_sweep(
+        plot_sweep::<M, N>(
             p,
             &outcome,
             &cfg,
-            params.delta,
+            M::delta(&m.params),
             a.minima,
             a.mirror,
             a.y_range,
@@ -313,6 +324,9 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     }
     journal.remove()?;
 
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
+    }
     writeln!(
         ctx.out,
         "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}",
@@ -333,7 +347,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
 }
 
 /// The attractor class at every speed, for the report.
-fn points(outcome: &SweepOutcome<4>) -> Vec<SweepPoint> {
+fn points<const N: usize>(outcome: &SweepOutcome<N>) -> Vec<SweepPoint> {
     outcome
         .results
         .iter()
@@ -359,25 +373,31 @@ fn points(outcome: &SweepOutcome<4>) -> Vec<SweepPoint> {
 }
 
 /// The sweep's configuration from the arguments.
-fn config(a: &Args, grid: ParameterGrid) -> SweepConfig<4> {
-    SweepConfig {
+fn config<M: ModelSpec<N>, const N: usize>(
+    a: &Args,
+    grid: ParameterGrid,
+) -> Result<SweepConfig<N>> {
+    Ok(SweepConfig {
         parameter: "V",
         grid,
         directions: a.direction,
         mode: a.mode,
-        x0: a.start.x0,
-        returns: ReturnOptions::paper(a.transient, a.record),
+        x0: a.start.state::<M, N>()?,
+        returns: ReturnOptions {
+            index: M::SECTION.index,
+            ..ReturnOptions::paper(a.transient, a.record)
+        },
         warmup: a.warmup.unwrap_or(2.0 * a.transient),
         chunk_len: a.chunk_len,
         method: a.integration.method,
         opts: a.integration.options(),
-        rule: ContactRule::flanges(),
+        rule: M::contacts(),
         classify: ClassifyOptions {
             tol: a.class_tol,
             floor: (1e3 * a.integration.atol).max(ClassifyOptions::default().floor),
             ..ClassifyOptions::default()
         },
-    }
+    })
 }
 
 /// The progress bar of the speeds on stderr, or none with `--quiet`.
@@ -397,7 +417,7 @@ fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
 }
 
 /// The attractor classes found, with their counts: "12 periodic, 3 not-periodic".
-fn summary(outcome: &SweepOutcome<4>) -> String {
+fn summary<const N: usize>(outcome: &SweepOutcome<N>) -> String {
     let mut counts = std::collections::BTreeMap::<&str, usize>::new();
     let mut failed = 0usize;
     for r in &outcome.results {
@@ -414,9 +434,9 @@ fn summary(outcome: &SweepOutcome<4>) -> String {
 }
 
 /// The method of the provenance record.
-fn method_text(a: &Args, warmup: f64) -> String {
+fn method_text(a: &Args, warmup: f64, section: &str) -> String {
     format!(
-        "{} with event-located flange kinks; section x2 = 0 located on the dense output; {} mode{}",
+        "{} with event-located flange kinks; section {section} = 0 located on the dense output; {} mode{}",
         a.integration.method,
         match a.mode {
             SweepMode::Follow => "follow",
@@ -434,8 +454,8 @@ fn method_text(a: &Args, warmup: f64) -> String {
 
 /// A sweep in which no speed could be integrated has no result to show: an error (after the
 /// files, which hold every speed's reason), with the first failure's reason.
-fn every_speed_failed(outcome: &SweepOutcome<4>) -> Result<()> {
-    fn failure(r: &GridResult<4>) -> Option<(f64, &str)> {
+fn every_speed_failed<const N: usize>(outcome: &SweepOutcome<N>) -> Result<()> {
+    fn failure<const N: usize>(r: &GridResult<N>) -> Option<(f64, &str)> {
         match &r.outcome {
             GridOutcome::Failed { message } => Some((r.value, message)),
             GridOutcome::Done { .. } => None,
@@ -450,42 +470,44 @@ fn every_speed_failed(outcome: &SweepOutcome<4>) -> Result<()> {
     }
 }
 
-fn write_returns(path: &Path, outcome: &SweepOutcome<4>, minima: bool) -> Result<usize> {
-    let header = [
-        "speed",
-        "x1",
-        "x3",
-        "x4",
-        "t",
-        "direction",
-        "return",
-        "extremum",
-        "contacts",
-    ];
+fn write_returns<M: ModelSpec<N>, const N: usize>(
+    path: &Path,
+    outcome: &SweepOutcome<N>,
+    minima: bool,
+) -> Result<usize> {
+    // The state at the return without the section coordinate (zero there).
+    let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
+    let mut header = vec!["speed"];
+    header.extend(columns.iter().map(|&i| M::STATE_NAMES[i]));
+    header.extend(["t", "direction", "return", "extremum", "contacts"]);
     // One block of rows per speed, formatted in parallel.
-    let rows = |r: &GridResult<4>| {
+    let rows = |r: &GridResult<N>| {
         r.returns()
             .iter()
             .filter(|q| minima || q.extremum == Extremum::Maximum)
             .map(|q| {
-                vec![
-                    Cell::Num(r.value),
-                    Cell::Num(q.x[0]),
-                    Cell::Num(q.x[2]),
-                    Cell::Num(q.x[3]),
+                let mut row = vec![Cell::Num(r.value)];
+                row.extend(columns.iter().map(|&i| Cell::Num(q.x[i])));
+                row.extend([
                     Cell::Num(q.t),
                     Cell::from(r.pass.name()),
                     Cell::from(q.index),
                     Cell::from(q.extremum.name()),
                     Cell::Text(q.contacts.to_string()),
-                ]
+                ]);
+                row
             })
             .collect()
     };
     Ok(csv_table_blocks(path, &header, &outcome.results, rows)?)
 }
 
-fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
+fn write_classes<M: ModelSpec<N>, const N: usize>(
+    path: &Path,
+    outcome: &SweepOutcome<N>,
+) -> Result<usize> {
+    let measure = M::STATE_NAMES[M::SECTION.measure];
+    let (min_name, max_name) = (format!("min_{measure}"), format!("max_{measure}"));
     let header = [
         "speed",
         "direction",
@@ -497,8 +519,8 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
         "symmetry_distance",
         "residual",
         "maxima",
-        "min_x1",
-        "max_x1",
+        &min_name,
+        &max_name,
         "message",
     ];
     let empty = || Cell::Text(String::new());
@@ -507,7 +529,7 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
             .returns()
             .iter()
             .filter(|q| q.extremum == Extremum::Maximum)
-            .map(|q| q.x[0])
+            .map(|q| q.x[M::SECTION.measure])
             .collect();
         let lo = maxima.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = maxima.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -581,15 +603,17 @@ fn write_classes(path: &Path, outcome: &SweepOutcome<4>) -> Result<usize> {
     Ok(csv_table(path, &header, rows)?)
 }
 
-fn plot_sweep(
+fn plot_sweep<M: ModelSpec<N>, const N: usize>(
     path: &Path,
-    outcome: &SweepOutcome<4>,
-    cfg: &SweepConfig<4>,
+    outcome: &SweepOutcome<N>,
+    cfg: &SweepConfig<N>,
     delta: f64,
     minima: bool,
     mirror: bool,
     y_range: Option<(f64, f64)>,
 ) -> Result<()> {
+    let (mx, sx) = M::plot_names();
+    let measure = M::SECTION.measure;
     let mut series = Vec::new();
     if mirror {
         for (k, pass) in cfg.passes().into_iter().enumerate() {
@@ -601,7 +625,7 @@ fn plot_sweep(
                     r.returns()
                         .iter()
                         .filter(|q| q.extremum == Extremum::Minimum)
-                        .map(move |q| (r.value, -q.x[0]))
+                        .map(move |q| (r.value, -q.x[measure]))
                 })
                 .collect();
             let colour = if k == 0 {
@@ -611,7 +635,7 @@ fn plot_sweep(
             };
             series.push(
                 Series::new(
-                    format!("mirror image: −x₁ at the minima ({})", pass.name()),
+                    format!("mirror image: −{mx} at the minima ({})", pass.name()),
                     points,
                 )
                 .colour(colour)
@@ -632,7 +656,7 @@ fn plot_sweep(
                     r.returns()
                         .iter()
                         .filter(move |q| q.extremum == ext)
-                        .map(move |q| (r.value, q.x[0]))
+                        .map(move |q| (r.value, q.x[measure]))
                 })
                 .collect();
             let colour = match (k, ext) {
@@ -662,14 +686,14 @@ fn plot_sweep(
     }
     let plot = ScatterPlot {
         title: format!(
-            "Amplitude diagram: x₁ at x₂ = 0 after {} s ({} maxima per speed)",
+            "Amplitude diagram: {mx} at {sx} = 0 after {} s ({} maxima per speed)",
             cfg.returns.transient, cfg.returns.maxima
         ),
         x_label: "speed V [m/s]".into(),
         y_label: if minima {
-            "x₁ at the extrema [m]".into()
+            format!("{mx} at the extrema [m]")
         } else {
-            "x₁ at the maxima [m]".into()
+            format!("{mx} at the maxima [m]")
         },
         series,
         x_range: Some((cfg.grid.start, cfg.grid.end)),

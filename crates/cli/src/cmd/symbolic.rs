@@ -35,6 +35,7 @@ use hunting_models::Wheelset;
 use hunting_paper::claims::{INTERVAL_MODEL, TRANSITION_MATRIX_TEXT, transition_matrix};
 use hunting_paper::symbolic::{FlowLyapunov, FlowRun, FlowText, markdown};
 
+use crate::model::WheelsetSpec;
 use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, IntegrationDefaults, Start, StartDefaults, check_plot_path, check_writable,
@@ -139,14 +140,15 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
 
 fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
     check_flow_args(a)?;
-    let model = a.model.model(Some(speed))?;
+    let model = a.model.wheelset_only("symbolic", Some(speed))?;
     let params = *model.params();
+    let x0 = a.start.state::<WheelsetSpec, 4>()?;
     let opts = a.integration.options();
     let ro = ReturnOptions::paper(a.transient, a.points + 1);
     let start = Instant::now();
     let sec = poincare_section(
         &model,
-        a.start.x0,
+        x0,
         a.integration.method,
         opts,
         &ro,
@@ -202,7 +204,7 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         speed,
         points: a.points,
         transient_s: a.transient,
-        x0: a.start.x0,
+        x0,
         method: a.integration.method.to_string(),
         rtol: a.integration.rtol,
         atol: a.integration.atol,
@@ -269,7 +271,7 @@ fn flow_lyapunov(a: &Args, model: &Wheelset, duration: f64, speed: f64) -> Resul
         opts: a.integration.options(),
         ..LyapunovOptions::default()
     };
-    let sp = spectrum::<_, 4, 20>(model, a.start.x0, &lo)
+    let sp = spectrum::<_, 4, 20>(model, a.start.state::<WheelsetSpec, 4>()?, &lo)
         .with_context(|| format!("Lyapunov spectrum of the flow at V = {speed} m/s"))?;
     Ok(FlowLyapunov {
         lambda1: sp.exponents[0],

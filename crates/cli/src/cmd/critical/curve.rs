@@ -12,7 +12,9 @@ use hunting_analysis::critical::hopf_curve::{CurveConfig, HopfCurve, hopf_curve}
 use hunting_analysis::critical::samples::{Sample, nonlinear_samples};
 use hunting_analysis::critical::{Bound, NonlinearMethod};
 use hunting_analysis::periodic::matrix_of;
-use hunting_models::{Symmetry, Wheelset};
+use hunting_models::Symmetry;
+
+use crate::model::{Laws, Loaded, ModelSpec};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
 use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
 use serde::Serialize;
@@ -114,8 +116,8 @@ fn fold_meets_hopf(fold: &FoldCurve, hopf: &HopfCurve) -> Vec<(f64, f64)> {
 
 /// The fold curve through the sample whose `V_NL` is a located fold with the widest bistable
 /// range (a fold away from the flange's grazing, where the fold condition is smooth).
-fn fold_from_samples(
-    model: &Wheelset,
+fn fold_from_samples<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    model: &M::Model<L>,
     vary: &Vary,
     samples: &[Sample],
 ) -> Option<Result<FoldCurve>> {
@@ -129,7 +131,7 @@ fn fold_from_samples(
         })
         .max_by(|a, b| a.2.total_cmp(&b.2))
         .map(|(p, v, _)| (p, v))?;
-    let mut x0 = [0.0; 4];
+    let mut x0 = [0.0; N];
     x0.copy_from_slice(&v.x0);
     let start = FoldStart {
         parameter: vary.name.clone(),
@@ -150,9 +152,9 @@ fn fold_from_samples(
         step_tol: 1e-8,
         ..Settings::default()
     };
-    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
+    let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     Some(
-        fold_curve::<_, 4, 20>(
+        fold_curve::<_, N, D>(
             model,
             "V",
             &start,
@@ -167,7 +169,11 @@ fn fold_from_samples(
 }
 
 /// Runs the curve mode.
-pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
+pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: &Loaded<M, L, N>,
+    r: Request<'_>,
+) -> Result<()> {
+    let model = &m.model;
     let t0 = std::time::Instant::now();
     let values: Vec<f64> = match r.samples {
         0 => vec![],
@@ -182,7 +188,7 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
         at: r.at.iter().chain(&values).copied().collect(),
         ..CurveConfig::new(&r.vary.name, r.vary.range)
     };
-    let mut curve = hopf_curve::<_, 4>(model, &r.config, &curve_config)
+    let mut curve = hopf_curve::<_, N>(model, &r.config, &curve_config)
         .with_context(|| format!("continuing the Hopf curve in {}", r.vary.name))?;
     // Each sample searches its Hopf point within 2 % of the curve's V_L there.
     let searches: Vec<(f64, Option<(f64, f64)>)> = values
@@ -193,9 +199,9 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
         })
         .collect();
     curve.at.retain(|p| r.at.contains(&p.parameter));
-    let s = matrix_of(|x: &[f64; 4]| model.symmetry(x));
-    let samples = nonlinear_samples::<_, 4, 20>(model, Some(s), &r.config, &r.vary.name, &searches);
-    let fold = match fold_from_samples(model, r.vary, &samples) {
+    let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
+    let samples = nonlinear_samples::<_, N, D>(model, Some(s), &r.config, &r.vary.name, &searches);
+    let fold = match fold_from_samples::<M, L, N, D>(model, r.vary, &samples) {
         Some(Ok(f)) => Some(f),
         Some(Err(e)) => {
             eprintln!("the fold curve could not be started: {e:#}");
@@ -212,7 +218,7 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
         wall_s: t0.elapsed().as_secs_f64(),
     };
     let mut prov = Provenance::new(crate::cmd::command_line());
-    prov.parameters = serde_json::to_value(model.params())?;
+    prov.parameters = m.parameters_json()?;
     prov.method = "Hopf curve: pseudo-arclength continuation of Re lambda(V, p) = 0 for the critical pair of J(0; V, p), derivatives w^T J_q v / w^T v; V_NL: the periodic branch from the Hopf point followed at each sample value".into();
     prov.tolerances = json!({"hopf_corrector": "|Re lambda| <= max(1e-13 |lambda|, 10 N eps |J|_F) on the step hyperplane"});
     if let Some(path) = r.out {
@@ -236,7 +242,7 @@ pub fn run(model: &Wheelset, r: Request<'_>) -> Result<()> {
         }
     }
     if let Some(path) = r.plot {
-        plot(path, &curve, &samples, fold.as_ref())?;
+        plot(path, &curve, &samples, fold.as_ref(), M::TITLE)?;
     }
     if r.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -382,7 +388,13 @@ fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -
     Ok(())
 }
 
-fn plot(path: &Path, c: &HopfCurve, samples: &[Sample], fold: Option<&FoldCurve>) -> Result<()> {
+fn plot(
+    path: &Path,
+    c: &HopfCurve,
+    samples: &[Sample],
+    fold: Option<&FoldCurve>,
+    title: &str,
+) -> Result<()> {
     // Speeds above three times the largest sampled V_NL (or the curve's start) are cut, so
     // that a curve rising to infinite speed does not flatten the rest.
     let top = samples
@@ -444,7 +456,7 @@ fn plot(path: &Path, c: &HopfCurve, samples: &[Sample], fold: Option<&FoldCurve>
         });
     }
     let p = LinePlot {
-        title: format!("Critical speeds of the wheelset against {}", c.parameter),
+        title: format!("Critical speeds of {title} against {}", c.parameter),
         x_label: hunting_models::PARAMETERS
             .iter()
             .find(|q| q.name == c.parameter)
