@@ -172,7 +172,6 @@ pub trait ModelSpec<const N: usize>: 'static {
     /// Parameters outside their ranges.
     fn build<L: Laws>(p: Self::Params) -> Result<Self::Model<L>>;
 
-
     /// The speed `V` [m/s].
     fn speed(p: &Self::Params) -> f64;
 

@@ -52,6 +52,17 @@ impl ModelArgs {
     /// # Errors
     /// Another model or law, or invalid parameters.
     pub fn wheelset_only(&self, command: &str, speed: Option<f64>) -> Result<Wheelset> {
+        self.require_wheelset(command)?;
+        let p: Params =
+            <crate::model::WheelsetSpec as crate::model::ModelSpec<4>>::params(self, speed)?;
+        Ok(Wheelset::new(p)?)
+    }
+
+    /// Fails unless the options choose the wheelset with the paper's laws.
+    ///
+    /// # Errors
+    /// Another `--model`, `--creep` or a `--set-name`.
+    pub fn require_wheelset(&self, command: &str) -> Result<()> {
         if self.model != ModelKind::Wheelset
             || self.creep != CreepKind::VermeulenJohnson
             || self.set_name.is_some()
@@ -60,9 +71,6 @@ impl ModelArgs {
                 "`hunting {command}` runs only the wheelset with the paper's laws (no --model, --creep or --set-name)"
             );
         }
-        let p: Params = <crate::model::WheelsetSpec as crate::model::ModelSpec<4>>::params(
-            self, speed,
-        )?;
-        Ok(Wheelset::new(p)?)
+        Ok(())
     }
 }

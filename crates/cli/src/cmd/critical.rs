@@ -143,7 +143,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
     let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let model = &m.model;
     for line in m.banner() {
-        eprintln!("{line}");
+        println!("{line}");
     }
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
@@ -215,11 +215,11 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    print_text(&out);
+    print_text(&out, M::STATE_NAMES[M::SECTION.measure]);
     Ok(())
 }
 
-fn print_text(o: &Output) {
+fn print_text(o: &Output, measure: &str) {
     let s = &o.speeds;
     let h = &s.hopf;
     println!(
@@ -242,7 +242,7 @@ fn print_text(o: &Output) {
     );
     for sp in &s.special {
         println!(
-            "  {:<18} V = {:.9} m/s  period {:.6} s  max x1 {:.5} mm",
+            "  {:<18} V = {:.9} m/s  period {:.6} s  max {measure} {:.5} mm",
             sp.kind.name(),
             sp.value,
             sp.period,
@@ -256,7 +256,7 @@ fn print_text(o: &Output) {
                 v.speed, v.error, v.bound, v.method, v.detail
             );
             println!(
-                "       orbit there: max x1 = {:.5} mm, period {:.6} s",
+                "       orbit there: max {measure} = {:.5} mm, period {:.6} s",
                 1e3 * v.amplitude,
                 v.period
             );
@@ -278,7 +278,7 @@ fn print_text(o: &Output) {
     }
     s.notes.iter().for_each(|n| println!("note: {n}"));
     if let Some(c) = &o.search {
-        print_search(c);
+        print_search(c, measure);
     }
     if let Some(r) = &o.ramp {
         print_ramp(r, s.nonlinear.as_ref().map_or(f64::NAN, |v| v.speed));
@@ -286,9 +286,9 @@ fn print_text(o: &Output) {
     println!("wall time {:.1} s", o.wall_s);
 }
 
-fn print_search(c: &AttractorCheck) {
+fn print_search(c: &AttractorCheck, measure: &str) {
     println!(
-        "attractor searches, {} s from {} disturbances (hunting: max x1 >= {:.1e} m over the last {} s):",
+        "attractor searches, {} s from {} disturbances (hunting: max {measure} >= {:.1e} m over the last {} s):",
         c.config.duration,
         c.disturbances.len(),
         c.config.threshold,
@@ -308,7 +308,7 @@ fn print_search(c: &AttractorCheck) {
                 })
         };
         println!(
-            "  {:<44} x0 = {:?}: at {:.4} max x1 {}, at {:.4} max x1 {}",
+            "  {:<44} x0 = {:?}: at {:.4} max {measure} {}, at {:.4} max {measure} {}",
             d.label,
             d.x0.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>(),
             c.above,

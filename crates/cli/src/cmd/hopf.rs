@@ -61,7 +61,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let paper = if M::NAME == WheelsetSpec::NAME {
         format!("; paper: V = {HOPF_SPEED_TEXT} m/s, period {HOPF_PERIOD_TEXT} s")
     } else {
-        format!(" ({:.6} mph)", h.value / hunting_models::MPH)
+        format!("; V = {:.6} mph", h.value / hunting_models::MPH)
     };
     writeln!(
         ctx.out,

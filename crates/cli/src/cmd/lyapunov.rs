@@ -302,7 +302,9 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     prov.parameters = m.parameters_json()?;
     prov.method = format!(
         "variational equations with {} and event-located flange kinks; QR (modified Gram-Schmidt twice) at least every {} s; every speed from x0 = {:?}",
-        a.integration.method, opts.interval, &x0[..]
+        a.integration.method,
+        opts.interval,
+        &x0[..]
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
     prov.extra = json!({"options": opts, "speeds": [speeds[0], speeds[speeds.len() - 1]],
@@ -320,9 +322,11 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         let rows: Vec<_> = points
             .iter()
             .map(|p| match &p.outcome {
-                Ok(s) => json!({"speed": p.value, "exponents": &s.exponents[..], "stderr": &s.stderr[..],
+                Ok(s) => {
+                    json!({"speed": p.value, "exponents": &s.exponents[..], "stderr": &s.stderr[..],
                     "mean_divergence": s.mean_divergence, "sum_mismatch": s.sum_mismatch(),
-                    "zero_index": s.zero_exponent().0}),
+                    "zero_index": s.zero_exponent().0})
+                }
                 Err(e) => json!({"speed": p.value, "error": format!("{e:#}")}),
             })
             .collect();

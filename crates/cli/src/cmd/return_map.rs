@@ -84,15 +84,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ..ReturnOptions::paper(a.transient, a.points + 1)
     };
     let start = Instant::now();
-    let sec = poincare_section(
-        model,
-        x0,
-        a.integration.method,
-        opts,
-        &ro,
-        &M::contacts(),
-    )
-    .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
+    let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
+        .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
     let measure = M::STATE_NAMES[M::SECTION.measure];

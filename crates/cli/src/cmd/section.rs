@@ -17,9 +17,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
-use hunting_analysis::section::{
-    Extremum, PoincareSection, ReturnOptions, poincare_section,
-};
+use hunting_analysis::section::{Extremum, PoincareSection, ReturnOptions, poincare_section};
 use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
@@ -96,15 +94,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ..ReturnOptions::paper(a.transient, a.points)
     };
     let start = Instant::now();
-    let sec = poincare_section(
-        model,
-        x0,
-        a.integration.method,
-        opts,
-        &ro,
-        &M::contacts(),
-    )
-    .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
+    let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
+        .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
@@ -182,14 +173,13 @@ fn plot<M: ModelSpec<N>, const N: usize>(
     attractor: &str,
 ) -> Result<()> {
     let (mx, sx) = M::plot_names();
-    let (upper, lower) = (format!("upper part: {mx} maxima"), format!("lower part: {mx} minima"));
+    let (upper, lower) = (
+        format!("upper part: {mx} maxima"),
+        format!("lower part: {mx} minima"),
+    );
     let mut series = Vec::new();
     for (ext, label, colour) in [
-        (
-            Extremum::Maximum,
-            upper.as_str(),
-            Colour::Palette(2),
-        ),
+        (Extremum::Maximum, upper.as_str(), Colour::Palette(2)),
         (
             Extremum::Minimum,
             if a.mirror {

@@ -121,6 +121,7 @@ impl StartDefaults for SymbolicStart {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    a.model.require_wheelset("symbolic")?;
     if let Some(v) = a.speed {
         return run_flow(&a, v, ctx).map(|r| StageOutput::Symbolic(Box::new(r)));
     }

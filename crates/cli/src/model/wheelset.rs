@@ -40,7 +40,9 @@ impl ModelSpec<4> for WheelsetSpec {
 
     fn params(args: &ModelArgs, speed: Option<f64>) -> Result<Params> {
         if let Some(name) = &args.set_name {
-            bail!("--set-name {name}: the wheelset has no named parameter sets (its default is table 1)");
+            bail!(
+                "--set-name {name}: the wheelset has no named parameter sets (its default is table 1)"
+            );
         }
         let mut p = match &args.params {
             Some(path) => Params::from_toml_str(&args.read_params_file(path)?)
