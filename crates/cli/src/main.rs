@@ -49,11 +49,14 @@ pub(crate) enum Command {
     Lyapunov(cmd::lyapunov::Args),
     /// Symbolic dynamics of a transition matrix: traces, prime periodic orbits, entropy.
     Symbolic(cmd::symbolic::Args),
-    /// Brute-force amplitude diagram: maxima of x1 at x2 = 0 over a speed range (figs 3, 4, 7-9, 13).
+    /// Brute-force amplitude diagram: maxima of the model's first coordinate on its section
+    /// (the wheelset: x1 at x2 = 0) over a speed range (figs 3, 4, 7-9, 13).
     Sweep(cmd::sweep::Args),
-    /// Poincare section x2 = 0 at one speed, upper and lower parts (figs 11, 12).
+    /// Poincare section at one speed (the wheelset: x2 = 0; the bogie: dq1 = 0), upper and
+    /// lower parts (figs 11, 12).
     Section(cmd::section::Args),
-    /// First return map of x1 with the flange contacts between returns (fig 14).
+    /// First return map of the first coordinate (the wheelset: x1) with the flange contacts
+    /// between returns (fig 14).
     ReturnMap(cmd::return_map::Args),
 }
 

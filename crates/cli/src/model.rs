@@ -118,6 +118,8 @@ pub trait ModelSpec<const N: usize>: 'static {
     const STATE_UNITS: [&'static str; N];
     /// The Poincare section of `section`, `return-map` and `sweep`.
     const SECTION: SectionSpec;
+    /// The default upper end of `hunting hopf`'s search [m/s].
+    const HOPF_TO: f64;
     /// The component `hunting section` plots against the measure by default.
     const SECTION_Y: usize;
 

@@ -20,9 +20,10 @@ pub struct Args {
     /// Lower end of the search range [m/s].
     #[arg(long, default_value_t = 1.0, value_parser = positive)]
     from: f64,
-    /// Upper end of the search range [m/s].
-    #[arg(long, default_value_t = 50.0, value_parser = positive)]
-    to: f64,
+    /// Upper end of the search range [m/s] (default: the model's, 50 for the wheelset, 100 for
+    /// the bogie).
+    #[arg(long, value_parser = positive)]
+    to: Option<f64>,
     /// Tolerance on the speed [m/s].
     #[arg(long, default_value_t = 1e-9, value_parser = positive)]
     tol: f64,
@@ -33,9 +34,6 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    if a.from >= a.to {
-        bail!("--from {} must be below --to {}", a.from, a.to);
-    }
     let choice = a.model.clone();
     with_model!(choice, run_with(a, ctx))
 }
@@ -44,8 +42,12 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
+    let to = a.to.unwrap_or(M::HOPF_TO);
+    if a.from >= to {
+        bail!("--from {} must be below --to {to}", a.from);
+    }
     let m = Loaded::<M, L, N>::new(&a.model, None)?;
-    let h = locate_hopf(&m.model, &[0.0; N], "V", a.from, a.to, a.tol)?;
+    let h = locate_hopf(&m.model, &[0.0; N], "V", a.from, to, a.tol)?;
     if a.json {
         ctx.json(&h)?;
         return Ok(StageOutput::Hopf(h));

@@ -27,6 +27,7 @@ impl ModelSpec<14> for BogieSpec {
         index: 7,
         measure: 0,
     };
+    const HOPF_TO: f64 = 100.0;
     const SECTION_Y: usize = 1;
 
     fn params(args: &ModelArgs, speed: Option<f64>) -> Result<BogieParams> {

@@ -24,6 +24,7 @@ impl ModelSpec<4> for WheelsetSpec {
         index: 1,
         measure: 0,
     };
+    const HOPF_TO: f64 = 50.0;
     const SECTION_Y: usize = 2;
 
     /// The labels of the paper's figures.
