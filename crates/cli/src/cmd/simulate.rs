@@ -9,7 +9,7 @@ use super::{Ctx, StageOutput};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use hunting_analysis::timeseries::simulate;
+use hunting_analysis::timeseries::{TimeSeries, simulate};
 use hunting_ode::Options;
 use hunting_report::plot::{TimeSeriesPlot, time_series};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
@@ -60,6 +60,38 @@ impl OutputDefaults for SimulateOutput {
     const REQUIRED: bool = false;
     const OUT_HELP: &'static str = "Output CSV file";
     const PLOT_HELP: &'static str = "Plot of x1(t) (.png or .svg; repeat for both)";
+}
+
+/// The text summary: the run's cost, the final state, the files written.
+fn print_summary<const N: usize>(
+    a: &Args,
+    ctx: &mut Ctx,
+    v: f64,
+    ts: &TimeSeries<N>,
+    contacts: usize,
+    wall: f64,
+) -> Result<()> {
+    writeln!(
+        ctx.out,
+        "V = {} m/s, {} s with {}: {} steps ({} rejected), {} rhs evaluations, {} flange contacts, {:.3} s wall",
+        v,
+        a.duration,
+        ts.method,
+        ts.stats.accepted,
+        ts.stats.rejected,
+        ts.stats.rhs(),
+        contacts,
+        wall
+    )?;
+    let x: Vec<String> = ts.final_state.iter().map(|v| format!("{v:.9e}")).collect();
+    writeln!(ctx.out, "x({}) = [{}]", a.duration, x.join(", "))?;
+    if let Some(out) = a.output.out() {
+        writeln!(ctx.out, "wrote {} ({} samples)", out.display(), ts.t.len())?;
+    }
+    for p in &a.output.plot {
+        writeln!(ctx.out, "wrote {}", p.display())?;
+    }
+    Ok(())
 }
 
 /// Runs the command.
@@ -185,26 +217,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         for line in m.banner() {
             writeln!(ctx.out, "{line}")?;
         }
-        writeln!(
-            ctx.out,
-            "V = {} m/s, {} s with {}: {} steps ({} rejected), {} rhs evaluations, {} flange contacts, {:.3} s wall",
-            v,
-            a.duration,
-            ts.method,
-            ts.stats.accepted,
-            ts.stats.rejected,
-            ts.stats.rhs(),
-            contacts.len(),
-            wall
-        )?;
-        let x: Vec<String> = ts.final_state.iter().map(|v| format!("{v:.9e}")).collect();
-        writeln!(ctx.out, "x({}) = [{}]", a.duration, x.join(", "))?;
-        if let Some(out) = a.output.out() {
-            writeln!(ctx.out, "wrote {} ({} samples)", out.display(), ts.t.len())?;
-        }
-        for p in &a.output.plot {
-            writeln!(ctx.out, "wrote {}", p.display())?;
-        }
+        print_summary(&a, ctx, v, &ts, contacts.len(), wall)?;
     }
     Ok(StageOutput::TimeSeries {
         flange_contacts: contacts.len(),

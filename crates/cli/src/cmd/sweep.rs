@@ -286,28 +286,16 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let (rows, _) = on_threads(threads, || write_returns::<M, N>(out, &outcome, a.minima))?;
     let rows = rows?;
     write_classes::<M, N>(&classes_path, &outcome)?;
-    let command = ctx.command.clone();
-    let mut prov = Provenance::new(command);
-    prov.parameters = m.parameters_json()?;
-    let values = match prov.parameters.get_mut("values") {
-        Some(v) => v,
-        None => &mut prov.parameters,
-    };
-    if let Some(v) = values.get_mut("V") {
-        *v = json!(format!(
-            "swept: {}:{} with {} points",
-            a.speed.0, a.speed.1, a.points
-        ));
-    }
-    prov.method = method_text(&a, cfg.warmup, M::STATE_NAMES[M::SECTION.index]);
-    prov.tolerances =
-        json!({"rtol": a.integration.rtol, "atol": a.integration.atol, "class_tol": a.class_tol});
-    prov.extra = json!({
-        "speed": [a.speed.0, a.speed.1], "points": a.points, "transient_s": a.transient,
-        "record": a.record, "x0": &cfg.x0[..], "threads": threads,
-        "wall_time_s": wall, "computed": outcome.computed, "resumed": outcome.resumed,
-        "classes": classes_path.file_name().map(|n| n.to_string_lossy().into_owned()),
-    });
+    let prov = provenance::<M, L, N>(
+        &a,
+        ctx.command.clone(),
+        &m,
+        &cfg,
+        threads,
+        wall,
+        &outcome,
+        &classes_path,
+    )?;
     provenance_sidecar(out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
     for p in &a.output.plot {
@@ -344,6 +332,42 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     every_speed_failed(&outcome)?;
     Ok(StageOutput::Sweep(points(&outcome)))
+}
+
+/// The provenance record of a sweep: the parameters with `V` replaced by the swept range.
+#[allow(clippy::too_many_arguments)]
+fn provenance<M: ModelSpec<N>, L: Laws, const N: usize>(
+    a: &Args,
+    command: String,
+    m: &Loaded<M, L, N>,
+    cfg: &SweepConfig<N>,
+    threads: usize,
+    wall: f64,
+    outcome: &SweepOutcome<N>,
+    classes_path: &Path,
+) -> Result<Provenance> {
+    let mut prov = Provenance::new(command);
+    prov.parameters = m.parameters_json()?;
+    let values = match prov.parameters.get_mut("values") {
+        Some(v) => v,
+        None => &mut prov.parameters,
+    };
+    if let Some(v) = values.get_mut("V") {
+        *v = json!(format!(
+            "swept: {}:{} with {} points",
+            a.speed.0, a.speed.1, a.points
+        ));
+    }
+    prov.method = method_text(a, cfg.warmup, M::STATE_NAMES[M::SECTION.index]);
+    prov.tolerances =
+        json!({"rtol": a.integration.rtol, "atol": a.integration.atol, "class_tol": a.class_tol});
+    prov.extra = json!({
+        "speed": [a.speed.0, a.speed.1], "points": a.points, "transient_s": a.transient,
+        "record": a.record, "x0": &cfg.x0[..], "threads": threads,
+        "wall_time_s": wall, "computed": outcome.computed, "resumed": outcome.resumed,
+        "classes": classes_path.file_name().map(|n| n.to_string_lossy().into_owned()),
+    });
+    Ok(prov)
 }
 
 /// The attractor class at every speed, for the report.
