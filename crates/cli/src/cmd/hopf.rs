@@ -8,6 +8,7 @@ use std::io::Write as _;
 use hunting_paper::claims::{HOPF_PERIOD_TEXT, HOPF_SPEED_TEXT};
 
 use super::{Ctx, StageOutput};
+use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::positive;
 
@@ -19,9 +20,10 @@ pub struct Args {
     /// Lower end of the search range [m/s].
     #[arg(long, default_value_t = 1.0, value_parser = positive)]
     from: f64,
-    /// Upper end of the search range [m/s].
-    #[arg(long, default_value_t = 50.0, value_parser = positive)]
-    to: f64,
+    /// Upper end of the search range [m/s] (default: the model's, 50 for the wheelset, 100 for
+    /// the bogie).
+    #[arg(long, value_parser = positive)]
+    to: Option<f64>,
     /// Tolerance on the speed [m/s].
     #[arg(long, default_value_t = 1e-9, value_parser = positive)]
     tol: f64,
@@ -32,23 +34,40 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    if a.from >= a.to {
-        bail!("--from {} must be below --to {}", a.from, a.to);
+    let choice = a.model.clone();
+    with_model!(choice, run_with(a, ctx))
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let to = a.to.unwrap_or(M::HOPF_TO);
+    if a.from >= to {
+        bail!("--from {} must be below --to {to}", a.from);
     }
-    let model = a.model.model(None)?;
-    let h = locate_hopf(&model, &[0.0; 4], "V", a.from, a.to, a.tol)?;
+    let m = Loaded::<M, L, N>::new(&a.model, None)?;
+    let h = locate_hopf(&m.model, &[0.0; N], "V", a.from, to, a.tol)?;
     if a.json {
         ctx.json(&h)?;
         return Ok(StageOutput::Hopf(h));
+    }
+    for line in m.banner() {
+        writeln!(ctx.out, "{line}")?;
     }
     writeln!(
         ctx.out,
         "Hopf point: V = {:.9} m/s (+- {:.1e}), omega = {:.9} rad/s, period = {:.9} s",
         h.value, h.bracket, h.omega, h.period
     )?;
+    let paper = if M::NAME == WheelsetSpec::NAME {
+        format!("; paper: V = {HOPF_SPEED_TEXT} m/s, period {HOPF_PERIOD_TEXT} s")
+    } else {
+        format!("; V = {:.6} mph", h.value / hunting_models::MPH)
+    };
     writeln!(
         ctx.out,
-        "transversality d(Re lambda)/dV = {:.6e} 1/m; paper: V = {HOPF_SPEED_TEXT} m/s, period {HOPF_PERIOD_TEXT} s",
+        "transversality d(Re lambda)/dV = {:.6e} 1/m{paper}",
         h.transversality
     )?;
     Ok(StageOutput::Hopf(h))
