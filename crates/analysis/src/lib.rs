@@ -17,6 +17,7 @@
 //! - [`lyapunov`]: Lyapunov spectra from the variational equations (Benettin/QR), parallel scans;
 //! - [`section`]: Poincare sections x2 = 0, first return maps, flange-contact words (§5, §6);
 //! - [`attractor`]: classification of attractors (periodic, symmetric, not periodic);
+//! - [`stability_map`]: two-parameter brute-force stability maps (V and one parameter), bistability, agreement with critical curves;
 //! - [`sweep`]: parallel, deterministic, resumable brute-force amplitude diagrams (figs 3-13).
 
 pub mod attractor;
@@ -32,6 +33,7 @@ pub mod lyapunov;
 pub mod orbits;
 pub mod periodic;
 pub mod section;
+pub mod stability_map;
 pub mod sweep;
 pub mod symbolic;
 pub mod symbolic_flow;
