@@ -138,7 +138,9 @@ impl CellClass {
     }
 
     fn from_code(c: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| c.len() == 1 && c.starts_with(k.code()))
+        Self::ALL
+            .into_iter()
+            .find(|k| c.len() == 1 && c.starts_with(k.code()))
     }
 }
 

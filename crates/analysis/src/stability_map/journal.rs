@@ -300,7 +300,9 @@ pub(super) fn parse_line(line: &str) -> Result<MapCell, String> {
     if next("record kind")? != "C" {
         return Err("unknown record kind".into());
     }
-    let i = next("speed index")?.parse().map_err(|_| "bad speed index")?;
+    let i = next("speed index")?
+        .parse()
+        .map_err(|_| "bad speed index")?;
     let j = next("parameter index")?
         .parse()
         .map_err(|_| "bad parameter index")?;

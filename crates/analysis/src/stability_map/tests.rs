@@ -69,10 +69,20 @@ fn known_cells_at_the_default_parameters() {
     let cfg = tiny();
     let m = model();
     let j = 0;
-    let slow = run_cell(&m, &config(ParameterGrid::new(9.0, 10.0, 2).unwrap(), "k2", cfg.values), 0, j);
+    let slow = run_cell(
+        &m,
+        &config(ParameterGrid::new(9.0, 10.0, 2).unwrap(), "k2", cfg.values),
+        0,
+        j,
+    );
     assert_eq!(slow.speed, 9.0);
     assert_eq!(slow.ends[0].class, CellClass::Trivial, "{slow:?}");
-    let fast = run_cell(&m, &config(ParameterGrid::new(10.3, 11.0, 2).unwrap(), "k2", cfg.values), 0, j);
+    let fast = run_cell(
+        &m,
+        &config(ParameterGrid::new(10.3, 11.0, 2).unwrap(), "k2", cfg.values),
+        0,
+        j,
+    );
     assert_eq!(fast.speed, 10.3);
     for e in &fast.ends {
         assert!(e.class.hunting(), "{fast:?}");
@@ -121,7 +131,10 @@ fn resume_after_a_partial_journal() {
         assert_eq!(part.computed, 4);
     }
     // A line cut short by a kill is dropped.
-    let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .unwrap();
     f.write_all(b"C 1 2 40").unwrap();
     drop(f);
     let j = MapJournal::open(&path, &id, false, false).unwrap();
@@ -165,7 +178,10 @@ fn journal_lines_read_back_exactly() {
     assert_eq!(back.ends[0], c.ends[0]);
     assert_eq!(back.ends[1].message, c.ends[1].message);
     assert!(back.ends[1].amplitude.is_nan());
-    assert_eq!((back.i, back.j, back.speed, back.value), (3, 7, 10.1, 1.0 / 3.0));
+    assert_eq!(
+        (back.i, back.j, back.speed, back.value),
+        (3, 7, 10.1, 1.0 / 3.0)
+    );
     assert!(parse_line(&line[..line.len() - 3]).is_err());
 }
 

@@ -32,6 +32,7 @@
 
 mod branches;
 mod draw;
+mod heatmap;
 mod line;
 mod scatter;
 mod time_series;
@@ -42,6 +43,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use branches::{BranchLine, BranchPlot, branches};
+pub use heatmap::{HeatClass, HeatMap, heatmap};
 pub use line::{Curve, LinePlot, line_xy};
 pub use scatter::{ScatterPlot, Series, scatter};
 pub use time_series::{TimeSeriesPlot, time_series};
