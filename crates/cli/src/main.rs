@@ -40,6 +40,9 @@ pub(crate) enum Command {
     /// Critical speeds of a parameter set: V_L (Hopf), V_NL (lowest hunting speed), the
     /// bistable range, with attractor searches and the ramping method as cross-checks.
     Critical(cmd::critical::Args),
+    /// Stability map over V and one parameter: each cell classified from a small and a large
+    /// disturbance (trivial, symmetric/asymmetric periodic, not periodic), bistable cells marked.
+    Map(cmd::map::Args),
     /// Print the default parameters (table 1) as a commented TOML file, or validate a file.
     Params(cmd::params::Args),
     /// Lyapunov spectrum with error bars at one speed, or a parallel scan over a speed range.
@@ -101,6 +104,7 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Hopf(a) => cmd::hopf::run(a, ctx),
         Command::Follow(a) => cmd::follow::run(a, ctx),
         Command::Critical(a) => files(cmd::critical::run(a)),
+        Command::Map(a) => cmd::map::run(a, ctx),
         Command::Params(a) => cmd::params::run(a, ctx),
         Command::Lyapunov(a) => files(cmd::lyapunov::run(a, ctx)),
         Command::Symbolic(a) => cmd::symbolic::run(a, ctx),

@@ -9,6 +9,7 @@ pub mod eigen;
 pub mod follow;
 pub mod hopf;
 pub mod lyapunov;
+pub mod map;
 pub mod params;
 pub mod reproduce;
 pub mod return_map;
