@@ -226,6 +226,19 @@ impl<const N: usize> MapConfig<N> {
         Ok(())
     }
 
+    /// [`MapConfig::validate`], and that `model` knows the names `V` and
+    /// [`MapConfig::parameter`] (a value may still be refused, cell by cell): the checks
+    /// [`stability_map`] makes before any work, for a caller to make before it opens a journal.
+    ///
+    /// # Errors
+    /// Those of [`MapConfig::validate`]; an unknown parameter name.
+    pub fn validate_for<S: Parametric>(&self, model: &S) -> Result<(), AnalysisError> {
+        self.validate()?;
+        model.get(&self.parameter)?;
+        model.get("V")?;
+        Ok(())
+    }
+
     /// Number of cells.
     pub fn cells(&self) -> usize {
         self.speed.points * self.values.points
@@ -452,10 +465,7 @@ where
     S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
     P: Fn(&MapProgress) -> ControlFlow<()> + Sync,
 {
-    cfg.validate()?;
-    // The model must know both names before any work starts (a value may still be refused).
-    model.get(&cfg.parameter).map_err(AnalysisError::from)?;
-    model.get("V").map_err(AnalysisError::from)?;
+    cfg.validate_for(model)?;
     let total = cfg.cells();
     let resumed = journal.map_or(0, |j| j.loaded_count(cfg));
     let done = AtomicUsize::new(resumed);

@@ -268,6 +268,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let params = a.model.params(None)?;
     let model = a.model.model(None)?;
     let cfg = config(&a, params.delta)?;
+    cfg.validate_for(&model)?;
     let curves = a.curves.as_deref().map(read_curves).transpose()?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
