@@ -30,7 +30,7 @@ use serde_json::json;
 use super::sweep::{SweepIntegration, parse_range};
 use super::{Ctx, StageOutput};
 use crate::model_args::ModelArgs;
-use crate::options::{Integration, non_negative, positive};
+use crate::options::{Integration, non_negative, parse_state, positive};
 
 /// Arguments of `hunting map`.
 #[derive(Debug, clap::Args)]
@@ -61,6 +61,16 @@ pub struct Args {
     /// The large disturbance: x1 in multiples of the flange clearance delta, at rest.
     #[arg(long, default_value_t = 1.5, allow_hyphen_values = true)]
     large: f64,
+    /// The yaw angle x3 [rad] of the large disturbance. States with x1 alone (at rest, up to
+    /// 5 delta) do not reach the hunting attractors born at a fold below V_L (k2 = 1.2e5 N/m,
+    /// V = 30-32 m/s); a yaw of 0.005-0.01 rad does (docs/critical.md, "Stability map").
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    large_yaw: f64,
+    /// The large disturbance as a full state x1 [m], x2 [m/s], x3 [rad], x4 [rad/s]
+    /// (comma separated; replaces --large): e.g. 0,0.15,0,0, a lateral velocity kick, which
+    /// reaches the hunting attractors born at a fold below V_L that no state at rest reaches.
+    #[arg(long, value_name = "X1,X2,X3,X4", value_parser = parse_state, allow_hyphen_values = true)]
+    large_x0: Option<[f64; 4]>,
     #[command(flatten)]
     integration: Integration<SweepIntegration>,
     /// Relative tolerance for "the same state" in the attractor classification.
@@ -223,13 +233,20 @@ fn config(a: &Args, delta: f64) -> Result<MapConfig<4>> {
                 label: format!("small: x1 = {:e} m at rest", a.small),
                 x0: [a.small, 0.0, 0.0, 0.0],
             },
-            Disturbance {
-                label: format!(
-                    "large: x1 = {} delta = {:e} m at rest",
-                    a.large,
-                    a.large * delta
-                ),
-                x0: [a.large * delta, 0.0, 0.0, 0.0],
+            match a.large_x0 {
+                Some(x0) => Disturbance {
+                    label: format!("large: x0 = {x0:?}"),
+                    x0,
+                },
+                None => Disturbance {
+                    label: format!(
+                        "large: x1 = {} delta = {:e} m, x3 = {} rad, at rest",
+                        a.large,
+                        a.large * delta,
+                        a.large_yaw
+                    ),
+                    x0: [a.large * delta, 0.0, a.large_yaw, 0.0],
+                },
             },
         ],
         returns: ReturnOptions::paper(a.transient, a.window),
@@ -349,7 +366,19 @@ fn summarise<'a>(
     wall: f64,
 ) -> Summary<'a> {
     let mut agreement = Vec::new();
+    // All curves as one polyline, a NaN point between them (no segment joins two curves).
+    let any: Vec<(f64, f64)> = curves
+        .iter()
+        .flat_map(|c| c.points.iter().copied().chain([(f64::NAN, f64::NAN)]))
+        .collect();
     for (d, dname) in [(0, "small"), (1, "large")] {
+        if curves.len() > 1 {
+            agreement.push(CurveAgreement {
+                disturbance: dname,
+                curve: "any of the curves",
+                agreement: boundary_agreement(&outcome.cells, &cfg.speed, &cfg.values, d, &any),
+            });
+        }
         for c in curves {
             agreement.push(CurveAgreement {
                 disturbance: dname,
@@ -487,8 +516,9 @@ fn figure(
         .collect();
     HeatMap {
         title: format!(
-            "Stability map from x1 = {:.2} delta ({} s transient); crosses: bistable",
+            "Stability map from x1 = {:.2} delta, x3 = {} rad ({} s transient)",
             cfg.disturbances[1].x0[0] / delta,
+            cfg.disturbances[1].x0[2],
             cfg.returns.transient
         ),
         x_label: "speed V [m/s]".into(),
@@ -511,7 +541,7 @@ fn figure(
             .collect(),
         marked_label: "bistable (small and large disturbance differ)".into(),
         curves: plot_curves,
-        legend: Legend::LowerRight,
+        legend: Legend::UpperLeft,
         ..HeatMap::default()
     }
 }
