@@ -60,13 +60,16 @@ fn fnv1a(text: &str) -> u64 {
     h
 }
 
+/// The cells of a journal by their grid indices `(i, j)`.
+type Cells = HashMap<(usize, usize), MapCell>;
+
 /// An append-only record of finished cells (module docs).
 #[derive(Debug)]
 pub struct MapJournal {
     path: PathBuf,
     file: Mutex<File>,
     durable: bool,
-    loaded: HashMap<(usize, usize), MapCell>,
+    loaded: Cells,
 }
 
 impl MapJournal {
@@ -185,11 +188,7 @@ impl MapJournal {
 }
 
 /// The cells of a journal's text and the length of its good prefix (a bad last line is cut).
-fn read_lines(
-    path: &Path,
-    text: &str,
-    first: &str,
-) -> Result<(HashMap<(usize, usize), MapCell>, usize), MapJournalError> {
+fn read_lines(path: &Path, text: &str, first: &str) -> Result<(Cells, usize), MapJournalError> {
     let mut lines = text.split_inclusive('\n');
     match lines.next() {
         Some(l) if l.trim_end() == first => {}

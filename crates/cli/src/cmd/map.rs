@@ -522,7 +522,13 @@ fn figure(
             cfg.returns.transient
         ),
         x_label: "speed V [m/s]".into(),
-        y_label: format!("{}", cfg.parameter),
+        y_label: match hunting_models::PARAMETERS
+            .iter()
+            .find(|q| q.name == cfg.parameter)
+        {
+            Some(q) => format!("{} [{}]", q.name, q.unit),
+            None => cfg.parameter.clone(),
+        },
         x_centres: (cfg.speed.start, cfg.speed.end),
         y_centres: (cfg.values.start, cfg.values.end),
         columns: cfg.speed.points,
