@@ -211,8 +211,10 @@ impl Figure for HeatMap {
             }
         }
         let black = Colour::Palette(0).rgb();
+        // Crosses of about a third of a cell (at the default size, about 950 px of plot width).
+        let r = (950.0 / (3.0 * self.columns.max(self.rows) as f64)).clamp(1.0, 4.0) as u32;
         for p in &self.marked {
-            cv.marker(*p, Marker::Cross(3), black)?;
+            cv.marker(*p, Marker::Cross(r), black)?;
         }
         for c in &self.curves {
             cv.polyline(
