@@ -64,8 +64,9 @@ fn go(cfg: &MapConfig<4>, journal: Option<&MapJournal>) -> MapOutcome {
 
 #[test]
 fn known_cells_at_the_default_parameters() {
-    // Below the Hopf speed 10.050 m/s the small disturbance decays; at 10.3 m/s both end on
-    // the hunting motion (the paper's figure 3: periodic orbits from 10.05 to 10.7 m/s).
+    // Below the Hopf speed 10.050 m/s the small disturbance decays; at 10.4 m/s both end on
+    // an asymmetric periodic orbit (the paper's figure 4) of period 1.5963 s. (At 10.3 m/s the
+    // 300 s record is not yet periodic to 1e-6 at rtol 1e-8 or 1e-10: a slow transient.)
     let cfg = tiny();
     let m = model();
     let j = 0;
@@ -77,15 +78,13 @@ fn known_cells_at_the_default_parameters() {
     );
     assert_eq!(slow.speed, 9.0);
     assert_eq!(slow.ends[0].class, CellClass::Trivial, "{slow:?}");
-    let fast = run_cell(
-        &m,
-        &config(ParameterGrid::new(10.3, 11.0, 2).unwrap(), "k2", cfg.values),
-        0,
-        j,
-    );
-    assert_eq!(fast.speed, 10.3);
+    let mut long = config(ParameterGrid::new(10.4, 11.0, 2).unwrap(), "k2", cfg.values);
+    long.returns.transient = 300.0;
+    let fast = run_cell(&m, &long, 0, j);
+    assert_eq!(fast.speed, 10.4);
     for e in &fast.ends {
-        assert!(e.class.hunting(), "{fast:?}");
+        assert_eq!(e.class, CellClass::Asymmetric, "{fast:?}");
+        assert!((e.period - 1.5963).abs() < 1e-3, "{fast:?}");
         assert!(e.amplitude > 1e-3 && e.amplitude < 2e-2, "{fast:?}");
     }
 }
