@@ -154,7 +154,7 @@ struct Summary<'a> {
     resumed: usize,
     threads: usize,
     wall_s: f64,
-    seconds_per_cell: f64,
+    thread_seconds_per_cell: f64,
     classes_small: serde_json::Value,
     classes_large: serde_json::Value,
     bistable: usize,
@@ -405,7 +405,7 @@ fn summarise<'a>(
         resumed: outcome.resumed,
         threads,
         wall_s: wall,
-        seconds_per_cell: if outcome.computed > 0 {
+        thread_seconds_per_cell: if outcome.computed > 0 {
             wall * threads as f64 / outcome.computed as f64
         } else {
             f64::NAN
@@ -558,8 +558,8 @@ fn report(a: &Args, s: &Summary<'_>, ctx: &mut Ctx) -> Result<()> {
     }
     writeln!(
         ctx.out,
-        "{} cells ({} computed, {} resumed) in {:.2} s on {} threads ({:.3} s of CPU per computed cell)",
-        s.cells, s.computed, s.resumed, s.wall_s, s.threads, s.seconds_per_cell
+        "{} cells ({} computed, {} resumed) in {:.2} s on {} threads ({:.3} thread-seconds per computed cell)",
+        s.cells, s.computed, s.resumed, s.wall_s, s.threads, s.thread_seconds_per_cell
     )?;
     writeln!(ctx.out, "{}: {}", s.disturbances[0].label, s.classes_small)?;
     writeln!(ctx.out, "{}: {}", s.disturbances[1].label, s.classes_large)?;
