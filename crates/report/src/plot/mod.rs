@@ -47,6 +47,7 @@
 mod branches;
 mod clip;
 mod draw;
+mod heatmap;
 mod labels;
 mod legend;
 mod line;
@@ -61,6 +62,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 pub use branches::{BranchLine, BranchPlot, branches};
+pub use heatmap::{HeatClass, HeatMap, heatmap};
 pub use labels::{Rect, place_labels};
 pub use line::{Curve, LinePlot, line_xy};
 pub use scatter::{ScatterPlot, Series, scatter};
