@@ -16,6 +16,8 @@
 
 mod auto;
 mod dop853;
+#[cfg(test)]
+mod problems;
 mod rodas4;
 mod tableau;
 mod verner65;

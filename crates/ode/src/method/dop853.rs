@@ -267,7 +267,7 @@ mod coef {
     ];
 }
 
-use super::tableau::{combine, dist, unrolled, weighted_sum};
+use super::tableau::{LastStep, combine, unrolled, weighted_sum};
 use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
 
 /// Dormand-Prince 8(5,3) exactly as in Hairer's DOP853 (Hairer, Norsett & Wanner, *Solving
@@ -284,18 +284,10 @@ use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
 pub struct Dop853<const N: usize> {
     /// Stages 1..12, `f(t + h, x1)`, and the dense-output stages 14..16.
     k: [[f64; N]; ALL],
-    /// Start and end state of the last attempted step.
-    x0: [f64; N],
-    x1: [f64; N],
-    /// Start time and size of the last attempted step.
-    t0: f64,
-    h: f64,
     /// Interpolation coefficients `r0..r7`.
     r: [[f64; N]; 8],
-    have_step: bool,
-    dense_ready: bool,
-    stiffness: Option<f64>,
-    evals: Evaluations,
+    /// The last attempted step.
+    last: LastStep<N>,
 }
 
 impl<const N: usize> Dop853<N> {
@@ -307,25 +299,18 @@ impl<const N: usize> Dop853<N> {
     pub fn new() -> Self {
         Self {
             k: [[0.0; N]; ALL],
-            x0: [0.0; N],
-            x1: [0.0; N],
-            t0: 0.0,
-            h: 0.0,
             r: [[0.0; N]; 8],
-            have_step: false,
-            dense_ready: false,
-            stiffness: None,
-            evals: Evaluations::default(),
+            last: LastStep::new(),
         }
     }
 
     /// Fills `r` from the stored stages (all sixteen must be present).
     fn build_dense(&mut self) {
-        let h = self.h;
+        let h = self.last.h;
         for n in 0..N {
-            let d = self.x1[n] - self.x0[n];
+            let d = self.last.x1[n] - self.last.x0[n];
             let bspl = h * self.k[0][n] - d;
-            self.r[0][n] = self.x0[n];
+            self.r[0][n] = self.last.x0[n];
             self.r[1][n] = d;
             self.r[2][n] = bspl;
             self.r[3][n] = d - h * self.k[12][n] - bspl;
@@ -337,7 +322,7 @@ impl<const N: usize> Dop853<N> {
                 self.r[4 + m][n] = h * s;
             }
         }
-        self.dense_ready = true;
+        self.last.dense_ready = true;
     }
 }
 
@@ -347,15 +332,15 @@ impl<const N: usize> Dop853<N> {
     #[inline]
     fn contd8(&self, theta: f64, n: usize) -> f64 {
         let (s, s1) = (theta, 1.0 - theta);
-        if self.dense_ready {
+        if self.last.dense_ready {
             let r = &self.r;
             let par = r[4][n] + s * (r[5][n] + s1 * (r[6][n] + s * r[7][n]));
             r[0][n] + s * (r[1][n] + s1 * (r[2][n] + s * (r[3][n] + s1 * par)))
         } else {
-            let d = self.x1[n] - self.x0[n];
-            let a = self.h * self.k[0][n] - d;
-            let b = d - self.h * self.k[12][n] - a;
-            self.x0[n] + s * (d + s1 * (a + s * b))
+            let d = self.last.x1[n] - self.last.x0[n];
+            let a = self.last.h * self.k[0][n] - d;
+            let b = d - self.last.h * self.k[12][n] - a;
+            self.last.x0[n] + s * (d + s1 * (a + s * b))
         }
     }
 }
@@ -384,12 +369,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
         h: f64,
         tol: &Tolerances,
     ) -> Result<Attempt<N>, AttemptFailure> {
-        self.have_step = true;
-        self.dense_ready = false;
-        self.stiffness = None;
-        self.x0 = *x;
-        self.t0 = t;
-        self.h = h;
+        self.last.begin(t, x, h);
         self.k[0] = *fx;
         let mut y12 = *x;
         unrolled!(i in [1 2 3 4 5 6 7 8 9 10 11] {
@@ -401,7 +381,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
                 y12 = y;
             }
         });
-        self.evals.rhs += (STAGES - 1) as u64;
+        self.last.evals.rhs += (STAGES - 1) as u64;
         let x1 = combine(x, h, &B, &self.k[..STAGES]);
         let mut e5 = weighted_sum(&ER, &self.k[..STAGES]);
         let mut e3 = [0.0; N];
@@ -413,9 +393,8 @@ impl<const N: usize> Method<N> for Dop853<N> {
         }
         let mut f1 = [0.0; N];
         sys.rhs(t + h, &x1, &mut f1);
-        self.evals.rhs += 1;
+        self.last.evals.rhs += 1;
         self.k[12] = f1;
-        self.x1 = x1;
         let n5 = tol.norm(&e5, x, &x1);
         let n3 = tol.norm(&e3, x, &x1);
         let deno = n5 * n5 + 0.01 * n3 * n3;
@@ -424,61 +403,43 @@ impl<const N: usize> Method<N> for Dop853<N> {
         } else {
             0.0
         };
-        if !error.is_finite()
-            || !n3.is_finite()
-            || x1.iter().chain(f1.iter()).any(|v| !v.is_finite())
-        {
-            return Err(AttemptFailure::NonFinite);
-        }
-        let den = dist(&x1, &y12);
-        if den > 0.0 {
-            let est = h.abs() * dist(&f1, &self.k[11]) / den;
-            if est.is_finite() {
-                self.stiffness = Some(est);
-            }
-        }
-        Ok(Attempt { x1, f1, error })
+        let stiff = (&f1, &self.k[11]);
+        self.last
+            .finish(x1, f1, error, n3.is_finite(), stiff, (&x1, &y12))
     }
 
     fn prepare_dense<S: System<N>>(&mut self, sys: &S) {
-        if !self.have_step || self.dense_ready {
+        if !self.last.needs_dense() {
             return;
         }
         unrolled!(i in [13 14 15] {
-            let y = combine(&self.x0, self.h, &A[i][..i], &self.k[..i]);
+            let y = combine(&self.last.x0, self.last.h, &A[i][..i], &self.k[..i]);
             let mut ki = [0.0; N];
-            sys.rhs(self.t0 + C[i] * self.h, &y, &mut ki);
+            sys.rhs(self.last.t0 + C[i] * self.last.h, &y, &mut ki);
             self.k[i] = ki;
         });
-        self.evals.rhs += 3;
+        self.last.evals.rhs += 3;
         self.build_dense();
     }
 
     /// DOP853's `CONTD8`; before [`Method::prepare_dense`] (a driver bug, caught by a debug
     /// assertion) it falls back to the cubic Hermite interpolant of `x0, f0, x1, f1`.
     fn dense(&self, theta: f64, out: &mut [f64; N]) {
-        if !self.have_step {
-            *out = self.x0;
+        if let Some(end) = self.last.endpoint(theta) {
+            *out = *end;
             return;
         }
-        if theta == 1.0 {
-            *out = self.x1;
-            return;
-        }
-        debug_assert!(self.dense_ready, "Dop853::dense before prepare_dense");
+        debug_assert!(self.last.dense_ready, "Dop853::dense before prepare_dense");
         for (n, v) in out.iter_mut().enumerate() {
             *v = self.contd8(theta, n);
         }
     }
 
     fn dense_component(&self, theta: f64, k: usize) -> f64 {
-        if !self.have_step {
-            return self.x0[k];
+        if let Some(end) = self.last.endpoint(theta) {
+            return end[k];
         }
-        if theta == 1.0 {
-            return self.x1[k];
-        }
-        debug_assert!(self.dense_ready, "Dop853::dense before prepare_dense");
+        debug_assert!(self.last.dense_ready, "Dop853::dense before prepare_dense");
         self.contd8(theta, k)
     }
 
@@ -487,13 +448,11 @@ impl<const N: usize> Method<N> for Dop853<N> {
     }
 
     fn stiffness_estimate(&self) -> Option<f64> {
-        self.stiffness
+        self.last.stiffness
     }
 
     fn reset(&mut self) {
-        self.have_step = false;
-        self.dense_ready = false;
-        self.stiffness = None;
+        self.last.reset();
     }
 
     fn family(&self) -> Family {
@@ -501,51 +460,15 @@ impl<const N: usize> Method<N> for Dop853<N> {
     }
 
     fn evaluations(&self) -> Evaluations {
-        self.evals
+        self.last.evals
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::problems::*;
     use super::super::verner65::butcher::Trees;
     use super::*;
-
-    struct Rotation;
-    impl System<2> for Rotation {
-        fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
-            dx[0] = x[1];
-            dx[1] = -x[0];
-        }
-    }
-    fn rotation_exact(t: f64) -> [f64; 2] {
-        [t.cos(), -t.sin()]
-    }
-
-    /// Kepler problem on the circular orbit (nonlinear; exact solution a rotation).
-    struct Kepler;
-    impl System<4> for Kepler {
-        fn rhs(&self, _t: f64, x: &[f64; 4], dx: &mut [f64; 4]) {
-            let r3 = (x[0] * x[0] + x[1] * x[1]).powf(1.5);
-            dx[0] = x[2];
-            dx[1] = x[3];
-            dx[2] = -x[0] / r3;
-            dx[3] = -x[1] / r3;
-        }
-    }
-    fn kepler_exact(t: f64) -> [f64; 4] {
-        [t.cos(), t.sin(), -t.sin(), t.cos()]
-    }
-
-    /// Scalar, nonlinear and non-autonomous: `x' = x^2 cos t`, `x = 1 / (3 - sin t)`.
-    struct Riccati;
-    impl System<1> for Riccati {
-        fn rhs(&self, t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
-            dx[0] = x[0] * x[0] * t.cos();
-        }
-    }
-    fn riccati_exact(t: f64) -> [f64; 1] {
-        [1.0 / (3.0 - t.sin())]
-    }
 
     /// Logistic equation `x' = x (1 - x)`, `x = 1 / (1 + e^-t)`.
     struct Logistic;
@@ -558,76 +481,8 @@ mod tests {
         [1.0 / (1.0 + (-t).exp())]
     }
 
-    struct Linear(f64);
-    impl System<1> for Linear {
-        fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
-            dx[0] = self.0 * x[0];
-        }
-    }
-
-    fn maxdiff<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-        (0..N).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
-    }
-
-    fn global_error<const N: usize, S: System<N>>(
-        sys: &S,
-        exact: fn(f64) -> [f64; N],
-        tend: f64,
-        n: usize,
-    ) -> f64 {
-        let mut m = Dop853::<N>::new();
-        let tol = Tolerances::new(0.0, 1.0);
-        let h = tend / n as f64;
-        let mut x = exact(0.0);
-        let mut fx = [0.0; N];
-        sys.rhs(0.0, &x, &mut fx);
-        for i in 0..n {
-            let a = m.attempt(sys, i as f64 * h, &x, &fx, h, &tol).unwrap();
-            x = a.x1;
-            fx = a.f1;
-        }
-        maxdiff(&x, &exact(tend))
-    }
-
-    /// One step from the exact state: (local error, combined error estimate with unit absolute
-    /// tolerance, max dense-output error over a theta grid).
-    fn local<const N: usize, S: System<N>>(
-        sys: &S,
-        exact: fn(f64) -> [f64; N],
-        t0: f64,
-        h: f64,
-    ) -> (f64, f64, f64) {
-        let mut m = Dop853::<N>::new();
-        let tol = Tolerances::new(0.0, 1.0);
-        let x = exact(t0);
-        let mut fx = [0.0; N];
-        sys.rhs(t0, &x, &mut fx);
-        let a = m.attempt(sys, t0, &x, &fx, h, &tol).unwrap();
-        m.prepare_dense(sys);
-        let mut dense_err: f64 = 0.0;
-        let mut u = [0.0; N];
-        for j in 0..=40 {
-            let theta = j as f64 / 40.0;
-            m.dense(theta, &mut u);
-            for (k, uk) in u.iter().enumerate() {
-                let one = m.dense_component(theta, k);
-                assert_eq!(
-                    one.to_bits(),
-                    uk.to_bits(),
-                    "component {k} at theta {theta}"
-                );
-            }
-            dense_err = dense_err.max(maxdiff(&u, &exact(t0 + theta * h)));
-        }
-        (maxdiff(&a.x1, &exact(t0 + h)), a.error, dense_err)
-    }
-
     fn tableau(s: usize) -> Vec<Vec<f64>> {
         (0..s).map(|i| A[i][..s].to_vec()).collect()
-    }
-
-    fn order(e_coarse: f64, e_fine: f64) -> f64 {
-        (e_coarse / e_fine).log2()
     }
 
     #[test]
@@ -667,14 +522,14 @@ mod tests {
     /// `b_j(theta)` read off the implementation: `h = 1`, `x0 = 0`, stage `j` the unit vector.
     fn dense_weights(theta: f64) -> [f64; ALL] {
         let mut m = Dop853::<ALL>::new();
-        m.have_step = true;
-        m.h = 1.0;
+        m.last.have_step = true;
+        m.last.h = 1.0;
         for i in 0..ALL {
             m.k[i] = [0.0; ALL];
             m.k[i][i] = 1.0;
         }
         for j in 0..STAGES {
-            m.x1[j] = B[j];
+            m.last.x1[j] = B[j];
         }
         m.build_dense();
         let mut out = [0.0; ALL];
@@ -705,22 +560,22 @@ mod tests {
             (
                 "rotation",
                 order(
-                    global_error(&Rotation, rotation_exact, 10.0, 10),
-                    global_error(&Rotation, rotation_exact, 10.0, 20),
+                    global_error(Dop853::new(), &Rotation, rotation_exact, 0.0, 10.0, 10),
+                    global_error(Dop853::new(), &Rotation, rotation_exact, 0.0, 10.0, 20),
                 ),
             ),
             (
                 "kepler",
                 order(
-                    global_error(&Kepler, kepler_exact, 10.0, 40),
-                    global_error(&Kepler, kepler_exact, 10.0, 80),
+                    global_error(Dop853::new(), &Kepler, kepler_exact, 0.0, 10.0, 40),
+                    global_error(Dop853::new(), &Kepler, kepler_exact, 0.0, 10.0, 80),
                 ),
             ),
             (
                 "logistic",
                 order(
-                    global_error(&Logistic, logistic_exact, 4.0, 4),
-                    global_error(&Logistic, logistic_exact, 4.0, 8),
+                    global_error(Dop853::new(), &Logistic, logistic_exact, 0.0, 4.0, 4),
+                    global_error(Dop853::new(), &Logistic, logistic_exact, 0.0, 4.0, 8),
                 ),
             ),
         ];
@@ -743,8 +598,8 @@ mod tests {
             estimate: bool,
             dense: bool,
         ) {
-            let (_, e1, d1) = local(sys, exact, 0.3, h);
-            let (_, e2, d2) = local(sys, exact, 0.3, h / 2.0);
+            let (_, e1, d1) = local(Dop853::new(), sys, exact, 0.3, h);
+            let (_, e2, d2) = local(Dop853::new(), sys, exact, 0.3, h / 2.0);
             let (pe, pd) = (order(e1, e2), order(d1, d2));
             eprintln!("dop853 {name}, h {h}: estimate {pe:.3}, dense {pd:.3}");
             if estimate {
@@ -781,29 +636,17 @@ mod tests {
         }
     }
 
-    fn stability_function(z: f64) -> f64 {
-        let mut m = Dop853::<1>::new();
-        let a = m
-            .attempt(&Linear(z), 0.0, &[1.0], &[z], 1.0, &Tolerances::default())
-            .unwrap();
-        a.x1[0]
-    }
-
     #[test]
     fn stability_boundary() {
         let beta = Dop853::<1>::STABILITY_BOUNDARY;
-        assert!((stability_function(-beta).abs() - 1.0).abs() < 1e-12);
-        assert!(stability_function(-beta * (1.0 + 1e-6)).abs() > 1.0);
+        assert!((stability_function(Dop853::new(), -beta).abs() - 1.0).abs() < 1e-12);
+        assert!(stability_function(Dop853::new(), -beta * (1.0 + 1e-6)).abs() > 1.0);
         for j in 1..1000 {
             let z = -beta * j as f64 / 1000.0;
-            assert!(stability_function(z).abs() < 1.0, "|R({z})| >= 1");
-        }
-    }
-
-    struct Blowup;
-    impl System<1> for Blowup {
-        fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
-            dx[0] = if x[0] > 1.5 { f64::NAN } else { x[0] };
+            assert!(
+                stability_function(Dop853::new(), z).abs() < 1.0,
+                "|R({z})| >= 1"
+            );
         }
     }
 

@@ -7,6 +7,14 @@
 //! so the compiler drops the tableau's zeros and unrolls it into straight-line code (DOP853's
 //! stages 2-12 use 50 nonzero `a_ij` of 66). The sums are the same operations in the same
 //! order as a loop over the stages would perform.
+//!
+//! [`LastStep`] is the bookkeeping both pairs keep of their last attempted step: its start
+//! `(t0, x0)`, size `h` and end `x1`, the stiffness estimate `h ||f(Y_a) - f(Y_b)|| /
+//! ||Y_a - Y_b||` over two stages of equal abscissa (Hairer & Wanner, *Solving ODEs II*, IV.2),
+//! and the end points `theta = 0` (no step yet) and `theta = 1` at which the dense output
+//! returns the stored states exactly.
+
+use super::{Attempt, AttemptFailure, Evaluations};
 
 /// Expands `$body` once for each stage index listed, with `$i` bound to it as a constant.
 macro_rules! unrolled {
@@ -57,4 +65,105 @@ pub(super) fn dist<const N: usize>(u: &[f64; N], v: &[f64; N]) -> f64 {
         s += d * d;
     }
     s.sqrt()
+}
+
+/// The last attempted step of an explicit pair, shared by [`super::Dop853`] and
+/// [`super::Verner65`].
+#[derive(Debug, Clone)]
+pub(super) struct LastStep<const N: usize> {
+    /// Start and end state.
+    pub x0: [f64; N],
+    pub x1: [f64; N],
+    /// Start time and size.
+    pub t0: f64,
+    pub h: f64,
+    /// Whether an attempt has been made since construction or the last reset.
+    pub have_step: bool,
+    /// Whether the dense-output coefficients belong to this step.
+    pub dense_ready: bool,
+    /// `h rho` estimate of this step.
+    pub stiffness: Option<f64>,
+    /// Right-hand-side evaluations so far.
+    pub evals: Evaluations,
+}
+
+impl<const N: usize> LastStep<N> {
+    /// No step yet, zeroed counters.
+    pub fn new() -> Self {
+        Self {
+            x0: [0.0; N],
+            x1: [0.0; N],
+            t0: 0.0,
+            h: 0.0,
+            have_step: false,
+            dense_ready: false,
+            stiffness: None,
+            evals: Evaluations::default(),
+        }
+    }
+
+    /// Starts an attempt of size `h` from `(t, x)`.
+    #[inline(always)]
+    pub fn begin(&mut self, t: f64, x: &[f64; N], h: f64) {
+        self.have_step = true;
+        self.dense_ready = false;
+        self.stiffness = None;
+        self.x0 = *x;
+        self.t0 = t;
+        self.h = h;
+    }
+
+    /// Ends the attempt at `x1` with `f1 = f(t + h, x1)` and the error norm `error`:
+    /// [`AttemptFailure::NonFinite`] unless `error`, `x1`, `f1` are finite and `finite` holds;
+    /// otherwise records the stiffness estimate `|h| ||fa - fb|| / ||ya - yb||` (when the
+    /// denominator is positive and the quotient finite).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn finish(
+        &mut self,
+        x1: [f64; N],
+        f1: [f64; N],
+        error: f64,
+        finite: bool,
+        (fa, fb): (&[f64; N], &[f64; N]),
+        (ya, yb): (&[f64; N], &[f64; N]),
+    ) -> Result<Attempt<N>, AttemptFailure> {
+        self.x1 = x1;
+        if !error.is_finite() || !finite || x1.iter().chain(f1.iter()).any(|v| !v.is_finite()) {
+            return Err(AttemptFailure::NonFinite);
+        }
+        let den = dist(ya, yb);
+        if den > 0.0 {
+            let est = self.h.abs() * dist(fa, fb) / den;
+            if est.is_finite() {
+                self.stiffness = Some(est);
+            }
+        }
+        Ok(Attempt { x1, f1, error })
+    }
+
+    /// Whether [`super::Method::prepare_dense`] has work to do.
+    #[inline(always)]
+    pub fn needs_dense(&self) -> bool {
+        self.have_step && !self.dense_ready
+    }
+
+    /// The dense output where it is a stored state: `x0` before any step, `x1` at `theta = 1`.
+    #[inline(always)]
+    pub fn endpoint(&self, theta: f64) -> Option<&[f64; N]> {
+        if !self.have_step {
+            Some(&self.x0)
+        } else if theta == 1.0 {
+            Some(&self.x1)
+        } else {
+            None
+        }
+    }
+
+    /// Forgets the last step (the counters stay).
+    pub fn reset(&mut self) {
+        self.have_step = false;
+        self.dense_ready = false;
+        self.stiffness = None;
+    }
 }

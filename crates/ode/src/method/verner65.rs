@@ -53,7 +53,7 @@
 //! exactly for `z` in `[-STABILITY_BOUNDARY, 0]` with `STABILITY_BOUNDARY = 4.0647774412444623`
 //! (where `R = -1`). An explicit step is stability-limited when `h rho` approaches this value.
 
-use super::tableau::{combine, dist, unrolled, weighted_sum};
+use super::tableau::{LastStep, combine, unrolled, weighted_sum};
 use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
 use crate::{System, Tolerances};
 
@@ -236,21 +236,10 @@ const BD: [[f64; DEG]; ALL] = [
 pub struct Verner65<const N: usize> {
     /// Stages `k_1..k_8`, the FSAL stage `f(t + h, x1)` and the dense-output stage.
     k: [[f64; N]; ALL],
-    /// Start and end state of the last attempted step.
-    x0: [f64; N],
-    x1: [f64; N],
-    /// Start time and size of the last attempted step.
-    t0: f64,
-    h: f64,
     /// Coefficients `q_m = h sum_i BD[i][m] k_i` of `u(theta) = x0 + sum_m q_m theta^(m+1)`.
     q: [[f64; N]; DEG],
-    /// Whether an attempt has been made since construction or the last reset.
-    have_step: bool,
-    /// Whether `q` belongs to the last attempted step.
-    dense_ready: bool,
-    /// `h rho` estimate of the last attempted step.
-    stiffness: Option<f64>,
-    evals: Evaluations,
+    /// The last attempted step.
+    last: LastStep<N>,
 }
 
 impl<const N: usize> Verner65<N> {
@@ -262,15 +251,8 @@ impl<const N: usize> Verner65<N> {
     pub fn new() -> Self {
         Self {
             k: [[0.0; N]; ALL],
-            x0: [0.0; N],
-            x1: [0.0; N],
-            t0: 0.0,
-            h: 0.0,
             q: [[0.0; N]; DEG],
-            have_step: false,
-            dense_ready: false,
-            stiffness: None,
-            evals: Evaluations::default(),
+            last: LastStep::new(),
         }
     }
 
@@ -282,28 +264,28 @@ impl<const N: usize> Verner65<N> {
                 for i in 0..ALL {
                     s += BD[i][m] * self.k[i][n];
                 }
-                self.q[m][n] = self.h * s;
+                self.q[m][n] = self.last.h * s;
             }
         }
-        self.dense_ready = true;
+        self.last.dense_ready = true;
     }
 
     /// Component `n` of the continuous extension at `theta` (the cubic Hermite interpolant
     /// before the dense stages exist).
     #[inline]
     fn interpolant(&self, theta: f64, n: usize) -> f64 {
-        if self.dense_ready {
+        if self.last.dense_ready {
             let mut p = self.q[DEG - 1][n];
             for m in (0..DEG - 1).rev() {
                 p = p * theta + self.q[m][n];
             }
-            self.x0[n] + theta * p
+            self.last.x0[n] + theta * p
         } else {
             let (s, s1) = (theta, 1.0 - theta);
-            let d = self.x1[n] - self.x0[n];
-            let a = self.h * self.k[0][n] - d;
-            let b = d - self.h * self.k[8][n] - a;
-            self.x0[n] + s * (d + s1 * (a + s * b))
+            let d = self.last.x1[n] - self.last.x0[n];
+            let a = self.last.h * self.k[0][n] - d;
+            let b = d - self.last.h * self.k[8][n] - a;
+            self.last.x0[n] + s * (d + s1 * (a + s * b))
         }
     }
 }
@@ -332,12 +314,7 @@ impl<const N: usize> Method<N> for Verner65<N> {
         h: f64,
         tol: &Tolerances,
     ) -> Result<Attempt<N>, AttemptFailure> {
-        self.have_step = true;
-        self.dense_ready = false;
-        self.stiffness = None;
-        self.x0 = *x;
-        self.t0 = t;
-        self.h = h;
+        self.last.begin(t, x, h);
         self.k[0] = *fx;
         let mut y6 = *x;
         let mut y8 = *x;
@@ -352,7 +329,7 @@ impl<const N: usize> Method<N> for Verner65<N> {
                 y8 = y;
             }
         });
-        self.evals.rhs += (STAGES - 1) as u64;
+        self.last.evals.rhs += (STAGES - 1) as u64;
         let x1 = combine(x, h, &B, &self.k[..STAGES]);
         let mut err = weighted_sum(&E, &self.k[..STAGES]);
         for e in &mut err {
@@ -360,31 +337,21 @@ impl<const N: usize> Method<N> for Verner65<N> {
         }
         let mut f1 = [0.0; N];
         sys.rhs(t + h, &x1, &mut f1);
-        self.evals.rhs += 1;
+        self.last.evals.rhs += 1;
         self.k[8] = f1;
-        self.x1 = x1;
         let error = tol.norm(&err, x, &x1);
-        if !error.is_finite() || x1.iter().chain(f1.iter()).any(|v| !v.is_finite()) {
-            return Err(AttemptFailure::NonFinite);
-        }
-        let den = dist(&y8, &y6);
-        if den > 0.0 {
-            let est = h.abs() * dist(&self.k[7], &self.k[5]) / den;
-            if est.is_finite() {
-                self.stiffness = Some(est);
-            }
-        }
-        Ok(Attempt { x1, f1, error })
+        let stiff = (&self.k[7], &self.k[5]);
+        self.last.finish(x1, f1, error, true, stiff, (&y8, &y6))
     }
 
     fn prepare_dense<S: System<N>>(&mut self, sys: &S) {
-        if !self.have_step || self.dense_ready {
+        if !self.last.needs_dense() {
             return;
         }
-        let y = combine(&self.x0, self.h, &A[9][..9], &self.k[..9]);
+        let y = combine(&self.last.x0, self.last.h, &A[9][..9], &self.k[..9]);
         let mut k10 = [0.0; N];
-        sys.rhs(self.t0 + C[9] * self.h, &y, &mut k10);
-        self.evals.rhs += 1;
+        sys.rhs(self.last.t0 + C[9] * self.last.h, &y, &mut k10);
+        self.last.evals.rhs += 1;
         self.k[9] = k10;
         self.build_dense();
     }
@@ -392,28 +359,27 @@ impl<const N: usize> Method<N> for Verner65<N> {
     /// The order-5 extension; before [`Method::prepare_dense`] (a driver bug, caught by a debug
     /// assertion) it falls back to the cubic Hermite interpolant of `x0, f0, x1, f1`.
     fn dense(&self, theta: f64, out: &mut [f64; N]) {
-        if !self.have_step {
-            *out = self.x0;
+        if let Some(end) = self.last.endpoint(theta) {
+            *out = *end;
             return;
         }
-        if theta == 1.0 {
-            *out = self.x1;
-            return;
-        }
-        debug_assert!(self.dense_ready, "Verner65::dense before prepare_dense");
+        debug_assert!(
+            self.last.dense_ready,
+            "Verner65::dense before prepare_dense"
+        );
         for (n, v) in out.iter_mut().enumerate() {
             *v = self.interpolant(theta, n);
         }
     }
 
     fn dense_component(&self, theta: f64, k: usize) -> f64 {
-        if !self.have_step {
-            return self.x0[k];
+        if let Some(end) = self.last.endpoint(theta) {
+            return end[k];
         }
-        if theta == 1.0 {
-            return self.x1[k];
-        }
-        debug_assert!(self.dense_ready, "Verner65::dense before prepare_dense");
+        debug_assert!(
+            self.last.dense_ready,
+            "Verner65::dense before prepare_dense"
+        );
         self.interpolant(theta, k)
     }
 
@@ -422,13 +388,11 @@ impl<const N: usize> Method<N> for Verner65<N> {
     }
 
     fn stiffness_estimate(&self) -> Option<f64> {
-        self.stiffness
+        self.last.stiffness
     }
 
     fn reset(&mut self) {
-        self.have_step = false;
-        self.dense_ready = false;
-        self.stiffness = None;
+        self.last.reset();
     }
 
     fn family(&self) -> Family {
@@ -436,7 +400,7 @@ impl<const N: usize> Method<N> for Verner65<N> {
     }
 
     fn evaluations(&self) -> Evaluations {
-        self.evals
+        self.last.evals
     }
 }
 
@@ -540,115 +504,9 @@ pub(super) mod butcher {
 
 #[cfg(test)]
 mod tests {
+    use super::super::problems::*;
     use super::butcher::Trees;
     use super::*;
-
-    /// Harmonic oscillator `x'' = -x` as a rotation in the plane.
-    struct Rotation;
-    impl System<2> for Rotation {
-        fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
-            dx[0] = x[1];
-            dx[1] = -x[0];
-        }
-    }
-    fn rotation_exact(t: f64) -> [f64; 2] {
-        [t.cos(), -t.sin()]
-    }
-
-    /// Kepler problem on the circular orbit (nonlinear; exact solution a rotation).
-    struct Kepler;
-    impl System<4> for Kepler {
-        fn rhs(&self, _t: f64, x: &[f64; 4], dx: &mut [f64; 4]) {
-            let r3 = (x[0] * x[0] + x[1] * x[1]).powf(1.5);
-            dx[0] = x[2];
-            dx[1] = x[3];
-            dx[2] = -x[0] / r3;
-            dx[3] = -x[1] / r3;
-        }
-    }
-    fn kepler_exact(t: f64) -> [f64; 4] {
-        [t.cos(), t.sin(), -t.sin(), t.cos()]
-    }
-
-    /// Scalar, nonlinear and non-autonomous: `x' = x^2 cos t`, `x = 1 / (c - sin t)`.
-    struct Riccati;
-    const RICCATI_C: f64 = 3.0;
-    impl System<1> for Riccati {
-        fn rhs(&self, t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
-            dx[0] = x[0] * x[0] * t.cos();
-        }
-    }
-    fn riccati_exact(t: f64) -> [f64; 1] {
-        [1.0 / (RICCATI_C - t.sin())]
-    }
-
-    struct Linear(f64);
-    impl System<1> for Linear {
-        fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
-            dx[0] = self.0 * x[0];
-        }
-    }
-
-    fn maxdiff<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-        (0..N).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
-    }
-
-    /// Fixed-step integration from the exact state at `t0` to `t0 + n h`; returns the max-norm
-    /// global error.
-    fn global_error<const N: usize, S: System<N>>(
-        sys: &S,
-        exact: fn(f64) -> [f64; N],
-        t0: f64,
-        tend: f64,
-        n: usize,
-    ) -> f64 {
-        let mut m = Verner65::<N>::new();
-        let tol = Tolerances::new(0.0, 1.0);
-        let h = (tend - t0) / n as f64;
-        let mut x = exact(t0);
-        let mut fx = [0.0; N];
-        sys.rhs(t0, &x, &mut fx);
-        for i in 0..n {
-            let t = t0 + i as f64 * h;
-            let a = m.attempt(sys, t, &x, &fx, h, &tol).unwrap();
-            x = a.x1;
-            fx = a.f1;
-        }
-        maxdiff(&x, &exact(tend))
-    }
-
-    /// One step of size `h` from the exact state at `t0`: (local error of x1, error-estimate norm
-    /// with unit absolute tolerance, max dense-output error over a theta grid).
-    fn local<const N: usize, S: System<N>>(
-        sys: &S,
-        exact: fn(f64) -> [f64; N],
-        t0: f64,
-        h: f64,
-    ) -> (f64, f64, f64) {
-        let mut m = Verner65::<N>::new();
-        let tol = Tolerances::new(0.0, 1.0);
-        let x = exact(t0);
-        let mut fx = [0.0; N];
-        sys.rhs(t0, &x, &mut fx);
-        let a = m.attempt(sys, t0, &x, &fx, h, &tol).unwrap();
-        m.prepare_dense(sys);
-        let mut dense_err: f64 = 0.0;
-        let mut u = [0.0; N];
-        for j in 0..=40 {
-            let theta = j as f64 / 40.0;
-            m.dense(theta, &mut u);
-            for (k, uk) in u.iter().enumerate() {
-                let one = m.dense_component(theta, k);
-                assert_eq!(
-                    one.to_bits(),
-                    uk.to_bits(),
-                    "component {k} at theta {theta}"
-                );
-            }
-            dense_err = dense_err.max(maxdiff(&u, &exact(t0 + theta * h)));
-        }
-        (maxdiff(&a.x1, &exact(t0 + h)), a.error, dense_err)
-    }
 
     fn tableau(s: usize) -> Vec<Vec<f64>> {
         (0..s).map(|i| A[i][..s].to_vec()).collect()
@@ -709,14 +567,14 @@ mod tests {
     /// stage `i` equal to the unit vector `e_i`, the dense output is `b(theta)`.
     fn dense_weights(theta: f64) -> [f64; ALL] {
         let mut m = Verner65::<ALL>::new();
-        m.have_step = true;
-        m.h = 1.0;
+        m.last.have_step = true;
+        m.last.h = 1.0;
         for i in 0..ALL {
             m.k[i] = [0.0; ALL];
             m.k[i][i] = 1.0;
         }
         for j in 0..STAGES {
-            m.x1[j] = B[j];
+            m.last.x1[j] = B[j];
         }
         m.build_dense();
         let mut out = [0.0; ALL];
@@ -753,32 +611,28 @@ mod tests {
         }
     }
 
-    fn order(e_coarse: f64, e_fine: f64) -> f64 {
-        (e_coarse / e_fine).log2()
-    }
-
     #[test]
     fn global_order_six() {
         let cases = [
             (
                 "rotation",
                 order(
-                    global_error(&Rotation, rotation_exact, 0.0, 10.0, 40),
-                    global_error(&Rotation, rotation_exact, 0.0, 10.0, 80),
+                    global_error(Verner65::new(), &Rotation, rotation_exact, 0.0, 10.0, 40),
+                    global_error(Verner65::new(), &Rotation, rotation_exact, 0.0, 10.0, 80),
                 ),
             ),
             (
                 "kepler",
                 order(
-                    global_error(&Kepler, kepler_exact, 0.0, 10.0, 80),
-                    global_error(&Kepler, kepler_exact, 0.0, 10.0, 160),
+                    global_error(Verner65::new(), &Kepler, kepler_exact, 0.0, 10.0, 80),
+                    global_error(Verner65::new(), &Kepler, kepler_exact, 0.0, 10.0, 160),
                 ),
             ),
             (
                 "riccati",
                 order(
-                    global_error(&Riccati, riccati_exact, 0.0, 10.0, 40),
-                    global_error(&Riccati, riccati_exact, 0.0, 10.0, 80),
+                    global_error(Verner65::new(), &Riccati, riccati_exact, 0.0, 10.0, 40),
+                    global_error(Verner65::new(), &Riccati, riccati_exact, 0.0, 10.0, 80),
                 ),
             ),
         ];
@@ -797,8 +651,8 @@ mod tests {
             t0: f64,
             h: f64,
         ) {
-            let (l1, e1, d1) = local(sys, exact, t0, h);
-            let (l2, e2, d2) = local(sys, exact, t0, h / 2.0);
+            let (l1, e1, d1) = local(Verner65::new(), sys, exact, t0, h);
+            let (l2, e2, d2) = local(Verner65::new(), sys, exact, t0, h / 2.0);
             let (pl, pe, pd) = (order(l1, l2), order(e1, e2), order(d1, d2));
             eprintln!("verner65 {name}: local {pl:.3}, estimate {pe:.3}, dense {pd:.3}");
             // Local error of the order-6 step is O(h^7).
@@ -831,30 +685,17 @@ mod tests {
         }
     }
 
-    /// `R(z) = x1 / x0` for `x' = z x`, `h = 1`, through the implementation.
-    fn stability_function(z: f64) -> f64 {
-        let mut m = Verner65::<1>::new();
-        let a = m
-            .attempt(&Linear(z), 0.0, &[1.0], &[z], 1.0, &Tolerances::default())
-            .unwrap();
-        a.x1[0]
-    }
-
     #[test]
     fn stability_boundary() {
         let beta = Verner65::<1>::STABILITY_BOUNDARY;
-        assert!((stability_function(-beta) + 1.0).abs() < 1e-12);
-        assert!(stability_function(-beta * (1.0 + 1e-6)).abs() > 1.0);
+        assert!((stability_function(Verner65::new(), -beta) + 1.0).abs() < 1e-12);
+        assert!(stability_function(Verner65::new(), -beta * (1.0 + 1e-6)).abs() > 1.0);
         for j in 1..1000 {
             let z = -beta * j as f64 / 1000.0;
-            assert!(stability_function(z).abs() < 1.0, "|R({z})| >= 1");
-        }
-    }
-
-    struct Blowup;
-    impl System<1> for Blowup {
-        fn rhs(&self, _t: f64, x: &[f64; 1], dx: &mut [f64; 1]) {
-            dx[0] = if x[0] > 1.5 { f64::NAN } else { x[0] };
+            assert!(
+                stability_function(Verner65::new(), z).abs() < 1.0,
+                "|R({z})| >= 1"
+            );
         }
     }
 
