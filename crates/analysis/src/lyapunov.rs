@@ -385,17 +385,12 @@ impl<S: System<N>, const N: usize, const D: usize> MethodVisitor<D> for Tangent<
 
         // Alignment: re-orthonormalise, discard the sums.
         if cfg.align > 0.0 {
-            let mut sums = Sums {
-                logs: [0.0; N],
-                divergence: 0.0,
-            };
             run_phase(
                 self.sys,
                 &mut it,
                 self.t0 + cfg.align,
                 cfg,
                 &mut quad,
-                &mut sums,
                 &mut reorth,
                 &mut nudges,
             )?;
@@ -413,17 +408,12 @@ impl<S: System<N>, const N: usize, const D: usize> MethodVisitor<D> for Tangent<
             } else {
                 t_avg + (s + 1) as f64 * l
             };
-            let mut sums = Sums {
-                logs: [0.0; N],
-                divergence: 0.0,
-            };
-            run_phase(
+            let sums = run_phase(
                 self.sys,
                 &mut it,
                 t_end,
                 cfg,
                 &mut quad,
-                &mut sums,
                 &mut reorth,
                 &mut nudges,
             )?;
@@ -488,7 +478,7 @@ fn trace<S: System<N>, const N: usize>(sys: &S, t: f64, x: &[f64; N]) -> f64 {
     (0..N).map(|i| jac[i][i]).sum()
 }
 
-/// Integrates to `t_end`, accumulating `ln R_ii` and `int tr J dt` into `sums`;
+/// Integrates to `t_end` and returns the phase's sums of `ln R_ii` and `int tr J dt`;
 /// re-orthonormalises at `t_end`, at least every `cfg.interval` and when a column norm leaves
 /// `[1/growth, growth]`.
 fn run_phase<S, M, const N: usize, const D: usize>(
@@ -497,15 +487,18 @@ fn run_phase<S, M, const N: usize, const D: usize>(
     t_end: f64,
     cfg: &LyapunovOptions,
     quad: &mut Quad<N>,
-    sums: &mut Sums<N>,
     reorth: &mut u64,
     nudges: &mut u64,
-) -> Result<(), AnalysisError>
+) -> Result<Sums<N>, AnalysisError>
 where
     S: System<N>,
     M: Method<D>,
 {
     let (hi, lo) = (cfg.growth * cfg.growth, 1.0 / (cfg.growth * cfg.growth));
+    let mut sums = Sums {
+        logs: [0.0; N],
+        divergence: 0.0,
+    };
     let mut t_qr = it.t();
     while it.t() < t_end {
         let target = (t_qr + cfg.interval).min(t_end);
@@ -570,7 +563,7 @@ where
             t_qr = t1;
         }
     }
-    Ok(())
+    Ok(sums)
 }
 
 /// A step that ends on a switching surface, or a hair before one with the solution heading

@@ -323,16 +323,26 @@ where
         (Self::state(u, 0), u[u.len() - 1])
     }
 
-    /// Residual at `(u, p)` (plain integration) into `r`.
-    fn eval_residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
+    /// Sets the parameter to `p` and reads the period `T = u[m N]` of the unknowns: the number
+    /// `m` of segments, the integration options and the segment durations; a period that is
+    /// not finite and positive is [`NewtonFailure::Period`].
+    fn segments_at(
+        &mut self,
+        u: &[f64],
+        p: f64,
+    ) -> Result<(usize, Options, Vec<f64>), AnalysisError> {
         self.set_parameter(p)?;
         let m = self.fractions.len();
         let period = u[m * N];
         if !(period.is_finite() && period > 0.0) {
             return Err(NewtonFailure::Period { period }.into());
         }
-        let opts = self.options();
-        let durs: Vec<f64> = self.durations(period).collect();
+        Ok((m, self.options(), self.durations(period).collect()))
+    }
+
+    /// Residual at `(u, p)` (plain integration) into `r`.
+    fn eval_residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
+        let (m, opts, durs) = self.segments_at(u, p)?;
         for j in 0..m {
             let xj = Self::state(u, j);
             let mut y = flow(&self.sys, &xj, durs[j], opts, self.integration.method)?;
@@ -366,14 +376,7 @@ where
         p: f64,
         r: &mut [f64],
     ) -> Result<(Vec<[[f64; N]; N]>, Vec<[f64; N]>, Vec<[f64; N]>), AnalysisError> {
-        self.set_parameter(p)?;
-        let m = self.fractions.len();
-        let period = u[m * N];
-        if !(period.is_finite() && period > 0.0) {
-            return Err(NewtonFailure::Period { period }.into());
-        }
-        let opts = self.options();
-        let durs: Vec<f64> = self.durations(period).collect();
+        let (m, opts, durs) = self.segments_at(u, p)?;
         let mut mats = Vec::with_capacity(m);
         let mut fstart = Vec::with_capacity(m);
         let mut fend = Vec::with_capacity(m);

@@ -39,6 +39,23 @@ pub struct ParamInfo {
     pub reason: &'static str,
 }
 
+impl ParamInfo {
+    /// `Ok` where [`ParamInfo::rule`] admits `value`, else [`ParamError::Invalid`] naming
+    /// this parameter, its rule and reason.
+    pub(crate) fn check(&self, value: f64) -> Result<(), ParamError> {
+        if self.rule.admits(value) {
+            Ok(())
+        } else {
+            Err(ParamError::Invalid {
+                name: self.name,
+                value,
+                rule: self.rule,
+                reason: self.reason,
+            })
+        }
+    }
+}
+
 /// Number of parameters.
 pub const PARAMETER_COUNT: usize = 18;
 
@@ -173,15 +190,18 @@ pub const PARAMETERS: [ParamInfo; PARAMETER_COUNT] = [
 ];
 
 /// The external parameter names, in the order of [`PARAMETERS`].
-pub const PARAMETER_NAMES: [&str; PARAMETER_COUNT] = {
-    let mut names = [""; PARAMETER_COUNT];
+pub const PARAMETER_NAMES: [&str; PARAMETER_COUNT] = names_of(&PARAMETERS);
+
+/// The external names of a parameter table, in its order (for the `*_NAMES` constants).
+pub(crate) const fn names_of<const N: usize>(table: &[ParamInfo; N]) -> [&'static str; N] {
+    let mut names = [""; N];
     let mut i = 0;
-    while i < PARAMETER_COUNT {
-        names[i] = PARAMETERS[i].name;
+    while i < N {
+        names[i] = table[i].name;
         i += 1;
     }
     names
-};
+}
 
 /// Default speed `V` in m/s: above the Hopf bifurcation (10.050 m/s), the speed of the paper's
 /// figure 5 time series, where a symmetric periodic oscillation with flange contact is stable.
@@ -281,17 +301,7 @@ pub fn parameter_index(name: &str) -> Result<usize, ParamError> {
 
 /// Checks `value` against the rule of parameter `index`.
 pub(crate) fn check(index: usize, value: f64) -> Result<(), ParamError> {
-    let info = &PARAMETERS[index];
-    if info.rule.admits(value) {
-        Ok(())
-    } else {
-        Err(ParamError::Invalid {
-            name: info.name,
-            value,
-            rule: info.rule,
-            reason: info.reason,
-        })
-    }
+    PARAMETERS[index].check(value)
 }
 
 impl Params {

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::creep::CreepParams;
 use crate::error::{ParamError, Rule};
 use crate::flange::FlangeParams;
-use crate::params::ParamInfo;
+use crate::params::{ParamInfo, names_of};
 use crate::traits::Parametric;
 
 /// Number of stored bogie parameters (the names of [`BOGIE_PARAMETERS`]).
@@ -248,15 +248,7 @@ pub const BOGIE_DERIVED_G: ParamInfo = info(
 );
 
 /// The stored parameter names, in the order of [`BOGIE_PARAMETERS`].
-pub const BOGIE_PARAMETER_NAMES: [&str; BOGIE_PARAMETER_COUNT] = {
-    let mut names = [""; BOGIE_PARAMETER_COUNT];
-    let mut i = 0;
-    while i < BOGIE_PARAMETER_COUNT {
-        names[i] = BOGIE_PARAMETERS[i].name;
-        i += 1;
-    }
-    names
-};
+pub const BOGIE_PARAMETER_NAMES: [&str; BOGIE_PARAMETER_COUNT] = names_of(&BOGIE_PARAMETERS);
 
 /// Indices of the stored parameters `a_e`, `b_e` and `GpiAeBe`.
 const A_E_INDEX: usize = 22;
@@ -366,19 +358,6 @@ fn unknown(name: &str) -> ParamError {
             BOGIE_PARAMETER_NAMES.join(", "),
             BOGIE_DERIVED_G.name
         ),
-    }
-}
-
-fn check(info: &ParamInfo, value: f64) -> Result<(), ParamError> {
-    if info.rule.admits(value) {
-        Ok(())
-    } else {
-        Err(ParamError::Invalid {
-            name: info.name,
-            value,
-            rule: info.rule,
-            reason: info.reason,
-        })
     }
 }
 
@@ -501,12 +480,12 @@ impl BogieParams {
     /// # Panics
     /// If `index >= BOGIE_PARAMETER_COUNT` (a programmer error).
     pub fn set_value(&mut self, index: usize, value: f64) -> Result<(), ParamError> {
-        check(&BOGIE_PARAMETERS[index], value)?;
+        BOGIE_PARAMETERS[index].check(value)?;
         let mut next = *self;
         let old = std::mem::replace(next.slot(index), value);
         if (index == A_E_INDEX || index == B_E_INDEX) && value != old {
             next.g_pi_ae_be = self.g_pi_ae_be * (value / old);
-            check(&BOGIE_PARAMETERS[C_INDEX], next.g_pi_ae_be)?;
+            BOGIE_PARAMETERS[C_INDEX].check(next.g_pi_ae_be)?;
         }
         *self = next;
         Ok(())
@@ -518,9 +497,9 @@ impl BogieParams {
     /// [`ParamError::Invalid`] for a `G` that is not finite and positive, or one whose product
     /// overflows.
     pub fn set_shear_modulus(&mut self, g: f64) -> Result<(), ParamError> {
-        check(&BOGIE_DERIVED_G, g)?;
+        BOGIE_DERIVED_G.check(g)?;
         let c = g * std::f64::consts::PI * self.a_e * self.b_e;
-        check(&BOGIE_PARAMETERS[C_INDEX], c)?;
+        BOGIE_PARAMETERS[C_INDEX].check(c)?;
         self.g_pi_ae_be = c;
         Ok(())
     }
@@ -534,7 +513,7 @@ impl BogieParams {
         BOGIE_PARAMETERS
             .iter()
             .enumerate()
-            .try_for_each(|(i, info)| check(info, self.value(i)))
+            .try_for_each(|(i, info)| info.check(self.value(i)))
     }
 
     /// Reads a (possibly partial) TOML parameter file on top of set L (the default) and

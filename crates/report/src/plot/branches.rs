@@ -136,41 +136,12 @@ pub fn branches(
 }
 
 impl BranchPlot {
-    /// The same plot with the given x range (`None`: automatic).
-    pub fn with_x_range(mut self, r: Option<(f64, f64)>) -> Self {
-        self.x_range = r;
-        self
-    }
-
-    /// The same plot with the given y range (`None`: automatic).
-    pub fn with_y_range(mut self, r: Option<(f64, f64)>) -> Self {
-        self.y_range = r;
-        self
-    }
-
-    /// The same plot with the given units on both axes.
-    pub fn with_units(mut self, units: AxisUnits) -> Self {
-        self.x_units = units;
-        self.y_units = units;
-        self
-    }
-
-    /// The same plot with the given legend position.
-    pub fn with_legend(mut self, legend: Legend) -> Self {
-        self.legend = legend;
-        self
-    }
+    common_setters!();
 
     /// The same plot with the given panel rule and zoom band (`None`: automatic).
     pub fn with_zoom(mut self, panels: Panels, zoom: Option<(f64, f64)>) -> Self {
         self.panels = panels;
         self.zoom = zoom;
-        self
-    }
-
-    /// The same plot with the given PNG resolution.
-    pub fn with_dpi(mut self, dpi: u32) -> Self {
-        self.dpi = dpi;
         self
     }
 

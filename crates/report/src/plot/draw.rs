@@ -116,6 +116,14 @@ pub(crate) struct Stroke {
     pub dashed: bool,
 }
 
+/// The stroke of the reference lines ([`Canvas::hline`], [`Canvas::vline`]): dashed grey,
+/// their labels in the same grey.
+const REFERENCE_LINE: Stroke = Stroke {
+    colour: RGBColor(110, 110, 110),
+    width: 1,
+    dashed: true,
+};
+
 /// What a legend entry shows beside its label.
 #[derive(Clone, Copy)]
 pub(crate) enum Glyph {
@@ -547,15 +555,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         if !(y >= self.y.0 && y <= self.y.1) {
             return Ok(());
         }
-        let grey = RGBColor(110, 110, 110);
-        self.polyline(
-            [(self.x.0, y), (self.x.1, y)],
-            Stroke {
-                colour: grey,
-                width: 1,
-                dashed: true,
-            },
-        )?;
+        self.polyline([(self.x.0, y), (self.x.1, y)], REFERENCE_LINE)?;
         if !label.is_empty() {
             let q = self.to_px((self.x.1, y));
             let above = q.1 - self.len(24.0) > self.px.1.start;
@@ -568,7 +568,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
                 label,
                 (q.0 - self.len(6.0), yy),
                 17.0,
-                grey,
+                REFERENCE_LINE.colour,
                 (HPos::Right, v),
             );
         }
@@ -580,15 +580,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         if !(x >= self.x.0 && x <= self.x.1) {
             return Ok(());
         }
-        let grey = RGBColor(110, 110, 110);
-        self.polyline(
-            [(x, self.y.0), (x, self.y.1)],
-            Stroke {
-                colour: grey,
-                width: 1,
-                dashed: true,
-            },
-        )?;
+        self.polyline([(x, self.y.0), (x, self.y.1)], REFERENCE_LINE)?;
         if !label.is_empty() {
             let q = self.to_px((x, self.y.1));
             let est = (label.chars().count() as f64 * 10.0 * self.s) as i32;
@@ -597,7 +589,13 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             } else {
                 (q.0 - self.len(5.0), HPos::Right)
             };
-            self.note(label, (xx, q.1 + self.len(6.0)), 17.0, grey, (h, VPos::Top));
+            self.note(
+                label,
+                (xx, q.1 + self.len(6.0)),
+                17.0,
+                REFERENCE_LINE.colour,
+                (h, VPos::Top),
+            );
         }
         Ok(())
     }

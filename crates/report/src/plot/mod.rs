@@ -44,6 +44,44 @@
 //! - Output is atomic: a temporary file in the same folder, renamed on success
 //!   ([`crate::write::temp_path`]).
 
+/// The builder methods shared by [`BranchPlot`] and [`ScatterPlot`]: `with_x_range`,
+/// `with_y_range`, `with_units` (both axes), `with_legend` and `with_dpi`, each setting the
+/// field of the same name (written inside the type's `impl` block).
+macro_rules! common_setters {
+    () => {
+        /// The same plot with the given x range (`None`: automatic).
+        pub fn with_x_range(mut self, r: Option<(f64, f64)>) -> Self {
+            self.x_range = r;
+            self
+        }
+
+        /// The same plot with the given y range (`None`: automatic).
+        pub fn with_y_range(mut self, r: Option<(f64, f64)>) -> Self {
+            self.y_range = r;
+            self
+        }
+
+        /// The same plot with the given units on both axes.
+        pub fn with_units(mut self, units: AxisUnits) -> Self {
+            self.x_units = units;
+            self.y_units = units;
+            self
+        }
+
+        /// The same plot with the given legend position.
+        pub fn with_legend(mut self, legend: Legend) -> Self {
+            self.legend = legend;
+            self
+        }
+
+        /// The same plot with the given PNG resolution.
+        pub fn with_dpi(mut self, dpi: u32) -> Self {
+            self.dpi = dpi;
+            self
+        }
+    };
+}
+
 mod branches;
 mod clip;
 mod draw;

@@ -146,30 +146,7 @@ pub fn scatter(
 }
 
 impl ScatterPlot {
-    /// The same plot with the given x range (`None`: automatic).
-    pub fn with_x_range(mut self, r: Option<(f64, f64)>) -> Self {
-        self.x_range = r;
-        self
-    }
-
-    /// The same plot with the given y range (`None`: automatic).
-    pub fn with_y_range(mut self, r: Option<(f64, f64)>) -> Self {
-        self.y_range = r;
-        self
-    }
-
-    /// The same plot with the given units on both axes.
-    pub fn with_units(mut self, units: AxisUnits) -> Self {
-        self.x_units = units;
-        self.y_units = units;
-        self
-    }
-
-    /// The same plot with the given legend position.
-    pub fn with_legend(mut self, legend: Legend) -> Self {
-        self.legend = legend;
-        self
-    }
+    common_setters!();
 
     /// The same plot with the given treatment of coinciding points.
     pub fn with_overlap(mut self, overlap: Overlap) -> Self {
@@ -180,12 +157,6 @@ impl ScatterPlot {
     /// The same plot with the given panel rule.
     pub fn with_panels(mut self, panels: Panels) -> Self {
         self.panels = panels;
-        self
-    }
-
-    /// The same plot with the given PNG resolution.
-    pub fn with_dpi(mut self, dpi: u32) -> Self {
-        self.dpi = dpi;
         self
     }
 
