@@ -6,7 +6,7 @@
 
 use hunting_analysis::bifurcation::{Kind, SpecialPoint};
 use hunting_analysis::diagram::{BranchRecord, Diagram};
-use hunting_report::document::{Block, Document, Section, Table};
+use hunting_report::document::{Block, Document, Section};
 use hunting_report::write::Provenance;
 use serde::Serialize;
 
@@ -246,13 +246,13 @@ pub fn validation_markdown(
         paper_table(&validation_rows(d, tight)),
     ];
     let mut sections = vec![
-        section("", intro),
-        section("All located points", vec![located_table(d)]),
-        section("Branches", vec![branch_table(d)]),
+        Section::new("", intro),
+        Section::new("All located points", vec![located_table(d)]),
+        Section::new("Branches", vec![branch_table(d)]),
     ];
     if !d.errors.is_empty() {
         let items = d.errors.iter().map(|e| e.to_string()).collect();
-        sections.push(section(
+        sections.push(Section::new(
             "Branch starts that were skipped or failed",
             vec![Block::List(items)],
         ));
@@ -263,21 +263,6 @@ pub fn validation_markdown(
     };
     // One newline at the end of the file.
     format!("{}\n", doc.markdown().trim_end())
-}
-
-fn section(title: &str, blocks: Vec<Block>) -> Section {
-    Section {
-        title: title.into(),
-        blocks,
-    }
-}
-
-fn table(header: &[&str], rows: Vec<Vec<String>>) -> Block {
-    Block::Table(Table {
-        title: String::new(),
-        header: header.iter().map(|h| h.to_string()).collect(),
-        rows,
-    })
 }
 
 /// The paper's values beside the located ones.
@@ -299,7 +284,8 @@ fn paper_table(rows: &[PaperRow]) -> Block {
             ]
         })
         .collect();
-    table(
+    Block::table(
+        "",
         &[
             "paper V [m/s]",
             "event in the paper",
@@ -328,7 +314,8 @@ fn located_table(d: &Diagram) -> Block {
             ]
         })
         .collect();
-    table(
+    Block::table(
+        "",
         &[
             "kind",
             "V [m/s]",
@@ -369,7 +356,8 @@ fn branch_table(d: &Diagram) -> Block {
             ]
         })
         .collect();
-    table(
+    Block::table(
+        "",
         &["branch", "kind", "origin", "points", "V range", "end"],
         rows,
     )

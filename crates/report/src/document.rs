@@ -66,6 +66,28 @@ pub struct Section {
     pub blocks: Vec<Block>,
 }
 
+impl Section {
+    /// The section `title` (empty: no heading) holding `blocks`.
+    pub fn new(title: impl Into<String>, blocks: Vec<Block>) -> Self {
+        Self {
+            title: title.into(),
+            blocks,
+        }
+    }
+}
+
+impl Block {
+    /// A [`Block::Table`] captioned `title` (empty: no caption) with the column names
+    /// `header` and the given rows.
+    pub fn table(title: impl Into<String>, header: &[&str], rows: Vec<Vec<String>>) -> Self {
+        Block::Table(Table {
+            title: title.into(),
+            header: header.iter().map(|h| h.to_string()).collect(),
+            rows,
+        })
+    }
+}
+
 /// The whole report.
 #[derive(Debug, Clone, Serialize)]
 pub struct Document {

@@ -5,7 +5,7 @@
 
 use hunting_analysis::equilibrium::HopfPoint;
 use hunting_analysis::symbolic::SymbolicReport;
-use hunting_report::document::{Block, Document, Figure, Section, Table};
+use hunting_report::document::{Block, Document, Figure, Section};
 
 use super::figures::{caveats, comparison};
 use super::{Resolution, Stage, StageOutput, StageRun};
@@ -51,6 +51,26 @@ fn row(
         method: method.into(),
         verdict,
     }
+}
+
+/// A row comparing a number with a value the paper prints: the difference `ours - paper`
+/// shown as `{:+.1e}`, [`Verdict::printed`] against `tol` (the printed precision).
+fn printed_row(
+    claim: &str,
+    paper: &str,
+    ours: String,
+    difference: f64,
+    method: &str,
+    tol: f64,
+) -> ValidationRow {
+    row(
+        claim,
+        paper,
+        ours,
+        format!("{difference:+.1e}"),
+        method,
+        Verdict::printed(difference, tol, ""),
+    )
 }
 
 impl ValidationRow {
@@ -117,21 +137,21 @@ fn hopf_rows(run: &StageRun, h: Option<&HopfPoint>) -> Vec<ValidationRow> {
         h.bracket
     );
     vec![
-        row(
+        printed_row(
             "Hopf speed (trivial solution loses stability) [m/s]",
             HOPF_SPEED_TEXT,
             format!("{v:.7}"),
-            format!("{:+.1e}", v - HOPF_SPEED),
+            v - HOPF_SPEED,
             &method,
-            Verdict::printed(v - HOPF_SPEED, HOPF_SPEED_TOLERANCE, ""),
+            HOPF_SPEED_TOLERANCE,
         ),
-        row(
+        printed_row(
             "period of the bifurcating solution [s]",
             HOPF_PERIOD_TEXT,
             format!("{p:.7}"),
-            format!("{:+.1e}", p - HOPF_PERIOD),
+            p - HOPF_PERIOD,
             "2 pi / Im(lambda) at the Hopf point",
-            Verdict::printed(p - HOPF_PERIOD, HOPF_PERIOD_TOLERANCE, ""),
+            HOPF_PERIOD_TOLERANCE,
         ),
     ]
 }
@@ -171,13 +191,13 @@ fn symbolic_table_rows(rep: &SymbolicReport, all_equal: bool) -> Vec<ValidationR
             "exact integer arithmetic (u128, big integers beyond)",
             Verdict::when(all_equal, Tolerance::Exact, "see table 2"),
         ),
-        row(
+        printed_row(
             "topological entropy h",
             ENTROPY_TEXT,
             format!("{h:.10}"),
-            format!("{:+.1e}", h - ENTROPY),
+            h - ENTROPY,
             "log of the spectral radius (Collatz-Wielandt bounds)",
-            Verdict::printed(h - ENTROPY, ENTROPY_TOLERANCE, ""),
+            ENTROPY_TOLERANCE,
         ),
         row(
             "trace recursion",
@@ -377,25 +397,6 @@ fn figures(runs: &Runs) -> Vec<Block> {
     figures
 }
 
-fn strings(v: &[&str]) -> Vec<String> {
-    v.iter().map(|s| s.to_string()).collect()
-}
-
-fn table(title: &str, header: &[&str], rows: Vec<Vec<String>>) -> Block {
-    Block::Table(Table {
-        title: title.into(),
-        header: strings(header),
-        rows,
-    })
-}
-
-fn section(title: &str, blocks: Vec<Block>) -> Section {
-    Section {
-        title: title.into(),
-        blocks,
-    }
-}
-
 /// The stage times.
 fn timing(runs: &Runs) -> Block {
     let rows = runs
@@ -413,7 +414,7 @@ fn timing(runs: &Runs) -> Block {
             ]
         })
         .collect();
-    table("Stages", &["stage", "seconds", "status"], rows)
+    Block::table("Stages", &["stage", "seconds", "status"], rows)
 }
 
 /// The report of one run of the pipeline: `runs[i]` is the run of `stages[i]`, `quick` and
@@ -437,7 +438,7 @@ pub fn document(
         r.duration,
         r.transient
     );
-    let validation = table(
+    let validation = Block::table(
         "Paper value, our value, difference, method and accuracy, verdict",
         &[
             "claim",
@@ -449,7 +450,7 @@ pub fn document(
         ],
         validation.iter().map(ValidationRow::cells).collect(),
     );
-    let table2 = table(
+    let table2 = Block::table(
         "tr(A^k) and prime periodic orbits N(k), computed and printed",
         &[
             "k",
@@ -465,12 +466,12 @@ pub fn document(
     Document {
         title: "Knudsen, Feldberg & True (1992) reproduced by hunting".into(),
         sections: vec![
-            section("About this report", vec![Block::Paragraph(about)]),
-            section("Validation against the paper", vec![validation]),
-            section("Figures", figures(&runs)),
-            section("Table 2: periodic orbits of the subshift", vec![table2]),
-            section("Model caveats", vec![Block::Paragraph(caveats)]),
-            section("Run", vec![timing(&runs)]),
+            Section::new("About this report", vec![Block::Paragraph(about)]),
+            Section::new("Validation against the paper", vec![validation]),
+            Section::new("Figures", figures(&runs)),
+            Section::new("Table 2: periodic orbits of the subshift", vec![table2]),
+            Section::new("Model caveats", vec![Block::Paragraph(caveats)]),
+            Section::new("Run", vec![timing(&runs)]),
         ],
     }
 }

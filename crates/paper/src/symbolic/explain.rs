@@ -105,14 +105,18 @@ fn border_of(sl: &SlopeFit, left_end: bool) -> Option<usize> {
     }
 }
 
+/// The names `I1 .. I5` of the intervals whose slope fit satisfies `pred`, in order.
+fn intervals_where(r: &FlowSymbolics, pred: impl Fn(&SlopeFit) -> bool) -> Vec<String> {
+    r.slopes
+        .iter()
+        .filter(|x| pred(x))
+        .map(|x| format!("I{}", x.interval))
+        .collect()
+}
+
 pub(super) fn explain_slopes(r: &FlowSymbolics) -> String {
     let mut s = String::new();
-    let wrong: Vec<String> = r
-        .slopes
-        .iter()
-        .filter(|x| !x.sign_ok)
-        .map(|x| format!("I{}", x.interval))
-        .collect();
+    let wrong = intervals_where(r, |x| !x.sign_ok);
     let _ = write!(
         s,
         "**Slopes.** {}",
@@ -125,12 +129,7 @@ pub(super) fn explain_slopes(r: &FlowSymbolics) -> String {
             )
         }
     );
-    let below_one: Vec<String> = r
-        .slopes
-        .iter()
-        .filter(|x| x.bins.iter().any(|b| b.slope.abs() < 1.0))
-        .map(|x| format!("I{}", x.interval))
-        .collect();
+    let below_one = intervals_where(r, |x| x.bins.iter().any(|b| b.slope.abs() < 1.0));
     let _ = write!(
         s,
         " The paper: |f'| < 1 only on I1 and I2; computed, the intervals with a bin of |f'| < 1: {}.",

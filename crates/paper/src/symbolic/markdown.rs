@@ -4,7 +4,7 @@
 //! numbers (so that a rerun at another speed or resolution never states stale facts).
 
 use hunting_analysis::symbolic_flow::{FlowSymbolics, SlopeFit};
-use hunting_report::document::{Block, Document, Section, Table};
+use hunting_report::document::{Block, Document, Section};
 
 use super::explain::{explain_entropy, explain_matrix, explain_products, explain_slopes};
 
@@ -57,20 +57,20 @@ pub fn render(run: &FlowRun) -> String {
         )),
     ];
     let mut sections = vec![
-        section("", intro),
-        section("1. Partition of the x1 axis", partition(run, r)),
-        section("2. The boundary points", boundary_points(r)),
-        section("3. Transition matrix", transition_matrix(r)),
-        section("4. Slopes of the map and the constants a .. e", slopes(r)),
-        section("5. Expansion conditions", expansion(run, r)),
-        section(
+        Section::new("", intro),
+        Section::new("1. Partition of the x1 axis", partition(run, r)),
+        Section::new("2. The boundary points", boundary_points(r)),
+        Section::new("3. Transition matrix", transition_matrix(r)),
+        Section::new("4. Slopes of the map and the constants a .. e", slopes(r)),
+        Section::new("5. Expansion conditions", expansion(run, r)),
+        Section::new(
             "6. Symbolic dynamics: the paper's A and the observed matrix",
             symbolic_dynamics(run, r),
         ),
-        section("7. The differences explained", explanations(r)),
+        Section::new("7. The differences explained", explanations(r)),
     ];
     if let Some(o) = &run.orbits {
-        sections.push(section(
+        sections.push(Section::new(
             "8. Periodic orbits by itinerary (not in the paper)",
             orbits(o),
         ));
@@ -83,21 +83,6 @@ pub fn render(run: &FlowRun) -> String {
         sections,
     }
     .markdown()
-}
-
-fn section(title: &str, blocks: Vec<Block>) -> Section {
-    Section {
-        title: title.into(),
-        blocks,
-    }
-}
-
-fn table(header: &[&str], rows: Vec<Vec<String>>) -> Block {
-    Block::Table(Table {
-        title: String::new(),
-        header: header.iter().map(|h| h.to_string()).collect(),
-        rows,
-    })
 }
 
 fn para(text: impl Into<String>) -> Block {
@@ -158,7 +143,8 @@ fn partition(run: &FlowRun, r: &FlowSymbolics) -> Vec<Block> {
              minimum / at the next maximum) and shows them in figure 14 without numbers. Computed: the \
              hull of the labelled x1_n and of their images.",
         ),
-        table(
+        Block::table(
+            "",
             &[
                 "interval",
                 "paper: contacts",
@@ -172,7 +158,8 @@ fn partition(run: &FlowRun, r: &FlowSymbolics) -> Vec<Block> {
             ],
             intervals,
         ),
-        table(
+        Block::table(
+            "",
             &[
                 "border",
                 "estimate [m]",
@@ -221,7 +208,8 @@ fn boundary_points(r: &FlowSymbolics) -> Vec<Block> {
              f(b4) = b5, f(b5) = b2. Computed images (x1_{n+1} of the labelled point next to b_k on \
              each side):",
         ),
-        table(
+        Block::table(
+            "",
             &[
                 "b_k",
                 "x1 [m]",
@@ -304,7 +292,8 @@ fn transition_matrix(r: &FlowSymbolics) -> Vec<Block> {
              brackets the paper's A_ij; then the fraction of I_j covered by the image hull f(I_i).",
             t.total
         )),
-        table(
+        Block::table(
+            "",
             &[
                 "from \\ to",
                 "I1",
@@ -316,7 +305,11 @@ fn transition_matrix(r: &FlowSymbolics) -> Vec<Block> {
             ],
             counts,
         ),
-        table(&["matrix", "rows I1 .. I5", "equals the paper's"], matrices),
+        Block::table(
+            "",
+            &["matrix", "rows I1 .. I5", "equals the paper's"],
+            matrices,
+        ),
         Block::List(differences),
     ]
 }
@@ -336,7 +329,8 @@ fn slopes(r: &FlowSymbolics) -> Vec<Block> {
              thickness (median RMS residual of cubic fits over the bins), and the constants as the lower \
              bounds of the sign-corrected local slopes.",
         ),
-        table(
+        Block::table(
+            "",
             &[
                 "interval",
                 "paper",
@@ -419,7 +413,11 @@ fn expansion(run: &FlowRun, r: &FlowSymbolics) -> Vec<Block> {
         .collect();
     let x = &r.expansion;
     let mut blocks = vec![
-        table(&["condition", "paper", "from the constants", "holds"], rows),
+        Block::table(
+            "",
+            &["condition", "paper", "from the constants", "holds"],
+            rows,
+        ),
         para(format!(
             "Along the computed orbit (local slopes interpolated between bin centres): \
              |(f^3)'| over the {} orbit pieces starting in I1 is at least {:.4} (itinerary {}), {} of \
@@ -504,8 +502,9 @@ fn symbolic_dynamics(run: &FlowRun, r: &FlowSymbolics) -> Vec<Block> {
         })
         .collect();
     vec![
-        table(&["", "paper's A", "observed"], compared),
-        table(
+        Block::table("", &["", "paper's A", "observed"], compared),
+        Block::table(
+            "",
             &[
                 "k",
                 "tr(A^k) paper",
@@ -586,7 +585,8 @@ fn orbits(o: &Orbits) -> Vec<Block> {
             r.options.residual_tol,
             o.wall_time_s
         )),
-        table(
+        Block::table(
+            "",
             &[
                 "k",
                 "N(k) paper's A",
@@ -601,7 +601,8 @@ fn orbits(o: &Orbits) -> Vec<Block> {
     ];
     blocks.extend(orbit_accuracy_text(o).map(para));
     blocks.push(para(mirrors_text(&found)));
-    blocks.push(table(
+    blocks.push(Block::table(
+        "",
         &[
             "itinerary",
             "period [s]",
