@@ -323,6 +323,18 @@ where
         (Self::state(u, 0), u[u.len() - 1])
     }
 
+    /// The [`Profile`] of the orbit through `x0` of period `period` at the current parameter.
+    fn profile_at(&self, x0: &[f64; N], period: f64) -> Result<Profile, AnalysisError> {
+        profile(
+            &self.sys,
+            x0,
+            period,
+            self.amp,
+            self.options(),
+            self.integration.method,
+        )
+    }
+
     /// Sets the parameter to `p` and reads the period `T = u[m N]` of the unknowns: the number
     /// `m` of segments, the integration options and the segment durations; a period that is
     /// not finite and positive is [`NewtonFailure::Period`].
@@ -580,14 +592,7 @@ where
             .collect();
         let d = deflated_multipliers(&a, &f).ok_or(NewtonFailure::NoMultipliers { p })?;
         let (x0, period) = Self::orbit_of(u);
-        let prof = profile(
-            &self.sys,
-            &x0,
-            period,
-            self.amp,
-            self.options(),
-            self.integration.method,
-        )?;
+        let prof = self.profile_at(&x0, period)?;
         let multipliers: Vec<Multiplier> = if self.sym.is_some() {
             let mut v: Vec<Multiplier> = d.nontrivial.iter().map(|g| g.square()).collect();
             v.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
@@ -629,14 +634,7 @@ where
     fn accept(&mut self, u: &[f64], p: f64) {
         let (x0, period) = Self::orbit_of(u);
         if self.set_parameter(p).is_ok()
-            && let Ok(prof) = profile(
-                &self.sys,
-                &x0,
-                period,
-                self.amp,
-                self.options(),
-                self.integration.method,
-            )
+            && let Ok(prof) = self.profile_at(&x0, period)
         {
             self.set_scales(&prof, period);
         }

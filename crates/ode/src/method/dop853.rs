@@ -481,22 +481,15 @@ mod tests {
         [1.0 / (1.0 + (-t).exp())]
     }
 
-    fn tableau(s: usize) -> Vec<Vec<f64>> {
-        (0..s).map(|i| A[i][..s].to_vec()).collect()
-    }
-
     #[test]
     fn row_sums_equal_abscissae() {
-        for i in 0..ALL {
-            let s: f64 = A[i].iter().sum();
-            assert!((s - C[i]).abs() < 1e-14, "row {i}: {s} vs {}", C[i]);
-        }
+        assert_row_sums(&A, &C);
     }
 
     #[test]
     fn order_conditions() {
         let tr = Trees::up_to(9);
-        let phi = tr.phi(&tableau(STAGES));
+        let phi = tr.phi(&tableau(&A, STAGES));
         for n in 1..=8 {
             let r = tr.residual(&phi, &B, 1.0, n);
             assert!(r < 1e-12, "b, trees of order {n}: residual {r}");
@@ -522,25 +515,16 @@ mod tests {
     /// `b_j(theta)` read off the implementation: `h = 1`, `x0 = 0`, stage `j` the unit vector.
     fn dense_weights(theta: f64) -> [f64; ALL] {
         let mut m = Dop853::<ALL>::new();
-        m.last.have_step = true;
-        m.last.h = 1.0;
-        for i in 0..ALL {
-            m.k[i] = [0.0; ALL];
-            m.k[i][i] = 1.0;
-        }
-        for j in 0..STAGES {
-            m.last.x1[j] = B[j];
-        }
+        m.last.unit_step(&B);
+        m.k = unit_stages();
         m.build_dense();
-        let mut out = [0.0; ALL];
-        m.dense(theta, &mut out);
-        out
+        dense_at(&m, theta)
     }
 
     #[test]
     fn continuous_order_conditions() {
         let tr = Trees::up_to(8);
-        let phi = tr.phi(&tableau(ALL));
+        let phi = tr.phi(&tableau(&A, ALL));
         for j in 0..=10 {
             let theta = j as f64 / 10.0;
             let b = dense_weights(theta);

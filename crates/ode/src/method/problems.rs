@@ -139,3 +139,33 @@ pub fn stability_function<M: Method<1>>(mut m: M, z: f64) -> f64 {
         .unwrap();
     a.x1[0]
 }
+
+/// The leading `s x s` block of a tableau `a`, row by row (for the order conditions).
+pub fn tableau<const S: usize>(a: &[[f64; S]; S], s: usize) -> Vec<Vec<f64>> {
+    (0..s).map(|i| a[i][..s].to_vec()).collect()
+}
+
+/// Asserts `sum_j a_ij = c_i` for every row (to `1e-14`).
+pub fn assert_row_sums<const S: usize>(a: &[[f64; S]; S], c: &[f64; S]) {
+    for i in 0..S {
+        let s: f64 = a[i].iter().sum();
+        assert!((s - c[i]).abs() < 1e-14, "row {i}: {s} vs {}", c[i]);
+    }
+}
+
+/// The identity matrix: as stages `k_i = e_i` (with `h = 1`, `x0 = 0`) the dense output of a
+/// pair is its weights `b_i(theta)`.
+pub fn unit_stages<const S: usize>() -> [[f64; S]; S] {
+    let mut k = [[0.0; S]; S];
+    for (i, ki) in k.iter_mut().enumerate() {
+        ki[i] = 1.0;
+    }
+    k
+}
+
+/// [`Method::dense`] at `theta` as a value.
+pub fn dense_at<const N: usize, M: Method<N>>(m: &M, theta: f64) -> [f64; N] {
+    let mut out = [0.0; N];
+    m.dense(theta, &mut out);
+    out
+}

@@ -160,6 +160,15 @@ impl<const N: usize> LastStep<N> {
         }
     }
 
+    /// A step of size `h = 1` from `x0 = 0` ending at `x1 = (b, 0, ...)`, for reading the dense
+    /// weights off an implementation in tests.
+    #[cfg(test)]
+    pub fn unit_step(&mut self, b: &[f64]) {
+        self.have_step = true;
+        self.h = 1.0;
+        self.x1[..b.len()].copy_from_slice(b);
+    }
+
     /// Forgets the last step (the counters stay).
     pub fn reset(&mut self) {
         self.have_step = false;

@@ -508,10 +508,6 @@ mod tests {
     use super::butcher::Trees;
     use super::*;
 
-    fn tableau(s: usize) -> Vec<Vec<f64>> {
-        (0..s).map(|i| A[i][..s].to_vec()).collect()
-    }
-
     #[test]
     fn tree_counts() {
         let tr = Trees::up_to(8);
@@ -521,16 +517,13 @@ mod tests {
 
     #[test]
     fn row_sums_equal_abscissae() {
-        for i in 0..ALL {
-            let s: f64 = A[i].iter().sum();
-            assert!((s - C[i]).abs() < 1e-14, "row {i}: {s} vs {}", C[i]);
-        }
+        assert_row_sums(&A, &C);
     }
 
     #[test]
     fn order_conditions_of_the_pair() {
         let tr = Trees::up_to(7);
-        let phi = tr.phi(&tableau(STAGES));
+        let phi = tr.phi(&tableau(&A, STAGES));
         for n in 1..=6 {
             let r = tr.residual(&phi, &B, 1.0, n);
             assert!(
@@ -555,7 +548,7 @@ mod tests {
     #[test]
     fn dense_stage_has_stage_order_four() {
         let tr = Trees::up_to(5);
-        let phi = tr.phi(&tableau(ALL));
+        let phi = tr.phi(&tableau(&A, ALL));
         for n in 1..=4 {
             let r = tr.residual(&phi, &A[9], C[9], n);
             assert!(r < 1e-14, "stage 10, trees of order {n}: {r}");
@@ -567,25 +560,16 @@ mod tests {
     /// stage `i` equal to the unit vector `e_i`, the dense output is `b(theta)`.
     fn dense_weights(theta: f64) -> [f64; ALL] {
         let mut m = Verner65::<ALL>::new();
-        m.last.have_step = true;
-        m.last.h = 1.0;
-        for i in 0..ALL {
-            m.k[i] = [0.0; ALL];
-            m.k[i][i] = 1.0;
-        }
-        for j in 0..STAGES {
-            m.last.x1[j] = B[j];
-        }
+        m.last.unit_step(&B);
+        m.k = unit_stages();
         m.build_dense();
-        let mut out = [0.0; ALL];
-        m.dense(theta, &mut out);
-        out
+        dense_at(&m, theta)
     }
 
     #[test]
     fn continuous_order_conditions() {
         let tr = Trees::up_to(6);
-        let phi = tr.phi(&tableau(ALL));
+        let phi = tr.phi(&tableau(&A, ALL));
         for j in 0..=10 {
             let theta = j as f64 / 10.0;
             let b = dense_weights(theta);
