@@ -138,6 +138,21 @@ fn explore() {
     }
 }
 
+/// The diagram of the wheelset from its Hopf point, `V` in `[10, p_max]`, switching at the
+/// symmetry breakings up to `depth`.
+fn hopf_diagram(w: &Wheelset, p_max: f64, depth: usize) -> Diagram {
+    let h = locate_hopf(w, &[0.0; 4], "V", 5.0, 20.0, 1e-10).unwrap();
+    diagram::<_, 4, 20>(
+        w,
+        &[0.0; 4],
+        Some(&h),
+        Some(s_matrix(w)),
+        vec![],
+        &config(10.0, p_max, depth),
+    )
+    .unwrap()
+}
+
 fn config(p_min: f64, p_max: f64, depth: usize) -> DiagramConfig {
     let mut c = DiagramConfig {
         depth,
@@ -192,16 +207,7 @@ fn hopf_point_is_supercritical_and_the_period_tends_to_the_linear_one() {
 #[test]
 fn first_branch_grazes_then_breaks_symmetry() {
     let w = wheelset();
-    let h = locate_hopf(&w, &[0.0; 4], "V", 5.0, 20.0, 1e-10).unwrap();
-    let d = diagram::<_, 4, 20>(
-        &w,
-        &[0.0; 4],
-        Some(&h),
-        Some(s_matrix(&w)),
-        vec![],
-        &config(10.0, 10.06, 0),
-    )
-    .unwrap();
+    let d = hopf_diagram(&w, 10.06, 0);
     assert_eq!(d.special[0].kind, Kind::Hopf);
     assert_eq!(d.special[0].supercritical, Some(true));
     let b = &d.branches[0];
@@ -316,16 +322,7 @@ fn pitchfork_is_found_again_from_the_asymmetric_branch() {
     // The symmetric branch from the Hopf point to 17.4, switching at the symmetry breakings
     // up to depth 1: the asymmetric branch born at 13.81 ends at the pitchfork of 17.23.
     let w = wheelset();
-    let h = locate_hopf(&w, &[0.0; 4], "V", 5.0, 20.0, 1e-10).unwrap();
-    let d = diagram::<_, 4, 20>(
-        &w,
-        &[0.0; 4],
-        Some(&h),
-        Some(s_matrix(&w)),
-        vec![],
-        &config(10.0, 17.4, 1),
-    )
-    .unwrap();
+    let d = hopf_diagram(&w, 17.4, 1);
     let sym: Vec<&SpecialPoint> = d
         .special
         .iter()
