@@ -98,6 +98,21 @@ pub fn global_error<const N: usize, M: Method<N>, S: System<N>>(
     maxdiff(&x, &exact(tend))
 }
 
+/// The global order measured from `n` and `2 n` fixed steps over `[0, tend]` with fresh methods
+/// from `new` ([`global_error`], [`order`]).
+pub fn global_order<const N: usize, M: Method<N>, S: System<N>>(
+    new: fn() -> M,
+    sys: &S,
+    exact: fn(f64) -> [f64; N],
+    tend: f64,
+    n: usize,
+) -> f64 {
+    order(
+        global_error(new(), sys, exact, 0.0, tend, n),
+        global_error(new(), sys, exact, 0.0, tend, 2 * n),
+    )
+}
+
 /// One step of size `h` with `m` from the exact state at `t0`: (local error of x1,
 /// error-estimate norm with unit absolute tolerance, max dense-output error over a theta grid);
 /// asserts that [`Method::dense_component`] agrees with [`Method::dense`] bit for bit.
