@@ -337,10 +337,7 @@ impl<const N: usize> Dop853<N> {
             let par = r[4][n] + s * (r[5][n] + s1 * (r[6][n] + s * r[7][n]));
             r[0][n] + s * (r[1][n] + s1 * (r[2][n] + s * (r[3][n] + s1 * par)))
         } else {
-            let d = self.last.x1[n] - self.last.x0[n];
-            let a = self.last.h * self.k[0][n] - d;
-            let b = d - self.last.h * self.k[12][n] - a;
-            self.last.x0[n] + s * (d + s1 * (a + s * b))
+            self.last.hermite(theta, n, self.k[0][n], self.k[12][n])
         }
     }
 }
@@ -543,24 +540,15 @@ mod tests {
         let cases = [
             (
                 "rotation",
-                order(
-                    global_error(Dop853::new(), &Rotation, rotation_exact, 0.0, 10.0, 10),
-                    global_error(Dop853::new(), &Rotation, rotation_exact, 0.0, 10.0, 20),
-                ),
+                global_order(Dop853::new, &Rotation, rotation_exact, 10.0, 10),
             ),
             (
                 "kepler",
-                order(
-                    global_error(Dop853::new(), &Kepler, kepler_exact, 0.0, 10.0, 40),
-                    global_error(Dop853::new(), &Kepler, kepler_exact, 0.0, 10.0, 80),
-                ),
+                global_order(Dop853::new, &Kepler, kepler_exact, 10.0, 40),
             ),
             (
                 "logistic",
-                order(
-                    global_error(Dop853::new(), &Logistic, logistic_exact, 0.0, 4.0, 4),
-                    global_error(Dop853::new(), &Logistic, logistic_exact, 0.0, 4.0, 8),
-                ),
+                global_order(Dop853::new, &Logistic, logistic_exact, 4.0, 4),
             ),
         ];
         for (name, p) in cases {

@@ -142,6 +142,18 @@ impl<const N: usize> LastStep<N> {
         Ok(Attempt { x1, f1, error })
     }
 
+    /// Component `n` of the cubic Hermite interpolant of `x0, f0, x1, f1` at `theta` (`f0`, `f1`
+    /// component `n` of the end slopes): `x0 + s (d + (1 - s) (a + s b))` with `s = theta`,
+    /// `d = x1 - x0`, `a = h f0 - d`, `b = d - h f1 - a`.
+    #[inline(always)]
+    pub fn hermite(&self, theta: f64, n: usize, f0: f64, f1: f64) -> f64 {
+        let (s, s1) = (theta, 1.0 - theta);
+        let d = self.x1[n] - self.x0[n];
+        let a = self.h * f0 - d;
+        let b = d - self.h * f1 - a;
+        self.x0[n] + s * (d + s1 * (a + s * b))
+    }
+
     /// Whether [`super::Method::prepare_dense`] has work to do.
     #[inline(always)]
     pub fn needs_dense(&self) -> bool {

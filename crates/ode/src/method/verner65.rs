@@ -281,11 +281,7 @@ impl<const N: usize> Verner65<N> {
             }
             self.last.x0[n] + theta * p
         } else {
-            let (s, s1) = (theta, 1.0 - theta);
-            let d = self.last.x1[n] - self.last.x0[n];
-            let a = self.last.h * self.k[0][n] - d;
-            let b = d - self.last.h * self.k[8][n] - a;
-            self.last.x0[n] + s * (d + s1 * (a + s * b))
+            self.last.hermite(theta, n, self.k[0][n], self.k[8][n])
         }
     }
 }
@@ -600,24 +596,15 @@ mod tests {
         let cases = [
             (
                 "rotation",
-                order(
-                    global_error(Verner65::new(), &Rotation, rotation_exact, 0.0, 10.0, 40),
-                    global_error(Verner65::new(), &Rotation, rotation_exact, 0.0, 10.0, 80),
-                ),
+                global_order(Verner65::new, &Rotation, rotation_exact, 10.0, 40),
             ),
             (
                 "kepler",
-                order(
-                    global_error(Verner65::new(), &Kepler, kepler_exact, 0.0, 10.0, 80),
-                    global_error(Verner65::new(), &Kepler, kepler_exact, 0.0, 10.0, 160),
-                ),
+                global_order(Verner65::new, &Kepler, kepler_exact, 10.0, 80),
             ),
             (
                 "riccati",
-                order(
-                    global_error(Verner65::new(), &Riccati, riccati_exact, 0.0, 10.0, 40),
-                    global_error(Verner65::new(), &Riccati, riccati_exact, 0.0, 10.0, 80),
-                ),
+                global_order(Verner65::new, &Riccati, riccati_exact, 10.0, 40),
             ),
         ];
         for (name, p) in cases {
