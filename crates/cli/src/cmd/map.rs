@@ -294,7 +294,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         bail!("--threads must be at least 1");
     }
     let model = a.model.wheelset_only("map", None)?;
-    let params = model.params().clone();
+    let params = *model.params();
     let cfg = config(&a, params.delta)?;
     cfg.validate_for(&model)?;
     let curves = a.curves.as_deref().map(read_curves).transpose()?;
