@@ -576,6 +576,18 @@ fn read_overlay(path: &Path) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
+/// The legend's name of the family of branch `b`: symmetric orbits, the orbits born at a
+/// period doubling, the other asymmetric ones.
+fn family(b: &hunting_analysis::diagram::BranchRecord) -> &'static str {
+    if b.symmetric {
+        "symmetric orbits"
+    } else if b.origin.starts_with("period-doubling") {
+        "period-doubled orbits"
+    } else {
+        "asymmetric orbits"
+    }
+}
+
 fn plot<M: ModelSpec<N>, const N: usize>(
     path: &Path,
     d: &Diagram,
@@ -585,7 +597,10 @@ fn plot<M: ModelSpec<N>, const N: usize>(
     let (mx, _) = M::plot_names();
     let plain = M::STATE_NAMES[M::SECTION.measure];
     let mut lines = Vec::new();
+    let mut families = Vec::new();
     for b in &d.branches {
+        let family = family(b);
+        families.push(family.to_string());
         let colour = Colour::Palette(if b.symmetric { 0 } else { 1 + b.id % 6 });
         lines.push(BranchLine {
             label: if b.id == 0 || b.origin.starts_with("seed at") && !b.origin.ends_with(')') {
@@ -607,6 +622,7 @@ fn plot<M: ModelSpec<N>, const N: usize>(
         });
         if !b.symmetric {
             // The mirror image under S: its maximum is minus this branch's minimum.
+            families.push(family.to_string());
             lines.push(BranchLine {
                 label: String::new(),
                 points: b.points.iter().map(|p| (p.value, -p.min)).collect(),
@@ -624,6 +640,7 @@ fn plot<M: ModelSpec<N>, const N: usize>(
         x_label: "speed V [m/s]".into(),
         y_label: format!("amplitude max {mx} [m]"),
         branches: lines,
+        families,
         special,
         overlay_label: if overlay.is_empty() {
             String::new()
