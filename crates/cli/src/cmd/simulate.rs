@@ -161,34 +161,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             "flange_contacts": contacts.len()});
         provenance_sidecar(out, &prov)?;
     }
-    for plot in &a.output.plot {
-        let title = if M::NAME == WheelsetSpec::NAME {
-            format!("V = {v} m/s")
-        } else {
-            format!("{}, V = {v} m/s", M::TITLE)
-        };
-        let y_label = if M::NAME == WheelsetSpec::NAME {
-            String::new()
-        } else {
-            format!("{} [{}]", M::STATE_NAMES[0], M::STATE_UNITS[0])
-        };
-        time_series(
-            plot,
-            &TimeSeriesPlot {
-                title: &title,
-                t: &ts.t,
-                x1: &ts.x.iter().map(|x| x[0]).collect::<Vec<_>>(),
-                delta: Some(M::delta(&m.params)),
-                contacts: &contacts,
-                y_label: if y_label.is_empty() {
-                    TimeSeriesPlot::default().y_label
-                } else {
-                    &y_label
-                },
-                ..TimeSeriesPlot::default()
-            },
-        )?;
-    }
+    plot_series(&a.output.plot, &m, &ts, &contacts, v)?;
     let mut summary = json!({
         "speed": v,
         "duration": a.duration,
@@ -222,4 +195,43 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     Ok(StageOutput::TimeSeries {
         flange_contacts: contacts.len(),
     })
+}
+
+/// The time series of the first coordinate with the flange contacts, to every `--plot` file.
+fn plot_series<M: ModelSpec<N>, L: Laws, const N: usize>(
+    plots: &[std::path::PathBuf],
+    m: &Loaded<M, L, N>,
+    ts: &TimeSeries<N>,
+    contacts: &[(f64, f64)],
+    v: f64,
+) -> Result<()> {
+    for plot in plots {
+        let title = if M::NAME == WheelsetSpec::NAME {
+            format!("V = {v} m/s")
+        } else {
+            format!("{}, V = {v} m/s", M::TITLE)
+        };
+        let y_label = if M::NAME == WheelsetSpec::NAME {
+            String::new()
+        } else {
+            format!("{} [{}]", M::STATE_NAMES[0], M::STATE_UNITS[0])
+        };
+        time_series(
+            plot,
+            &TimeSeriesPlot {
+                title: &title,
+                t: &ts.t,
+                x1: &ts.x.iter().map(|x| x[0]).collect::<Vec<_>>(),
+                delta: Some(M::delta(&m.params)),
+                contacts,
+                y_label: if y_label.is_empty() {
+                    TimeSeriesPlot::default().y_label
+                } else {
+                    &y_label
+                },
+                ..TimeSeriesPlot::default()
+            },
+        )?;
+    }
+    Ok(())
 }
