@@ -72,6 +72,17 @@ impl Peer {
         }
     }
 
+    /// Short name for the work-precision CSV.
+    fn key(self) -> &'static str {
+        match self {
+            Peer::DeDop853 => "de-dop853",
+            Peer::DeDopri5 => "de-dopri5",
+            Peer::DeVerner65 => "de-rkv656e",
+            Peer::OsDop853 => "os-dop853",
+            Peer::OsDopri5 => "os-dopri5",
+        }
+    }
+
     fn run(self, case: Case, rtol: f64, atol: f64) -> Outcome {
         let sys = Wheelset { v: case.speed };
         match self {
@@ -257,8 +268,40 @@ fn state(v: &serde_json::Value) -> Option<[f64; 4]> {
     Some(x)
 }
 
+/// Work-precision lines (CSV on stdout): every peer at rtol 1e-5 .. 1e-14 (atol = 1e-3 rtol),
+/// the minimum CPU time of `repeats` runs and the max-norm error of x(100 s).
+fn work_precision(repeats: usize, xref: &[f64; 4]) {
+    println!("method,rtol,cpu_ms,error,rhs,attempts");
+    for peer in Peer::ALL {
+        for k in 5..=14 {
+            let rtol = 10f64.powi(-k);
+            let mut best = f64::INFINITY;
+            let mut last = None;
+            for _ in 0..repeats {
+                let a = cpu_ns();
+                let out = peer.run(FAST, rtol, rtol * 1e-3);
+                if let (Some(a), Some(b)) = (a, cpu_ns()) {
+                    best = best.min(b.saturating_sub(a) as f64 * 1e-6);
+                }
+                last = Some(out);
+            }
+            match last {
+                Some(Ok((x, acc, rej, rhs))) => println!(
+                    "{},{rtol:e},{best:.4},{:.4e},{rhs},{}",
+                    peer.key(),
+                    max_err(&x, xref),
+                    acc + rej
+                ),
+                Some(Err(e)) => eprintln!("{} at rtol {rtol:e} failed: {e}", peer.name()),
+                None => {}
+            }
+        }
+    }
+}
+
 fn main() {
     let mut repeats = 5usize;
+    let mut wp = false;
     let mut ref_path = "bench/peers/reference.json".to_string();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -279,8 +322,9 @@ fn main() {
                     std::process::exit(2)
                 })
             }
+            "--wp" => wp = true,
             other => {
-                eprintln!("unknown argument {other}; usage: [--repeats N] [--ref PATH]");
+                eprintln!("unknown argument {other}; usage: [--repeats N] [--ref PATH] [--wp]");
                 std::process::exit(2)
             }
         }
@@ -300,6 +344,10 @@ fn main() {
         eprintln!("{ref_path}: missing v12.x or targets.v12_error");
         std::process::exit(1)
     };
+    if wp {
+        work_precision(repeats, &xref);
+        return;
+    }
 
     let mut rows = Vec::new();
     for peer in Peer::ALL {
