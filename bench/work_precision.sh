@@ -51,8 +51,15 @@ for p in $parts; do
       $plot "$out/wp-sweep-10.4.png" "one sweep speed, V = 10.4 m/s: 300 maxima of x1" "log10 worst relative error of the maxima" "$out/wp-sweep-10.4.csv"
       ;;
     casea)
-      for m in dop853 verner65; do $wp case-a --method $m --rtol 1e-10 --repeats 10; done > "$out/case-a.csv"
-      $wp rhs-only --repeats 10 > "$out/rhs-only.csv"
+      # Three interleaved rounds: hunting's DOP853 (the default of simulate) and Verner65 at
+      # rtol 1e-10, atol 1e-13; the crate's DOP853 at rtol 1e-12, atol 1e-15 (the loosest of
+      # its work-precision points at least as accurate as hunting's 9.9e-11); the RHS alone.
+      : > "$out/case-a.csv"; : > "$out/rhs-only.csv"
+      for round in 1 2 3; do
+        for m in dop853 verner65; do $wp case-a --method $m --rtol 1e-10 --repeats 10 | tail -1; done >> "$out/case-a.csv"
+        if [[ "${PEERS:-1}" != 0 ]]; then $peer --case-a 1e-12 1e-15 --repeats 3 >> "$out/case-a.csv"; fi
+        $wp rhs-only --repeats 10 | tail -1 >> "$out/rhs-only.csv"
+      done
       ;;
   esac
 done

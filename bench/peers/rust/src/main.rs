@@ -299,9 +299,34 @@ fn work_precision(repeats: usize, xref: &[f64; 4]) {
     }
 }
 
+/// Case A (issue 25): the crate's DOP853 alone at `rtol`, `atol`: the minimum CPU time of
+/// `repeats` runs, the RHS count and the error of x(100 s), as one CSV line.
+fn case_a(repeats: usize, rtol: f64, atol: f64, xref: &[f64; 4]) {
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..repeats {
+        let a = cpu_ns();
+        let out = Peer::DeDop853.run(FAST, rtol, atol);
+        if let (Some(a), Some(b)) = (a, cpu_ns()) {
+            best = best.min(b.saturating_sub(a) as f64 * 1e-6);
+        }
+        last = Some(out);
+    }
+    match last {
+        Some(Ok((x, _, _, rhs))) => println!(
+            "de-dop853,{rtol:e},{atol:e},{best:.4},{rhs},{:.2},{:.3e}",
+            best * 1e6 / rhs as f64,
+            max_err(&x, xref)
+        ),
+        Some(Err(e)) => eprintln!("DOP853 at rtol {rtol:e} failed: {e}"),
+        None => {}
+    }
+}
+
 fn main() {
     let mut repeats = 5usize;
     let mut wp = false;
+    let mut case: Option<(f64, f64)> = None;
     let mut ref_path = "bench/peers/reference.json".to_string();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -323,8 +348,12 @@ fn main() {
                 })
             }
             "--wp" => wp = true,
+            "--case-a" => {
+                let mut num = || args.next().and_then(|v| v.parse().ok());
+                case = num().zip(num());
+            }
             other => {
-                eprintln!("unknown argument {other}; usage: [--repeats N] [--ref PATH] [--wp]");
+                eprintln!("unknown argument {other}; usage: [--repeats N] [--ref PATH] [--wp] [--case-a RTOL ATOL]");
                 std::process::exit(2)
             }
         }
@@ -346,6 +375,10 @@ fn main() {
     };
     if wp {
         work_precision(repeats, &xref);
+        return;
+    }
+    if let Some((rtol, atol)) = case {
+        case_a(repeats, rtol, atol, &xref);
         return;
     }
 
