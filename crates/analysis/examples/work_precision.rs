@@ -85,7 +85,11 @@ fn rtols(m: MethodKind) -> Vec<f64> {
 fn x_at(speed: f64, m: MethodKind, o: Options, every: f64, t: f64) -> ([f64; 4], u64, u64) {
     let ts = simulate(&wheelset(speed), X0, 1000.0, every, m, o).expect("integration");
     let k = ts.t.iter().position(|&s| s == t).expect("sample");
-    (ts.x[k], ts.stats.rhs(), ts.stats.accepted + ts.stats.rejected)
+    (
+        ts.x[k],
+        ts.stats.rhs(),
+        ts.stats.accepted + ts.stats.rejected,
+    )
 }
 
 fn max_diff(a: &[f64; 4], b: &[f64; 4]) -> f64 {

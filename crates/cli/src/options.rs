@@ -96,18 +96,24 @@ impl<D: StartDefaults> Start<D> {
     }
 }
 
-/// The defaults of most commands: Verner 6(5) at rtol 1e-9, 5e7 steps, from
-/// `x0 = (0.001, 0, 0, 0)`.
+/// The defaults of the commands without a work-precision choice of their own: Verner 6(5) at
+/// rtol 1e-9, 5e7 steps, from `x0 = (0.001, 0, 0, 0)`.
 #[derive(Debug, Clone)]
 pub struct Standard;
 impl IntegrationDefaults for Standard {}
 impl StartDefaults for Standard {}
 
-/// The integration of `hunting section` and `hunting return-map`: long runs, 2e8 steps.
+/// The integration of `hunting section` and `hunting return-map`: long runs, 2e8 steps;
+/// DOP853 at rtol 1e-11, the least CPU time that reaches the accuracy of the former default
+/// (Verner 6(5) at 1e-9) on the work-precision diagram of one sweep speed
+/// (docs/wp/wp-sweep-10.4.png).
 #[derive(Debug, Clone)]
 pub struct Sections;
 impl IntegrationDefaults for Sections {
+    const METHOD: &'static str = "dop853";
+    const RTOL: &'static str = "0.00000000001";
     const MAX_STEPS: &'static str = "200000000";
+    const METHOD_HELP: &'static str = "Integration method (verner65: the paper's RK 6(5)). Default `dop853` at rtol 1e-11: of all methods and tolerances the least CPU time that reaches the accuracy of the former default, Verner 6(5) at 1e-9 (worst relative error of 300 maxima of x1 at V = 10.4 m/s 2.1e-11 against 1.9e-10, in 0.76 of its time; figure docs/wp/wp-sweep-10.4.png, docs/benchmarks.md \"Work-precision\")";
 }
 
 /// Whether a command must write `--out`.

@@ -165,7 +165,7 @@ fn time_series_stage(r: &Resolution, id: &'static str, v: f64, fig: &str) -> Sta
         id,
         &format!("Figure {fig}: lateral oscillation x1(t) at V = {v} m/s"),
         &format!(
-            "simulate --speed {v} --transient {} --duration {} --every 0.002 --out {id}.csv --plot {id}.png --plot {id}.svg --json",
+            "simulate --speed {v} --transient {} --duration {} --every 0.002 --method verner65 --rtol 1e-9 --out {id}.csv --plot {id}.png --plot {id}.svg --json",
             r.transient, r.duration
         ),
         &[&format!("{id}.png"), &format!("{id}.svg")],
@@ -193,7 +193,7 @@ fn section_stage(r: &Resolution, id: &'static str, v: f64, fig: &str) -> Stage {
         id,
         &format!("Figure {fig}: Poincare section x2 = 0 of the chaotic attractor at V = {v} m/s"),
         &format!(
-            "section --speed {v} --points {} --transient {} --out {id}.csv --plot {id}.png --plot {id}.svg",
+            "section --speed {v} --points {} --transient {} --method verner65 --rtol 1e-9 --out {id}.csv --plot {id}.png --plot {id}.svg",
             r.section_points, r.sweep_transient
         ),
         &[&format!("{id}.png"), &format!("{id}.svg")],
@@ -249,7 +249,7 @@ fn return_map_stages(r: &Resolution) -> Vec<Stage> {
             "fig14",
             "Figure 14: first return map of x1 at V = 10.125 m/s, coloured by the flange contacts between returns",
             &format!(
-                "return-map --speed 10.125 --points {} --transient {} --out fig14.csv --plot fig14.png --plot fig14.svg",
+                "return-map --speed 10.125 --points {} --transient {} --method verner65 --rtol 1e-9 --out fig14.csv --plot fig14.png --plot fig14.svg",
                 r.section_points, r.sweep_transient
             ),
             &["fig14.png", "fig14.svg"],
@@ -269,9 +269,9 @@ fn return_map_stages(r: &Resolution) -> Vec<Stage> {
             "follow",
             "Path following (the paper's PATH): periodic branches from the Hopf point, stable solid, unstable dashed, with the located bifurcation points",
             if r.follow_auto {
-                "follow --auto --to 50 --out follow.json --plot follow.png --validation validation.md"
+                "follow --auto --to 50 --method verner65 --rtol 1e-11 --out follow.json --plot follow.png --validation validation.md"
             } else {
-                "follow --auto --to 10.7 --seeds none --gap-spacing 0 --out follow.json --plot follow.png --validation validation.md"
+                "follow --auto --to 10.7 --seeds none --gap-spacing 0 --method verner65 --rtol 1e-11 --out follow.json --plot follow.png --validation validation.md"
             },
             &["follow.png"],
             &["follow.json", "validation.md"],
@@ -280,7 +280,7 @@ fn return_map_stages(r: &Resolution) -> Vec<Stage> {
             "lyapunov",
             "Beyond the paper: Lyapunov exponents against speed (the two largest, with error bars from independent segments)",
             &format!(
-                "lyapunov --speed 10:50 --points {} --transient {} --align {} --duration {} --segments 5 --out lyapunov.csv --plot lyapunov.png --quiet",
+                "lyapunov --speed 10:50 --points {} --transient {} --align {} --duration {} --segments 5 --method verner65 --rtol 1e-9 --out lyapunov.csv --plot lyapunov.png --quiet",
                 r.lyap_points,
                 r.sweep_transient,
                 0.1 * r.lyap_duration,

@@ -353,7 +353,9 @@ fn main() {
                 case = num().zip(num());
             }
             other => {
-                eprintln!("unknown argument {other}; usage: [--repeats N] [--ref PATH] [--wp] [--case-a RTOL ATOL]");
+                eprintln!(
+                    "unknown argument {other}; usage: [--repeats N] [--ref PATH] [--wp] [--case-a RTOL ATOL]"
+                );
                 std::process::exit(2)
             }
         }

@@ -27,6 +27,7 @@ use hunting_analysis::diagram::{
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
 use hunting_models::{Parametric, Symmetry};
+use hunting_ode::MethodKind;
 use hunting_paper::special_points::{PaperRow, significant, validation_markdown, validation_rows};
 use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
 use hunting_report::write::{
@@ -37,7 +38,7 @@ use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
-use crate::options::{Start, StartDefaults, positive, relative_tolerance};
+use crate::options::{Start, StartDefaults, parse_method, positive, relative_tolerance};
 
 /// Where the first branch starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,8 +127,15 @@ pub struct Args {
     /// Newton tolerance on the relative residual of the periodic orbits.
     #[arg(long, default_value_t = 1e-10, value_parser = positive)]
     tol: f64,
+    /// Integration method (verner65: the paper's RK 6(5)). Default `dop853` at rtol 1e-12: of
+    /// all methods and tolerances the least CPU time that reaches the accuracy of the former
+    /// default, Verner 6(5) at 1e-11, on the periodic orbit at V = 12 m/s (error of x(100 s)
+    /// 7.2e-13 against 8.7e-13, in 0.46 of its time; figure docs/wp/wp-v12.png,
+    /// docs/benchmarks.md "Work-precision").
+    #[arg(long, default_value = "dop853", value_parser = parse_method)]
+    method: MethodKind,
     /// Relative tolerance of the integration (the variational equations included).
-    #[arg(long, default_value_t = 1e-11, value_parser = relative_tolerance)]
+    #[arg(long, default_value_t = 1e-12, value_parser = relative_tolerance)]
     rtol: f64,
     /// Tolerance on the speed of located special points [m/s].
     #[arg(long, default_value_t = 1e-7, value_parser = positive)]
@@ -217,6 +225,7 @@ struct Output<'a> {
 fn config(a: &Args, scale: f64) -> DiagramConfig {
     let mut c = DiagramConfig {
         integration: Integration {
+            method: a.method,
             rtol: a.rtol * scale,
             ..Integration::default()
         },

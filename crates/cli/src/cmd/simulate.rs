@@ -18,7 +18,8 @@ use serde_json::json;
 use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, Standard, Start, non_negative, positive,
+    Integration, IntegrationDefaults, Output, OutputDefaults, Standard, Start, non_negative,
+    positive,
 };
 
 /// Arguments of `hunting simulate`.
@@ -39,7 +40,7 @@ pub struct Args {
     #[command(flatten)]
     start: Start<Standard>,
     #[command(flatten)]
-    integration: Integration<Standard>,
+    integration: Integration<SimulateIntegration>,
     /// Sampling interval of the output [s].
     #[arg(long, default_value_t = 0.01, value_parser = positive)]
     every: f64,
@@ -51,6 +52,17 @@ pub struct Args {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
+}
+
+/// The integration of `hunting simulate`: DOP853 at rtol 1e-10, the least CPU time that reaches
+/// the accuracy of the former default (Verner 6(5) at 1e-9) on the work-precision diagram of
+/// the periodic case (docs/wp/wp-v12.png, docs/benchmarks.md "Work-precision").
+#[derive(Debug, Clone)]
+pub struct SimulateIntegration;
+impl IntegrationDefaults for SimulateIntegration {
+    const METHOD: &'static str = "dop853";
+    const RTOL: &'static str = "0.0000000001";
+    const METHOD_HELP: &'static str = "Integration method (verner65: the paper's RK 6(5)). Default `dop853` at rtol 1e-10: of all methods and tolerances the least CPU time that reaches the accuracy of the former default, Verner 6(5) at 1e-9 (error of x(100 s) at V = 12 m/s 9.9e-11 against 1.1e-10, in 0.55 of its time; figure docs/wp/wp-v12.png, docs/benchmarks.md \"Work-precision\")";
 }
 
 /// `--out` and `--plot` of `hunting simulate`.

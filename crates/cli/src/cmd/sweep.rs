@@ -117,7 +117,7 @@ pub struct SweepIntegration;
 impl IntegrationDefaults for SweepIntegration {
     const METHOD: &'static str = "dop853";
     const RTOL: &'static str = "0.00000001";
-    const METHOD_HELP: &'static str = "Integration method. The default, DOP853 at rtol 1e-8, is more accurate and faster for amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, \"Method and tolerance of the sweep\")";
+    const METHOD_HELP: &'static str = "Integration method (verner65: the paper's RK 6(5)). Default `dop853` at rtol 1e-8: more accurate and faster for amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, \"Method and tolerance of the sweep\"), and at one sweep speed the cheapest method at every accuracy down to 2e-11 (figure docs/wp/wp-sweep-10.4.png, docs/benchmarks.md \"Work-precision\")";
     const RTOL_HELP: &'static str = "Relative tolerance. The default 1e-8 (with DOP853) is what a convergence check justifies for amplitude diagrams (10.0-10.7 m/s, 140 speeds, against DOP853 at 1e-10: every periodic classification agrees, the maxima of periodic attractors on the same branch agree to 7e-11 relative in the median and 8e-9 at worst; only the symmetry flag of chaotic attractors differs, as between any two runs); tighten it for accurate single orbits";
     const MAX_STEPS_HELP: &'static str = "Maximum number of step attempts per speed";
 }
