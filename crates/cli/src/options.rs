@@ -96,11 +96,9 @@ impl<D: StartDefaults> Start<D> {
     }
 }
 
-/// The defaults of the commands without a work-precision choice of their own: Verner 6(5) at
-/// rtol 1e-9, 5e7 steps, from `x0 = (0.001, 0, 0, 0)`.
+/// The start of most commands: `x0 = (0.001, 0, 0, 0)`.
 #[derive(Debug, Clone)]
 pub struct Standard;
-impl IntegrationDefaults for Standard {}
 impl StartDefaults for Standard {}
 
 /// The integration of `hunting section` and `hunting return-map`: long runs, 2e8 steps;

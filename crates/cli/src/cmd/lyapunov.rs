@@ -107,7 +107,7 @@ pub struct Args {
 pub struct LyapunovIntegration;
 impl IntegrationDefaults for LyapunovIntegration {
     const METHOD: &'static str = "dop853";
-    const METHOD_HELP: &'static str = "Integration method (verner65: the paper's RK 6(5)). Default `dop853` at rtol 1e-9: of all methods and tolerances the least CPU time that reaches the accuracy of the former default, Verner 6(5) at 1e-9, for the largest exponent of the periodic orbit at V = 12 m/s (error 2.2e-11 against 6.1e-11, in 0.39 of its time; figure docs/wp/wp-lyap-12.png); on the chaotic attractors at 10.125 and 37 m/s every method and tolerance down to 1e-5 is within the exponent's statistical error (docs/wp/wp-lyap-10.125.png, wp-lyap-37.png; docs/benchmarks.md \"Work-precision\")";
+    const METHOD_HELP: &'static str = "Integration method (verner65: the paper's RK 6(5)). Default `dop853` at rtol 1e-9: of all methods and tolerances the least CPU time that reaches the accuracy of the former default, Verner 6(5) at 1e-9, for the largest exponent of the periodic orbit at V = 12 m/s (error 2.2e-11 against 6.1e-11, in 0.39 of its time; figure docs/wp/wp-lyap-12.png); on the two chaotic attractors of docs/wp/wp-lyap-10.125.png and docs/wp/wp-lyap-37.png every method and tolerance down to 1e-5 is within the exponent's statistical error (docs/benchmarks.md \"Work-precision\")";
     const RTOL_HELP: &'static str = "Relative tolerance (state and tangent vectors)";
     const ATOL_HELP: &'static str = "Absolute tolerance";
     const MAX_STEPS_HELP: &'static str = "Maximum number of step attempts per integration";
