@@ -43,7 +43,7 @@ for p in $parts; do
     lyap)
       for v in 10.125 37 12; do
         $wp lyapunov --speed $v --repeats 1 > "$out/wp-lyap-$v.csv"
-        $plot "$out/wp-lyap-$v.png" "V = $v m/s: largest Lyapunov exponent" "log10 |error of lambda1| [1/s]" "$out/wp-lyap-$v.csv"
+        $plot "$out/wp-lyap-$v.png" "V = $v m/s: largest Lyapunov exponent (750 s runs)" "log10 |error of lambda1| [1/s]" "$out/wp-lyap-$v.csv"
       done
       ;;
     sweep)

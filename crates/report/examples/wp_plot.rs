@@ -37,14 +37,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
+    // One colour per method in every figure (peers dashed).
+    let known = [
+        "dop853",
+        "verner65",
+        "stiff",
+        "auto",
+        "de-dop853",
+        "de-dopri5",
+        "de-rkv656e",
+        "os-dop853",
+        "os-dopri5",
+    ];
     let curves = order
         .iter()
         .enumerate()
         .filter_map(|(i, m)| {
             let pts = lines.get(m)?.clone();
+            let k = known.iter().position(|n| n == m).unwrap_or(i);
             Some(Curve {
-                colour: Colour::Palette(i),
-                dashed: i >= 8,
+                colour: Colour::Palette(k),
+                dashed: k >= 4,
                 marker: Some(Marker::Dot(4)),
                 ..Curve::new(m.clone(), pts)
             })
