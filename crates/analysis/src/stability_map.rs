@@ -465,17 +465,50 @@ where
     S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
     P: Fn(&MapProgress) -> ControlFlow<()> + Sync,
 {
+    stability_map_shard(model, cfg, journal, &|_| true, progress)
+}
+
+/// [`stability_map`] restricted to the cells `k` (numbered as [`MapConfig::indices`], speed
+/// index fastest) for which `owns(k)` holds: one shard of a map split over machines. Each cell
+/// depends on nothing but the configuration, so the union of the shards' cells is the single
+/// run's, bit for bit. The outcome holds the owned cells in cell order; `complete` says
+/// whether all of them are done.
+///
+/// # Errors
+/// As [`stability_map`].
+pub fn stability_map_shard<S, P, const N: usize>(
+    model: &S,
+    cfg: &MapConfig<N>,
+    journal: Option<&MapJournal>,
+    owns: &(dyn Fn(usize) -> bool + Sync),
+    progress: P,
+) -> Result<MapOutcome, MapError>
+where
+    S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
+    P: Fn(&MapProgress) -> ControlFlow<()> + Sync,
+{
     cfg.validate_for(model)?;
-    let total = cfg.cells();
-    let resumed = journal.map_or(0, |j| j.loaded_count(cfg));
+    let total = (0..cfg.cells()).filter(|&k| owns(k)).count();
+    let resumed = journal.map_or(0, |jn| {
+        (0..cfg.cells())
+            .filter(|&k| owns(k))
+            .filter(|&k| {
+                let (i, j) = cfg.indices(k);
+                jn.has(i, j)
+            })
+            .count()
+    });
     let done = AtomicUsize::new(resumed);
     let computed = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
     let failure: Mutex<Option<MapJournalError>> = Mutex::new(None);
-    let cells: Vec<Option<MapCell>> = (0..total)
+    let cells: Vec<Option<MapCell>> = (0..cfg.cells())
         .into_par_iter()
         .with_max_len(1)
         .map(|k| {
+            if !owns(k) {
+                return None;
+            }
             let (i, j) = cfg.indices(k);
             if let Some(c) = journal.and_then(|jn| jn.find(i, j)) {
                 return Some(c.clone());

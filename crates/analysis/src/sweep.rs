@@ -271,8 +271,10 @@ impl<const N: usize> SweepConfig<N> {
         )
     }
 
-    /// The work units (module docs): `(pass, grid indices in sweep order)`.
-    fn units(&self) -> Vec<(Pass, Vec<usize>)> {
+    /// The work units (module docs): `(pass, grid indices in sweep order)`, numbered in this
+    /// order (the items of a sharded sweep: shard `K/N` computes the units `u` with
+    /// `u % N == K - 1`, see [`sweep_shard`]).
+    pub fn units(&self) -> Vec<(Pass, Vec<usize>)> {
         let mut units = Vec::new();
         for pass in self.passes() {
             let order = self.order(pass);
@@ -511,18 +513,46 @@ where
     S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
     P: Fn(&Progress) -> ControlFlow<()> + Sync,
 {
+    sweep_shard(model, cfg, journal, &|_| true, progress)
+}
+
+/// [`sweep`] restricted to the work units `u` (numbered as [`SweepConfig::units`]) for which
+/// `owns(u)` holds: the computation of one shard of a sweep split over machines. Every unit
+/// depends on nothing but the configuration, so the union of the shards' results is the
+/// single run's, bit for bit. The outcome holds the owned units' results in unit order, and
+/// `complete` says whether all of them are done.
+///
+/// # Errors
+/// As [`sweep`].
+pub fn sweep_shard<S, P, const N: usize>(
+    model: &S,
+    cfg: &SweepConfig<N>,
+    journal: Option<&Journal<N>>,
+    owns: &(dyn Fn(usize) -> bool + Sync),
+    progress: P,
+) -> Result<SweepOutcome<N>, SweepError>
+where
+    S: System<N> + Parametric + Symmetry<N> + Clone + Sync,
+    P: Fn(&Progress) -> ControlFlow<()> + Sync,
+{
     cfg.validate()?;
     // The model must accept the parameter name before any work starts.
     model
         .clone()
         .set(cfg.parameter, cfg.grid.value(0))
         .map_err(AnalysisError::from)?;
-    let total = cfg.total();
     let units = cfg.units();
+    let total: usize = (0..units.len())
+        .filter(|&u| owns(u))
+        .map(|u| units[u].1.len())
+        .sum();
     let resumed = journal.map_or(0, |j| {
-        units
-            .iter()
-            .flat_map(|(p, idx)| idx.iter().map(move |&i| (*p, i)))
+        (0..units.len())
+            .filter(|&u| owns(u))
+            .flat_map(|u| {
+                let (pass, indices) = &units[u];
+                indices.iter().map(move |&i| (*pass, i))
+            })
             .filter(|&(p, i)| j.find(p, i).is_some())
             .count()
     });
@@ -540,7 +570,10 @@ where
 
     // A queue of units in `start_order`, drained by every thread of the pool: an idle thread
     // takes the next unit not yet started, so the tail of the sweep is the last unit started.
-    let order = start_order(&units);
+    let order: Vec<usize> = start_order(&units)
+        .into_iter()
+        .filter(|&u| owns(u))
+        .collect();
     let next = AtomicUsize::new(0);
     let slots: Vec<Mutex<Vec<GridResult<N>>>> =
         units.iter().map(|_| Mutex::new(Vec::new())).collect();

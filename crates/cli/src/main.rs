@@ -8,6 +8,7 @@ mod cmd;
 mod model;
 mod model_args;
 mod options;
+mod shard;
 
 use std::process::ExitCode;
 
@@ -61,6 +62,9 @@ pub(crate) enum Command {
     /// First return map of the first coordinate (the wheelset: x1) with the flange contacts
     /// between returns (fig 14).
     ReturnMap(cmd::return_map::Args),
+    /// Combine the parts written by `--shard K/N` runs of sweep or map into exactly the
+    /// files of a single-machine run.
+    Merge(cmd::merge::Args),
 }
 
 /// Restores the default action of SIGPIPE, which the Rust runtime ignores: without it a
@@ -117,6 +121,7 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Sweep(a) => cmd::sweep::run(a, ctx),
         Command::Section(a) => files(cmd::section::run(a, ctx)),
         Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
+        Command::Merge(a) => cmd::merge::run(a, ctx),
     }
 }
 

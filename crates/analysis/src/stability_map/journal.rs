@@ -12,7 +12,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use super::{CellClass, CellEnd, MapCell, MapConfig};
+use super::{CellClass, CellEnd, MapCell};
 
 /// The first words of a map journal; the version is that of its line format.
 const MAGIC: &str = "hunting-map-journal v1";
@@ -74,7 +74,7 @@ pub struct MapJournal {
 
 impl MapJournal {
     /// Opens the journal at `path` for a map whose cells depend on `identity` (the
-    /// configuration's [`MapConfig::identity`] plus whatever else matters, e.g. the model
+    /// configuration's [`super::MapConfig::identity`] plus whatever else matters, e.g. the model
     /// parameters). An existing journal of the same identity is read back (a last line cut
     /// short is dropped and truncated away); `restart` discards any existing journal. With
     /// `durable`, every line is `fsync`ed.
@@ -141,12 +141,18 @@ impl MapJournal {
         self.loaded.len()
     }
 
-    /// Number of cells read back that belong to the grid of `cfg`.
-    pub(super) fn loaded_count<const N: usize>(&self, cfg: &MapConfig<N>) -> usize {
-        self.loaded
-            .keys()
-            .filter(|(i, j)| *i < cfg.speed.points && *j < cfg.values.points)
-            .count()
+    /// Whether cell `(i, j)` is in the journal.
+    pub fn has(&self, i: usize, j: usize) -> bool {
+        self.loaded.contains_key(&(i, j))
+    }
+
+    /// Takes over the cells read back by `other` (a journal of another shard of the same map),
+    /// keeping this journal's where both hold a cell; `other`'s file is closed and left as it
+    /// is. New cells are still appended to this journal's file.
+    pub fn absorb(&mut self, other: Self) {
+        for (k, c) in other.loaded {
+            self.loaded.entry(k).or_insert(c);
+        }
     }
 
     pub(super) fn find(&self, i: usize, j: usize) -> Option<&MapCell> {

@@ -169,6 +169,22 @@ impl<const N: usize> Journal<N> {
         &self.loaded
     }
 
+    /// Whether the speed `index` of `pass` is in the journal.
+    pub fn has(&self, pass: Pass, index: usize) -> bool {
+        self.find(pass, index).is_some()
+    }
+
+    /// Takes over the results read back by `other` (a journal of another shard of the same
+    /// sweep), keeping this journal's where both hold a speed; `other`'s file is closed and
+    /// left as it is. New speeds are still appended to this journal's file.
+    pub fn absorb(&mut self, other: Self) {
+        for r in other.loaded {
+            if !self.has(r.pass, r.index) {
+                self.loaded.push(r);
+            }
+        }
+    }
+
     pub(super) fn find(&self, pass: Pass, index: usize) -> Option<&GridResult<N>> {
         self.loaded
             .iter()

@@ -7,6 +7,13 @@
 //! of `hunting critical --vary ... --csv DIR` are drawn with `--curves DIR`; the agreement of
 //! the map's boundaries with those curves goes into the summary.
 //! See `hunting_analysis::stability_map` and docs/critical.md.
+//!
+//! With `--shard K/N` only the cells `k = i + n_V j` with `k mod N = K - 1` are computed, into
+//! the part `<out>.part-K-of-N` (a file beside the folder: a map journal with the shard header
+//! of `crate::shard`), and nothing else is written; `hunting merge` writes the folder from
+//! the N parts: map.csv and the figures byte for byte those of the single run; the summary and
+//! the provenance sidecars differ only in what they record of the run itself (command line,
+//! threads, wall time, cells computed and resumed).
 
 use std::io::Write as _;
 use std::ops::ControlFlow;
@@ -18,7 +25,7 @@ use hunting_analysis::attractor::ClassifyOptions;
 use hunting_analysis::section::{ContactRule, ReturnOptions};
 use hunting_analysis::stability_map::{
     Agreement, CellClass, Disturbance, MapConfig, MapJournal, MapOutcome, boundary_agreement,
-    stability_map,
+    stability_map_shard,
 };
 use hunting_analysis::sweep::{ParameterGrid, on_threads};
 use hunting_report::plot::{Colour, Curve, HeatClass, HeatMap, Legend, Marker, heatmap};
@@ -32,6 +39,7 @@ use super::{Ctx, StageOutput};
 use crate::model::{ModelSpec, WheelsetSpec, resolve_state};
 use crate::model_args::ModelArgs;
 use crate::options::{Integration, non_negative, positive};
+use crate::shard::{PartHeader, ShardArg, Shardable, mark_done};
 
 /// Arguments of `hunting map`.
 #[derive(Debug, clap::Args)]
@@ -103,6 +111,96 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    shard: ShardArg,
+}
+
+impl Shardable for Args {
+    const NAME: &'static str = "map";
+
+    fn from_command(command: crate::Command) -> Option<Self> {
+        match command {
+            crate::Command::Map(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    fn output(&self) -> PathBuf {
+        self.out.clone()
+    }
+
+    fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
+        self.quiet = true;
+        run_source(self, Source::Merge(parts), ctx)
+    }
+}
+
+/// Where the cells of a run come from.
+#[derive(Debug, Clone, Copy)]
+enum Source<'a> {
+    /// Computed (the owned cells only, with `--shard`).
+    Run,
+    /// Read from the parts of a sharded run (`hunting merge`).
+    Merge(&'a [PartHeader]),
+}
+
+/// The journal of a run: the map's own (`<out>/map.journal`), a shard's part, or the union of
+/// the parts to merge (each checked to be complete).
+fn open_journal(
+    a: &Args,
+    cfg: &MapConfig<4>,
+    identity: &str,
+    source: Source<'_>,
+) -> Result<MapJournal> {
+    let total = cfg.cells();
+    match (source, a.shard.shard) {
+        (Source::Merge(parts), _) => {
+            let mut all: Option<MapJournal> = None;
+            for p in parts {
+                if p.inputs != identity || p.items != total {
+                    bail!(
+                        "the inputs of {} differ from those of this merge (a parameter file or the program changed since the shards ran?); rerun the shards",
+                        p.path.display()
+                    );
+                }
+                let j = MapJournal::open(&p.path, &p.identity(), false, false)?;
+                let missing: Vec<usize> = (0..total)
+                    .filter(|&k| p.shard.owns(k))
+                    .filter(|&k| {
+                        let (i, jj) = cfg.indices(k);
+                        !j.has(i, jj)
+                    })
+                    .collect();
+                if !missing.is_empty() {
+                    return Err(p.incomplete(&missing));
+                }
+                match &mut all {
+                    None => all = Some(j),
+                    Some(all) => all.absorb(j),
+                }
+            }
+            all.context("no parts to merge")
+        }
+        (Source::Run, Some(shard)) => {
+            let h = PartHeader::for_run(Args::NAME, identity, shard, total, &a.out);
+            Ok(MapJournal::open(
+                &h.path,
+                &h.identity(),
+                a.restart,
+                !a.no_fsync,
+            )?)
+        }
+        (Source::Run, None) => {
+            std::fs::create_dir_all(&a.out)
+                .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+            Ok(MapJournal::open(
+                a.out.join("map.journal"),
+                identity,
+                a.restart,
+                !a.no_fsync,
+            )?)
+        }
+    }
 }
 
 /// Parses `NAME=LO:HI`.
@@ -290,6 +388,10 @@ fn large_x0(a: &Args) -> Result<Option<[f64; 4]>> {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    run_source(a, Source::Run, ctx)
+}
+
+fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
@@ -298,17 +400,20 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let cfg = config(&a, params.delta)?;
     cfg.validate_for(&model)?;
     let curves = a.curves.as_deref().map(read_curves).transpose()?;
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
     let identity = format!(
         "hunting {} {} params={}",
         env!("CARGO_PKG_VERSION"),
         cfg.identity(),
         serde_json::to_string(&params)?
     );
-    let jpath = a.out.join("map.journal");
-    let journal = MapJournal::open(&jpath, &identity, a.restart, !a.no_fsync)?;
-    let total = cfg.cells();
+    let journal = open_journal(&a, &cfg, &identity, source)?;
+    let jpath = journal.path().to_path_buf();
+    let shard = match source {
+        Source::Run => a.shard.shard,
+        Source::Merge(_) => None,
+    };
+    let owns = |k: usize| shard.is_none_or(|s| s.owns(k));
+    let total = (0..cfg.cells()).filter(|&k| owns(k)).count();
     if journal.loaded() > 0 && !a.quiet {
         eprintln!(
             "resuming from {}: {} of {total} cells already done",
@@ -319,7 +424,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let bar = progress_bar(a.quiet, total);
     let start = Instant::now();
     let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
-        stability_map(&model, &cfg, Some(&journal), |p| {
+        stability_map_shard(&model, &cfg, Some(&journal), &owns, |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!(
                 "V = {:.4}, {} = {:.4e}",
@@ -337,10 +442,32 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
             jpath.display()
         );
     }
+    if let Some(s) = shard {
+        mark_done(&jpath, total)?;
+        writeln!(
+            ctx.out,
+            "shard {s}: {total} of {} cells ({} computed, {} resumed) in {wall:.2} s; wrote the part {} (combine the parts with `hunting merge`)",
+            cfg.cells(),
+            outcome.computed,
+            outcome.resumed,
+            jpath.display()
+        )?;
+        return Ok(StageOutput::Files);
+    }
+    if matches!(source, Source::Merge(_)) {
+        if outcome.computed > 0 {
+            bail!("internal error: the merge computed cells that no part held");
+        }
+        std::fs::create_dir_all(&a.out)
+            .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+    }
     let curves = curves.unwrap_or_default();
     let summary = summarise(&a, &cfg, &outcome, &curves, threads, wall);
     write_outputs(&a, &cfg, &outcome, &curves, &summary, ctx, params.delta)?;
-    journal.remove()?;
+    match source {
+        Source::Run => journal.remove()?,
+        Source::Merge(_) => drop(journal),
+    }
     report(&a, &summary, ctx)?;
     let failed = summary.failed;
     if failed > 0 {

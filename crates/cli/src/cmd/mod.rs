@@ -10,6 +10,7 @@ pub mod follow;
 pub mod hopf;
 pub mod lyapunov;
 pub mod map;
+pub mod merge;
 pub mod params;
 pub mod reproduce;
 pub mod return_map;

@@ -7,6 +7,13 @@
 //! sidecars and optionally a plot. Finished speeds go to the journal `<out>.journal` as they
 //! complete, so a killed sweep restarted with the same arguments resumes (see
 //! `hunting_analysis::sweep`); the journal is removed once the outputs are written.
+//!
+//! With `--shard K/N` only the work units `u` with `u mod N = K - 1` are computed (units as
+//! in `hunting_analysis::sweep`: chunks of consecutive speeds in follow mode, single speeds in
+//! fresh mode), into the part `<out>.part-K-of-N` (a sweep journal with the shard header of
+//! `crate::shard`), and no output is written; `hunting merge` writes the outputs from the N
+//! parts, byte for byte those of the single run (the provenance sidecars apart: they record
+//! the command line, the thread count and the wall time).
 
 use std::io::Write as _;
 
@@ -22,7 +29,7 @@ use hunting_analysis::attractor::{Attractor, ClassifyOptions};
 use hunting_analysis::section::{Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
     Directions, GridOutcome, GridResult, Journal, ParameterGrid, SweepConfig, SweepMode,
-    SweepOutcome, on_threads, sweep,
+    SweepOutcome, on_threads, sweep_shard,
 };
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
 use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
@@ -36,6 +43,7 @@ use crate::options::{
     Integration, IntegrationDefaults, Output, OutputDefaults, Start, StartDefaults, check_writable,
     non_negative, positive,
 };
+use crate::shard::{PartHeader, ShardArg, ShardSpec, Shardable, mark_done};
 
 /// Arguments of `hunting sweep`.
 #[derive(Debug, clap::Args)]
@@ -104,6 +112,38 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    shard: ShardArg,
+}
+
+impl Shardable for Args {
+    const NAME: &'static str = "sweep";
+
+    fn from_command(command: crate::Command) -> Option<Self> {
+        match command {
+            crate::Command::Sweep(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    fn output(&self) -> PathBuf {
+        self.output.out().map(Path::to_path_buf).unwrap_or_default()
+    }
+
+    fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
+        self.quiet = true;
+        let choice = self.model.clone();
+        with_model!(choice, run_with(self, Source::Merge(parts), ctx))
+    }
+}
+
+/// Where the speeds of a run come from.
+#[derive(Debug, Clone, Copy)]
+enum Source<'a> {
+    /// Computed (the owned units only, with `--shard`).
+    Run,
+    /// Read from the parts of a sharded run (`hunting merge`).
+    Merge(&'a [PartHeader]),
 }
 
 /// The integration of `hunting sweep`: DOP853 at rtol 1e-8, more accurate and faster for
@@ -216,11 +256,87 @@ pub fn journal_path(out: &Path) -> PathBuf {
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(choice, run_with(a, Source::Run, ctx))
+}
+
+/// The journal of a run: the sweep's own (`<out>.journal`), a shard's part, or the union of
+/// the parts to merge (each checked to be complete).
+fn open_journal<const N: usize>(
+    a: &Args,
+    cfg: &SweepConfig<N>,
+    out: &Path,
+    identity: &str,
+    source: Source<'_>,
+) -> Result<Journal<N>> {
+    let units = cfg.units();
+    match (source, a.shard.shard) {
+        (Source::Merge(parts), _) => {
+            let mut all: Option<Journal<N>> = None;
+            for p in parts {
+                if p.inputs != identity || p.items != units.len() {
+                    bail!(
+                        "the inputs of {} differ from those of this merge (a parameter file or the program changed since the shards ran?); rerun the shards",
+                        p.path.display()
+                    );
+                }
+                let j = Journal::<N>::open(&p.path, &p.identity(), false, false)?;
+                let missing: Vec<usize> = (0..units.len())
+                    .filter(|&u| p.shard.owns(u))
+                    .filter(|&u| units[u].1.iter().any(|&i| !j.has(units[u].0, i)))
+                    .collect();
+                if !missing.is_empty() {
+                    return Err(p.incomplete(&missing));
+                }
+                match &mut all {
+                    None => all = Some(j),
+                    Some(all) => all.absorb(j),
+                }
+            }
+            all.context("no parts to merge")
+        }
+        (Source::Run, Some(shard)) => {
+            let h = PartHeader::for_run(Args::NAME, identity, shard, units.len(), out);
+            Ok(Journal::open(
+                &h.path,
+                &h.identity(),
+                a.restart,
+                !a.no_fsync,
+            )?)
+        }
+        (Source::Run, None) => Ok(Journal::open(
+            journal_path(out),
+            identity,
+            a.restart,
+            !a.no_fsync,
+        )?),
+    }
+}
+
+/// The end of a shard's run: the completion line in its part and a summary.
+fn finish_shard<const N: usize>(
+    shard: ShardSpec,
+    journal: &Journal<N>,
+    outcome: &SweepOutcome<N>,
+    units: usize,
+    wall: f64,
+    ctx: &mut Ctx,
+) -> Result<StageOutput> {
+    let owned = shard.owned(units);
+    mark_done(journal.path(), owned)?;
+    writeln!(
+        ctx.out,
+        "shard {shard}: {owned} of {units} work units, {} speeds ({} computed, {} resumed) in {wall:.2} s; wrote the part {} (combine the parts with `hunting merge`)",
+        outcome.results.len(),
+        outcome.computed,
+        outcome.resumed,
+        journal.path().display()
+    )?;
+    Ok(StageOutput::Files)
 }
 
 fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
+    source: Source<'_>,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
     let out = a.output.required()?;
@@ -252,11 +368,19 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         cfg.identity(),
         M::identity(&m.params)?
     );
-    let jpath = journal_path(out);
-    let journal = Journal::<N>::open(&jpath, &identity, a.restart, !a.no_fsync)?;
+    let journal = open_journal(&a, &cfg, out, &identity, source)?;
+    let jpath = journal.path().to_path_buf();
     let resumed = journal.loaded().len();
-
-    let total = cfg.total();
+    let units = cfg.units();
+    let shard = match source {
+        Source::Run => a.shard.shard,
+        Source::Merge(_) => None,
+    };
+    let owns = |u: usize| shard.is_none_or(|s| s.owns(u));
+    let total: usize = (0..units.len())
+        .filter(|&u| owns(u))
+        .map(|u| units[u].1.len())
+        .sum();
     let bar = progress_bar(a.quiet, total);
     if resumed > 0 && !a.quiet {
         eprintln!(
@@ -266,7 +390,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     let start = Instant::now();
     let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
-        sweep(model, &cfg, Some(&journal), |p| {
+        sweep_shard(model, &cfg, Some(&journal), &owns, |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.value));
             ControlFlow::Continue(())
@@ -280,6 +404,12 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             "the sweep stopped before all speeds were done; rerun the same command to resume from {}",
             jpath.display()
         );
+    }
+    if let Some(s) = shard {
+        return finish_shard(s, &journal, &outcome, units.len(), wall, ctx);
+    }
+    if matches!(source, Source::Merge(_)) && outcome.computed > 0 {
+        bail!("internal error: the merge computed speeds that no part held");
     }
 
     // The rows are formatted in parallel, on the sweep's number of threads.
@@ -310,7 +440,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         )?;
         provenance_sidecar(p, &prov)?;
     }
-    journal.remove()?;
+    match source {
+        Source::Run => journal.remove()?,
+        Source::Merge(_) => drop(journal),
+    }
 
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;
