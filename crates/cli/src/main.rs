@@ -65,6 +65,12 @@ pub(crate) enum Command {
     /// Combine the parts written by `--shard K/N` runs of sweep or map into exactly the
     /// files of a single-machine run.
     Merge(cmd::merge::Args),
+    /// Write (and with --submit submit) a Slurm job array running the shards of a sweep or
+    /// map, and a merge job after it.
+    Slurm(cmd::slurm::Args),
+    /// Which shards of a `hunting slurm` job are done, running, failed or missing;
+    /// --resubmit submits the failed and missing ones again.
+    SlurmStatus(cmd::slurm::StatusArgs),
 }
 
 /// Restores the default action of SIGPIPE, which the Rust runtime ignores: without it a
@@ -122,6 +128,8 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Section(a) => files(cmd::section::run(a, ctx)),
         Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
         Command::Merge(a) => cmd::merge::run(a, ctx),
+        Command::Slurm(a) => cmd::slurm::run(a, ctx),
+        Command::SlurmStatus(a) => cmd::slurm::run_status(a, ctx),
     }
 }
 

@@ -7,17 +7,22 @@
 //! parallel (deterministic: every speed starts from `--x0`), optionally writing the CSV
 //! `speed,lambda1..4,stderr1..4,mean_divergence,message` with a provenance sidecar and a plot
 //! of the two largest exponents against speed with their error bars.
+//!
+//! A scan takes `--shard K/N` (with `--out`): the speeds `i` with `i mod N = K - 1` are
+//! computed into the resumable part `<out>.part-K-of-N` (rows of [`rows`], see `crate::shard`)
+//! and `hunting merge` writes the CSV and the plot from the N parts, byte for byte those of
+//! the single run (the provenance sidecar apart, which records the run itself).
+
+mod rows;
 
 use std::io::Write as _;
 
-use super::Ctx;
+use super::{Ctx, StageOutput};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use hunting_analysis::lyapunov::{
-    LyapunovOptions, ScanPoint, Spectrum, grid, lyapunov_scan, spectrum,
-};
+use hunting_analysis::lyapunov::{LyapunovOptions, grid, lyapunov_scan, spectrum};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -26,6 +31,8 @@ use serde_json::json;
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{Integration, IntegrationDefaults, Standard, Start, positive};
+use crate::shard::{PartHeader, ShardArg, Shardable};
+use rows::{Row, merged_rows, run_shard};
 
 /// A single speed or a range `A:B`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,6 +104,30 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    #[command(flatten)]
+    shard: ShardArg,
+}
+
+impl Shardable for Args {
+    const NAME: &'static str = "lyapunov";
+
+    fn from_command(command: crate::Command) -> Option<Self> {
+        match command {
+            crate::Command::Lyapunov(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    fn output(&self) -> PathBuf {
+        self.out.clone().unwrap_or_default()
+    }
+
+    fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
+        self.quiet = true;
+        let choice = self.model.clone();
+        with_model!(choice, run_with(self, Some(parts), ctx))?;
+        Ok(StageOutput::Files)
+    }
 }
 
 /// The integration of `hunting lyapunov`.
@@ -126,19 +157,22 @@ impl Args {
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(choice, run_with(a, None, ctx))
 }
 
+/// Runs a single spectrum or a scan; `merge`: the scan's rows come from these parts.
 fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
+    merge: Option<&[PartHeader]>,
     ctx: &mut Ctx,
 ) -> Result<()> {
     let opts = a.options();
     opts.validate()?;
     match a.speed {
         SpeedSpec::One(v) => {
-            if a.points.is_some() || a.out.is_some() || a.plot.is_some() {
-                bail!("--points, --out and --plot belong to a scan: give --speed A:B");
+            if a.points.is_some() || a.out.is_some() || a.plot.is_some() || a.shard.shard.is_some()
+            {
+                bail!("--points, --out, --plot and --shard belong to a scan: give --speed A:B");
             }
             single::<M, L, N, D>(&a, v, &opts, ctx)
         }
@@ -147,7 +181,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
                 bail!("a speed range needs --points N (at least 2)");
             };
             let speeds = grid(lo, hi, points).context("in --speed/--points")?;
-            scan::<M, L, N, D>(&a, &speeds, &opts, ctx)
+            scan::<M, L, N, D>(&a, &speeds, &opts, merge, ctx)
         }
     }
 }
@@ -262,20 +296,45 @@ fn check_output(p: &Path, plot: bool) -> Result<()> {
     Ok(())
 }
 
-fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+/// The scan's rows: computed, or (`merge`) read from the parts; `None` after a shard's run,
+/// which writes its part and no output.
+fn scan_rows<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: &Args,
+    m: &Loaded<M, L, N>,
     speeds: &[f64],
     opts: &LyapunovOptions,
+    merge: Option<&[PartHeader]>,
     ctx: &mut Ctx,
-) -> Result<()> {
-    if let Some(p) = &a.out {
-        check_output(p, false)?;
-    }
-    if let Some(p) = &a.plot {
-        check_output(p, true)?;
-    }
+) -> Result<Option<Vec<Row<N>>>> {
     let x0 = a.start.state::<M, N>()?;
-    let m = Loaded::<M, L, N>::new(&a.model, Some(speeds[0]))?;
+    let identity = format!(
+        "hunting {} lyapunov speeds={:?} x0={x0:?} options={opts:?} params={}",
+        env!("CARGO_PKG_VERSION"),
+        (speeds[0], speeds[speeds.len() - 1], speeds.len()),
+        M::identity(&m.params)?
+    );
+    if let Some(parts) = merge {
+        return merged_rows::<N>(parts, &identity, speeds.len()).map(Some);
+    }
+    if let Some(shard) = a.shard.shard {
+        let out = a
+            .out
+            .as_deref()
+            .context("--shard needs --out FILE (the part goes beside it)")?;
+        let header = PartHeader::for_run(Args::NAME, &identity, shard, speeds.len(), out);
+        let start = Instant::now();
+        let (computed, owned) =
+            run_shard::<_, N, D>(&m.model, speeds, x0, opts, &header, shard, rayon_threads())?;
+        writeln!(
+            ctx.out,
+            "shard {shard}: {owned} of {} speeds ({computed} computed, {} resumed) in {:.2} s; wrote the part {} (combine the parts with `hunting merge`)",
+            speeds.len(),
+            owned - computed,
+            start.elapsed().as_secs_f64(),
+            header.path.display()
+        )?;
+        return Ok(None);
+    }
     let bar = if a.quiet {
         ProgressBar::hidden()
     } else {
@@ -289,12 +348,33 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         );
         b
     };
-    let start = Instant::now();
     let points = lyapunov_scan::<_, _, N, D>(&m.model, "V", speeds, x0, opts, |p| {
         bar.set_position(p.done as u64);
         bar.set_message(format!("V = {:.4}", p.value));
     })?;
     bar.finish_and_clear();
+    Ok(Some(points.iter().map(Row::of).collect()))
+}
+
+fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: &Args,
+    speeds: &[f64],
+    opts: &LyapunovOptions,
+    merge: Option<&[PartHeader]>,
+    ctx: &mut Ctx,
+) -> Result<()> {
+    if let Some(p) = &a.out {
+        check_output(p, false)?;
+    }
+    if let Some(p) = &a.plot {
+        check_output(p, true)?;
+    }
+    let x0 = a.start.state::<M, N>()?;
+    let m = Loaded::<M, L, N>::new(&a.model, Some(speeds[0]))?;
+    let start = Instant::now();
+    let Some(points) = scan_rows::<M, L, N, D>(a, &m, speeds, opts, merge, ctx)? else {
+        return Ok(());
+    };
     let wall = start.elapsed().as_secs_f64();
     let failed = points.iter().filter(|p| p.outcome.is_err()).count();
     let command = ctx.command.clone();
@@ -324,10 +404,10 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             .map(|p| match &p.outcome {
                 Ok(s) => {
                     json!({"speed": p.value, "exponents": &s.exponents[..], "stderr": &s.stderr[..],
-                    "mean_divergence": s.mean_divergence, "sum_mismatch": s.sum_mismatch(),
-                    "zero_index": s.zero_exponent().0})
+                    "mean_divergence": s.mean_divergence, "sum_mismatch": s.sum_mismatch,
+                    "zero_index": s.zero_index})
                 }
-                Err(e) => json!({"speed": p.value, "error": format!("{e:#}")}),
+                Err(e) => json!({"speed": p.value, "error": e}),
             })
             .collect();
         ctx.json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
@@ -354,7 +434,7 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
                     }
                     writeln!(ctx.out, "{line} {:>14.6e}", s.mean_divergence)?;
                 }
-                Err(e) => writeln!(ctx.out, "{:>10.5} failed: {e:#}", p.value)?,
+                Err(e) => writeln!(ctx.out, "{:>10.5} failed: {e}", p.value)?,
             }
         }
         writeln!(
@@ -391,7 +471,7 @@ fn rayon_threads() -> usize {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-fn write_csv<const N: usize>(path: &Path, points: &[ScanPoint<N>]) -> Result<usize> {
+fn write_csv<const N: usize>(path: &Path, points: &[Row<N>]) -> Result<usize> {
     let mut names = vec!["speed".to_string()];
     names.extend((1..=N).map(|i| format!("lambda{i}")));
     names.extend((1..=N).map(|i| format!("stderr{i}")));
@@ -408,7 +488,7 @@ fn write_csv<const N: usize>(path: &Path, points: &[ScanPoint<N>]) -> Result<usi
             }
             Err(e) => {
                 row.extend((0..=2 * N).map(|_| Cell::Text(String::new())));
-                row.push(Cell::Text(format!("{e:#}")));
+                row.push(Cell::Text(e.clone()));
             }
         }
         row
@@ -416,12 +496,8 @@ fn write_csv<const N: usize>(path: &Path, points: &[ScanPoint<N>]) -> Result<usi
     csv_table(path, &header, rows).with_context(|| format!("writing {}", path.display()))
 }
 
-fn plot_scan<const N: usize>(
-    path: &Path,
-    points: &[ScanPoint<N>],
-    opts: &LyapunovOptions,
-) -> Result<()> {
-    let ok: Vec<(f64, &Spectrum<N>)> = points
+fn plot_scan<const N: usize>(path: &Path, points: &[Row<N>], opts: &LyapunovOptions) -> Result<()> {
+    let ok: Vec<(f64, &rows::Values<N>)> = points
         .iter()
         .filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s)))
         .collect();

@@ -47,8 +47,9 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     match first.command.as_str() {
         super::sweep::Args::NAME => merge_as::<super::sweep::Args>(command, &parts, ctx),
         super::map::Args::NAME => merge_as::<super::map::Args>(command, &parts, ctx),
+        super::lyapunov::Args::NAME => merge_as::<super::lyapunov::Args>(command, &parts, ctx),
         other => bail!(
-            "{}: `hunting {other}` cannot be merged (merge knows sweep and map)",
+            "{}: `hunting {other}` cannot be merged (merge knows sweep, map and lyapunov)",
             first.path.display()
         ),
     }

@@ -16,6 +16,7 @@ pub mod reproduce;
 pub mod return_map;
 pub mod section;
 pub mod simulate;
+pub mod slurm;
 pub mod sweep;
 pub mod symbolic;
 

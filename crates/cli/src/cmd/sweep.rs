@@ -146,6 +146,16 @@ enum Source<'a> {
     Merge(&'a [PartHeader]),
 }
 
+impl Source<'_> {
+    /// The shard a run computes: `--shard` for a run, none for a merge (which reads them all).
+    fn shard(self, a: &Args) -> Option<ShardSpec> {
+        match self {
+            Source::Run => a.shard.shard,
+            Source::Merge(_) => None,
+        }
+    }
+}
+
 /// The integration of `hunting sweep`: DOP853 at rtol 1e-8, more accurate and faster for
 /// amplitude diagrams than Verner 6(5) at 1e-7 (docs/benchmarks.md, "Method and tolerance of
 /// the sweep"); 1e-8 is what a convergence check justifies for amplitude diagrams (10.0-10.7
@@ -340,15 +350,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
     let out = a.output.required()?;
-    let grid = ParameterGrid::new(a.speed.0, a.speed.1, a.points)
-        .map_err(|e| match e {
-            AnalysisError::InvalidInput(InvalidInput::Range {
-                fault: RangeFault::Reversed,
-                ..
-            }) => anyhow!("{e} (use --direction down to sweep downwards)"),
-            e => e.into(),
-        })
-        .context("in --speed/--points")?;
+    let grid = grid_of(&a)?;
     if a.record == 0 {
         bail!("--record must be at least 1");
     }
@@ -372,14 +374,12 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let jpath = journal.path().to_path_buf();
     let resumed = journal.loaded().len();
     let units = cfg.units();
-    let shard = match source {
-        Source::Run => a.shard.shard,
-        Source::Merge(_) => None,
-    };
+    let shard = source.shard(&a);
     let owns = |u: usize| shard.is_none_or(|s| s.owns(u));
-    let total: usize = (0..units.len())
-        .filter(|&u| owns(u))
-        .map(|u| units[u].1.len())
+    let total: usize = units
+        .iter()
+        .enumerate()
+        .filter_map(|(u, (_, speeds))| owns(u).then_some(speeds.len()))
         .sum();
     let bar = progress_bar(a.quiet, total);
     if resumed > 0 && !a.quiet {
@@ -445,26 +445,38 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         Source::Merge(_) => drop(journal),
     }
 
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
-    writeln!(
-        ctx.out,
-        "{} speeds ({} computed, {} resumed) in {:.2} s on {} threads: {}",
+    let mut said = m.banner();
+    said.push(format!(
+        "{} speeds ({} computed, {} resumed) in {wall:.2} s on {threads} threads: {}",
         outcome.results.len(),
         outcome.computed,
         outcome.resumed,
-        wall,
-        threads,
         summary(&outcome),
-    )?;
-    writeln!(ctx.out, "wrote {} ({rows} returns)", out.display())?;
-    writeln!(ctx.out, "wrote {}", classes_path.display())?;
-    for p in &a.output.plot {
-        writeln!(ctx.out, "wrote {}", p.display())?;
+    ));
+    said.push(format!("wrote {} ({rows} returns)", out.display()));
+    said.extend(
+        std::iter::once(&classes_path)
+            .chain(&a.output.plot)
+            .map(|p| format!("wrote {}", p.display())),
+    );
+    for line in said {
+        writeln!(ctx.out, "{line}")?;
     }
     every_speed_failed(&outcome)?;
     Ok(StageOutput::Sweep(points(&outcome)))
+}
+
+/// The speed grid of the arguments.
+fn grid_of(a: &Args) -> Result<ParameterGrid> {
+    ParameterGrid::new(a.speed.0, a.speed.1, a.points)
+        .map_err(|e| match e {
+            AnalysisError::InvalidInput(InvalidInput::Range {
+                fault: RangeFault::Reversed,
+                ..
+            }) => anyhow!("{e} (use --direction down to sweep downwards)"),
+            e => e.into(),
+        })
+        .context("in --speed/--points")
 }
 
 /// The provenance record of a sweep: the parameters with `V` replaced by the swept range.
