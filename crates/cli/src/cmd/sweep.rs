@@ -371,7 +371,6 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         M::identity(&m.params)?
     );
     let journal = open_journal(&a, &cfg, out, &identity, source)?;
-    let jpath = journal.path().to_path_buf();
     let resumed = journal.loaded().len();
     let units = cfg.units();
     let shard = source.shard(&a);
@@ -385,7 +384,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if resumed > 0 && !a.quiet {
         eprintln!(
             "resuming from {}: {resumed} of {total} speeds already done",
-            jpath.display()
+            journal.path().display()
         );
     }
     let start = Instant::now();
@@ -402,7 +401,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if !outcome.complete {
         bail!(
             "the sweep stopped before all speeds were done; rerun the same command to resume from {}",
-            jpath.display()
+            journal.path().display()
         );
     }
     if let Some(s) = shard {
