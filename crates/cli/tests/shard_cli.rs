@@ -312,3 +312,64 @@ fn slurm_writes_a_job_array_and_a_merge_job() {
         &["between 1 and N = 3"],
     );
 }
+
+#[test]
+fn a_shard_killed_with_sigkill_resumes_from_its_part() {
+    let dir = scratch("kill");
+    let args = |out: &Path| {
+        strings(&[
+            "map",
+            "--speed",
+            "9:10.6",
+            "--points",
+            "4",
+            "--vary",
+            "k2=0:2000",
+            "--vary-points",
+            "3",
+            "--transient",
+            "4000",
+            "--window",
+            "8",
+            "--quiet",
+            "--out",
+            path(out),
+        ])
+    };
+    let single = dir.join("single");
+    ok(&args(&single));
+    let out = dir.join("sharded");
+    let part = dir.join("sharded.part-1-of-2");
+    // Shard 1/2 killed with SIGKILL once its part holds a cell (or when it has finished: then
+    // the rerun has nothing left to do, and the merge is checked all the same).
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hunting"))
+        .args(with(&args(&out), &["--shard", "1/2", "--threads", "1"]))
+        .spawn()
+        .unwrap();
+    let rows = || {
+        std::fs::read_to_string(&part)
+            .map(|t| {
+                t.split_inclusive('\n')
+                    .filter(|l| l.starts_with("C ") && l.ends_with(" E\n"))
+                    .count()
+            })
+            .unwrap_or(0)
+    };
+    while rows() == 0 && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    child.wait().unwrap();
+    let before = rows();
+    let text = ok(&with(&args(&out), &["--shard", "1/2"]));
+    assert!(
+        text.contains(&format!("{before} resumed")),
+        "{before} cells before: {text}"
+    );
+    ok(&with(&args(&out), &["--shard", "2/2"]));
+    let parts = [part, dir.join("sharded.part-2-of-2")];
+    ok(&merge(&parts));
+    for f in ["map.csv", "map.png", "map.svg"] {
+        same(&single.join(f), &out.join(f));
+    }
+}
