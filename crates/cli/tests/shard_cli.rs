@@ -62,7 +62,13 @@ fn shards(args: &[String], out: &Path) -> Vec<PathBuf> {
     (1..=3)
         .map(|k| {
             let s = format!("{k}/3");
-            let text = ok(&with(args, &["--shard", &s, "--threads", "1"]));
+            // One thread where the command has the option (lyapunov has not).
+            let threads: &[&str] = if args[0] == "lyapunov" {
+                &[]
+            } else {
+                &["--threads", "1"]
+            };
+            let text = ok(&with(&with(args, &["--shard", &s]), threads));
             assert!(text.contains(&format!("shard {k}/3")), "{text}");
             let mut name = out.file_name().unwrap().to_os_string();
             name.push(format!(".part-{k}-of-3"));

@@ -72,7 +72,7 @@ fn header_round_trips_and_detects_edits() {
     let h = header(spec("2/3"), "hunting 0.1 grid=[1, 2] \"quoted\" inputs= x");
     let line = format!("# {}", h.identity());
     assert_eq!(PartHeader::parse(&h.path, &line).unwrap(), h);
-    let edited = line.replace("items=7", "items=8");
+    let edited = line.replace("quoted", "quoteD");
     assert!(
         PartHeader::parse(&h.path, &edited)
             .unwrap_err()
