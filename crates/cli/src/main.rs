@@ -62,11 +62,11 @@ pub(crate) enum Command {
     /// First return map of the first coordinate (the wheelset: x1) with the flange contacts
     /// between returns (fig 14).
     ReturnMap(cmd::return_map::Args),
-    /// Combine the parts written by `--shard K/N` runs of sweep or map into exactly the
-    /// files of a single-machine run.
+    /// Combine the parts written by `--shard K/N` runs of sweep, map or a Lyapunov scan into
+    /// exactly the files of a single-machine run.
     Merge(cmd::merge::Args),
-    /// Write (and with --submit submit) a Slurm job array running the shards of a sweep or
-    /// map, and a merge job after it.
+    /// Write (and with --submit submit) a Slurm job array running the shards of a sweep, map
+    /// or Lyapunov scan, and a merge job after it.
     Slurm(cmd::slurm::Args),
     /// Which shards of a `hunting slurm` job are done, running, failed or missing;
     /// --resubmit submits the failed and missing ones again.

@@ -1,4 +1,5 @@
-//! `hunting slurm`: runs a shardable command (`sweep`, `map`) as a Slurm job array. It writes
+//! `hunting slurm`: runs a shardable command (`sweep`, `map`, a `lyapunov` scan) as a Slurm job
+//! array. It writes
 //! into a job folder `DIR`:
 //!
 //! - `array.sbatch`: a job array of N tasks (`--array=0-(N-1)`, `--requeue`, one log per task
