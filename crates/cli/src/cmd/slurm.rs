@@ -181,7 +181,8 @@ fn common_options(a: &Args) -> String {
 fn array_script(a: &Args, job: &Job, hunting: &str, logs: &Path) -> String {
     let n = job.shards;
     let throttle = a.max_running.map(|m| format!("%{m}")).unwrap_or_default();
-    let threads = if matches!(job.command.as_str(), "sweep" | "map") {
+    // The commands with a --threads option (the others read RAYON_NUM_THREADS).
+    let threads = if matches!(job.command.as_str(), "sweep" | "map" | "study") {
         format!(
             " --threads \"${{SLURM_CPUS_PER_TASK:-{}}}\"",
             a.cpus_per_task
