@@ -6,7 +6,10 @@
 # still to finish), waits for the merge job and checks that the merged files are byte for
 # byte those of a single-machine run and that the cancelled shard resumed from its part.
 # Prints the overheads it measured (submit -> task start, task start -> first item, last part
-# -> merge). Stops the daemons by their pids at the end, also on failure (EXIT trap).
+# -> merge). Then, when the binary has `hunting study`, the same through Slurm for a 256-sample
+# V_L study of k2, lambda and G in 8 shards (one task cancelled and resubmitted), every output
+# file compared with the single run's. Stops the daemons by their pids at the end, also on
+# failure (EXIT trap).
 #
 #   HUNTING_BIN=path/to/hunting tools/slurm/cluster-test.sh   (default: builds target/debug/hunting)
 #   HUNTING_SLURM_KEEP_WORK=1 keeps the work folder; HUNTING_CLUSTER_TEST_KEEP_CLUSTER=1 the daemons.
@@ -62,6 +65,7 @@ job_state() {
     timeout 5 scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -n 1 | cut -d= -f2
 }
 state_is() { [[ $(job_state "$1") == "$2" ]]; }
+cancelled_or_gone() { [[ $(job_state "$1") == CANCELLED || -z $(job_state "$1") ]]; }
 # Rows in shard k's part (lines after the two header lines, comments apart).
 rows() {
     local f=$WORK/sweep.csv.part-$1-of-$SHARDS
@@ -101,6 +105,87 @@ start_poller() {
         done
     ) &
     POLLER=$!
+}
+
+# The study of the study phase: 256 Sobol samples of V_L over k2, lambda, G (cheap: V_L is a
+# bisection on the eigenvalues).
+write_study_spec() {
+    cat >"$WORK/vl.toml" <<'EOF'
+quantities = ["V_L"]
+
+[model]
+name = "wheelset"
+
+[design]
+kind = "sobol"
+samples = 256
+seed = 2014
+
+[critical]
+from = 1.0
+to = 200.0
+max_step = 0.25
+rtol = 1e-11
+
+[statistics]
+bootstrap = 200
+confidence = 0.95
+quantiles = [0.05, 0.25, 0.5, 0.75, 0.95]
+
+[[parameter]]
+name = "k2"
+distribution = "uniform"
+low = 0.0
+high = 1.0e5
+
+[[parameter]]
+name = "lambda"
+distribution = "normal"
+mean = 0.05
+sd = 0.005
+low = 0.04
+high = 0.06
+
+[[parameter]]
+name = "G"
+distribution = "log-uniform"
+low = 6.5e8
+high = 1.0e9
+EOF
+}
+
+# A 256-sample V_L study through Slurm in 8 shards: task 5 cancelled (pending or running:
+# the shards take milliseconds, so this checks the resubmission, not a resume), resubmitted,
+# merged, and every output file compared with a single run's.
+study_phase() {
+    if ! "$HUNTING" study --help >/dev/null 2>&1; then
+        say "this hunting has no study command: study phase skipped"
+        return 0
+    fi
+    cd "$WORK"
+    write_study_spec
+    "$HUNTING" study vl.toml --out study-single --threads 2 --quiet >/dev/null
+    local t0 array merge
+    t0=$(now)
+    "$HUNTING" slurm --shards 8 --out sjob --time 5 --submit -- vl.toml --out study
+    array=$(grep -o '"array": "[0-9]*"' sjob/job.json | grep -o '[0-9]*')
+    merge=$(grep -o '"merge": "[0-9]*"' sjob/job.json | grep -o '[0-9]*')
+    timeout 10 scancel "${array}_5"
+    # A pending task cancelled leaves no record at all ("not found"), a running one CANCELLED.
+    wait_until 30 "task ${array}_5 is CANCELLED or gone" cancelled_or_gone "${array}_5"
+    "$HUNTING" slurm-status sjob --resubmit | tee study_resubmit.txt >&2
+    grep -q "resubmitted shard 6/8" study_resubmit.txt || fail "study: shard 6/8 was not resubmitted"
+    wait_until 120 "the study's merge job $merge has merged" \
+        grep -q 'hunting-slurm: merge end .* exit 0$' sjob/logs/merge.out
+    "$HUNTING" slurm-status sjob | tee study_status.txt >&2
+    grep -q "8 of 8 shards done; merge: done" study_status.txt || fail "study: final status is not all done"
+    local f n=0
+    for f in study-single/*; do
+        cmp "$f" "study/$(basename "$f")" || fail "study: merged $(basename "$f") differs from the single run"
+        n=$((n + 1))
+    done
+    [[ $(find study -type f | wc -l) -eq $n ]] || fail "study: the merge wrote other files than the single run"
+    say "study: $n merged files equal the single run's ($(python3 -c "print(f'{$(now) - $t0:.2f}')") s from submit to checked, task 5 cancelled and resubmitted)"
 }
 
 main() {
@@ -151,6 +236,7 @@ main() {
         fail "the resubmitted shard did not resume from its part: $(grep 'shard .*speeds' "$log")"
     say "merged files equal the single run's; shard $((KILL + 1)) was cancelled with $before rows and resumed"
     report
+    study_phase
 }
 
 # The overheads, from the task logs' stamps and the poller's first-item times.
