@@ -420,7 +420,8 @@ pub fn is_done(path: &Path) -> bool {
 /// they are all done. `hunting merge` re-parses the command line stored in the parts and
 /// calls [`Shardable::merge`], which reads every part's rows, refuses an incomplete part
 /// ([`PartHeader::incomplete`]) and writes the single run's outputs from the rows alone.
-/// A new command implements this trait and adds one arm to `cmd::merge::run`.
+/// A new command implements this trait and adds one arm to `cmd::merge::run` (and one to
+/// `cmd::slurm::describe`, for `hunting slurm`).
 pub trait Shardable: Sized {
     /// The subcommand's name, as in the part headers.
     const NAME: &'static str;
