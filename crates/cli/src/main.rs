@@ -8,6 +8,7 @@ mod cmd;
 mod model;
 mod model_args;
 mod options;
+mod shard;
 
 use std::process::ExitCode;
 
@@ -61,6 +62,15 @@ pub(crate) enum Command {
     /// First return map of the first coordinate (the wheelset: x1) with the flange contacts
     /// between returns (fig 14).
     ReturnMap(cmd::return_map::Args),
+    /// Combine the parts written by `--shard K/N` runs of sweep, map or a Lyapunov scan into
+    /// exactly the files of a single-machine run.
+    Merge(cmd::merge::Args),
+    /// Write (and with --submit submit) a Slurm job array running the shards of a sweep, map
+    /// or Lyapunov scan, and a merge job after it.
+    Slurm(cmd::slurm::Args),
+    /// Which shards of a `hunting slurm` job are done, running, failed or missing;
+    /// --resubmit submits the failed and missing ones again.
+    SlurmStatus(cmd::slurm::StatusArgs),
 }
 
 /// Restores the default action of SIGPIPE, which the Rust runtime ignores: without it a
@@ -117,6 +127,9 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Sweep(a) => cmd::sweep::run(a, ctx),
         Command::Section(a) => files(cmd::section::run(a, ctx)),
         Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
+        Command::Merge(a) => cmd::merge::run(a, ctx),
+        Command::Slurm(a) => cmd::slurm::run(a, ctx),
+        Command::SlurmStatus(a) => cmd::slurm::run_status(a, ctx),
     }
 }
 

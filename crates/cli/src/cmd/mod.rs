@@ -10,11 +10,13 @@ pub mod follow;
 pub mod hopf;
 pub mod lyapunov;
 pub mod map;
+pub mod merge;
 pub mod params;
 pub mod reproduce;
 pub mod return_map;
 pub mod section;
 pub mod simulate;
+pub mod slurm;
 pub mod sweep;
 pub mod symbolic;
 
