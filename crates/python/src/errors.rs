@@ -1,0 +1,80 @@
+//! Library errors as Python exceptions: `ValueError` for input the library refuses
+//! (an invalid parameter, range, tolerance or option), `RuntimeError` for a computation that
+//! failed (an integration, a Newton iteration, no Hopf point in the range), with the whole
+//! chain of the library's messages ([`ErrorChain`]).
+
+use hunting_analysis::critical::CriticalError;
+use hunting_analysis::sweep::SweepError;
+use hunting_analysis::symbolic::SymbolicError;
+use hunting_analysis::{AnalysisError, ErrorChain};
+use hunting_models::ParamError;
+use pyo3::PyErr;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+
+/// A `ValueError` with `message`.
+pub fn value_error(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
+/// A `RuntimeError` with `message`.
+pub fn runtime_error(message: impl Into<String>) -> PyErr {
+    PyRuntimeError::new_err(message.into())
+}
+
+/// The message of `e` with its sources.
+fn chain(e: &dyn std::error::Error) -> String {
+    ErrorChain(e).to_string()
+}
+
+/// Whether an analysis error is the caller's input rather than a failed computation.
+fn is_input(e: &AnalysisError) -> bool {
+    matches!(e, AnalysisError::InvalidInput(_) | AnalysisError::Param(_))
+}
+
+/// An analysis error as the Python exception of its kind.
+pub fn analysis(e: AnalysisError) -> PyErr {
+    if is_input(&e) {
+        value_error(chain(&e))
+    } else {
+        runtime_error(chain(&e))
+    }
+}
+
+/// A parameter error: always the caller's input.
+pub fn param(e: ParamError) -> PyErr {
+    value_error(chain(&e))
+}
+
+/// A sweep error: bad input, or a journal that cannot be written or does not match.
+pub fn sweep(e: SweepError) -> PyErr {
+    match e {
+        SweepError::Analysis(a) => analysis(a),
+        SweepError::Mismatch { .. } => value_error(chain(&e)),
+        other => runtime_error(chain(&other)),
+    }
+}
+
+/// A critical-speed error.
+pub fn critical(e: CriticalError) -> PyErr {
+    match e {
+        CriticalError::Analysis(a) => analysis(a),
+        CriticalError::InvalidInput(_) | CriticalError::Parameter { .. } => value_error(chain(&e)),
+        other => runtime_error(chain(&other)),
+    }
+}
+
+/// A symbolic-dynamics error: a matrix or a length the computation cannot take, always the
+/// caller's input.
+pub fn symbolic(e: SymbolicError) -> PyErr {
+    value_error(chain(&e))
+}
+
+/// The message of a caught panic (a bug in the library, never the user's fault).
+pub fn panic(payload: &(dyn std::any::Any + Send)) -> PyErr {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into());
+    runtime_error(format!("internal error in the hunting library (a panic): {what}"))
+}
