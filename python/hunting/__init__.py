@@ -33,7 +33,7 @@ from ._results import (Branch, Diagram, Eigen, HopfPoint, Lyapunov, LyapunovScan
 __version__ = _native.__version__
 __all__ = [
     "params", "parameter_info", "state_names", "simulate", "eigen", "hopf", "sweep",
-    "section", "return_map", "follow", "lyapunov", "symbolic", "critical",
+    "section", "return_map", "follow", "lyapunov", "symbolic", "critical", "vector_field",
     "Simulation", "Eigen", "HopfPoint", "Sweep", "Section", "ReturnMap", "Branch", "Diagram",
     "Lyapunov", "LyapunovScan", "Record",
 ]
@@ -143,7 +143,7 @@ def _grid(speeds: Union[Tuple[float, float], Sequence[float], np.ndarray],
     return float(s[0]), float(s[-1]), len(s)
 
 
-def sweep(speeds: Union[Tuple[float, float], Sequence[float], np.ndarray] = (10.0, 10.7),
+def sweep(speeds: Union[Tuple[float, float], Sequence[float], np.ndarray],
           points: Optional[int] = None, *, transient: float = 1000.0, record: int = 300,
           minima: bool = False, direction: str = "up", mode: str = "follow", x0: State = None,
           chunk_len: int = 50, warmup: Optional[float] = None, method: str = "dop853",
@@ -167,7 +167,7 @@ def sweep(speeds: Union[Tuple[float, float], Sequence[float], np.ndarray] = (10.
     """
     start, end, n = _grid(speeds, points)
     with progress_for(progress, "speed", "sweep") as cb:
-        d = _native.sweep(model, _values(params, overrides), set_name, start, end, n,
+        d = _native.sweep(start, end, n, model, _values(params, overrides), set_name,
                           transient, record, minima, direction, mode, _state(model, x0),
                           chunk_len, warmup, method, rtol, atol, max_steps, class_tol, threads,
                           journal, restart, fsync, cb)
@@ -279,3 +279,12 @@ def critical(from_speed: float = 1.0, to: float = 200.0, *, floor: Optional[floa
     study at tolerances / 10 (``convergence=False`` skips it)."""
     return Record(_native.critical(model, _values(params, overrides), set_name, from_speed,
                                    to, floor, ceiling, max_step, rtol, convergence, threads))
+
+
+def vector_field(speed: Optional[float] = None, *, model: str = "wheelset",
+                 set_name: Optional[str] = None, params: Optional[Mapping[str, float]] = None,
+                 **overrides: float) -> "_native.Model":
+    """The model's vector field for Python's own integrators: ``f.rhs(t, x)`` (dx/dt, SI
+    units) and ``f.jacobian(t, x)``, e.g. ``scipy.integrate.solve_ivp(f.rhs, (0, 10),
+    x0)``. The flange kinks are not located there: that is the library integrators' job."""
+    return _native.Model(model, _values(params, overrides), set_name, speed)

@@ -21,6 +21,7 @@ mod background;
 mod convert;
 mod errors;
 mod follow;
+mod model;
 mod sections;
 mod simulate;
 mod sweep;
@@ -47,5 +48,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sections::return_map, m)?)?;
     m.add_function(wrap_pyfunction!(follow::follow, m)?)?;
     m.add_function(wrap_pyfunction!(follow::critical, m)?)?;
+    m.add_class::<model::PyModel>()?;
     Ok(())
 }

@@ -206,19 +206,19 @@ fn identity(v: &Vehicle, model: &str) -> PyResult<String> {
 
 /// The native `sweep`; see `hunting.sweep` for the arguments (SI units).
 #[pyfunction]
-#[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, start=10.0,
-    end=10.7, points=8, transient=1000.0, record=300, minima=false, direction="up",
+#[pyo3(signature = (start, end, points, model="wheelset", values=HashMap::new(), set_name=None,
+    transient=1000.0, record=300, minima=false, direction="up",
     mode="follow", x0=None, chunk_len=50, warmup=None, method="dop853", rtol=1e-8,
     atol=1e-12, max_steps=50_000_000, class_tol=1e-6, threads=0, journal=None,
     restart=false, fsync=true, progress=None))]
 pub fn sweep<'py>(
     py: Python<'py>,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
     start: f64,
     end: f64,
     points: usize,
+    model: &str,
+    values: HashMap<String, f64>,
+    set_name: Option<&str>,
     transient: f64,
     record: usize,
     minima: bool,
