@@ -8,7 +8,9 @@
 use std::collections::HashMap;
 
 use hunting_analysis::equilibrium::{backward_error, jacobian, locate_hopf, matrix_eigenvalues};
-use hunting_analysis::lyapunov::{LyapunovOptions, Spectrum, grid, lyapunov_scan as scan, spectrum};
+use hunting_analysis::lyapunov::{
+    LyapunovOptions, Spectrum, grid, lyapunov_scan as scan, spectrum,
+};
 use hunting_analysis::sweep::on_threads;
 use hunting_analysis::symbolic::TransitionMatrix;
 use pyo3::prelude::*;
@@ -36,10 +38,19 @@ fn eigen_with<'py, S: Model<N>, const N: usize, const D: usize>(
     dict(
         py,
         vec![
-            ("re", vector(py, ev.iter().map(|e| e.re).collect()).into_any()),
-            ("im", vector(py, ev.iter().map(|e| e.im).collect()).into_any()),
+            (
+                "re",
+                vector(py, ev.iter().map(|e| e.re).collect()).into_any(),
+            ),
+            (
+                "im",
+                vector(py, ev.iter().map(|e| e.im).collect()).into_any(),
+            ),
             ("backward_error", err.into_pyobject(py)?.into_any()),
-            ("asymptotically_stable", stable.into_pyobject(py)?.into_any()),
+            (
+                "asymptotically_stable",
+                stable.into_pyobject(py)?.into_any(),
+            ),
             ("jacobian", matrix(py, jac.to_vec())?.into_any()),
         ],
     )
@@ -73,7 +84,9 @@ fn hopf_with<'py, S: Model<N>, const N: usize, const D: usize>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let to = to.unwrap_or(if N == 4 { 50.0 } else { 100.0 });
     if from >= to {
-        return Err(value_error(format!("from_speed {from} must be below to {to}")));
+        return Err(value_error(format!(
+            "from_speed {from} must be below to {to}"
+        )));
     }
     let h = locate_hopf(m, &[0.0; N], "V", from, to, tol).map_err(errors::analysis)?;
     json(py, &h)
@@ -114,14 +127,35 @@ fn spectrum_dict<'py, const N: usize>(
             ("exponents", vector(py, s.exponents.to_vec()).into_any()),
             ("stderr", vector(py, s.stderr.to_vec()).into_any()),
             ("segments", matrix(py, s.segments.clone())?.into_any()),
-            ("mean_divergence", s.mean_divergence.into_pyobject(py)?.into_any()),
-            ("divergence_stderr", s.divergence_stderr.into_pyobject(py)?.into_any()),
+            (
+                "mean_divergence",
+                s.mean_divergence.into_pyobject(py)?.into_any(),
+            ),
+            (
+                "divergence_stderr",
+                s.divergence_stderr.into_pyobject(py)?.into_any(),
+            ),
             ("sum", s.sum().into_pyobject(py)?.into_any()),
-            ("sum_mismatch", s.sum_mismatch().into_pyobject(py)?.into_any()),
-            ("zero_exponent", (zero_index, zero, zero_err).into_pyobject(py)?.into_any()),
-            ("kaplan_yorke_dimension", s.kaplan_yorke_dimension().into_pyobject(py)?.into_any()),
-            ("averaging_time", s.averaging_time.into_pyobject(py)?.into_any()),
-            ("reorthonormalisations", s.reorthonormalisations.into_pyobject(py)?.into_any()),
+            (
+                "sum_mismatch",
+                s.sum_mismatch().into_pyobject(py)?.into_any(),
+            ),
+            (
+                "zero_exponent",
+                (zero_index, zero, zero_err).into_pyobject(py)?.into_any(),
+            ),
+            (
+                "kaplan_yorke_dimension",
+                s.kaplan_yorke_dimension().into_pyobject(py)?.into_any(),
+            ),
+            (
+                "averaging_time",
+                s.averaging_time.into_pyobject(py)?.into_any(),
+            ),
+            (
+                "reorthonormalisations",
+                s.reorthonormalisations.into_pyobject(py)?.into_any(),
+            ),
             ("start_state", vector(py, s.start_state.to_vec()).into_any()),
             ("final_state", vector(py, s.final_state.to_vec()).into_any()),
             ("stats", json(py, &s.stats)?),
@@ -199,7 +233,12 @@ pub fn lyapunov<'py>(
         method,
         (rtol, atol, max_steps),
     )?;
-    let v = build(model, &values, set_name, Some(vehicle::positive("speed [m/s]", speed)?))?;
+    let v = build(
+        model,
+        &values,
+        set_name,
+        Some(vehicle::positive("speed [m/s]", speed)?),
+    )?;
     on_vehicle!(&v, lyapunov_with(py, x0, opts))
 }
 

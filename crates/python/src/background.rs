@@ -88,7 +88,9 @@ where
             }
             Ok(Err(payload)) => return Err(errors::panic(payload.as_ref())),
             Err(mpsc::RecvTimeoutError::Disconnected) => {
-                return Err(errors::runtime_error("the worker thread ended without a result"));
+                return Err(errors::runtime_error(
+                    "the worker thread ended without a result",
+                ));
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {}
         }

@@ -54,14 +54,23 @@ pub fn returns<'py, const N: usize>(
     };
     let index: Vec<i64> = rows.iter().map(|(_, _, r)| r.index as i64).collect();
     let extremum: Vec<&str> = rows.iter().map(|(_, _, r)| r.extremum.name()).collect();
-    let contacts: Vec<String> = rows.iter().map(|(_, _, r)| r.contacts.to_string()).collect();
+    let contacts: Vec<String> = rows
+        .iter()
+        .map(|(_, _, r)| r.contacts.to_string())
+        .collect();
     let direction: Vec<&str> = rows.iter().map(|(_, d, _)| *d).collect();
     dict(
         py,
         vec![
-            ("speed", vector(py, rows.iter().map(|(v, _, _)| *v).collect()).into_any()),
+            (
+                "speed",
+                vector(py, rows.iter().map(|(v, _, _)| *v).collect()).into_any(),
+            ),
             ("direction", direction.into_pyobject(py)?.into_any()),
-            ("x", matrix(py, rows.iter().map(|(_, _, r)| r.x).collect())?.into_any()),
+            (
+                "x",
+                matrix(py, rows.iter().map(|(_, _, r)| r.x).collect())?.into_any(),
+            ),
             ("t", col(&|r| r.t)),
             ("index", PyArray1::from_vec(py, index).into_any()),
             ("extremum", extremum.into_pyobject(py)?.into_any()),

@@ -76,5 +76,7 @@ pub fn panic(payload: &(dyn std::any::Any + Send)) -> PyErr {
         .map(|s| (*s).to_string())
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "unknown panic".into());
-    runtime_error(format!("internal error in the hunting library (a panic): {what}"))
+    runtime_error(format!(
+        "internal error in the hunting library (a panic): {what}"
+    ))
 }

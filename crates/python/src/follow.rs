@@ -98,8 +98,16 @@ fn compute<S: Model<N>, const N: usize, const D: usize>(
             ..Seeding::new("V", vec![x_start, mirror])
         }
     });
-    auto_diagram::<_, N, D>(m, &[0.0; N], Some(&h), Some(sym), vec![], seeding.as_ref(), &c)
-        .map_err(errors::analysis)
+    auto_diagram::<_, N, D>(
+        m,
+        &[0.0; N],
+        Some(&h),
+        Some(sym),
+        vec![],
+        seeding.as_ref(),
+        &c,
+    )
+    .map_err(errors::analysis)
 }
 
 fn follow_with<'py, S: Model<N>, const N: usize, const D: usize>(
@@ -150,7 +158,9 @@ pub fn follow<'py>(
     max_branches: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
     if segments == 0 || segments > 64 {
-        return Err(value_error(format!("segments = {segments} must be 1 to 64")));
+        return Err(value_error(format!(
+            "segments = {segments} must be 1 to 64"
+        )));
     }
     vehicle::non_negative("gap_spacing [m/s]", gap_spacing)?;
     for (what, v) in [
@@ -166,7 +176,9 @@ pub fn follow<'py>(
     vehicle::options(rtol, 1e-12, 1)?;
     vehicle::options(search_rtol, 1e-12, 1)?;
     let setup = FollowSetup {
-        lower: speed.map(|v| vehicle::positive("speed [m/s]", v)).transpose()?,
+        lower: speed
+            .map(|v| vehicle::positive("speed [m/s]", v))
+            .transpose()?,
         to,
         max_step,
         tol,
@@ -227,15 +239,21 @@ pub fn critical<'py>(
     threads: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
     if from_speed >= to {
-        return Err(value_error(format!("from_speed {from_speed} must be below to {to}")));
+        return Err(value_error(format!(
+            "from_speed {from_speed} must be below to {to}"
+        )));
     }
     vehicle::positive("from_speed [m/s]", from_speed)?;
     vehicle::positive("max_step [m/s]", max_step)?;
     vehicle::options(rtol, 1e-12, 1)?;
     let mut c = CriticalConfig {
         search: (from_speed, to),
-        floor: floor.map(|f| vehicle::positive("floor [m/s]", f)).transpose()?,
-        ceiling: ceiling.map(|f| vehicle::positive("ceiling [m/s]", f)).transpose()?,
+        floor: floor
+            .map(|f| vehicle::positive("floor [m/s]", f))
+            .transpose()?,
+        ceiling: ceiling
+            .map(|f| vehicle::positive("ceiling [m/s]", f))
+            .transpose()?,
         convergence,
         ..CriticalConfig::default()
     };

@@ -22,7 +22,10 @@ pub struct PyModel {
 fn array<const N: usize>(x: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; N]> {
     let s = x.as_slice().map_err(|e| value_error(e.to_string()))?;
     s.try_into().map_err(|_| {
-        value_error(format!("x has {} values; the model has {N} states", s.len()))
+        value_error(format!(
+            "x has {} values; the model has {N} states",
+            s.len()
+        ))
     })
 }
 

@@ -37,11 +37,7 @@ type Run<const N: usize> = (
     f64,
 );
 
-fn record<S: Model<N>, const N: usize>(
-    m: &S,
-    py: Python<'_>,
-    s: Setup,
-) -> PyResult<Run<N>> {
+fn record<S: Model<N>, const N: usize>(m: &S, py: Python<'_>, s: Setup) -> PyResult<Run<N>> {
     let x0 = vehicle::state::<N>(s.x0.clone(), 0.001)?;
     let rule = vehicle::contacts::<N>()?;
     let ro = ReturnOptions {
@@ -113,13 +109,25 @@ fn return_map_with<'py, S: Model<N>, const N: usize, const D: usize>(
     let observed = interval_transitions(&pairs, b'R', b'L');
     let mut items = summary(py, &run, speed)?;
     items.extend([
-        ("x_n", vector(py, pairs.iter().map(|p| p.x_n).collect()).into_any()),
-        ("x_next", vector(py, pairs.iter().map(|p| p.x_next).collect()).into_any()),
-        ("t_n", vector(py, pairs.iter().map(|p| p.t_n).collect()).into_any()),
+        (
+            "x_n",
+            vector(py, pairs.iter().map(|p| p.x_n).collect()).into_any(),
+        ),
+        (
+            "x_next",
+            vector(py, pairs.iter().map(|p| p.x_next).collect()).into_any(),
+        ),
+        (
+            "t_n",
+            vector(py, pairs.iter().map(|p| p.t_n).collect()).into_any(),
+        ),
         ("n", numpy::PyArray1::from_vec(py, n).into_any()),
         ("contacts", contacts.into_pyobject(py)?.into_any()),
         ("interval", interval.into_pyobject(py)?.into_any()),
-        ("transitions", observed.to_vec().into_pyobject(py)?.into_any()),
+        (
+            "transitions",
+            observed.to_vec().into_pyobject(py)?.into_any(),
+        ),
     ]);
     dict(py, items)
 }

@@ -62,18 +62,27 @@ fn to_python<'py, const N: usize>(
     let crossings = dict(
         py,
         vec![
-            ("t", vector(py, ts.crossings.iter().map(|c| c.t).collect()).into_any()),
+            (
+                "t",
+                vector(py, ts.crossings.iter().map(|c| c.t).collect()).into_any(),
+            ),
             (
                 "surface",
-                numpy::PyArray1::from_vec(py, ts.crossings.iter().map(|c| c.surface as i64).collect())
-                    .into_any(),
+                numpy::PyArray1::from_vec(
+                    py,
+                    ts.crossings.iter().map(|c| c.surface as i64).collect(),
+                )
+                .into_any(),
             ),
             (
                 "rising",
                 numpy::PyArray1::from_vec(py, ts.crossings.iter().map(|c| c.rising).collect())
                     .into_any(),
             ),
-            ("x", matrix(py, ts.crossings.iter().map(|c| c.x).collect())?.into_any()),
+            (
+                "x",
+                matrix(py, ts.crossings.iter().map(|c| c.x).collect())?.into_any(),
+            ),
         ],
     )?;
     let contacts = dict(
@@ -91,7 +100,10 @@ fn to_python<'py, const N: usize>(
             ("method", ts.method.into_pyobject(py)?.into_any()),
             ("stats", json(py, &ts.stats)?),
             ("switches", ts.switches.into_pyobject(py)?.into_any()),
-            ("final_state", vector(py, ts.final_state.to_vec()).into_any()),
+            (
+                "final_state",
+                vector(py, ts.final_state.to_vec()).into_any(),
+            ),
             ("wall_time_s", wall.into_pyobject(py)?.into_any()),
             ("t", vector(py, ts.t).into_any()),
             ("x", matrix(py, ts.x)?.into_any()),

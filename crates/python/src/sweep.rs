@@ -82,8 +82,13 @@ fn compute<S: Model<N>, const N: usize>(
 ) -> PyResult<SweepOutcome<N>> {
     let journal = match &s.journal {
         Some((path, restart, fsync)) => Some(
-            Journal::<N>::open(path, &format!("{} {}", cfg.identity(), s.identity), *restart, *fsync)
-                .map_err(errors::sweep)?,
+            Journal::<N>::open(
+                path,
+                &format!("{} {}", cfg.identity(), s.identity),
+                *restart,
+                *fsync,
+            )
+            .map_err(errors::sweep)?,
         ),
         None => None,
     };

@@ -194,7 +194,9 @@ pub fn options(rtol: f64, atol: f64, max_steps: u64) -> PyResult<Options> {
         )));
     }
     if !(atol > 0.0 && atol.is_finite()) {
-        return Err(value_error(format!("atol = {atol} must be positive and finite")));
+        return Err(value_error(format!(
+            "atol = {atol} must be positive and finite"
+        )));
     }
     Ok(Options {
         max_steps,
@@ -207,7 +209,9 @@ pub fn positive(what: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(value_error(format!("{what} = {v} must be positive and finite")))
+        Err(value_error(format!(
+            "{what} = {v} must be positive and finite"
+        )))
     }
 }
 
@@ -216,7 +220,9 @@ pub fn non_negative(what: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(value_error(format!("{what} = {v} must be finite and not negative")))
+        Err(value_error(format!(
+            "{what} = {v} must be finite and not negative"
+        )))
     }
 }
 
