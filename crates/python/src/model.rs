@@ -64,8 +64,8 @@ impl PyModel {
         x: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let dx = match &self.vehicle {
-            Vehicle::Wheelset(m) => rhs_of(m, t, array::<4>(&x)?),
-            Vehicle::Bogie(m) => rhs_of(m, t, array::<14>(&x)?),
+            Vehicle::Wheelset(m) => rhs_of(&**m, t, array::<4>(&x)?),
+            Vehicle::Bogie(m) => rhs_of(&**m, t, array::<14>(&x)?),
         };
         Ok(vector(py, dx))
     }
@@ -78,8 +78,8 @@ impl PyModel {
         x: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         match &self.vehicle {
-            Vehicle::Wheelset(m) => matrix(py, jac_of(m, t, array::<4>(&x)?)),
-            Vehicle::Bogie(m) => matrix(py, jac_of(m, t, array::<14>(&x)?)),
+            Vehicle::Wheelset(m) => matrix(py, jac_of(&**m, t, array::<4>(&x)?)),
+            Vehicle::Bogie(m) => matrix(py, jac_of(&**m, t, array::<14>(&x)?)),
         }
     }
 

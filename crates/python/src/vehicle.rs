@@ -33,17 +33,17 @@ impl<S, const N: usize> Model<N> for S where
 #[derive(Debug, Clone)]
 pub enum Vehicle {
     /// The 1992 wheelset (4 states: `x1` m, `x2` m/s, `x3` rad, `x4` rad/s).
-    Wheelset(Wheelset),
+    Wheelset(Box<Wheelset>),
     /// The two-axle bogie (14 states: `q1..q7`, `dq1..dq7`), a reconstruction.
-    Bogie(Bogie),
+    Bogie(Box<Bogie>),
 }
 
 /// Runs `$f::<_, N, D>(&model, $args...)` for the model in `$vehicle`.
 macro_rules! on_vehicle {
     ($vehicle:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
         match $vehicle {
-            $crate::vehicle::Vehicle::Wheelset(m) => $f::<_, 4, 20>(m, $($arg),*),
-            $crate::vehicle::Vehicle::Bogie(m) => $f::<_, 14, 210>(m, $($arg),*),
+            $crate::vehicle::Vehicle::Wheelset(m) => $f::<_, 4, 20>(&**m, $($arg),*),
+            $crate::vehicle::Vehicle::Bogie(m) => $f::<_, 14, 210>(&**m, $($arg),*),
         }
     };
 }
@@ -89,13 +89,17 @@ pub fn build(
             let mut p = Params::default();
             apply(&mut p, values)?;
             apply(&mut p, &speed_map)?;
-            Ok(Vehicle::Wheelset(Wheelset::new(p).map_err(errors::param)?))
+            Ok(Vehicle::Wheelset(Box::new(
+                Wheelset::new(p).map_err(errors::param)?,
+            )))
         }
         "bogie" => {
             let mut p: BogieParams = bogie_set(set_name)?.params();
             apply(&mut p, values)?;
             apply(&mut p, &speed_map)?;
-            Ok(Vehicle::Bogie(Bogie::new(p).map_err(errors::param)?))
+            Ok(Vehicle::Bogie(Box::new(
+                Bogie::new(p).map_err(errors::param)?,
+            )))
         }
         other => Err(value_error(format!(
             "unknown model {other:?}; choose \"wheelset\" or \"bogie\""
@@ -115,8 +119,8 @@ impl Vehicle {
     /// The parameters by name, in the order of the model's table.
     pub fn values(&self) -> PyResult<Vec<(&'static str, f64)>> {
         match self {
-            Vehicle::Wheelset(m) => values_of(m),
-            Vehicle::Bogie(m) => values_of(m),
+            Vehicle::Wheelset(m) => values_of(&**m),
+            Vehicle::Bogie(m) => values_of(&**m),
         }
     }
 
