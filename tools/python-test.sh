@@ -7,8 +7,10 @@
 #
 # Needs python3 (>= 3.9) with venv and PyPI; installs nothing outside target/. The agreement
 # tests run the command line: target/debug/hunting is built first (already there after
-# `cargo test --workspace`). HUNTING_PY_PROFILE picks the cargo profile of the extension
-# (default: the package's, see python/pyproject.toml).
+# `cargo test --workspace`). HUNTING_PY_PROFILE picks the cargo profile of the extension:
+# default `dev` (opt-level 2, the profile of `cargo test`, whose compiled dependencies it
+# reuses, so that after the Rust tests only pyo3, numpy and the extension are compiled);
+# `release` is what a plain `pip install ./python` builds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -30,6 +32,7 @@ cargo build -q -p hunting-cli
 echo "== python: pip install ./python"
 start=$(date +%s)
 # No build isolation: maturin comes from the pinned requirements, nothing else is fetched.
+export MATURIN_PEP517_ARGS="--profile ${HUNTING_PY_PROFILE:-dev}"
 "$VENV/bin/python" -m pip install -q --no-build-isolation --force-reinstall --no-deps ./python
 echo "   built and installed in $(( $(date +%s) - start )) s"
 "$VENV/bin/python" -c "import hunting; print(hunting.hopf())"
