@@ -26,8 +26,13 @@ fi
 "$VENV/bin/python" -m pip install -q --upgrade pip
 "$VENV/bin/python" -m pip install -q -r python/requirements-test.txt
 
-echo "== python: cargo build -p hunting-cli (for the agreement tests)"
-cargo build -q -p hunting-cli
+# After `cargo test --workspace` (the README's test command, which .ci/run runs first) the
+# binary is there and current; building it again with `-p` could unify features differently
+# and recompile the CLI crate for minutes.
+if [ ! -x target/debug/hunting ]; then
+    echo "== python: cargo build -p hunting-cli (for the agreement tests)"
+    cargo build -q -p hunting-cli
+fi
 
 echo "== python: pip install ./python"
 start=$(date +%s)
