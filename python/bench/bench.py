@@ -141,11 +141,12 @@ def main():
     t0 = time.perf_counter()
     scipy_sweep(speeds, a.transient, a.record, 1e-8, 1e-12)
     sp = (time.perf_counter() - t0) / len(speeds)
+    # A grid has at least two speeds: the per-speed time divides by those computed.
+    grid = speeds if len(speeds) > 1 else np.array([speeds[0], speeds[0] + 1e-3])
     t0 = time.perf_counter()
-    hunting.sweep(speeds if len(speeds) > 1 else (speeds[0], speeds[0] + 1e-3),
-                  mode="fresh", transient=a.transient, record=a.record, threads=1,
+    hunting.sweep(grid, mode="fresh", transient=a.transient, record=a.record, threads=1,
                   progress=False)
-    hs = (time.perf_counter() - t0) / len(speeds)
+    hs = (time.perf_counter() - t0) / len(grid)
     print(f"\nscipy {scipy.__version__} solve_ivp DOP853 (rtol 1e-8, atol 1e-12, the library's "
           f"vector field as a Python callable, no kink location), fresh mode, one thread: "
           f"{sp:.2f} s per speed; hunting.sweep mode='fresh', threads=1: {hs:.4f} s per speed "
