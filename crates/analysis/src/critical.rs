@@ -49,6 +49,7 @@
 //! not yet a continuation of the fold of periodic orbits).
 
 pub mod check;
+pub mod codim2;
 mod error;
 pub mod fold_curve;
 pub mod hopf_curve;

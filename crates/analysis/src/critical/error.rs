@@ -122,6 +122,26 @@ pub enum CriticalInput {
         /// Values where the curve is evaluated exactly.
         at: Vec<f64>,
     },
+    /// A bisection bracket whose ends have the same sign.
+    #[error("{what} has the same sign at both ends of [{lo}, {hi}]: {values:?}")]
+    NoSignChange {
+        /// The function bisected.
+        what: &'static str,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+        /// Its values at the ends.
+        values: (f64, f64),
+    },
+    /// A two-parameter curve of this condition cannot start from this orbit.
+    #[error("{condition} curve: {why}")]
+    Condition {
+        /// The condition.
+        condition: &'static str,
+        /// Why not.
+        why: &'static str,
+    },
     /// The start of the fold curve lies outside its range.
     #[error("fold curve: the start {start} must lie in the range {range:?}")]
     FoldStart {

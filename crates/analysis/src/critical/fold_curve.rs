@@ -24,6 +24,21 @@
 //! with the pseudo-arclength engine of [`crate::continuation`] in both directions from a fold
 //! located on a branch (e.g. `V_NL` of [`super::critical_speeds`]).
 //!
+//! ## Other conditions ([`Condition`], [`condition_curve`])
+//! The same system with another scalar condition `g` follows the other codimension-one
+//! points of a periodic branch in `(V, p)`. With `M = G_x` the map's Jacobian on the section
+//! (the half-period map `S phi_{T/2}` of a symmetric orbit):
+//! - **symmetry breaking** (pitchfork of a symmetric orbit, a multiplier `+1` of the full
+//!   orbit that breaks `x(t + T/2) = S x(t)`): `M` has the multiplier `-1`; `g` from the
+//!   bordered `[M + I, b; c_b^T, 0]`;
+//! - **period doubling** (a multiplier `-1` of the full orbit): `M^2 + I` singular for a
+//!   symmetric orbit (`M` has `+- i`), `M + I` for a general one; bordered likewise;
+//! - **grazing**: `g = (max x_amp - level) / level`, the orbit touching `|x1| = delta`
+//!   (`level = delta`), the maximum from a dense integration of the orbit.
+//! The bordering vectors are again the singular vectors of the test matrix's smallest
+//! singular value at the last point. (Row scaling by the state's scales does not change where
+//! the matrices are singular.)
+//!
 //! A fold that sits on a grazing contact (the branch turning where its orbit touches the
 //! flange) has a derivative that is only Hölder continuous there; Newton then fails and the
 //! curve ends with the reason.
@@ -52,7 +67,7 @@ pub struct FoldPoint {
     pub amplitude: f64,
     /// The state on the section.
     pub x0: Vec<f64>,
-    /// The residual of the fold condition.
+    /// The residual of the condition continued (the fold test for a fold curve).
     pub fold_test: f64,
 }
 
@@ -68,9 +83,48 @@ pub struct FoldCurve {
     pub stops: (String, String),
 }
 
-/// The fold problem (see the module docs).
+/// The scalar condition continued in `(V, p)` with the periodic orbit (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Condition {
+    /// Fold of periodic orbits (turning point, a multiplier `+1` of the map).
+    Fold,
+    /// Symmetry-breaking pitchfork of a symmetric orbit (`-1` of the half-period map).
+    SymmetryBreaking,
+    /// Period doubling (`-1` of the full orbit).
+    PeriodDoubling,
+    /// The orbit's maximum of the amplitude component at `level` (grazing).
+    Grazing {
+        /// The switching surface, e.g. the flange clearance `delta`.
+        level: f64,
+    },
+}
+
+impl Condition {
+    /// The condition's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Fold => "fold",
+            Condition::SymmetryBreaking => "symmetry-breaking",
+            Condition::PeriodDoubling => "period-doubling",
+            Condition::Grazing { .. } => "grazing",
+        }
+    }
+
+    /// The size of the bordered test matrix (`None`: no bordered matrix).
+    fn border(self, n: usize) -> Option<usize> {
+        match self {
+            Condition::Fold => Some(n + 1),
+            Condition::SymmetryBreaking | Condition::PeriodDoubling => Some(n),
+            Condition::Grazing { .. } => None,
+        }
+    }
+}
+
+/// The fold problem, or that of another [`Condition`] (see the module docs).
 #[derive(Debug, Clone)]
 struct FoldProblem<S, const N: usize, const D: usize> {
+    cond: Condition,
     sys: S,
     speed: String,
     param: String,
@@ -158,8 +212,63 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> FoldProb
         Ok((r, fu))
     }
 
-    /// The fold test `g` of the bordered system at the parameter `p`.
-    fn fold_test(&self, fu: &DMatrix<f64>, p: f64) -> Result<f64, AnalysisError> {
+    /// The matrix that is singular on the condition (`None`: grazing), from `F_u`.
+    fn test_matrix(&self, fu: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+        // M + I with rows scaled by 1 / scale: F_u's state block plus 2 / scale on the diagonal.
+        let plus = || {
+            let mut a = fu.view((0, 0), (N, N)).into_owned();
+            for k in 0..N {
+                a[(k, k)] += 2.0 / self.scale[k];
+            }
+            a
+        };
+        match self.cond {
+            Condition::Fold => Some(fu.clone()),
+            Condition::SymmetryBreaking => Some(plus()),
+            Condition::PeriodDoubling if self.sym.is_none() => Some(plus()),
+            Condition::PeriodDoubling => {
+                let mut m = fu.view((0, 0), (N, N)).into_owned();
+                for k in 0..N {
+                    for l in 0..N {
+                        m[(k, l)] *= self.scale[k];
+                    }
+                    m[(k, k)] += 1.0;
+                }
+                let mut a = &m * &m;
+                for k in 0..N {
+                    a[(k, k)] += 1.0;
+                    for l in 0..N {
+                        a[(k, l)] /= self.scale[k];
+                    }
+                }
+                Some(a)
+            }
+            Condition::Grazing { .. } => None,
+        }
+    }
+
+    /// The condition's test `g` at `(z, p)` with `F_u` there.
+    fn condition_test(&self, z: &[f64], fu: &DMatrix<f64>, p: f64) -> Result<f64, AnalysisError> {
+        match (self.cond, self.test_matrix(fu)) {
+            (Condition::Grazing { level }, _) => {
+                let m = self.model(z[N + 1], p)?;
+                let mut x0 = [0.0; N];
+                x0.copy_from_slice(&z[..N]);
+                let size = self.scale.iter().fold(f64::INFINITY, |a, b| a.min(*b));
+                let opts = options_for(&self.integration, size);
+                let prof = profile(&m, &x0, z[N], self.amp, opts, self.integration.method)?;
+                let top = prof.max.get(self.amp).copied().unwrap_or(f64::NAN);
+                Ok((top - level) / level)
+            }
+            (_, Some(a)) => self.bordered_test(&a, p),
+            (_, None) => Err(AnalysisError::Internal {
+                what: "a bordered condition without its matrix",
+            }),
+        }
+    }
+
+    /// `g` of the bordered system `[A b; c_b^T 0] [w; g] = [0; 1]` at the parameter `p`.
+    fn bordered_test(&self, fu: &DMatrix<f64>, p: f64) -> Result<f64, AnalysisError> {
         let n = fu.nrows();
         let mut m = DMatrix::zeros(n + 1, n + 1);
         m.view_mut((0, 0), (n, n)).copy_from(fu);
@@ -181,7 +290,7 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> FoldProb
     fn full(&self, z: &[f64], p: f64, r: &mut [f64]) -> Result<DMatrix<f64>, AnalysisError> {
         let (f, fu) = self.shoot(z, p)?;
         r[..N + 1].copy_from_slice(f.as_slice());
-        r[N + 1] = self.fold_test(&fu, p)?;
+        r[N + 1] = self.condition_test(z, &fu, p)?;
         Ok(fu)
     }
 
@@ -294,8 +403,8 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> Continua
         let mut x0 = [0.0; N];
         x0.copy_from_slice(&u[..N]);
         self.set_section(&x0, u[N + 1], p);
-        if let Ok((_, fu)) = self.shoot(u, p) {
-            let (b, cb) = null_vectors(&fu);
+        if let Some(a) = self.shoot(u, p).ok().and_then(|(_, fu)| self.test_matrix(&fu)) {
+            let (b, cb) = null_vectors(&a);
             self.b = b;
             self.cb = cb;
         }
@@ -337,6 +446,37 @@ pub fn fold_curve<S, const N: usize, const D: usize>(
 where
     S: System<N> + Parametric + Clone,
 {
+    let task = (integration, amp, range, settings);
+    condition_curve::<S, N, D>(sys, speed, start, Condition::Fold, symmetry, task)
+}
+
+/// Follows the curve of `condition` (a fold, symmetry-breaking, period-doubling or grazing
+/// point of a periodic branch, see the module docs) through `start` (an orbit on the
+/// condition) in both directions; `task` is the integration, the amplitude component, the
+/// range of `p` and the continuation settings, as for [`fold_curve`]. The curve's
+/// `fold_test` values are the condition's residuals.
+///
+/// # Errors
+/// Bad input (a symmetry-breaking curve without a symmetry), or a first point that does not
+/// converge. Each direction that ends early is reported in [`FoldCurve::stops`].
+pub fn condition_curve<S, const N: usize, const D: usize>(
+    sys: &S,
+    speed: &str,
+    start: &FoldStart<N>,
+    condition: Condition,
+    symmetry: Option<[[f64; N]; N]>,
+    (integration, amp, range, settings): (Integration, usize, (f64, f64), Settings),
+) -> Result<FoldCurve, CriticalError>
+where
+    S: System<N> + Parametric + Clone,
+{
+    if condition == Condition::SymmetryBreaking && symmetry.is_none() {
+        return Err(CriticalInput::Condition {
+            condition: condition.name(),
+            why: "needs the symmetric (half-period) formulation",
+        }
+        .into());
+    }
     if !(range.0 < range.1 && start.p0 >= range.0 && start.p0 <= range.1) || amp >= N {
         return Err(CriticalInput::FoldStart {
             start: start.p0,
@@ -360,7 +500,9 @@ where
     for k in 0..N {
         scale[k] = prof.max[k].abs().max(prof.min[k].abs()).max(1e-3 * big);
     }
+    let border = condition.border(N).unwrap_or(N + 1);
     let mut problem = FoldProblem::<S, N, D> {
+        cond: condition,
         sys: sys.clone(),
         speed: speed.into(),
         param: start.parameter.clone(),
@@ -372,8 +514,8 @@ where
         n: [0.0; N],
         scale,
         t_scale: start.period,
-        b: DVector::from_element(N + 1, 1.0),
-        cb: DVector::from_element(N + 1, 1.0),
+        b: DVector::from_element(border, 1.0),
+        cb: DVector::from_element(border, 1.0),
     };
     let mut u0: Vec<f64> = start.x0.to_vec();
     u0.push(start.period);

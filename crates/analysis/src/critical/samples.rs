@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{CriticalConfig, Criticality, NonlinearSpeed, critical_speeds, with_parameter};
 use crate::ErrorChain;
+use crate::bifurcation::SpecialPoint;
 
 /// `V_L` and `V_NL` at one value of the second parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,6 +24,9 @@ pub struct Sample {
     pub criticality: Option<Criticality>,
     /// `V_NL`, when found.
     pub nonlinear: Option<NonlinearSpeed>,
+    /// The classified special points of the sample's branch (the starts of the
+    /// two-parameter curves of [`super::fold_curve::condition_curve`]).
+    pub special: Vec<SpecialPoint>,
     /// The error that stopped this sample, if one did.
     pub error: Option<String>,
 }
@@ -55,6 +59,7 @@ where
                     linear: Some(c.hopf.value),
                     criticality: Some(c.criticality),
                     nonlinear: c.nonlinear,
+                    special: c.special,
                     error: None,
                 },
                 Err(e) => Sample {
@@ -62,6 +67,7 @@ where
                     linear: None,
                     criticality: None,
                     nonlinear: None,
+                    special: vec![],
                     error: Some(ErrorChain(&e).to_string()),
                 },
             }
