@@ -54,7 +54,10 @@ fn criticality_changes_in_k2_are_located() {
     assert!(hi.parameter > 5e4 && hi.parameter < 6e4, "{hi:?}");
     assert!(sigma(hi.parameter - 50.0) < 0.0 && sigma(hi.parameter + 50.0) > 0.0);
     let none = locate_criticality_change::<_, 4, 20>(&m, Some(S), &c, "k2", (6e4, 1e5), 10.0);
-    assert!(matches!(none, Err(CriticalError::InvalidInput(_))), "{none:?}");
+    assert!(
+        matches!(none, Err(CriticalError::InvalidInput(_))),
+        "{none:?}"
+    );
 }
 
 /// The first smooth special point of `kind` on the branch of the table-1 wheelset.
@@ -107,7 +110,12 @@ fn on_branch(c: &FoldCurve, kind: Kind) {
         .filter(|s| s.kind == kind)
         .map(|s| (s.value - last.speed).abs())
         .fold(f64::INFINITY, f64::min);
-    assert!(near < 1e-6, "{kind:?} at {} on the curve, {near:e} off: {:?}", last.speed, r.special);
+    assert!(
+        near < 1e-6,
+        "{kind:?} at {} on the curve, {near:e} off: {:?}",
+        last.speed,
+        r.special
+    );
 }
 
 #[test]

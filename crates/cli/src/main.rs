@@ -109,7 +109,7 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Eigen(a) => cmd::eigen::run(a, ctx),
         Command::Hopf(a) => cmd::hopf::run(a, ctx),
         Command::Follow(a) => cmd::follow::run(a, ctx),
-        Command::Critical(a) => files(cmd::critical::run(a)),
+        Command::Critical(a) => files(cmd::critical::run(a, ctx)),
         Command::Map(a) => cmd::map::run(a, ctx),
         Command::Params(a) => cmd::params::run(a, ctx),
         Command::Lyapunov(a) => files(cmd::lyapunov::run(a, ctx)),

@@ -263,7 +263,8 @@ pub fn fold_curve_points(curve: &FoldCurve, level: f64, end_tol: f64) -> Vec<Fol
             q[i + 1].parameter - q[i].parameter,
         );
         if d0 * d1 < 0.0 {
-            let s = vertex([q[i - 1].parameter, q[i].parameter, q[i + 1].parameter]).clamp(-1.0, 1.0);
+            let s =
+                vertex([q[i - 1].parameter, q[i].parameter, q[i + 1].parameter]).clamp(-1.0, 1.0);
             let j = if s < 0.0 { i - 1 } else { i + 1 };
             let f = s.abs();
             out.push(FoldCurvePoint {
@@ -345,7 +346,10 @@ mod tests {
             stops: (String::new(), String::new()),
         };
         let found = fold_curve_points(&curve, 9e-3, 1e-6);
-        let cusp: Vec<_> = found.iter().filter(|p| p.kind == FoldPointKind::Cusp).collect();
+        let cusp: Vec<_> = found
+            .iter()
+            .filter(|p| p.kind == FoldPointKind::Cusp)
+            .collect();
         assert_eq!(cusp.len(), 1, "{found:?}");
         // The parabola through three points of a parabola is exact.
         assert!((cusp[0].parameter - 1.0).abs() < 1e-12, "{cusp:?}");
@@ -357,7 +361,11 @@ mod tests {
         assert_eq!(graze.len(), 1, "{found:?}");
         assert!((graze[0].speed - 21.0).abs() < 1e-9, "{graze:?}");
         assert!((graze[0].parameter - 0.51).abs() < 0.01, "{graze:?}");
-        assert!(!found.iter().any(|p| p.kind == FoldPointKind::FoldGrazingEnd));
+        assert!(
+            !found
+                .iter()
+                .any(|p| p.kind == FoldPointKind::FoldGrazingEnd)
+        );
     }
 
     /// A curve that ends 1e-7 short of the clearance: a fold-grazing end, its error the

@@ -403,7 +403,11 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> Continua
         let mut x0 = [0.0; N];
         x0.copy_from_slice(&u[..N]);
         self.set_section(&x0, u[N + 1], p);
-        if let Some(a) = self.shoot(u, p).ok().and_then(|(_, fu)| self.test_matrix(&fu)) {
+        if let Some(a) = self
+            .shoot(u, p)
+            .ok()
+            .and_then(|(_, fu)| self.test_matrix(&fu))
+        {
             let (b, cb) = null_vectors(&a);
             self.b = b;
             self.cb = cb;

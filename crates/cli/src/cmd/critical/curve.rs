@@ -2,10 +2,10 @@
 //! condition, `V_NL` at sample values of `p` (point by point), their CSV and JSON files and a
 //! figure (critical speed against the parameter, the bistable band shaded).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use hunting_analysis::continuation::Settings;
 use hunting_analysis::critical::CriticalConfig;
 use hunting_analysis::critical::fold_curve::{FoldCurve, FoldStart, fold_curve};
 use hunting_analysis::critical::hopf_curve::{CurveConfig, HopfCurve, hopf_curve};
@@ -14,6 +14,7 @@ use hunting_analysis::critical::{Bound, NonlinearMethod};
 use hunting_analysis::periodic::matrix_of;
 use hunting_models::Symmetry;
 
+use super::codim::{self, Codim};
 use crate::model::{Laws, Loaded, ModelSpec};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
 use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
@@ -81,6 +82,9 @@ struct Output<'a> {
     fold_curve: Option<&'a FoldCurve>,
     /// Where the fold curve crosses the Hopf curve: (parameter, speed).
     fold_meets_hopf: Vec<(f64, f64)>,
+    /// The codimension-two points and the symmetry-breaking, period-doubling and grazing
+    /// curves.
+    codim2: &'a Codim,
     wall_s: f64,
 }
 
@@ -140,18 +144,7 @@ fn fold_from_samples<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         x0,
         period: v.period,
     };
-    let width = vary.range.1 - vary.range.0;
-    let settings = Settings {
-        p_weight: width,
-        ds: 0.01,
-        ds_max: 0.05,
-        ds_min: 1e-6,
-        dp_max: width / 50.0,
-        max_points: 500,
-        residual_tol: 1e-9,
-        step_tol: 1e-8,
-        ..Settings::default()
-    };
+    let settings = codim::curve_settings(vary.range.1 - vary.range.0);
     let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     Some(
         fold_curve::<_, N, D>(
@@ -171,6 +164,7 @@ fn fold_from_samples<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
 /// Runs the curve mode.
 pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: &Loaded<M, L, N>,
+    out: &mut dyn Write,
     r: Request<'_>,
 ) -> Result<()> {
     let model = &m.model;
@@ -210,11 +204,13 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         None => None,
     };
     let meets = fold.as_ref().map_or(vec![], |f| fold_meets_hopf(f, &curve));
-    let out = Output {
+    let extra = codim::compute::<_, N, D>(model, s, &r.config, r.vary, &samples, fold.as_ref());
+    let res = Output {
         hopf_curve: &curve,
         nonlinear_samples: &samples,
         fold_curve: fold.as_ref(),
         fold_meets_hopf: meets.clone(),
+        codim2: &extra,
         wall_s: t0.elapsed().as_secs_f64(),
     };
     let mut prov = Provenance::new(crate::cmd::command_line());
@@ -222,7 +218,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     prov.method = "Hopf curve: pseudo-arclength continuation of Re lambda(V, p) = 0 for the critical pair of J(0; V, p), derivatives w^T J_q v / w^T v; V_NL: the periodic branch from the Hopf point followed at each sample value".into();
     prov.tolerances = json!({"hopf_corrector": "|Re lambda| <= max(1e-13 |lambda|, 10 N eps |J|_F) on the step hyperplane"});
     if let Some(path) = r.out {
-        json_pretty(path, &out)?;
+        json_pretty(path, &res)?;
         provenance_sidecar(path, &prov)?;
     }
     if let Some(dir) = r.csv {
@@ -240,15 +236,21 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             )?;
             provenance_sidecar(&path, &prov)?;
         }
+        codim::write_csv(dir, &extra, &prov)?;
     }
     if let Some(path) = r.plot {
-        plot(path, &curve, &samples, fold.as_ref(), M::TITLE)?;
+        let parts = Parts {
+            fold: fold.as_ref(),
+            meets: &meets,
+            codim: &extra,
+        };
+        plot(path, &curve, &samples, &parts, M::TITLE)?;
     }
     if r.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&res)?)?;
         return Ok(());
     }
-    print_text(&curve, &samples);
+    print_text(out, &curve, &samples)?;
     if let Some(f) = &fold {
         let (lo, hi) = f
             .points
@@ -256,22 +258,25 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
                 (a.min(q.parameter), b.max(q.parameter))
             });
-        println!(
+        writeln!(
+            out,
             "fold-of-cycles curve (continuation of the fold of the widest bistable sample): {} points, {} in [{lo:e}, {hi:e}]; towards lower {}: {}; towards higher: {}",
             f.points.len(),
             f.parameter,
             f.parameter,
             f.stops.0,
             f.stops.1
-        );
+        )?;
         for (p, v) in &meets {
-            println!(
+            writeln!(
+                out,
                 "  the fold curve crosses the Hopf curve at {} = {p:.6e}, V = {v:.6} m/s (linear interpolation between fold points): V_NL separates from V_L there",
                 f.parameter
-            );
+            )?;
         }
     }
-    println!("wall time {:.2} s", out.wall_s);
+    codim::print(out, &extra, &r.vary.name)?;
+    writeln!(out, "wall time {:.2} s", res.wall_s)?;
     if !curve.complete {
         bail!(
             "the Hopf curve is incomplete (partial results above and in the files): {}",
@@ -281,10 +286,11 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     Ok(())
 }
 
-fn print_text(c: &HopfCurve, samples: &[Sample]) {
+fn print_text(out: &mut dyn Write, c: &HopfCurve, samples: &[Sample]) -> Result<()> {
     let first = c.points.first();
     let last = c.points.last();
-    println!(
+    writeln!(
+        out,
         "Hopf curve in {} over [{}, {}]: {} points, {}; from V_L = {:.6} to {:.6} m/s",
         c.parameter,
         c.range.0,
@@ -293,22 +299,25 @@ fn print_text(c: &HopfCurve, samples: &[Sample]) {
         c.stop,
         first.map_or(f64::NAN, |p| p.speed),
         last.map_or(f64::NAN, |p| p.speed)
-    );
+    )?;
     let not_first = c.points.iter().filter(|p| !p.first_loss).count();
     if not_first > 0 {
-        println!(
+        writeln!(
+            out,
             "  at {not_first} points another eigenvalue has Re >= 0: the curve is not the stability boundary there"
-        );
+        )?;
     }
     for p in &c.at {
-        println!(
+        writeln!(
+            out,
             "  {} = {:e}: V_L = {:.9} m/s, omega = {:.6} rad/s, dV_L/d{} = {:.6e} (Re lambda = {:.1e})",
             c.parameter, p.parameter, p.speed, p.omega, c.parameter, p.slope, p.residual
-        );
+        )?;
     }
     for s in samples {
         match (&s.nonlinear, &s.error) {
-            (Some(v), _) => println!(
+            (Some(v), _) => writeln!(
+                out,
                 "  {} = {:e}: V_L = {:.6}, V_NL = {:.6} m/s ({:?}, {:?}, Hopf point {})",
                 c.parameter,
                 s.parameter,
@@ -318,16 +327,18 @@ fn print_text(c: &HopfCurve, samples: &[Sample]) {
                 v.bound,
                 s.criticality
                     .map_or("-".into(), |c| format!("{c:?}").to_lowercase())
-            ),
-            (None, Some(e)) => println!("  {} = {:e}: {e}", c.parameter, s.parameter),
-            (None, None) => println!(
+            )?,
+            (None, Some(e)) => writeln!(out, "  {} = {:e}: {e}", c.parameter, s.parameter)?,
+            (None, None) => writeln!(
+                out,
                 "  {} = {:e}: V_L = {:.6}, no stable orbit on the branch",
                 c.parameter,
                 s.parameter,
                 s.linear.unwrap_or(f64::NAN)
-            ),
+            )?,
         }
     }
+    Ok(())
 }
 
 fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -> Result<()> {
@@ -388,11 +399,18 @@ fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -
     Ok(())
 }
 
+/// The parts of the figure besides the Hopf curve and the samples.
+struct Parts<'a> {
+    fold: Option<&'a FoldCurve>,
+    meets: &'a [(f64, f64)],
+    codim: &'a Codim,
+}
+
 fn plot(
     path: &Path,
     c: &HopfCurve,
     samples: &[Sample],
-    fold: Option<&FoldCurve>,
+    parts: &Parts<'_>,
     title: &str,
 ) -> Result<()> {
     // Speeds above three times the largest sampled V_NL (or the curve's start) are cut, so
@@ -443,7 +461,7 @@ fn plot(
             ..Curve::default()
         });
     }
-    if let Some(f) = fold {
+    if let Some(f) = parts.fold {
         curves.push(Curve {
             label: "fold of periodic orbits (continuation)".into(),
             points: f
@@ -452,6 +470,20 @@ fn plot(
                 .map(|q| (q.parameter, if q.speed <= top { q.speed } else { f64::NAN }))
                 .collect(),
             colour: Colour::Palette(2),
+            ..Curve::default()
+        });
+    }
+    curves.extend(codim::plot_curves(parts.codim, top));
+    if !parts.meets.is_empty() {
+        curves.push(Curve {
+            label: "V_NL separates from V_L (fold curve meets Hopf curve)".into(),
+            points: parts
+                .meets
+                .iter()
+                .flat_map(|p| [*p, (f64::NAN, f64::NAN)])
+                .collect(),
+            colour: Colour::Palette(1),
+            marker: Some(Marker::Dot(5)),
             ..Curve::default()
         });
     }
