@@ -68,6 +68,27 @@ fn two_parameter_mode_writes_the_curves() {
         "{nl}"
     );
     assert!(plot.exists());
+    // The samples at 0, 5e4 and 1e5 N/m are super-, sub- and supercritical: both changes of
+    // the criticality are located between them (near 3.14e4 and 5.18e4 N/m).
+    let changes: Vec<f64> = std::fs::read_to_string(dir.join("codim2.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("1,"))
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(changes.len(), 2, "{changes:?}");
+    assert!((changes[0] - 3.1425e4).abs() < 20.0, "{changes:?}");
+    assert!((changes[1] - 5.1798e4).abs() < 20.0, "{changes:?}");
+    assert_eq!(
+        text.matches("criticality change of the Hopf point").count(),
+        2,
+        "{text}"
+    );
+    // The symmetry-breaking and grazing curves of the branches are continued and written.
+    for f in ["symmetry_breaking_curve.csv", "grazing_curve.csv"] {
+        let c = std::fs::read_to_string(dir.join(f)).unwrap();
+        assert!(c.lines().filter(|l| !l.starts_with('#')).count() > 3, "{f}: {c}");
+    }
     // Bad input: the parameter name, the range, a --plot without --vary.
     fails_with(&["critical", "--vary", "k9=0:1"], "unknown parameter");
     fails_with(&["critical", "--vary", "k2=1:0"], "must increase");

@@ -86,6 +86,24 @@ struct Output<'a> {
     /// curves.
     codim2: &'a Codim,
     wall_s: f64,
+    /// Wall time of each part (s).
+    phases: Phases,
+}
+
+/// Wall time of each part of the curve mode (s).
+#[derive(Debug, Default, Serialize)]
+struct Phases {
+    hopf_curve: f64,
+    samples: f64,
+    fold_curve: f64,
+    codim2: f64,
+}
+
+/// The seconds since `t`, and `t` reset.
+fn lap(t: &mut std::time::Instant) -> f64 {
+    let e = t.elapsed().as_secs_f64();
+    *t = std::time::Instant::now();
+    e
 }
 
 /// `V_L` at `p` on the Hopf curve, by linear interpolation between its points (the first
@@ -169,6 +187,8 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
 ) -> Result<()> {
     let model = &m.model;
     let t0 = std::time::Instant::now();
+    let mut t = t0;
+    let mut phases = Phases::default();
     let values: Vec<f64> = match r.samples {
         0 => vec![],
         1 => vec![r.vary.range.0],
@@ -184,6 +204,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     };
     let mut curve = hopf_curve::<_, N>(model, &r.config, &curve_config)
         .with_context(|| format!("continuing the Hopf curve in {}", r.vary.name))?;
+    phases.hopf_curve = lap(&mut t);
     // Each sample searches its Hopf point within 2 % of the curve's V_L there.
     let searches: Vec<(f64, Option<(f64, f64)>)> = values
         .iter()
@@ -195,6 +216,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     curve.at.retain(|p| r.at.contains(&p.parameter));
     let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     let samples = nonlinear_samples::<_, N, D>(model, Some(s), &r.config, &r.vary.name, &searches);
+    phases.samples = lap(&mut t);
     let fold = match fold_from_samples::<M, L, N, D>(model, r.vary, &samples) {
         Some(Ok(f)) => Some(f),
         Some(Err(e)) => {
@@ -203,8 +225,10 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         }
         None => None,
     };
+    phases.fold_curve = lap(&mut t);
     let meets = fold.as_ref().map_or(vec![], |f| fold_meets_hopf(f, &curve));
     let extra = codim::compute::<_, N, D>(model, s, &r.config, r.vary, &samples, fold.as_ref());
+    phases.codim2 = lap(&mut t);
     let res = Output {
         hopf_curve: &curve,
         nonlinear_samples: &samples,
@@ -212,6 +236,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         fold_meets_hopf: meets.clone(),
         codim2: &extra,
         wall_s: t0.elapsed().as_secs_f64(),
+        phases,
     };
     let mut prov = Provenance::new(crate::cmd::command_line());
     prov.parameters = m.parameters_json()?;
@@ -224,17 +249,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if let Some(dir) = r.csv {
         write_csv(dir, &curve, &samples, &prov)?;
         if let Some(f) = &fold {
-            let path = dir.join("fold_curve.csv");
-            let rows = f
-                .points
-                .iter()
-                .map(|q| vec![q.parameter, q.speed, q.period, q.amplitude, q.fold_test]);
-            csv_with_header(
-                &path,
-                &["parameter", "V_fold", "period", "amplitude", "fold_test"],
-                rows,
-            )?;
-            provenance_sidecar(&path, &prov)?;
+            write_fold_csv(dir, f, &prov)?;
         }
         codim::write_csv(dir, &extra, &prov)?;
     }
@@ -252,36 +267,46 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     print_text(out, &curve, &samples)?;
     if let Some(f) = &fold {
-        let (lo, hi) = f
-            .points
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
-                (a.min(q.parameter), b.max(q.parameter))
-            });
-        writeln!(
-            out,
-            "fold-of-cycles curve (continuation of the fold of the widest bistable sample): {} points, {} in [{lo:e}, {hi:e}]; towards lower {}: {}; towards higher: {}",
-            f.points.len(),
-            f.parameter,
-            f.parameter,
-            f.stops.0,
-            f.stops.1
-        )?;
-        for (p, v) in &meets {
-            writeln!(
-                out,
-                "  the fold curve crosses the Hopf curve at {} = {p:.6e}, V = {v:.6} m/s (linear interpolation between fold points): V_NL separates from V_L there",
-                f.parameter
-            )?;
-        }
+        print_fold(out, f, &meets)?;
     }
     codim::print(out, &extra, &r.vary.name)?;
-    writeln!(out, "wall time {:.2} s", res.wall_s)?;
+    let ph = &res.phases;
+    writeln!(
+        out,
+        "wall time {:.2} s (Hopf curve {:.3} s, samples {:.2} s, fold curve {:.2} s, codimension-two points and other curves {:.2} s)",
+        res.wall_s, ph.hopf_curve, ph.samples, ph.fold_curve, ph.codim2
+    )?;
     if !curve.complete {
         bail!(
             "the Hopf curve is incomplete (partial results above and in the files): {}",
             curve.stop
         );
+    }
+    Ok(())
+}
+
+fn print_fold(out: &mut dyn Write, f: &FoldCurve, meets: &[(f64, f64)]) -> Result<()> {
+    let (lo, hi) = f
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+            (a.min(q.parameter), b.max(q.parameter))
+        });
+    writeln!(
+        out,
+        "fold-of-cycles curve (continuation of the fold of the widest bistable sample): {} points, {} in [{lo:e}, {hi:e}]; towards lower {}: {}; towards higher: {}",
+        f.points.len(),
+        f.parameter,
+        f.parameter,
+        f.stops.0,
+        f.stops.1
+    )?;
+    for (p, v) in meets {
+        writeln!(
+            out,
+            "  the fold curve crosses the Hopf curve at {} = {p:.6e}, V = {v:.6} m/s (linear interpolation between fold points): V_NL separates from V_L there",
+            f.parameter
+        )?;
     }
     Ok(())
 }
@@ -338,6 +363,21 @@ fn print_text(out: &mut dyn Write, c: &HopfCurve, samples: &[Sample]) -> Result<
             )?,
         }
     }
+    Ok(())
+}
+
+fn write_fold_csv(dir: &Path, f: &FoldCurve, prov: &Provenance) -> Result<()> {
+    let path = dir.join("fold_curve.csv");
+    let rows = f
+        .points
+        .iter()
+        .map(|q| vec![q.parameter, q.speed, q.period, q.amplitude, q.fold_test]);
+    csv_with_header(
+        &path,
+        &["parameter", "V_fold", "period", "amplitude", "fold_test"],
+        rows,
+    )?;
+    provenance_sidecar(&path, prov)?;
     Ok(())
 }
 
