@@ -87,7 +87,10 @@ fn two_parameter_mode_writes_the_curves() {
     // The symmetry-breaking and grazing curves of the branches are continued and written.
     for f in ["symmetry_breaking_curve.csv", "grazing_curve.csv"] {
         let c = std::fs::read_to_string(dir.join(f)).unwrap();
-        assert!(c.lines().filter(|l| !l.starts_with('#')).count() > 3, "{f}: {c}");
+        assert!(
+            c.lines().filter(|l| !l.starts_with('#')).count() > 3,
+            "{f}: {c}"
+        );
     }
     // Bad input: the parameter name, the range, a --plot without --vary.
     fails_with(&["critical", "--vary", "k9=0:1"], "unknown parameter");

@@ -291,24 +291,24 @@ pub fn fold_curve_points(curve: &FoldCurve, level: f64, end_tol: f64) -> Vec<Fol
     }
     let grazing_found = out.iter().any(|p| p.kind == FoldPointKind::FoldGrazing);
     for (end, next) in [(q.first(), q.get(1)), (q.last(), q.iter().rev().nth(1))] {
-        if let (Some(e), Some(n), false) = (end, next, grazing_found) {
-            if (e.amplitude - level).abs() <= end_tol {
-                // The distance to the grazing at the curve's last slope of the amplitude.
-                let dp = e.parameter - n.parameter;
-                let slope = (e.amplitude - n.amplitude) / dp;
-                let reach = ((e.amplitude - level) / slope).abs();
-                out.push(FoldCurvePoint {
-                    kind: FoldPointKind::FoldGrazingEnd,
-                    parameter: e.parameter,
-                    speed: e.speed,
-                    residual: e.amplitude - level,
-                    error: if reach.is_finite() {
-                        reach.max(dp.abs())
-                    } else {
-                        dp.abs()
-                    },
-                });
-            }
+        if let (Some(e), Some(n), false) = (end, next, grazing_found)
+            && (e.amplitude - level).abs() <= end_tol
+        {
+            // The distance to the grazing at the curve's last slope of the amplitude.
+            let dp = e.parameter - n.parameter;
+            let slope = (e.amplitude - n.amplitude) / dp;
+            let reach = ((e.amplitude - level) / slope).abs();
+            out.push(FoldCurvePoint {
+                kind: FoldPointKind::FoldGrazingEnd,
+                parameter: e.parameter,
+                speed: e.speed,
+                residual: e.amplitude - level,
+                error: if reach.is_finite() {
+                    reach.max(dp.abs())
+                } else {
+                    dp.abs()
+                },
+            });
         }
     }
     out

@@ -35,6 +35,7 @@
 //!   symmetric orbit (`M` has `+- i`), `M + I` for a general one; bordered likewise;
 //! - **grazing**: `g = (max x_amp - level) / level`, the orbit touching `|x1| = delta`
 //!   (`level = delta`), the maximum from a dense integration of the orbit.
+//!
 //! The bordering vectors are again the singular vectors of the test matrix's smallest
 //! singular value at the last point. (Row scaling by the state's scales does not change where
 //! the matrices are singular.)
