@@ -636,14 +636,19 @@ where
     })
 }
 
-/// Why a branch ended, in words.
+/// Why a branch in the speed ended, in words.
 pub fn stop_words(s: &Stop) -> String {
+    stop_words_in(s, "V")
+}
+
+/// Why a branch in the parameter `name` ended, in words.
+pub fn stop_words_in(s: &Stop, name: &str) -> String {
     match s {
         Stop::ParameterBound => "reached the floor or the ceiling".into(),
         Stop::MaxPoints => "maximum number of points".into(),
         Stop::Closed => "closed loop".into(),
         Stop::StepFloor { p, ds, reason } => {
-            format!("step-size floor at V = {p:.8} (ds = {ds:.2e}): {reason}")
+            format!("step-size floor at {name} = {p:.8} (ds = {ds:.2e}): {reason}")
         }
         Stop::Error(e) => format!("error: {e}"),
         Stop::Caller(e) => format!("stopped: {e}"),

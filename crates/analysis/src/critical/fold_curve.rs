@@ -537,7 +537,10 @@ where
         let orient: Vec<f64> = e_p.iter().map(|v| v * sign).collect();
         let first = engine.first_point(&u0, start.p0, &e_p, &orient)?;
         let branch = engine.follow(first);
-        halves.push((branch.points, super::stop_words(&branch.stop)));
+        halves.push((
+            branch.points,
+            super::stop_words_in(&branch.stop, &start.parameter),
+        ));
     }
     let (up, up_stop) = halves.pop().unwrap_or_default();
     let (down, down_stop) = halves.pop().unwrap_or_default();
