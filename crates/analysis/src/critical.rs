@@ -45,8 +45,12 @@
 //!
 //! ## Two-parameter curves
 //! [`hopf_curve`] continues the Hopf condition in the plane of the speed and a second named
-//! parameter; [`samples`] computes `V_NL` at sample values of that parameter (point by point,
-//! not yet a continuation of the fold of periodic orbits).
+//! parameter; [`samples`] computes `V_NL` at sample values of that parameter (point by
+//! point); [`fold_curve`] continues a fold of periodic orbits, and with
+//! [`fold_curve::condition_curve`] a symmetry-breaking, period-doubling or grazing point, in
+//! both parameters; [`codim2`] locates the codimension-two points: the criticality changes of
+//! the Hopf point (zeros of the amplitude coefficient `sigma`, the analogue of a Bautin point
+//! for this `C^1` field) and the cusps and fold-grazing points of the fold curve.
 
 pub mod check;
 pub mod codim2;
