@@ -45,10 +45,15 @@
 //!
 //! ## Two-parameter curves
 //! [`hopf_curve`] continues the Hopf condition in the plane of the speed and a second named
-//! parameter; [`samples`] computes `V_NL` at sample values of that parameter (point by point,
-//! not yet a continuation of the fold of periodic orbits).
+//! parameter; [`samples`] computes `V_NL` at sample values of that parameter (point by
+//! point); [`fold_curve`] continues a fold of periodic orbits, and with
+//! [`fold_curve::condition_curve`] a symmetry-breaking, period-doubling or grazing point, in
+//! both parameters; [`codim2`] locates the codimension-two points: the criticality changes of
+//! the Hopf point (zeros of the amplitude coefficient `sigma`, the analogue of a Bautin point
+//! for this `C^1` field) and the cusps and fold-grazing points of the fold curve.
 
 pub mod check;
+pub mod codim2;
 mod error;
 pub mod fold_curve;
 pub mod hopf_curve;
@@ -635,14 +640,19 @@ where
     })
 }
 
-/// Why a branch ended, in words.
+/// Why a branch in the speed ended, in words.
 pub fn stop_words(s: &Stop) -> String {
+    stop_words_in(s, "V")
+}
+
+/// Why a branch in the parameter `name` ended, in words.
+pub fn stop_words_in(s: &Stop, name: &str) -> String {
     match s {
         Stop::ParameterBound => "reached the floor or the ceiling".into(),
         Stop::MaxPoints => "maximum number of points".into(),
         Stop::Closed => "closed loop".into(),
         Stop::StepFloor { p, ds, reason } => {
-            format!("step-size floor at V = {p:.8} (ds = {ds:.2e}): {reason}")
+            format!("step-size floor at {name} = {p:.8} (ds = {ds:.2e}): {reason}")
         }
         Stop::Error(e) => format!("error: {e}"),
         Stop::Caller(e) => format!("stopped: {e}"),
