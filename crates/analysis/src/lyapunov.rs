@@ -478,6 +478,21 @@ fn trace<S: System<N>, const N: usize>(sys: &S, t: f64, x: &[f64; N]) -> f64 {
     (0..N).map(|i| jac[i][i]).sum()
 }
 
+/// The next re-orthonormalisation time, `t_qr + interval`, at most `t_end`, and `t_end` itself
+/// when it is only a sliver beyond: the interval times are sums that round, and a target a few
+/// ulps short of `t_end` would leave a last step below the integrator's resolution
+/// (`8 eps |t|`, a step-size underflow). The sliver is `1e-6 interval` or `64 eps |t_end|`,
+/// whichever is larger; an interval stretched by that much changes nothing.
+fn qr_target(t_qr: f64, interval: f64, t_end: f64) -> f64 {
+    let target = (t_qr + interval).min(t_end);
+    let sliver = (1e-6 * interval).max(64.0 * f64::EPSILON * t_end.abs());
+    if t_end - target <= sliver {
+        t_end
+    } else {
+        target
+    }
+}
+
 /// Integrates to `t_end` and returns the phase's sums of `ln R_ii` and `int tr J dt`;
 /// re-orthonormalises at `t_end`, at least every `cfg.interval` and when a column norm leaves
 /// `[1/growth, growth]`.
@@ -501,7 +516,7 @@ where
     };
     let mut t_qr = it.t();
     while it.t() < t_end {
-        let target = (t_qr + cfg.interval).min(t_end);
+        let target = qr_target(t_qr, cfg.interval, t_end);
         if target <= it.t() {
             return Err(InvalidInput::TimeResolution {
                 interval: cfg.interval,

@@ -79,6 +79,16 @@ pub trait System<const N: usize> {
         false
     }
 
+    /// `Some(n)` when the Jacobian has the structure of the variational equations of an
+    /// `n`-dimensional system (default `None`): `N = n (n + 1)`, block lower triangular in
+    /// `n x n` blocks, every diagonal block equal to the leading one and every off-diagonal
+    /// block in the first block column (as [`Variational`]'s). A linearly implicit method then
+    /// factorises only the leading block of `I/(h gamma) - J` and solves by block forward
+    /// substitution: `O(n^3)` per factorisation instead of `O(n^6)`.
+    fn block_triangular(&self) -> Option<usize> {
+        None
+    }
+
     /// Number of switching surfaces.
     fn surface_count(&self) -> usize {
         0
@@ -161,6 +171,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for &S {
     fn has_analytic_jacobian(&self) -> bool {
         (**self).has_analytic_jacobian()
     }
+    fn block_triangular(&self) -> Option<usize> {
+        (**self).block_triangular()
+    }
     fn surface_count(&self) -> usize {
         (**self).surface_count()
     }
@@ -209,6 +222,9 @@ impl<const N: usize, S: System<N> + ?Sized> System<N> for InMode<'_, S> {
     }
     fn has_analytic_jacobian(&self) -> bool {
         self.sys.has_analytic_jacobian()
+    }
+    fn block_triangular(&self) -> Option<usize> {
+        self.sys.block_triangular()
     }
     fn surface_count(&self) -> usize {
         self.sys.surface_count()
@@ -300,6 +316,50 @@ impl<S: System<N>, const N: usize, const D: usize> Variational<S, N, D> {
     }
 }
 
+impl<S: System<N>, const N: usize, const D: usize> Variational<S, N, D> {
+    /// The Jacobian of the augmented field `(f, J Phi)` on the piece `mode`: `J` in the
+    /// leading `N x N` block and in every diagonal block (`d(J Phi)/dPhi = I (x) J`), and in
+    /// block `j` of the first block column `d(J phi_j)/dx`, `sum_k (dJ_ik/dx_m) Phi_kj`, from
+    /// forward differences of the system's Jacobian on the same piece (step
+    /// `sqrt(eps) max(|x_m|, 1e-5)`, as the default Jacobian): exact where `J` is, accurate to
+    /// about `sqrt(eps)` in the coupling. Every other entry is zero: the structure that
+    /// [`System::block_triangular`] announces. Costs `N + 1` Jacobians of the system instead
+    /// of the `N (N + 1)` augmented right-hand sides of a difference Jacobian.
+    pub fn structured_jacobian(&self, t: f64, y: &[f64; D], mode: Mode, jac: &mut [[f64; D]; D]) {
+        let mut x = [0.0; N];
+        x.copy_from_slice(&y[..N]);
+        let mut j0 = [[0.0; N]; N];
+        self.system.jacobian_in_mode(t, &x, mode, &mut j0);
+        for row in jac.iter_mut() {
+            row.fill(0.0);
+        }
+        for b in 0..=N {
+            for i in 0..N {
+                jac[b * N + i][b * N..(b + 1) * N].copy_from_slice(&j0[i]);
+            }
+        }
+        let mut jp = [[0.0; N]; N];
+        let mut xp = x;
+        for m in 0..N {
+            let h = f64::EPSILON.sqrt() * x[m].abs().max(1e-5);
+            xp[m] = x[m] + h;
+            let h = xp[m] - x[m];
+            self.system.jacobian_in_mode(t, &xp, mode, &mut jp);
+            xp[m] = x[m];
+            for j in 0..N {
+                let col = &y[N + j * N..N + (j + 1) * N];
+                for i in 0..N {
+                    let mut s = 0.0;
+                    for k in 0..N {
+                        s += (jp[i][k] - j0[i][k]) * col[k];
+                    }
+                    jac[N + j * N + i][m] = s / h;
+                }
+            }
+        }
+    }
+}
+
 impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, N, D> {
     fn rhs(&self, t: f64, y: &[f64; D], dy: &mut [f64; D]) {
         self.augmented(t, y, None, dy)
@@ -309,15 +369,29 @@ impl<S: System<N>, const N: usize, const D: usize> System<D> for Variational<S, 
         self.system.continues_pieces()
     }
 
-    /// The system's: the Jacobian of the augmented field `(f, J Phi)` is its
-    /// finite-difference default, which is accurate to about `sqrt(eps)` when `f` and `J`
-    /// are the system's analytic ones (the field is then smooth: linear in `Phi`, analytic in
-    /// `x`), but differences a difference quotient when `J` is itself a finite difference:
-    /// the rounding error of the inner quotient, about `sqrt(eps)` relative, divided by the
-    /// outer step, about `sqrt(eps) |x|`, leaves errors as large as the second derivatives
-    /// that the `x` columns of `d(J Phi)/dx` hold.
+    /// The system's: the augmented Jacobian is built from the system's Jacobian
+    /// ([`Variational::structured_jacobian`]), exact in its diagonal blocks when `J` is and
+    /// accurate to about `sqrt(eps)` in the coupling `d(J Phi)/dx` (a difference of `J`).
     fn has_analytic_jacobian(&self) -> bool {
         self.system.has_analytic_jacobian()
+    }
+
+    /// `(J, I (x) J)` on the diagonal and `d(J Phi)/dx` in the first block column.
+    fn block_triangular(&self) -> Option<usize> {
+        Some(N)
+    }
+
+    /// The structured Jacobian of `(f, J Phi)` (see [`Variational::structured_jacobian`]).
+    fn jacobian(&self, t: f64, y: &[f64; D], jac: &mut [[f64; D]; D]) {
+        let mut x = [0.0; N];
+        x.copy_from_slice(&y[..N]);
+        let mode = mode_at(&self.system, t, &x);
+        self.structured_jacobian(t, y, mode, jac)
+    }
+
+    /// The structured Jacobian of the piece `mode`.
+    fn jacobian_in_mode(&self, t: f64, y: &[f64; D], mode: Mode, jac: &mut [[f64; D]; D]) {
+        self.structured_jacobian(t, y, mode, jac)
     }
 
     /// The surfaces read `x` only, so they are affine in `(x, Phi)` when they are in `x`.

@@ -195,3 +195,67 @@ fn probe<M: Method<D> + Clone>(make: impl FnOnce() -> M) -> u64 {
     it.integrate_to(1.0).unwrap();
     it.stats().accepted
 }
+
+/// The chain counting its Jacobian evaluations.
+struct Counting {
+    calls: std::cell::Cell<u64>,
+}
+
+impl hunting_ode::System<N> for Counting {
+    fn rhs(&self, t: f64, x: &[f64; N], dx: &mut [f64; N]) {
+        Chain { analytic: true }.rhs(t, x, dx)
+    }
+    fn jacobian(&self, t: f64, x: &[f64; N], jac: &mut [[f64; N]; N]) {
+        self.calls.set(self.calls.get() + 1);
+        Chain { analytic: true }.jacobian(t, x, jac)
+    }
+    fn has_analytic_jacobian(&self) -> bool {
+        true
+    }
+}
+
+/// Regression (`hunting lyapunov --method stiff --model bogie` took minutes for seconds of
+/// motion): the Jacobian of the variational equations was the difference default, `D = 210`
+/// augmented right-hand sides (each a Jacobian of the system and a 14 x 14 x 14 product), and
+/// RODAS factorised the whole `210 x 210` matrix at every step. Now it is built from `N + 1`
+/// Jacobians of the system, announces its block-triangular structure, and agrees with the
+/// differences of the augmented field.
+#[test]
+fn the_variational_jacobian_is_structured_and_matches_differences() {
+    use hunting_ode::System;
+    let sys = Counting {
+        calls: std::cell::Cell::new(0),
+    };
+    let var = Variational::<&Counting, N, D>::new(&sys);
+    assert_eq!(var.block_triangular(), Some(N));
+    // A state with a Phi that is not the identity.
+    let mut y = Variational::<&Counting, N, D>::initial(&x0());
+    for (k, v) in y.iter_mut().enumerate().skip(N) {
+        *v += 0.1 * ((k as f64) * 0.37).sin();
+    }
+    let mut jac = vec![[0.0; D]; D].into_boxed_slice();
+    let jac: &mut [[f64; D]; D] = (&mut jac[..]).try_into().unwrap();
+    sys.calls.set(0);
+    var.jacobian(0.0, &y, jac);
+    assert!(
+        sys.calls.get() <= (N + 1) as u64,
+        "{} calls",
+        sys.calls.get()
+    );
+    // Central differences of the augmented field, column by column.
+    let (mut fp, mut fm) = ([0.0; D], [0.0; D]);
+    let mut worst = 0.0f64;
+    for m in 0..D {
+        let h = 1e-6 * y[m].abs().max(1.0);
+        let (mut yp, mut ym) = (y, y);
+        yp[m] += h;
+        ym[m] -= h;
+        var.rhs(0.0, &yp, &mut fp);
+        var.rhs(0.0, &ym, &mut fm);
+        for i in 0..D {
+            let fd = (fp[i] - fm[i]) / (yp[m] - ym[m]);
+            worst = worst.max((jac[i][m] - fd).abs() / fd.abs().max(1.0));
+        }
+    }
+    assert!(worst < 1e-6, "max relative difference {worst:e}");
+}

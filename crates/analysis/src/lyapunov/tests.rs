@@ -99,6 +99,41 @@ fn exponents_of_a_linear_flow_are_its_eigenvalues() {
     assert!(s.sum_mismatch().abs() < 1e-8);
 }
 
+/// Regression: a re-orthonormalisation every 0.01 s after a transient of 1000 s summed the
+/// intervals to a target 8 ulps short of the end of the alignment, and the last step of 8 ulps
+/// was a step-size underflow at t = 1001 (`hunting lyapunov --align 1 --interval 0.01`).
+#[test]
+fn short_intervals_after_a_long_transient_reach_the_phase_ends() {
+    struct Rotation;
+    impl System<2> for Rotation {
+        fn rhs(&self, _t: f64, x: &[f64; 2], dx: &mut [f64; 2]) {
+            dx[0] = -0.1 * x[0] + x[1];
+            dx[1] = -x[0] - 0.1 * x[1];
+        }
+    }
+    let opts = LyapunovOptions {
+        transient: 1000.0,
+        align: 1.0,
+        duration: 1.0,
+        segments: 2,
+        interval: 0.01,
+        ..LyapunovOptions::default()
+    };
+    let s = spectrum::<_, 2, 6>(&Rotation, [1.0, 0.0], &opts).unwrap();
+    for l in s.exponents {
+        assert!((l + 0.1).abs() < 1e-6, "{:?}", s.exponents);
+    }
+}
+
+#[test]
+fn qr_targets_merge_a_sliver_into_the_last_interval() {
+    let end = 1001.0;
+    let short = end - 8.0 * f64::EPSILON * end;
+    assert_eq!(qr_target(short - 0.01, 0.01, end), end);
+    assert_eq!(qr_target(1000.5, 0.01, end), 1000.51);
+    assert_eq!(qr_target(1000.995, 0.01, end), end);
+}
+
 #[test]
 fn bad_settings_are_refused() {
     let ok = LyapunovOptions::default();

@@ -171,6 +171,11 @@ pub struct Rodas4<const N: usize> {
     perm: [usize; N],
     lu_valid: bool,
     lu_h: f64,
+    // Block structure of the last Jacobian (System::block_triangular): the leading block's
+    // size n and its LU, row-major n x n, with its permutation.
+    block: Option<usize>,
+    block_lu: Vec<f64>,
+    block_perm: Vec<usize>,
     // Workspaces of the spectral-radius bound (`&self` methods compute it).
     rho_work: RefCell<(Box<Matrix<N>>, Box<Matrix<N>>)>,
     // Last attempted step.
@@ -202,6 +207,9 @@ impl<const N: usize> Rodas4<N> {
             perm: [0; N],
             lu_valid: false,
             lu_h: f64::NAN,
+            block: None,
+            block_lu: Vec::new(),
+            block_perm: Vec::new(),
             rho_work: RefCell::new((zero_matrix(), zero_matrix())),
             has_step: false,
             h: 0.0,
@@ -254,6 +262,9 @@ impl<const N: usize> Rodas4<N> {
         self.lu_valid = false;
         sys.jacobian(t, x, &mut self.jac);
         self.evals.jacobian += 1;
+        self.block = sys
+            .block_triangular()
+            .filter(|&n| n > 0 && n * (n + 1) == N);
         if self.autonomous || sys.autonomous() {
             self.ft = [0.0; N];
         } else {
@@ -287,6 +298,15 @@ impl<const N: usize> Rodas4<N> {
         }
         self.lu_valid = false;
         let diag = 1.0 / (h * GAMMA);
+        if let Some(n) = self.block {
+            self.evals.lu += 1;
+            if !self.factor_block(n, diag) {
+                return Err(AttemptFailure::SingularMatrix);
+            }
+            self.lu_valid = true;
+            self.lu_h = h;
+            return Ok(());
+        }
         for (m, j) in self.lu.iter_mut().zip(self.jac.iter()) {
             for (mij, jij) in m.iter_mut().zip(j) {
                 *mij = -jij;
@@ -302,6 +322,85 @@ impl<const N: usize> Rodas4<N> {
         self.lu_valid = true;
         self.lu_h = h;
         Ok(())
+    }
+}
+
+impl<const N: usize> Rodas4<N> {
+    /// LU with partial pivoting of the leading `n x n` block of `I diag - J` into
+    /// `block_lu` (row-major); `false` at a zero or non-finite pivot.
+    fn factor_block(&mut self, n: usize, diag: f64) -> bool {
+        self.block_lu.clear();
+        for i in 0..n {
+            self.block_lu.extend(self.jac[i][..n].iter().map(|&v| -v));
+            self.block_lu[i * n + i] += diag;
+        }
+        self.block_perm.clear();
+        self.block_perm.extend(0..n);
+        let a = &mut self.block_lu;
+        for k in 0..n {
+            let p = (k..n)
+                .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
+                .unwrap_or(k);
+            let best = a[p * n + k].abs();
+            if best == 0.0 || !best.is_finite() {
+                return false;
+            }
+            if p != k {
+                for c in 0..n {
+                    a.swap(p * n + c, k * n + c);
+                }
+                self.block_perm.swap(p, k);
+            }
+            let piv = a[k * n + k];
+            for i in k + 1..n {
+                let l = a[i * n + k] / piv;
+                a[i * n + k] = l;
+                for c in k + 1..n {
+                    a[i * n + c] -= l * a[k * n + c];
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves `(I/(h gamma) - J) u = b` in place on `u[off..off + n]` with the block LU.
+    fn solve_block_in_place(&self, n: usize, u: &mut [f64; N], off: usize) {
+        let (a, perm) = (&self.block_lu, &self.block_perm);
+        let mut y = [0.0; N];
+        for i in 0..n {
+            let mut s = u[off + perm[i]];
+            for j in 0..i {
+                s -= a[i * n + j] * y[j];
+            }
+            y[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = y[i];
+            for j in i + 1..n {
+                s -= a[i * n + j] * y[j];
+            }
+            y[i] = s / a[i * n + i];
+        }
+        u[off..off + n].copy_from_slice(&y[..n]);
+    }
+
+    /// Solves `(I/(h gamma) - J) u = b` with the factorisation of [`Rodas4::ensure_lu`]: for a
+    /// block-triangular Jacobian (leading block `M`, coupling `H_j` in the first block
+    /// column) by block forward substitution, `u_0 = M^-1 b_0`, `u_j = M^-1 (b_j + H_j u_0)`.
+    fn solve(&self, b: &[f64; N]) -> [f64; N] {
+        let Some(n) = self.block else {
+            return lu_solve(&self.lu, &self.perm, b);
+        };
+        let mut u = *b;
+        self.solve_block_in_place(n, &mut u, 0);
+        for blk in 1..N / n {
+            for i in 0..n {
+                let row = &self.jac[blk * n + i][..n];
+                u[blk * n + i] += row.iter().zip(&u[..n]).map(|(h, z)| h * z).sum::<f64>();
+            }
+            self.solve_block_in_place(n, &mut u, blk * n);
+        }
+        u
     }
 }
 
@@ -353,7 +452,7 @@ impl<const N: usize> Method<N> for Rodas4<N> {
                 }
                 b[i] = acc;
             }
-            u[s] = lu_solve(&self.lu, &self.perm, &b);
+            u[s] = self.solve(&b);
         }
         // y holds stage 6's point x0 + sum a_5j u_j + u_5 (the embedded solution).
         let mut x1 = [0.0; N];
