@@ -54,8 +54,8 @@ done
 
 # 6. Lyapunov scan of set S across the bistable range and above (0.02 s re-orthonormalisation,
 #    the bogie's default) from a large disturbance, q1(0) = 0.1 m.
-h lyapunov --model bogie --set-name S --speed 26:40 --points 15 --x0 q1=0.1 \
-  --transient 100 --align 10 --duration 200 --quiet \
+h lyapunov --model bogie --set-name S --speed 26:36 --points 11 --x0 q1=0.1 \
+  --transient 100 --align 10 --duration 100 --quiet \
   --out "$out/lyapunov-S.csv" --plot "$out/lyapunov-S.png" > "$out/lyapunov-S.txt"
 
 echo "written to $out"
