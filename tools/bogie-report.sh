@@ -42,6 +42,11 @@ done
 h follow --model bogie --set-name S --speed 24 --to 36 \
   --out "$out/follow-S.json" --csv "$out/follow-S" --plot "$out/follow-S.png" > "$out/follow-S.txt"
 
+h follow --model bogie --set-name L --speed 50 --to 60 \
+  --out "$out/follow-L.json" --csv "$out/follow-L" --plot "$out/follow-L.png" > "$out/follow-L.txt"
+h follow --model bogie --set-name M --speed 42 --to 52 \
+  --out "$out/follow-M.json" --csv "$out/follow-M" --plot "$out/follow-M.png" > "$out/follow-M.txt"
+
 # 4. Critical speeds of set S: V_L, V_NL (the fold), the bistable range, attractor searches.
 h critical --model bogie --set-name S --no-ramp --json > "$out/critical-S.json"
 

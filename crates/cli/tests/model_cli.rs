@@ -291,6 +291,66 @@ fn lyapunov_runs_for_the_bogie() {
     says_reconstruction(&out, "L");
 }
 
+/// The sum of the exponents of `hunting lyapunov --json` with `extra` arguments.
+fn lyapunov_sum(extra: &[&str]) -> f64 {
+    let mut args = vec!["lyapunov", "--model", "bogie", "--json", "--quiet"];
+    args.extend_from_slice(extra);
+    let v: serde_json::Value = serde_json::from_str(&ok(&args)).unwrap();
+    v["spectrum"]["sum"]
+        .as_f64()
+        .or_else(|| v["sum"].as_f64())
+        .unwrap_or_else(|| panic!("no sum in {v}"))
+}
+
+/// Regression: the default re-orthonormalisation interval was the wheelset's 1 s, over which
+/// the bogie's exponents (down to about -460 1/s) make the tangent vectors dependent: at
+/// 60 m/s the first re-orthonormalisation failed. The default is now the model's (0.02 s).
+#[test]
+fn lyapunov_default_interval_suits_the_bogie_at_60() {
+    let s = ok(&[
+        "lyapunov",
+        "--model",
+        "bogie",
+        "--speed",
+        "60",
+        "--transient",
+        "1",
+        "--align",
+        "0.5",
+        "--duration",
+        "1",
+        "--segments",
+        "2",
+    ]);
+    assert!(s.contains("lambda14 = "), "{s}");
+}
+
+/// Regression: `--method stiff` spent a 210 x 210 LU and a 210-column difference Jacobian on
+/// every step (about a minute for these 4 s of motion); with the block-triangular solve it
+/// agrees with Verner 6(5) on the sum of the exponents (Liouville: the trajectory's mean
+/// divergence, the same for both to the tolerances).
+#[test]
+fn stiff_lyapunov_agrees_with_verner_for_the_bogie() {
+    let common = [
+        "--speed",
+        "50",
+        "--transient",
+        "1",
+        "--align",
+        "1",
+        "--duration",
+        "2",
+    ];
+    let verner = lyapunov_sum(&common);
+    let mut stiff_args = common.to_vec();
+    stiff_args.extend_from_slice(&["--method", "stiff"]);
+    let stiff = lyapunov_sum(&stiff_args);
+    assert!(
+        (stiff / verner - 1.0).abs() < 1e-6,
+        "stiff {stiff} against verner65 {verner}"
+    );
+}
+
 #[test]
 fn follow_runs_for_the_bogie() {
     let out = temp("follow.json");

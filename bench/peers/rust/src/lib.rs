@@ -5,6 +5,8 @@
 //! is its limit `C` at `xi_R = 0`. Shared by the binaries `wheelset-rust-peers` (issue 2: one
 //! trajectory) and `sweep` (issue 3: the figure-4 sweep), with timing helpers.
 
+pub mod bogie;
+
 use differential_equations::prelude::ODE;
 use ode_solvers::{SVector, System};
 

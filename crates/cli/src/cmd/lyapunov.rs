@@ -78,9 +78,10 @@ pub struct Args {
     /// Consecutive segments of the averaging time for the error estimate (at least 2).
     #[arg(long, default_value_t = 10)]
     segments: usize,
-    /// Longest time between re-orthonormalisations [s].
-    #[arg(long, default_value_t = 1.0, value_parser = positive)]
-    interval: f64,
+    /// Longest time between re-orthonormalisations [s] (default: the model's, the wheelset
+    /// 1 s, the bogie 0.02 s: its exponents span about 460 1/s).
+    #[arg(long, value_parser = positive)]
+    interval: Option<f64>,
     #[command(flatten)]
     start: Start<Standard>,
     #[command(flatten)]
@@ -109,13 +110,13 @@ impl IntegrationDefaults for LyapunovIntegration {
 }
 
 impl Args {
-    fn options(&self) -> LyapunovOptions {
+    fn options<M: ModelSpec<N>, const N: usize>(&self) -> LyapunovOptions {
         LyapunovOptions {
             transient: self.transient,
             align: self.align,
             duration: self.duration,
             segments: self.segments,
-            interval: self.interval,
+            interval: self.interval.unwrap_or(M::LYAPUNOV_INTERVAL),
             method: self.integration.method,
             opts: self.integration.options(),
             ..LyapunovOptions::default()
@@ -133,7 +134,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    let opts = a.options();
+    let opts = a.options::<M, N>();
     opts.validate()?;
     match a.speed {
         SpeedSpec::One(v) => {

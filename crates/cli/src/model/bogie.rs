@@ -28,6 +28,10 @@ impl ModelSpec<14> for BogieSpec {
         measure: 0,
     };
     const HOPF_TO: f64 = 100.0;
+    /// The spectrum spans about 460 1/s (set L at 50 m/s: -463 1/s, the damped roll and
+    /// lateral modes of the frame), so 1 s made the tangent vectors dependent at the first
+    /// re-orthonormalisation; 0.02 s keeps the spread per interval near 9 (a factor 1e-4).
+    const LYAPUNOV_INTERVAL: f64 = 0.02;
     const SECTION_Y: usize = 1;
 
     fn params(args: &ModelArgs, speed: Option<f64>) -> Result<BogieParams> {

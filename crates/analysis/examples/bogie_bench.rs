@@ -1,0 +1,211 @@
+//! Timings of the bogie (`reference/bogie-model.md`, a reconstruction) for `docs/benchmarks.md`,
+//! section "Bogie", against the peer `bench/peers/rust/src/bin/bogie.rs`
+//! (differential-equations 0.7 DOP853 on the same equations):
+//!
+//! 1. **One simulation**: set S at 70 mph (31.2928 m/s) from `q1(0) = 0.005` m (the rest 0) over
+//!    100 s, DOP853 at `rtol = 1e-10`, `atol = 1e-13`: x(100 s), the steps, the minimum and
+//!    median CPU time of `REPEATS` runs, and the max-norm error against a reference (DOP853 at
+//!    `rtol = 1e-14`, cross-checked by Verner 6(5) at `1e-14`: the difference is printed as the
+//!    reference's error bound). The reference state is printed for the peer's `--ref`.
+//! 2. **A sweep**: the same set, 50 speeds from 25 to 35 m/s, each 20 s from the state the
+//!    previous speed ended on (follow mode), DOP853 at `rtol = 1e-8`: CPU time of the sweep.
+//! 3. **Cost per right-hand side**: `2e7` evaluations of the bogie's and the wheelset's field at
+//!    a state inside the creep law's unsaturated region, CPU ns per call (the minimum of
+//!    `REPEATS` loops), and their ratio; and the same with the creep law chosen at run time
+//!    (`RuntimeCreep`, a `match` over the two laws in every call) instead of the compile-time
+//!    generic law: the measurement behind the choice recorded in `docs/architecture.md`.
+//!
+//! Usage: `nice cargo run --release -p hunting-analysis --example bogie_bench [-- REPEATS]`.
+
+use std::hint::black_box;
+
+use hunting_models::{
+    Bogie, BogieSet, CreepForce, CreepLaw, CreepParams, DeadBandSpring, LinearKalker, MPH,
+    Parametric, Params, VermeulenJohnson, Wheelset,
+};
+use hunting_ode::method::{Dop853, Verner65};
+use hunting_ode::{Integrator, Method, Options, System};
+
+/// CPU time of this thread in ns (`/proc/thread-self/schedstat`, Linux).
+fn cpu_ns() -> u64 {
+    std::thread::yield_now();
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
+/// Minimum and median CPU milliseconds of `repeats` calls of `f`, and the last result.
+fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, f64, T) {
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats.max(1) {
+        let c0 = cpu_ns();
+        last = Some(f());
+        times.push((cpu_ns() - c0) as f64 * 1e-6);
+    }
+    times.sort_by(f64::total_cmp);
+    let med = times[times.len() / 2];
+    (times[0], med, last.expect("one run"))
+}
+
+/// `x(t_end)` and the accepted and rejected steps of `method` from `x0`.
+fn integrate<M: Method<14>>(
+    sys: &Bogie,
+    method: M,
+    x0: [f64; 14],
+    t_end: f64,
+    rtol: f64,
+) -> ([f64; 14], u64, u64) {
+    let opts = Options::with_tol(rtol, 1e-3 * rtol);
+    let mut it = Integrator::new(sys, method, 0.0, x0, opts).expect("valid options");
+    it.integrate_to(t_end).expect("integration");
+    (*it.x(), it.stats().accepted, it.stats().rejected)
+}
+
+fn max_diff(a: &[f64; 14], b: &[f64; 14]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn simulation(repeats: usize) {
+    let mut bogie = Bogie::from_set(BogieSet::S);
+    bogie.set("V", 70.0 * MPH).expect("a valid speed");
+    let mut x0 = [0.0; 14];
+    x0[0] = 0.005;
+    let (reference, ..) = integrate(&bogie, Dop853::new(), x0, 100.0, 1e-14);
+    let (check, ..) = integrate(&bogie, Verner65::new(), x0, 100.0, 1e-14);
+    let list: Vec<String> = reference.iter().map(|v| format!("{v:.17e}")).collect();
+    println!("reference x(100 s) = {}", list.join(","));
+    println!(
+        "reference bound (DOP853 against Verner65 at rtol 1e-14): {:.2e}",
+        max_diff(&reference, &check)
+    );
+    let (min, med, (x, acc, rej)) = timed(repeats, || {
+        integrate(&bogie, Dop853::new(), x0, 100.0, 1e-10)
+    });
+    println!(
+        "hunting dop853, set S, 70 mph, 100 s, rtol 1e-10: cpu min {min:.2} ms, median {med:.2} ms, {acc} accepted, {rej} rejected, error {:.3e}",
+        max_diff(&x, &reference)
+    );
+}
+
+/// The sweep's final state: 50 speeds from 25 to 35 m/s, 20 s each, in follow mode.
+fn sweep_run(bogie: &Bogie, rtol: f64) -> [f64; 14] {
+    let (n, a, b) = (50usize, 25.0, 35.0);
+    let mut sys = bogie.clone();
+    let mut x = [0.0; 14];
+    x[0] = 0.005;
+    for k in 0..n {
+        sys.set("V", a + (b - a) * k as f64 / (n - 1) as f64)
+            .expect("a valid speed");
+        x = integrate(&sys, Dop853::new(), x, 20.0, rtol).0;
+    }
+    x
+}
+
+fn sweep(repeats: usize) {
+    let bogie = Bogie::from_set(BogieSet::S);
+    let reference = sweep_run(&bogie, 1e-14);
+    let list: Vec<String> = reference.iter().map(|v| format!("{v:.17e}")).collect();
+    println!("sweep reference (rtol 1e-14) x_end = {}", list.join(","));
+    for rtol in [1e-8, 1e-10] {
+        let (min, med, x) = timed(repeats, || sweep_run(&bogie, rtol));
+        println!(
+            "hunting dop853 sweep, set S, 25:35:50 x 20 s, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, error of x_end {:.3e}",
+            max_diff(&x, &reference)
+        );
+    }
+}
+
+/// CPU ns per call of `sys.rhs` at `x`, the minimum over `repeats` loops of `calls`.
+fn rhs_cost<S: System<N>, const N: usize>(sys: &S, x: [f64; N], repeats: usize) -> f64 {
+    let calls = 20_000_000u64;
+    let (min, ..) = timed(repeats, || {
+        let mut dx = [0.0; N];
+        let mut y = x;
+        for _ in 0..calls {
+            sys.rhs(0.0, black_box(&y), &mut dx);
+            // Every result is observed and every input opaque: no call can be elided.
+            black_box(&mut dx);
+            y[0] = black_box(y[0]);
+        }
+        dx
+    });
+    min * 1e6 / calls as f64
+}
+
+/// A creep law chosen at run time: a `match` in every call instead of a type parameter.
+#[derive(Debug, Clone)]
+enum RuntimeCreep {
+    VermeulenJohnson(VermeulenJohnson),
+    Linear(LinearKalker),
+}
+
+impl CreepLaw for RuntimeCreep {
+    fn from_creep_params(params: &CreepParams) -> Self {
+        if std::env::var_os("BOGIE_BENCH_LINEAR").is_some() {
+            Self::Linear(LinearKalker::from_creep_params(params))
+        } else {
+            Self::VermeulenJohnson(VermeulenJohnson::from_creep_params(params))
+        }
+    }
+    fn force(&self, p: f64, q: f64) -> [f64; 2] {
+        match self {
+            Self::VermeulenJohnson(l) => l.force(p, q),
+            Self::Linear(l) => l.force(p, q),
+        }
+    }
+    fn force_with_derivatives(&self, p: f64, q: f64) -> CreepForce {
+        match self {
+            Self::VermeulenJohnson(l) => l.force_with_derivatives(p, q),
+            Self::Linear(l) => l.force_with_derivatives(p, q),
+        }
+    }
+    fn opposed(&self, p: f64, q: f64, s: [f64; 2], a: [f64; 2]) -> [f64; 2] {
+        match self {
+            Self::VermeulenJohnson(l) => l.opposed(p, q, s, a),
+            Self::Linear(l) => l.opposed(p, q, s, a),
+        }
+    }
+}
+
+fn rhs_costs(repeats: usize) {
+    let set = BogieSet::S.params();
+    let mut bogie = Bogie::from_set(BogieSet::S);
+    bogie.set("V", 70.0 * MPH).expect("a valid speed");
+    let mut bogie_rt = Bogie::<RuntimeCreep, DeadBandSpring>::with_laws(set).expect("valid");
+    bogie_rt.set("V", 70.0 * MPH).expect("a valid speed");
+    let mut xb = [0.0; 14];
+    (xb[0], xb[2], xb[4], xb[7], xb[8]) = (2e-3, 1e-3, 5e-4, 1e-3, 1e-4);
+    let wheelset = Wheelset::new(Params::default()).expect("table 1");
+    let wheelset_rt =
+        Wheelset::<RuntimeCreep, DeadBandSpring>::with_laws(Params::default()).expect("valid");
+    let xw = [2e-3, 1e-3, 1e-4, 1e-4];
+    // Interleaved, twice, so that a drift of the machine shows.
+    for round in 1..=2 {
+        let nb = rhs_cost(&bogie, xb, repeats);
+        let nw = rhs_cost(&wheelset, xw, repeats);
+        let nbr = rhs_cost(&bogie_rt, xb, repeats);
+        let nwr = rhs_cost(&wheelset_rt, xw, repeats);
+        println!(
+            "round {round}: cost per RHS: bogie {nb:.2} ns, wheelset {nw:.2} ns, ratio {:.2}; \
+             run-time creep law: bogie {nbr:.2} ns ({:+.1} %), wheelset {nwr:.2} ns ({:+.1} %)",
+            nb / nw,
+            100.0 * (nbr / nb - 1.0),
+            100.0 * (nwr / nw - 1.0)
+        );
+    }
+}
+
+fn main() {
+    let repeats = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+    simulation(repeats);
+    sweep(repeats);
+    rhs_costs(repeats);
+}
