@@ -172,10 +172,8 @@ pub struct Rodas4<const N: usize> {
     lu_valid: bool,
     lu_h: f64,
     // Block structure of the last Jacobian (System::block_triangular): the leading block's
-    // size n and its LU, row-major n x n, with its permutation.
+    // size n; its LU is then kept in the leading n x n corner of `lu` and `perm`.
     block: Option<usize>,
-    block_lu: Vec<f64>,
-    block_perm: Vec<usize>,
     // Workspaces of the spectral-radius bound (`&self` methods compute it).
     rho_work: RefCell<(Box<Matrix<N>>, Box<Matrix<N>>)>,
     // Last attempted step.
@@ -208,8 +206,6 @@ impl<const N: usize> Rodas4<N> {
             lu_valid: false,
             lu_h: f64::NAN,
             block: None,
-            block_lu: Vec::new(),
-            block_perm: Vec::new(),
             rho_work: RefCell::new((zero_matrix(), zero_matrix())),
             has_step: false,
             h: 0.0,
@@ -326,37 +322,35 @@ impl<const N: usize> Rodas4<N> {
 }
 
 impl<const N: usize> Rodas4<N> {
-    /// LU with partial pivoting of the leading `n x n` block of `I diag - J` into
-    /// `block_lu` (row-major); `false` at a zero or non-finite pivot.
+    /// LU with partial pivoting of the leading `n x n` block of `I diag - J` into the leading
+    /// corner of `lu` and `perm` (no allocation); `false` at a zero or non-finite pivot.
     fn factor_block(&mut self, n: usize, diag: f64) -> bool {
-        self.block_lu.clear();
         for i in 0..n {
-            self.block_lu.extend(self.jac[i][..n].iter().map(|&v| -v));
-            self.block_lu[i * n + i] += diag;
+            for j in 0..n {
+                self.lu[i][j] = -self.jac[i][j];
+            }
+            self.lu[i][i] += diag;
+            self.perm[i] = i;
         }
-        self.block_perm.clear();
-        self.block_perm.extend(0..n);
-        let a = &mut self.block_lu;
+        let a = &mut self.lu;
         for k in 0..n {
             let p = (k..n)
-                .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
+                .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
                 .unwrap_or(k);
-            let best = a[p * n + k].abs();
+            let best = a[p][k].abs();
             if best == 0.0 || !best.is_finite() {
                 return false;
             }
             if p != k {
-                for c in 0..n {
-                    a.swap(p * n + c, k * n + c);
-                }
-                self.block_perm.swap(p, k);
+                a.swap(p, k);
+                self.perm.swap(p, k);
             }
-            let piv = a[k * n + k];
+            let piv = a[k][k];
             for i in k + 1..n {
-                let l = a[i * n + k] / piv;
-                a[i * n + k] = l;
+                let l = a[i][k] / piv;
+                a[i][k] = l;
                 for c in k + 1..n {
-                    a[i * n + c] -= l * a[k * n + c];
+                    a[i][c] -= l * a[k][c];
                 }
             }
         }
@@ -365,21 +359,21 @@ impl<const N: usize> Rodas4<N> {
 
     /// Solves `(I/(h gamma) - J) u = b` in place on `u[off..off + n]` with the block LU.
     fn solve_block_in_place(&self, n: usize, u: &mut [f64; N], off: usize) {
-        let (a, perm) = (&self.block_lu, &self.block_perm);
+        let (a, perm) = (&self.lu, &self.perm);
         let mut y = [0.0; N];
         for i in 0..n {
             let mut s = u[off + perm[i]];
             for j in 0..i {
-                s -= a[i * n + j] * y[j];
+                s -= a[i][j] * y[j];
             }
             y[i] = s;
         }
         for i in (0..n).rev() {
             let mut s = y[i];
             for j in i + 1..n {
-                s -= a[i * n + j] * y[j];
+                s -= a[i][j] * y[j];
             }
-            y[i] = s / a[i * n + i];
+            y[i] = s / a[i][i];
         }
         u[off..off + n].copy_from_slice(&y[..n]);
     }
