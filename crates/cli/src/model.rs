@@ -120,11 +120,11 @@ pub trait ModelSpec<const N: usize>: 'static {
     const SECTION: SectionSpec;
     /// The default upper end of `hunting hopf`'s search [m/s].
     const HOPF_TO: f64;
-    /// The default longest time between re-orthonormalisations of `hunting lyapunov` [s]:
-    /// short enough that the spread of the exponents over one interval,
+    /// The default longest time between re-orthonormalisations of `hunting lyapunov` at
+    /// `speed` [s]: short enough that the spread of the exponents over one interval,
     /// `(lambda_1 - lambda_N) dt`, stays far below `ln(1/eps) = 36`, where the tangent vectors
     /// become numerically dependent.
-    const LYAPUNOV_INTERVAL: f64;
+    fn lyapunov_interval(speed: f64) -> f64;
     /// The component `hunting section` plots against the measure by default.
     const SECTION_Y: usize;
 

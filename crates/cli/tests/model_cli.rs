@@ -303,26 +303,31 @@ fn lyapunov_sum(extra: &[&str]) -> f64 {
 }
 
 /// Regression: the default re-orthonormalisation interval was the wheelset's 1 s, over which
-/// the bogie's exponents (down to about -460 1/s) make the tangent vectors dependent: at
-/// 60 m/s the first re-orthonormalisation failed. The default is now the model's (0.02 s).
+/// the bogie's exponents (down to about -23600/V 1/s) make the tangent vectors dependent: at
+/// 60 m/s the first re-orthonormalisation failed, and with a fixed 0.02 s so did 10 m/s. The
+/// default is now the model's, `0.02 min(1, V / 30)` s for the bogie.
 #[test]
-fn lyapunov_default_interval_suits_the_bogie_at_60() {
-    let s = ok(&[
-        "lyapunov",
-        "--model",
-        "bogie",
-        "--speed",
-        "60",
-        "--transient",
-        "1",
-        "--align",
-        "0.5",
-        "--duration",
-        "1",
-        "--segments",
-        "2",
-    ]);
-    assert!(s.contains("lambda14 = "), "{s}");
+fn lyapunov_default_interval_suits_the_bogie_at_60_and_10() {
+    for speed in ["60", "10"] {
+        let s = ok(&[
+            "lyapunov",
+            "--model",
+            "bogie",
+            "--set-name",
+            "S",
+            "--speed",
+            speed,
+            "--transient",
+            "1",
+            "--align",
+            "0.5",
+            "--duration",
+            "1",
+            "--segments",
+            "2",
+        ]);
+        assert!(s.contains("lambda14 = "), "{s}");
+    }
 }
 
 /// Regression: `--method stiff` spent a 210 x 210 LU and a 210-column difference Jacobian on

@@ -79,7 +79,8 @@ pub struct Args {
     #[arg(long, default_value_t = 10)]
     segments: usize,
     /// Longest time between re-orthonormalisations [s] (default: the model's, the wheelset
-    /// 1 s, the bogie 0.02 s: its exponents span about 460 1/s).
+    /// 1 s, the bogie 0.02 min(1, V / 30 m/s) s at the lowest speed: its exponents span about
+    /// 23600 / V 1/s).
     #[arg(long, value_parser = positive)]
     interval: Option<f64>,
     #[command(flatten)]
@@ -110,13 +111,13 @@ impl IntegrationDefaults for LyapunovIntegration {
 }
 
 impl Args {
-    fn options<M: ModelSpec<N>, const N: usize>(&self) -> LyapunovOptions {
+    fn options<M: ModelSpec<N>, const N: usize>(&self, speed: f64) -> LyapunovOptions {
         LyapunovOptions {
             transient: self.transient,
             align: self.align,
             duration: self.duration,
             segments: self.segments,
-            interval: self.interval.unwrap_or(M::LYAPUNOV_INTERVAL),
+            interval: self.interval.unwrap_or_else(|| M::lyapunov_interval(speed)),
             method: self.integration.method,
             opts: self.integration.options(),
             ..LyapunovOptions::default()
@@ -134,7 +135,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    let opts = a.options::<M, N>();
+    let lowest = match a.speed {
+        SpeedSpec::One(v) | SpeedSpec::Range(v, _) => v,
+    };
+    let opts = a.options::<M, N>(lowest);
     opts.validate()?;
     match a.speed {
         SpeedSpec::One(v) => {

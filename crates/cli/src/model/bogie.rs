@@ -28,10 +28,14 @@ impl ModelSpec<14> for BogieSpec {
         measure: 0,
     };
     const HOPF_TO: f64 = 100.0;
-    /// The spectrum spans about 460 1/s (set L at 50 m/s: -463 1/s, the damped roll and
-    /// lateral modes of the frame), so 1 s made the tangent vectors dependent at the first
-    /// re-orthonormalisation; 0.02 s keeps the spread per interval near 9 (a factor 1e-4).
-    const LYAPUNOV_INTERVAL: f64 = 0.02;
+
+    /// The spectrum spans about `23600 / V` 1/s (set S: -910 1/s at 26 m/s, -2363 at 10,
+    /// -4719 at 5: the creep damping `C / V`), so the wheelset's 1 s made the tangent vectors
+    /// dependent at the first re-orthonormalisation: `0.02 min(1, V / 30 m/s)` s keeps the
+    /// spread per interval below about 16.
+    fn lyapunov_interval(speed: f64) -> f64 {
+        0.02 * (speed / 30.0).min(1.0)
+    }
     const SECTION_Y: usize = 1;
 
     fn params(args: &ModelArgs, speed: Option<f64>) -> Result<BogieParams> {

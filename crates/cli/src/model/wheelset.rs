@@ -25,8 +25,12 @@ impl ModelSpec<4> for WheelsetSpec {
         measure: 0,
     };
     const HOPF_TO: f64 = 50.0;
-    /// The spectrum spans about 20 1/s above the creep-dominated speeds: 1 s.
-    const LYAPUNOV_INTERVAL: f64 = 1.0;
+
+    /// The spectrum spans about 20 1/s at the speeds of the paper's figures: 1 s (as before
+    /// the model layer, whatever the speed).
+    fn lyapunov_interval(_speed: f64) -> f64 {
+        1.0
+    }
     const SECTION_Y: usize = 2;
 
     /// The labels of the paper's figures.
