@@ -57,10 +57,10 @@ for mph in 60 70; do
     --out "$out/sim-S-$mph.csv" --plot "$out/sim-S-$mph.png" > "$out/sim-S-$mph.txt"
 done
 
-# 6. Lyapunov scan of set S across the bistable range and above (0.02 s re-orthonormalisation,
-#    the bogie's default) from a large disturbance, q1(0) = 0.1 m.
+# 6. Lyapunov scan of set S across the bistable range and above (re-orthonormalised every
+#    0.02 s) from a large disturbance, q1(0) = 0.1 m.
 h lyapunov --model bogie --set-name S --speed 26:36 --points 11 --x0 q1=0.1 \
-  --transient 100 --align 10 --duration 100 --quiet \
+  --transient 100 --align 10 --duration 100 --interval 0.02 --quiet \
   --out "$out/lyapunov-S.csv" --plot "$out/lyapunov-S.png" > "$out/lyapunov-S.txt"
 
 echo "written to $out"
