@@ -85,9 +85,11 @@ pub struct Args {
     /// Consecutive segments of the averaging time for the error estimate (at least 2).
     #[arg(long, default_value_t = 10)]
     segments: usize,
-    /// Longest time between re-orthonormalisations [s].
-    #[arg(long, default_value_t = 1.0, value_parser = positive)]
-    interval: f64,
+    /// Longest time between re-orthonormalisations [s] (default: the model's, the wheelset
+    /// 1 s, the bogie 0.02 min(1, V / 30 m/s) s at the lowest speed: its exponents span about
+    /// 23600 / V 1/s).
+    #[arg(long, value_parser = positive)]
+    interval: Option<f64>,
     #[command(flatten)]
     start: Start<Standard>,
     #[command(flatten)]
@@ -145,13 +147,13 @@ impl IntegrationDefaults for LyapunovIntegration {
 }
 
 impl Args {
-    fn options(&self) -> LyapunovOptions {
+    fn options<M: ModelSpec<N>, const N: usize>(&self, speed: f64) -> LyapunovOptions {
         LyapunovOptions {
             transient: self.transient,
             align: self.align,
             duration: self.duration,
             segments: self.segments,
-            interval: self.interval,
+            interval: self.interval.unwrap_or_else(|| M::lyapunov_interval(speed)),
             method: self.integration.method,
             opts: self.integration.options(),
             ..LyapunovOptions::default()
@@ -171,7 +173,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     merge: Option<&[PartHeader]>,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    let opts = a.options();
+    let lowest = match a.speed {
+        SpeedSpec::One(v) | SpeedSpec::Range(v, _) => v,
+    };
+    let opts = a.options::<M, N>(lowest);
     opts.validate()?;
     match a.speed {
         SpeedSpec::One(v) => {
