@@ -5,9 +5,12 @@
 //! and turns every error into one clear message on stderr and a non-zero exit status.
 
 mod cmd;
+mod interrupt;
+mod lock;
 mod model;
 mod model_args;
 mod options;
+mod summary;
 
 use std::process::ExitCode;
 
@@ -18,11 +21,21 @@ use crate::cmd::{Ctx, StageOutput};
 /// Nonlinear dynamics of railway wheelsets: hunting, bifurcations and chaos
 /// (Knudsen, Feldberg & True 1992). SI units throughout (m, s, N, rad, m/s).
 #[derive(Debug, Parser)]
-#[command(name = "hunting", version, about, long_about = None)]
+#[command(name = "hunting", version = VERSION, about, long_about = None)]
 struct Cli {
+    /// Print one JSON summary on stdout (inputs, files written, timings, warnings and the
+    /// command's result; schema in docs/outputs.md) instead of the text summary.
+    #[arg(long, global = true)]
+    json: bool,
     #[command(subcommand)]
     command: Command,
 }
+
+/// `--version`: the version and the git commit of the build.
+const VERSION: &str = match option_env!("HUNTING_VERSION_LINE") {
+    Some(v) => v,
+    None => env!("CARGO_PKG_VERSION"),
+};
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
@@ -61,6 +74,11 @@ pub(crate) enum Command {
     /// First return map of the first coordinate (the wheelset: x1) with the flange contacts
     /// between returns (fig 14).
     ReturnMap(cmd::return_map::Args),
+    /// Shell completions (bash, zsh, fish, elvish, powershell) on stdout, or the man pages
+    /// (`hunting completions man --out DIR`).
+    Completions(cmd::completions::Args),
+    /// Man pages of the program and of every command (roff, `man -l hunting.1`).
+    Man(cmd::completions::ManArgs),
 }
 
 /// Restores the default action of SIGPIPE, which the Rust runtime ignores: without it a
@@ -104,12 +122,12 @@ pub(crate) fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, 
 pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageOutput> {
     let files = |r: anyhow::Result<()>| r.map(|()| StageOutput::Files);
     match command {
-        Command::Reproduce(a) => files(cmd::reproduce::run(a)),
+        Command::Reproduce(a) => files(cmd::reproduce::run(a, ctx)),
         Command::Simulate(a) => cmd::simulate::run(a, ctx),
         Command::Eigen(a) => cmd::eigen::run(a, ctx),
         Command::Hopf(a) => cmd::hopf::run(a, ctx),
         Command::Follow(a) => cmd::follow::run(a, ctx),
-        Command::Critical(a) => files(cmd::critical::run(a)),
+        Command::Critical(a) => files(cmd::critical::run(a, ctx)),
         Command::Map(a) => cmd::map::run(a, ctx),
         Command::Params(a) => cmd::params::run(a, ctx),
         Command::Lyapunov(a) => files(cmd::lyapunov::run(a, ctx)),
@@ -117,18 +135,16 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Sweep(a) => cmd::sweep::run(a, ctx),
         Command::Section(a) => files(cmd::section::run(a, ctx)),
         Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
+        Command::Completions(a) => files(cmd::completions::run(a, ctx)),
+        Command::Man(a) => files(cmd::completions::run_man(a, ctx)),
     }
 }
 
 fn main() -> ExitCode {
     #[cfg(unix)]
     default_sigpipe();
-    let cli = Cli::from_arg_matches(&command_line().get_matches()).unwrap_or_else(|e| e.exit());
-    match dispatch(cli.command, &mut Ctx::stdout()) {
-        Ok(_) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    hunting_report::stamp::set_commit(summary::COMMIT);
+    let matches = command_line().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    summary::run(cli.command, cli.json, &matches)
 }

@@ -25,7 +25,8 @@ fn k2_1e5_json() {
         "300",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["result"].clone();
     assert_eq!(v["criticality"], "supercritical");
     assert_eq!(v["nonlinear"]["method"], "fold");
     let vnl = v["nonlinear"]["speed"].as_f64().unwrap();

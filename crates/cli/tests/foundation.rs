@@ -170,7 +170,8 @@ fn simulate_writes_the_csv_with_its_header_and_sidecar() {
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("t,x1,x2,x3,x4\n"));
     assert_eq!(text.lines().count(), 52);
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["result"].clone();
     assert_eq!(summary["speed"], 12.0);
     assert!(std::fs::metadata(&png).unwrap().len() > 1000);
     let side = std::fs::read_to_string(csv.with_file_name("ts.csv.json")).unwrap();
@@ -181,7 +182,8 @@ fn simulate_writes_the_csv_with_its_header_and_sidecar() {
 fn hopf_prints_the_speed_and_period() {
     let out = hunting(&["hopf", "--json"]);
     assert!(out.status.success());
-    let h: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let h: serde_json::Value =
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["result"].clone();
     assert!((h["value"].as_f64().unwrap() - 10.0504206).abs() < 1e-6);
     assert!((h["period"].as_f64().unwrap() - 1.6425474).abs() < 1e-6);
 }
@@ -190,7 +192,8 @@ fn hopf_prints_the_speed_and_period() {
 fn symbolic_prints_table_2() {
     let out = hunting(&["symbolic", "--json"]);
     assert!(out.status.success());
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["result"].clone();
     let rows = r["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 20);
     assert_eq!(rows[19]["trace"], "2768033284");

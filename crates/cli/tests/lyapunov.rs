@@ -62,7 +62,8 @@ fn single_speed_json_has_the_checks() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["result"].clone();
     let s = &v["spectrum"];
     let ex: Vec<f64> = s["exponents"]
         .as_array()

@@ -171,7 +171,8 @@ fn curves_are_read_and_compared() {
     .unwrap();
     let out = dir.join("m");
     let text = ok(&tiny(&out, &["--curves", cdir.to_str().unwrap(), "--json"]));
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()["result"].clone();
     let g = &v["agreement"][0];
     assert_eq!(g["disturbance"], "small");
     assert!(g["boundary_cells"].as_u64().unwrap() > 0, "{g}");

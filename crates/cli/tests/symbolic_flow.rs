@@ -36,7 +36,8 @@ fn speed_10_125_json_and_markdown() {
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["result"].clone();
     let a = &r["analysis"];
     assert_eq!(a["pairs"], 20000);
     assert_eq!(a["partition"]["ordered"], true);

@@ -33,6 +33,7 @@ pub mod document;
 mod error;
 mod font;
 pub mod plot;
+pub mod stamp;
 pub mod write;
 
 pub use error::ReportError;

@@ -471,6 +471,13 @@ pub struct Provenance {
     pub tolerances: serde_json::Value,
     /// Anything else worth keeping (timings, thread count, accuracy estimates).
     pub extra: serde_json::Value,
+    /// The git commit of the program ([`crate::stamp::commit`]; `unknown` when not built
+    /// from a git checkout).
+    #[serde(default)]
+    pub commit: String,
+    /// When the record was made, UTC (RFC 3339, [`crate::stamp::now`]).
+    #[serde(default)]
+    pub date: String,
 }
 
 impl Provenance {
@@ -485,6 +492,8 @@ impl Provenance {
             method: String::new(),
             tolerances: serde_json::Value::Null,
             extra: serde_json::Value::Null,
+            commit: crate::stamp::commit().into(),
+            date: crate::stamp::now(),
         }
     }
 }

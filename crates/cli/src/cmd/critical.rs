@@ -8,6 +8,7 @@
 
 mod curve;
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -24,6 +25,7 @@ use hunting_report::write::{Provenance, json_pretty, provenance_sidecar};
 use serde::Serialize;
 use serde_json::json;
 
+use super::Ctx;
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{positive, relative_tolerance};
@@ -75,9 +77,6 @@ pub struct Args {
     /// Write the whole result (with the branch) as JSON, with a provenance sidecar.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-    /// Print as JSON.
-    #[arg(long)]
-    json: bool,
     /// Two-parameter mode: continue the Hopf curve V_L(NAME) over LO..HI (any model
     /// parameter, e.g. k2=0:1e6) and compute V_NL at --samples values.
     #[arg(long, value_name = "NAME=LO:HI", value_parser = curve::parse_vary)]
@@ -108,7 +107,7 @@ struct Output {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     if a.from >= a.to {
         bail!("--from {} must be below --to {}", a.from, a.to);
     }
@@ -118,7 +117,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.rates.len() != 2 || a.rates[0] == a.rates[1] {
         bail!("--rates needs two distinct rates, e.g. 0.01,0.0025");
     }
-    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a))?.0
+    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a, ctx))?.0
 }
 
 fn config(a: &Args) -> CriticalConfig {
@@ -134,16 +133,19 @@ fn config(a: &Args) -> CriticalConfig {
     c
 }
 
-fn run_inner(a: Args) -> Result<()> {
+fn run_inner(a: Args, ctx: &mut Ctx) -> Result<()> {
     let choice = a.model.clone();
-    with_model!(choice, run_with(a))
+    with_model!(choice, run_with(a, ctx))
 }
 
-fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -> Result<()> {
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    a: Args,
+    ctx: &mut Ctx,
+) -> Result<()> {
     let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let model = &m.model;
     for line in m.banner() {
-        println!("{line}");
+        writeln!(ctx.out, "{line}")?;
     }
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
@@ -158,8 +160,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
                 csv: a.csv.as_ref(),
                 out: a.out.as_ref(),
                 plot: a.plot.as_ref(),
-                json: a.json,
             },
+            ctx,
         );
     }
     if a.csv.is_some() || a.plot.is_some() || !a.at.is_empty() {
@@ -211,18 +213,18 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
         json_pretty(path, &out)?;
         provenance_sidecar(path, &prov)?;
     }
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
+    if ctx.json_mode {
+        return ctx.json(&out);
     }
-    print_text(&out, M::STATE_NAMES[M::SECTION.measure]);
+    print_text(&out, M::STATE_NAMES[M::SECTION.measure], &mut ctx.out)?;
     Ok(())
 }
 
-fn print_text(o: &Output, measure: &str) {
+fn print_text(o: &Output, measure: &str, w: &mut dyn Write) -> std::io::Result<()> {
     let s = &o.speeds;
     let h = &s.hopf;
-    println!(
+    writeln!(
+        w,
         "V_L  = {:.9} m/s (+- {:.1e}): Hopf point of x = 0, {}, period {:.6} s",
         h.value,
         h.bracket,
@@ -231,69 +233,78 @@ fn print_text(o: &Output, measure: &str) {
             .and_then(|v| v.as_str().map(String::from))
             .unwrap_or_default(),
         h.period
-    );
-    println!(
+    )?;
+    writeln!(
+        w,
         "branch from the Hopf point followed in [{:.4}, {:.4}] m/s: {} points, lowest speed {:.6} m/s, {}",
         s.floor,
         s.ceiling,
         s.branch.len(),
         s.lowest_speed,
         s.stop
-    );
+    )?;
     for sp in &s.special {
-        println!(
+        writeln!(
+            w,
             "  {:<18} V = {:.9} m/s  period {:.6} s  max {measure} {:.5} mm",
             sp.kind.name(),
             sp.value,
             sp.period,
             1e3 * sp.max
-        );
+        )?;
     }
     match &s.nonlinear {
         Some(v) => {
-            println!(
+            writeln!(
+                w,
                 "V_NL = {:.9} m/s (+- {:.1e}, {:?}, {:?}): {}",
                 v.speed, v.error, v.bound, v.method, v.detail
-            );
-            println!(
+            )?;
+            writeln!(
+                w,
                 "       orbit there: max {measure} = {:.5} mm, period {:.6} s",
                 1e3 * v.amplitude,
                 v.period
-            );
+            )?;
             if let Some(c) = &s.convergence {
-                println!(
+                writeln!(
+                    w,
                     "       at tolerances / 10: {:.9} m/s (change {:+.1e})",
                     c.speed, c.change
-                );
+                )?;
             }
         }
-        None => println!("V_NL: not found on the branch"),
+        None => writeln!(w, "V_NL: not found on the branch")?,
     }
     match s.bistable {
-        Some((lo, hi)) => println!(
+        Some((lo, hi)) => writeln!(
+            w,
             "bistable range [{lo:.6}, {hi:.6}] m/s (width {:.6} m/s): x = 0 and a hunting attractor are both stable",
             hi - lo
-        ),
-        None => println!("bistable range: none (V_NL = V_L)"),
+        )?,
+        None => writeln!(w, "bistable range: none (V_NL = V_L)")?,
     }
-    s.notes.iter().for_each(|n| println!("note: {n}"));
+    for n in &s.notes {
+        writeln!(w, "note: {n}")?;
+    }
     if let Some(c) = &o.search {
-        print_search(c, measure);
+        print_search(c, measure, w)?;
     }
     if let Some(r) = &o.ramp {
-        print_ramp(r, s.nonlinear.as_ref().map_or(f64::NAN, |v| v.speed));
+        print_ramp(r, s.nonlinear.as_ref().map_or(f64::NAN, |v| v.speed), w)?;
     }
-    println!("wall time {:.1} s", o.wall_s);
+    writeln!(w, "wall time {:.1} s", o.wall_s)
 }
 
-fn print_search(c: &AttractorCheck, measure: &str) {
-    println!(
+fn print_search(c: &AttractorCheck, measure: &str, w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(
+        w,
         "attractor searches, {} s from {} disturbances (hunting: max {measure} >= {:.1e} m over the last {} s):",
         c.config.duration,
         c.disturbances.len(),
         c.config.threshold,
         c.config.record
-    );
+    )?;
     for (k, d) in c.disturbances.iter().enumerate() {
         let amp = |v: f64| {
             c.runs
@@ -307,7 +318,8 @@ fn print_search(c: &AttractorCheck, measure: &str) {
                     )
                 })
         };
-        println!(
+        writeln!(
+            w,
             "  {:<44} x0 = {:?}: at {:.4} max {measure} {}, at {:.4} max {measure} {}",
             d.label,
             d.x0.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>(),
@@ -315,9 +327,10 @@ fn print_search(c: &AttractorCheck, measure: &str) {
             amp(c.above),
             c.below,
             amp(c.below)
-        );
+        )?;
     }
-    println!(
+    writeln!(
+        w,
         "  hunting above: {}, below: {} -> {}",
         c.hunting_above,
         c.hunting_below,
@@ -326,22 +339,24 @@ fn print_search(c: &AttractorCheck, measure: &str) {
         } else {
             "V_NL NOT confirmed"
         }
-    );
+    )
 }
 
-fn print_ramp(r: &RampCheck, v_nl: f64) {
-    println!(
+fn print_ramp(r: &RampCheck, v_nl: f64, w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(
+        w,
         "ramping from {:.4} to {:.4} m/s (oscillation dead when its maxima stay below {} of the start amplitude):",
         r.config.start, r.config.end, r.config.fraction
-    );
+    )?;
     for run in &r.runs {
         match run.speed {
-            Some(v) => println!(
+            Some(v) => writeln!(
+                w,
                 "  rate {:.4} m/s^2: dies at {v:.6} m/s (V_NL - V_r = {:+.6} m/s)",
                 run.rate,
                 v_nl - v
-            ),
-            None => println!("  rate {:.4} m/s^2: still hunting at the end", run.rate),
+            )?,
+            None => writeln!(w, "  rate {:.4} m/s^2: still hunting at the end", run.rate)?,
         }
     }
     for (law, v0) in [
@@ -349,10 +364,12 @@ fn print_ramp(r: &RampCheck, v_nl: f64) {
         ("bias ~ rate^(2/3)", r.extrapolated_two_thirds),
     ] {
         if let Some(v0) = v0 {
-            println!(
+            writeln!(
+                w,
                 "  extrapolated to rate 0 ({law}): {v0:.6} m/s (V_NL - V_0 = {:+.6} m/s)",
                 v_nl - v0
-            );
+            )?;
         }
     }
+    Ok(())
 }

@@ -21,9 +21,6 @@ pub struct Args {
     /// Speed V [m/s] (default: the parameter set's V).
     #[arg(long, value_parser = positive)]
     speed: Option<f64>,
-    /// Print as JSON.
-    #[arg(long)]
-    json: bool,
 }
 
 /// Runs the command.
@@ -46,7 +43,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let abscissa = ev.first().map_or(f64::NEG_INFINITY, |e| e.re);
     // `None`: the largest real part is within the backward error of zero.
     let stable = (abscissa.abs() > err).then_some(abscissa < 0.0);
-    if a.json {
+    if ctx.json_mode {
         let mut out = json!({
             "speed": v, "eigenvalues": ev, "backward_error": err,
             "asymptotically_stable": stable

@@ -27,9 +27,6 @@ pub struct Args {
     /// Tolerance on the speed [m/s].
     #[arg(long, default_value_t = 1e-9, value_parser = positive)]
     tol: f64,
-    /// Print as JSON.
-    #[arg(long)]
-    json: bool,
 }
 
 /// Runs the command.
@@ -48,7 +45,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let h = locate_hopf(&m.model, &[0.0; N], "V", a.from, to, a.tol)?;
-    if a.json {
+    if ctx.json_mode {
         ctx.json(&h)?;
         return Ok(StageOutput::Hopf(h));
     }

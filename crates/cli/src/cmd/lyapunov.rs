@@ -91,9 +91,6 @@ pub struct Args {
     /// Plot of a scan: the two largest exponents against speed with error bars (.png/.svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
-    /// Print the result as JSON on stdout.
-    #[arg(long)]
-    json: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -169,7 +166,7 @@ fn single<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         .with_context(|| format!("Lyapunov spectrum at V = {v} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     let (zi, zl, ze) = s.zero_exponent();
-    if a.json {
+    if ctx.json_mode {
         let mut out = json!({
             "speed": m.speed(),
             "options": opts,
@@ -318,7 +315,7 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         plot_scan(p, &points, opts)?;
         provenance_sidecar(p, &prov)?;
     }
-    if a.json {
+    if ctx.json_mode {
         let rows: Vec<_> = points
             .iter()
             .map(|p| match &p.outcome {

@@ -91,9 +91,6 @@ pub struct Args {
     /// nonlinear.csv and fold_curve.csv (any present) are overlaid and compared.
     #[arg(long, value_name = "DIR")]
     curves: Option<PathBuf>,
-    /// Print the summary as JSON.
-    #[arg(long)]
-    json: bool,
     /// Discard an existing journal instead of resuming from it.
     #[arg(long)]
     restart: bool,
@@ -307,7 +304,16 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         serde_json::to_string(&params)?
     );
     let jpath = a.out.join("map.journal");
+    // Held until the outputs are written: a second run on the same --out is refused.
+    let lock = crate::lock::OutputLock::acquire(&jpath)?;
+    if let Some(note) = lock.note() {
+        ctx.warn(note);
+    }
     let journal = MapJournal::open(&jpath, &identity, a.restart, !a.no_fsync)?;
+    crate::interrupt::resume_hint(&format!(
+        "interrupted: the cells done are kept in {}; rerun the same command to resume",
+        jpath.display()
+    ));
     let total = cfg.cells();
     if journal.loaded() > 0 && !a.quiet {
         eprintln!(
@@ -341,6 +347,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     let summary = summarise(&a, &cfg, &outcome, &curves, threads, wall);
     write_outputs(&a, &cfg, &outcome, &curves, &summary, ctx, params.delta)?;
     journal.remove()?;
+    drop(lock);
     report(&a, &summary, ctx)?;
     let failed = summary.failed;
     if failed > 0 {
@@ -564,7 +571,7 @@ fn figure(
 }
 
 fn report(a: &Args, s: &Summary<'_>, ctx: &mut Ctx) -> Result<()> {
-    if a.json {
+    if ctx.json_mode {
         return ctx.json(s);
     }
     writeln!(

@@ -4,6 +4,7 @@
 //! returns what it computed as a typed [`StageOutput`] (which `hunting reproduce` assembles
 //! into the report without spawning a process).
 
+pub mod completions;
 pub mod critical;
 pub mod eigen;
 pub mod follow;
@@ -26,8 +27,16 @@ pub use hunting_paper::reproduce::StageOutput;
 pub struct Ctx {
     /// The command line as a user would type it (`hunting` and the arguments).
     pub command: String,
-    /// The summary's destination (stdout, or nothing for a stage of `hunting reproduce`).
+    /// The summary's destination (stdout, or nothing for a stage of `hunting reproduce` and
+    /// with `--json`).
     pub out: Box<dyn Write + Send>,
+    /// `--json`: the program prints the JSON summary ([`crate::summary::Summary`]) at the end,
+    /// with [`Ctx::json`]'s value as its `result`.
+    pub json_mode: bool,
+    /// The command-specific result of the JSON summary (set by [`Ctx::json`]).
+    pub result: serde_json::Value,
+    /// The warnings said on stderr ([`Ctx::warn`]), for the JSON summary.
+    pub warnings: Vec<String>,
 }
 
 impl Ctx {
@@ -36,6 +45,9 @@ impl Ctx {
         Self {
             command: command_line(),
             out: Box::new(std::io::stdout()),
+            json_mode: false,
+            result: serde_json::Value::Null,
+            warnings: Vec::new(),
         }
     }
 
@@ -44,13 +56,27 @@ impl Ctx {
         Self {
             command,
             out: Box::new(std::io::sink()),
+            json_mode: false,
+            result: serde_json::Value::Null,
+            warnings: Vec::new(),
         }
     }
 
-    /// Writes `value` as pretty JSON.
+    /// Keeps `value` as the `result` of the JSON summary, which the program prints when the
+    /// command ends (`--json`).
+    ///
+    /// # Errors
+    /// A value that does not serialise.
     pub fn json<T: serde::Serialize>(&mut self, value: &T) -> anyhow::Result<()> {
-        writeln!(self.out, "{}", serde_json::to_string_pretty(value)?)?;
+        self.result = serde_json::to_value(value)?;
         Ok(())
+    }
+
+    /// Says `message` on stderr as a warning and keeps it for the JSON summary.
+    pub fn warn(&mut self, message: impl Into<String>) {
+        let message = message.into();
+        eprintln!("warning: {message}");
+        self.warnings.push(message);
     }
 }
 

@@ -17,9 +17,6 @@ pub struct Args {
     /// Only validate the parameters (file and overrides) and report.
     #[arg(long)]
     check: bool,
-    /// Print as JSON instead of TOML.
-    #[arg(long)]
-    json: bool,
 }
 
 /// Runs the command.
@@ -41,7 +38,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         }
         return Ok(StageOutput::Files);
     }
-    if a.json {
+    if ctx.json_mode {
         ctx.json(&m.parameters_json()?)?;
         return Ok(StageOutput::Files);
     }

@@ -25,6 +25,75 @@ pub struct Args {
     /// Low resolution, for a smoke test (well under two minutes on two cores).
     #[arg(long)]
     quick: bool,
+    /// TOML parameter file for every stage that builds a model (see `hunting params`); the
+    /// report then says that its comparisons with the paper are for another parameter set.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Override one parameter in every stage that builds a model, e.g. `--set k2=1e5`
+    /// (repeatable; applied after --params).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+}
+
+impl Args {
+    /// The model options every stage gets: `--params` (absolute: the stages run in the
+    /// report folder) and the `--set`s.
+    fn model_options(&self) -> Result<Vec<String>> {
+        let mut v = Vec::new();
+        if let Some(p) = &self.params {
+            let abs = std::fs::canonicalize(p)
+                .with_context(|| format!("cannot read parameter file {}", p.display()))?;
+            v.extend(["--params".to_string(), abs.display().to_string()]);
+        }
+        for s in &self.set {
+            v.extend(["--set".to_string(), s.clone()]);
+        }
+        Ok(v)
+    }
+}
+
+/// `stages` with `extra` appended to the arguments of each stage whose command takes them
+/// (the symbolic dynamics of a given matrix builds no model and is left as it is).
+fn with_model_options(mut stages: Vec<Stage>, extra: &[String]) -> Vec<Stage> {
+    if extra.is_empty() {
+        return stages;
+    }
+    for s in &mut stages {
+        let args: Vec<String> = s.args.iter().chain(extra).cloned().collect();
+        if crate::parse(args.iter().cloned()).is_ok() {
+            s.args = args;
+        }
+    }
+    stages
+}
+
+/// Says at the top of the report, and in the validation section's title, that the
+/// comparisons with the paper are for another parameter set than the paper's table 1.
+fn mark_other_parameters(doc: &mut hunting_report::document::Document, extra: &[String]) {
+    use hunting_report::document::{Block, Section};
+    let given = extra.join(" ");
+    for sec in &mut doc.sections {
+        for b in &mut sec.blocks {
+            if let Block::Paragraph(p) = b {
+                *p = p.replace(
+                    "from the built-in parameters (table 1 of the paper)",
+                    &format!("from table 1 of the paper changed by `{given}`"),
+                );
+            }
+        }
+        if sec.title.starts_with("Validation against the paper") {
+            sec.title = format!("{} (for a different parameter set)", sec.title);
+        }
+    }
+    doc.sections.insert(
+        0,
+        Section::new(
+            "Another parameter set",
+            vec![Block::Paragraph(format!(
+                "Every stage ran with `{given}`, not with the paper's table 1. The paper's numbers below (the validation table, table 2, the captions) are for table 1: a difference from them says how this parameter set differs from the paper's, not that a computation is wrong, and an `agrees` verdict is a coincidence of the two sets, not a validation."
+            ))],
+        ),
+    );
 }
 
 /// Runs one stage in process: its arguments parsed as a command line, its summary discarded,
@@ -65,15 +134,37 @@ fn run_stages(dir: &Path, stages: &[Stage]) -> Result<Vec<StageRun>> {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> Result<()> {
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    let extra = a.model_options()?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the report folder {}", a.out.display()))?;
     let res = if a.quick { &QUICK } else { &FULL };
-    let stages = stages(res);
+    let stages = with_model_options(stages(res), &extra);
     let total = Instant::now();
     let runs = run_stages(&a.out, &stages)?;
-    let doc = document(&stages, &runs, a.quick, res, env!("CARGO_PKG_VERSION"));
+    let mut doc = document(&stages, &runs, a.quick, res, env!("CARGO_PKG_VERSION"));
+    if !extra.is_empty() {
+        mark_other_parameters(&mut doc, &extra);
+    }
     doc.write(&a.out)?;
+    let result: Vec<serde_json::Value> = stages
+        .iter()
+        .zip(&runs)
+        .map(|(s, o)| {
+            serde_json::json!({
+                "id": s.id,
+                "ok": o.ok(),
+                "seconds": o.seconds,
+                "error": o.result.as_ref().err(),
+                "command": format!("hunting {}", s.args.join(" ")),
+            })
+        })
+        .collect();
+    ctx.json(&serde_json::json!({
+        "report": a.out.join("index.html"),
+        "parameters_changed": extra,
+        "stages": result,
+    }))?;
     eprintln!("stage times:");
     for (s, o) in stages.iter().zip(&runs) {
         let status = if o.ok() { "ok" } else { "failed" };

@@ -48,9 +48,6 @@ pub struct Args {
     no_kinks: bool,
     #[command(flatten)]
     output: Output<SimulateOutput>,
-    /// Print the summary as JSON on stdout.
-    #[arg(long)]
-    json: bool,
 }
 
 /// `--out` and `--plot` of `hunting simulate`.
@@ -184,7 +181,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if let Some(note) = M::note(&m.params) {
         summary["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});
     }
-    if a.json {
+    if ctx.json_mode {
         ctx.json(&summary)?;
     } else {
         for line in m.banner() {

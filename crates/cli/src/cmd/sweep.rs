@@ -253,7 +253,16 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         M::identity(&m.params)?
     );
     let jpath = journal_path(out);
+    // Held until the outputs are written: a second run on the same --out is refused.
+    let lock = crate::lock::OutputLock::acquire(&jpath)?;
+    if let Some(note) = lock.note() {
+        ctx.warn(note);
+    }
     let journal = Journal::<N>::open(&jpath, &identity, a.restart, !a.no_fsync)?;
+    crate::interrupt::resume_hint(&format!(
+        "interrupted: the speeds done are kept in {}; rerun the same command to resume",
+        jpath.display()
+    ));
     let resumed = journal.loaded().len();
 
     let total = cfg.total();
@@ -311,6 +320,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(p, &prov)?;
     }
     journal.remove()?;
+    drop(lock);
 
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;

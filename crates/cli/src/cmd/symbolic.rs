@@ -54,9 +54,6 @@ pub struct Args {
     /// Also write the table as CSV (k,trace,prime_orbits).
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
-    /// Print as JSON.
-    #[arg(long)]
-    json: bool,
     /// Read the matrix off the computed return map at this speed V [m/s] instead.
     #[arg(long, value_parser = positive)]
     speed: Option<f64>,
@@ -131,7 +128,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if let Some(path) = &a.csv {
         hunting_report::write::atomic_write(path, report.table_csv().as_bytes())?;
     }
-    if a.json {
+    if ctx.json_mode {
         ctx.json(&report)?;
     } else {
         write!(ctx.out, "{report}")?;
@@ -231,7 +228,7 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
     if let Some(path) = &a.markdown {
         hunting_report::write::atomic_write(path, markdown(&run).as_bytes())?;
     }
-    if a.json {
+    if ctx.json_mode {
         ctx.json(&run)?;
         return Ok(run);
     }

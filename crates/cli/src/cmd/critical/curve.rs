@@ -2,6 +2,7 @@
 //! condition, `V_NL` at sample values of `p` (point by point), their CSV and JSON files and a
 //! figure (critical speed against the parameter, the bistable band shaded).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -70,8 +71,6 @@ pub struct Request<'a> {
     pub out: Option<&'a PathBuf>,
     /// Figure (.png or .svg).
     pub plot: Option<&'a PathBuf>,
-    /// Print JSON.
-    pub json: bool,
 }
 
 #[derive(Serialize)]
@@ -172,6 +171,7 @@ fn fold_from_samples<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
 pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: &Loaded<M, L, N>,
     r: Request<'_>,
+    ctx: &mut crate::cmd::Ctx,
 ) -> Result<()> {
     let model = &m.model;
     let t0 = std::time::Instant::now();
@@ -204,7 +204,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let fold = match fold_from_samples::<M, L, N, D>(model, r.vary, &samples) {
         Some(Ok(f)) => Some(f),
         Some(Err(e)) => {
-            eprintln!("the fold curve could not be started: {e:#}");
+            ctx.warn(format!("the fold curve could not be started: {e:#}"));
             None
         }
         None => None,
@@ -244,11 +244,12 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if let Some(path) = r.plot {
         plot(path, &curve, &samples, fold.as_ref(), M::TITLE)?;
     }
-    if r.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+    if ctx.json_mode {
+        ctx.json(&out)?;
         return Ok(());
     }
-    print_text(&curve, &samples);
+    let w = &mut ctx.out;
+    print_text(&curve, &samples, w)?;
     if let Some(f) = &fold {
         let (lo, hi) = f
             .points
@@ -256,22 +257,24 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
                 (a.min(q.parameter), b.max(q.parameter))
             });
-        println!(
+        writeln!(
+            w,
             "fold-of-cycles curve (continuation of the fold of the widest bistable sample): {} points, {} in [{lo:e}, {hi:e}]; towards lower {}: {}; towards higher: {}",
             f.points.len(),
             f.parameter,
             f.parameter,
             f.stops.0,
             f.stops.1
-        );
+        )?;
         for (p, v) in &meets {
-            println!(
+            writeln!(
+                w,
                 "  the fold curve crosses the Hopf curve at {} = {p:.6e}, V = {v:.6} m/s (linear interpolation between fold points): V_NL separates from V_L there",
                 f.parameter
-            );
+            )?;
         }
     }
-    println!("wall time {:.2} s", out.wall_s);
+    writeln!(w, "wall time {:.2} s", out.wall_s)?;
     if !curve.complete {
         bail!(
             "the Hopf curve is incomplete (partial results above and in the files): {}",
@@ -281,10 +284,11 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     Ok(())
 }
 
-fn print_text(c: &HopfCurve, samples: &[Sample]) {
+fn print_text(c: &HopfCurve, samples: &[Sample], w: &mut dyn Write) -> std::io::Result<()> {
     let first = c.points.first();
     let last = c.points.last();
-    println!(
+    writeln!(
+        w,
         "Hopf curve in {} over [{}, {}]: {} points, {}; from V_L = {:.6} to {:.6} m/s",
         c.parameter,
         c.range.0,
@@ -293,22 +297,25 @@ fn print_text(c: &HopfCurve, samples: &[Sample]) {
         c.stop,
         first.map_or(f64::NAN, |p| p.speed),
         last.map_or(f64::NAN, |p| p.speed)
-    );
+    )?;
     let not_first = c.points.iter().filter(|p| !p.first_loss).count();
     if not_first > 0 {
-        println!(
+        writeln!(
+            w,
             "  at {not_first} points another eigenvalue has Re >= 0: the curve is not the stability boundary there"
-        );
+        )?;
     }
     for p in &c.at {
-        println!(
+        writeln!(
+            w,
             "  {} = {:e}: V_L = {:.9} m/s, omega = {:.6} rad/s, dV_L/d{} = {:.6e} (Re lambda = {:.1e})",
             c.parameter, p.parameter, p.speed, p.omega, c.parameter, p.slope, p.residual
-        );
+        )?;
     }
     for s in samples {
         match (&s.nonlinear, &s.error) {
-            (Some(v), _) => println!(
+            (Some(v), _) => writeln!(
+                w,
                 "  {} = {:e}: V_L = {:.6}, V_NL = {:.6} m/s ({:?}, {:?}, Hopf point {})",
                 c.parameter,
                 s.parameter,
@@ -318,16 +325,18 @@ fn print_text(c: &HopfCurve, samples: &[Sample]) {
                 v.bound,
                 s.criticality
                     .map_or("-".into(), |c| format!("{c:?}").to_lowercase())
-            ),
-            (None, Some(e)) => println!("  {} = {:e}: {e}", c.parameter, s.parameter),
-            (None, None) => println!(
+            )?,
+            (None, Some(e)) => writeln!(w, "  {} = {:e}: {e}", c.parameter, s.parameter)?,
+            (None, None) => writeln!(
+                w,
                 "  {} = {:e}: V_L = {:.6}, no stable orbit on the branch",
                 c.parameter,
                 s.parameter,
                 s.linear.unwrap_or(f64::NAN)
-            ),
+            )?,
         }
     }
+    Ok(())
 }
 
 fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -> Result<()> {

@@ -1,0 +1,300 @@
+//! The interface contract of every subcommand: `--json` prints one summary of the documented
+//! schema (docs/outputs.md, "The JSON summary"), on tiny inputs; the files it lists exist;
+//! `--version` names the commit; completions and man pages are generated.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::hunting;
+use serde_json::Value;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("hunting-iface-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The subcommands `hunting --help` lists (without `help`).
+fn subcommands() -> Vec<String> {
+    let o = hunting(&["--help"]);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    text.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|n| *n != "help")
+        .map(String::from)
+        .collect()
+}
+
+/// Tiny runs of every command except `reproduce` (minutes even with --quick; the ignored
+/// test below runs it).
+fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
+    let p = |name: &str| d.join(name).to_str().unwrap().to_string();
+    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let with = |mut v: Vec<String>, extra: Vec<String>| {
+        v.extend(extra);
+        v
+    };
+    vec![
+        (
+            "simulate",
+            with(
+                s(&["--speed", "12", "--duration", "1", "--every", "0.1"]),
+                vec!["--out".into(), p("ts.csv"), "--plot".into(), p("ts.svg")],
+            ),
+        ),
+        ("eigen", s(&["--speed", "12"])),
+        ("hopf", vec![]),
+        ("params", s(&["--set", "k0=1e6"])),
+        ("symbolic", vec![]),
+        (
+            "follow",
+            with(s(&["--to", "10.057", "--out"]), vec![p("follow.json")]),
+        ),
+        (
+            "critical",
+            s(&["--no-search", "--no-ramp", "--no-convergence"]),
+        ),
+        (
+            "lyapunov",
+            s(&[
+                "--speed",
+                "37",
+                "--transient",
+                "10",
+                "--align",
+                "5",
+                "--duration",
+                "20",
+            ]),
+        ),
+        (
+            "sweep",
+            with(
+                s(&[
+                    "--speed",
+                    "10.3:10.4",
+                    "--points",
+                    "2",
+                    "--transient",
+                    "20",
+                    "--record",
+                    "10",
+                    "--quiet",
+                    "--out",
+                ]),
+                vec![p("sweep.csv")],
+            ),
+        ),
+        (
+            "section",
+            with(
+                s(&[
+                    "--speed",
+                    "25",
+                    "--points",
+                    "5",
+                    "--transient",
+                    "10",
+                    "--out",
+                ]),
+                vec![p("section.csv")],
+            ),
+        ),
+        (
+            "return-map",
+            with(
+                s(&["--speed", "10.125", "--points", "5", "--transient", "10"]),
+                vec!["--out".into(), p("return.csv")],
+            ),
+        ),
+        (
+            "map",
+            with(
+                s(&[
+                    "--speed",
+                    "9:10.6",
+                    "--points",
+                    "2",
+                    "--vary",
+                    "k2=0:2000",
+                    "--vary-points",
+                    "2",
+                    "--transient",
+                    "30",
+                    "--window",
+                    "12",
+                    "--quiet",
+                    "--out",
+                ]),
+                vec![p("map")],
+            ),
+        ),
+        ("completions", s(&["bash"])),
+        ("man", with(s(&["--out"]), vec![p("man")])),
+    ]
+}
+
+/// Checks `v` against the summary schema of docs/outputs.md and returns its `result`.
+fn check_summary(command: &str, v: &Value) -> Value {
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut want = vec![
+        "command",
+        "command_line",
+        "commit",
+        "inputs",
+        "outputs",
+        "result",
+        "schema",
+        "timings",
+        "version",
+        "warnings",
+    ];
+    want.sort_unstable();
+    let mut keys = keys;
+    keys.sort_unstable();
+    assert_eq!(keys, want, "{command}: summary fields");
+    assert_eq!(v["schema"], "hunting-summary/1");
+    assert_eq!(v["command"], command);
+    assert!(v["command_line"].as_str().unwrap().starts_with("hunting "));
+    assert!(!v["commit"].as_str().unwrap().is_empty());
+    let args = v["inputs"]["arguments"].as_object().unwrap();
+    for (k, vals) in args {
+        assert!(!k.contains('_'), "{command}: argument {k} spelt with _");
+        assert!(vals.as_array().unwrap().iter().all(Value::is_string));
+    }
+    let model = &v["inputs"]["model"];
+    if !model.is_null() {
+        for k in ["name", "creep", "flange", "set", "parameters"] {
+            assert!(model.get(k).is_some(), "{command}: inputs.model.{k}");
+        }
+        assert!(model["parameters"].is_object(), "{command}: {model}");
+    }
+    for f in v["outputs"].as_array().unwrap() {
+        let path = Path::new(f["path"].as_str().unwrap());
+        assert!(
+            path.is_file(),
+            "{command}: listed output {path:?} is missing"
+        );
+        assert_eq!(
+            f["bytes"].as_u64(),
+            Some(std::fs::metadata(path).unwrap().len())
+        );
+        assert!(f["format"].is_string());
+    }
+    assert!(v["timings"]["wall_s"].as_f64().unwrap() >= 0.0);
+    assert!(v["timings"]["started"].as_str().unwrap().ends_with('Z'));
+    assert!(
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(Value::is_string)
+    );
+    assert!(v["result"].is_object(), "{command}: result {}", v["result"]);
+    v["result"].clone()
+}
+
+#[test]
+fn every_command_prints_one_summary_with_json() {
+    let d = scratch("json");
+    let runs = tiny_runs(&d);
+    let covered: Vec<&str> = runs.iter().map(|(c, _)| *c).chain(["reproduce"]).collect();
+    for c in subcommands() {
+        assert!(covered.contains(&c.as_str()), "no --json run of `{c}` here");
+    }
+    for (command, args) in &runs {
+        let mut a: Vec<&str> = vec![command];
+        a.extend(args.iter().map(String::as_str));
+        a.push("--json");
+        let o = hunting(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{a:?}: {err}");
+        let v: Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{a:?}: stdout is not one JSON object ({e})"));
+        let result = check_summary(command, &v);
+        let outputs: Vec<&str> = v["outputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["path"].as_str().unwrap())
+            .collect();
+        // Every data file given as an argument is listed, with its sidecar.
+        for f in [
+            "ts.csv",
+            "sweep.csv",
+            "section.csv",
+            "return.csv",
+            "follow.json",
+        ] {
+            let path = d.join(f);
+            if args.contains(&path.to_str().unwrap().to_string()) {
+                assert!(
+                    outputs.contains(&path.to_str().unwrap()),
+                    "{command}: {outputs:?}"
+                );
+                let side = format!("{}.json", path.display());
+                assert!(outputs.contains(&side.as_str()), "{command}: {outputs:?}");
+            }
+        }
+        match *command {
+            "hopf" => assert!(result["value"].as_f64().unwrap() > 10.0),
+            "sweep" => assert_eq!(result["speeds"], 2),
+            "params" => assert!(v["inputs"]["model"]["parameters"]["k0"] == 1e6),
+            _ => {}
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn version_names_the_commit_and_generators_work() {
+    let o = hunting(&["--version"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.starts_with(&format!("hunting {} (commit ", env!("CARGO_PKG_VERSION"))),
+        "{text}"
+    );
+    for shell in ["bash", "zsh", "fish"] {
+        let o = hunting(&["completions", shell]);
+        assert!(o.status.success());
+        let script = String::from_utf8_lossy(&o.stdout);
+        // Every command and a nested option are completed.
+        assert!(
+            script.contains("return-map") && script.contains("chunk-len"),
+            "{shell}"
+        );
+    }
+    let d = scratch("man");
+    let o = hunting(&["man", "--out", d.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = std::fs::read_to_string(d.join("hunting-sweep.1")).unwrap();
+    assert!(page.starts_with(".ie") || page.contains(".TH"), "{page}");
+    assert!(page.contains("chunk"), "the sweep page lists its options");
+    assert!(d.join("hunting.1").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `reproduce --quick --json`: the summary of the whole report.
+/// `cargo test -p hunting-cli --test interface -- --ignored` (about two minutes).
+#[test]
+#[ignore = "runs the quick reproduction (minutes)"]
+fn reproduce_prints_one_summary_with_json() {
+    let d = scratch("reproduce");
+    let o = hunting(&[
+        "reproduce",
+        "--quick",
+        "--json",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let result = check_summary("reproduce", &v);
+    assert!(result["stages"].as_array().unwrap().len() > 5);
+    let _ = std::fs::remove_dir_all(&d);
+}
