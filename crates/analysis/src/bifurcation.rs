@@ -263,9 +263,19 @@ pub fn classify(
                 c
             }
             TestKind::Problem(PeriodicTest::Grazing { surface }) => {
-                let Some(c) = grazing(branch, sp, surface) else {
+                let Some(mut c) = grazing(branch, sp, surface) else {
                     continue;
                 };
+                // A symmetric orbit grazes mirror surfaces (x1 = +-delta) at one point: one
+                // event, kept at the lowest surface and naming the others.
+                let twins = grazing_twins(branch, sp, surface);
+                if twins.iter().any(|&t| t < surface) {
+                    continue;
+                }
+                for t in twins {
+                    c.detail
+                        .push_str(&format!("; surface {t} grazes at the same point"));
+                }
                 c
             }
         };
@@ -366,6 +376,26 @@ fn neimark_sacker(gamma: &[Multiplier], symmetric: bool) -> Option<Classified> {
         detail.push_str("; a double -1 of the full orbit");
     }
     Some(Classified::new(Kind::NeimarkSacker, Some(g), detail))
+}
+
+/// The other surfaces that a grazing of surface `s` at `sp` grazes at the same point (the
+/// same step and speed within the brackets), where that is a grazing too.
+fn grazing_twins(branch: &Branch<OrbitInfo, PeriodicTest>, sp: &Located, s: usize) -> Vec<usize> {
+    branch
+        .special
+        .iter()
+        .filter_map(|o| match o.test {
+            TestKind::Problem(PeriodicTest::Grazing { surface: t })
+                if t != s
+                    && o.after == sp.after
+                    && (o.point.p - sp.point.p).abs() <= sp.p_bracket.max(o.p_bracket)
+                    && grazing(branch, o, t).is_some() =>
+            {
+                Some(t)
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 /// A grazing of the surface `s`: the crossings per period change across the zero and the

@@ -155,6 +155,25 @@ impl<D: OutputDefaults> Output<D> {
     }
 }
 
+/// The worker threads of `--threads`: 0 (all cores) when not given; a request above four
+/// threads per core (and at most [`hunting_analysis::sweep::MAX_THREADS`], beyond which the
+/// run is refused) is cut to four per core with a warning: more threads than that only cost
+/// the time of starting them.
+pub fn threads(requested: Option<usize>, ctx: &mut crate::cmd::Ctx) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let cap = 4 * cores;
+    match requested {
+        None => 0,
+        Some(n) if n > cap && n <= hunting_analysis::sweep::MAX_THREADS => {
+            ctx.warn(format!(
+                "--threads {n} is more than four per core ({cores} cores): using {cap}"
+            ));
+            cap
+        }
+        Some(n) => n,
+    }
+}
+
 /// Parses a method name.
 pub fn parse_method(s: &str) -> Result<MethodKind, String> {
     MethodKind::parse(s).ok_or_else(|| {
@@ -194,6 +213,25 @@ pub fn non_negative(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("{s} must be finite and not negative"))
     }
+}
+
+/// Fails early, before any computation, for a data file or a plot that cannot be written
+/// (a missing or read-only folder, a plot extension no writer knows).
+///
+/// # Errors
+/// The first path that cannot be written, with the reason.
+pub fn check_outputs<'a>(
+    files: impl IntoIterator<Item = &'a Path>,
+    plots: impl IntoIterator<Item = &'a Path>,
+) -> Result<()> {
+    for p in files {
+        check_writable(p)?;
+    }
+    for p in plots {
+        check_plot_path(p)?;
+        check_writable(p)?;
+    }
+    Ok(())
 }
 
 /// Fails early for a plot path whose extension no plot writer knows.

@@ -298,3 +298,182 @@ fn reproduce_prints_one_summary_with_json() {
     assert!(result["stages"].as_array().unwrap().len() > 5);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The column names docs/outputs.md gives under the heading that contains `key`: the
+/// backticked names in the first cell of its table rows.
+fn documented_columns(doc: &str, key: &str) -> Vec<String> {
+    let mut lines = doc
+        .lines()
+        .skip_while(|l| !(l.starts_with("### ") && l.contains(key)));
+    assert!(
+        lines.next().is_some(),
+        "docs/outputs.md has no section for {key}"
+    );
+    let mut names = Vec::new();
+    for l in lines.take_while(|l| !l.starts_with("## ") && !l.starts_with("### ")) {
+        let Some(first) = l.strip_prefix("| ").and_then(|r| r.split(" | ").next()) else {
+            continue;
+        };
+        names.extend(first.split('`').skip(1).step_by(2).map(String::from));
+    }
+    names
+}
+
+/// docs/outputs.md names every column of every CSV the commands write (the wheelset's).
+#[test]
+fn outputs_doc_names_every_column() {
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/outputs.md"
+    ))
+    .expect("docs/outputs.md");
+    let d = scratch("columns");
+    let p = |name: &str| d.join(name).to_str().unwrap().to_string();
+    let mut runs = tiny_runs(&d);
+    runs.retain(|(c, _)| ["simulate", "sweep", "section", "return-map", "map"].contains(c));
+    runs.push((
+        "follow",
+        vec![
+            "--to".into(),
+            "10.057".into(),
+            "--out".into(),
+            p("f.json"),
+            "--csv".into(),
+            p("follow"),
+        ],
+    ));
+    runs.push(("symbolic", vec!["--csv".into(), p("table.csv")]));
+    let scan = [
+        "--speed",
+        "37:38",
+        "--points",
+        "2",
+        "--transient",
+        "10",
+        "--align",
+        "5",
+        "--duration",
+        "20",
+        "--out",
+    ];
+    runs.push((
+        "lyapunov",
+        scan.iter()
+            .map(|s| s.to_string())
+            .chain([p("scan.csv")])
+            .collect(),
+    ));
+    let curve = [
+        "--vary",
+        "k2=0:1e4",
+        "--at",
+        "1e3",
+        "--samples",
+        "0",
+        "--csv",
+    ];
+    runs.push((
+        "critical",
+        curve
+            .iter()
+            .map(|s| s.to_string())
+            .chain([p("curve")])
+            .collect(),
+    ));
+    for (command, args) in &runs {
+        let mut a: Vec<&str> = vec![command];
+        a.extend(args.iter().map(String::as_str));
+        let o = hunting(&a);
+        assert!(
+            o.status.success(),
+            "{a:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let files = [
+        ("ts.csv", "hunting simulate --out"),
+        ("sweep.csv", "hunting sweep --out"),
+        ("sweep.classes.csv", "hunting sweep --classes"),
+        ("section.csv", "hunting section --out"),
+        ("return.csv", "hunting return-map --out"),
+        ("map/map.csv", "hunting map --out DIR"),
+        ("follow/branch_00.csv", "DIR/branch_NN.csv"),
+        ("follow/special.csv", "DIR/special.csv"),
+        ("table.csv", "hunting symbolic --csv"),
+        ("scan.csv", "hunting lyapunov --speed A:B"),
+        ("curve/hopf_curve.csv", "DIR/hopf_curve.csv"),
+        ("curve/nonlinear.csv", "DIR/nonlinear.csv"),
+    ];
+    for (file, key) in files {
+        let text = std::fs::read_to_string(d.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let documented = documented_columns(&doc, key);
+        for column in text.lines().next().unwrap().split(',') {
+            assert!(
+                documented.iter().any(|c| c == column),
+                "{file}: column `{column}` is not in docs/outputs.md under {key} ({documented:?})"
+            );
+            assert_ne!(column, "return", "a Python keyword as a column name");
+        }
+        // One spelling of missing values, booleans as words, no yes/no.
+        for row in text.lines().skip(1) {
+            let cells: Vec<&str> = row.split(',').collect();
+            assert!(
+                !cells.iter().any(|c| *c == "yes" || *c == "no"),
+                "{file}: {row}"
+            );
+        }
+    }
+    let special = std::fs::read_to_string(d.join("follow/special.csv")).unwrap();
+    let rows: Vec<&str> = special.lines().skip(1).collect();
+    let mut unique = rows.clone();
+    unique.dedup();
+    assert_eq!(rows, unique, "a special point listed twice");
+    assert!(rows.iter().any(|r| r.starts_with("grazing,")), "{special}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The error contract: outputs checked before any work, a suggestion for a misspelt
+/// parameter, every error said once, the exit codes of the README.
+#[test]
+fn errors_come_first_once_and_with_a_suggestion() {
+    let d = scratch("errors");
+    let csv = d.join("a.csv");
+    let jpg = d.join("a.jpg");
+    let (c, j) = (csv.to_str().unwrap(), jpg.to_str().unwrap());
+    for args in [
+        vec![
+            "simulate",
+            "--speed",
+            "12",
+            "--duration",
+            "1",
+            "--out",
+            c,
+            "--plot",
+            j,
+        ],
+        vec![
+            "lyapunov", "--speed", "37:38", "--points", "2", "--out", c, "--plot", j,
+        ],
+        vec!["follow", "--to", "10.057", "--out", c, "--plot", j],
+        vec![
+            "sweep", "--speed", "10:10.1", "--points", "2", "--out", c, "--plot", j,
+        ],
+    ] {
+        common::fails_with(&args, ".png or .svg");
+        assert!(
+            !csv.exists(),
+            "{args:?} wrote {c} before rejecting the plot"
+        );
+    }
+    common::fails_with(&["eigen", "--set", "k00=1"], "did you mean `k0`?");
+    common::fails_with(&["hopf", "--set", "m=1e300"], "undecided");
+    let o = hunting(&["hopf", "--set", "m=1e300"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("already unstable"));
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        hunting(&["hopf", "--no-such-option"]).status.code(),
+        Some(2)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

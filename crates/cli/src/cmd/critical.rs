@@ -108,6 +108,7 @@ struct Output {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
     if a.from >= a.to {
         bail!("--from {} must be below --to {}", a.from, a.to);
     }
@@ -117,7 +118,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     if a.rates.len() != 2 || a.rates[0] == a.rates[1] {
         bail!("--rates needs two distinct rates, e.g. 0.01,0.0025");
     }
-    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a, ctx))?.0
+    let threads = crate::options::threads(a.threads, ctx);
+    hunting_analysis::sweep::on_threads(threads, || run_inner(a, ctx))?.0
 }
 
 fn config(a: &Args) -> CriticalConfig {

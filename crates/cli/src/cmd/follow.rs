@@ -20,7 +20,6 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use hunting_analysis::bifurcation::Kind;
 use hunting_analysis::diagram::{
     Diagram, DiagramConfig, Seeding, auto_diagram, diagram, find_periodic_orbit, seed_from_orbit,
 };
@@ -30,7 +29,7 @@ use hunting_models::{Parametric, Symmetry};
 use hunting_paper::special_points::{PaperRow, significant, validation_markdown, validation_rows};
 use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
 use hunting_report::write::{
-    Provenance, csv_with_header, format_f64, json_pretty, provenance_sidecar,
+    Cell, Provenance, csv_table, format_f64, json_pretty, provenance_sidecar,
 };
 use serde::Serialize;
 use serde_json::json;
@@ -340,11 +339,13 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
+    crate::options::check_outputs(
+        std::iter::once(a.out.as_path()).chain(a.validation.as_deref()),
+        a.plot.as_deref(),
+    )?;
     let choice = a.model.clone();
-    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || {
-        with_model!(choice, run_inner(a, ctx))
-    })?
-    .0
+    let threads = crate::options::threads(a.threads, ctx);
+    hunting_analysis::sweep::on_threads(threads, || with_model!(choice, run_inner(a, ctx)))?.0
 }
 
 /// `x` with its first coordinate negated and the others zero: the mirror start of `--auto`.
@@ -486,59 +487,49 @@ fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance, measure: &str) -> Resul
         }
         let rows = b.points.iter().map(|p| {
             let mut r = vec![
-                p.value,
-                p.period,
-                p.max,
-                p.min,
-                f64::from(u8::from(p.stable)),
-                p.unstable_dimension as f64,
-                p.trivial_error,
-                p.residual,
+                Cell::Num(p.value),
+                Cell::Num(p.period),
+                Cell::Num(p.max),
+                Cell::Num(p.min),
+                Cell::from(if p.stable { "true" } else { "false" }),
+                Cell::from(p.unstable_dimension),
+                Cell::Num(p.trivial_error),
+                Cell::Num(p.residual),
             ];
             for k in 0..n {
                 let m = p.multipliers.get(k);
-                r.push(m.map_or(f64::NAN, |m| m.re));
-                r.push(m.map_or(f64::NAN, |m| m.im));
+                r.push(Cell::Num(m.map_or(f64::NAN, |m| m.re)));
+                r.push(Cell::Num(m.map_or(f64::NAN, |m| m.im)));
             }
             r
         });
         let h: Vec<&str> = header.iter().map(String::as_str).collect();
-        csv_with_header(&path, &h, rows)?;
+        csv_table(&path, &h, rows)?;
         provenance_sidecar(&path, prov)?;
     }
     let path = dir.join("special.csv");
-    let kinds: Vec<Kind> = vec![
-        Kind::Hopf,
-        Kind::Fold,
-        Kind::BranchPoint,
-        Kind::SymmetryBreaking,
-        Kind::PeriodDoubling,
-        Kind::NeimarkSacker,
-        Kind::Grazing,
-    ];
+    // The kind by name (hopf, fold, ..., grazing), NaN where no multiplier crossed.
     let rows = d.special.iter().map(|s| {
         vec![
-            kinds.iter().position(|k| *k == s.kind).unwrap_or(0) as f64,
-            s.value,
-            s.bracket,
-            s.period,
-            s.max,
-            s.min,
-            s.branch as f64,
-            s.multiplier.map_or(f64::NAN, |m| m.re),
-            s.multiplier.map_or(f64::NAN, |m| m.im),
+            Cell::from(s.kind.name()),
+            Cell::Num(s.value),
+            Cell::Num(s.bracket),
+            Cell::Num(s.period),
+            Cell::Num(s.max),
+            Cell::Num(s.min),
+            Cell::from(s.branch),
+            Cell::Num(s.multiplier.map_or(f64::NAN, |m| m.re)),
+            Cell::Num(s.multiplier.map_or(f64::NAN, |m| m.im)),
         ]
     });
-    csv_with_header(
+    csv_table(
         &path,
         &[
             "kind", "speed", "bracket", "period", &max_name, &min_name, "branch", "mu_re", "mu_im",
         ],
         rows,
     )?;
-    let mut p2 = prov.clone();
-    p2.extra = json!({"kind codes": kinds.iter().map(|k| k.name()).collect::<Vec<_>>()});
-    provenance_sidecar(&path, &p2)?;
+    provenance_sidecar(&path, prov)?;
     Ok(())
 }
 

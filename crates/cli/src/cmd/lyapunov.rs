@@ -122,6 +122,7 @@ impl Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
     let choice = a.model.clone();
     with_model!(choice, run_with(a, ctx))
 }
@@ -404,7 +405,7 @@ fn write_csv<const N: usize>(path: &Path, points: &[ScanPoint<N>]) -> Result<usi
                 row.push(Cell::Text(String::new()));
             }
             Err(e) => {
-                row.extend((0..=2 * N).map(|_| Cell::Text(String::new())));
+                row.extend((0..=2 * N).map(|_| Cell::Num(f64::NAN)));
                 row.push(Cell::Text(format!("{e:#}")));
             }
         }

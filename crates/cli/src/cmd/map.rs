@@ -324,7 +324,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     }
     let bar = progress_bar(a.quiet, total);
     let start = Instant::now();
-    let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
+    let threads = crate::options::threads(a.threads, ctx);
+    let (outcome, threads) = on_threads(threads, || {
         stability_map(&model, &cfg, Some(&journal), |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!(
@@ -469,7 +470,7 @@ fn write_outputs(
                 Cell::Num(e.period),
             ]);
         }
-        row.push(Cell::from(if c.bistable { "yes" } else { "no" }));
+        row.push(Cell::from(if c.bistable { "true" } else { "false" }));
         row.push(Cell::Text(c.ends[0].message.clone()));
         row
     });

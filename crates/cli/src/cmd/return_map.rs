@@ -96,7 +96,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             Cell::Num(p.x_n),
             Cell::Num(p.x_next),
             Cell::Text(p.contacts.to_string()),
-            Cell::Text(interval(p).map(|i| format!("I{i}")).unwrap_or_default()),
+            Cell::Text(interval(p).map_or_else(|| "NaN".into(), |i| format!("I{i}"))),
             Cell::from(p.n),
             Cell::Num(p.t_n),
         ]

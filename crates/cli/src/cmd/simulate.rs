@@ -93,6 +93,7 @@ fn print_summary<const N: usize>(
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    a.output.check()?;
     let choice = a.model.clone();
     with_model!(choice, run_with(a, ctx))
 }

@@ -274,7 +274,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         );
     }
     let start = Instant::now();
-    let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
+    let threads = crate::options::threads(a.threads, ctx);
+    let (outcome, threads) = on_threads(threads, || {
         sweep(model, &cfg, Some(&journal), |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.value));
@@ -513,7 +514,7 @@ fn write_returns<M: ModelSpec<N>, const N: usize>(
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
     let mut header = vec!["speed"];
     header.extend(columns.iter().map(|&i| M::STATE_NAMES[i]));
-    header.extend(["t", "direction", "return", "extremum", "contacts"]);
+    header.extend(["t", "direction", "return_index", "extremum", "contacts"]);
     // One block of rows per speed, formatted in parallel.
     let rows = |r: &GridResult<N>| {
         r.returns()
@@ -557,7 +558,8 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
         &max_name,
         "message",
     ];
-    let empty = || Cell::Text(String::new());
+    // A missing value is NaN, as in every CSV of the program (docs/outputs.md).
+    let empty = || Cell::Num(f64::NAN);
     let rows = outcome.results.iter().map(|r| {
         let maxima: Vec<f64> = r
             .returns()
@@ -593,7 +595,7 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
                         Cell::from(*returns_per_period),
                         Cell::from(*distinct_maxima),
                         Cell::Num(*period),
-                        Cell::from(if *symmetric { "yes" } else { "no" }),
+                        Cell::from(if *symmetric { "true" } else { "false" }),
                         empty(),
                         Cell::Num(*residual),
                     ]),
@@ -604,7 +606,7 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
                         empty(),
                         empty(),
                         empty(),
-                        Cell::from(if *symmetric { "yes" } else { "no" }),
+                        Cell::from(if *symmetric { "true" } else { "false" }),
                         Cell::Num(*symmetry_distance),
                         empty(),
                     ]),

@@ -17,7 +17,9 @@ use hunting_models::Symmetry;
 
 use crate::model::{Laws, Loaded, ModelSpec};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
-use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
+use hunting_report::write::{
+    Cell, Provenance, csv_table, csv_with_header, json_pretty, provenance_sidecar,
+};
 use serde::Serialize;
 use serde_json::json;
 
@@ -344,17 +346,17 @@ fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -
     let path = dir.join("hopf_curve.csv");
     let rows = c.points.iter().map(|p| {
         vec![
-            p.parameter,
-            p.speed,
-            p.omega,
-            p.period,
-            p.slope,
-            p.transversality,
-            p.residual,
-            if p.first_loss { 1.0 } else { 0.0 },
+            Cell::Num(p.parameter),
+            Cell::Num(p.speed),
+            Cell::Num(p.omega),
+            Cell::Num(p.period),
+            Cell::Num(p.slope),
+            Cell::Num(p.transversality),
+            Cell::Num(p.residual),
+            Cell::from(if p.first_loss { "true" } else { "false" }),
         ]
     });
-    csv_with_header(
+    csv_table(
         &path,
         &[
             "parameter",

@@ -106,7 +106,7 @@ pub fn write_csv(path: &Path, o: &Orbits) -> Result<()> {
         "seeds_tried",
         "failure",
     ];
-    let num = |v: Option<f64>| v.map_or(Cell::Text(String::new()), Cell::Num);
+    let num = |v: Option<f64>| Cell::Num(v.unwrap_or(f64::NAN));
     let rows = o.search.orbits.iter().map(|r| {
         let mut row = vec![
             Cell::Text(r.itinerary.clone()),
@@ -120,7 +120,7 @@ pub fn write_csv(path: &Path, o: &Orbits) -> Result<()> {
             num(r.trivial_error),
             num(r.closure),
             r.unstable_dimension
-                .map_or(Cell::Text(String::new()), |d| Cell::Int(d as i64)),
+                .map_or(Cell::Num(f64::NAN), |d| Cell::Int(d as i64)),
         ];
         for i in 0..3 {
             let m = r.multipliers.get(i);
