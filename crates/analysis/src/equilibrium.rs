@@ -166,6 +166,13 @@ where
     let scan = 64;
     let mut a = from;
     let mut fa = abscissa(a)?;
+    if fa == 0.0 {
+        return Err(NoHopf::Undecided {
+            parameter: parameter.to_string(),
+            from,
+        }
+        .into());
+    }
     if fa >= 0.0 {
         return Err(NoHopf::AlreadyUnstable {
             parameter: parameter.to_string(),

@@ -255,7 +255,7 @@ pub enum InvalidInput {
     },
     /// A tangent vector of the Lyapunov computation became dependent on the others.
     #[error(
-        "tangent vector {vector} became numerically dependent on the others at t = {t:.6e}; reduce the re-orthonormalisation interval or the growth threshold"
+        "tangent vector {vector} became numerically dependent on the others at t = {t:.6e}; reduce the re-orthonormalisation interval (--interval)"
     )]
     DependentTangent {
         /// The vector, from 1.
@@ -494,6 +494,17 @@ pub enum NoHopf {
         from: f64,
         /// The spectral abscissa there.
         abscissa: f64,
+    },
+    /// The largest real part of the eigenvalues is exactly zero at the start: stability
+    /// undecided (parameters that make forces vanish against the inertia, e.g. m = 1e300).
+    #[error(
+        "the stability of the equilibrium is undecided at {parameter} = {from}: the largest real part of the eigenvalues of the Jacobian is 0 to working precision (do the parameters make the forces negligible against the inertia? `hunting eigen` prints the eigenvalues)"
+    )]
+    Undecided {
+        /// Name of the parameter.
+        parameter: String,
+        /// Start of the search.
+        from: f64,
     },
     /// The equilibrium is stable throughout the search range.
     #[error("the equilibrium stays stable for {parameter} in [{from}, {to}]")]

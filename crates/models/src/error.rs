@@ -44,7 +44,7 @@ impl fmt::Display for Rule {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// A parameter name that the model does not know.
-    #[error("unknown parameter `{name}`; valid names are: {valid}")]
+    #[error("unknown parameter `{name}`{}; valid names are: {valid}", did_you_mean(.name, .valid))]
     UnknownName {
         /// The name as given.
         name: String,
@@ -115,4 +115,61 @@ pub enum ParamError {
         /// printer would say it twice).
         cause: Box<ParamError>,
     },
+}
+
+/// ` (did you mean `k0`?)` for the valid name (of the comma-separated `valid`) nearest to
+/// `name` in edit distance, when it is within a third of the name's length (at least 1);
+/// empty when none is that near.
+fn did_you_mean(name: &str, valid: &str) -> String {
+    let limit = (name.chars().count() / 3).max(1);
+    valid
+        .split(',')
+        .map(str::trim)
+        .filter(|v| !v.is_empty())
+        .map(|v| (edit_distance(&name.to_lowercase(), &v.to_lowercase()), v))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, v)| format!(" (did you mean `{v}`?)"))
+        .unwrap_or_default()
+}
+
+/// The Levenshtein distance of `a` and `b`: the fewest insertions, deletions and
+/// substitutions of characters that turn one into the other (one row of the dynamic
+/// programme, d[i][j] = min(d[i-1][j] + 1, d[i][j-1] + 1, d[i-1][j-1] + [a_i != b_j])).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1)
+                .min(row[j] + 1)
+                .min(diagonal + usize::from(ca != cb));
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+#[cfg(test)]
+mod suggestion_tests {
+    use super::*;
+
+    #[test]
+    fn a_near_name_is_suggested() {
+        assert_eq!(edit_distance("k00", "k0"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        let e = ParamError::UnknownName {
+            name: "k00".into(),
+            valid: "m, I, k0, k1".into(),
+        };
+        assert!(e.to_string().contains("(did you mean `k0`?)"), "{e}");
+        let far = ParamError::UnknownName {
+            name: "speed".into(),
+            valid: "m, I, V".into(),
+        };
+        assert!(!far.to_string().contains("did you mean"), "{far}");
+    }
 }

@@ -108,6 +108,11 @@ struct Output {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    if let Some(dir) = &a.csv {
+        // The folder of the curves' CSVs, where a plot may go too: made before the checks.
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    }
     crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
     if a.from >= a.to {
         bail!("--from {} must be below --to {}", a.from, a.to);
