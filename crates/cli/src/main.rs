@@ -5,10 +5,13 @@
 //! and turns every error into one clear message on stderr and a non-zero exit status.
 
 mod cmd;
+mod interrupt;
+mod lock;
 mod model;
 mod model_args;
 mod options;
 mod shard;
+mod summary;
 
 use std::process::ExitCode;
 
@@ -19,11 +22,21 @@ use crate::cmd::{Ctx, StageOutput};
 /// Nonlinear dynamics of railway wheelsets: hunting, bifurcations and chaos
 /// (Knudsen, Feldberg & True 1992). SI units throughout (m, s, N, rad, m/s).
 #[derive(Debug, Parser)]
-#[command(name = "hunting", version, about, long_about = None)]
+#[command(name = "hunting", version = VERSION, about, long_about = None)]
 struct Cli {
+    /// Print one JSON summary on stdout (inputs, files written, timings, warnings and the
+    /// command's result; schema in docs/outputs.md) instead of the text summary.
+    #[arg(long, global = true)]
+    json: bool,
     #[command(subcommand)]
     command: Command,
 }
+
+/// `--version`: the version and the git commit of the build.
+const VERSION: &str = match option_env!("HUNTING_VERSION_LINE") {
+    Some(v) => v,
+    None => env!("CARGO_PKG_VERSION"),
+};
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
@@ -71,6 +84,11 @@ pub(crate) enum Command {
     /// Which shards of a `hunting slurm` job are done, running, failed or missing;
     /// --resubmit submits the failed and missing ones again.
     SlurmStatus(cmd::slurm::StatusArgs),
+    /// Shell completions (bash, zsh, fish, elvish, powershell) on stdout, or the man pages
+    /// (`hunting completions man --out DIR`).
+    Completions(cmd::completions::Args),
+    /// Man pages of the program and of every command (roff, `man -l hunting.1`).
+    Man(cmd::completions::ManArgs),
 }
 
 /// Restores the default action of SIGPIPE, which the Rust runtime ignores: without it a
@@ -114,7 +132,7 @@ pub(crate) fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, 
 pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageOutput> {
     let files = |r: anyhow::Result<()>| r.map(|()| StageOutput::Files);
     match command {
-        Command::Reproduce(a) => files(cmd::reproduce::run(a)),
+        Command::Reproduce(a) => files(cmd::reproduce::run(a, ctx)),
         Command::Simulate(a) => cmd::simulate::run(a, ctx),
         Command::Eigen(a) => cmd::eigen::run(a, ctx),
         Command::Hopf(a) => cmd::hopf::run(a, ctx),
@@ -130,18 +148,16 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Merge(a) => cmd::merge::run(a, ctx),
         Command::Slurm(a) => cmd::slurm::run(a, ctx),
         Command::SlurmStatus(a) => cmd::slurm::run_status(a, ctx),
+        Command::Completions(a) => files(cmd::completions::run(a, ctx)),
+        Command::Man(a) => files(cmd::completions::run_man(a, ctx)),
     }
 }
 
 fn main() -> ExitCode {
     #[cfg(unix)]
     default_sigpipe();
-    let cli = Cli::from_arg_matches(&command_line().get_matches()).unwrap_or_else(|e| e.exit());
-    match dispatch(cli.command, &mut Ctx::stdout()) {
-        Ok(_) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    hunting_report::stamp::set_commit(summary::COMMIT);
+    let matches = command_line().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    summary::run(cli.command, cli.json, &matches)
 }

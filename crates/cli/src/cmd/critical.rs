@@ -78,9 +78,6 @@ pub struct Args {
     /// Write the whole result (with the branch) as JSON, with a provenance sidecar.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-    /// Print as JSON.
-    #[arg(long)]
-    json: bool,
     /// Two-parameter mode: continue the Hopf curve V_L(NAME) over LO..HI (any model
     /// parameter, e.g. k2=0:1e6) and compute V_NL at --samples values.
     #[arg(long, value_name = "NAME=LO:HI", value_parser = curve::parse_vary)]
@@ -112,6 +109,12 @@ struct Output {
 
 /// Runs the command, its summary to `ctx.out`.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    if let Some(dir) = &a.csv {
+        // The folder of the curves' CSVs, where a plot may go too: made before the checks.
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+    }
+    crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
     if a.from >= a.to {
         bail!("--from {} must be below --to {}", a.from, a.to);
     }
@@ -121,7 +124,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     if a.rates.len() != 2 || a.rates[0] == a.rates[1] {
         bail!("--rates needs two distinct rates, e.g. 0.01,0.0025");
     }
-    hunting_analysis::sweep::on_threads(a.threads.unwrap_or(0), || run_inner(a, ctx))?.0
+    let threads = crate::options::threads(a.threads, ctx);
+    hunting_analysis::sweep::on_threads(threads, || run_inner(a, ctx))?.0
 }
 
 fn config(a: &Args) -> CriticalConfig {
@@ -146,18 +150,16 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    let out = &mut *ctx.out;
     let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let model = &m.model;
     for line in m.banner() {
-        writeln!(out, "{line}")?;
+        writeln!(ctx.out, "{line}")?;
     }
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
         config.convergence = false;
         return curve::run::<M, L, N, D>(
             &m,
-            out,
             curve::Request {
                 vary,
                 at: &a.at,
@@ -166,8 +168,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
                 csv: a.csv.as_ref(),
                 out: a.out.as_ref(),
                 plot: a.plot.as_ref(),
-                json: a.json,
             },
+            ctx,
         );
     }
     if a.csv.is_some() || a.plot.is_some() || !a.at.is_empty() {
@@ -219,11 +221,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         json_pretty(path, &res)?;
         provenance_sidecar(path, &prov)?;
     }
-    if a.json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&res)?)?;
-        return Ok(());
+    if ctx.json_mode {
+        return ctx.json(&res);
     }
-    print_text(out, &res, M::STATE_NAMES[M::SECTION.measure])
+    print_text(&mut *ctx.out, &res, M::STATE_NAMES[M::SECTION.measure])
 }
 
 fn print_text(out: &mut dyn Write, o: &Output, measure: &str) -> Result<()> {

@@ -100,9 +100,6 @@ pub struct Args {
     /// Plot of a scan: the two largest exponents against speed with error bars (.png/.svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
-    /// Print the result as JSON on stdout.
-    #[arg(long)]
-    json: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -163,6 +160,7 @@ impl Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
+    crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
     let choice = a.model.clone();
     with_model!(choice, run_with(a, None, ctx))
 }
@@ -213,7 +211,7 @@ fn single<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         .with_context(|| format!("Lyapunov spectrum at V = {v} m/s"))?;
     let wall = start.elapsed().as_secs_f64();
     let (zi, zl, ze) = s.zero_exponent();
-    if a.json {
+    if ctx.json_mode {
         let mut out = json!({
             "speed": m.speed(),
             "options": opts,
@@ -408,7 +406,7 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         plot_scan(p, &points, opts)?;
         provenance_sidecar(p, &prov)?;
     }
-    if a.json {
+    if ctx.json_mode {
         let rows: Vec<_> = points
             .iter()
             .map(|p| match &p.outcome {
@@ -497,8 +495,8 @@ fn write_csv<const N: usize>(path: &Path, points: &[Row<N>]) -> Result<usize> {
                 row.push(Cell::Text(String::new()));
             }
             Err(e) => {
-                row.extend((0..=2 * N).map(|_| Cell::Text(String::new())));
-                row.push(Cell::Text(e.clone()));
+                row.extend((0..=2 * N).map(|_| Cell::Num(f64::NAN)));
+                row.push(Cell::Text(format!("{e:#}")));
             }
         }
         row

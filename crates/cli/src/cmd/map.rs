@@ -99,9 +99,6 @@ pub struct Args {
     /// nonlinear.csv and fold_curve.csv (any present) are overlaid and compared.
     #[arg(long, value_name = "DIR")]
     curves: Option<PathBuf>,
-    /// Print the summary as JSON.
-    #[arg(long)]
-    json: bool,
     /// Discard an existing journal instead of resuming from it.
     #[arg(long)]
     restart: bool,
@@ -146,6 +143,33 @@ enum Source<'a> {
 
 /// The journal of a run: the map's own (`<out>/map.journal`), a shard's part, or the union of
 /// the parts to merge (each checked to be complete).
+/// The lock of a run's journal (the map's, or the shard's part); none for a merge, which
+/// writes no journal of its own.
+fn run_lock(
+    a: &Args,
+    cfg: &MapConfig<4>,
+    identity: &str,
+    source: Source<'_>,
+    ctx: &mut Ctx,
+) -> Result<Option<crate::lock::OutputLock>> {
+    let path = match (source, a.shard.shard) {
+        (Source::Merge(_), _) => return Ok(None),
+        (Source::Run, Some(shard)) => {
+            PartHeader::for_run(Args::NAME, identity, shard, cfg.cells(), &a.out).path
+        }
+        (Source::Run, None) => {
+            std::fs::create_dir_all(&a.out)
+                .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+            a.out.join("map.journal")
+        }
+    };
+    let lock = crate::lock::OutputLock::acquire(&path)?;
+    if let Some(note) = lock.note() {
+        ctx.warn(note);
+    }
+    Ok(Some(lock))
+}
+
 fn open_journal(
     a: &Args,
     cfg: &MapConfig<4>,
@@ -406,8 +430,16 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
         cfg.identity(),
         serde_json::to_string(&params)?
     );
+    // Held until the outputs are written: a second run on the same outputs is refused.
+    let lock = run_lock(&a, &cfg, &identity, source, ctx)?;
     let journal = open_journal(&a, &cfg, &identity, source)?;
     let jpath = journal.path().to_path_buf();
+    if lock.is_some() {
+        crate::interrupt::resume_hint(&format!(
+            "interrupted: the cells done are kept in {}; rerun the same command to resume",
+            jpath.display()
+        ));
+    }
     let shard = match source {
         Source::Run => a.shard.shard,
         Source::Merge(_) => None,
@@ -423,7 +455,8 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
     }
     let bar = progress_bar(a.quiet, total);
     let start = Instant::now();
-    let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
+    let threads = crate::options::threads(a.threads, ctx);
+    let (outcome, threads) = on_threads(threads, || {
         stability_map_shard(&model, &cfg, Some(&journal), &owns, |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!(
@@ -468,6 +501,7 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
         Source::Run => journal.remove()?,
         Source::Merge(_) => drop(journal),
     }
+    drop(lock);
     report(&a, &summary, ctx)?;
     let failed = summary.failed;
     if failed > 0 {
@@ -589,7 +623,7 @@ fn write_outputs(
                 Cell::Num(e.period),
             ]);
         }
-        row.push(Cell::from(if c.bistable { "yes" } else { "no" }));
+        row.push(Cell::from(if c.bistable { "true" } else { "false" }));
         row.push(Cell::Text(c.ends[0].message.clone()));
         row
     });
@@ -691,7 +725,7 @@ fn figure(
 }
 
 fn report(a: &Args, s: &Summary<'_>, ctx: &mut Ctx) -> Result<()> {
-    if a.json {
+    if ctx.json_mode {
         return ctx.json(s);
     }
     writeln!(

@@ -49,9 +49,6 @@ pub struct Args {
     no_kinks: bool,
     #[command(flatten)]
     output: Output<SimulateOutput>,
-    /// Print the summary as JSON on stdout.
-    #[arg(long)]
-    json: bool,
 }
 
 /// The integration of `hunting simulate`: DOP853 at rtol 1e-10, the least CPU time that reaches
@@ -108,6 +105,7 @@ fn print_summary<const N: usize>(
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    a.output.check()?;
     let choice = a.model.clone();
     with_model!(choice, run_with(a, ctx))
 }
@@ -196,7 +194,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if let Some(note) = M::note(&m.params) {
         summary["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});
     }
-    if a.json {
+    if ctx.json_mode {
         ctx.json(&summary)?;
     } else {
         for line in m.banner() {

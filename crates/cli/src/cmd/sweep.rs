@@ -271,6 +271,30 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
 
 /// The journal of a run: the sweep's own (`<out>.journal`), a shard's part, or the union of
 /// the parts to merge (each checked to be complete).
+/// The lock of a run's journal (the sweep's, or the shard's part); none for a merge, which
+/// writes no journal of its own.
+fn run_lock<const N: usize>(
+    a: &Args,
+    cfg: &SweepConfig<N>,
+    out: &Path,
+    identity: &str,
+    source: Source<'_>,
+    ctx: &mut Ctx,
+) -> Result<Option<crate::lock::OutputLock>> {
+    let path = match (source, a.shard.shard) {
+        (Source::Merge(_), _) => return Ok(None),
+        (Source::Run, Some(shard)) => {
+            PartHeader::for_run(Args::NAME, identity, shard, cfg.units().len(), out).path
+        }
+        (Source::Run, None) => journal_path(out),
+    };
+    let lock = crate::lock::OutputLock::acquire(&path)?;
+    if let Some(note) = lock.note() {
+        ctx.warn(note);
+    }
+    Ok(Some(lock))
+}
+
 fn open_journal<const N: usize>(
     a: &Args,
     cfg: &SweepConfig<N>,
@@ -370,7 +394,15 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         cfg.identity(),
         M::identity(&m.params)?
     );
+    // Held until the outputs are written: a second run on the same outputs is refused.
+    let lock = run_lock(&a, &cfg, out, &identity, source, ctx)?;
     let journal = open_journal(&a, &cfg, out, &identity, source)?;
+    if lock.is_some() {
+        crate::interrupt::resume_hint(&format!(
+            "interrupted: the speeds done are kept in {}; rerun the same command to resume",
+            journal.path().display()
+        ));
+    }
     let resumed = journal.loaded().len();
     let units = cfg.units();
     let shard = source.shard(&a);
@@ -388,7 +420,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         );
     }
     let start = Instant::now();
-    let (outcome, threads) = on_threads(a.threads.unwrap_or(0), || {
+    let threads = crate::options::threads(a.threads, ctx);
+    let (outcome, threads) = on_threads(threads, || {
         sweep_shard(model, &cfg, Some(&journal), &owns, |p| {
             bar.set_position(p.done as u64);
             bar.set_message(format!("{} V = {:.5}", p.pass.name(), p.value));
@@ -443,6 +476,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         Source::Run => journal.remove()?,
         Source::Merge(_) => drop(journal),
     }
+    drop(lock);
 
     let mut said = m.banner();
     said.push(format!(
@@ -647,7 +681,7 @@ fn write_returns<M: ModelSpec<N>, const N: usize>(
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
     let mut header = vec!["speed"];
     header.extend(columns.iter().map(|&i| M::STATE_NAMES[i]));
-    header.extend(["t", "direction", "return", "extremum", "contacts"]);
+    header.extend(["t", "direction", "return_index", "extremum", "contacts"]);
     // One block of rows per speed, formatted in parallel.
     let rows = |r: &GridResult<N>| {
         r.returns()
@@ -691,7 +725,8 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
         &max_name,
         "message",
     ];
-    let empty = || Cell::Text(String::new());
+    // A missing value is NaN, as in every CSV of the program (docs/outputs.md).
+    let empty = || Cell::Num(f64::NAN);
     let rows = outcome.results.iter().map(|r| {
         let maxima: Vec<f64> = r
             .returns()
@@ -727,7 +762,7 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
                         Cell::from(*returns_per_period),
                         Cell::from(*distinct_maxima),
                         Cell::Num(*period),
-                        Cell::from(if *symmetric { "yes" } else { "no" }),
+                        Cell::from(if *symmetric { "true" } else { "false" }),
                         empty(),
                         Cell::Num(*residual),
                     ]),
@@ -738,7 +773,7 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
                         empty(),
                         empty(),
                         empty(),
-                        Cell::from(if *symmetric { "yes" } else { "no" }),
+                        Cell::from(if *symmetric { "true" } else { "false" }),
                         Cell::Num(*symmetry_distance),
                         empty(),
                     ]),

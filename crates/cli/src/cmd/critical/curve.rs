@@ -17,7 +17,9 @@ use hunting_models::Symmetry;
 use super::codim::{self, Codim};
 use crate::model::{Laws, Loaded, ModelSpec};
 use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
-use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
+use hunting_report::write::{
+    Cell, Provenance, csv_table, csv_with_header, json_pretty, provenance_sidecar,
+};
 use serde::Serialize;
 use serde_json::json;
 
@@ -71,8 +73,6 @@ pub struct Request<'a> {
     pub out: Option<&'a PathBuf>,
     /// Figure (.png or .svg).
     pub plot: Option<&'a PathBuf>,
-    /// Print JSON.
-    pub json: bool,
 }
 
 #[derive(Serialize)]
@@ -182,8 +182,8 @@ fn fold_from_samples<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
 /// Runs the curve mode.
 pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: &Loaded<M, L, N>,
-    out: &mut dyn Write,
     r: Request<'_>,
+    ctx: &mut crate::cmd::Ctx,
 ) -> Result<()> {
     let model = &m.model;
     let t0 = std::time::Instant::now();
@@ -220,7 +220,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let fold = match fold_from_samples::<M, L, N, D>(model, r.vary, &samples) {
         Some(Ok(f)) => Some(f),
         Some(Err(e)) => {
-            eprintln!("the fold curve could not be started: {e:#}");
+            ctx.warn(format!("the fold curve could not be started: {e:#}"));
             None
         }
         None => None,
@@ -261,10 +261,10 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         };
         plot(path, &curve, &samples, &parts, M::TITLE)?;
     }
-    if r.json {
-        writeln!(out, "{}", serde_json::to_string_pretty(&res)?)?;
-        return Ok(());
+    if ctx.json_mode {
+        return ctx.json(&res);
     }
+    let out = &mut *ctx.out;
     print_text(out, &curve, &samples)?;
     if let Some(f) = &fold {
         print_fold(out, f, &meets)?;
@@ -386,17 +386,17 @@ fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -
     let path = dir.join("hopf_curve.csv");
     let rows = c.points.iter().map(|p| {
         vec![
-            p.parameter,
-            p.speed,
-            p.omega,
-            p.period,
-            p.slope,
-            p.transversality,
-            p.residual,
-            if p.first_loss { 1.0 } else { 0.0 },
+            Cell::Num(p.parameter),
+            Cell::Num(p.speed),
+            Cell::Num(p.omega),
+            Cell::Num(p.period),
+            Cell::Num(p.slope),
+            Cell::Num(p.transversality),
+            Cell::Num(p.residual),
+            Cell::from(if p.first_loss { "true" } else { "false" }),
         ]
     });
-    csv_with_header(
+    csv_table(
         &path,
         &[
             "parameter",
