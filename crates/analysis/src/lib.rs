@@ -18,6 +18,7 @@
 //! - [`section`]: Poincare sections x2 = 0, first return maps, flange-contact words (§5, §6);
 //! - [`attractor`]: classification of attractors (periodic, symmetric, not periodic);
 //! - [`stability_map`]: two-parameter brute-force stability maps (V and one parameter), bistability, agreement with critical curves;
+//! - [`study`]: parameter studies of the critical speeds: designs (Monte Carlo, scrambled Sobol, Saltelli), statistics, Sobol indices;
 //! - [`sweep`]: parallel, deterministic, resumable brute-force amplitude diagrams (figs 3-13).
 
 pub mod attractor;
@@ -34,6 +35,7 @@ pub mod orbits;
 pub mod periodic;
 pub mod section;
 pub mod stability_map;
+pub mod study;
 pub mod sweep;
 pub mod symbolic;
 pub mod symbolic_flow;
