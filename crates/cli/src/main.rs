@@ -58,6 +58,9 @@ pub(crate) enum Command {
     /// Poincare section at one speed (the wheelset: x2 = 0; the bogie: dq1 = 0), upper and
     /// lower parts (figs 11, 12).
     Section(cmd::section::Args),
+    /// Parameter study of the critical speeds from a TOML spec: distributions, Monte Carlo,
+    /// Sobol or Saltelli designs, statistics and Sobol indices (`--shard K/N`, `--merge N`).
+    Study(cmd::study::Args),
     /// First return map of the first coordinate (the wheelset: x1) with the flange contacts
     /// between returns (fig 14).
     ReturnMap(cmd::return_map::Args),
@@ -116,6 +119,7 @@ pub(crate) fn dispatch(command: Command, ctx: &mut Ctx) -> anyhow::Result<StageO
         Command::Symbolic(a) => cmd::symbolic::run(a, ctx),
         Command::Sweep(a) => cmd::sweep::run(a, ctx),
         Command::Section(a) => files(cmd::section::run(a, ctx)),
+        Command::Study(a) => cmd::study::run(a, ctx),
         Command::ReturnMap(a) => files(cmd::return_map::run(a, ctx)),
     }
 }

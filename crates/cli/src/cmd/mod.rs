@@ -15,6 +15,7 @@ pub mod reproduce;
 pub mod return_map;
 pub mod section;
 pub mod simulate;
+pub mod study;
 pub mod sweep;
 pub mod symbolic;
 

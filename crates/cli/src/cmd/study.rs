@@ -1,0 +1,214 @@
+//! `hunting study SPEC.toml --out DIR`: a parameter study of the critical speeds (see
+//! `hunting_analysis::study` and the README's "Parameter studies").
+//!
+//! The work is two functions: the rows of any subset of the design's indices
+//! ([`compute`]: a function of the spec and the indices), and every output from the complete
+//! set of rows alone ([`output::finish`]). Rows go to a part file `<DIR>.part-K-of-N` as they
+//! are computed (one line each, flushed), so a killed run resumes from it; `--shard K/N`
+//! computes the indices `i` with `i % N == K - 1` into its own part, and `--merge N` checks
+//! the N parts (all present, from this spec, each row in its own part, every index once) and
+//! writes the outputs, byte for byte those of a single run. A single run is shard 1/1
+//! followed by its merge (its part is removed once the outputs are written).
+
+mod output;
+mod part;
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use anyhow::{Context, Result, bail};
+use clap::ValueEnum;
+use hunting_analysis::periodic::matrix_of;
+use hunting_analysis::study::design::Plan;
+use hunting_analysis::study::rows::{Row, format_row};
+use hunting_analysis::study::spec::StudySpec;
+use hunting_analysis::study::{compute_rows, critical_config, evaluate};
+use hunting_models::{Parametric, Symmetry};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::{Ctx, StageOutput};
+use crate::model::{CreepKind, FlangeKind, Laws, Loaded, ModelKind, ModelSpec, with_model};
+use crate::model_args::ModelArgs;
+pub use part::Shard;
+
+/// Arguments of `hunting study`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// The study spec (TOML): parameters and distributions, design, quantities.
+    spec: PathBuf,
+    /// Output folder: samples.csv, summary.json, summary.md, sobol.csv, figures.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Compute only shard K of N (the indices i with i % N == K - 1) into <DIR>.part-K-of-N.
+    #[arg(long, value_name = "K/N", value_parser = part::parse_shard, conflicts_with = "merge")]
+    shard: Option<Shard>,
+    /// Merge the parts <DIR>.part-1-of-N .. <DIR>.part-N-of-N into the outputs.
+    #[arg(long, value_name = "N")]
+    merge: Option<usize>,
+    /// Discard an existing part instead of resuming from it.
+    #[arg(long)]
+    restart: bool,
+    /// Worker threads (default: all cores); the result does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// The spec and the model options it names.
+struct Job {
+    args: Args,
+    spec: StudySpec,
+    model: ModelArgs,
+}
+
+/// The model options of a spec's `[model]` table.
+fn model_args(spec: &StudySpec) -> Result<ModelArgs> {
+    let m = &spec.model;
+    let model = match &m.name {
+        Some(n) => ModelKind::from_str(n, false)
+            .map_err(|_| anyhow::anyhow!("study spec, model.name: unknown model '{n}' (wheelset or bogie)"))?,
+        None => ModelKind::Wheelset,
+    };
+    let creep = match &m.creep {
+        Some(c) => CreepKind::from_str(c, false).map_err(|_| {
+            anyhow::anyhow!("study spec, model.creep: unknown creep law '{c}' (vermeulen-johnson or linear)")
+        })?,
+        None => CreepKind::VermeulenJohnson,
+    };
+    Ok(ModelArgs {
+        model,
+        set_name: m.set_name.clone(),
+        creep,
+        flange: FlangeKind::DeadBand,
+        params: None,
+        set: m.set.iter().map(|(k, v)| format!("{k}={v:e}")).collect(),
+    })
+}
+
+/// Runs the command.
+pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    if a.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    if a.merge == Some(0) {
+        bail!("--merge needs the number of parts, at least 1");
+    }
+    let text = std::fs::read_to_string(&a.spec)
+        .with_context(|| format!("cannot read study spec {}", a.spec.display()))?;
+    let spec = StudySpec::from_toml(&text).with_context(|| format!("in {}", a.spec.display()))?;
+    let job = Job {
+        model: model_args(&spec)?,
+        spec,
+        args: a,
+    };
+    let threads = job.args.threads.unwrap_or(0);
+    let choice = job.model.clone();
+    let summary = hunting_analysis::sweep::on_threads(threads, || with_model!(choice, run_with(job)))?.0?;
+    writeln!(ctx.out, "{summary}")?;
+    Ok(StageOutput::Files)
+}
+
+/// The admissible range of parameter `name` of `model`, read off what the model accepts:
+/// `[0, inf)` for a non-negative one, `[MIN_POSITIVE, inf)` for a positive one; the speed
+/// (what `critical` searches) and sign switches cannot vary.
+fn admissible<S: Parametric + Clone>(model: &S, name: &str, speed: &str) -> Result<(f64, f64), String> {
+    model.get(name).map_err(|e| e.to_string())?;
+    if name == speed {
+        return Err(format!("'{name}' is the speed the critical speeds are searched in; it cannot vary"));
+    }
+    let accepts = |v: f64| model.clone().set(name, v).is_ok();
+    if accepts(0.0) {
+        Ok((0.0, f64::INFINITY))
+    } else if accepts(f64::MIN_POSITIVE) {
+        Ok((f64::MIN_POSITIVE, f64::INFINITY))
+    } else {
+        Err(format!("'{name}' takes no continuous range of values (see `hunting params`)"))
+    }
+}
+
+fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(job: Job) -> Result<String> {
+    let m = Loaded::<M, L, N>::new(&job.model, None).context("in the study spec's [model] table")?;
+    let mut spec = job.spec;
+    let config = critical_config(&spec);
+    spec.check_parameters(|name| admissible(&m.model, name, &config.speed))?;
+    let a = &job.args;
+    let title = format!("{} ({} samples, {:?} design)", M::TITLE, spec.evaluations(), spec.design.kind);
+    if let Some(n) = a.merge {
+        let rows = part::read_parts(&a.out, &spec, n)?;
+        let summary = output::finish(&spec, rows, &a.out, &title)?;
+        return Ok(summary);
+    }
+    let shard = a.shard.unwrap_or(Shard { index: 1, count: 1 });
+    let rows = compute::<M, L, N, D>(&m, &spec, shard, a)?;
+    if shard.count > 1 {
+        return Ok(format!(
+            "shard {}/{}: {} rows in {}",
+            shard.index,
+            shard.count,
+            rows.len(),
+            part::part_path(&a.out, shard).display()
+        ));
+    }
+    let summary = output::finish(&spec, rows, &a.out, &title)?;
+    part::remove(&a.out, shard)?;
+    Ok(summary)
+}
+
+/// The rows of `shard`: those already in its part, and the others computed (in parallel) and
+/// appended to the part as they finish.
+fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: &Loaded<M, L, N>,
+    spec: &StudySpec,
+    shard: Shard,
+    a: &Args,
+) -> Result<Vec<Row>> {
+    let plan = Plan::new(spec)?;
+    let (mut rows, file) = part::open(&a.out, spec, shard, a.restart)?;
+    let done: std::collections::HashSet<usize> = rows.iter().map(|r| r.index).collect();
+    let mine: Vec<usize> = (0..plan.len()).filter(|&i| shard.owns(i)).collect();
+    let todo: Vec<usize> = mine.iter().copied().filter(|i| !done.contains(i)).collect();
+    let bar = progress_bar(a.quiet, mine.len());
+    bar.set_position((mine.len() - todo.len()) as u64);
+    let config = critical_config(spec);
+    let model = &m.model;
+    let symmetry = matrix_of(|x: &[f64; N]| model.symmetry(x));
+    let sink = Mutex::new((file, None::<std::io::Error>));
+    let new = compute_rows(
+        &plan,
+        spec.quantities.len(),
+        &todo,
+        |x| evaluate::<_, N, D>(model, Some(symmetry), spec, &config, x),
+        |row| {
+            if let Ok(mut s) = sink.lock() {
+                let line = format_row(row);
+                if let Err(e) = writeln!(s.0, "{line}").and_then(|()| s.0.flush()) {
+                    s.1.get_or_insert(e);
+                }
+            }
+            bar.inc(1);
+        },
+    );
+    bar.finish_and_clear();
+    let (_, err) = sink.into_inner().map_err(|_| anyhow::anyhow!("a worker panicked"))?;
+    if let Some(e) = err {
+        return Err(e).with_context(|| format!("cannot write {}", part::part_path(&a.out, shard).display()));
+    }
+    rows.extend(new);
+    Ok(rows)
+}
+
+/// The progress bar of the samples on stderr, or none with `--quiet`.
+fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} samples ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b
+}
