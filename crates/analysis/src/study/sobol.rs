@@ -230,7 +230,7 @@ mod tests {
             let b = m - t - a;
             let mut count = vec![0u32; 1 << (m - t)];
             for p in &pts {
-                count[(top(p[j], a) << b | top(p[k], b)) as usize] += 1;
+                count[((top(p[j], a) << b) | top(p[k], b)) as usize] += 1;
             }
             count.iter().all(|&c| c == 1 << t)
         })

@@ -423,13 +423,13 @@ impl StudySpec {
             ));
         }
         let s = &self.statistics;
-        if !(s.confidence > 0.0 && s.confidence < 1.0) {
+        if s.confidence <= 0.0 || s.confidence >= 1.0 || s.confidence.is_nan() {
             return Err(field(
                 "statistics.confidence",
                 format!("{} must lie in (0, 1)", s.confidence),
             ));
         }
-        if let Some(q) = s.quantiles.iter().find(|q| !(**q >= 0.0 && **q <= 1.0)) {
+        if let Some(q) = s.quantiles.iter().find(|q| !(0.0..=1.0).contains(*q)) {
             return Err(field(
                 "statistics.quantiles",
                 format!("{q} must lie in [0, 1]"),
