@@ -22,7 +22,11 @@ fn run(args: &[&str]) -> Output {
 
 fn ok(args: &[&str]) -> String {
     let o = run(args);
-    assert!(o.status.success(), "{args:?} failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{args:?} failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
@@ -30,7 +34,10 @@ fn fails_with(args: &[&str], needle: &str) {
     let o = run(args);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "{args:?} succeeded");
-    assert!(err.contains(needle), "{args:?}: stderr does not mention {needle:?}:\n{err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr does not mention {needle:?}:\n{err}"
+    );
     assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
 }
 
@@ -71,7 +78,12 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
         .flatten()
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
         .collect();
     v.sort();
     v
@@ -88,11 +100,24 @@ fn three_shards_merged_equal_one_run_byte_for_byte() {
     let s = spec.to_str().unwrap();
     let one = dir.join("one");
     ok(&["study", s, "--out", one.to_str().unwrap(), "--quiet"]);
-    assert!(!part(&one, 1, 1).exists(), "the single run's part is removed");
+    assert!(
+        !part(&one, 1, 1).exists(),
+        "the single run's part is removed"
+    );
     let split = dir.join("split");
     let sp = split.to_str().unwrap();
     for k in 1..=3 {
-        ok(&["study", s, "--out", sp, "--shard", &format!("{k}/3"), "--quiet", "--threads", "1"]);
+        ok(&[
+            "study",
+            s,
+            "--out",
+            sp,
+            "--shard",
+            &format!("{k}/3"),
+            "--quiet",
+            "--threads",
+            "1",
+        ]);
     }
     // A killed shard: its part cut inside a row, then resumed, gives the same part.
     let p2 = part(&split, 2, 3);
@@ -100,24 +125,47 @@ fn three_shards_merged_equal_one_run_byte_for_byte() {
     let cut = whole.len() - 7;
     std::fs::write(&p2, &whole[..cut]).unwrap();
     ok(&["study", s, "--out", sp, "--shard", "2/3", "--quiet"]);
-    let mut again: Vec<&str> = std::fs::read_to_string(&p2).unwrap().leak().lines().collect();
+    let mut again: Vec<&str> = std::fs::read_to_string(&p2)
+        .unwrap()
+        .leak()
+        .lines()
+        .collect();
     let mut before: Vec<&str> = whole.lines().collect();
     again[2..].sort_unstable();
     before[2..].sort_unstable();
     assert_eq!(again, before);
     ok(&["study", s, "--out", sp, "--merge", "3"]);
     let (a, b) = (files(&one), files(&split));
-    assert_eq!(a.iter().map(|f| &f.0).collect::<Vec<_>>(), b.iter().map(|f| &f.0).collect::<Vec<_>>());
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
     for (fa, fb) in a.iter().zip(&b) {
-        assert!(fa.1 == fb.1, "{} differs between the single run and the merged shards", fa.0);
+        assert!(
+            fa.1 == fb.1,
+            "{} differs between the single run and the merged shards",
+            fa.0
+        );
     }
     let names: Vec<&str> = a.iter().map(|f| f.0.as_str()).collect();
-    for want in ["samples.csv", "summary.json", "summary.md", "sobol.csv", "histogram-V_L.svg", "sobol-V_L.svg", "scatter-V_L-k2.svg"] {
+    for want in [
+        "samples.csv",
+        "summary.json",
+        "summary.md",
+        "sobol.csv",
+        "histogram-V_L.svg",
+        "sobol-V_L.svg",
+        "scatter-V_L-k2.svg",
+    ] {
         assert!(names.contains(&want), "{want} not in {names:?}");
     }
-    let csv = String::from_utf8_lossy(&a.iter().find(|f| f.0 == "samples.csv").unwrap().1).into_owned();
+    let csv =
+        String::from_utf8_lossy(&a.iter().find(|f| f.0 == "samples.csv").unwrap().1).into_owned();
     assert_eq!(csv.lines().count(), 1 + 8 * 5);
-    assert!(csv.starts_with("index,block,k2,lambda,G,V_L,hopf_period,status,reason\n"), "{csv}");
+    assert!(
+        csv.starts_with("index,block,k2,lambda,G,V_L,hopf_period,status,reason\n"),
+        "{csv}"
+    );
     assert!(csv.lines().skip(1).all(|l| l.contains(",ok,")), "{csv}");
 }
 
@@ -128,17 +176,63 @@ fn merge_refuses_missing_and_foreign_parts() {
     let s8 = spec(&dir, 8);
     let out = dir.join("st");
     let o = out.to_str().unwrap();
-    ok(&["study", s7.to_str().unwrap(), "--out", o, "--shard", "1/3", "--quiet"]);
-    fails_with(&["study", s7.to_str().unwrap(), "--out", o, "--merge", "3"], "2 of 3 parts missing");
-    fails_with(&["study", s7.to_str().unwrap(), "--out", o, "--merge", "3"], "st.part-3-of-3");
+    ok(&[
+        "study",
+        s7.to_str().unwrap(),
+        "--out",
+        o,
+        "--shard",
+        "1/3",
+        "--quiet",
+    ]);
+    fails_with(
+        &["study", s7.to_str().unwrap(), "--out", o, "--merge", "3"],
+        "2 of 3 parts missing",
+    );
+    fails_with(
+        &["study", s7.to_str().unwrap(), "--out", o, "--merge", "3"],
+        "st.part-3-of-3",
+    );
     // A part of another spec (another seed) is not resumed, nor merged.
-    fails_with(&["study", s8.to_str().unwrap(), "--out", o, "--shard", "1/3", "--quiet"], "another spec");
-    fails_with(&["study", s7.to_str().unwrap(), "--out", o, "--shard", "0/3"], "1 <= K <= N");
+    fails_with(
+        &[
+            "study",
+            s8.to_str().unwrap(),
+            "--out",
+            o,
+            "--shard",
+            "1/3",
+            "--quiet",
+        ],
+        "another spec",
+    );
+    fails_with(
+        &["study", s7.to_str().unwrap(), "--out", o, "--shard", "0/3"],
+        "1 <= K <= N",
+    );
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, std::fs::read_to_string(&s7).unwrap().replace("high = 1.0e9", "high = 1.0e8")).unwrap();
-    fails_with(&["study", bad.to_str().unwrap(), "--out", o], "parameter[2] (G).high");
-    std::fs::write(&bad, std::fs::read_to_string(&s7).unwrap().replace("\"k2\"", "\"k22\"")).unwrap();
-    fails_with(&["study", bad.to_str().unwrap(), "--out", o], "parameter[0].name");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&s7)
+            .unwrap()
+            .replace("high = 1.0e9", "high = 1.0e8"),
+    )
+    .unwrap();
+    fails_with(
+        &["study", bad.to_str().unwrap(), "--out", o],
+        "parameter[2] (G).high",
+    );
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&s7)
+            .unwrap()
+            .replace("\"k2\"", "\"k22\""),
+    )
+    .unwrap();
+    fails_with(
+        &["study", bad.to_str().unwrap(), "--out", o],
+        "parameter[0].name",
+    );
 }
 
 #[test]
@@ -152,13 +246,23 @@ fn a_study_of_the_nonlinear_critical_speed() {
     )
     .unwrap();
     let out = dir.join("out");
-    let summary = ok(&["study", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let summary = ok(&[
+        "study",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert!(summary.contains("| V_NL [m/s] | 4 |"), "{summary}");
     let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
     for l in csv.lines().skip(1) {
         let f: Vec<&str> = l.split(',').collect();
         assert_eq!(f[6], "ok", "{l}");
-        let (vl, vnl, w): (f64, f64, f64) = (f[3].parse().unwrap(), f[4].parse().unwrap(), f[5].parse().unwrap());
+        let (vl, vnl, w): (f64, f64, f64) = (
+            f[3].parse().unwrap(),
+            f[4].parse().unwrap(),
+            f[5].parse().unwrap(),
+        );
         assert!(vnl <= vl && w == vl - vnl, "{l}");
     }
     assert!(out.join("histogram-V_NL.svg").exists() && out.join("scatter-V_NL-k2.svg").exists());
@@ -172,7 +276,13 @@ fn the_example_study_runs() {
     let dir = scratch("example");
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/study-k2-lambda-G.toml");
     let out = dir.join("out");
-    let summary = ok(&["study", spec.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let summary = ok(&[
+        "study",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
     println!("{summary}");
     assert!(out.join("sobol.csv").exists());
 }

@@ -68,13 +68,16 @@ struct Job {
 fn model_args(spec: &StudySpec) -> Result<ModelArgs> {
     let m = &spec.model;
     let model = match &m.name {
-        Some(n) => ModelKind::from_str(n, false)
-            .map_err(|_| anyhow::anyhow!("study spec, model.name: unknown model '{n}' (wheelset or bogie)"))?,
+        Some(n) => ModelKind::from_str(n, false).map_err(|_| {
+            anyhow::anyhow!("study spec, model.name: unknown model '{n}' (wheelset or bogie)")
+        })?,
         None => ModelKind::Wheelset,
     };
     let creep = match &m.creep {
         Some(c) => CreepKind::from_str(c, false).map_err(|_| {
-            anyhow::anyhow!("study spec, model.creep: unknown creep law '{c}' (vermeulen-johnson or linear)")
+            anyhow::anyhow!(
+                "study spec, model.creep: unknown creep law '{c}' (vermeulen-johnson or linear)"
+            )
         })?,
         None => CreepKind::VermeulenJohnson,
     };
@@ -106,7 +109,8 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     };
     let threads = job.args.threads.unwrap_or(0);
     let choice = job.model.clone();
-    let summary = hunting_analysis::sweep::on_threads(threads, || with_model!(choice, run_with(job)))?.0?;
+    let summary =
+        hunting_analysis::sweep::on_threads(threads, || with_model!(choice, run_with(job)))?.0?;
     writeln!(ctx.out, "{summary}")?;
     Ok(StageOutput::Files)
 }
@@ -114,10 +118,16 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
 /// The admissible range of parameter `name` of `model`, read off what the model accepts:
 /// `[0, inf)` for a non-negative one, `[MIN_POSITIVE, inf)` for a positive one; the speed
 /// (what `critical` searches) and sign switches cannot vary.
-fn admissible<S: Parametric + Clone>(model: &S, name: &str, speed: &str) -> Result<(f64, f64), String> {
+fn admissible<S: Parametric + Clone>(
+    model: &S,
+    name: &str,
+    speed: &str,
+) -> Result<(f64, f64), String> {
     model.get(name).map_err(|e| e.to_string())?;
     if name == speed {
-        return Err(format!("'{name}' is the speed the critical speeds are searched in; it cannot vary"));
+        return Err(format!(
+            "'{name}' is the speed the critical speeds are searched in; it cannot vary"
+        ));
     }
     let accepts = |v: f64| model.clone().set(name, v).is_ok();
     if accepts(0.0) {
@@ -125,17 +135,25 @@ fn admissible<S: Parametric + Clone>(model: &S, name: &str, speed: &str) -> Resu
     } else if accepts(f64::MIN_POSITIVE) {
         Ok((f64::MIN_POSITIVE, f64::INFINITY))
     } else {
-        Err(format!("'{name}' takes no continuous range of values (see `hunting params`)"))
+        Err(format!(
+            "'{name}' takes no continuous range of values (see `hunting params`)"
+        ))
     }
 }
 
 fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(job: Job) -> Result<String> {
-    let m = Loaded::<M, L, N>::new(&job.model, None).context("in the study spec's [model] table")?;
+    let m =
+        Loaded::<M, L, N>::new(&job.model, None).context("in the study spec's [model] table")?;
     let mut spec = job.spec;
     let config = critical_config(&spec);
     spec.check_parameters(|name| admissible(&m.model, name, &config.speed))?;
     let a = &job.args;
-    let title = format!("{} ({} samples, {:?} design)", M::TITLE, spec.evaluations(), spec.design.kind);
+    let title = format!(
+        "{} ({} samples, {:?} design)",
+        M::TITLE,
+        spec.evaluations(),
+        spec.design.kind
+    );
     if let Some(n) = a.merge {
         let rows = part::read_parts(&a.out, &spec, n)?;
         let summary = output::finish(&spec, rows, &a.out, &title)?;
@@ -192,9 +210,12 @@ fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         },
     );
     bar.finish_and_clear();
-    let (_, err) = sink.into_inner().map_err(|_| anyhow::anyhow!("a worker panicked"))?;
+    let (_, err) = sink
+        .into_inner()
+        .map_err(|_| anyhow::anyhow!("a worker panicked"))?;
     if let Some(e) = err {
-        return Err(e).with_context(|| format!("cannot write {}", part::part_path(&a.out, shard).display()));
+        return Err(e)
+            .with_context(|| format!("cannot write {}", part::part_path(&a.out, shard).display()));
     }
     rows.extend(new);
     Ok(rows)
@@ -207,8 +228,10 @@ fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
     }
     let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
     b.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} samples ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} samples ({eta} left)",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     b
 }

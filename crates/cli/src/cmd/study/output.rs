@@ -14,7 +14,9 @@ use hunting_analysis::study::estimate::Summary;
 use hunting_analysis::study::rows::{Row, rows_csv};
 use hunting_analysis::study::spec::{Quantity, StudySpec};
 use hunting_analysis::study::{QuantityResult, StudyResults, analyse};
-use hunting_report::plot::{Colour, Curve, LinePlot, Marker, ScatterPlot, Series, line_xy, scatter};
+use hunting_report::plot::{
+    Colour, Curve, LinePlot, Marker, ScatterPlot, Series, line_xy, scatter,
+};
 use hunting_report::write::{atomic_write, json_pretty};
 use serde::Serialize;
 
@@ -34,7 +36,13 @@ pub fn finish(spec: &StudySpec, mut rows: Vec<Row>, dir: &Path, title: &str) -> 
     let results = analyse(spec, &mut rows)?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     atomic_write(&dir.join("samples.csv"), rows_csv(spec, &rows).as_bytes())?;
-    json_pretty(dir.join("summary.json"), &SummaryFile { spec, results: &results })?;
+    json_pretty(
+        dir.join("summary.json"),
+        &SummaryFile {
+            spec,
+            results: &results,
+        },
+    )?;
     let md = markdown(spec, &results, title);
     atomic_write(&dir.join("summary.md"), md.as_bytes())?;
     if let Some(csv) = sobol_csv(spec, &results) {
@@ -121,7 +129,9 @@ fn sobol_csv(spec: &StudySpec, r: &StudyResults) -> Option<String> {
     if with.is_empty() {
         return None;
     }
-    let mut s = String::from("quantity,parameter,S1,S1_low,S1_high,ST,ST_low,ST_high,base_rows,bootstrap,confidence\n");
+    let mut s = String::from(
+        "quantity,parameter,S1,S1_low,S1_high,ST,ST_low,ST_high,base_rows,bootstrap,confidence\n",
+    );
     for q in with {
         for (name, i) in spec.names().iter().zip(q.sobol.iter().flatten()) {
             let _ = writeln!(
@@ -148,7 +158,11 @@ fn figures(spec: &StudySpec, rows: &[Row], r: &StudyResults, dir: &Path) -> Resu
     let k = main_quantity(spec);
     let q = spec.quantities[k];
     let label = format!("{} [{}]", q.name(), q.unit());
-    let values: Vec<f64> = rows.iter().map(|r| r.values[k]).filter(|v| v.is_finite()).collect();
+    let values: Vec<f64> = rows
+        .iter()
+        .map(|r| r.values[k])
+        .filter(|v| v.is_finite())
+        .collect();
     if let Some(curve) = histogram(&values) {
         let p = LinePlot {
             title: format!("Distribution of {} ({} samples)", q.name(), values.len()),
@@ -173,7 +187,10 @@ fn figures(spec: &StudySpec, rows: &[Row], r: &StudyResults, dir: &Path) -> Resu
             ),
             x_label: "parameter".into(),
             y_label: "index".into(),
-            curves: bars(idx.iter().map(|i| (i.first, i.first_ci, i.total, i.total_ci))),
+            curves: bars(
+                idx.iter()
+                    .map(|i| (i.first, i.first_ci, i.total, i.total_ci)),
+            ),
             x_range: Some((0.5, idx.len() as f64 + 0.5)),
             ..LinePlot::default()
         };
@@ -195,12 +212,20 @@ fn figures(spec: &StudySpec, rows: &[Row], r: &StudyResults, dir: &Path) -> Resu
 
 /// The histogram of `v` as a step line over `clamp(sqrt n, 5, 50)` equal bins.
 fn histogram(v: &[f64]) -> Option<Curve> {
-    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
     if v.is_empty() {
         return None;
     }
     let bins = ((v.len() as f64).sqrt().ceil() as usize).clamp(5, 50);
-    let width = if hi > lo { (hi - lo) / bins as f64 } else { lo.abs().max(1.0) * 1e-3 };
+    let width = if hi > lo {
+        (hi - lo) / bins as f64
+    } else {
+        lo.abs().max(1.0) * 1e-3
+    };
     let mut count = vec![0usize; bins];
     for &x in v {
         count[(((x - lo) / width) as usize).min(bins - 1)] += 1;
@@ -221,10 +246,16 @@ fn bars(idx: impl Iterator<Item = (f64, (f64, f64), f64, (f64, f64))>) -> Vec<Cu
     let mut curves = Vec::new();
     for (i, (s, s_ci, t, t_ci)) in idx.enumerate() {
         let x = i as f64 + 1.0;
-        for (k, (v, ci, name)) in [(s, s_ci, "first order S_i"), (t, t_ci, "total S_Ti")].into_iter().enumerate() {
+        for (k, (v, ci, name)) in [(s, s_ci, "first order S_i"), (t, t_ci, "total S_Ti")]
+            .into_iter()
+            .enumerate()
+        {
             let c = x + if k == 0 { -0.17 } else { 0.17 };
             let w = 0.14;
-            let mut bar = Curve::new(if i == 0 { name } else { "" }, vec![(c - w, 0.0), (c - w, v), (c + w, v), (c + w, 0.0)]);
+            let mut bar = Curve::new(
+                if i == 0 { name } else { "" },
+                vec![(c - w, 0.0), (c - w, v), (c + w, v), (c + w, 0.0)],
+            );
             bar.colour = Colour::Palette(k + 1);
             let mut whisker = Curve::new("", vec![(c, ci.0), (c, ci.1)]);
             whisker.colour = Colour::Palette(0);

@@ -32,7 +32,11 @@ pub fn parse_shard(s: &str) -> Result<Shard, String> {
     let (k, n) = s
         .split_once('/')
         .ok_or_else(|| format!("'{s}' is not K/N (e.g. 2/8)"))?;
-    let num = |t: &str| t.trim().parse::<usize>().map_err(|_| format!("'{t}' in '{s}' is not a whole number"));
+    let num = |t: &str| {
+        t.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("'{t}' in '{s}' is not a whole number"))
+    };
     let (index, count) = (num(k)?, num(n)?);
     if count == 0 || index == 0 || index > count {
         return Err(format!("shard {s}: need 1 <= K <= N"));
@@ -58,8 +62,14 @@ fn tag(spec: &StudySpec, shard: Shard) -> String {
 }
 
 /// The rows of an existing part (checked against the spec and the split).
-fn read_part(path: &Path, spec: &StudySpec, shard: Shard, tolerate_torn_tail: bool) -> Result<Vec<Row>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+fn read_part(
+    path: &Path,
+    spec: &StudySpec,
+    shard: Shard,
+    tolerate_torn_tail: bool,
+) -> Result<Vec<Row>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let want = tag(spec, shard);
     let first = text.lines().next().unwrap_or_default();
     if first != want {
@@ -70,7 +80,8 @@ fn read_part(path: &Path, spec: &StudySpec, shard: Shard, tolerate_torn_tail: bo
             shard.count
         );
     }
-    let rows = parse_rows(&text, spec, tolerate_torn_tail).with_context(|| format!("in {}", path.display()))?;
+    let rows = parse_rows(&text, spec, tolerate_torn_tail)
+        .with_context(|| format!("in {}", path.display()))?;
     if let Some(r) = rows.iter().find(|r| !shard.owns(r.index)) {
         bail!(
             "{}: row {} does not belong to part {} of {}",
@@ -123,7 +134,11 @@ pub fn read_parts(out: &Path, spec: &StudySpec, n: usize) -> Result<Vec<Row>> {
         .map(|p| p.display().to_string())
         .collect();
     if !missing.is_empty() {
-        bail!("cannot merge: {} of {n} parts missing: {}", missing.len(), missing.join(", "));
+        bail!(
+            "cannot merge: {} of {n} parts missing: {}",
+            missing.len(),
+            missing.join(", ")
+        );
     }
     let mut rows = Vec::new();
     for s in shards {
@@ -150,6 +165,9 @@ mod tests {
         for bad in ["0/3", "4/3", "1/0", "x/3", "3"] {
             assert!(parse_shard(bad).is_err(), "{bad}");
         }
-        assert_eq!(part_path(Path::new("out/st"), s), PathBuf::from("out/st.part-2-of-3"));
+        assert_eq!(
+            part_path(Path::new("out/st"), s),
+            PathBuf::from("out/st.part-2-of-3")
+        );
     }
 }
