@@ -1,6 +1,7 @@
-//! The real `hunting` binary on `study`: a study split in 3 shards and merged gives the same
-//! bytes as one run, a killed shard resumes from its part, `--merge` refuses missing parts
-//! and parts of another spec, and a spec error names its field.
+//! The real `hunting` binary on `study`: a study split in 3 shards and merged (`hunting
+//! merge`) gives the same bytes as one run, a killed shard resumes from its part, `merge`
+//! refuses missing and duplicated parts and parts of another spec, and a spec error names its
+//! field.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -119,22 +120,26 @@ fn three_shards_merged_equal_one_run_byte_for_byte() {
             "1",
         ]);
     }
-    // A killed shard: its part cut inside a row, then resumed, gives the same part.
+    // A killed shard: its part cut inside its last row, then resumed, gives the same rows.
     let p2 = part(&split, 2, 3);
     let whole = std::fs::read_to_string(&p2).unwrap();
-    let cut = whole.len() - 7;
-    std::fs::write(&p2, &whole[..cut]).unwrap();
+    let rows = |t: &str| {
+        let mut r: Vec<String> = t
+            .lines()
+            .filter(|l| l.starts_with("R "))
+            .map(String::from)
+            .collect();
+        r.sort();
+        r
+    };
+    let last_row = whole.rfind("\nR ").unwrap() + 1;
+    std::fs::write(&p2, &whole[..last_row + 20]).unwrap();
     ok(&["study", s, "--out", sp, "--shard", "2/3", "--quiet"]);
-    let mut again: Vec<&str> = std::fs::read_to_string(&p2)
-        .unwrap()
-        .leak()
-        .lines()
+    assert_eq!(rows(&std::fs::read_to_string(&p2).unwrap()), rows(&whole));
+    let parts: Vec<String> = (1..=3)
+        .map(|k| part(&split, k, 3).display().to_string())
         .collect();
-    let mut before: Vec<&str> = whole.lines().collect();
-    again[2..].sort_unstable();
-    before[2..].sort_unstable();
-    assert_eq!(again, before);
-    ok(&["study", s, "--out", sp, "--merge", "3"]);
+    ok(&["merge", &parts[2], &parts[0], &parts[1]]);
     let (a, b) = (files(&one), files(&split));
     assert_eq!(
         a.iter().map(|f| &f.0).collect::<Vec<_>>(),
@@ -170,12 +175,12 @@ fn three_shards_merged_equal_one_run_byte_for_byte() {
 }
 
 #[test]
-fn merge_refuses_missing_and_foreign_parts() {
+fn merge_refuses_missing_duplicated_and_foreign_parts() {
     let dir = scratch("refuse");
     let s7 = spec(&dir, 7);
     let s8 = spec(&dir, 8);
-    let out = dir.join("st");
-    let o = out.to_str().unwrap();
+    let (st, st8) = (dir.join("st"), dir.join("st8"));
+    let o = st.to_str().unwrap();
     ok(&[
         "study",
         s7.to_str().unwrap(),
@@ -185,15 +190,27 @@ fn merge_refuses_missing_and_foreign_parts() {
         "1/3",
         "--quiet",
     ]);
-    fails_with(
-        &["study", s7.to_str().unwrap(), "--out", o, "--merge", "3"],
-        "2 of 3 parts missing",
+    let p1 = part(&st, 1, 3).display().to_string();
+    fails_with(&["merge", &p1], "2 of 3 shards missing");
+    fails_with(&["merge", &p1], "st.part-3-of-3");
+    fails_with(&["merge", &p1, &p1], "both shard 1/3");
+    // Parts of another spec (another seed) are not merged with these, nor resumed.
+    for k in [2, 3] {
+        ok(&[
+            "study",
+            s8.to_str().unwrap(),
+            "--out",
+            st8.to_str().unwrap(),
+            "--shard",
+            &format!("{k}/3"),
+            "--quiet",
+        ]);
+    }
+    let (q2, q3) = (
+        part(&st8, 2, 3).display().to_string(),
+        part(&st8, 3, 3).display().to_string(),
     );
-    fails_with(
-        &["study", s7.to_str().unwrap(), "--out", o, "--merge", "3"],
-        "st.part-3-of-3",
-    );
-    // A part of another spec (another seed) is not resumed, nor merged.
+    fails_with(&["merge", &p1, &q2, &q3], "different inputs");
     fails_with(
         &[
             "study",
@@ -204,11 +221,11 @@ fn merge_refuses_missing_and_foreign_parts() {
             "1/3",
             "--quiet",
         ],
-        "another spec",
+        "other arguments",
     );
     fails_with(
         &["study", s7.to_str().unwrap(), "--out", o, "--shard", "0/3"],
-        "1 <= K <= N",
+        "between 1 and N",
     );
     let bad = dir.join("bad.toml");
     std::fs::write(

@@ -3,12 +3,12 @@
 //!
 //! The work is two functions: the rows of any subset of the design's indices
 //! ([`compute`]: a function of the spec and the indices), and every output from the complete
-//! set of rows alone ([`output::finish`]). Rows go to a part file `<DIR>.part-K-of-N` as they
-//! are computed (one line each, flushed), so a killed run resumes from it; `--shard K/N`
-//! computes the indices `i` with `i % N == K - 1` into its own part, and `--merge N` checks
-//! the N parts (all present, from this spec, each row in its own part, every index once) and
-//! writes the outputs, byte for byte those of a single run. A single run is shard 1/1
-//! followed by its merge (its part is removed once the outputs are written).
+//! set of rows alone ([`output::finish`]). Rows go to a part file `<DIR>.part-K-of-N`
+//! (`crate::shard`) as they are computed (one line each, flushed), so a killed run resumes
+//! from it; `--shard K/N` computes the indices `i` with `i % N == K - 1` into its own part, and
+//! `hunting merge` checks the N parts (all present, from this spec, each complete) and writes
+//! the outputs through [`Shardable::merge`], byte for byte those of a single run. A single run
+//! is shard 1/1 followed by its merge (its part is removed once the outputs are written).
 
 mod output;
 mod part;
@@ -21,16 +21,17 @@ use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 use hunting_analysis::periodic::matrix_of;
 use hunting_analysis::study::design::Plan;
-use hunting_analysis::study::rows::{Row, format_row};
+use hunting_analysis::study::rows::Row;
 use hunting_analysis::study::spec::StudySpec;
 use hunting_analysis::study::{compute_rows, critical_config, evaluate};
 use hunting_models::{Parametric, Symmetry};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{Ctx, StageOutput};
+use crate::Command;
 use crate::model::{CreepKind, FlangeKind, Laws, Loaded, ModelKind, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
-pub use part::Shard;
+use crate::shard::{PartFile, PartHeader, ShardArg, ShardSpec, Shardable, mark_done};
 
 /// Arguments of `hunting study`.
 #[derive(Debug, Clone, clap::Args)]
@@ -40,12 +41,8 @@ pub struct Args {
     /// Output folder: samples.csv, summary.json, summary.md, sobol.csv, figures.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Compute only shard K of N (the indices i with i % N == K - 1) into <DIR>.part-K-of-N.
-    #[arg(long, value_name = "K/N", value_parser = part::parse_shard, conflicts_with = "merge")]
-    shard: Option<Shard>,
-    /// Merge the parts <DIR>.part-1-of-N .. <DIR>.part-N-of-N into the outputs.
-    #[arg(long, value_name = "N")]
-    merge: Option<usize>,
+    #[command(flatten)]
+    shard: ShardArg,
     /// Discard an existing part instead of resuming from it.
     #[arg(long)]
     restart: bool,
@@ -62,6 +59,27 @@ struct Job {
     args: Args,
     spec: StudySpec,
     model: ModelArgs,
+    /// The parts to merge (`hunting merge`), instead of computing.
+    parts: Option<Vec<PartHeader>>,
+}
+
+impl Shardable for Args {
+    const NAME: &'static str = "study";
+
+    fn from_command(command: Command) -> Option<Self> {
+        match command {
+            Command::Study(a) => Some(a),
+            _ => None,
+        }
+    }
+
+    fn output(&self) -> PathBuf {
+        self.out.clone()
+    }
+
+    fn merge(self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
+        run_job(self, Some(parts.to_vec()), ctx)
+    }
 }
 
 /// The model options of a spec's `[model]` table.
@@ -93,11 +111,13 @@ fn model_args(spec: &StudySpec) -> Result<ModelArgs> {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
+    run_job(a, None, ctx)
+}
+
+/// Computes (or, with `parts`, merges) the study of `a`.
+fn run_job(a: Args, parts: Option<Vec<PartHeader>>, ctx: &mut Ctx) -> Result<StageOutput> {
     if a.threads == Some(0) {
         bail!("--threads must be at least 1");
-    }
-    if a.merge == Some(0) {
-        bail!("--merge needs the number of parts, at least 1");
     }
     let text = std::fs::read_to_string(&a.spec)
         .with_context(|| format!("cannot read study spec {}", a.spec.display()))?;
@@ -106,6 +126,7 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         model: model_args(&spec)?,
         spec,
         args: a,
+        parts,
     };
     let threads = job.args.threads.unwrap_or(0);
     let choice = job.model.clone();
@@ -154,37 +175,36 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(job: Job) 
         spec.evaluations(),
         spec.design.kind
     );
-    if let Some(n) = a.merge {
-        let rows = part::read_parts(&a.out, &spec, n)?;
-        let summary = output::finish(&spec, rows, &a.out, &title)?;
-        return Ok(summary);
+    if let Some(parts) = &job.parts {
+        let rows = part::merged_rows(parts, &spec)?;
+        return output::finish(&spec, rows, &a.out, &title);
     }
-    let shard = a.shard.unwrap_or(Shard { index: 1, count: 1 });
-    let rows = compute::<M, L, N, D>(&m, &spec, shard, a)?;
-    if shard.count > 1 {
+    let given = a.shard.shard;
+    let shard = given.unwrap_or(ShardSpec { index: 1, count: 1 });
+    let (rows, path) = compute::<M, L, N, D>(&m, &spec, shard, a)?;
+    if given.is_some() {
         return Ok(format!(
-            "shard {}/{}: {} rows in {}",
-            shard.index,
-            shard.count,
+            "shard {shard}: {} rows in the part {} (combine the parts with `hunting merge`)",
             rows.len(),
-            part::part_path(&a.out, shard).display()
+            path.display()
         ));
     }
     let summary = output::finish(&spec, rows, &a.out, &title)?;
-    part::remove(&a.out, shard)?;
+    std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
     Ok(summary)
 }
 
 /// The rows of `shard`: those already in its part, and the others computed (in parallel) and
-/// appended to the part as they finish.
+/// appended to the part as they finish; and the part's path.
 fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: &Loaded<M, L, N>,
     spec: &StudySpec,
-    shard: Shard,
+    shard: ShardSpec,
     a: &Args,
-) -> Result<Vec<Row>> {
+) -> Result<(Vec<Row>, PathBuf)> {
     let plan = Plan::new(spec)?;
-    let (mut rows, file) = part::open(&a.out, spec, shard, a.restart)?;
+    let file = PartFile::open(&part::header(spec, shard, &a.out), a.restart, true)?;
+    let mut rows = part::rows_of(&file, spec)?;
     let done: std::collections::HashSet<usize> = rows.iter().map(|r| r.index).collect();
     let mine: Vec<usize> = (0..plan.len()).filter(|&i| shard.owns(i)).collect();
     let todo: Vec<usize> = mine.iter().copied().filter(|i| !done.contains(i)).collect();
@@ -193,32 +213,29 @@ fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let config = critical_config(spec);
     let model = &m.model;
     let symmetry = matrix_of(|x: &[f64; N]| model.symmetry(x));
-    let sink = Mutex::new((file, None::<std::io::Error>));
+    let failure = Mutex::new(None::<anyhow::Error>);
     let new = compute_rows(
         &plan,
         spec.quantities.len(),
         &todo,
         |x| evaluate::<_, N, D>(model, Some(symmetry), spec, &config, x),
         |row| {
-            if let Ok(mut s) = sink.lock() {
-                let line = format_row(row);
-                if let Err(e) = writeln!(s.0, "{line}").and_then(|()| s.0.flush()) {
-                    s.1.get_or_insert(e);
-                }
+            if let Err(e) = part::append(&file, row) {
+                failure
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(e);
             }
             bar.inc(1);
         },
     );
     bar.finish_and_clear();
-    let (_, err) = sink
-        .into_inner()
-        .map_err(|_| anyhow::anyhow!("a worker panicked"))?;
-    if let Some(e) = err {
-        return Err(e)
-            .with_context(|| format!("cannot write {}", part::part_path(&a.out, shard).display()));
+    if let Some(e) = failure.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
     }
+    mark_done(file.path(), mine.len())?;
     rows.extend(new);
-    Ok(rows)
+    Ok((rows, file.path().to_path_buf()))
 }
 
 /// The progress bar of the samples on stderr, or none with `--quiet`.
