@@ -9,7 +9,11 @@
 //! ## Sobol indices
 //! From Saltelli's matrices, with `f_A`, `f_B`, `f_ABi` the model at their `N` rows and the
 //! variance `V` of `f_A` and `f_B` together (Saltelli et al. 2010, table 2):
-//! - first order (Saltelli 2010, (b)): `S_i = (1/N) sum_j f_B,j (f_ABi,j - f_A,j) / V`;
+//! - first order (Saltelli 2010, (b)): `S_i = (1/N) sum_j (f_B,j - f0) (f_ABi,j - f_A,j) / V`,
+//!   with `f` centred on the mean `f0` of `f_A` and `f_B`: subtracting a constant leaves the
+//!   estimator's expectation unchanged (`E[f_ABi - f_A] = 0`) and removes the variance that a
+//!   large mean adds (a critical speed of 18 m/s varying by 5 m/s: the uncentred form's
+//!   bootstrap interval for N = 64 was about 3 wide);
 //! - total (Jansen 1999, (f)): `S_Ti = (1/(2N)) sum_j (f_A,j - f_ABi,j)^2 / V`.
 //!
 //! Confidence intervals by the bootstrap (Archer, Saltelli & Sobol 1997): the `N` base rows
@@ -124,7 +128,7 @@ fn indices_on(v: &SaltelliValues, rows: &[usize]) -> Vec<(f64, f64)> {
         .map(|ab| {
             let (mut first, mut total) = (0.0, 0.0);
             for &j in rows {
-                first += v.b[j] * (ab[j] - v.a[j]);
+                first += (v.b[j] - mean) * (ab[j] - v.a[j]);
                 total += (v.a[j] - ab[j]).powi(2);
             }
             (first / n / var, total / (2.0 * n) / var)
