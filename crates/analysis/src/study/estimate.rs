@@ -236,8 +236,21 @@ mod tests {
         }
         assert_eq!(
             sobol_indices(&v, boot),
-            Some(s),
+            Some(s.clone()),
             "seeded: the same intervals again"
         );
+        // Centred: a constant added to f (a large mean) changes nothing but rounding.
+        let shift = |x: &[f64]| x.iter().map(|y| y + 1000.0).collect::<Vec<f64>>();
+        let w = SaltelliValues {
+            a: shift(&v.a),
+            b: shift(&v.b),
+            ab: v.ab.iter().map(|x| shift(x)).collect(),
+        };
+        for (p, q) in s.iter().zip(sobol_indices(&w, boot).unwrap()) {
+            assert!(
+                (p.first - q.first).abs() < 1e-9 && (p.first_ci.1 - q.first_ci.1).abs() < 1e-9,
+                "{p:?} {q:?}"
+            );
+        }
     }
 }
