@@ -151,7 +151,9 @@ fn describe(command: &Command) -> Result<(&'static str, PathBuf)> {
         Command::Lyapunov(a) => Ok((super::lyapunov::Args::NAME, a.output())),
         Command::Study(a) => Ok((super::study::Args::NAME, a.output())),
         _ => {
-            bail!("hunting slurm runs a shardable command: sweep, map, lyapunov (a scan) or study")
+            bail!(
+                "hunting slurm runs a shardable command: sweep, map or lyapunov (a scan), or study"
+            )
         }
     }
 }
