@@ -48,8 +48,9 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
         super::sweep::Args::NAME => merge_as::<super::sweep::Args>(command, &parts, ctx),
         super::map::Args::NAME => merge_as::<super::map::Args>(command, &parts, ctx),
         super::lyapunov::Args::NAME => merge_as::<super::lyapunov::Args>(command, &parts, ctx),
+        super::study::Args::NAME => merge_as::<super::study::Args>(command, &parts, ctx),
         other => bail!(
-            "{}: `hunting {other}` cannot be merged (merge knows sweep, map and lyapunov)",
+            "{}: `hunting {other}` cannot be merged (merge knows sweep, map, lyapunov and study)",
             first.path.display()
         ),
     }

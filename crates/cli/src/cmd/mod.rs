@@ -18,6 +18,7 @@ pub mod return_map;
 pub mod section;
 pub mod simulate;
 pub mod slurm;
+pub mod study;
 pub mod sweep;
 pub mod symbolic;
 

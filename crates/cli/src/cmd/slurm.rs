@@ -150,7 +150,12 @@ fn describe(command: &Command) -> Result<(&'static str, PathBuf)> {
         Command::Sweep(a) => Ok((super::sweep::Args::NAME, a.output())),
         Command::Map(a) => Ok((super::map::Args::NAME, a.output())),
         Command::Lyapunov(a) => Ok((super::lyapunov::Args::NAME, a.output())),
-        _ => bail!("hunting slurm runs a shardable command: sweep, map or lyapunov (a scan)"),
+        Command::Study(a) => Ok((super::study::Args::NAME, a.output())),
+        _ => {
+            bail!(
+                "hunting slurm runs a shardable command: sweep, map or lyapunov (a scan), or study"
+            )
+        }
     }
 }
 
