@@ -1,6 +1,6 @@
 //! The command-line options that several commands share, each defined once and flattened into
 //! the commands' arguments (`#[command(flatten)]`): the integration ([`Integration`]), the start
-//! state ([`Start`]) and the output files ([`Output`]), with the value parsers they use. A
+//! state ([`Start`]), the output files ([`Output`]) and the plots' axes ([`PlotAxes`]), with the value parsers they use. A
 //! command that needs other defaults (the sweep integrates with DOP853 at rtol 1e-8) names
 //! them by a marker type implementing [`IntegrationDefaults`] or [`StartDefaults`].
 
@@ -12,6 +12,7 @@ use anyhow::{Context, Result, bail};
 use clap::Id;
 use clap::builder::Resettable;
 use hunting_ode::{MethodKind, Options};
+use hunting_report::plot::{AxisUnits, PlotWarning};
 
 use crate::model::{ModelSpec, resolve_state};
 
@@ -240,4 +241,134 @@ pub fn check_writable(path: &Path) -> Result<()> {
     })?;
     let _ = std::fs::remove_file(&probe);
     Ok(())
+}
+
+/// `--units` of the plots: how axes in metres (radians) label their values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum PlotUnits {
+    /// Millimetres (milliradians) when every value shown is below 0.1 m (rad), metres otherwise.
+    #[default]
+    Auto,
+    /// Millimetres and milliradians.
+    Mm,
+    /// Metres and radians.
+    M,
+}
+
+/// `--x-range`, `--y-range` and `--units` of every plotting command (ranges in the data's SI
+/// units, or with a `mm` suffix on each bound).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct PlotAxes {
+    /// Horizontal range of the plots LO:HI, in SI units (m/s, m, s; `5mm` for millimetres);
+    /// default the data's extent.
+    #[arg(long, value_name = "LO:HI", value_parser = parse_plot_range, allow_hyphen_values = true)]
+    pub x_range: Option<(f64, f64)>,
+    /// Vertical range of the plots LO:HI, in SI units (m; `8.5mm` for millimetres); default:
+    /// the band where the data are dense.
+    #[arg(long, value_name = "LO:HI", value_parser = parse_plot_range, allow_hyphen_values = true)]
+    pub y_range: Option<(f64, f64)>,
+    /// Units of the axes in metres (radians): auto (mm below 0.1 m), mm, m.
+    #[arg(long, value_enum, default_value_t = PlotUnits::Auto)]
+    pub units: PlotUnits,
+}
+
+impl PlotAxes {
+    /// The axis units of the report crate.
+    pub fn axis_units(&self) -> AxisUnits {
+        match self.units {
+            PlotUnits::Auto => AxisUnits::Auto,
+            PlotUnits::Mm => AxisUnits::Milli,
+            PlotUnits::M => AxisUnits::AsGiven,
+        }
+    }
+
+    /// The given x range, or the command's own default.
+    pub fn x_or(&self, default: Option<(f64, f64)>) -> Option<(f64, f64)> {
+        self.x_range.or(default)
+    }
+}
+
+/// Parses a plot range `LO:HI`: finite numbers with LO < HI, each optionally suffixed `mm`
+/// (millimetres, converted to metres) or `m`.
+pub fn parse_plot_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not a range LO:HI (e.g. 0.0085:0.0095 or 8.5mm:9.5mm)"))?;
+    let num = |p: &str| -> Result<f64, String> {
+        let p = p.trim();
+        let (text, factor) = match p.strip_suffix("mm") {
+            Some(t) => (t, 1e-3),
+            None => (p.strip_suffix('m').unwrap_or(p), 1.0),
+        };
+        let v: f64 = text
+            .trim()
+            .parse()
+            .map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
+        if v.is_finite() {
+            Ok(v * factor)
+        } else {
+            Err(format!("{p} in '{s}' is not finite"))
+        }
+    };
+    let (lo, hi) = (num(a)?, num(b)?);
+    if lo < hi {
+        Ok((lo, hi))
+    } else {
+        Err(format!("range '{s}' needs LO < HI"))
+    }
+}
+
+/// Prints each distinct warning of the plots once to stderr (`warning: <plot files>: ...`)
+/// and returns them as text, for a command's JSON summary. `plots` holds each plot file with
+/// the warnings its drawing returned; the same figure written as PNG and SVG warns once.
+pub fn report_plot_warnings(plots: &[(PathBuf, Vec<PlotWarning>)]) -> Vec<String> {
+    let mut seen: Vec<(String, Vec<String>)> = Vec::new();
+    for (path, warnings) in plots {
+        for w in warnings {
+            let text = w.to_string();
+            match seen.iter_mut().find(|(t, _)| *t == text) {
+                Some((_, files)) => files.push(path.display().to_string()),
+                None => seen.push((text, vec![path.display().to_string()])),
+            }
+        }
+    }
+    seen.into_iter()
+        .map(|(text, files)| {
+            let line = format!("{}: {text}", files.join(", "));
+            eprintln!("warning: {line}");
+            line
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plot_ranges_parse_with_and_without_units() {
+        assert_eq!(parse_plot_range("10:12"), Ok((10.0, 12.0)));
+        let (lo, hi) = parse_plot_range("8.5mm:9.5mm").unwrap();
+        assert!((lo - 0.0085).abs() < 1e-15 && (hi - 0.0095).abs() < 1e-15);
+        assert_eq!(parse_plot_range("-0.01:0.01m"), Ok((-0.01, 0.01)));
+        assert!(parse_plot_range("2:1").is_err());
+        assert!(parse_plot_range("1,2").is_err());
+        assert!(parse_plot_range("a:2").is_err());
+        assert!(parse_plot_range("inf:2").is_err());
+    }
+
+    #[test]
+    fn a_warning_of_two_files_is_reported_once() {
+        let w = PlotWarning::EmptyRange {
+            axis: "y",
+            range: (1.0, 2.0),
+        };
+        let plots = vec![
+            (PathBuf::from("a.png"), vec![w.clone()]),
+            (PathBuf::from("a.svg"), vec![w]),
+        ];
+        let lines = report_plot_warnings(&plots);
+        assert_eq!(lines.len(), 1);
+        assert!(lines[0].starts_with("a.png, a.svg: the y range (1, 2) holds no data"));
+    }
 }

@@ -95,6 +95,8 @@ pub struct Args {
     /// With --vary: the figure (.png or .svg): V_L and V_NL against the parameter.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    axes: crate::options::PlotAxes,
 }
 
 /// The whole output.
@@ -158,6 +160,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
                 csv: a.csv.as_ref(),
                 out: a.out.as_ref(),
                 plot: a.plot.as_ref(),
+                axes: &a.axes,
                 json: a.json,
             },
         );

@@ -28,7 +28,7 @@ use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
 use hunting_models::{Parametric, Symmetry};
 use hunting_paper::special_points::{PaperRow, significant, validation_markdown, validation_rows};
-use hunting_report::plot::{BranchLine, BranchPlot, Colour, branches};
+use hunting_report::plot::{BranchLine, BranchPlot, Colour, PlotWarning, branches};
 use hunting_report::write::{
     Provenance, csv_with_header, format_f64, json_pretty, provenance_sidecar,
 };
@@ -37,7 +37,9 @@ use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
-use crate::options::{Start, StartDefaults, positive, relative_tolerance};
+use crate::options::{
+    PlotAxes, Start, StartDefaults, positive, relative_tolerance, report_plot_warnings,
+};
 
 /// Where the first branch starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -182,6 +184,8 @@ pub struct Args {
     /// Diagram (.png or .svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    axes: PlotAxes,
     /// A sweep CSV (columns speed and x1, as written by `hunting sweep`) drawn under the
     /// branches.
     #[arg(long, value_name = "FILE")]
@@ -429,7 +433,8 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             Some(p) => read_overlay(p)?,
             None => vec![],
         };
-        plot::<M, N>(path, &d, overlay, M::delta(&m.params))?;
+        let w = plot::<M, N>(path, &d, (overlay, M::delta(&m.params)), &a.axes)?;
+        report_plot_warnings(&[(path.clone(), w)]);
     }
     if let Some(path) = &a.validation {
         let md = validation_markdown(&d, tight.as_ref(), wall, &prov);
@@ -591,9 +596,9 @@ fn family(b: &hunting_analysis::diagram::BranchRecord) -> &'static str {
 fn plot<M: ModelSpec<N>, const N: usize>(
     path: &Path,
     d: &Diagram,
-    overlay: Vec<(f64, f64)>,
-    delta: f64,
-) -> Result<()> {
+    (overlay, delta): (Vec<(f64, f64)>, f64),
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
     let (mx, _) = M::plot_names();
     let plain = M::STATE_NAMES[M::SECTION.measure];
     let mut lines = Vec::new();
@@ -649,8 +654,10 @@ fn plot<M: ModelSpec<N>, const N: usize>(
         },
         overlay,
         hlines: vec![(delta, "flange δ".into())],
+        x_range: axes.x_range,
+        y_range: axes.y_range,
         ..BranchPlot::default()
-    };
-    branches(path, &p)?;
-    Ok(())
+    }
+    .with_units(axes.axis_units());
+    Ok(branches(path, &p)?)
 }

@@ -18,14 +18,16 @@ use anyhow::{Context, Result, bail};
 use hunting_analysis::lyapunov::{
     LyapunovOptions, ScanPoint, Spectrum, grid, lyapunov_scan, spectrum,
 };
-use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
+use hunting_report::plot::{Colour, Curve, LinePlot, Marker, PlotWarning, line_xy};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
-use crate::options::{Integration, IntegrationDefaults, Standard, Start, positive};
+use crate::options::{
+    Integration, IntegrationDefaults, PlotAxes, Standard, Start, positive, report_plot_warnings,
+};
 
 /// A single speed or a range `A:B`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +93,8 @@ pub struct Args {
     /// Plot of a scan: the two largest exponents against speed with error bars (.png/.svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    axes: PlotAxes,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -315,7 +319,8 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(out, &prov)?;
     }
     if let Some(p) = &a.plot {
-        plot_scan(p, &points, opts)?;
+        let w = plot_scan(p, &points, opts, &a.axes)?;
+        report_plot_warnings(&[(p.clone(), w)]);
         provenance_sidecar(p, &prov)?;
     }
     if a.json {
@@ -420,7 +425,8 @@ fn plot_scan<const N: usize>(
     path: &Path,
     points: &[ScanPoint<N>],
     opts: &LyapunovOptions,
-) -> Result<()> {
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
     let ok: Vec<(f64, &Spectrum<N>)> = points
         .iter()
         .filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s)))
@@ -442,6 +448,8 @@ fn plot_scan<const N: usize>(
         y_label: "Lyapunov exponent [1/s]".into(),
         curves: vec![curve(0, 0, "λ₁"), curve(1, 2, "λ₂")],
         hlines: vec![(0.0, "0".into())],
+        x_range: axes.x_range,
+        y_range: axes.y_range,
         ..LinePlot::default()
     };
     line_xy(path, &plot).with_context(|| format!("writing {}", path.display()))

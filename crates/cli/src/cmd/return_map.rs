@@ -19,14 +19,17 @@ use hunting_analysis::section::{
     ReturnOptions, ReturnPair, interval_transitions, poincare_section, return_map,
 };
 use hunting_paper::claims::TRANSITION_MATRIX;
-use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
+use hunting_report::plot::{
+    Colour, Legend, Marker, PlotWarning, ScatterPlot, Series, Zoom, scatter,
+};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
+    positive, report_plot_warnings,
 };
 
 /// Arguments of `hunting return-map`.
@@ -49,6 +52,8 @@ pub struct Args {
     integration: Integration<Sections>,
     #[command(flatten)]
     output: Output<ReturnMapOutput>,
+    #[command(flatten)]
+    axes: PlotAxes,
 }
 
 /// `--out` and `--plot` of `hunting return-map`.
@@ -126,10 +131,13 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
     provenance_sidecar(out, &prov)?;
 
+    let mut drawn = Vec::new();
     for p in &a.output.plot {
-        plot::<M, N>(p, &pairs, a.speed, M::delta(&m.params))?;
+        let w = plot::<M, N>(p, &pairs, (a.speed, M::delta(&m.params)), &a.axes)?;
         provenance_sidecar(p, &prov)?;
+        drawn.push((p.clone(), w));
     }
+    report_plot_warnings(&drawn);
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;
     }
@@ -175,13 +183,42 @@ fn interval(p: &ReturnPair) -> Option<u8> {
     }
 }
 
-/// The return map with the points coloured by interval.
+/// The detail region of the return map: the square (the same range on both axes, so that the
+/// diagonal stays at 45 degrees) around the pairs with more than one flange contact between
+/// returns (intervals I2..I5 and other sequences, where the map's structure is) and the
+/// flange clearance `delta`, padded by 15 %; `None` when those pairs fill more than a third
+/// of the whole map's extent (a detail panel would show nothing new) or there are none.
+fn zoom_region(pairs: &[ReturnPair], delta: f64) -> Option<Zoom> {
+    let finite = |q: &&ReturnPair| q.x_n.is_finite() && q.x_next.is_finite();
+    let hull = |it: &mut dyn Iterator<Item = f64>| {
+        it.fold((f64::INFINITY, f64::NEG_INFINITY), |r, v| {
+            (r.0.min(v), r.1.max(v))
+        })
+    };
+    let all = hull(&mut pairs.iter().filter(finite).flat_map(|q| [q.x_n, q.x_next]));
+    let cluster = hull(
+        &mut pairs
+            .iter()
+            .filter(finite)
+            .filter(|q| interval(q) != Some(1))
+            .flat_map(|q| [q.x_n, q.x_next])
+            .chain([delta]),
+    );
+    let width = cluster.1 - cluster.0;
+    let pad = 0.15 * width.max(1e-3 * delta.abs());
+    let region = (cluster.0 - pad, cluster.1 + pad);
+    let useful = cluster.0 < cluster.1 && region.1 - region.0 < (all.1 - all.0) / 3.0;
+    useful.then_some((region, region))
+}
+
+/// The return map with the points coloured by interval, and a detail panel of the region
+/// near the flange ([`zoom_region`]).
 fn plot<M: ModelSpec<N>, const N: usize>(
     path: &Path,
     pairs: &[ReturnPair],
-    speed: f64,
-    delta: f64,
-) -> Result<()> {
+    (speed, delta): (f64, f64),
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let mut series = Vec::new();
     for i in 1..=5u8 {
@@ -219,8 +256,11 @@ fn plot<M: ModelSpec<N>, const N: usize>(
         vlines: vec![(delta, "δ".into())],
         hlines: vec![(delta, "δ".into())],
         legend: Legend::LowerRight,
+        x_range: axes.x_range,
+        y_range: axes.y_range,
+        zoom: zoom_region(pairs, delta),
         ..ScatterPlot::default()
-    };
-    scatter(path, &plot)?;
-    Ok(())
+    }
+    .with_units(axes.axis_units());
+    Ok(scatter(path, &plot)?)
 }

@@ -18,14 +18,15 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{Extremum, PoincareSection, ReturnOptions, poincare_section};
-use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
+use hunting_report::plot::{Colour, Legend, Marker, PlotWarning, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
+    positive, report_plot_warnings,
 };
 
 /// Arguments of `hunting section`.
@@ -58,6 +59,8 @@ pub struct Args {
     /// Draw the lower part reflected by x -> -x (shows the asymmetry).
     #[arg(long)]
     mirror: bool,
+    #[command(flatten)]
+    axes: PlotAxes,
 }
 
 /// `--out` and `--plot` of `hunting section`.
@@ -130,10 +133,13 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         "attractor": attractor, "stop": sec.run.stop});
     provenance_sidecar(out, &prov)?;
 
+    let mut drawn = Vec::new();
     for p in &a.output.plot {
-        plot::<M, N>(p, &a, yi, &sec, M::delta(&m.params), attractor.name())?;
+        let w = plot::<M, N>(p, &a, yi, &sec, M::delta(&m.params), attractor.name())?;
+        drawn.push((p.clone(), w));
         provenance_sidecar(p, &prov)?;
     }
+    report_plot_warnings(&drawn);
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;
     }
@@ -171,7 +177,7 @@ fn plot<M: ModelSpec<N>, const N: usize>(
     sec: &PoincareSection<N>,
     delta: f64,
     attractor: &str,
-) -> Result<()> {
+) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let (upper, lower) = (
         format!("upper part: {mx} maxima"),
@@ -224,8 +230,10 @@ fn plot<M: ModelSpec<N>, const N: usize>(
         series,
         vlines,
         legend: Legend::LowerRight,
+        x_range: a.axes.x_range,
+        y_range: a.axes.y_range,
         ..ScatterPlot::default()
-    };
-    scatter(path, &plot)?;
-    Ok(())
+    }
+    .with_units(a.axes.axis_units());
+    Ok(scatter(path, &plot)?)
 }

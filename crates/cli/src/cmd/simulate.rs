@@ -1,24 +1,30 @@
 //! `hunting simulate`: a time series of a model (`--model`), sampled on a grid from the dense
 //! output, with the flange contacts located, as CSV (`t` and the model's coordinates: the
-//! wheelset's `t,x1,x2,x3,x4`, the bogie's `t,q1..q7,dq1..dq7`), a provenance sidecar and an
-//! optional plot of the first coordinate in the style of the paper's figures 5, 6 and 10.
+//! wheelset's `t,x1,x2,x3,x4`, the bogie's `t,q1..q7,dq1..dq7`), a provenance sidecar and
+//! optional plots: any coordinates against time (the first by default, in the style of the
+//! paper's figures 5, 6 and 10, with the flange positions +-delta of eq. (4)) or a phase
+//! portrait of two coordinates.
 
 use std::io::Write as _;
+use std::path::{Path, PathBuf};
 
 use super::{Ctx, StageOutput};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use hunting_analysis::timeseries::{TimeSeries, simulate};
 use hunting_ode::Options;
-use hunting_report::plot::{TimeSeriesPlot, time_series};
+use hunting_report::plot::{
+    Curve, Legend, LinePlot, PlotWarning, TimeSeriesPlot, line_xy, time_series,
+};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, Standard, Start, non_negative, positive,
+    Integration, Output, OutputDefaults, PlotAxes, Standard, Start, non_negative, positive,
+    report_plot_warnings,
 };
 
 /// Arguments of `hunting simulate`.
@@ -48,6 +54,23 @@ pub struct Args {
     no_kinks: bool,
     #[command(flatten)]
     output: Output<SimulateOutput>,
+    /// Coordinates to plot against time, comma-separated: the model's names (the wheelset's
+    /// x1..x4, the bogie's q1..q7, dq1..dq7) or x1..xN for the N-th state of any model; with
+    /// more than one, each `--plot FILE` becomes one file per coordinate, `FILE` with
+    /// `-<name>` before the extension. Default: the first coordinate.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        conflicts_with = "phase"
+    )]
+    plot_coords: Vec<String>,
+    /// Draw every `--plot` as a phase portrait `A:B` (B against A, e.g. x1:x2) instead of a
+    /// time series.
+    #[arg(long, value_name = "A:B")]
+    phase: Option<String>,
+    #[command(flatten)]
+    axes: PlotAxes,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -59,17 +82,15 @@ pub struct SimulateOutput;
 impl OutputDefaults for SimulateOutput {
     const REQUIRED: bool = false;
     const OUT_HELP: &'static str = "Output CSV file";
-    const PLOT_HELP: &'static str = "Plot of x1(t) (.png or .svg; repeat for both)";
+    const PLOT_HELP: &'static str = "Plot (.png or .svg; repeat for both): the first coordinate against time, or what --plot-coords and --phase choose";
 }
 
 /// The text summary: the run's cost, the final state, the files written.
 fn print_summary<const N: usize>(
     a: &Args,
     ctx: &mut Ctx,
-    v: f64,
-    ts: &TimeSeries<N>,
-    contacts: usize,
-    wall: f64,
+    (v, ts, contacts, wall): (f64, &TimeSeries<N>, usize, f64),
+    plots: &[&PathBuf],
 ) -> Result<()> {
     writeln!(
         ctx.out,
@@ -88,7 +109,7 @@ fn print_summary<const N: usize>(
     if let Some(out) = a.output.out() {
         writeln!(ctx.out, "wrote {} ({} samples)", out.display(), ts.t.len())?;
     }
-    for p in &a.output.plot {
+    for p in plots {
         writeln!(ctx.out, "wrote {}", p.display())?;
     }
     Ok(())
@@ -108,6 +129,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let model = &m.model;
     let v = m.speed();
     let x_start = a.start.state::<M, N>()?;
+    let kind = PlotKind::of::<M, N>(&a)?;
     let opts = Options {
         locate_surfaces: !a.no_kinks,
         ..a.integration.options()
@@ -161,7 +183,9 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             "flange_contacts": contacts.len()});
         provenance_sidecar(out, &prov)?;
     }
-    plot_series(&a.output.plot, &m, &ts, &contacts, v)?;
+    let drawn = plot_series(&a, &kind, &m, &ts, v)?;
+    let plot_warnings = report_plot_warnings(&drawn);
+    let plots: Vec<&PathBuf> = drawn.iter().map(|d| &d.0).collect();
     let mut summary = json!({
         "speed": v,
         "duration": a.duration,
@@ -179,7 +203,8 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         "final_state": &ts.final_state[..],
         "wall_time_s": wall,
         "out": a.output.out(),
-        "plot": a.output.plot,
+        "plot": plots,
+        "plot_warnings": plot_warnings,
     });
     if let Some(note) = M::note(&m.params) {
         summary["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});
@@ -190,48 +215,166 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         for line in m.banner() {
             writeln!(ctx.out, "{line}")?;
         }
-        print_summary(&a, ctx, v, &ts, contacts.len(), wall)?;
+        print_summary(&a, ctx, (v, &ts, contacts.len(), wall), &plots)?;
     }
     Ok(StageOutput::TimeSeries {
         flange_contacts: contacts.len(),
     })
 }
 
-/// The time series of the first coordinate with the flange contacts, to every `--plot` file.
+/// The index of a coordinate named `name` in model `M`: one of its state names, or `xK` for
+/// the K-th state (1-based).
+fn coordinate<M: ModelSpec<N>, const N: usize>(name: &str) -> Result<usize> {
+    let name = name.trim();
+    if let Some(i) = M::STATE_NAMES.iter().position(|n| *n == name) {
+        return Ok(i);
+    }
+    match name.strip_prefix('x').and_then(|k| k.parse::<usize>().ok()) {
+        Some(k) if (1..=N).contains(&k) => Ok(k - 1),
+        _ => bail!(
+            "unknown coordinate `{name}` of the {}; choose one of {} or x1..x{N}",
+            M::NAME,
+            M::STATE_NAMES.join(", ")
+        ),
+    }
+}
+
+/// What the plots show: coordinates against time, or one phase portrait (B against A).
+enum PlotKind {
+    Series(Vec<usize>),
+    Phase(usize, usize),
+}
+
+impl PlotKind {
+    /// From `--plot-coords` and `--phase`, checked against model `M`.
+    fn of<M: ModelSpec<N>, const N: usize>(a: &Args) -> Result<Self> {
+        if let Some(p) = &a.phase {
+            let (x, y) = p
+                .split_once(':')
+                .with_context(|| format!("--phase {p} is not A:B (e.g. x1:x2)"))?;
+            return Ok(PlotKind::Phase(
+                coordinate::<M, N>(x)?,
+                coordinate::<M, N>(y)?,
+            ));
+        }
+        let coords = a
+            .plot_coords
+            .iter()
+            .map(|c| coordinate::<M, N>(c))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(PlotKind::Series(if coords.is_empty() {
+            vec![0]
+        } else {
+            coords
+        }))
+    }
+}
+
+/// The file of coordinate `name` for `--plot FILE` when several coordinates are plotted:
+/// `FILE` with `-name` before the extension.
+fn coordinate_file(plot: &Path, name: &str, several: bool) -> PathBuf {
+    if !several {
+        return plot.to_path_buf();
+    }
+    let stem = plot.file_stem().unwrap_or_default().to_string_lossy();
+    let ext = plot.extension().unwrap_or_default().to_string_lossy();
+    plot.with_file_name(format!("{stem}-{name}.{ext}"))
+}
+
+/// The plots of every `--plot` file; returns each file written with its warnings.
 fn plot_series<M: ModelSpec<N>, L: Laws, const N: usize>(
-    plots: &[std::path::PathBuf],
+    a: &Args,
+    kind: &PlotKind,
     m: &Loaded<M, L, N>,
     ts: &TimeSeries<N>,
-    contacts: &[(f64, f64)],
     v: f64,
-) -> Result<()> {
-    for plot in plots {
-        let title = if M::NAME == WheelsetSpec::NAME {
-            format!("V = {v} m/s")
-        } else {
-            format!("{}, V = {v} m/s", M::TITLE)
-        };
-        let y_label = if M::NAME == WheelsetSpec::NAME {
-            String::new()
-        } else {
-            format!("{} [{}]", M::STATE_NAMES[0], M::STATE_UNITS[0])
-        };
-        time_series(
-            plot,
-            &TimeSeriesPlot {
-                title: &title,
-                t: &ts.t,
-                x1: &ts.x.iter().map(|x| x[0]).collect::<Vec<_>>(),
-                delta: Some(M::delta(&m.params)),
-                contacts,
-                y_label: if y_label.is_empty() {
-                    TimeSeriesPlot::default().y_label
-                } else {
-                    &y_label
-                },
-                ..TimeSeriesPlot::default()
-            },
-        )?;
+) -> Result<Vec<(PathBuf, Vec<PlotWarning>)>> {
+    let title = if M::NAME == WheelsetSpec::NAME {
+        format!("V = {v} m/s")
+    } else {
+        format!("{}, V = {v} m/s", M::TITLE)
+    };
+    let delta = M::delta(&m.params);
+    let lateral = M::SECTION.measure;
+    let mut drawn = Vec::new();
+    for plot in &a.output.plot {
+        match kind {
+            PlotKind::Series(coords) => {
+                for &k in coords {
+                    let path = coordinate_file(plot, M::STATE_NAMES[k], coords.len() > 1);
+                    let w = time_plot::<M, L, N>(&path, (&title, k), m, ts, &a.axes)?;
+                    drawn.push((path, w));
+                }
+            }
+            &PlotKind::Phase(i, j) => {
+                let refs = |k: usize| {
+                    if k == lateral {
+                        vec![(delta, "+δ".to_string()), (-delta, "−δ".to_string())]
+                    } else {
+                        Vec::new()
+                    }
+                };
+                let curve = Curve::new(
+                    format!("{} against {}", M::STATE_NAMES[j], M::STATE_NAMES[i]),
+                    ts.x.iter().map(|x| (x[i], x[j])).collect(),
+                );
+                let p = LinePlot {
+                    title: format!("Phase portrait, {title}"),
+                    x_label: M::axis_label(i),
+                    y_label: M::axis_label(j),
+                    curves: vec![curve],
+                    x_range: a.axes.x_range,
+                    y_range: a.axes.y_range,
+                    vlines: refs(i),
+                    hlines: refs(j),
+                    x_units: a.axes.axis_units(),
+                    y_units: a.axes.axis_units(),
+                    legend: Legend::None,
+                    ..LinePlot::default()
+                };
+                drawn.push((plot.clone(), line_xy(plot, &p)?));
+            }
+        }
     }
-    Ok(())
+    Ok(drawn)
+}
+
+/// One coordinate `k` against time, with the flange positions and contacts when `k` is the
+/// lateral displacement of the flange law.
+fn time_plot<M: ModelSpec<N>, L: Laws, const N: usize>(
+    path: &Path,
+    (title, k): (&str, usize),
+    m: &Loaded<M, L, N>,
+    ts: &TimeSeries<N>,
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
+    let lateral = k == M::SECTION.measure;
+    let rule = M::contacts();
+    let contacts: Vec<(f64, f64)> = ts
+        .crossings
+        .iter()
+        .filter(|c| rule.entering(c.surface, c.rising).is_some())
+        .map(|c| (c.t, c.x[k]))
+        .collect();
+    let y_label = if M::NAME == WheelsetSpec::NAME && k == 0 {
+        TimeSeriesPlot::default().y_label.to_string()
+    } else {
+        M::axis_label(k)
+    };
+    let values: Vec<f64> = ts.x.iter().map(|x| x[k]).collect();
+    Ok(time_series(
+        path,
+        &TimeSeriesPlot {
+            title,
+            t: &ts.t,
+            x1: &values,
+            delta: lateral.then(|| M::delta(&m.params)),
+            contacts: &contacts,
+            y_label: &y_label,
+            t_range: axes.x_range,
+            y_range: axes.y_range,
+            y_units: axes.axis_units(),
+            ..TimeSeriesPlot::default()
+        },
+    )?)
 }

@@ -25,7 +25,7 @@ use hunting_analysis::sweep::{
     SweepOutcome, on_threads, sweep,
 };
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
-use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
+use hunting_report::plot::{Colour, Marker, PlotWarning, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -33,8 +33,8 @@ use serde_json::json;
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, IntegrationDefaults, Output, OutputDefaults, Start, StartDefaults, check_writable,
-    non_negative, positive,
+    Integration, IntegrationDefaults, Output, OutputDefaults, PlotAxes, Start, StartDefaults,
+    check_writable, non_negative, positive, report_plot_warnings,
 };
 
 /// Arguments of `hunting sweep`.
@@ -87,9 +87,8 @@ pub struct Args {
     /// Output CSV of the per-speed classification (default: <out stem>.classes.csv).
     #[arg(long, value_name = "FILE")]
     classes: Option<PathBuf>,
-    /// Vertical range of the plot LO:HI [m] (default: the data's extent).
-    #[arg(long, value_parser = parse_y_range, allow_hyphen_values = true)]
-    y_range: Option<(f64, f64)>,
+    #[command(flatten)]
+    axes: PlotAxes,
     /// Also plot the maxima of the mirror image x -> -x of each attractor (-x1 at its
     /// minima): both members of a pair of asymmetric attractors appear, as in figure 4.
     #[arg(long)]
@@ -154,30 +153,6 @@ pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
         }
     };
     Ok((num(a)?, num(b)?))
-}
-
-/// Parses a plot range `LO:HI` (any finite numbers with LO < HI).
-pub fn parse_y_range(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("'{s}' is not a range LO:HI"))?;
-    let num = |p: &str| -> Result<f64, String> {
-        let v: f64 = p
-            .trim()
-            .parse()
-            .map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(format!("{p} in '{s}' is not finite"))
-        }
-    };
-    let (lo, hi) = (num(a)?, num(b)?);
-    if lo < hi {
-        Ok((lo, hi))
-    } else {
-        Err(format!("range '{s}' needs LO < HI"))
-    }
 }
 
 fn parse_directions(s: &str) -> Result<Directions, String> {
@@ -298,18 +273,14 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     )?;
     provenance_sidecar(out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
+    let mut drawn = Vec::new();
     for p in &a.output.plot {
-        plot_sweep::<M, N>(
-            p,
-            &outcome,
-            &cfg,
-            M::delta(&m.params),
-            a.minima,
-            a.mirror,
-            a.y_range,
-        )?;
+        let style = (a.minima, a.mirror, &a.axes);
+        let w = plot_sweep::<M, N>(p, &outcome, &cfg, M::delta(&m.params), style)?;
         provenance_sidecar(p, &prov)?;
+        drawn.push((p.clone(), w));
     }
+    report_plot_warnings(&drawn);
     journal.remove()?;
 
     for line in m.banner() {
@@ -632,10 +603,8 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
     outcome: &SweepOutcome<N>,
     cfg: &SweepConfig<N>,
     delta: f64,
-    minima: bool,
-    mirror: bool,
-    y_range: Option<(f64, f64)>,
-) -> Result<()> {
+    (minima, mirror, axes): (bool, bool, &PlotAxes),
+) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let measure = M::SECTION.measure;
     let mut series = Vec::new();
@@ -720,11 +689,11 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
             format!("{mx} at the maxima [m]")
         },
         series,
-        x_range: Some((cfg.grid.start, cfg.grid.end)),
-        y_range,
+        x_range: axes.x_or(Some((cfg.grid.start, cfg.grid.end))),
+        y_range: axes.y_range,
         hlines,
         ..ScatterPlot::default()
-    };
-    scatter(path, &plot)?;
-    Ok(())
+    }
+    .with_units(axes.axis_units());
+    Ok(scatter(path, &plot)?)
 }

@@ -99,7 +99,8 @@ pub(crate) fn apply_units(units: AxisUnits, label: &str, range: (f64, f64)) -> (
     let has_unit = label.contains("[m]") || label.contains("[rad]");
     match units {
         AxisUnits::AsGiven => (1.0, label.to_owned()),
-        AxisUnits::Milli => (1e3, milli(label)),
+        AxisUnits::Milli if has_unit => (1e3, milli(label)),
+        AxisUnits::Milli => (1.0, label.to_owned()),
         AxisUnits::Auto if has_unit && range.0.abs().max(range.1.abs()) < 0.1 => {
             (1e3, milli(label))
         }

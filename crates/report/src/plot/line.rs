@@ -67,6 +67,10 @@ pub struct LinePlot {
     pub hlines: Vec<(f64, String)>,
     /// Vertical reference lines (x, label).
     pub vlines: Vec<(f64, String)>,
+    /// How the x axis labels its values.
+    pub x_units: AxisUnits,
+    /// How the y axis labels its values.
+    pub y_units: AxisUnits,
     /// Legend position.
     pub legend: Legend,
     /// Image size in pixels (width, height).
@@ -84,6 +88,8 @@ impl Default for LinePlot {
             y_range: None,
             hlines: Vec::new(),
             vlines: Vec::new(),
+            x_units: AxisUnits::Auto,
+            y_units: AxisUnits::Auto,
             legend: Legend::UpperRight,
             size: DEFAULT_SIZE,
         }
@@ -94,9 +100,11 @@ impl Default for LinePlot {
 ///
 /// Errors: an extension other than `.png`/`.svg`, error bars or a band whose length differs
 /// from the curve's, a negative error, an invalid range or reference line, an unwritable path.
-pub fn line_xy(path: impl AsRef<Path>, plot: &LinePlot) -> Result<(), ReportError> {
-    // A line plot has no automatic zoom and no point labels: nothing to warn about.
-    render(path.as_ref(), plot).map(|_| ())
+///
+/// Returns the warnings: given ranges that hold no point of any curve, reference-line labels
+/// that found no place.
+pub fn line_xy(path: impl AsRef<Path>, plot: &LinePlot) -> Result<Vec<PlotWarning>, ReportError> {
+    render(path.as_ref(), plot)
 }
 
 impl LinePlot {
@@ -198,8 +206,8 @@ impl Figure for LinePlot {
                 y_label: &self.y_label,
                 x,
                 y,
-                x_units: AxisUnits::Auto,
-                y_units: AxisUnits::Auto,
+                x_units: self.x_units,
+                y_units: self.y_units,
                 legend: self.legend,
                 entries: self.entries(),
                 scale: None,
@@ -262,6 +270,10 @@ impl Figure for LinePlot {
         if !seen {
             cv.no_data()?;
         }
-        cv.finish()
+        let points = self.curves.iter().flat_map(|c| c.points.iter().copied());
+        let shown = super::any_inside(points, x, y);
+        let mut warnings = cv.finish()?;
+        warnings.extend(super::empty_ranges(seen, shown, self.x_range, self.y_range));
+        Ok(warnings)
     }
 }

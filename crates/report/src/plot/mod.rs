@@ -103,7 +103,7 @@ pub use branches::{BranchLine, BranchPlot, branches};
 pub use heatmap::{HeatClass, HeatMap, heatmap};
 pub use labels::{Rect, place_labels};
 pub use line::{Curve, LinePlot, line_xy};
-pub use scatter::{ScatterPlot, Series, scatter};
+pub use scatter::{ScatterPlot, Series, Zoom, scatter};
 pub use time_series::{TimeSeriesPlot, time_series};
 
 use crate::ReportError;
@@ -217,7 +217,8 @@ pub enum AxisUnits {
     Auto,
     /// The values and label as given.
     AsGiven,
-    /// Values times 1000, `[m]` written `[mm]` and `[rad]` written `[mrad]`.
+    /// Values times 1000, `[m]` written `[mm]` and `[rad]` written `[mrad]`, on an axis whose
+    /// label has one of these units; any other axis (speed \[m/s\], time \[s\]) as given.
     Milli,
 }
 
@@ -411,6 +412,32 @@ pub(crate) fn check_range(name: &str, r: Option<(f64, f64)>) -> Result<(), Strin
         )),
         _ => Ok(()),
     }
+}
+
+/// The warnings of a plot whose data (`seen`: some finite value exists) show no point
+/// (`shown`) in the given ranges: one [`PlotWarning::EmptyRange`] per given range.
+pub(crate) fn empty_ranges(
+    seen: bool,
+    shown: bool,
+    x_range: Option<(f64, f64)>,
+    y_range: Option<(f64, f64)>,
+) -> Vec<PlotWarning> {
+    if !seen || shown {
+        return Vec::new();
+    }
+    [("x", x_range), ("y", y_range)]
+        .into_iter()
+        .filter_map(|(axis, r)| r.map(|range| PlotWarning::EmptyRange { axis, range }))
+        .collect()
+}
+
+/// Whether any point lies inside the ranges `x` and `y`.
+pub(crate) fn any_inside(
+    mut points: impl Iterator<Item = (f64, f64)>,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> bool {
+    points.any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1)
 }
 
 /// Checks reference lines (their positions must be finite).

@@ -10,7 +10,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, axis_range, resolve_units, y_tick_width};
+use super::draw::{
+    Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, resolve_units, y_tick_width,
+};
 use super::legend::Entries;
 use super::panels::bands;
 use super::range::robust_range;
@@ -87,6 +89,11 @@ pub struct ScatterPlot {
     /// Whether y bands far apart get stacked panels of their own (see the `panels` module).
     pub panels: Panels,
     /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
+    /// A detail panel to the right of the plot showing this region (x range, y range), its
+    /// outline drawn in the main panel (the cluster of a return map near the flange); `None`:
+    /// one panel.
+    pub zoom: Option<Zoom>,
+    /// How the x axis labels its values.
     pub x_units: AxisUnits,
     /// Units of the y tick labels; default mm for a `[m]` axis under 0.1 m.
     pub y_units: AxisUnits,
@@ -111,6 +118,7 @@ impl Default for ScatterPlot {
             legend: Legend::Below,
             overlap: Overlap::Dodge,
             panels: Panels::Auto,
+            zoom: None,
             x_units: AxisUnits::Auto,
             y_units: AxisUnits::Auto,
             dpi: DEFAULT_DPI,
@@ -131,7 +139,14 @@ struct Layout {
     y_label: bool,
     /// The y units of all panels.
     units: AxisUnits,
+    /// Whether this panel draws the legend (when it is the bottom one).
+    legend: bool,
+    /// A box (x range, y range) to outline: the region a detail panel shows.
+    mark: Option<Zoom>,
 }
+
+/// A detail region: (x range, y range).
+pub type Zoom = ((f64, f64), (f64, f64));
 
 /// Draws the point sets to `path`, PNG or SVG by extension; returns the warnings (a given
 /// range that holds no data, points left outside the automatic y range).
@@ -220,6 +235,8 @@ impl Figure for ScatterPlot {
     fn validate(&self) -> Result<(), String> {
         check_range("x_range", self.x_range)?;
         check_range("y_range", self.y_range)?;
+        check_range("zoom x range", self.zoom.map(|z| z.0))?;
+        check_range("zoom y range", self.zoom.map(|z| z.1))?;
         check_lines("horizontal line", &self.hlines)?;
         check_lines("vertical line", &self.vlines)
     }
@@ -247,6 +264,10 @@ impl Figure for ScatterPlot {
             .filter(|y| y.is_finite())
             .collect();
         let refs: Vec<f64> = self.hlines.iter().map(|l| l.0).collect();
+        if let Some(z) = self.zoom {
+            let y = robust_range(self.y_range, ys.iter().copied(), &refs).0;
+            return self.draw_zoomed(root, (x, y), seen, z);
+        }
         let bands = match (self.y_range, self.panels_wanted()) {
             (None, true) => bands(ys.iter().copied()),
             _ => Vec::new(),
@@ -289,6 +310,8 @@ impl Figure for ScatterPlot {
                 tick_w,
                 y_label: label,
                 units,
+                legend: true,
+                mark: None,
             };
             let (d, w) = self.panel(area, x, *y, &layout, seen)?;
             drawn += d;
@@ -313,6 +336,52 @@ impl Figure for ScatterPlot {
 }
 
 impl ScatterPlot {
+    /// Draws the whole plot in a panel on the left (`full`: its x and y ranges) with the
+    /// outline of `zoom`, and the region `zoom` in a detail panel on the right, under one
+    /// title spanning both.
+    fn draw_zoomed<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        full: ((f64, f64), (f64, f64)),
+        seen: bool,
+        zoom: Zoom,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
+        let (w, h) = root.dim_in_pixel();
+        let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        root.fill(&WHITE)?;
+        let body = if self.title.is_empty() {
+            root.clone()
+        } else {
+            let size = (28.0 * scale).round().max(1.0);
+            root.titled(&self.title, (crate::FONT_FAMILY, size))?
+        };
+        let (left, right) = body.split_horizontally((w as f64 * 0.56) as i32);
+        let (mut drawn, mut warnings) = (0, Vec::new());
+        for (area, (x, y), main) in [(&left, full, true), (&right, zoom, false)] {
+            let units = resolve_units(self.y_units, &self.y_label, y);
+            let layout = Layout {
+                ends: (false, true),
+                scale,
+                tick_w: 0,
+                y_label: main,
+                units,
+                legend: main,
+                mark: main.then_some(zoom),
+            };
+            let (d, w) = self.panel(area, x, y, &layout, seen)?;
+            drawn += d;
+            warnings.extend(w);
+        }
+        if seen && drawn == 0 {
+            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
+                if let Some(range) = r {
+                    warnings.push(PlotWarning::EmptyRange { axis, range });
+                }
+            }
+        }
+        Ok(warnings)
+    }
+
     /// Whether bands far apart may go in panels of their own: [`Panels::Bands`], or
     /// [`Panels::Auto`] for a parameter sweep (no diagonal; the x values on a grid of at
     /// most a tenth as many distinct values as points, as the speeds of a sweep).
@@ -344,7 +413,7 @@ impl ScatterPlot {
     ) -> Result<(usize, Vec<PlotWarning>), DrawFail> {
         let (top, bottom) = layout.ends;
         let mut entries = Entries::default();
-        if bottom {
+        if bottom && layout.legend {
             for s in &self.series {
                 entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
             }
@@ -375,6 +444,14 @@ impl ScatterPlot {
             c.vline(*v, l)?;
         }
         let drawn = self.draw_series(&c)?;
+        if let Some(((x0, x1), (y0, y1))) = layout.mark {
+            let outline = Stroke {
+                colour: RGBColor(90, 90, 90),
+                width: 1,
+                dashed: false,
+            };
+            c.polyline([(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], outline)?;
+        }
         if !seen || drawn == 0 {
             c.no_data()?;
         }

@@ -35,6 +35,8 @@ pub struct TimeSeriesPlot<'a> {
     pub t_range: Option<(f64, f64)>,
     /// The x1 range shown; default the data's extent and +-delta, padded.
     pub y_range: Option<(f64, f64)>,
+    /// How the y axis labels its values (the time axis is always in seconds).
+    pub y_units: AxisUnits,
     /// Legend position.
     pub legend: Legend,
     /// Image size in pixels (width, height).
@@ -52,6 +54,7 @@ impl Default for TimeSeriesPlot<'_> {
             y_label: "lateral displacement x₁ [m]",
             t_range: None,
             y_range: None,
+            y_units: AxisUnits::Auto,
             legend: Legend::UpperRight,
             size: DEFAULT_SIZE,
         }
@@ -64,7 +67,8 @@ impl Default for TimeSeriesPlot<'_> {
 /// Errors: an extension other than `.png`/`.svg`, `t` and `x1` of different lengths, a
 /// non-positive or non-finite `delta`, an invalid range, an unwritable path.
 ///
-/// Returns the warnings (labels of reference lines that found no place).
+/// Returns the warnings (labels of reference lines that found no place, given ranges that
+/// hold no data).
 pub fn time_series(
     path: impl AsRef<Path>,
     plot: &TimeSeriesPlot<'_>,
@@ -128,7 +132,7 @@ impl Figure for TimeSeriesPlot<'_> {
                 x,
                 y,
                 x_units: AxisUnits::Auto,
-                y_units: AxisUnits::Auto,
+                y_units: self.y_units,
                 legend: self.legend,
                 entries,
                 scale: None,
@@ -146,6 +150,10 @@ impl Figure for TimeSeriesPlot<'_> {
         if !seen {
             c.no_data()?;
         }
-        c.finish()
+        let points = self.t.iter().copied().zip(self.x1.iter().copied());
+        let shown = super::any_inside(points, x, y);
+        let mut warnings = c.finish()?;
+        warnings.extend(super::empty_ranges(seen, shown, self.t_range, self.y_range));
+        Ok(warnings)
     }
 }

@@ -15,7 +15,8 @@ use hunting_analysis::periodic::matrix_of;
 use hunting_models::Symmetry;
 
 use crate::model::{Laws, Loaded, ModelSpec};
-use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
+use crate::options::{PlotAxes, report_plot_warnings};
+use hunting_report::plot::{Colour, Curve, LinePlot, Marker, PlotWarning, line_xy};
 use hunting_report::write::{Provenance, csv_with_header, json_pretty, provenance_sidecar};
 use serde::Serialize;
 use serde_json::json;
@@ -70,6 +71,8 @@ pub struct Request<'a> {
     pub out: Option<&'a PathBuf>,
     /// Figure (.png or .svg).
     pub plot: Option<&'a PathBuf>,
+    /// The plot's ranges and units.
+    pub axes: &'a PlotAxes,
     /// Print JSON.
     pub json: bool,
 }
@@ -242,7 +245,8 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         }
     }
     if let Some(path) = r.plot {
-        plot(path, &curve, &samples, fold.as_ref(), M::TITLE)?;
+        let w = plot(path, (&curve, &samples, fold.as_ref()), M::TITLE, r.axes)?;
+        report_plot_warnings(&[(path.clone(), w)]);
     }
     if r.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -390,11 +394,10 @@ fn write_csv(dir: &Path, c: &HopfCurve, samples: &[Sample], prov: &Provenance) -
 
 fn plot(
     path: &Path,
-    c: &HopfCurve,
-    samples: &[Sample],
-    fold: Option<&FoldCurve>,
+    (c, samples, fold): (&HopfCurve, &[Sample], Option<&FoldCurve>),
     title: &str,
-) -> Result<()> {
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
     // Speeds above three times the largest sampled V_NL (or the curve's start) are cut, so
     // that a curve rising to infinite speed does not flatten the rest.
     let top = samples
@@ -463,8 +466,11 @@ fn plot(
             .map_or(c.parameter.clone(), |q| format!("{} [{}]", q.name, q.unit)),
         y_label: "critical speed [m/s]".into(),
         curves,
+        x_range: axes.x_range,
+        y_range: axes.y_range,
+        x_units: axes.axis_units(),
+        y_units: axes.axis_units(),
         ..LinePlot::default()
     };
-    line_xy(path, &p)?;
-    Ok(())
+    Ok(line_xy(path, &p)?)
 }
