@@ -8,6 +8,7 @@ mod cmd;
 mod model;
 mod model_args;
 mod options;
+mod progress;
 
 use std::process::ExitCode;
 

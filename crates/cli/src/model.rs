@@ -22,7 +22,8 @@ use std::fmt::Debug;
 use anyhow::{Result, bail};
 use hunting_analysis::section::ContactRule;
 use hunting_models::{
-    CreepLaw, DeadBandSpring, FlangeLaw, LinearKalker, Parametric, Symmetry, VermeulenJohnson,
+    CreepLaw, DeadBandSpring, FlangeLaw, LinearKalker, Parametric, PlausibilityWarning, Symmetry,
+    VermeulenJohnson,
 };
 use hunting_ode::System;
 use serde::Serialize;
@@ -193,6 +194,30 @@ pub trait ModelSpec<const N: usize>: 'static {
     /// States at rest in flange contact (`1`, `1.5` and `2` times the clearance), added to the
     /// attractor searches of `critical`: `(label, state)`.
     fn flange_states(p: &Self::Params) -> Vec<(String, [f64; N])>;
+
+    /// The parameters outside the range the model was made for (`hunting_models::plausibility`).
+    fn plausibility(p: &Self::Params) -> Vec<PlausibilityWarning>;
+
+    /// The components of a state outside the range the model was made for.
+    fn state_plausibility(x: &[f64; N]) -> Vec<PlausibilityWarning>;
+}
+
+/// Prints each plausibility warning to stderr (`warning: ...`) the first time this process
+/// meets it, so that a command that builds its model many times (a map, a reproduction)
+/// warns once; returns all of `warnings` as text, for a JSON summary.
+pub fn warn_implausible(warnings: &[PlausibilityWarning]) -> Vec<String> {
+    static PRINTED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+    let texts: Vec<String> = warnings.iter().map(ToString::to_string).collect();
+    let mut printed = PRINTED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    for t in &texts {
+        if !printed.contains(t) {
+            eprintln!("warning: {t}");
+            printed.push(t.clone());
+        }
+    }
+    texts
 }
 
 /// A built model with its parameters: what a command works on.
@@ -201,6 +226,8 @@ pub struct Loaded<M: ModelSpec<N>, L: Laws, const N: usize> {
     pub model: M::Model<L>,
     /// Its parameters.
     pub params: M::Params,
+    /// The plausibility warnings of the parameters (printed once by [`Loaded::new`]).
+    pub warnings: Vec<String>,
 }
 
 impl<M: ModelSpec<N>, L: Laws, const N: usize> Loaded<M, L, N> {
@@ -213,6 +240,7 @@ impl<M: ModelSpec<N>, L: Laws, const N: usize> Loaded<M, L, N> {
         Ok(Self {
             model: M::build::<L>(params)?,
             params,
+            warnings: warn_implausible(&M::plausibility(&params)),
         })
     }
 

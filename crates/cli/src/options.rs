@@ -92,8 +92,12 @@ impl<D: StartDefaults> Start<D> {
     /// # Errors
     /// A wrong count of numbers or an unknown coordinate (the message names the model's
     /// coordinates), or a value that is not a finite number.
+    /// A state outside the range the model was made for is a warning, printed once
+    /// ([`crate::model::warn_implausible`]).
     pub fn state<M: ModelSpec<N>, const N: usize>(&self) -> Result<[f64; N]> {
-        resolve_state(self.x0.as_deref(), D::FIRST, M::NAME, &M::STATE_NAMES)
+        let x = resolve_state(self.x0.as_deref(), D::FIRST, M::NAME, &M::STATE_NAMES)?;
+        crate::model::warn_implausible(&M::state_plausibility(&x));
+        Ok(x)
     }
 }
 

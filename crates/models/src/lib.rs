@@ -13,6 +13,8 @@
 //!   symmetry `y -> -y`, named parameters ([`BogieParams`]) and the built-in sets L, M, S
 //!   ([`BogieSet`]); a reconstruction ([`RECONSTRUCTION_NOTE`]).
 //! * Capabilities the analysis layer is generic over: [`Symmetry`], [`Parametric`].
+//! * [`plausibility`]: warnings (not errors) for parameters and states outside the range
+//!   the models were made for ([`wheelset_warnings`], [`bogie_warnings`]).
 
 pub mod bogie;
 pub mod creep;
@@ -20,6 +22,7 @@ pub mod error;
 pub mod flange;
 pub mod params;
 pub mod params_file;
+pub mod plausibility;
 pub mod traits;
 pub mod wheelset;
 
@@ -32,5 +35,9 @@ pub use creep::{CreepForce, CreepLaw, CreepParams, LinearKalker, VermeulenJohnso
 pub use error::{ParamError, Rule};
 pub use flange::{DeadBandSpring, FlangeLaw, FlangeParams};
 pub use params::{DEFAULT_SPEED, PARAMETER_COUNT, PARAMETER_NAMES, PARAMETERS, ParamInfo, Params};
+pub use plausibility::{
+    PlausibilityWarning, bogie_state_warnings, bogie_warnings, wheelset_state_warnings,
+    wheelset_warnings,
+};
 pub use traits::{Parametric, Symmetry};
 pub use wheelset::Wheelset;

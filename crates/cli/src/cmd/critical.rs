@@ -27,6 +27,7 @@ use serde_json::json;
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{positive, relative_tolerance};
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting critical`.
 #[derive(Debug, clap::Args)]
@@ -150,6 +151,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
         config.convergence = false;
+        let _busy = Busy::new("critical speeds along the parameter", NOTHING_WRITTEN);
         return curve::run::<M, L, N, D>(
             &m,
             curve::Request {
@@ -171,6 +173,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
     let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     let t0 = Instant::now();
     let c = config(&a);
+    let busy = Busy::new("critical speeds and their cross-checks", NOTHING_WRITTEN);
     let speeds = critical_speeds::<_, N, D>(model, Some(s), &c)?;
     let flange_states = M::flange_states(&m.params);
     let mut search = None;
@@ -195,6 +198,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(a: Args) -
             ramp = Some(ramp_check(model, "V", 0, &rc)?);
         }
     }
+    drop(busy);
     let out = Output {
         speeds,
         search,

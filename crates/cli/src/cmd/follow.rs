@@ -40,6 +40,7 @@ use crate::model_args::ModelArgs;
 use crate::options::{
     PlotAxes, Start, StartDefaults, positive, relative_tolerance, report_plot_warnings,
 };
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Where the first branch starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -370,6 +371,7 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let model = &m.model;
     let start = Instant::now();
+    let busy = Busy::new("following the periodic orbits", NOTHING_WRITTEN);
     let (d, notes) = compute::<M, L, N, D>(&a, model, x_start, 1.0)?;
     let wall = start.elapsed().as_secs_f64();
     let tight = if a.convergence {
@@ -383,6 +385,7 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     } else {
         None
     };
+    drop(busy);
 
     let command = ctx.command.clone();
     let c = config(&a, 1.0);

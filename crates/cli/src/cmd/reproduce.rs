@@ -27,6 +27,9 @@ pub struct Args {
     quick: bool,
 }
 
+/// The Ctrl-C message of `hunting reproduce`.
+const INTERRUPTED: &str = "\ninterrupted: the report folder holds the stages finished so far (each file complete); the report documents (index.html, report.md) are written last and may be missing or stale. Run the same command again: an interrupted sweep resumes from its journal, every other stage starts over.\n";
+
 /// Runs one stage in process: its arguments parsed as a command line, its summary discarded,
 /// its error as the program would print it.
 fn run_stage(s: &Stage) -> StageRun {
@@ -71,6 +74,8 @@ pub fn run(a: Args) -> Result<()> {
     let res = if a.quick { &QUICK } else { &FULL };
     let stages = stages(res);
     let total = Instant::now();
+    crate::progress::quiet();
+    let _busy = crate::progress::Busy::new("", INTERRUPTED);
     let runs = run_stages(&a.out, &stages)?;
     let doc = document(&stages, &runs, a.quick, res, env!("CARGO_PKG_VERSION"));
     doc.write(&a.out)?;

@@ -31,6 +31,7 @@ use crate::options::{
     Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
     positive, report_plot_warnings,
 };
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting return-map`.
 #[derive(Debug, clap::Args)]
@@ -89,8 +90,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ..ReturnOptions::paper(a.transient, a.points + 1)
     };
     let start = Instant::now();
+    let busy = Busy::new("recording the returns", NOTHING_WRITTEN);
     let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
         .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
+    drop(busy);
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
     let measure = M::STATE_NAMES[M::SECTION.measure];

@@ -28,6 +28,7 @@ use crate::options::{
     Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
     positive, report_plot_warnings,
 };
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting section`.
 #[derive(Debug, clap::Args)]
@@ -97,8 +98,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ..ReturnOptions::paper(a.transient, a.points)
     };
     let start = Instant::now();
+    let busy = Busy::new("recording the section", NOTHING_WRITTEN);
     let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
         .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
+    drop(busy);
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();

@@ -26,6 +26,7 @@ use crate::options::{
     Integration, Output, OutputDefaults, PlotAxes, Standard, Start, non_negative, positive,
     report_plot_warnings,
 };
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting simulate`.
 #[derive(Debug, clap::Args)]
@@ -135,6 +136,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ..a.integration.options()
     };
     let start = Instant::now();
+    let busy = Busy::new("integrating", NOTHING_WRITTEN);
     let x0 = if a.transient > 0.0 {
         simulate(
             model,
@@ -151,6 +153,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     };
     let ts = simulate(model, x0, a.duration, a.every, a.integration.method, opts)
         .with_context(|| format!("simulating V = {v} m/s"))?;
+    drop(busy);
     let rule = M::contacts();
     let wall = start.elapsed().as_secs_f64();
     let contacts: Vec<(f64, f64)> = ts
@@ -205,6 +208,9 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         "out": a.output.out(),
         "plot": plots,
         "plot_warnings": plot_warnings,
+        "plausibility_warnings": m.warnings.iter().cloned().chain(
+            M::state_plausibility(&x_start).iter().map(ToString::to_string)
+        ).collect::<Vec<_>>(),
     });
     if let Some(note) = M::note(&m.params) {
         summary["model"] = json!({"name": M::NAME, "creep": L::CREEP, "note": note});

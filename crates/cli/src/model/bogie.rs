@@ -7,7 +7,10 @@
 use anyhow::{Context, Result};
 use hunting_analysis::section::{ContactRule, ContactSurface};
 use hunting_models::params_file::read_toml_onto;
-use hunting_models::{BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie, BogieParams, BogieSet};
+use hunting_models::{
+    BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie, BogieParams, BogieSet, PlausibilityWarning,
+    bogie_state_warnings, bogie_warnings,
+};
 
 use super::{Laws, ModelSpec, SectionSpec};
 use crate::model_args::ModelArgs;
@@ -89,6 +92,14 @@ impl ModelSpec<14> for BogieSpec {
         };
         ContactRule::new(&[s(true, b'R'), s(false, b'L'), s(true, b'r'), s(false, b'l')])
             .expect("four surfaces with ASCII letters form a contact rule")
+    }
+
+    fn plausibility(p: &BogieParams) -> Vec<PlausibilityWarning> {
+        bogie_warnings(p, None)
+    }
+
+    fn state_plausibility(x: &[f64; 14]) -> Vec<PlausibilityWarning> {
+        bogie_state_warnings(x)
     }
 
     fn flange_states(p: &BogieParams) -> Vec<(String, [f64; 14])> {

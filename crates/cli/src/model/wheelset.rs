@@ -4,7 +4,9 @@
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::section::ContactRule;
-use hunting_models::{Params, Wheelset};
+use hunting_models::{
+    Params, PlausibilityWarning, Wheelset, wheelset_state_warnings, wheelset_warnings,
+};
 
 use super::{Laws, ModelSpec, SectionSpec};
 use crate::model_args::ModelArgs;
@@ -92,6 +94,14 @@ impl ModelSpec<4> for WheelsetSpec {
 
     fn contacts() -> ContactRule {
         ContactRule::flanges()
+    }
+
+    fn plausibility(p: &Params) -> Vec<PlausibilityWarning> {
+        wheelset_warnings(p, None)
+    }
+
+    fn state_plausibility(x: &[f64; 4]) -> Vec<PlausibilityWarning> {
+        wheelset_state_warnings(x)
     }
 
     fn flange_states(p: &Params) -> Vec<(String, [f64; 4])> {

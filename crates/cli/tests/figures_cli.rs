@@ -1,0 +1,122 @@
+//! The plot options every plotting command shares (`--x-range`, `--y-range`, `--units`),
+//! `simulate`'s coordinate plots and phase portraits, the plot warnings (printed once) and
+//! the plausibility warnings of models and start states.
+
+mod common;
+
+use common::{fails_with, hunting, temp_in};
+
+fn temp(name: &str) -> String {
+    temp_in("figures", name).to_string_lossy().into_owned()
+}
+
+/// Runs `args`, expects success, returns stderr.
+fn ok_stderr(args: &[&str]) -> String {
+    let out = hunting(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?} failed: {err}");
+    err
+}
+
+#[test]
+fn simulate_plots_any_coordinate_and_a_phase_portrait() {
+    let plot = temp("coords.png");
+    let common = [
+        "simulate",
+        "--speed",
+        "12",
+        "--duration",
+        "2",
+        "--plot",
+        &plot,
+    ];
+    let mut args = common.to_vec();
+    args.extend(["--plot-coords", "x1,x3"]);
+    ok_stderr(&args);
+    for c in ["x1", "x3"] {
+        let p = temp(&format!("coords-{c}.png"));
+        assert!(std::path::Path::new(&p).is_file(), "{p} missing");
+    }
+    let phase = temp("phase.svg");
+    let args = [
+        "simulate",
+        "--speed",
+        "12",
+        "--duration",
+        "2",
+        "--plot",
+        &phase,
+        "--phase",
+        "x1:x2",
+    ];
+    ok_stderr(&args);
+    let svg = std::fs::read_to_string(&phase).unwrap();
+    assert!(svg.contains("Phase portrait"), "no title");
+    assert!(svg.contains("[mm]"), "x1 in mm by default");
+    fails_with(
+        &["simulate", "--plot", &plot, "--plot-coords", "x9"],
+        "unknown coordinate `x9`",
+    );
+    fails_with(
+        &["simulate", "--plot", &plot, "--phase", "x1"],
+        "is not A:B",
+    );
+}
+
+#[test]
+fn units_m_keeps_metres_and_a_range_without_data_warns_once() {
+    let png = temp("empty.png");
+    let svg = temp("empty.svg");
+    let args = [
+        "simulate",
+        "--speed",
+        "12",
+        "--duration",
+        "1",
+        "--plot",
+        &png,
+        "--plot",
+        &svg,
+        "--y-range",
+        "1:2",
+        "--units",
+        "m",
+    ];
+    let err = ok_stderr(&args);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("holds no data"))
+        .collect();
+    assert_eq!(lines.len(), 1, "one warning for both files: {err}");
+    assert!(lines[0].starts_with("warning: ") && lines[0].contains("empty.svg"));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("[m]") && !text.contains("[mm]"), "--units m");
+    fails_with(&["simulate", "--y-range", "2:1"], "needs LO < HI");
+}
+
+#[test]
+fn implausible_parameters_and_states_warn_once_and_run() {
+    let err = ok_stderr(&[
+        "simulate",
+        "--duration",
+        "0.1",
+        "--set",
+        "k0=1e12",
+        "--set",
+        "delta=1e-6",
+    ]);
+    for name in ["k0 = 1e12", "delta = 1e-6"] {
+        let n = err.lines().filter(|l| l.contains(name)).count();
+        assert_eq!(n, 1, "{name} once in: {err}");
+    }
+    assert!(err.contains("the range the model was made for"), "{err}");
+    let err = ok_stderr(&["simulate", "--duration", "0.1", "--x0", "x1=1"]);
+    assert!(err.contains("state x1 = 1e0 m"), "{err}");
+    let err = ok_stderr(&["eigen", "--speed", "10000"]);
+    assert!(err.contains("V = 1e4 m/s"), "{err}");
+    let err = ok_stderr(&["simulate", "--duration", "0.1"]);
+    assert!(
+        !err.contains("warning"),
+        "the defaults are plausible: {err}"
+    );
+}
