@@ -185,3 +185,81 @@ fn an_explicit_range_without_data_is_reported() {
         "{w:?}"
     );
 }
+
+/// How many pixels of exactly colour `c` lie in columns `cols` (all rows).
+fn count_cols(
+    img: &(usize, usize, Vec<[u8; 3]>),
+    cols: std::ops::Range<usize>,
+    c: [u8; 3],
+) -> usize {
+    let (w, h, px) = img;
+    (0..*h)
+        .flat_map(|r| px[r * w + cols.start..r * w + cols.end].iter())
+        .filter(|p| **p == c)
+        .count()
+}
+
+#[test]
+fn a_detail_panel_shows_the_cluster_beside_the_whole_map() {
+    let dir = scratch("zoom");
+    let path = dir.join("zoom.png");
+    // A long red diagonal run and a small blue cluster at its upper end.
+    let run: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, i as f64 + 0.5)).collect();
+    let cluster: Vec<(f64, f64)> = (0..100)
+        .map(|i| (99.0 + 0.01 * i as f64, 99.0 + 0.01 * (i % 10) as f64))
+        .collect();
+    let plot = ScatterPlot {
+        series: vec![
+            Series::new("run", run).colour(rgb(RED)),
+            Series::new("cluster", cluster)
+                .colour(rgb(BLUE))
+                .marker(Marker::Dot(1)),
+        ],
+        diagonal: true,
+        zoom: Some(((98.9, 100.1), (98.9, 100.1))),
+        ..ScatterPlot::default()
+    };
+    let w = scatter(&path, &plot).unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    let img = pixels(&path);
+    let half = img.0 * 56 / 100;
+    // In the whole map the cluster is a few pixels; the detail panel spreads it out.
+    let left = count_cols(&img, 0..half, BLUE);
+    let right = count_cols(&img, half..img.0, BLUE);
+    assert!(
+        right > 5 * left.max(1),
+        "detail {right} px against {left} px"
+    );
+    // The red run shows in the whole map; in the detail panel at most its last point.
+    assert!(count_cols(&img, 0..half, RED) > 200);
+    // Without the zoom the right part of the image holds the red run too.
+    let single = dir.join("single.png");
+    scatter(&single, &ScatterPlot { zoom: None, ..plot }).unwrap();
+    let img = pixels(&single);
+    assert!(count_cols(&img, half..img.0, RED) > 100);
+    assert!(count_cols(&img, half..img.0, BLUE) < right);
+}
+
+#[test]
+fn millimetres_apply_to_lengths_only() {
+    let dir = scratch("units");
+    let path = dir.join("units.svg");
+    let plot = ScatterPlot {
+        x_label: "speed V [m/s]".into(),
+        y_label: "x1 [m]".into(),
+        series: vec![Series::new("a", vec![(10.0, 0.005), (20.0, 0.008)])],
+        ..ScatterPlot::default()
+    }
+    .with_units(hunting_report::plot::AxisUnits::Milli);
+    scatter(&path, &plot).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert!(svg.contains("x1 [mm]") && svg.contains("speed V [m/s]"));
+    // The speed ticks stay in m/s (20, not 20000); the lengths are in mm (8, not 0.008).
+    let texts: Vec<&str> = svg.lines().map(str::trim).collect();
+    assert!(texts.contains(&"20"), "speed ticks in m/s");
+    assert!(
+        texts.contains(&"8.0") || texts.contains(&"8"),
+        "lengths in mm"
+    );
+    assert!(!texts.contains(&"20000") && !texts.contains(&"0.008"));
+}

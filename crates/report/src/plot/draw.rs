@@ -99,7 +99,8 @@ pub(crate) fn apply_units(units: AxisUnits, label: &str, range: (f64, f64)) -> (
     let has_unit = label.contains("[m]") || label.contains("[rad]");
     match units {
         AxisUnits::AsGiven => (1.0, label.to_owned()),
-        AxisUnits::Milli if has_unit => (1e3, milli(label)),
+        // An unlabelled panel of a stack follows the decision taken for the whole plot.
+        AxisUnits::Milli if has_unit || label.is_empty() => (1e3, milli(label)),
         AxisUnits::Milli => (1.0, label.to_owned()),
         AxisUnits::Auto if has_unit && range.0.abs().max(range.1.abs()) < 0.1 => {
             (1e3, milli(label))
@@ -280,7 +281,11 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         let desc_size = sz(24.0);
         let (xf, x_label) = apply_units(f.x_units, f.x_label, f.x);
         let (yf, y_label) = apply_units(f.y_units, f.y_label, f.y);
-        let xstep = tick_step(f.x, X_TICKS);
+        // Fewer x ticks in a panel narrower than the image (a detail panel beside the plot).
+        let x_ticks = ((w as f64 / (1200.0 * s)) * X_TICKS as f64)
+            .round()
+            .clamp(3.0, X_TICKS as f64) as usize;
+        let xstep = tick_step(f.x, x_ticks);
         let y_ticks = y_tick_count(h, s);
         let ystep = tick_step(f.y, y_ticks);
         let scaled = |r: (f64, f64), k: f64| (r.0 * k, r.1 * k);
@@ -316,7 +321,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         let yfmt = move |v: &f64| format_tick(*v * yf, ystep * yf, scaled(fy, yf));
         chart
             .configure_mesh()
-            .x_labels(X_TICKS)
+            .x_labels(x_ticks)
             .y_labels(y_ticks)
             .x_label_formatter(&xfmt)
             .y_label_formatter(&yfmt)

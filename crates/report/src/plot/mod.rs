@@ -218,7 +218,8 @@ pub enum AxisUnits {
     /// The values and label as given.
     AsGiven,
     /// Values times 1000, `[m]` written `[mm]` and `[rad]` written `[mrad]`, on an axis whose
-    /// label has one of these units; any other axis (speed \[m/s\], time \[s\]) as given.
+    /// label has one of these units (or no label: a panel of a stack, which follows the
+    /// whole plot); any other axis (speed \[m/s\], time \[s\]) as given.
     Milli,
 }
 

@@ -353,7 +353,9 @@ impl ScatterPlot {
             root.clone()
         } else {
             let size = (28.0 * scale).round().max(1.0);
-            root.titled(&self.title, (crate::FONT_FAMILY, size))?
+            let top = (12.0 * scale).round() as i32;
+            root.margin(top, 0, 0, 0)
+                .titled(&self.title, (crate::FONT_FAMILY, size))?
         };
         let (left, right) = body.split_horizontally((w as f64 * 0.56) as i32);
         let (mut drawn, mut warnings) = (0, Vec::new());
