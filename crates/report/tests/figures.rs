@@ -263,3 +263,30 @@ fn millimetres_apply_to_lengths_only() {
     );
     assert!(!texts.contains(&"20000") && !texts.contains(&"0.008"));
 }
+
+#[test]
+fn reference_lines_are_named_in_the_legend_below_the_data() {
+    let dir = scratch("reflines");
+    let path = dir.join("reflines.svg");
+    let mut plot = sweeps(Overlap::Dodge);
+    plot.hlines = vec![(0.0091, "δ (flange)".into())];
+    scatter(&path, &plot).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = svg.lines().collect();
+    let at: Vec<usize> = (1..lines.len())
+        .filter(|&i| lines[i].trim() == "δ (flange)")
+        .collect();
+    assert_eq!(at.len(), 1, "named once");
+    // The text's y attribute: in the legend rows at the bottom of the 800 px image.
+    let tag = lines[at[0] - 1];
+    let y: f64 = tag
+        .split("y=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(y > 720.0, "the name sits at y = {y}, inside the data");
+}

@@ -120,7 +120,7 @@ pub(crate) struct Stroke {
 
 /// The stroke of the reference lines ([`Canvas::hline`], [`Canvas::vline`]): dashed grey,
 /// their labels in the same grey.
-const REFERENCE_LINE: Stroke = Stroke {
+pub(crate) const REFERENCE_LINE: Stroke = Stroke {
     colour: RGBColor(110, 110, 110),
     width: 1,
     dashed: true,

@@ -11,7 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{
-    Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, resolve_units, y_tick_width,
+    Canvas, DrawFail, Frame, Glyph, REFERENCE_LINE, Stroke, axis_range, resolve_units, y_tick_width,
 };
 use super::legend::Entries;
 use super::panels::bands;
@@ -415,9 +415,19 @@ impl ScatterPlot {
     ) -> Result<(usize, Vec<PlotWarning>), DrawFail> {
         let (top, bottom) = layout.ends;
         let mut entries = Entries::default();
+        // With a legend the reference lines are named there: a label at the end of a line
+        // would sit on the points of a dense diagram.
+        let named = self.legend != Legend::None;
         if bottom && layout.legend {
             for s in &self.series {
                 entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
+            }
+            let mut seen: Vec<&str> = Vec::new();
+            for (_, l) in self.hlines.iter().chain(&self.vlines) {
+                if named && !seen.contains(&l.as_str()) {
+                    entries.push(l, Glyph::Line(REFERENCE_LINE));
+                    seen.push(l);
+                }
             }
         }
         let mut c = Canvas::new(
@@ -439,11 +449,12 @@ impl ScatterPlot {
         if self.diagonal {
             c.diagonal()?;
         }
+        let text = |l: &str| if named { String::new() } else { l.to_string() };
         for (v, l) in &self.hlines {
-            c.hline(*v, l)?;
+            c.hline(*v, &text(l))?;
         }
         for (v, l) in &self.vlines {
-            c.vline(*v, l)?;
+            c.vline(*v, &text(l))?;
         }
         let drawn = self.draw_series(&c)?;
         if let Some(((x0, x1), (y0, y1))) = layout.mark {

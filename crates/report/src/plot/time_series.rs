@@ -8,7 +8,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
+use super::draw::{Canvas, DrawFail, Frame, Glyph, REFERENCE_LINE, Stroke, axis_range};
 use super::legend::Entries;
 use super::{
     AxisUnits, Colour, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_range, render,
@@ -123,6 +123,12 @@ impl Figure for TimeSeriesPlot<'_> {
         if !self.contacts.is_empty() {
             entries.push("flange contact", Glyph::Marker(contact, red));
         }
+        // The flange lines are named in the legend (which sits above the data), not by a
+        // label on the line, which the curve would cross wherever it is put.
+        let in_legend = self.delta.is_some() && self.legend != Legend::None;
+        if in_legend {
+            entries.push("±δ (flange)", Glyph::Line(REFERENCE_LINE));
+        }
         let mut c = Canvas::new(
             root,
             &Frame {
@@ -140,8 +146,13 @@ impl Figure for TimeSeriesPlot<'_> {
             },
         )?;
         if let Some(d) = self.delta {
-            c.hline(d, "+δ (flange)")?;
-            c.hline(-d, "−δ (flange)")?;
+            let (up, down) = if in_legend {
+                ("", "")
+            } else {
+                ("+δ (flange)", "−δ (flange)")
+            };
+            c.hline(d, up)?;
+            c.hline(-d, down)?;
         }
         c.polyline(self.t.iter().copied().zip(self.x1.iter().copied()), line)?;
         for &p in self.contacts {
