@@ -285,11 +285,6 @@ impl PlotAxes {
             PlotUnits::M => AxisUnits::AsGiven,
         }
     }
-
-    /// The given x range, or the command's own default.
-    pub fn x_or(&self, default: Option<(f64, f64)>) -> Option<(f64, f64)> {
-        self.x_range.or(default)
-    }
 }
 
 /// Parses a plot range `LO:HI`: finite numbers with LO < HI, each optionally suffixed `mm`

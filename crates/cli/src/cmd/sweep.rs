@@ -598,6 +598,9 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
     Ok(csv_table(path, &header, rows)?)
 }
 
+/// The number of points above which a pass is drawn in single pixels (`Marker::Pixel`).
+const DENSE: usize = 50_000;
+
 fn plot_sweep<M: ModelSpec<N>, const N: usize>(
     path: &Path,
     outcome: &SweepOutcome<N>,
@@ -666,11 +669,14 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
                 },
                 pass.name()
             );
-            series.push(
-                Series::new(label, points)
-                    .colour(colour)
-                    .marker(Marker::Dot(1)),
-            );
+            // A dense pass in single pixels: dots would cover the other pass's points next
+            // to them, and coinciding up and down sweeps could not both show.
+            let marker = if points.len() > DENSE {
+                Marker::Pixel
+            } else {
+                Marker::Dot(1)
+            };
+            series.push(Series::new(label, points).colour(colour).marker(marker));
         }
     }
     let mut hlines = vec![(delta, "δ (flange)".to_string())];
@@ -689,7 +695,8 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
             format!("{mx} at the maxima [m]")
         },
         series,
-        x_range: axes.x_or(Some((cfg.grid.start, cfg.grid.end))),
+        // The data's extent padded, so that the first and last speeds are off the frame.
+        x_range: axes.x_range,
         y_range: axes.y_range,
         hlines,
         ..ScatterPlot::default()
