@@ -120,3 +120,30 @@ fn implausible_parameters_and_states_warn_once_and_run() {
         "the defaults are plausible: {err}"
     );
 }
+
+/// Ctrl-C on a long command that cannot resume says so and exits with 130.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_follow_says_what_it_left() {
+    let out = temp("interrupted.json");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_hunting"))
+        .args(["follow", "--auto", "--to", "50", "--out", &out])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The whole diagram takes far longer than this; the model is built well within it.
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let pid = child.id().to_string();
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status();
+    assert!(kill.unwrap().success());
+    let res = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert_eq!(res.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted: this command cannot resume"),
+        "{err}"
+    );
+    assert!(!std::path::Path::new(&out).exists(), "no output written");
+}

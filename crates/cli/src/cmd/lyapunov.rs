@@ -18,7 +18,7 @@ use anyhow::{Context, Result, bail};
 use hunting_analysis::lyapunov::{
     LyapunovOptions, ScanPoint, Spectrum, grid, lyapunov_scan, spectrum,
 };
-use hunting_report::plot::{Colour, Curve, LinePlot, Marker, PlotWarning, line_xy};
+use hunting_report::plot::{Colour, Curve, Legend, LinePlot, Marker, PlotWarning, line_xy};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -450,6 +450,9 @@ fn plot_scan<const N: usize>(
         hlines: vec![(0.0, "0".into())],
         x_range: axes.x_range,
         y_range: axes.y_range,
+        // Below the plot: a corner box covered the exponents at the highest speeds.
+        legend: Legend::Below,
+        x_units: axes.axis_units(),
         ..LinePlot::default()
     };
     line_xy(path, &plot).with_context(|| format!("writing {}", path.display()))
