@@ -10,6 +10,7 @@ mod lock;
 mod model;
 mod model_args;
 mod options;
+mod progress;
 mod shard;
 mod summary;
 

@@ -30,6 +30,7 @@ use super::Ctx;
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{positive, relative_tolerance};
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting critical`.
 #[derive(Debug, clap::Args)]
@@ -95,6 +96,8 @@ pub struct Args {
     /// With --vary: the figure (.png or .svg): V_L and V_NL against the parameter.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    axes: crate::options::PlotAxes,
 }
 
 /// The whole output.
@@ -158,6 +161,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
         config.convergence = false;
+        let _busy = Busy::new("critical speeds along the parameter", NOTHING_WRITTEN);
         return curve::run::<M, L, N, D>(
             &m,
             curve::Request {
@@ -168,6 +172,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
                 csv: a.csv.as_ref(),
                 out: a.out.as_ref(),
                 plot: a.plot.as_ref(),
+                axes: &a.axes,
             },
             ctx,
         );
@@ -178,6 +183,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     let t0 = Instant::now();
     let c = config(&a);
+    let busy = Busy::new("critical speeds and their cross-checks", NOTHING_WRITTEN);
     let speeds = critical_speeds::<_, N, D>(model, Some(s), &c)?;
     let flange_states = M::flange_states(&m.params);
     let mut search = None;
@@ -202,6 +208,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             ramp = Some(ramp_check(model, "V", 0, &rc)?);
         }
     }
+    drop(busy);
     let res = Output {
         speeds,
         search,

@@ -23,14 +23,16 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::lyapunov::{LyapunovOptions, grid, lyapunov_scan, spectrum};
-use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
+use hunting_report::plot::{Colour, Curve, Legend, LinePlot, Marker, PlotWarning, line_xy};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
-use crate::options::{Integration, IntegrationDefaults, Standard, Start, positive};
+use crate::options::{
+    Integration, IntegrationDefaults, PlotAxes, Standard, Start, positive, report_plot_warnings,
+};
 use crate::shard::{PartHeader, ShardArg, Shardable};
 use rows::{Row, merged_rows, run_shard};
 
@@ -100,6 +102,8 @@ pub struct Args {
     /// Plot of a scan: the two largest exponents against speed with error bars (.png/.svg).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    axes: PlotAxes,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -403,7 +407,8 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(out, &prov)?;
     }
     if let Some(p) = &a.plot {
-        plot_scan(p, &points, opts)?;
+        let w = plot_scan(p, &points, opts, &a.axes)?;
+        report_plot_warnings(&[(p.clone(), w)]);
         provenance_sidecar(p, &prov)?;
     }
     if ctx.json_mode {
@@ -504,7 +509,12 @@ fn write_csv<const N: usize>(path: &Path, points: &[Row<N>]) -> Result<usize> {
     csv_table(path, &header, rows).with_context(|| format!("writing {}", path.display()))
 }
 
-fn plot_scan<const N: usize>(path: &Path, points: &[Row<N>], opts: &LyapunovOptions) -> Result<()> {
+fn plot_scan<const N: usize>(
+    path: &Path,
+    points: &[Row<N>],
+    opts: &LyapunovOptions,
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
     let ok: Vec<(f64, &rows::Values<N>)> = points
         .iter()
         .filter_map(|p| p.outcome.as_ref().ok().map(|s| (p.value, s)))
@@ -526,6 +536,11 @@ fn plot_scan<const N: usize>(path: &Path, points: &[Row<N>], opts: &LyapunovOpti
         y_label: "Lyapunov exponent [1/s]".into(),
         curves: vec![curve(0, 0, "λ₁"), curve(1, 2, "λ₂")],
         hlines: vec![(0.0, "0".into())],
+        x_range: axes.x_range,
+        y_range: axes.y_range,
+        // Below the plot: a corner box covered the exponents at the highest speeds.
+        legend: Legend::Below,
+        x_units: axes.axis_units(),
         ..LinePlot::default()
     };
     line_xy(path, &plot).with_context(|| format!("writing {}", path.display()))

@@ -18,15 +18,17 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use hunting_analysis::attractor::{ClassifyOptions, classify};
 use hunting_analysis::section::{Extremum, PoincareSection, ReturnOptions, poincare_section};
-use hunting_report::plot::{Colour, Legend, Marker, ScatterPlot, Series, scatter};
+use hunting_report::plot::{Colour, Legend, Marker, PlotWarning, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
+    positive, report_plot_warnings,
 };
+use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting section`.
 #[derive(Debug, clap::Args)]
@@ -58,6 +60,8 @@ pub struct Args {
     /// Draw the lower part reflected by x -> -x (shows the asymmetry).
     #[arg(long)]
     mirror: bool,
+    #[command(flatten)]
+    axes: PlotAxes,
 }
 
 /// `--out` and `--plot` of `hunting section`.
@@ -94,8 +98,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ..ReturnOptions::paper(a.transient, a.points)
     };
     let start = Instant::now();
+    let busy = Busy::new("recording the section", NOTHING_WRITTEN);
     let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
         .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
+    drop(busy);
     let wall = start.elapsed().as_secs_f64();
     let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
@@ -130,10 +136,13 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         "attractor": attractor, "stop": sec.run.stop});
     provenance_sidecar(out, &prov)?;
 
+    let mut drawn = Vec::new();
     for p in &a.output.plot {
-        plot::<M, N>(p, &a, yi, &sec, M::delta(&m.params), attractor.name())?;
+        let w = plot::<M, N>(p, &a, yi, &sec, M::delta(&m.params), attractor.name())?;
+        drawn.push((p.clone(), w));
         provenance_sidecar(p, &prov)?;
     }
+    report_plot_warnings(&drawn);
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;
     }
@@ -171,7 +180,7 @@ fn plot<M: ModelSpec<N>, const N: usize>(
     sec: &PoincareSection<N>,
     delta: f64,
     attractor: &str,
-) -> Result<()> {
+) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let (upper, lower) = (
         format!("upper part: {mx} maxima"),
@@ -224,8 +233,10 @@ fn plot<M: ModelSpec<N>, const N: usize>(
         series,
         vlines,
         legend: Legend::LowerRight,
+        x_range: a.axes.x_range,
+        y_range: a.axes.y_range,
         ..ScatterPlot::default()
-    };
-    scatter(path, &plot)?;
-    Ok(())
+    }
+    .with_units(a.axes.axis_units());
+    Ok(scatter(path, &plot)?)
 }

@@ -32,7 +32,7 @@ use hunting_analysis::sweep::{
     SweepOutcome, on_threads, sweep_shard,
 };
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
-use hunting_report::plot::{Colour, Marker, ScatterPlot, Series, scatter};
+use hunting_report::plot::{Colour, Marker, PlotWarning, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -40,8 +40,8 @@ use serde_json::json;
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, IntegrationDefaults, Output, OutputDefaults, Start, StartDefaults, check_writable,
-    non_negative, positive,
+    Integration, IntegrationDefaults, Output, OutputDefaults, PlotAxes, Start, StartDefaults,
+    check_writable, non_negative, positive, report_plot_warnings,
 };
 use crate::shard::{PartHeader, ShardArg, ShardSpec, Shardable, mark_done};
 
@@ -95,9 +95,8 @@ pub struct Args {
     /// Output CSV of the per-speed classification (default: <out stem>.classes.csv).
     #[arg(long, value_name = "FILE")]
     classes: Option<PathBuf>,
-    /// Vertical range of the plot LO:HI [m] (default: the data's extent).
-    #[arg(long, value_parser = parse_y_range, allow_hyphen_values = true)]
-    y_range: Option<(f64, f64)>,
+    #[command(flatten)]
+    axes: PlotAxes,
     /// Also plot the maxima of the mirror image x -> -x of each attractor (-x1 at its
     /// minima): both members of a pair of asymmetric attractors appear, as in figure 4.
     #[arg(long)]
@@ -204,30 +203,6 @@ pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
         }
     };
     Ok((num(a)?, num(b)?))
-}
-
-/// Parses a plot range `LO:HI` (any finite numbers with LO < HI).
-pub fn parse_y_range(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("'{s}' is not a range LO:HI"))?;
-    let num = |p: &str| -> Result<f64, String> {
-        let v: f64 = p
-            .trim()
-            .parse()
-            .map_err(|_| format!("'{p}' in '{s}' is not a number"))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(format!("{p} in '{s}' is not finite"))
-        }
-    };
-    let (lo, hi) = (num(a)?, num(b)?);
-    if lo < hi {
-        Ok((lo, hi))
-    } else {
-        Err(format!("range '{s}' needs LO < HI"))
-    }
 }
 
 fn parse_directions(s: &str) -> Result<Directions, String> {
@@ -460,18 +435,14 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     )?;
     provenance_sidecar(out, &prov)?;
     provenance_sidecar(&classes_path, &prov)?;
+    let mut drawn = Vec::new();
     for p in &a.output.plot {
-        plot_sweep::<M, N>(
-            p,
-            &outcome,
-            &cfg,
-            M::delta(&m.params),
-            a.minima,
-            a.mirror,
-            a.y_range,
-        )?;
+        let style = (a.minima, a.mirror, &a.axes);
+        let w = plot_sweep::<M, N>(p, &outcome, &cfg, M::delta(&m.params), style)?;
         provenance_sidecar(p, &prov)?;
+        drawn.push((p.clone(), w));
     }
+    report_plot_warnings(&drawn);
     match source {
         Source::Run => journal.remove()?,
         Source::Merge(_) => drop(journal),
@@ -806,15 +777,16 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
     Ok(csv_table(path, &header, rows)?)
 }
 
+/// The number of points above which a pass is drawn in single pixels (`Marker::Pixel`).
+const DENSE: usize = 50_000;
+
 fn plot_sweep<M: ModelSpec<N>, const N: usize>(
     path: &Path,
     outcome: &SweepOutcome<N>,
     cfg: &SweepConfig<N>,
     delta: f64,
-    minima: bool,
-    mirror: bool,
-    y_range: Option<(f64, f64)>,
-) -> Result<()> {
+    (minima, mirror, axes): (bool, bool, &PlotAxes),
+) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let measure = M::SECTION.measure;
     let mut series = Vec::new();
@@ -876,11 +848,14 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
                 },
                 pass.name()
             );
-            series.push(
-                Series::new(label, points)
-                    .colour(colour)
-                    .marker(Marker::Dot(1)),
-            );
+            // A dense pass in single pixels: dots would cover the other pass's points next
+            // to them, and coinciding up and down sweeps could not both show.
+            let marker = if points.len() > DENSE {
+                Marker::Pixel
+            } else {
+                Marker::Dot(1)
+            };
+            series.push(Series::new(label, points).colour(colour).marker(marker));
         }
     }
     let mut hlines = vec![(delta, "δ (flange)".to_string())];
@@ -899,11 +874,12 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
             format!("{mx} at the maxima [m]")
         },
         series,
-        x_range: Some((cfg.grid.start, cfg.grid.end)),
-        y_range,
+        // The data's extent padded, so that the first and last speeds are off the frame.
+        x_range: axes.x_range,
+        y_range: axes.y_range,
         hlines,
         ..ScatterPlot::default()
-    };
-    scatter(path, &plot)?;
-    Ok(())
+    }
+    .with_units(axes.axis_units());
+    Ok(scatter(path, &plot)?)
 }

@@ -16,7 +16,8 @@ use hunting_models::Symmetry;
 
 use super::codim::{self, Codim};
 use crate::model::{Laws, Loaded, ModelSpec};
-use hunting_report::plot::{Colour, Curve, LinePlot, Marker, line_xy};
+use crate::options::{PlotAxes, report_plot_warnings};
+use hunting_report::plot::{Colour, Curve, LinePlot, Marker, PlotWarning, line_xy};
 use hunting_report::write::{
     Cell, Provenance, csv_table, csv_with_header, json_pretty, provenance_sidecar,
 };
@@ -73,6 +74,8 @@ pub struct Request<'a> {
     pub out: Option<&'a PathBuf>,
     /// Figure (.png or .svg).
     pub plot: Option<&'a PathBuf>,
+    /// The plot's ranges and units.
+    pub axes: &'a PlotAxes,
 }
 
 #[derive(Serialize)]
@@ -259,7 +262,8 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             meets: &meets,
             codim: &extra,
         };
-        plot(path, &curve, &samples, &parts, M::TITLE)?;
+        let w = plot(path, &curve, &samples, &parts, M::TITLE, r.axes)?;
+        report_plot_warnings(&[(path.clone(), w)]);
     }
     if ctx.json_mode {
         return ctx.json(&res);
@@ -452,7 +456,8 @@ fn plot(
     samples: &[Sample],
     parts: &Parts<'_>,
     title: &str,
-) -> Result<()> {
+    axes: &PlotAxes,
+) -> Result<Vec<PlotWarning>> {
     // Speeds above three times the largest sampled V_NL (or the curve's start) are cut, so
     // that a curve rising to infinite speed does not flatten the rest.
     let top = samples
@@ -535,8 +540,11 @@ fn plot(
             .map_or(c.parameter.clone(), |q| format!("{} [{}]", q.name, q.unit)),
         y_label: "critical speed [m/s]".into(),
         curves,
+        x_range: axes.x_range,
+        y_range: axes.y_range,
+        x_units: axes.axis_units(),
+        y_units: axes.axis_units(),
         ..LinePlot::default()
     };
-    line_xy(path, &p)?;
-    Ok(())
+    Ok(line_xy(path, &p)?)
 }
