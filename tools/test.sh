@@ -17,5 +17,6 @@ if [ "${HUNTING_SKIP_SLURM:-0}" = 1 ]; then
   echo "== Slurm: skipped (HUNTING_SKIP_SLURM=1)"
 else
   echo "== Slurm: tools/slurm/cluster-test.sh"
-  bash tools/slurm/cluster-test.sh
+  # The binary `cargo test` just built (the script would otherwise build it again).
+  HUNTING_BIN="${HUNTING_BIN:-target/debug/hunting}" bash tools/slurm/cluster-test.sh
 fi
