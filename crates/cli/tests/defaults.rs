@@ -96,8 +96,9 @@ fn simulate_runs_with_the_default_its_help_names() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
-    assert_eq!(v["method"].as_str(), Some(method.as_str()));
-    assert_eq!(v["rtol"].as_f64(), Some(rtol));
+    let r = &v["result"];
+    assert_eq!(r["method"].as_str(), Some(method.as_str()), "{v}");
+    assert_eq!(r["rtol"].as_f64(), Some(rtol), "{v}");
     // The paper's RK 6(5) stays available by name.
     let out = hunting(&[
         "simulate",
@@ -110,5 +111,5 @@ fn simulate_runs_with_the_default_its_help_names() {
         "--json",
     ]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
-    assert_eq!(v["method"].as_str(), Some("verner65"));
+    assert_eq!(v["result"]["method"].as_str(), Some("verner65"), "{v}");
 }

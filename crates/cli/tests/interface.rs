@@ -39,6 +39,20 @@ fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
         v.extend(extra);
         v
     };
+    let sharded: Vec<String> = [
+        "--speed",
+        "10.3:10.4",
+        "--points",
+        "2",
+        "--transient",
+        "20",
+        "--quiet",
+        "--no-fsync",
+    ]
+    .iter()
+    .map(|x| x.to_string())
+    .chain([p("sharded.csv")])
+    .collect();
     vec![
         (
             "simulate",
@@ -134,9 +148,55 @@ fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
                 vec![p("map")],
             ),
         ),
+        // Two shards of a sweep, then their merge: the sharded path and `merge` each give
+        // one summary.
+        (
+            "sweep",
+            with(
+                sharded[..8].to_vec(),
+                s(&["--shard", "1/2", "--out", &sharded[8]]),
+            ),
+        ),
+        (
+            "sweep",
+            with(
+                sharded[..8].to_vec(),
+                s(&["--shard", "2/2", "--out", &sharded[8]]),
+            ),
+        ),
+        (
+            "merge",
+            vec![
+                format!("{}.part-1-of-2", sharded[8]),
+                format!("{}.part-2-of-2", sharded[8]),
+            ],
+        ),
+        (
+            "slurm",
+            with(
+                s(&["--shards", "2", "--out", &p("job"), "--", "sweep"]),
+                with(sharded[..8].to_vec(), s(&["--out", &sharded[8]])),
+            ),
+        ),
+        ("slurm-status", vec![p("job")]),
+        (
+            "study",
+            vec![study_spec(d), "--quiet".into(), "--out".into(), p("study")],
+        ),
         ("completions", s(&["bash"])),
         ("man", with(s(&["--out"]), vec![p("man")])),
     ]
+}
+
+/// A study of four Monte Carlo samples of V_L (milliseconds), its spec written into `d`.
+fn study_spec(d: &Path) -> String {
+    let spec = d.join("study.toml");
+    std::fs::write(
+        &spec,
+        "quantities = [\"V_L\"]\n[design]\nkind = \"monte-carlo\"\nsamples = 4\n[[parameter]]\nname = \"k2\"\ndistribution = \"uniform\"\nlow = 0.0\nhigh = 1.0e5\n",
+    )
+    .unwrap();
+    spec.to_str().unwrap().to_string()
 }
 
 /// Checks `v` against the summary schema of docs/outputs.md and returns its `result`.
@@ -208,9 +268,15 @@ fn every_command_prints_one_summary_with_json() {
         assert!(covered.contains(&c.as_str()), "no --json run of `{c}` here");
     }
     for (command, args) in &runs {
+        // `--json` after the command's arguments, except for `slurm`, whose trailing
+        // arguments are the command it shards: there it goes before the command's name.
         let mut a: Vec<&str> = vec![command];
         a.extend(args.iter().map(String::as_str));
-        a.push("--json");
+        if *command == "slurm" {
+            a.insert(0, "--json");
+        } else {
+            a.push("--json");
+        }
         let o = hunting(&a);
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{a:?}: {err}");
@@ -243,7 +309,10 @@ fn every_command_prints_one_summary_with_json() {
         }
         match *command {
             "hopf" => assert!(result["value"].as_f64().unwrap() > 10.0),
-            "sweep" => assert_eq!(result["speeds"], 2),
+            // A shard's summary counts its own part, the whole sweep is the merge's.
+            "sweep" if !args.iter().any(|a| a == "--shard") => {
+                assert_eq!(result["speeds"], 2)
+            }
             "params" => assert!(v["inputs"]["model"]["parameters"]["k0"] == 1e6),
             _ => {}
         }

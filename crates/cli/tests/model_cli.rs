@@ -296,9 +296,9 @@ fn lyapunov_sum(extra: &[&str]) -> f64 {
     let mut args = vec!["lyapunov", "--model", "bogie", "--json", "--quiet"];
     args.extend_from_slice(extra);
     let v: serde_json::Value = serde_json::from_str(&ok(&args)).unwrap();
-    v["spectrum"]["sum"]
+    v["result"]["spectrum"]["sum"]
         .as_f64()
-        .or_else(|| v["sum"].as_f64())
+        .or_else(|| v["result"]["sum"].as_f64())
         .unwrap_or_else(|| panic!("no sum in {v}"))
 }
 
