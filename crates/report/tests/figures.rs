@@ -290,3 +290,85 @@ fn reference_lines_are_named_in_the_legend_below_the_data() {
         .unwrap();
     assert!(y > 720.0, "the name sits at y = {y}, inside the data");
 }
+
+/// The positions (x, y attributes) of the SVG texts equal to `text`.
+fn text_at(svg: &str, text: &str) -> Vec<(f64, f64)> {
+    let lines: Vec<&str> = svg.lines().collect();
+    let attr = |tag: &str, name: &str| -> f64 {
+        tag.split(&format!(" {name}=\""))
+            .nth(1)
+            .and_then(|t| t.split('"').next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (1..lines.len())
+        .filter(|&i| lines[i].trim() == text)
+        .map(|i| (attr(lines[i - 1], "x"), attr(lines[i - 1], "y")))
+        .collect()
+}
+
+#[test]
+fn the_crowd_of_special_points_is_labelled_in_an_inset() {
+    let dir = scratch("inset");
+    let path = dir.join("inset.svg");
+    // A branch rising from the Hopf point at 10 m/s to 9 mm and on to 10.3 mm at 50 m/s;
+    // ten special points crowd between 10 and 10.7 m/s, three lie far apart.
+    let mut points = vec![(10.0, 0.0), (10.0, 9.0e-3)];
+    points.extend((1..=40).map(|i| (10.0 + i as f64, 9.0e-3 + 1.3e-3 * i as f64 / 40.0)));
+    let line = BranchLine {
+        label: "symmetric orbits".into(),
+        stable: vec![true; points.len()],
+        points,
+        colour: rgb(BLUE),
+    };
+    let mut special: Vec<(f64, f64, String)> = (0..10)
+        .map(|i| {
+            (
+                10.0 + 0.07 * i as f64,
+                9.0e-3 + 2e-5 * i as f64,
+                format!("A{i}"),
+            )
+        })
+        .collect();
+    special.extend([
+        (20.0, 9.3e-3, "F1".to_string()),
+        (35.0, 9.8e-3, "F2".to_string()),
+        (50.0, 1.03e-2, "F3".to_string()),
+        (10.0, 0.0, "H".to_string()),
+    ]);
+    let plot = BranchPlot {
+        title: "crowd".into(),
+        x_label: "speed V [m/s]".into(),
+        y_label: "amplitude max x₁ [m]".into(),
+        branches: vec![line],
+        special,
+        ..BranchPlot::default()
+    };
+    let w = branches(&path, &plot).unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    let svg = std::fs::read_to_string(&path).unwrap();
+    // The inset is the right 40 % of the upper 55 % of the 1200 x 800 image.
+    let in_inset = |p: (f64, f64)| p.0 > 720.0 && p.1 < 440.0;
+    for i in 0..10 {
+        let at = text_at(&svg, &format!("A{i}"));
+        assert_eq!(at.len(), 1, "A{i} labelled {} times", at.len());
+        assert!(in_inset(at[0]), "A{i} at {:?}, outside the inset", at[0]);
+    }
+    for name in ["F1", "F2", "F3", "H"] {
+        let at = text_at(&svg, name);
+        assert_eq!(at.len(), 1, "{name} labelled {} times", at.len());
+        assert!(!in_inset(at[0]), "{name} at {:?}, in the inset", at[0]);
+    }
+    // One panel only: every label in the whole diagram, none to the right of an inset.
+    let single = plot.with_zoom(hunting_report::plot::Panels::Single, None);
+    branches(&path, &single).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    let inside = (0..10)
+        .flat_map(|i| text_at(&svg, &format!("A{i}")))
+        .filter(|p| in_inset(*p))
+        .count();
+    assert!(
+        inside < 10,
+        "without the inset the crowd's labels sit at their points"
+    );
+}

@@ -14,6 +14,11 @@
 //! colour, or "other branches") are all drawn in the colour of the family's first branch,
 //! and the swatch is drawn with that colour, so legend and lines match by construction.
 //! Special-point labels are placed by the collision-avoiding placer of the `labels` module.
+//!
+//! Where the special points cluster (the `panels` module), a panel above the whole diagram
+//! zooms to their y band, and an inset to its right zooms in both axes to their crowd in
+//! x; each special point is labelled once, in the panel that zooms in most, and each
+//! zoomed region is outlined (dashed) in the panels around it.
 
 use std::path::Path;
 
@@ -22,10 +27,10 @@ use plotters::prelude::*;
 
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, y_tick_width};
 use super::legend::Entries;
-use super::panels::cluster;
+use super::panels::{cluster, crowd};
 use super::{
     AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Panels, PlotWarning,
-    check_lines, check_range, render,
+    Zoom, check_lines, check_range, render,
 };
 use crate::ReportError;
 
@@ -239,6 +244,20 @@ impl BranchPlot {
     }
 }
 
+/// How one panel of a branch plot is laid out.
+struct Spec {
+    /// Whether the panel has the title, and the x label and legend.
+    ends: (bool, bool),
+    /// The scale of the whole image.
+    scale: f64,
+    /// The shared width of the y tick labels (0: its own).
+    tick_w: u32,
+    /// Regions shown in a zoomed panel: outlined, their special points not labelled.
+    boxes: Vec<Zoom>,
+    /// Whether the panel shows the y label.
+    y_label: bool,
+}
+
 /// The family name of unnamed branches that match no named family by colour.
 const OTHER: &str = "other branches";
 
@@ -304,26 +323,30 @@ impl Figure for BranchPlot {
                 cluster(&ys, y)
             }
         };
+        let inset = match (self.panels, self.x_range, self.y_range) {
+            (Panels::Single, _, _) | (_, Some(_), _) | (_, _, Some(_)) => None,
+            _ => {
+                let pts: Vec<(f64, f64)> = self.special.iter().map(|s| (s.0, s.1)).collect();
+                crowd(&pts, x, zoom.unwrap_or(y))
+            }
+        };
         let (w, h) = root.dim_in_pixel();
         let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
         let shown = self
             .all()
             .any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1);
-        let mut warnings = Vec::new();
-        if let Some(z) = zoom {
-            let areas = root.split_by_breakpoints(Vec::<i32>::new(), [(h as f64 * 0.55) as i32]);
-            let w = |r, a: &DrawingArea<DB, Shift>| {
-                let at = (r, a.dim_in_pixel().1);
-                y_tick_width(root, at, self.y_units, &self.y_label, scale)
-            };
-            let tick_w = w(z, &areas[0])?.max(w(y, &areas[1])?);
-            let (top, bottom) = ((true, false), (false, true));
-            warnings.extend(self.panel(&areas[0], (x, z), top, (scale, tick_w), None)?);
-            warnings.extend(self.panel(&areas[1], (x, y), bottom, (scale, tick_w), Some(z))?);
+        let mut warnings = if inset.is_some() || zoom.is_some() {
+            self.draw_panels(root, (x, y), zoom, inset, scale)?
         } else {
-            let all = (true, true);
-            warnings.extend(self.panel(root, (x, y), all, (scale, 0), None)?);
-        }
+            let spec = Spec {
+                ends: (true, true),
+                scale,
+                tick_w: 0,
+                boxes: Vec::new(),
+                y_label: true,
+            };
+            self.panel(root, (x, y), &spec)?
+        };
         if seen && !shown {
             for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
                 if let Some(range) = r {
@@ -346,17 +369,92 @@ impl BranchPlot {
             .filter(|p| p.0.is_finite() && p.1.is_finite())
     }
 
-    /// Draws one panel with ranges `(x, y)` (`ends`: whether it has the title, and the x label
-    /// and legend; the image's scale and the shared width of the y tick labels); the special
-    /// points inside `zoomed` (shown in the zoom panel) are not labelled again.
+    /// Draws the zoomed panels: the y band `zoom` of the special points over the whole x
+    /// range above the whole diagram (ranges `full`), and the `inset` of their crowd in x to
+    /// the right of the top panel (or of the whole diagram, without a band), under one title
+    /// spanning the image. The labels of the special points go into the panel that zooms
+    /// in most; the others outline its region.
+    fn draw_panels<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        (x, y): ((f64, f64), (f64, f64)),
+        zoom: Option<(f64, f64)>,
+        inset: Option<Zoom>,
+        scale: f64,
+    ) -> Result<Vec<PlotWarning>, DrawFail> {
+        let body = if inset.is_some() && !self.title.is_empty() {
+            root.fill(&WHITE)?;
+            let size = (28.0 * scale).round().max(1.0);
+            let top = (12.0 * scale).round() as i32;
+            root.margin(top, 0, 0, 0)
+                .titled(&self.title, (crate::FONT_FAMILY, size))?
+        } else {
+            root.clone()
+        };
+        let titled = inset.is_none();
+        let h = body.dim_in_pixel().1;
+        let (upper, lower) = match zoom {
+            Some(_) => {
+                let (a, b) = body.split_vertically((h as f64 * 0.55) as i32);
+                (a, Some(b))
+            }
+            None => (body.clone(), None),
+        };
+        let (main, detail) = match inset {
+            Some(_) => {
+                let w = upper.dim_in_pixel().0;
+                let (a, b) = upper.split_horizontally((w as f64 * 0.6) as i32);
+                (a, Some(b))
+            }
+            None => (upper, None),
+        };
+        let main_y = zoom.unwrap_or(y);
+        let tick = |r, a: &DrawingArea<DB, Shift>| {
+            let at = (r, a.dim_in_pixel().1);
+            y_tick_width(root, at, self.y_units, &self.y_label, scale)
+        };
+        let tick_w = match &lower {
+            Some(l) => tick(main_y, &main)?.max(tick(y, l)?),
+            None => 0,
+        };
+        let spec = |ends, boxes: Vec<Zoom>, y_label| Spec {
+            ends,
+            scale,
+            tick_w,
+            boxes,
+            y_label,
+        };
+        let boxes: Vec<Zoom> = inset.into_iter().collect();
+        let mut warnings = self.panel(
+            &main,
+            (x, main_y),
+            &spec((titled, lower.is_none()), boxes.clone(), true),
+        )?;
+        if let (Some(area), Some(r)) = (&detail, inset) {
+            let s = Spec {
+                tick_w: 0,
+                ..spec((false, false), Vec::new(), false)
+            };
+            warnings.extend(self.panel(area, r, &s)?);
+        }
+        if let (Some(area), Some(z)) = (&lower, zoom) {
+            let mut b = boxes;
+            b.push((x, z));
+            warnings.extend(self.panel(area, (x, y), &spec((false, true), b, true))?);
+        }
+        Ok(warnings)
+    }
+
+    /// Draws one panel with ranges `(x, y)` laid out by `spec`; the special points inside its
+    /// boxes (shown in a zoomed panel) are not labelled again.
     fn panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
         (x, y): ((f64, f64), (f64, f64)),
-        (top, bottom): (bool, bool),
-        (scale, tick_w): (f64, u32),
-        zoomed: Option<(f64, f64)>,
+        spec: &Spec,
     ) -> Result<Vec<PlotWarning>, DrawFail> {
+        let (top, bottom) = spec.ends;
+        let (scale, tick_w) = (spec.scale, spec.tick_w);
         let (fams, of) = self.families();
         let any_unstable = self
             .branches
@@ -372,7 +470,7 @@ impl BranchPlot {
             &Frame {
                 title: if top { &self.title } else { "" },
                 x_label: if bottom { &self.x_label } else { "" },
-                y_label: &self.y_label,
+                y_label: if spec.y_label { &self.y_label } else { "" },
                 x,
                 y,
                 x_units: self.x_units,
@@ -396,14 +494,19 @@ impl BranchPlot {
         for (sx, sy, _) in &self.special {
             c.marker((*sx, *sy), SPECIAL, BLACK)?;
         }
+        let boxed = |p: (f64, f64)| {
+            spec.boxes
+                .iter()
+                .any(|b| p.0 >= b.0.0 && p.0 <= b.0.1 && p.1 >= b.1.0 && p.1 <= b.1.1)
+        };
         for (sx, sy, label) in &self.special {
-            if !zoomed.is_some_and(|z| *sy >= z.0 && *sy <= z.1) {
+            if !boxed((*sx, *sy)) {
                 c.label_at((*sx, *sy), label, BLACK)?;
             }
         }
-        if let Some(z) = zoomed {
+        for &((x0, x1), (y0, y1)) in &spec.boxes {
             c.polyline(
-                [(x.0, z.0), (x.1, z.0), (x.1, z.1), (x.0, z.1), (x.0, z.0)],
+                [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
                 Stroke {
                     colour: RGBColor(120, 120, 120),
                     width: 1,
