@@ -207,11 +207,14 @@ pub trait ModelSpec<const N: usize>: 'static {
     fn state_plausibility(x: &[f64; N]) -> Vec<PlausibilityWarning>;
 }
 
+/// The plausibility warnings printed by this process, in order, each once.
+static PRINTED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
 /// Prints each plausibility warning to stderr (`warning: ...`) the first time this process
 /// meets it, so that a command that builds its model many times (a map, a reproduction)
-/// warns once; returns all of `warnings` as text, for a JSON summary.
+/// warns once; returns all of `warnings` as text, for a JSON summary. The printed ones are
+/// kept for the command's JSON summary ([`printed_implausible`]).
 pub fn warn_implausible(warnings: &[PlausibilityWarning]) -> Vec<String> {
-    static PRINTED: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
     let texts: Vec<String> = warnings.iter().map(ToString::to_string).collect();
     let mut printed = PRINTED
         .lock()
@@ -223,6 +226,15 @@ pub fn warn_implausible(warnings: &[PlausibilityWarning]) -> Vec<String> {
         }
     }
     texts
+}
+
+/// Every plausibility warning this process has printed ([`warn_implausible`]), in order:
+/// the `warnings` of the JSON summary of a command, whatever built its models.
+pub fn printed_implausible() -> Vec<String> {
+    PRINTED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .clone()
 }
 
 /// A built model with its parameters: what a command works on.

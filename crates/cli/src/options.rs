@@ -359,10 +359,23 @@ pub fn parse_plot_range(s: &str) -> Result<(f64, f64), String> {
     }
 }
 
-/// Prints each distinct warning of the plots once to stderr (`warning: <plot files>: ...`)
-/// and returns them as text, for a command's JSON summary. `plots` holds each plot file with
-/// the warnings its drawing returned; the same figure written as PNG and SVG warns once.
-pub fn report_plot_warnings(plots: &[(PathBuf, Vec<PlotWarning>)]) -> Vec<String> {
+/// Says each distinct warning of the plots once ([`crate::cmd::Ctx::warn`]: on stderr as
+/// `warning: <plot files>: ...`, and kept for the command's JSON summary) and returns them as
+/// text. `plots` holds each plot file with the warnings its drawing returned; the same figure
+/// written as PNG and SVG warns once.
+pub fn report_plot_warnings(
+    ctx: &mut crate::cmd::Ctx,
+    plots: &[(PathBuf, Vec<PlotWarning>)],
+) -> Vec<String> {
+    let lines = plot_warning_lines(plots);
+    for line in &lines {
+        ctx.warn(line.clone());
+    }
+    lines
+}
+
+/// The distinct warnings of the plots as text (`<plot files>: ...`), each once.
+fn plot_warning_lines(plots: &[(PathBuf, Vec<PlotWarning>)]) -> Vec<String> {
     let mut seen: Vec<(String, Vec<String>)> = Vec::new();
     for (path, warnings) in plots {
         for w in warnings {
@@ -374,11 +387,7 @@ pub fn report_plot_warnings(plots: &[(PathBuf, Vec<PlotWarning>)]) -> Vec<String
         }
     }
     seen.into_iter()
-        .map(|(text, files)| {
-            let line = format!("{}: {text}", files.join(", "));
-            eprintln!("warning: {line}");
-            line
-        })
+        .map(|(text, files)| format!("{}: {text}", files.join(", ")))
         .collect()
 }
 
@@ -408,7 +417,7 @@ mod tests {
             (PathBuf::from("a.png"), vec![w.clone()]),
             (PathBuf::from("a.svg"), vec![w]),
         ];
-        let lines = report_plot_warnings(&plots);
+        let lines = plot_warning_lines(&plots);
         assert_eq!(lines.len(), 1);
         assert!(lines[0].starts_with("a.png, a.svg: the y range (1, 2) holds no data"));
     }

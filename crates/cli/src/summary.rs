@@ -150,7 +150,7 @@ pub fn run(command: crate::Command, json_flag: bool, matches: &ArgMatches) -> Ex
                     started: hunting_report::stamp::utc(started),
                     wall_s,
                 },
-                warnings: std::mem::take(&mut ctx.warnings),
+                warnings: all_warnings(std::mem::take(&mut ctx.warnings)),
                 result: match std::mem::take(&mut ctx.result) {
                     serde_json::Value::Null => stage_result(&stage),
                     v => v,
@@ -167,6 +167,19 @@ pub fn run(command: crate::Command, json_flag: bool, matches: &ArgMatches) -> Ex
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => fail(&e),
     }
+}
+
+/// The warnings of the JSON summary: the plausibility warnings of the models and states
+/// ([`crate::model::printed_implausible`]), then those the command said ([`Ctx::warn`]),
+/// each once.
+fn all_warnings(said: Vec<String>) -> Vec<String> {
+    let mut all = crate::model::printed_implausible();
+    for w in said {
+        if !all.contains(&w) {
+            all.push(w);
+        }
+    }
+    all
 }
 
 /// Prints `e` once and returns its exit code.

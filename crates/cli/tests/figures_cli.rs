@@ -95,6 +95,54 @@ fn units_m_keeps_metres_and_a_range_without_data_warns_once() {
 }
 
 #[test]
+fn plot_and_plausibility_warnings_reach_the_json_summary() {
+    let csv = temp("json-warn.csv");
+    let png = temp("json-warn.png");
+    let out = hunting(&[
+        "sweep",
+        "--speed",
+        "12:12.5",
+        "--points",
+        "2",
+        "--transient",
+        "2",
+        "--record",
+        "3",
+        "--quiet",
+        "--restart",
+        "--out",
+        &csv,
+        "--plot",
+        &png,
+        "--y-range",
+        "0.5:0.6",
+        "--set",
+        "mu=1.5",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "sweep failed: {err}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings: Vec<&str> = summary["warnings"]
+        .as_array()
+        .expect("warnings is an array")
+        .iter()
+        .filter_map(|w| w.as_str())
+        .collect();
+    let empty = warnings
+        .iter()
+        .filter(|w| w.contains("json-warn.png") && w.contains("holds no data"))
+        .count();
+    assert_eq!(empty, 1, "the empty y range once in {warnings:?}");
+    assert!(
+        warnings.iter().any(|w| w.contains("mu = 1.5e0")),
+        "the implausible mu in {warnings:?}"
+    );
+    // Said once on stderr as well.
+    assert_eq!(err.matches("holds no data").count(), 1, "{err}");
+}
+
+#[test]
 fn implausible_parameters_and_states_warn_once_and_run() {
     let err = ok_stderr(&[
         "simulate",

@@ -448,7 +448,7 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             None => vec![],
         };
         let w = plot::<M, N>(path, &d, (overlay, M::delta(&m.params)), &a.axes)?;
-        report_plot_warnings(&[(path.clone(), w)]);
+        report_plot_warnings(ctx, &[(path.clone(), w)]);
     }
     if let Some(path) = &a.validation {
         let md = validation_markdown(&d, tight.as_ref(), wall, &prov);

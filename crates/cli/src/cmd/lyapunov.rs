@@ -408,7 +408,7 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     if let Some(p) = &a.plot {
         let w = plot_scan(p, &points, opts, &a.axes)?;
-        report_plot_warnings(&[(p.clone(), w)]);
+        report_plot_warnings(ctx, &[(p.clone(), w)]);
         provenance_sidecar(p, &prov)?;
     }
     if ctx.json_mode {

@@ -38,7 +38,7 @@ use super::sweep::{SweepIntegration, parse_range};
 use super::{Ctx, StageOutput};
 use crate::model::{ModelSpec, WheelsetSpec, resolve_state};
 use crate::model_args::ModelArgs;
-use crate::options::{Integration, non_negative, positive};
+use crate::options::{Integration, non_negative, positive, report_plot_warnings};
 use crate::shard::{PartHeader, ShardArg, Shardable, mark_done};
 
 /// Arguments of `hunting map`.
@@ -597,7 +597,7 @@ fn write_outputs(
     outcome: &MapOutcome,
     curves: &[CriticalCurve],
     summary: &Summary<'_>,
-    ctx: &Ctx,
+    ctx: &mut Ctx,
     delta: f64,
 ) -> Result<()> {
     let csv = a.out.join("map.csv");
@@ -639,11 +639,14 @@ fn write_outputs(
     prov.extra = serde_json::to_value(summary)?;
     provenance_sidecar(&csv, &prov)?;
     json_pretty(a.out.join("summary.json"), summary)?;
+    let mut drawn = Vec::new();
     for ext in ["png", "svg"] {
         let path = a.out.join(format!("map.{ext}"));
-        heatmap(&path, &figure(cfg, outcome, curves, delta))?;
+        let w = heatmap(&path, &figure(cfg, outcome, curves, delta))?;
         provenance_sidecar(&path, &prov)?;
+        drawn.push((path, w));
     }
+    report_plot_warnings(ctx, &drawn);
     Ok(())
 }
 

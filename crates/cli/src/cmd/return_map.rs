@@ -140,7 +140,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(p, &prov)?;
         drawn.push((p.clone(), w));
     }
-    report_plot_warnings(&drawn);
+    report_plot_warnings(ctx, &drawn);
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;
     }

@@ -142,7 +142,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         drawn.push((p.clone(), w));
         provenance_sidecar(p, &prov)?;
     }
-    report_plot_warnings(&drawn);
+    report_plot_warnings(ctx, &drawn);
     for line in m.banner() {
         writeln!(ctx.out, "{line}")?;
     }

@@ -196,7 +196,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(out, &prov)?;
     }
     let drawn = plot_series(&a, &kind, &m, &ts, v)?;
-    let plot_warnings = report_plot_warnings(&drawn);
+    let plot_warnings = report_plot_warnings(ctx, &drawn);
     let plots: Vec<&PathBuf> = drawn.iter().map(|d| &d.0).collect();
     let mut summary = json!({
         "speed": v,

@@ -442,7 +442,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(p, &prov)?;
         drawn.push((p.clone(), w));
     }
-    report_plot_warnings(&drawn);
+    report_plot_warnings(ctx, &drawn);
     match source {
         Source::Run => journal.remove()?,
         Source::Merge(_) => drop(journal),

@@ -39,7 +39,7 @@ use crate::model::WheelsetSpec;
 use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, IntegrationDefaults, Start, StartDefaults, check_plot_path, check_writable,
-    non_negative, positive,
+    non_negative, positive, report_plot_warnings,
 };
 
 /// Arguments of `hunting symbolic`.
@@ -218,9 +218,14 @@ fn run_flow(a: &Args, speed: f64, ctx: &mut Ctx) -> Result<FlowRun> {
         if let Some(path) = &a.orbits_csv {
             orbits::write_csv(path, o)?;
         }
+        let mut drawn = Vec::new();
         for path in &a.orbits_plot {
-            orbits::plot(path, o, &pairs, &fo, speed, params.delta)?;
+            drawn.push((
+                path.clone(),
+                orbits::plot(path, o, &pairs, &fo, speed, params.delta)?,
+            ));
         }
+        report_plot_warnings(ctx, &drawn);
     }
     if let (Some(path), Some(r)) = (&a.csv, &run.analysis.symbolic) {
         hunting_report::write::atomic_write(path, r.table_csv().as_bytes())?;

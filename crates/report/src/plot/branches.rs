@@ -25,7 +25,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, y_tick_width};
+use super::draw::{
+    Canvas, DrawFail, Frame, Glyph, Stroke, axis_range, resolve_units, y_tick_width,
+};
 use super::legend::Entries;
 use super::panels::{cluster, crowd};
 use super::{
@@ -256,6 +258,8 @@ struct Spec {
     boxes: Vec<Zoom>,
     /// Whether the panel shows the y label.
     y_label: bool,
+    /// The y units (an inset without a label takes those of the whole diagram).
+    y_units: AxisUnits,
 }
 
 /// The family name of unnamed branches that match no named family by colour.
@@ -344,6 +348,7 @@ impl Figure for BranchPlot {
                 tick_w: 0,
                 boxes: Vec::new(),
                 y_label: true,
+                y_units: self.y_units,
             };
             self.panel(root, (x, y), &spec)?
         };
@@ -423,6 +428,7 @@ impl BranchPlot {
             tick_w,
             boxes,
             y_label,
+            y_units: self.y_units,
         };
         let boxes: Vec<Zoom> = inset.into_iter().collect();
         let mut warnings = self.panel(
@@ -433,6 +439,7 @@ impl BranchPlot {
         if let (Some(area), Some(r)) = (&detail, inset) {
             let s = Spec {
                 tick_w: 0,
+                y_units: resolve_units(self.y_units, &self.y_label, y),
                 ..spec((false, false), Vec::new(), false)
             };
             warnings.extend(self.panel(area, r, &s)?);
@@ -474,7 +481,7 @@ impl BranchPlot {
                 x,
                 y,
                 x_units: self.x_units,
-                y_units: self.y_units,
+                y_units: spec.y_units,
                 legend: self.legend,
                 entries,
                 scale: Some(scale),

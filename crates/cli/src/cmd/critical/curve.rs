@@ -263,7 +263,7 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             codim: &extra,
         };
         let w = plot(path, &curve, &samples, &parts, M::TITLE, r.axes)?;
-        report_plot_warnings(&[(path.clone(), w)]);
+        report_plot_warnings(ctx, &[(path.clone(), w)]);
     }
     if ctx.json_mode {
         return ctx.json(&res);

@@ -147,7 +147,7 @@ pub fn write_csv(path: &Path, o: &Orbits) -> Result<()> {
 }
 
 /// The return map in grey with every found orbit's points `(x1_i, x1_{i+1})` on top,
-/// coloured by the orbit's length.
+/// coloured by the orbit's length; returns the plot's warnings.
 pub fn plot(
     path: &Path,
     o: &Orbits,
@@ -155,7 +155,7 @@ pub fn plot(
     fo: &FlowSymbolicOptions,
     speed: f64,
     delta: f64,
-) -> Result<()> {
+) -> Result<Vec<hunting_report::plot::PlotWarning>> {
     let mut series = vec![
         Series::new(
             "return map",
@@ -203,6 +203,5 @@ pub fn plot(
         legend: Legend::LowerRight,
         ..ScatterPlot::default()
     };
-    scatter(path, &plot)?;
-    Ok(())
+    Ok(scatter(path, &plot)?)
 }
