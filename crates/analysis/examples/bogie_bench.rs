@@ -15,7 +15,9 @@
 //!    (`RuntimeCreep`, a `match` over the two laws in every call) instead of the compile-time
 //!    generic law: the measurement behind the choice recorded in `docs/architecture.md`.
 //!
-//! Usage: `nice cargo run --release -p hunting-analysis --example bogie_bench [-- REPEATS]`.
+//! Usage: `nice cargo run --release -p hunting-analysis --example bogie_bench [-- REPEATS]`;
+//! `-- REPEATS sweep RTOL` runs only the sweep at `RTOL`, without its reference (for
+//! `valgrind --tool=callgrind`, whose instruction counts are repeatable on a loaded machine).
 
 use std::hint::black_box;
 
@@ -205,6 +207,16 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
+    if std::env::args().nth(2).as_deref() == Some("sweep") {
+        let rtol = std::env::args()
+            .nth(3)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1e-8);
+        let bogie = Bogie::from_set(BogieSet::S);
+        let (min, med, x) = timed(repeats, || sweep_run(&bogie, rtol));
+        println!("sweep only, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, x_end[0] {:.17e}", x[0]);
+        return;
+    }
     simulation(repeats);
     sweep(repeats);
     rhs_costs(repeats);
