@@ -15,6 +15,15 @@
 //!    (`RuntimeCreep`, a `match` over the two laws in every call) instead of the compile-time
 //!    generic law: the measurement behind the choice recorded in `docs/architecture.md`.
 //!
+//! 4. **The sweep's segments at equal accuracy** (`-- REPEATS segments FILE`): the sweep of 2.
+//!    in follow mode at `rtol = 1e-14` gives each speed's start and end state (written to `FILE`
+//!    for the peer's `--segments`, one line `V, start (14), end (14)` per speed); each of the 50
+//!    segments is then integrated from its reference start state, and the sweep's cost is the
+//!    sum, its error the largest max-norm error of a segment's end state. (The end state of the
+//!    follow-mode sweep itself is not reproducible between tolerances: the sweep crosses a
+//!    bistable window, `docs/benchmarks.md`.) The reference's error bound: Verner 6(5) at
+//!    `rtol = 1e-14` on the same segments.
+//!
 //! Usage: `nice cargo run --release -p hunting-analysis --example bogie_bench [-- REPEATS]`;
 //! `-- REPEATS sweep RTOL` runs only the sweep at `RTOL`, without its reference (for
 //! `valgrind --tool=callgrind`, whose instruction counts are repeatable on a loaded machine).
@@ -106,6 +115,71 @@ fn sweep_run(bogie: &Bogie, rtol: f64) -> [f64; 14] {
         x = integrate(&sys, Dop853::new(), x, 20.0, rtol).0;
     }
     x
+}
+
+/// One segment of the sweep: the speed, the start and the end state of the reference.
+type Segment = (f64, [f64; 14], [f64; 14]);
+
+/// The reference segments: the sweep of [`sweep_run`] at `rtol = 1e-14`.
+fn reference_segments(bogie: &Bogie) -> Vec<Segment> {
+    let (n, a, b) = (50usize, 25.0, 35.0);
+    let mut sys = bogie.clone();
+    let mut x = [0.0; 14];
+    x[0] = 0.005;
+    let mut out = Vec::new();
+    for k in 0..n {
+        let v = a + (b - a) * k as f64 / (n - 1) as f64;
+        sys.set("V", v).expect("a valid speed");
+        let end = integrate(&sys, Dop853::new(), x, 20.0, 1e-14).0;
+        out.push((v, x, end));
+        x = end;
+    }
+    out
+}
+
+/// The largest error of a segment's end state, every segment integrated by `method(rtol)`
+/// from its reference start.
+fn run_segments<M: Method<14>>(
+    bogie: &Bogie,
+    segs: &[Segment],
+    rtol: f64,
+    method: impl Fn() -> M,
+) -> f64 {
+    let mut sys = bogie.clone();
+    let mut err: f64 = 0.0;
+    for (v, start, end) in segs {
+        sys.set("V", *v).expect("a valid speed");
+        let x = integrate(&sys, method(), *start, 20.0, rtol).0;
+        err = err.max(max_diff(&x, end));
+    }
+    err
+}
+
+fn segments(repeats: usize, file: &str) {
+    let bogie = Bogie::from_set(BogieSet::S);
+    let segs = reference_segments(&bogie);
+    let lines: Vec<String> = segs
+        .iter()
+        .map(|(v, a, b)| {
+            let nums: Vec<String> = std::iter::once(*v)
+                .chain(a.iter().copied())
+                .chain(b.iter().copied())
+                .map(|x| format!("{x:.17e}"))
+                .collect();
+            nums.join(",")
+        })
+        .collect();
+    std::fs::write(file, lines.join("\n") + "\n").expect("writable segment file");
+    println!(
+        "segments written to {file}; reference bound (Verner65 at rtol 1e-14 on the same segments): {:.2e}",
+        run_segments(&bogie, &segs, 1e-14, Verner65::new)
+    );
+    for rtol in [1e-8, 1e-10] {
+        let (min, med, err) = timed(repeats, || run_segments(&bogie, &segs, rtol, Dop853::new));
+        println!(
+            "hunting dop853 sweep segments, set S, 25:35:50 x 20 s, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, max segment error {err:.3e}"
+        );
+    }
 }
 
 fn sweep(repeats: usize) {
@@ -207,6 +281,13 @@ fn main() {
         .nth(1)
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
+    if std::env::args().nth(2).as_deref() == Some("segments") {
+        let file = std::env::args()
+            .nth(3)
+            .unwrap_or("bogie_segments.csv".into());
+        segments(repeats, &file);
+        return;
+    }
     if std::env::args().nth(2).as_deref() == Some("sweep") {
         let rtol = std::env::args()
             .nth(3)
@@ -214,7 +295,10 @@ fn main() {
             .unwrap_or(1e-8);
         let bogie = Bogie::from_set(BogieSet::S);
         let (min, med, x) = timed(repeats, || sweep_run(&bogie, rtol));
-        println!("sweep only, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, x_end[0] {:.17e}", x[0]);
+        println!(
+            "sweep only, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, x_end[0] {:.17e}",
+            x[0]
+        );
         return;
     }
     simulation(repeats);

@@ -14,6 +14,13 @@
 //! `--duration` seconds, and the CPU time of the whole sweep (minimum of `--repeats`); the
 //! final state of the last speed is printed for the equal-work check.
 //!
+//! **Segments** (`--segments FILE`, from `bogie_bench -- REPEATS segments FILE`): each line
+//! `V, start (14), end (14)` of hunting's reference sweep; each segment is integrated for
+//! `--duration` seconds from its start, and the largest max-norm error of an end state is
+//! printed with the CPU time of all segments (minimum and median of `--repeats`). With
+//! `--target E` the tolerances are divided by 10^(1/2) per try until that error is at most `E`
+//! (equal accuracy), and only that run is timed.
+//!
 //! Run from the repository root:
 //! `cargo run --release --manifest-path bench/peers/rust/Cargo.toml --bin bogie -- [options]`
 
@@ -86,6 +93,43 @@ fn main() {
     let repeats = num(&args, "--repeats", 5.0) as usize;
     let mut x0 = [0.0; 14];
     x0[0] = num(&args, "--q1", 0.005);
+    if let Some(file) = arg(&args, "--segments") {
+        let text = std::fs::read_to_string(file).expect("a readable segment file");
+        let segs: Vec<Vec<f64>> = text
+            .lines()
+            .map(|l| l.split(',').map(|s| s.parse().expect("a number")).collect())
+            .collect();
+        let sweep_error = |rtol: f64| {
+            let mut err: f64 = 0.0;
+            let mut rhs = 0;
+            for s in &segs {
+                let sys = PeerBogie { p, v: s[0] };
+                let start: [f64; 14] = s[1..15].try_into().expect("14 numbers");
+                let (x, _, _, r) = run(&sys, start, duration, rtol).expect("integration");
+                rhs += r;
+                for (a, b) in x.iter().zip(&s[15..29]) {
+                    err = err.max((a - b).abs());
+                }
+            }
+            (err, rhs)
+        };
+        if let Some(target) = arg(&args, "--target") {
+            let target: f64 = target.parse().expect("--target E");
+            loop {
+                let (err, _) = sweep_error(rtol);
+                println!("rtol {rtol:.3e}: max segment error {err:.3e}");
+                if err <= target || rtol < 1e-15 {
+                    break;
+                }
+                rtol /= 10f64.sqrt();
+            }
+        }
+        let (min, med, (err, rhs)) = timed(repeats, || sweep_error(rtol));
+        println!(
+            "segments set {set} x {duration} s, rtol {rtol:.4e}: cpu min {min:.2} ms, median {med:.2} ms, {rhs} RHS, max segment error {err:.3e}"
+        );
+        return;
+    }
     if let Some(spec) = arg(&args, "--sweep") {
         let v: Vec<f64> = spec.split(':').map(|s| s.parse().expect("A:B:N")).collect();
         let n = v[2] as usize;
