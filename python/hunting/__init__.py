@@ -84,7 +84,7 @@ def state_names(model: str = "wheelset") -> Tuple[list, list]:
 
 def simulate(speed: Optional[float] = None, duration: float = 20.0, *, transient: float = 0.0,
              x0: State = None, every: float = 0.01, locate_kinks: bool = True,
-             method: str = "verner65", rtol: float = 1e-9, atol: float = 1e-12,
+             method: str = "dop853", rtol: float = 1e-10, atol: float = 1e-12,
              max_steps: int = 50_000_000, model: str = "wheelset",
              set_name: Optional[str] = None, params: Optional[Mapping[str, float]] = None,
              **overrides: float) -> Simulation:
@@ -176,7 +176,7 @@ def sweep(speeds: Union[Tuple[float, float], Sequence[float], np.ndarray],
 
 
 def section(speed: float, points: int = 2000, *, transient: float = 1000.0, x0: State = None,
-            method: str = "verner65", rtol: float = 1e-9, atol: float = 1e-12,
+            method: str = "dop853", rtol: float = 1e-11, atol: float = 1e-12,
             max_steps: int = 200_000_000, model: str = "wheelset",
             set_name: Optional[str] = None, params: Optional[Mapping[str, float]] = None,
             **overrides: float) -> Section:
@@ -189,7 +189,7 @@ def section(speed: float, points: int = 2000, *, transient: float = 1000.0, x0: 
 
 
 def return_map(speed: float, points: int = 2000, *, transient: float = 1000.0,
-               x0: State = None, method: str = "verner65", rtol: float = 1e-9,
+               x0: State = None, method: str = "dop853", rtol: float = 1e-11,
                atol: float = 1e-12, max_steps: int = 200_000_000, model: str = "wheelset",
                set_name: Optional[str] = None, params: Optional[Mapping[str, float]] = None,
                **overrides: float) -> ReturnMap:
@@ -227,7 +227,7 @@ def follow(speed: Optional[float] = None, to: float = 50.0, *, auto: bool = Fals
 def lyapunov(speed: Union[float, Tuple[float, float]], points: Optional[int] = None, *,
              transient: float = 1000.0, align: float = 100.0, duration: float = 2000.0,
              segments: int = 10, interval: float = 1.0, x0: State = None,
-             method: str = "verner65", rtol: float = 1e-9, atol: float = 1e-12,
+             method: str = "dop853", rtol: float = 1e-9, atol: float = 1e-12,
              max_steps: int = 50_000_000, threads: int = 0, progress: Progress = None,
              model: str = "wheelset", set_name: Optional[str] = None,
              params: Optional[Mapping[str, float]] = None,

@@ -158,7 +158,7 @@ def _returns_frame(r: Dict[str, Any], names: List[str], section: int, sweep: boo
     cols["t"] = r["t"]
     if sweep:
         cols["direction"] = r["direction"]
-    cols["return" if sweep else "n"] = r["index"]
+    cols["return_index" if sweep else "n"] = r["index"]
     cols["extremum"] = r["extremum"]
     cols["contacts"] = r["contacts"]
     return _frame(cols)

@@ -81,7 +81,7 @@ def test_sweep_small():
     assert len(s.classes) == 3 and s.x.shape[1] == 4
     assert all(e == "max" for e in s.extremum)
     df = s.to_pandas()
-    assert list(df.columns) == ["speed", "x1", "x3", "x4", "t", "direction", "return",
+    assert list(df.columns) == ["speed", "x1", "x3", "x4", "t", "direction", "return_index",
                                 "extremum", "contacts"]
     assert list(s.classes_frame().columns)[:3] == ["speed", "direction", "class"]
     # An evenly spaced array is the same grid.

@@ -15,6 +15,11 @@ def run(cli, *args):
     return out.stdout
 
 
+def result(cli, *args):
+    """The command's own result in its `--json` summary (schema hunting-summary/1)."""
+    return json.loads(run(cli, *args, "--json"))["result"]
+
+
 def read_csv(path):
     with open(path) as f:
         rows = list(csv.DictReader(f))
@@ -55,21 +60,21 @@ def test_sweep_matches_the_cli(cli, tmp):
         assert np.array_equal([float(r[col]) for r in rows], df[col].to_numpy()), col
     for col in ("direction", "extremum", "contacts"):
         assert [r[col] for r in rows] == list(df[col]), col
-    assert [int(r["return"]) for r in rows] == list(df["return"])
+    assert [int(r["return_index"]) for r in rows] == list(df["return_index"])
 
 
 def test_hopf_and_eigen_match_the_cli(cli):
-    h = json.loads(run(cli, "hopf", "--json"))
+    h = result(cli, "hopf")
     p = hunting.hopf()
     assert h["value"] == p.speed and h["period"] == p.period and h["omega"] == p.omega
-    e = json.loads(run(cli, "eigen", "--speed", "11", "--json"))
+    e = result(cli, "eigen", "--speed", "11")
     q = hunting.eigen(11.0)
     assert [v["re"] for v in e["eigenvalues"]] == list(q.eigenvalues.real)
     assert [v["im"] for v in e["eigenvalues"]] == list(q.eigenvalues.imag)
 
 
 def test_bogie_hopf_matches_the_cli(cli):
-    h = json.loads(run(cli, "hopf", "--model", "bogie", "--json"))
+    h = result(cli, "hopf", "--model", "bogie")
     assert h["value"] == hunting.hopf(model="bogie").speed
 
 
@@ -87,18 +92,19 @@ def test_section_and_return_map_match_the_cli(cli, tmp):
     rows = read_csv(out)
     rm = hunting.return_map(12.0, points=15, transient=50.0)
     assert np.array_equal([float(r["x1_n"]) for r in rows], rm.x_n)
-    assert [r["interval"] or None for r in rows] == rm.interval
+    # The CLI writes a missing interval as NaN (docs/outputs.md: one spelling of missing).
+    assert [None if r["interval"] == "NaN" else r["interval"] for r in rows] == rm.interval
 
 
 def test_lyapunov_matches_the_cli(cli):
     args = ["--transient", "50", "--align", "10", "--duration", "100", "--segments", "4"]
-    j = json.loads(run(cli, "lyapunov", "--speed", "12", *args, "--json"))
+    j = result(cli, "lyapunov", "--speed", "12", *args)
     ly = hunting.lyapunov(12.0, transient=50.0, align=10.0, duration=100.0, segments=4)
     assert j["spectrum"]["exponents"] == list(ly.exponents)
 
 
 def test_symbolic_matches_the_cli(cli):
-    j = json.loads(run(cli, "symbolic", "--up-to", "12", "--json"))
+    j = result(cli, "symbolic", "--up-to", "12")
     r = hunting.symbolic(up_to=12)
     assert j["entropy"] == r.entropy
     assert [str(x["trace"]) for x in j["rows"]] == [str(x.trace) for x in r.rows]

@@ -63,7 +63,9 @@ def test_ctrl_c_leaves_a_journal_that_resumes(tmp_path):
     j = str(tmp_path / "long.journal")
     seen = []
     th = _interrupt_after_progress(_thread.interrupt_main, seen)
-    args = dict(speeds=(10.0, 10.3), points=60, transient=100.0, record=30, threads=1,
+    # Long enough (seconds) that the interrupt, sent after the first progress report (the
+    # ticker polls every 50 ms), arrives part way on a quiet machine too.
+    args = dict(speeds=(10.0, 10.3), points=60, transient=2000.0, record=30, threads=1,
                 chunk_len=0)
     with pytest.raises(KeyboardInterrupt):
         hunting.sweep(**args, journal=j, progress=lambda d, n: seen.append(d))

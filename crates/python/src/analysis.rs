@@ -206,7 +206,7 @@ fn lyapunov_options(
 #[pyfunction]
 #[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
     transient=1000.0, align=100.0, duration=2000.0, segments=10, interval=1.0, x0=None,
-    method="verner65", rtol=1e-9, atol=1e-12, max_steps=50_000_000))]
+    method="dop853", rtol=1e-9, atol=1e-12, max_steps=50_000_000))]
 pub fn lyapunov<'py>(
     py: Python<'py>,
     speed: f64,
@@ -293,7 +293,7 @@ fn scan_with<'py, S: Model<N>, const N: usize, const D: usize>(
 #[pyfunction]
 #[pyo3(signature = (start, end, points, model="wheelset", values=HashMap::new(),
     set_name=None, transient=1000.0, align=100.0, duration=2000.0, segments=10, interval=1.0,
-    x0=None, method="verner65", rtol=1e-9, atol=1e-12, max_steps=50_000_000, threads=0,
+    x0=None, method="dop853", rtol=1e-9, atol=1e-12, max_steps=50_000_000, threads=0,
     progress=None))]
 pub fn lyapunov_scan<'py>(
     py: Python<'py>,

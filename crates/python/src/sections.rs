@@ -155,7 +155,7 @@ fn setup(
 /// The native `section`; see `hunting.section` for the arguments (SI units).
 #[pyfunction]
 #[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
-    points=2000, transient=1000.0, x0=None, method="verner65", rtol=1e-9, atol=1e-12,
+    points=2000, transient=1000.0, x0=None, method="dop853", rtol=1e-11, atol=1e-12,
     max_steps=200_000_000))]
 pub fn section<'py>(
     py: Python<'py>,
@@ -179,7 +179,7 @@ pub fn section<'py>(
 /// The native `return_map`; see `hunting.return_map` for the arguments (SI units).
 #[pyfunction]
 #[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
-    points=2000, transient=1000.0, x0=None, method="verner65", rtol=1e-9, atol=1e-12,
+    points=2000, transient=1000.0, x0=None, method="dop853", rtol=1e-11, atol=1e-12,
     max_steps=200_000_000))]
 pub fn return_map<'py>(
     py: Python<'py>,

@@ -134,7 +134,7 @@ fn simulate_with<'py, S: Model<N>, const N: usize, const D: usize>(
 #[pyfunction]
 #[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, speed=None,
     duration=20.0, transient=0.0, x0=None, every=0.01, locate_kinks=true,
-    method="verner65", rtol=1e-9, atol=1e-12, max_steps=50_000_000))]
+    method="dop853", rtol=1e-10, atol=1e-12, max_steps=50_000_000))]
 pub fn simulate<'py>(
     py: Python<'py>,
     model: &str,
