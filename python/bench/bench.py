@@ -65,7 +65,7 @@ def cli_simulate(cli, speed, duration, every, repeat):
         t0 = time.perf_counter()
         text = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
         procs.append(time.perf_counter() - t0)
-        walls.append(json.loads(text)["wall_time_s"])
+        walls.append(json.loads(text)["result"]["wall_time_s"])
     return min(walls), min(procs)
 
 
