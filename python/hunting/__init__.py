@@ -202,7 +202,8 @@ def return_map(speed: float, points: int = 2000, *, transient: float = 1000.0,
 
 
 def follow(speed: Optional[float] = None, to: float = 50.0, *, auto: bool = False,
-           max_step: float = 0.25, tol: float = 1e-10, rtol: float = 1e-11,
+           max_step: float = 0.25, tol: float = 1e-10, method: str = "dop853",
+           rtol: float = 1e-12,
            locate_tol: float = 1e-7, segments: int = 1, depth: int = 2,
            seeds: Optional[Sequence[float]] = None, transient: float = 300.0,
            gap_spacing: float = 0.02, gap_samples: int = 32, search_rtol: float = 1e-8,
@@ -215,12 +216,13 @@ def follow(speed: Optional[float] = None, to: float = 50.0, *, auto: bool = Fals
     below the Hopf point) and ``to`` [m/s], at most ``max_step`` [m/s] apart. ``auto=True``:
     the whole diagram (switching up to ``depth``, seeds from attractors at ``seeds`` [m/s],
     default 10.5, 11.5, ..., 49.5, and the gaps searched every ``gap_spacing`` [m/s]).
+    ``method``, ``rtol``: the shooting's integration (the CLI's defaults: DOP853 at 1e-12).
     Returns a :class:`Diagram`."""
     d = _native.follow(model, _values(params, overrides), set_name, speed, to, max_step, tol,
                        rtol, locate_tol, segments, auto, depth,
                        None if seeds is None else [float(v) for v in seeds], transient,
                        gap_spacing, gap_samples, search_rtol, threads, _state(model, x0),
-                       hopf_amplitude, max_branches)
+                       hopf_amplitude, max_branches, method)
     return Diagram._of(d)
 
 

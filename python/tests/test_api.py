@@ -157,3 +157,19 @@ def test_critical_speeds():
 def test_trivial_call_and_version():
     assert hunting._native.noop() is None
     assert hunting.__version__
+
+
+def test_follow_takes_the_clis_method():
+    # The CLI's default (DOP853 at rtol 1e-12) and the paper's RK 6(5) give the same branch to
+    # within the tolerances; an unknown method is a ValueError.
+    h = hunting.hopf()
+    a = hunting.follow(to=h.speed + 0.2, max_step=0.1)
+    b = hunting.follow(to=h.speed + 0.2, max_step=0.1, method="verner65")
+    # The located special points (the grazing of the flange, 10.0555 m/s) agree, although the
+    # continuation points themselves fall at slightly different speeds.
+    ka = [(s.kind, s.speed) for s in a.special]
+    kb = [(s.kind, s.speed) for s in b.special]
+    assert ka and [k for k, _ in ka] == [k for k, _ in kb]
+    assert np.allclose([v for _, v in ka], [v for _, v in kb], rtol=0, atol=1e-6)
+    with pytest.raises(ValueError):
+        hunting.follow(to=h.speed + 0.2, method="euler")

@@ -14,6 +14,7 @@ use hunting_analysis::diagram::{DiagramConfig, Seeding, auto_diagram};
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
 use hunting_analysis::sweep::on_threads;
+use hunting_ode::MethodKind;
 use pyo3::prelude::*;
 
 use crate::background;
@@ -28,6 +29,7 @@ pub struct FollowSetup {
     to: f64,
     max_step: f64,
     tol: f64,
+    method: MethodKind,
     rtol: f64,
     locate_tol: f64,
     segments: usize,
@@ -47,6 +49,7 @@ pub struct FollowSetup {
 fn diagram_config(s: &FollowSetup) -> DiagramConfig {
     let mut c = DiagramConfig {
         integration: Integration {
+            method: s.method,
             rtol: s.rtol,
             ..Integration::default()
         },
@@ -130,9 +133,9 @@ fn follow_with<'py, S: Model<N>, const N: usize, const D: usize>(
 /// The native `follow`; see `hunting.follow` for the arguments (SI units).
 #[pyfunction]
 #[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, speed=None,
-    to=50.0, max_step=0.25, tol=1e-10, rtol=1e-11, locate_tol=1e-7, segments=1, auto=false,
+    to=50.0, max_step=0.25, tol=1e-10, rtol=1e-12, locate_tol=1e-7, segments=1, auto=false,
     depth=2, seeds=None, transient=300.0, gap_spacing=0.02, gap_samples=32, search_rtol=1e-8,
-    threads=0, x0=None, hopf_amplitude=1e-4, max_branches=40))]
+    threads=0, x0=None, hopf_amplitude=1e-4, max_branches=40, method="dop853"))]
 pub fn follow<'py>(
     py: Python<'py>,
     model: &str,
@@ -156,6 +159,7 @@ pub fn follow<'py>(
     x0: Option<Vec<f64>>,
     hopf_amplitude: f64,
     max_branches: usize,
+    method: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     if segments == 0 || segments > 64 {
         return Err(value_error(format!(
@@ -182,6 +186,7 @@ pub fn follow<'py>(
         to,
         max_step,
         tol,
+        method: vehicle::method(method)?,
         rtol,
         locate_tol,
         segments,
