@@ -90,6 +90,16 @@ impl OutputLock {
         )
     }
 
+    /// [`OutputLock::acquire`], saying through `ctx` (stderr and the `--json` summary) when
+    /// the lock of a dead process was taken over.
+    pub fn acquire_for(guarded: &Path, ctx: &mut crate::cmd::Ctx) -> anyhow::Result<Self> {
+        let lock = Self::acquire(guarded)?;
+        if let Some(note) = lock.note() {
+            ctx.warn(note);
+        }
+        Ok(lock)
+    }
+
     /// A sentence for stderr when this run took over a dead process's lock.
     pub fn note(&self) -> Option<String> {
         self.took_over.map(|pid| {

@@ -163,11 +163,7 @@ fn run_lock(
             a.out.join("map.journal")
         }
     };
-    let lock = crate::lock::OutputLock::acquire(&path)?;
-    if let Some(note) = lock.note() {
-        ctx.warn(note);
-    }
-    Ok(Some(lock))
+    Ok(Some(crate::lock::OutputLock::acquire_for(&path, ctx)?))
 }
 
 fn open_journal(

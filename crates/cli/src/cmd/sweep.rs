@@ -263,11 +263,7 @@ fn run_lock<const N: usize>(
         }
         (Source::Run, None) => journal_path(out),
     };
-    let lock = crate::lock::OutputLock::acquire(&path)?;
-    if let Some(note) = lock.note() {
-        ctx.warn(note);
-    }
-    Ok(Some(lock))
+    Ok(Some(crate::lock::OutputLock::acquire_for(&path, ctx)?))
 }
 
 fn open_journal<const N: usize>(
