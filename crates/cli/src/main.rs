@@ -11,6 +11,7 @@ mod model;
 mod model_args;
 mod options;
 mod progress;
+mod resumable;
 mod shard;
 mod summary;
 

@@ -19,8 +19,9 @@ pub mod wheelset;
 
 use std::fmt::Debug;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use hunting_analysis::section::ContactRule;
+use hunting_models::params_file::apply_override_to;
 use hunting_models::{
     CreepLaw, DeadBandSpring, FlangeLaw, LinearKalker, Parametric, PlausibilityWarning, Symmetry,
     VermeulenJohnson,
@@ -297,6 +298,21 @@ impl<M: ModelSpec<N>, L: Laws, const N: usize> Loaded<M, L, N> {
         }
         lines
     }
+}
+
+/// `p` (the model's defaults, a named set or a file) with the command line's `--set NAME=VALUE`
+/// overrides applied in order, then the speed `V = speed` when given.
+///
+/// # Errors
+/// An unknown name or an inadmissible value; the message names the option.
+fn overridden<P: Parametric>(mut p: P, args: &ModelArgs, speed: Option<f64>) -> Result<P> {
+    for s in &args.set {
+        apply_override_to(&mut p, s).with_context(|| format!("in --set {s}"))?;
+    }
+    if let Some(v) = speed {
+        apply_override_to(&mut p, &format!("V={v}")).context("in --speed")?;
+    }
+    Ok(p)
 }
 
 /// Runs `$f::<Spec, Laws, N, D>($args...)` for the model and laws chosen in `$choice` (a

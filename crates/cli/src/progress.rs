@@ -110,3 +110,20 @@ impl Drop for Busy {
 
 /// The Ctrl-C message of a command whose outputs are written at the end, atomically.
 pub const NOTHING_WRITTEN: &str = "\ninterrupted: this command cannot resume; it writes its files only when it has finished (each atomically), so none was left half-written. Run it again to start over.\n";
+
+/// The progress bar of a command that counts `total` items, on stderr, or a hidden one with
+/// `quiet`: `items` is what follows the count `{pos}/{len}` in the template (e.g.
+/// `"speeds ({eta} left) {msg}"`).
+pub fn counting(quiet: bool, total: usize, items: &str) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template(&format!(
+            "{{spinner}} [{{elapsed_precise}}] {{bar:40}} {{pos}}/{{len}} {items}"
+        ))
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b
+}

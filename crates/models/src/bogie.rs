@@ -64,6 +64,13 @@ pub use sets::{BogieSet, RECONSTRUCTION_NOTE};
 /// Number of degrees of freedom.
 const DOF: usize = 7;
 
+/// The flange contacts of the bogie's switching surfaces (with [`DeadBandSpring`]), surface `i`
+/// as entry `i`: `(enter_rising, letter)`, whether a rising crossing of the surface function
+/// enters the contact, and the contact's letter. Surfaces 0, 1: the leading wheelset at
+/// `q1 = +-delta` (`R`, `L`); 2, 3: the trailing one at `q3 = +-delta` (`r`, `l`).
+pub const BOGIE_CONTACTS: [(bool, u8); 4] =
+    [(true, b'R'), (false, b'L'), (true, b'r'), (false, b'l')];
+
 /// Names of the 14 state components: the coordinates `q1..q7`, then their rates `dq1..dq7`.
 pub const BOGIE_STATE_NAMES: [&str; 14] = [
     "q1", "q2", "q3", "q4", "q5", "q6", "q7", "dq1", "dq2", "dq3", "dq4", "dq5", "dq6", "dq7",

@@ -30,7 +30,7 @@ pub use bogie::params::{
     BOGIE_DERIVED_G, BOGIE_PARAMETER_COUNT, BOGIE_PARAMETER_NAMES, BOGIE_PARAMETERS, BogieParams,
 };
 pub use bogie::sets::{BOGIE_DEFAULT_SPEED, BogieSet, MPH, RECONSTRUCTION_NOTE, UnknownSet};
-pub use bogie::{BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie};
+pub use bogie::{BOGIE_CONTACTS, BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie};
 pub use creep::{CreepForce, CreepLaw, CreepParams, LinearKalker, VermeulenJohnson};
 pub use error::{ParamError, Rule};
 pub use flange::{DeadBandSpring, FlangeLaw, FlangeParams};

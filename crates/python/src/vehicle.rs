@@ -11,8 +11,8 @@ use std::collections::HashMap;
 
 use hunting_analysis::section::{ContactRule, ContactSurface};
 use hunting_models::{
-    BOGIE_PARAMETERS, BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie, BogieParams, BogieSet,
-    PARAMETERS, ParamInfo, Parametric, Params, Symmetry, Wheelset,
+    BOGIE_CONTACTS, BOGIE_PARAMETERS, BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie, BogieParams,
+    BogieSet, PARAMETERS, ParamInfo, Parametric, Params, Symmetry, Wheelset,
 };
 use hunting_ode::{MethodKind, Options, System};
 use pyo3::prelude::*;
@@ -147,12 +147,13 @@ pub fn contacts<const N: usize>() -> PyResult<ContactRule> {
     if N == 4 {
         return Ok(ContactRule::flanges());
     }
-    let s = |enter_rising, symbol| ContactSurface {
-        enter_rising,
-        symbol,
-    };
-    ContactRule::new(&[s(true, b'R'), s(false, b'L'), s(true, b'r'), s(false, b'l')])
-        .map_err(errors::analysis)
+    ContactRule::new(
+        &BOGIE_CONTACTS.map(|(enter_rising, symbol)| ContactSurface {
+            enter_rising,
+            symbol,
+        }),
+    )
+    .map_err(errors::analysis)
 }
 
 /// The state of `x0` (`N` values), or `first` in the first coordinate and zeros elsewhere.

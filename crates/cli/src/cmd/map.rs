@@ -30,7 +30,6 @@ use hunting_analysis::stability_map::{
 use hunting_analysis::sweep::{ParameterGrid, on_threads};
 use hunting_report::plot::{Colour, Curve, HeatClass, HeatMap, Legend, Marker, heatmap};
 use hunting_report::write::{Cell, Provenance, csv_table, json_pretty, provenance_sidecar};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use serde_json::json;
 
@@ -39,7 +38,8 @@ use super::{Ctx, StageOutput};
 use crate::model::{ModelSpec, WheelsetSpec, resolve_state};
 use crate::model_args::ModelArgs;
 use crate::options::{Integration, non_negative, positive, report_plot_warnings};
-use crate::shard::{PartHeader, ShardArg, Shardable, mark_done};
+use crate::resumable::{self, Resume, ResumeDefaults, Source};
+use crate::shard::{PartHeader, Shardable, mark_done};
 
 /// Arguments of `hunting map`.
 #[derive(Debug, clap::Args)]
@@ -99,17 +99,8 @@ pub struct Args {
     /// nonlinear.csv and fold_curve.csv (any present) are overlaid and compared.
     #[arg(long, value_name = "DIR")]
     curves: Option<PathBuf>,
-    /// Discard an existing journal instead of resuming from it.
-    #[arg(long)]
-    restart: bool,
-    /// Do not fsync the journal after every cell.
-    #[arg(long)]
-    no_fsync: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
     #[command(flatten)]
-    shard: ShardArg,
+    resume: Resume<MapResume>,
 }
 
 impl Shardable for Args {
@@ -127,100 +118,22 @@ impl Shardable for Args {
     }
 
     fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
-        self.quiet = true;
+        self.resume.quiet = true;
         run_source(self, Source::Merge(parts), ctx)
     }
 }
 
-/// Where the cells of a run come from.
-#[derive(Debug, Clone, Copy)]
-enum Source<'a> {
-    /// Computed (the owned cells only, with `--shard`).
-    Run,
-    /// Read from the parts of a sharded run (`hunting merge`).
-    Merge(&'a [PartHeader]),
+/// `--no-fsync` of `hunting map`.
+#[derive(Debug, Clone)]
+pub struct MapResume;
+impl ResumeDefaults for MapResume {
+    const NO_FSYNC_HELP: &'static str = "Do not fsync the journal after every cell";
 }
 
-/// The journal of a run: the map's own (`<out>/map.journal`), a shard's part, or the union of
-/// the parts to merge (each checked to be complete).
-/// The lock of a run's journal (the map's, or the shard's part); none for a merge, which
-/// writes no journal of its own.
-fn run_lock(
-    a: &Args,
-    cfg: &MapConfig<4>,
-    identity: &str,
-    source: Source<'_>,
-    ctx: &mut Ctx,
-) -> Result<Option<crate::lock::OutputLock>> {
-    let path = match (source, a.shard.shard) {
-        (Source::Merge(_), _) => return Ok(None),
-        (Source::Run, Some(shard)) => {
-            PartHeader::for_run(Args::NAME, identity, shard, cfg.cells(), &a.out).path
-        }
-        (Source::Run, None) => {
-            std::fs::create_dir_all(&a.out)
-                .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
-            a.out.join("map.journal")
-        }
-    };
-    Ok(Some(crate::lock::OutputLock::acquire_for(&path, ctx)?))
-}
-
-fn open_journal(
-    a: &Args,
-    cfg: &MapConfig<4>,
-    identity: &str,
-    source: Source<'_>,
-) -> Result<MapJournal> {
-    let total = cfg.cells();
-    match (source, a.shard.shard) {
-        (Source::Merge(parts), _) => {
-            let mut all: Option<MapJournal> = None;
-            for p in parts {
-                if p.inputs != identity || p.items != total {
-                    bail!(
-                        "the inputs of {} differ from those of this merge (a parameter file or the program changed since the shards ran?); rerun the shards",
-                        p.path.display()
-                    );
-                }
-                let j = MapJournal::open(&p.path, &p.identity(), false, false)?;
-                let missing: Vec<usize> = (0..total)
-                    .filter(|&k| p.shard.owns(k))
-                    .filter(|&k| {
-                        let (i, jj) = cfg.indices(k);
-                        !j.has(i, jj)
-                    })
-                    .collect();
-                if !missing.is_empty() {
-                    return Err(p.incomplete(&missing));
-                }
-                match &mut all {
-                    None => all = Some(j),
-                    Some(all) => all.absorb(j),
-                }
-            }
-            all.context("no parts to merge")
-        }
-        (Source::Run, Some(shard)) => {
-            let h = PartHeader::for_run(Args::NAME, identity, shard, total, &a.out);
-            Ok(MapJournal::open(
-                &h.path,
-                &h.identity(),
-                a.restart,
-                !a.no_fsync,
-            )?)
-        }
-        (Source::Run, None) => {
-            std::fs::create_dir_all(&a.out)
-                .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
-            Ok(MapJournal::open(
-                a.out.join("map.journal"),
-                identity,
-                a.restart,
-                !a.no_fsync,
-            )?)
-        }
-    }
+/// Creates the output folder.
+fn create_out(a: &Args) -> Result<()> {
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create the output folder {}", a.out.display()))
 }
 
 /// Parses `NAME=LO:HI`.
@@ -381,21 +294,6 @@ fn config(a: &Args, delta: f64) -> Result<MapConfig<4>> {
     })
 }
 
-/// The progress bar of the cells on stderr, or none with `--quiet`.
-fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-    b.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} cells ({eta} left) {msg}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    b
-}
-
 /// The large disturbance given as a whole state (`--large-x0`), numbers or named coordinates.
 fn large_x0(a: &Args) -> Result<Option<[f64; 4]>> {
     let names = <WheelsetSpec as ModelSpec<4>>::STATE_NAMES;
@@ -426,30 +324,29 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
         cfg.identity(),
         serde_json::to_string(&params)?
     );
-    // Held until the outputs are written: a second run on the same outputs is refused.
-    let lock = run_lock(&a, &cfg, &identity, source, ctx)?;
-    let journal = open_journal(&a, &cfg, &identity, source)?;
-    let jpath = journal.path().to_path_buf();
-    if lock.is_some() {
-        crate::interrupt::resume_hint(&format!(
-            "interrupted: the cells done are kept in {}; rerun the same command to resume",
-            jpath.display()
-        ));
+    // The map's own journal is `<out>/map.journal`.
+    let own = a.out.join("map.journal");
+    let plan = (a.resume).plan(Args::NAME, &identity, (cfg.cells(), &a.out), own);
+    let shard = plan.shard_of(source);
+    if matches!(source, Source::Run) && shard.is_none() {
+        create_out(&a)?;
     }
-    let shard = match source {
-        Source::Run => a.shard.shard,
-        Source::Merge(_) => None,
-    };
+    let lock = plan.lock(source, ctx)?;
+    let journal = plan.open(source, |j: &MapJournal, k| {
+        let (i, jj) = cfg.indices(k);
+        !j.has(i, jj)
+    })?;
+    let jpath = journal.path().to_path_buf();
     let owns = |k: usize| shard.is_none_or(|s| s.owns(k));
     let total = (0..cfg.cells()).filter(|&k| owns(k)).count();
-    if journal.loaded() > 0 && !a.quiet {
-        eprintln!(
-            "resuming from {}: {} of {total} cells already done",
-            jpath.display(),
-            journal.loaded()
-        );
-    }
-    let bar = progress_bar(a.quiet, total);
+    resumable::announce(
+        &jpath,
+        lock.is_some(),
+        (journal.loaded(), total),
+        "cells",
+        a.resume.quiet,
+    );
+    let bar = crate::progress::counting(a.resume.quiet, total, "cells ({eta} left) {msg}");
     let start = Instant::now();
     let threads = crate::options::threads(a.threads, ctx);
     let (outcome, threads) = on_threads(threads, || {
@@ -465,12 +362,12 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
     let outcome = outcome?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    if !outcome.complete {
-        bail!(
-            "the map stopped before all cells were done; rerun the same command to resume from {}",
-            jpath.display()
-        );
-    }
+    resumable::check_done(
+        (outcome.complete, outcome.computed),
+        source,
+        ("map", "cells"),
+        &jpath,
+    )?;
     if let Some(s) = shard {
         mark_done(&jpath, total)?;
         writeln!(
@@ -484,19 +381,12 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
         return Ok(StageOutput::Files);
     }
     if matches!(source, Source::Merge(_)) {
-        if outcome.computed > 0 {
-            bail!("internal error: the merge computed cells that no part held");
-        }
-        std::fs::create_dir_all(&a.out)
-            .with_context(|| format!("cannot create the output folder {}", a.out.display()))?;
+        create_out(&a)?;
     }
     let curves = curves.unwrap_or_default();
     let summary = summarise(&a, &cfg, &outcome, &curves, threads, wall);
     write_outputs(&a, &cfg, &outcome, &curves, &summary, ctx, params.delta)?;
-    match source {
-        Source::Run => journal.remove()?,
-        Source::Merge(_) => drop(journal),
-    }
+    resumable::finish(journal, source)?;
     drop(lock);
     report(&a, &summary, ctx)?;
     let failed = summary.failed;

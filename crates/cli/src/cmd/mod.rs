@@ -12,6 +12,7 @@ pub mod hopf;
 pub mod lyapunov;
 pub mod map;
 pub mod merge;
+mod one_speed;
 pub mod params;
 pub mod reproduce;
 pub mod return_map;

@@ -11,13 +11,9 @@ use std::io::Write as _;
 
 use super::Ctx;
 use std::path::Path;
-use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
-use hunting_analysis::attractor::{ClassifyOptions, classify};
-use hunting_analysis::section::{
-    ReturnOptions, ReturnPair, interval_transitions, poincare_section, return_map,
-};
+use anyhow::Result;
+use hunting_analysis::section::{ReturnPair, interval_transitions, return_map};
 use hunting_paper::claims::TRANSITION_MATRIX;
 use hunting_report::plot::{
     Colour, Legend, Marker, PlotWarning, ScatterPlot, Series, Zoom, scatter,
@@ -25,28 +21,20 @@ use hunting_report::plot::{
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use crate::model::{Laws, Loaded, ModelSpec, with_model};
+use super::one_speed::{OneSpeed, PointsHelp, Recorded, record};
+use crate::model::{Laws, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
-    positive, report_plot_warnings,
+    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, report_plot_warnings,
 };
-use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting return-map`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
-    /// Speed V [m/s].
-    #[arg(long, value_parser = positive)]
-    speed: f64,
-    /// Number of pairs (x1_n, x1_next).
-    #[arg(long, default_value_t = 2000)]
-    points: usize,
-    /// Transient integrated before recording [s].
-    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
-    transient: f64,
+    #[command(flatten)]
+    run: OneSpeed<ReturnMapPoints>,
     #[command(flatten)]
     start: Start<Standard>,
     #[command(flatten)]
@@ -65,6 +53,13 @@ impl OutputDefaults for ReturnMapOutput {
         "Plot (.png or .svg; repeat for both), points coloured by interval";
 }
 
+/// `--points` of `hunting return-map`.
+#[derive(Debug, Clone)]
+pub struct ReturnMapPoints;
+impl PointsHelp for ReturnMapPoints {
+    const POINTS_HELP: &'static str = "Number of pairs (x1_n, x1_next)";
+}
+
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let choice = a.model.clone();
@@ -76,26 +71,20 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     ctx: &mut Ctx,
 ) -> Result<()> {
     let out = a.output.required()?;
-    if a.points == 0 {
-        bail!("--points must be at least 1");
-    }
+    a.run.check()?;
     a.output.check()?;
-    let x0 = a.start.state::<M, N>()?;
-    let m = Loaded::<M, L, N>::new(&a.model, Some(a.speed))?;
-    let model = &m.model;
-    let opts = a.integration.options();
-    let ro = ReturnOptions {
-        minima: true,
-        index: M::SECTION.index,
-        ..ReturnOptions::paper(a.transient, a.points + 1)
-    };
-    let start = Instant::now();
-    let busy = Busy::new("recording the returns", NOTHING_WRITTEN);
-    let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
-        .with_context(|| format!("recording the returns at V = {} m/s", a.speed))?;
-    drop(busy);
-    let wall = start.elapsed().as_secs_f64();
-    let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
+    let Recorded {
+        m,
+        x0,
+        sec,
+        wall,
+        attractor,
+    } = record::<M, L, _, N>(
+        (&a.model, &a.run, a.run.points + 1),
+        &a.start,
+        &a.integration,
+        "recording the returns",
+    )?;
     let measure = M::STATE_NAMES[M::SECTION.measure];
     let section = M::STATE_NAMES[M::SECTION.index];
     let pairs = return_map(&sec, M::SECTION.measure);
@@ -128,7 +117,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         a.integration.method
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": &x0[..], "stats": sec.run.stats,
+    prov.extra = json!({"transient_s": a.run.transient, "x0": &x0[..], "stats": sec.run.stats,
         "wall_time_s": wall, "attractor": attractor, "points_per_interval":
         {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
         "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
@@ -136,7 +125,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
 
     let mut drawn = Vec::new();
     for p in &a.output.plot {
-        let w = plot::<M, N>(p, &pairs, (a.speed, M::delta(&m.params)), &a.axes)?;
+        let w = plot::<M, N>(p, &pairs, (a.run.speed, M::delta(&m.params)), &a.axes)?;
         provenance_sidecar(p, &prov)?;
         drawn.push((p.clone(), w));
     }
@@ -147,9 +136,9 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     writeln!(
         ctx.out,
         "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
-        a.speed,
+        a.run.speed,
         pairs.len(),
-        a.transient,
+        a.run.transient,
         attractor.name(),
         wall
     )?;

@@ -13,37 +13,27 @@ use std::io::Write as _;
 
 use super::Ctx;
 use std::path::Path;
-use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
-use hunting_analysis::attractor::{ClassifyOptions, classify};
-use hunting_analysis::section::{Extremum, PoincareSection, ReturnOptions, poincare_section};
+use anyhow::{Context, Result};
+use hunting_analysis::section::{Extremum, PoincareSection};
 use hunting_report::plot::{Colour, Legend, Marker, PlotWarning, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use crate::model::{Laws, Loaded, ModelSpec, with_model};
+use super::one_speed::{OneSpeed, PointsHelp, Recorded, record};
+use crate::model::{Laws, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, non_negative,
-    positive, report_plot_warnings,
+    Integration, Output, OutputDefaults, PlotAxes, Sections, Standard, Start, report_plot_warnings,
 };
-use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// Arguments of `hunting section`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
-    /// Speed V [m/s].
-    #[arg(long, value_parser = positive)]
-    speed: f64,
-    /// Number of maxima to record (the minima in between are recorded too).
-    #[arg(long, default_value_t = 2000)]
-    points: usize,
-    /// Transient integrated before recording [s].
-    #[arg(long, default_value_t = 1000.0, value_parser = non_negative, allow_hyphen_values = true)]
-    transient: f64,
+    #[command(flatten)]
+    run: OneSpeed<SectionPoints>,
     /// Which crossings to keep: max (upper part), min (lower part) or both.
     #[arg(long, default_value = "both", value_parser = ["max", "min", "both"])]
     parts: String,
@@ -69,6 +59,14 @@ pub struct Args {
 pub struct CsvOutput;
 impl OutputDefaults for CsvOutput {}
 
+/// `--points` of `hunting section`.
+#[derive(Debug, Clone)]
+pub struct SectionPoints;
+impl PointsHelp for SectionPoints {
+    const POINTS_HELP: &'static str =
+        "Number of maxima to record (the minima in between are recorded too)";
+}
+
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let choice = a.model.clone();
@@ -80,30 +78,24 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     ctx: &mut Ctx,
 ) -> Result<()> {
     let out = a.output.required()?;
-    if a.points == 0 {
-        bail!("--points must be at least 1");
-    }
+    a.run.check()?;
     a.output.check()?;
     let yi = match &a.y {
         Some(name) => M::coordinate(name).context("in --y")?,
         None => M::SECTION_Y,
     };
-    let x0 = a.start.state::<M, N>()?;
-    let m = Loaded::<M, L, N>::new(&a.model, Some(a.speed))?;
-    let model = &m.model;
-    let opts = a.integration.options();
-    let ro = ReturnOptions {
-        minima: true,
-        index: M::SECTION.index,
-        ..ReturnOptions::paper(a.transient, a.points)
-    };
-    let start = Instant::now();
-    let busy = Busy::new("recording the section", NOTHING_WRITTEN);
-    let sec = poincare_section(model, x0, a.integration.method, opts, &ro, &M::contacts())
-        .with_context(|| format!("recording the section at V = {} m/s", a.speed))?;
-    drop(busy);
-    let wall = start.elapsed().as_secs_f64();
-    let attractor = classify(model, &sec.returns, &ClassifyOptions::default());
+    let Recorded {
+        m,
+        x0,
+        sec,
+        wall,
+        attractor,
+    } = record::<M, L, _, N>(
+        (&a.model, &a.run, a.run.points),
+        &a.start,
+        &a.integration,
+        "recording the section",
+    )?;
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
     let rows = sec
         .returns
@@ -131,7 +123,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         a.integration.method
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-    prov.extra = json!({"transient_s": a.transient, "x0": &x0[..], "maxima": sec.run.maxima,
+    prov.extra = json!({"transient_s": a.run.transient, "x0": &x0[..], "maxima": sec.run.maxima,
         "minima": sec.run.minima, "stats": sec.run.stats, "wall_time_s": wall,
         "attractor": attractor, "stop": sec.run.stop});
     provenance_sidecar(out, &prov)?;
@@ -149,10 +141,10 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     writeln!(
         ctx.out,
         "V = {} m/s: {} maxima and {} minima after {} s ({}), {:.2} s wall",
-        a.speed,
+        a.run.speed,
         sec.run.maxima,
         sec.run.minima,
-        a.transient,
+        a.run.transient,
         attractor.name(),
         wall
     )?;
@@ -226,7 +218,7 @@ fn plot<M: ModelSpec<N>, const N: usize>(
     let plot = ScatterPlot {
         title: format!(
             "Poincaré section {sx} = 0, V = {} m/s ({})",
-            a.speed, attractor
+            a.run.speed, attractor
         ),
         x_label: M::axis_label(M::SECTION.measure),
         y_label: M::axis_label(yi),

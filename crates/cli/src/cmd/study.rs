@@ -25,7 +25,6 @@ use hunting_analysis::study::rows::Row;
 use hunting_analysis::study::spec::StudySpec;
 use hunting_analysis::study::{compute_rows, critical_config, evaluate};
 use hunting_models::{Parametric, Symmetry};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{Ctx, StageOutput};
 use crate::Command;
@@ -208,7 +207,7 @@ fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let done: std::collections::HashSet<usize> = rows.iter().map(|r| r.index).collect();
     let mine: Vec<usize> = (0..plan.len()).filter(|&i| shard.owns(i)).collect();
     let todo: Vec<usize> = mine.iter().copied().filter(|i| !done.contains(i)).collect();
-    let bar = progress_bar(a.quiet, mine.len());
+    let bar = crate::progress::counting(a.quiet, mine.len(), "samples ({eta} left)");
     bar.set_position((mine.len() - todo.len()) as u64);
     let config = critical_config(spec);
     let model = &m.model;
@@ -236,19 +235,4 @@ fn compute<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     mark_done(file.path(), mine.len())?;
     rows.extend(new);
     Ok((rows, file.path().to_path_buf()))
-}
-
-/// The progress bar of the samples on stderr, or none with `--quiet`.
-fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-    b.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} samples ({eta} left)",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    b
 }

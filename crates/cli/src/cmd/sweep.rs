@@ -34,7 +34,6 @@ use hunting_analysis::sweep::{
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
 use hunting_report::plot::{Colour, Marker, PlotWarning, ScatterPlot, Series, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
@@ -43,7 +42,8 @@ use crate::options::{
     Integration, IntegrationDefaults, Output, OutputDefaults, PlotAxes, Start, StartDefaults,
     check_writable, non_negative, positive, report_plot_warnings,
 };
-use crate::shard::{PartHeader, ShardArg, ShardSpec, Shardable, mark_done};
+use crate::resumable::{self, Resume, ResumeDefaults, Source};
+use crate::shard::{PartHeader, ShardSpec, Shardable, mark_done};
 
 /// Arguments of `hunting sweep`.
 #[derive(Debug, clap::Args)]
@@ -101,18 +101,8 @@ pub struct Args {
     /// minima): both members of a pair of asymmetric attractors appear, as in figure 4.
     #[arg(long)]
     mirror: bool,
-    /// Discard an existing journal instead of resuming from it.
-    #[arg(long)]
-    restart: bool,
-    /// Do not fsync the journal after every speed (a killed run still resumes; a power cut
-    /// may lose the last speeds).
-    #[arg(long)]
-    no_fsync: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
     #[command(flatten)]
-    shard: ShardArg,
+    resume: Resume<SweepResume>,
 }
 
 impl Shardable for Args {
@@ -130,28 +120,9 @@ impl Shardable for Args {
     }
 
     fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
-        self.quiet = true;
+        self.resume.quiet = true;
         let choice = self.model.clone();
         with_model!(choice, run_with(self, Source::Merge(parts), ctx))
-    }
-}
-
-/// Where the speeds of a run come from.
-#[derive(Debug, Clone, Copy)]
-enum Source<'a> {
-    /// Computed (the owned units only, with `--shard`).
-    Run,
-    /// Read from the parts of a sharded run (`hunting merge`).
-    Merge(&'a [PartHeader]),
-}
-
-impl Source<'_> {
-    /// The shard a run computes: `--shard` for a run, none for a merge (which reads them all).
-    fn shard(self, a: &Args) -> Option<ShardSpec> {
-        match self {
-            Source::Run => a.shard.shard,
-            Source::Merge(_) => None,
-        }
     }
 }
 
@@ -244,77 +215,11 @@ pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     with_model!(choice, run_with(a, Source::Run, ctx))
 }
 
-/// The journal of a run: the sweep's own (`<out>.journal`), a shard's part, or the union of
-/// the parts to merge (each checked to be complete).
-/// The lock of a run's journal (the sweep's, or the shard's part); none for a merge, which
-/// writes no journal of its own.
-fn run_lock<const N: usize>(
-    a: &Args,
-    cfg: &SweepConfig<N>,
-    out: &Path,
-    identity: &str,
-    source: Source<'_>,
-    ctx: &mut Ctx,
-) -> Result<Option<crate::lock::OutputLock>> {
-    let path = match (source, a.shard.shard) {
-        (Source::Merge(_), _) => return Ok(None),
-        (Source::Run, Some(shard)) => {
-            PartHeader::for_run(Args::NAME, identity, shard, cfg.units().len(), out).path
-        }
-        (Source::Run, None) => journal_path(out),
-    };
-    Ok(Some(crate::lock::OutputLock::acquire_for(&path, ctx)?))
-}
-
-fn open_journal<const N: usize>(
-    a: &Args,
-    cfg: &SweepConfig<N>,
-    out: &Path,
-    identity: &str,
-    source: Source<'_>,
-) -> Result<Journal<N>> {
-    let units = cfg.units();
-    match (source, a.shard.shard) {
-        (Source::Merge(parts), _) => {
-            let mut all: Option<Journal<N>> = None;
-            for p in parts {
-                if p.inputs != identity || p.items != units.len() {
-                    bail!(
-                        "the inputs of {} differ from those of this merge (a parameter file or the program changed since the shards ran?); rerun the shards",
-                        p.path.display()
-                    );
-                }
-                let j = Journal::<N>::open(&p.path, &p.identity(), false, false)?;
-                let missing: Vec<usize> = (0..units.len())
-                    .filter(|&u| p.shard.owns(u))
-                    .filter(|&u| units[u].1.iter().any(|&i| !j.has(units[u].0, i)))
-                    .collect();
-                if !missing.is_empty() {
-                    return Err(p.incomplete(&missing));
-                }
-                match &mut all {
-                    None => all = Some(j),
-                    Some(all) => all.absorb(j),
-                }
-            }
-            all.context("no parts to merge")
-        }
-        (Source::Run, Some(shard)) => {
-            let h = PartHeader::for_run(Args::NAME, identity, shard, units.len(), out);
-            Ok(Journal::open(
-                &h.path,
-                &h.identity(),
-                a.restart,
-                !a.no_fsync,
-            )?)
-        }
-        (Source::Run, None) => Ok(Journal::open(
-            journal_path(out),
-            identity,
-            a.restart,
-            !a.no_fsync,
-        )?),
-    }
+/// `--no-fsync` of `hunting sweep`.
+#[derive(Debug, Clone)]
+pub struct SweepResume;
+impl ResumeDefaults for SweepResume {
+    const NO_FSYNC_HELP: &'static str = "Do not fsync the journal after every speed (a killed run still resumes; a power cut may lose the last speeds)";
 }
 
 /// The end of a shard's run: the completion line in its part and a summary.
@@ -365,31 +270,34 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         cfg.identity(),
         M::identity(&m.params)?
     );
-    // Held until the outputs are written: a second run on the same outputs is refused.
-    let lock = run_lock(&a, &cfg, out, &identity, source, ctx)?;
-    let journal = open_journal(&a, &cfg, out, &identity, source)?;
-    if lock.is_some() {
-        crate::interrupt::resume_hint(&format!(
-            "interrupted: the speeds done are kept in {}; rerun the same command to resume",
-            journal.path().display()
-        ));
-    }
-    let resumed = journal.loaded().len();
+    // The sweep's own journal is `<out>.journal`.
+    let plan = (a.resume).plan(
+        Args::NAME,
+        &identity,
+        (cfg.units().len(), out),
+        journal_path(out),
+    );
+    let lock = plan.lock(source, ctx)?;
     let units = cfg.units();
-    let shard = source.shard(&a);
+    let journal = plan.open(source, |j: &Journal<N>, u| {
+        units[u].1.iter().any(|&i| !j.has(units[u].0, i))
+    })?;
+    let resumed = journal.loaded().len();
+    let shard = plan.shard_of(source);
     let owns = |u: usize| shard.is_none_or(|s| s.owns(u));
     let total: usize = units
         .iter()
         .enumerate()
         .filter_map(|(u, (_, speeds))| owns(u).then_some(speeds.len()))
         .sum();
-    let bar = progress_bar(a.quiet, total);
-    if resumed > 0 && !a.quiet {
-        eprintln!(
-            "resuming from {}: {resumed} of {total} speeds already done",
-            journal.path().display()
-        );
-    }
+    let bar = crate::progress::counting(a.resume.quiet, total, "speeds ({eta} left) {msg}");
+    resumable::announce(
+        journal.path(),
+        lock.is_some(),
+        (resumed, total),
+        "speeds",
+        a.resume.quiet,
+    );
     let start = Instant::now();
     let threads = crate::options::threads(a.threads, ctx);
     let (outcome, threads) = on_threads(threads, || {
@@ -402,17 +310,14 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let outcome = outcome?;
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    if !outcome.complete {
-        bail!(
-            "the sweep stopped before all speeds were done; rerun the same command to resume from {}",
-            journal.path().display()
-        );
-    }
+    resumable::check_done(
+        (outcome.complete, outcome.computed),
+        source,
+        ("sweep", "speeds"),
+        journal.path(),
+    )?;
     if let Some(s) = shard {
         return finish_shard(s, &journal, &outcome, units.len(), wall, ctx);
-    }
-    if matches!(source, Source::Merge(_)) && outcome.computed > 0 {
-        bail!("internal error: the merge computed speeds that no part held");
     }
 
     // The rows are formatted in parallel, on the sweep's number of threads.
@@ -439,10 +344,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         drawn.push((p.clone(), w));
     }
     report_plot_warnings(ctx, &drawn);
-    match source {
-        Source::Run => journal.remove()?,
-        Source::Merge(_) => drop(journal),
-    }
+    resumable::finish(journal, source)?;
     drop(lock);
 
     let mut said = m.banner();
@@ -567,22 +469,6 @@ fn config<M: ModelSpec<N>, const N: usize>(
             ..ClassifyOptions::default()
         },
     })
-}
-
-/// The progress bar of the speeds on stderr, or none with `--quiet`.
-fn progress_bar(quiet: bool, total: usize) -> ProgressBar {
-    if quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} speeds ({eta} left) {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b
-    }
 }
 
 /// The attractor classes found, with their counts: "12 periodic, 3 not-periodic".

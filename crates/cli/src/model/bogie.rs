@@ -8,11 +8,11 @@ use anyhow::{Context, Result};
 use hunting_analysis::section::{ContactRule, ContactSurface};
 use hunting_models::params_file::read_toml_onto;
 use hunting_models::{
-    BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie, BogieParams, BogieSet, PlausibilityWarning,
-    bogie_state_warnings, bogie_warnings,
+    BOGIE_CONTACTS, BOGIE_STATE_NAMES, BOGIE_STATE_UNITS, Bogie, BogieParams, BogieSet,
+    PlausibilityWarning, bogie_state_warnings, bogie_warnings,
 };
 
-use super::{Laws, ModelSpec, SectionSpec};
+use super::{Laws, ModelSpec, SectionSpec, overridden};
 use crate::model_args::ModelArgs;
 
 /// The bogie's [`ModelSpec`].
@@ -46,19 +46,12 @@ impl ModelSpec<14> for BogieSpec {
             Some(name) => name.parse()?,
             None => BogieSet::L,
         };
-        let mut p = match &args.params {
+        let p = match &args.params {
             Some(path) => read_toml_onto(&args.read_params_file(path)?, set.params())
                 .with_context(|| format!("in parameter file {}", path.display()))?,
             None => set.params(),
         };
-        for s in &args.set {
-            p.apply_override(s)
-                .with_context(|| format!("in --set {s}"))?;
-        }
-        if let Some(v) = speed {
-            p.apply_override(&format!("V={v}")).context("in --speed")?;
-        }
-        Ok(p)
+        overridden(p, args, speed)
     }
 
     fn build<L: Laws>(p: BogieParams) -> Result<Self::Model<L>> {
@@ -91,15 +84,15 @@ impl ModelSpec<14> for BogieSpec {
         Ok(format!("bogie {}", serde_json::to_string(&q)?))
     }
 
-    /// Surfaces 0, 1: the leading wheelset at `q1 = +-delta` (`R`, `L`); 2, 3: the trailing
-    /// one at `q3 = +-delta` (`r`, `l`).
+    /// [`BOGIE_CONTACTS`]: `R`, `L` for the leading wheelset, `r`, `l` for the trailing one.
     fn contacts() -> ContactRule {
-        let s = |enter_rising, symbol| ContactSurface {
-            enter_rising,
-            symbol,
-        };
-        ContactRule::new(&[s(true, b'R'), s(false, b'L'), s(true, b'r'), s(false, b'l')])
-            .expect("four surfaces with ASCII letters form a contact rule")
+        ContactRule::new(
+            &BOGIE_CONTACTS.map(|(enter_rising, symbol)| ContactSurface {
+                enter_rising,
+                symbol,
+            }),
+        )
+        .expect("four surfaces with ASCII letters form a contact rule")
     }
 
     fn plausibility(p: &BogieParams) -> Vec<PlausibilityWarning> {

@@ -8,7 +8,7 @@ use hunting_models::{
     Params, PlausibilityWarning, Wheelset, wheelset_state_warnings, wheelset_warnings,
 };
 
-use super::{Laws, ModelSpec, SectionSpec};
+use super::{Laws, ModelSpec, SectionSpec, overridden};
 use crate::model_args::ModelArgs;
 
 /// The wheelset's [`ModelSpec`].
@@ -53,19 +53,12 @@ impl ModelSpec<4> for WheelsetSpec {
                 "--set-name {name}: the wheelset has no named parameter sets (its default is table 1)"
             );
         }
-        let mut p = match &args.params {
+        let p = match &args.params {
             Some(path) => Params::from_toml_str(&args.read_params_file(path)?)
                 .with_context(|| format!("in parameter file {}", path.display()))?,
             None => Params::default(),
         };
-        for s in &args.set {
-            p.apply_override(s)
-                .with_context(|| format!("in --set {s}"))?;
-        }
-        if let Some(v) = speed {
-            p.apply_override(&format!("V={v}")).context("in --speed")?;
-        }
-        Ok(p)
+        overridden(p, args, speed)
     }
 
     fn build<L: Laws>(p: Params) -> Result<Self::Model<L>> {
