@@ -286,6 +286,17 @@ impl<M: ModelSpec<N>, L: Laws, const N: usize> Loaded<M, L, N> {
         Ok(v)
     }
 
+    /// Prints [`Loaded::banner`] to `out`, one line each.
+    ///
+    /// # Errors
+    /// `out` cannot be written.
+    pub fn print_banner(&self, out: &mut dyn std::io::Write) -> std::io::Result<()> {
+        for line in self.banner() {
+            writeln!(out, "{line}")?;
+        }
+        Ok(())
+    }
+
     /// Lines to print before a summary: the model's note, when it has one, and the laws when
     /// they are not the paper's.
     pub fn banner(&self) -> Vec<String> {
@@ -316,22 +327,33 @@ fn overridden<P: Parametric>(mut p: P, args: &ModelArgs, speed: Option<f64>) -> 
 }
 
 /// Runs `$f::<Spec, Laws, N, D>($args...)` for the model and laws chosen in `$choice` (a
-/// [`ModelArgs`]): the one place where the command line's choice becomes types.
+/// [`ModelArgs`]): the one place where the command line's choice becomes types. With
+/// `at $speed` the model is built first, at `$speed` when given ([`Loaded::new`]), and passed
+/// to `$f` before `$args`.
 macro_rules! with_model {
-    ($choice:expr, $f:ident ( $($arg:expr),* $(,)? )) => {{
+    ($choice:expr, at $speed:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        $crate::model::with_model!(
+            @types $choice, $f, [$crate::model::Loaded::new(&$choice, $speed)?], [$($arg),*]
+        )
+    };
+    ($choice:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        $crate::model::with_model!(@types $choice, $f, [], [$($arg),*])
+    };
+    (@types $choice:expr, $f:ident, [$($first:expr)?], [$($arg:expr),*]) => {{
         use $crate::model::{CreepKind, FlangeKind, ModelKind};
+        use $crate::model::{BogieSpec, LinearLaws, PaperLaws, WheelsetSpec};
         match ($choice.model, $choice.creep, $choice.flange) {
             (ModelKind::Wheelset, CreepKind::VermeulenJohnson, FlangeKind::DeadBand) => {
-                $f::<$crate::model::WheelsetSpec, $crate::model::PaperLaws, 4, 20>($($arg),*)
+                $f::<WheelsetSpec, PaperLaws, 4, 20>($($first,)? $($arg),*)
             }
             (ModelKind::Wheelset, CreepKind::Linear, FlangeKind::DeadBand) => {
-                $f::<$crate::model::WheelsetSpec, $crate::model::LinearLaws, 4, 20>($($arg),*)
+                $f::<WheelsetSpec, LinearLaws, 4, 20>($($first,)? $($arg),*)
             }
             (ModelKind::Bogie, CreepKind::VermeulenJohnson, FlangeKind::DeadBand) => {
-                $f::<$crate::model::BogieSpec, $crate::model::PaperLaws, 14, 210>($($arg),*)
+                $f::<BogieSpec, PaperLaws, 14, 210>($($first,)? $($arg),*)
             }
             (ModelKind::Bogie, CreepKind::Linear, FlangeKind::DeadBand) => {
-                $f::<$crate::model::BogieSpec, $crate::model::LinearLaws, 14, 210>($($arg),*)
+                $f::<BogieSpec, LinearLaws, 14, 210>($($first,)? $($arg),*)
             }
         }
     }};

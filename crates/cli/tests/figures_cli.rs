@@ -4,14 +4,14 @@
 
 mod common;
 
-use common::{fails_with, hunting, temp_in};
+use common::{fails_with, hunting, temp_in, words};
 
 fn temp(name: &str) -> String {
     temp_in("figures", name).to_string_lossy().into_owned()
 }
 
 /// Runs `args`, expects success, returns stderr.
-fn ok_stderr(args: &[&str]) -> String {
+fn ok_stderr<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> String {
     let out = hunting(args);
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(out.status.success(), "{args:?} failed: {err}");
@@ -21,35 +21,18 @@ fn ok_stderr(args: &[&str]) -> String {
 #[test]
 fn simulate_plots_any_coordinate_and_a_phase_portrait() {
     let plot = temp("coords.png");
-    let common = [
-        "simulate",
-        "--speed",
-        "12",
-        "--duration",
-        "2",
-        "--plot",
-        &plot,
-    ];
-    let mut args = common.to_vec();
-    args.extend(["--plot-coords", "x1,x3"]);
-    ok_stderr(&args);
+    let simulate = |plot: &str, extra: &[&str]| {
+        let mut args = words("simulate --speed 12 --duration 2 --plot", &[plot]);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        ok_stderr(&args)
+    };
+    simulate(&plot, &["--plot-coords", "x1,x3"]);
     for c in ["x1", "x3"] {
         let p = temp(&format!("coords-{c}.png"));
         assert!(std::path::Path::new(&p).is_file(), "{p} missing");
     }
     let phase = temp("phase.svg");
-    let args = [
-        "simulate",
-        "--speed",
-        "12",
-        "--duration",
-        "2",
-        "--plot",
-        &phase,
-        "--phase",
-        "x1:x2",
-    ];
-    ok_stderr(&args);
+    simulate(&phase, &["--phase", "x1:x2"]);
     let svg = std::fs::read_to_string(&phase).unwrap();
     assert!(svg.contains("Phase portrait"), "no title");
     assert!(svg.contains("[mm]"), "x1 in mm by default");

@@ -6,14 +6,12 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::hunting;
+use common::{hunting, words};
 use serde_json::Value;
 
+/// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-iface-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("iface", name)
 }
 
 /// The subcommands `hunting --help` lists (without `help`).
@@ -34,117 +32,63 @@ fn subcommands() -> Vec<String> {
 /// test below runs it).
 fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
     let p = |name: &str| d.join(name).to_str().unwrap().to_string();
-    let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let s = |line: &str| words(line, &[]);
     let with = |mut v: Vec<String>, extra: Vec<String>| {
         v.extend(extra);
         v
     };
-    let sharded: Vec<String> = [
-        "--speed",
-        "10.3:10.4",
-        "--points",
-        "2",
-        "--transient",
-        "20",
-        "--quiet",
-        "--no-fsync",
-    ]
-    .iter()
-    .map(|x| x.to_string())
-    .chain([p("sharded.csv")])
-    .collect();
+    let sharded = words(
+        "--speed 10.3:10.4 --points 2 --transient 20 --quiet --no-fsync",
+        &[&p("sharded.csv")],
+    );
     vec![
         (
             "simulate",
             with(
-                s(&["--speed", "12", "--duration", "1", "--every", "0.1"]),
+                s("--speed 12 --duration 1 --every 0.1"),
                 vec!["--out".into(), p("ts.csv"), "--plot".into(), p("ts.svg")],
             ),
         ),
-        ("eigen", s(&["--speed", "12"])),
+        ("eigen", s("--speed 12")),
         ("hopf", vec![]),
-        ("params", s(&["--set", "k0=1e6"])),
+        ("params", s("--set k0=1e6")),
         ("symbolic", vec![]),
         (
             "follow",
-            with(s(&["--to", "10.057", "--out"]), vec![p("follow.json")]),
+            with(s("--to 10.057 --out"), vec![p("follow.json")]),
         ),
-        (
-            "critical",
-            s(&["--no-search", "--no-ramp", "--no-convergence"]),
-        ),
+        ("critical", s("--no-search --no-ramp --no-convergence")),
         (
             "lyapunov",
-            s(&[
-                "--speed",
-                "37",
-                "--transient",
-                "10",
-                "--align",
-                "5",
-                "--duration",
-                "20",
-            ]),
+            s("--speed 37 --transient 10 --align 5 --duration 20"),
         ),
         (
             "sweep",
             with(
-                s(&[
-                    "--speed",
-                    "10.3:10.4",
-                    "--points",
-                    "2",
-                    "--transient",
-                    "20",
-                    "--record",
-                    "10",
-                    "--quiet",
-                    "--out",
-                ]),
+                s("--speed 10.3:10.4 --points 2 --transient 20 --record 10 --quiet --out"),
                 vec![p("sweep.csv")],
             ),
         ),
         (
             "section",
             with(
-                s(&[
-                    "--speed",
-                    "25",
-                    "--points",
-                    "5",
-                    "--transient",
-                    "10",
-                    "--out",
-                ]),
+                s("--speed 25 --points 5 --transient 10 --out"),
                 vec![p("section.csv")],
             ),
         ),
         (
             "return-map",
             with(
-                s(&["--speed", "10.125", "--points", "5", "--transient", "10"]),
+                s("--speed 10.125 --points 5 --transient 10"),
                 vec!["--out".into(), p("return.csv")],
             ),
         ),
         (
             "map",
             with(
-                s(&[
-                    "--speed",
-                    "9:10.6",
-                    "--points",
-                    "2",
-                    "--vary",
-                    "k2=0:2000",
-                    "--vary-points",
-                    "2",
-                    "--transient",
-                    "30",
-                    "--window",
-                    "12",
-                    "--quiet",
-                    "--out",
-                ]),
+                s(
+                    "--speed 9:10.6 --points 2 --vary k2=0:2000 --vary-points 2 --transient 30 --window 12 --quiet --out",
+                ),
                 vec![p("map")],
             ),
         ),
@@ -154,14 +98,14 @@ fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
             "sweep",
             with(
                 sharded[..8].to_vec(),
-                s(&["--shard", "1/2", "--out", &sharded[8]]),
+                words("--shard 1/2 --out", &[&sharded[8]]),
             ),
         ),
         (
             "sweep",
             with(
                 sharded[..8].to_vec(),
-                s(&["--shard", "2/2", "--out", &sharded[8]]),
+                words("--shard 2/2 --out", &[&sharded[8]]),
             ),
         ),
         (
@@ -174,8 +118,8 @@ fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
         (
             "slurm",
             with(
-                s(&["--shards", "2", "--out", &p("job"), "--", "sweep"]),
-                with(sharded[..8].to_vec(), s(&["--out", &sharded[8]])),
+                words("--shards 2 --out", &[&p("job"), "--", "sweep"]),
+                with(sharded[..8].to_vec(), words("--out", &[&sharded[8]])),
             ),
         ),
         ("slurm-status", vec![p("job")]),
@@ -183,8 +127,8 @@ fn tiny_runs(d: &Path) -> Vec<(&'static str, Vec<String>)> {
             "study",
             vec![study_spec(d), "--quiet".into(), "--out".into(), p("study")],
         ),
-        ("completions", s(&["bash"])),
-        ("man", with(s(&["--out"]), vec![p("man")])),
+        ("completions", s("bash")),
+        ("man", with(s("--out"), vec![p("man")])),
     ]
 }
 

@@ -3,44 +3,28 @@
 //! status 3, and the first one's result is that of an undisturbed run; the lock of a killed
 //! sweep is taken over by the rerun, which resumes.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Child, Stdio};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-}
+use common::{bin, words};
 
+/// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-lock-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("lock", name)
 }
+use std::time::{Duration, Instant};
 
 /// A sweep of a few seconds on one thread.
 fn sweep_args(out: &Path, speed: &str) -> Vec<String> {
-    [
-        "sweep",
-        "--speed",
-        speed,
-        "--points",
-        "16",
-        "--transient",
-        "150",
-        "--record",
-        "40",
-        "--chunk-len",
-        "4",
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([out.to_str().unwrap().to_string()])
-    .collect()
+    words(
+        &format!(
+            "sweep --speed {speed} --points 16 --transient 150 --record 40 --chunk-len 4 \
+             --threads 1 --quiet --out"
+        ),
+        &[out.to_str().unwrap()],
+    )
 }
 
 /// Complete records in the journal.

@@ -2,44 +2,26 @@
 //! a resume from a partial journal, curves overlaid, and bad input (a clear message and a
 //! non-zero exit; the valid cells of a partly invalid range kept and the others labelled).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
+use common::{hunting as run, words};
+
+/// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-cli-map-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::scratch("cli-map", name)
 }
 
 /// A 3 x 3 map over V in [9, 10.6] and k2 in [0, 2000] N/m, 60 s transient, into `out`.
 fn tiny(out: &Path, extra: &[&str]) -> Output {
-    let mut a = vec![
-        "map",
-        "--speed",
-        "9:10.6",
-        "--points",
-        "3",
-        "--vary",
-        "k2=0:2000",
-        "--vary-points",
-        "3",
-        "--transient",
-        "60",
-        "--window",
-        "12",
-        "--quiet",
-        "--out",
-    ];
-    a.push(out.to_str().unwrap());
-    a.extend_from_slice(extra);
+    let mut a = words(
+        "map --speed 9:10.6 --points 3 --vary k2=0:2000 --vary-points 3 --transient 60 \
+         --window 12 --quiet --out",
+        &[out.to_str().unwrap()],
+    );
+    a.extend(extra.iter().map(|s| s.to_string()));
     run(&a)
 }
 

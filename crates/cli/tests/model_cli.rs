@@ -8,21 +8,10 @@
 
 mod common;
 
-use common::{fails_with, hunting, temp_in};
+use common::{fails_with, ok, temp_in, words};
 
 fn temp(name: &str) -> String {
     temp_in("model-cli", name).to_str().unwrap().to_string()
-}
-
-/// Runs `args`, asserts success and returns stdout.
-fn ok(args: &[&str]) -> String {
-    let out = hunting(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// The first line of a file.
@@ -175,19 +164,10 @@ fn wrong_start_states_are_clear_errors() {
 #[test]
 fn section_and_return_map_use_the_leading_wheelset() {
     let sec = temp("sec.csv");
-    ok(&[
-        "section",
-        "--model",
-        "bogie",
-        "--speed",
-        "60",
-        "--points",
-        "10",
-        "--transient",
-        "10",
-        "--out",
-        &sec,
-    ]);
+    ok(&words(
+        "section --model bogie --speed 60 --points 10 --transient 10 --out",
+        &[&sec],
+    ));
     let h = header(&sec);
     assert!(h.starts_with("q1,q2,q3,q4,q5,q6,q7,dq2,"), "{h}");
     assert!(
@@ -198,19 +178,10 @@ fn section_and_return_map_use_the_leading_wheelset() {
     let side = std::fs::read_to_string(format!("{sec}.json")).unwrap();
     assert!(side.contains("section dq1 = 0"), "{side}");
     let rm = temp("rm.csv");
-    ok(&[
-        "return-map",
-        "--model",
-        "bogie",
-        "--speed",
-        "60",
-        "--points",
-        "10",
-        "--transient",
-        "10",
-        "--out",
-        &rm,
-    ]);
+    ok(&words(
+        "return-map --model bogie --speed 60 --points 10 --transient 10 --out",
+        &[&rm],
+    ));
     assert_eq!(header(&rm), "q1_n,q1_next,contacts,interval,n,t_n");
     says_reconstruction(&rm, "L");
     fails_with(
@@ -250,43 +221,14 @@ fn sweep_runs_for_the_bogie() {
 fn lyapunov_runs_for_the_bogie() {
     // Below the fold of the periodic branch (about 52.9 m/s for set L): the equilibrium
     // attracts and no flange kink is crossed, so the short runs are well conditioned.
-    let s = ok(&[
-        "lyapunov",
-        "--model",
-        "bogie",
-        "--speed",
-        "50",
-        "--transient",
-        "1",
-        "--duration",
-        "2",
-        "--interval",
-        "0.02",
-        "--align",
-        "1",
-    ]);
+    let short = "lyapunov --model bogie --transient 1 --duration 2 --interval 0.02 --align 1";
+    let s = ok(&words(&format!("{short} --speed 50"), &[]));
     assert!(s.contains("lambda14 = "), "{s}");
     let out = temp("ly.csv");
-    ok(&[
-        "lyapunov",
-        "--model",
-        "bogie",
-        "--speed",
-        "48:50",
-        "--points",
-        "2",
-        "--transient",
-        "1",
-        "--duration",
-        "2",
-        "--interval",
-        "0.02",
-        "--align",
-        "1",
-        "--quiet",
-        "--out",
-        &out,
-    ]);
+    ok(&words(
+        &format!("{short} --speed 48:50 --points 2 --quiet --out"),
+        &[&out],
+    ));
     assert!(header(&out).contains("lambda14,stderr1,"));
     says_reconstruction(&out, "L");
 }

@@ -3,21 +3,20 @@
 //! shard cut off mid-line resumes from its part; `merge` refuses missing, duplicated and
 //! foreign parts with messages naming them; `hunting slurm` writes a job array without Slurm.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use common::{bin, strings, words};
+
+/// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-cli-shard-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("cli-shard", name)
 }
 
 fn run(args: &[String]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-        .args(args)
-        .output()
-        .unwrap()
+    bin().args(args).output().unwrap()
 }
 
 fn ok(args: &[String]) -> String {
@@ -35,10 +34,6 @@ fn refused(args: &[String], needles: &[&str]) {
     for n in needles {
         assert!(err.contains(n), "{args:?}: stderr lacks {n:?}:\n{err}");
     }
-}
-
-fn strings(a: &[&str]) -> Vec<String> {
-    a.iter().map(|s| s.to_string()).collect()
 }
 
 fn with(base: &[String], extra: &[&str]) -> Vec<String> {
@@ -85,29 +80,28 @@ fn merge(parts: &[PathBuf]) -> Vec<String> {
     v
 }
 
+/// A map over V in [9, 10.6] and k2 in [0, 2000] N/m with `(points, vary points, transient)`,
+/// a window of 8 maxima, into `out`.
+fn tiny_map((points, vary, transient): (&str, &str, &str), out: &Path) -> Vec<String> {
+    words(
+        &format!(
+            "map --speed 9:10.6 --points {points} --vary k2=0:2000 --vary-points {vary} \
+             --transient {transient} --window 8 --quiet --out"
+        ),
+        &[path(out)],
+    )
+}
+
 /// A follow-mode sweep of 7 speeds in chunks of 2 (4 work units), into `out`, plot beside.
 fn sweep_args(out: &Path, transient: &str) -> Vec<String> {
     let plot = out.with_extension("svg");
-    strings(&[
-        "sweep",
-        "--speed",
-        "10:10.7",
-        "--points",
-        "7",
-        "--transient",
-        transient,
-        "--record",
-        "6",
-        "--chunk-len",
-        "2",
-        "--warmup",
-        "30",
-        "--quiet",
-        "--out",
-        path(out),
-        "--plot",
-        path(&plot),
-    ])
+    words(
+        &format!(
+            "sweep --speed 10:10.7 --points 7 --transient {transient} --record 6 --chunk-len 2 \
+             --warmup 30 --quiet --out"
+        ),
+        &[path(out), "--plot", path(&plot)],
+    )
 }
 
 #[test]
@@ -169,26 +163,7 @@ fn sweep_in_three_shards_merges_to_the_single_run() {
 #[test]
 fn map_in_three_shards_merges_to_the_single_run() {
     let dir = scratch("map");
-    let args = |out: &Path| {
-        strings(&[
-            "map",
-            "--speed",
-            "9:10.6",
-            "--points",
-            "3",
-            "--vary",
-            "k2=0:2000",
-            "--vary-points",
-            "2",
-            "--transient",
-            "40",
-            "--window",
-            "8",
-            "--quiet",
-            "--out",
-            path(out),
-        ])
-    };
+    let args = |out: &Path| tiny_map(("3", "2", "40"), out);
     let single = dir.join("single");
     ok(&args(&single));
     let out = dir.join("sharded");
@@ -322,33 +297,14 @@ fn slurm_writes_a_job_array_and_a_merge_job() {
 #[test]
 fn a_shard_killed_with_sigkill_resumes_from_its_part() {
     let dir = scratch("kill");
-    let args = |out: &Path| {
-        strings(&[
-            "map",
-            "--speed",
-            "9:10.6",
-            "--points",
-            "4",
-            "--vary",
-            "k2=0:2000",
-            "--vary-points",
-            "3",
-            "--transient",
-            "4000",
-            "--window",
-            "8",
-            "--quiet",
-            "--out",
-            path(out),
-        ])
-    };
+    let args = |out: &Path| tiny_map(("4", "3", "4000"), out);
     let single = dir.join("single");
     ok(&args(&single));
     let out = dir.join("sharded");
     let part = dir.join("sharded.part-1-of-2");
     // Shard 1/2 killed with SIGKILL once its part holds a cell (or when it has finished: then
     // the rerun has nothing left to do, and the merge is checked all the same).
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hunting"))
+    let mut child = bin()
         .args(with(&args(&out), &["--shard", "1/2", "--threads", "1"]))
         .spawn()
         .unwrap();

@@ -3,43 +3,26 @@
 //! refuses missing and duplicated parts and parts of another spec, and a spec error names its
 //! field.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-}
+use common::{fails_with, ok};
 
+/// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-cli-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("cli-study", name)
 }
 
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let o = run(args);
-    assert!(
-        o.status.success(),
-        "{args:?} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn fails_with(args: &[&str], needle: &str) {
-    let o = run(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{args:?} succeeded");
-    assert!(
-        err.contains(needle),
-        "{args:?}: stderr does not mention {needle:?}:\n{err}"
-    );
-    assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
+/// `hunting study SPEC --out OUT --quiet`, expected to succeed: its summary.
+fn study(spec: &Path, out: &Path) -> String {
+    ok(&[
+        "study",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
 }
 
 /// A Saltelli study of V_L (the Hopf point only: milliseconds per sample) in k2, lambda, G.
@@ -228,24 +211,16 @@ fn merge_refuses_missing_duplicated_and_foreign_parts() {
         "between 1 and N",
     );
     let bad = dir.join("bad.toml");
-    std::fs::write(
-        &bad,
-        std::fs::read_to_string(&s7)
-            .unwrap()
-            .replace("high = 1.0e9", "high = 1.0e8"),
-    )
-    .unwrap();
+    let spoilt = |from: &str, to: &str| {
+        let text = std::fs::read_to_string(&s7).unwrap().replace(from, to);
+        std::fs::write(&bad, text).unwrap();
+    };
+    spoilt("high = 1.0e9", "high = 1.0e8");
     fails_with(
         &["study", bad.to_str().unwrap(), "--out", o],
         "parameter[2] (G).high",
     );
-    std::fs::write(
-        &bad,
-        std::fs::read_to_string(&s7)
-            .unwrap()
-            .replace("\"k2\"", "\"k22\""),
-    )
-    .unwrap();
+    spoilt("\"k2\"", "\"k22\"");
     fails_with(
         &["study", bad.to_str().unwrap(), "--out", o],
         "parameter[0].name",
@@ -263,13 +238,7 @@ fn a_study_of_the_nonlinear_critical_speed() {
     )
     .unwrap();
     let out = dir.join("out");
-    let summary = ok(&[
-        "study",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let summary = study(&spec, &out);
     assert!(summary.contains("| V_NL [m/s] | 4 |"), "{summary}");
     let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
     for l in csv.lines().skip(1) {
@@ -293,13 +262,7 @@ fn the_example_study_runs() {
     let dir = scratch("example");
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/study-k2-lambda-G.toml");
     let out = dir.join("out");
-    let summary = ok(&[
-        "study",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let summary = study(&spec, &out);
     println!("{summary}");
     assert!(out.join("sobol.csv").exists());
 }

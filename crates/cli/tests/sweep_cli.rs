@@ -2,35 +2,17 @@
 //! message and a non-zero exit) and a sweep killed mid-run and restarted (the same CSV as an
 //! uninterrupted run).
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hunting"))
-}
+use common::{bin, fails_with, hunting as run, words};
 
+/// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hunting-cli-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().unwrap()
-}
-
-/// Runs `args`, expects failure with `needle` in stderr.
-fn fails_with(args: &[&str], needle: &str) {
-    let o = run(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "{args:?} succeeded");
-    assert!(
-        err.contains(needle),
-        "{args:?}: stderr does not mention {needle:?}:\n{err}"
-    );
-    assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
+    common::scratch("cli-sweep", name)
 }
 
 #[test]
@@ -96,49 +78,19 @@ fn sweep_rejects_bad_input() {
         "up, down or both",
     );
     // Unwritable output paths: a missing folder, and a file used as a folder.
+    let tiny = |out: &Path| {
+        words(
+            "sweep --speed 10:10.1 --points 2 --quiet --out",
+            &[out.to_str().unwrap()],
+        )
+    };
     let missing = dir.join("no-such-folder").join("s.csv");
-    fails_with(
-        &[
-            "sweep",
-            "--speed",
-            "10:10.1",
-            "--points",
-            "2",
-            "--quiet",
-            "--out",
-            missing.to_str().unwrap(),
-        ],
-        "does not exist",
-    );
+    fails_with(&tiny(&missing), "does not exist");
     let blocker = dir.join("file");
     std::fs::write(&blocker, b"x").unwrap();
     let under = blocker.join("s.csv");
-    fails_with(
-        &[
-            "sweep",
-            "--speed",
-            "10:10.1",
-            "--points",
-            "2",
-            "--quiet",
-            "--out",
-            under.to_str().unwrap(),
-        ],
-        "s.csv",
-    );
-    fails_with(
-        &[
-            "sweep",
-            "--speed",
-            "10:10.1",
-            "--points",
-            "2",
-            "--quiet",
-            "--out",
-            dir.to_str().unwrap(),
-        ],
-        "is a folder",
-    );
+    fails_with(&tiny(&under), "s.csv");
+    fails_with(&tiny(&dir), "is a folder");
     // Nothing was computed or left behind.
     assert!(!Path::new(out).exists());
     let _ = std::fs::remove_dir_all(&dir);
@@ -150,18 +102,10 @@ fn sweep_rejects_bad_input() {
 fn failed_speeds_are_counted_in_the_summary() {
     let dir = scratch("failed");
     let out = dir.join("f.csv");
-    let o = run(&[
-        "sweep",
-        "--speed",
-        "10:11",
-        "--points",
-        "2",
-        "--max-steps",
-        "10",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&words(
+        "sweep --speed 10:11 --points 2 --max-steps 10 --quiet --out",
+        &[out.to_str().unwrap()],
+    ));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success()
@@ -218,17 +162,10 @@ fn section_and_return_map_reject_bad_input() {
 fn section_and_return_map_write_their_columns() {
     let dir = scratch("section");
     let sec = dir.join("sec.csv");
-    let o = run(&[
-        "section",
-        "--speed",
-        "25",
-        "--points",
-        "20",
-        "--transient",
-        "100",
-        "--out",
-        sec.to_str().unwrap(),
-    ]);
+    let o = run(&words(
+        "section --speed 25 --points 20 --transient 100 --out",
+        &[sec.to_str().unwrap()],
+    ));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&sec).unwrap();
     let mut lines = text.lines();
@@ -236,17 +173,10 @@ fn section_and_return_map_write_their_columns() {
     let rows: Vec<&str> = lines.collect();
     assert!(rows.iter().any(|l| l.contains(",max,")) && rows.iter().any(|l| l.contains(",min,")));
     let map = dir.join("map.csv");
-    let o = run(&[
-        "return-map",
-        "--speed",
-        "10.125",
-        "--points",
-        "50",
-        "--transient",
-        "300",
-        "--out",
-        map.to_str().unwrap(),
-    ]);
+    let o = run(&words(
+        "return-map --speed 10.125 --points 50 --transient 300 --out",
+        &[map.to_str().unwrap()],
+    ));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&map).unwrap();
     assert!(text.starts_with("x1_n,x1_next,contacts,interval,n,t_n\n"));
@@ -256,29 +186,11 @@ fn section_and_return_map_write_their_columns() {
 }
 
 fn sweep_args(out: &Path) -> Vec<String> {
-    [
-        "sweep",
-        "--speed",
-        "10.3:10.7",
-        "--points",
-        "24",
-        "--transient",
-        "150",
-        "--record",
-        "40",
-        "--direction",
-        "both",
-        "--chunk-len",
-        "4",
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([out.to_str().unwrap().to_string()])
-    .collect()
+    words(
+        "sweep --speed 10.3:10.7 --points 24 --transient 150 --record 40 --direction both \
+         --chunk-len 4 --threads 1 --quiet --out",
+        &[out.to_str().unwrap()],
+    )
 }
 
 /// Complete result lines in the journal (a line being written may be cut short).

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{fails_with, hunting};
+use common::{fails_with, hunting, words};
 
 /// V = 10.125 m/s with 20000 returns: JSON with all five intervals, the paper's A as the
 /// covering matrix and the two extra observed transitions (see the library test), and a
@@ -90,30 +90,9 @@ fn speed_10_125_json_and_markdown() {
 /// equilibrium below the Hopf speed has no return map at all. Options of --speed need it.
 #[test]
 fn bad_input_is_refused_clearly() {
-    fails_with(
-        &[
-            "symbolic",
-            "--speed",
-            "12",
-            "--points",
-            "50",
-            "--transient",
-            "200",
-        ],
-        "fewer than five intervals",
-    );
-    fails_with(
-        &[
-            "symbolic",
-            "--speed",
-            "12",
-            "--points",
-            "50",
-            "--transient",
-            "200",
-        ],
-        "I4 (50 points)",
-    );
+    let periodic = words("symbolic --speed 12 --points 50 --transient 200", &[]);
+    fails_with(&periodic, "fewer than five intervals");
+    fails_with(&periodic, "I4 (50 points)");
     fails_with(
         &[
             "symbolic",

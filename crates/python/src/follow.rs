@@ -14,7 +14,6 @@ use hunting_analysis::diagram::{DiagramConfig, Seeding, auto_diagram};
 use hunting_analysis::equilibrium::locate_hopf;
 use hunting_analysis::periodic::{Integration, matrix_of};
 use hunting_analysis::sweep::on_threads;
-use hunting_ode::MethodKind;
 use pyo3::prelude::*;
 
 use crate::background;
@@ -27,43 +26,21 @@ use crate::vehicle::{self, Model, build, on_vehicle};
 pub struct FollowSetup {
     lower: Option<f64>,
     to: f64,
-    max_step: f64,
-    tol: f64,
-    method: MethodKind,
-    rtol: f64,
-    locate_tol: f64,
-    segments: usize,
-    auto: bool,
-    depth: usize,
+    diagram: DiagramConfig,
+    /// The attractor searches of `auto=True`.
+    seeding: Option<SeedSettings>,
+    threads: usize,
+    x0: Option<Vec<f64>>,
+}
+
+/// The attractor searches that seed the diagram with `auto=True` (`hunting follow --auto`).
+#[derive(Debug, Clone)]
+struct SeedSettings {
     seeds: Vec<f64>,
     transient: f64,
     gap_spacing: f64,
     gap_samples: usize,
     search_rtol: f64,
-    threads: usize,
-    x0: Option<Vec<f64>>,
-    hopf_amplitude: f64,
-    max_branches: usize,
-}
-
-fn diagram_config(s: &FollowSetup) -> DiagramConfig {
-    let mut c = DiagramConfig {
-        integration: Integration {
-            method: s.method,
-            rtol: s.rtol,
-            ..Integration::default()
-        },
-        segments: s.segments,
-        hopf_amplitude: s.hopf_amplitude,
-        depth: if s.auto { s.depth } else { 0 },
-        max_branches: s.max_branches,
-        ..DiagramConfig::default()
-    };
-    c.continuation.residual_tol = s.tol;
-    c.continuation.step_tol = 10.0 * s.tol;
-    c.continuation.locate_tol = s.locate_tol;
-    c.continuation.dp_max = s.max_step;
-    c
 }
 
 /// The diagram and the notes of the seeding, on the worker thread.
@@ -78,11 +55,11 @@ fn compute<S: Model<N>, const N: usize, const D: usize>(
         return Err(value_error(format!("speed {lo} must be below to {}", s.to)));
     }
     let h = locate_hopf(m, &[0.0; N], "V", lo, s.to, 1e-10).map_err(errors::analysis)?;
-    let mut c = diagram_config(s);
+    let mut c = s.diagram.clone();
     c.continuation.p_min = s.lower.unwrap_or(h.value - 0.5).min(h.value);
     c.continuation.p_max = s.to;
-    let seeding = s.auto.then(|| {
-        let mut speeds: Vec<f64> = s
+    let seeding = s.seeding.as_ref().map(|g| {
+        let mut speeds: Vec<f64> = g
             .seeds
             .iter()
             .copied()
@@ -94,10 +71,10 @@ fn compute<S: Model<N>, const N: usize, const D: usize>(
         mirror[0] = -x_start[0];
         Seeding {
             values: speeds,
-            transient: s.transient,
-            search_rtol: s.search_rtol,
-            gap_spacing: s.gap_spacing,
-            gap_samples: s.gap_samples,
+            transient: g.transient,
+            search_rtol: g.search_rtol,
+            gap_spacing: g.gap_spacing,
+            gap_samples: g.gap_samples,
             ..Seeding::new("V", vec![x_start, mirror])
         }
     });
@@ -179,29 +156,38 @@ pub fn follow<'py>(
     }
     vehicle::options(rtol, 1e-12, 1)?;
     vehicle::options(search_rtol, 1e-12, 1)?;
+    let mut diagram = DiagramConfig {
+        integration: Integration {
+            method: vehicle::method(method)?,
+            rtol,
+            ..Integration::default()
+        },
+        segments,
+        hopf_amplitude,
+        depth: if auto { depth } else { 0 },
+        max_branches,
+        ..DiagramConfig::default()
+    };
+    diagram.continuation.residual_tol = tol;
+    diagram.continuation.step_tol = 10.0 * tol;
+    diagram.continuation.locate_tol = locate_tol;
+    diagram.continuation.dp_max = max_step;
     let setup = FollowSetup {
         lower: speed
             .map(|v| vehicle::positive("speed [m/s]", v))
             .transpose()?,
         to,
-        max_step,
-        tol,
-        method: vehicle::method(method)?,
-        rtol,
-        locate_tol,
-        segments,
-        auto,
-        depth,
-        // `hunting follow --seeds 10.5:49.5:1`.
-        seeds: seeds.unwrap_or_else(|| (0..=39).map(|k| 10.5 + f64::from(k)).collect()),
-        transient,
-        gap_spacing,
-        gap_samples,
-        search_rtol,
+        diagram,
+        seeding: auto.then(|| SeedSettings {
+            // `hunting follow --seeds 10.5:49.5:1`.
+            seeds: seeds.unwrap_or_else(|| (0..=39).map(|k| 10.5 + f64::from(k)).collect()),
+            transient,
+            gap_spacing,
+            gap_samples,
+            search_rtol,
+        }),
         threads,
         x0,
-        hopf_amplitude,
-        max_branches,
     };
     let v = build(model, &values, set_name, None)?;
     on_vehicle!(&v, follow_with(py, setup))

@@ -73,26 +73,39 @@ fn summary<'py, const N: usize>(
     ])
 }
 
-fn section_with<'py, S: Model<N>, const N: usize, const D: usize>(
+/// The result of a section or a return map from its run.
+type Finish<'py, const N: usize> = fn(Python<'py>, &Run<N>, f64) -> PyResult<Bound<'py, PyDict>>;
+
+/// Records the returns at `speed` and makes the result with `finish`.
+fn returns_with<'py, S: Model<N>, const N: usize, const D: usize>(
     m: &S,
     py: Python<'py>,
-    s: Setup,
-    speed: f64,
+    (s, speed): (Setup, f64),
+    finish: Finish<'py, N>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let run = record(m, py, s)?;
+    finish(py, &run, speed)
+}
+
+/// The section's result: the summary and the returns.
+fn section_dict<'py, const N: usize>(
+    py: Python<'py>,
+    run: &Run<N>,
+    speed: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let rows: Vec<_> = run.0.returns.iter().map(|r| (speed, "", r)).collect();
-    let mut items = summary(py, &run, speed)?;
+    let mut items = summary(py, run, speed)?;
     items.push(("returns", returns(py, &rows)?.into_any()));
     dict(py, items)
 }
 
-fn return_map_with<'py, S: Model<N>, const N: usize, const D: usize>(
-    m: &S,
+/// The return map's result: the summary, the pairs with their contacts and intervals, and the
+/// observed transitions between the intervals.
+fn return_map_dict<'py, const N: usize>(
     py: Python<'py>,
-    s: Setup,
+    run: &Run<N>,
     speed: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let run = record(m, py, s)?;
     let pairs = pairs_of(&run.0, 0);
     // The interval of figure 14 from the contacts between the returns (maxima at x1 > 0).
     let interval: Vec<Option<String>> = pairs
@@ -107,7 +120,7 @@ fn return_map_with<'py, S: Model<N>, const N: usize, const D: usize>(
     let contacts: Vec<String> = pairs.iter().map(|p| p.contacts.to_string()).collect();
     let n: Vec<i64> = pairs.iter().map(|p| p.n as i64).collect();
     let observed = interval_transitions(&pairs, b'R', b'L');
-    let mut items = summary(py, &run, speed)?;
+    let mut items = summary(py, run, speed)?;
     items.extend([
         (
             "x_n",
@@ -152,52 +165,49 @@ fn setup(
     })
 }
 
-/// The native `section`; see `hunting.section` for the arguments (SI units).
-#[pyfunction]
-#[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
-    points=2000, transient=1000.0, x0=None, method="dop853", rtol=1e-11, atol=1e-12,
-    max_steps=200_000_000))]
-pub fn section<'py>(
-    py: Python<'py>,
-    speed: f64,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
-    points: usize,
-    transient: f64,
-    x0: Option<Vec<f64>>,
-    method: &str,
-    rtol: f64,
-    atol: f64,
-    max_steps: u64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let s = setup(points, transient, x0, method, (rtol, atol, max_steps))?;
-    let v = build(model, &values, set_name, Some(speed))?;
-    on_vehicle!(&v, section_with(py, s, speed))
+/// The native functions over the returns of one attractor at one speed (`section`,
+/// `return_map`): the same arguments with the defaults of `hunting section` and `hunting
+/// return-map`; `$maxima` gives the maxima to record for `points`, and `$finish` the result.
+macro_rules! returns_function {
+    ($(#[$doc:meta])* $name:ident, $finish:ident, $maxima:expr) => {
+        $(#[$doc])*
+        #[pyfunction]
+        #[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
+            points=2000, transient=1000.0, x0=None, method="dop853", rtol=1e-11, atol=1e-12,
+            max_steps=200_000_000))]
+        pub fn $name<'py>(
+            py: Python<'py>,
+            speed: f64,
+            model: &str,
+            values: HashMap<String, f64>,
+            set_name: Option<&str>,
+            points: usize,
+            transient: f64,
+            x0: Option<Vec<f64>>,
+            method: &str,
+            rtol: f64,
+            atol: f64,
+            max_steps: u64,
+        ) -> PyResult<Bound<'py, PyDict>> {
+            let mut s = setup(points, transient, x0, method, (rtol, atol, max_steps))?;
+            s.maxima = $maxima(points);
+            let v = build(model, &values, set_name, Some(speed))?;
+            on_vehicle!(&v, returns_with(py, (s, speed), $finish))
+        }
+    };
 }
 
-/// The native `return_map`; see `hunting.return_map` for the arguments (SI units).
-#[pyfunction]
-#[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
-    points=2000, transient=1000.0, x0=None, method="dop853", rtol=1e-11, atol=1e-12,
-    max_steps=200_000_000))]
-pub fn return_map<'py>(
-    py: Python<'py>,
-    speed: f64,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
-    points: usize,
-    transient: f64,
-    x0: Option<Vec<f64>>,
-    method: &str,
-    rtol: f64,
-    atol: f64,
-    max_steps: u64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let mut s = setup(points, transient, x0, method, (rtol, atol, max_steps))?;
-    // One more maximum than pairs, as `hunting return-map --points`.
-    s.maxima = points.saturating_add(1);
-    let v = build(model, &values, set_name, Some(speed))?;
-    on_vehicle!(&v, return_map_with(py, s, speed))
-}
+returns_function!(
+    /// The native `section`; see `hunting.section` for the arguments (SI units).
+    section,
+    section_dict,
+    |points: usize| points
+);
+
+returns_function!(
+    /// The native `return_map`; see `hunting.return_map` for the arguments (SI units). One
+    /// more maximum is recorded than pairs, as `hunting return-map --points`.
+    return_map,
+    return_map_dict,
+    |points: usize| points.saturating_add(1)
+);

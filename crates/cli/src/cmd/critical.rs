@@ -145,19 +145,17 @@ fn config(a: &Args) -> CriticalConfig {
 }
 
 fn run_inner(a: Args, ctx: &mut Ctx) -> Result<()> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, at None, critical_speeds(a, ctx))
 }
 
-fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+/// The critical speeds of the model `m` (or, with `--vary`, their curves in a parameter).
+fn critical_speeds<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let model = &m.model;
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     if let Some(vary) = &a.vary {
         let mut config = config(&a);
         config.convergence = false;

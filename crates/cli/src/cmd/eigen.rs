@@ -25,15 +25,15 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, at a.speed, eigenvalues(a, ctx))
 }
 
-fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+/// The eigenvalues of the Jacobian of the model `m` at the trivial solution `x = 0`.
+fn eigenvalues<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
-    let m = Loaded::<M, L, N>::new(&a.model, a.speed)?;
     let v = m.speed();
     let speed = format_f64(v);
     let jac = jacobian(&m.model, &[0.0; N]);
@@ -54,9 +54,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         ctx.json(&out)?;
         return Ok(StageOutput::Files);
     }
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     writeln!(ctx.out, "eigenvalues of J(0) at V = {speed} m/s:")?;
     for e in &ev {
         writeln!(ctx.out, "  {:+.10e} {:+.10e} i  [1/s]", e.re, e.im)?;

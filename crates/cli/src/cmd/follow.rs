@@ -455,9 +455,7 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         hunting_report::write::atomic_write(path, md.as_bytes())?;
     }
     // Summary on stdout.
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "{} branches, {} special points in {wall:.1} s ({} errors kept in the JSON)",

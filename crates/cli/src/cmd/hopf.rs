@@ -31,11 +31,12 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, at None, hopf_point(a, ctx))
 }
 
-fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+/// Locates the Hopf point of the trivial solution of the model `m` in `--from`..`--to`.
+fn hopf_point<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
@@ -43,15 +44,12 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if a.from >= to {
         bail!("--from {} must be below --to {to}", a.from);
     }
-    let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let h = locate_hopf(&m.model, &[0.0; N], "V", a.from, to, a.tol)?;
     if ctx.json_mode {
         ctx.json(&h)?;
         return Ok(StageOutput::Hopf(h));
     }
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "Hopf point: V = {:.9} m/s (+- {:.1e}), omega = {:.9} rad/s, period = {:.9} s",

@@ -127,8 +127,7 @@ impl Shardable for Args {
 
     fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
         self.quiet = true;
-        let choice = self.model.clone();
-        with_model!(choice, run_with(self, Some(parts), ctx))?;
+        with_model!(self.model, run_with(self, Some(parts), ctx))?;
         Ok(StageOutput::Files)
     }
 }
@@ -165,8 +164,7 @@ impl Args {
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, None, ctx))
+    with_model!(a.model, run_with(a, None, ctx))
 }
 
 /// Runs a single spectrum or a scan; `merge`: the scan's rows come from these parts.
@@ -227,9 +225,7 @@ fn single<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         }
         return ctx.json(&out);
     }
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "V = {} m/s: Lyapunov spectrum [1/s] over {} s ({} segments of {} s) after {} s transient and {} s alignment ({}, rtol {:e}, atol {:e})",
@@ -425,9 +421,7 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
             .collect();
         ctx.json(&json!({"options": opts, "points": rows, "wall_time_s": wall}))?;
     } else {
-        for line in m.banner() {
-            writeln!(ctx.out, "{line}")?;
-        }
+        m.print_banner(&mut ctx.out)?;
         let mut head = format!("{:>10}", "V [m/s]");
         for i in 0..N {
             let name = if i == 0 {

@@ -21,15 +21,15 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, at None, print_params(a, ctx))
 }
 
-fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+/// The parameters of the model `m` as a commented TOML file, or `parameters valid` with `--check`.
+fn print_params<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
-    let m = Loaded::<M, L, N>::new(&a.model, None)?;
     let p = m.params;
     if a.check {
         writeln!(ctx.out, "parameters valid")?;

@@ -62,8 +62,7 @@ impl PointsHelp for ReturnMapPoints {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, run_with(a, ctx))
 }
 
 fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
@@ -130,9 +129,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         drawn.push((p.clone(), w));
     }
     report_plot_warnings(ctx, &drawn);
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",

@@ -69,8 +69,7 @@ impl PointsHelp for SectionPoints {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, run_with(a, ctx))
 }
 
 fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
@@ -135,9 +134,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         provenance_sidecar(p, &prov)?;
     }
     report_plot_warnings(ctx, &drawn);
-    for line in m.banner() {
-        writeln!(ctx.out, "{line}")?;
-    }
+    m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "V = {} m/s: {} maxima and {} minima after {} s ({}), {:.2} s wall",

@@ -127,15 +127,15 @@ fn print_summary<const N: usize>(
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     a.output.check()?;
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, ctx))
+    with_model!(a.model, at a.speed, simulate(a, ctx))
 }
 
-fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+/// Integrates the model `m` and writes the time series, its plots and the summary.
+fn simulate<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+    m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
-    let m = Loaded::<M, L, N>::new(&a.model, a.speed)?;
     let model = &m.model;
     let v = m.speed();
     let x_start = a.start.state::<M, N>()?;
@@ -227,9 +227,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if ctx.json_mode {
         ctx.json(&summary)?;
     } else {
-        for line in m.banner() {
-            writeln!(ctx.out, "{line}")?;
-        }
+        m.print_banner(&mut ctx.out)?;
         print_summary(&a, ctx, (v, &ts, contacts.len(), wall), &plots)?;
     }
     Ok(StageOutput::TimeSeries {

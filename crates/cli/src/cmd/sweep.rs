@@ -121,8 +121,7 @@ impl Shardable for Args {
 
     fn merge(mut self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput> {
         self.resume.quiet = true;
-        let choice = self.model.clone();
-        with_model!(choice, run_with(self, Source::Merge(parts), ctx))
+        with_model!(self.model, run_with(self, Source::Merge(parts), ctx))
     }
 }
 
@@ -211,8 +210,7 @@ pub fn journal_path(out: &Path) -> PathBuf {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    let choice = a.model.clone();
-    with_model!(choice, run_with(a, Source::Run, ctx))
+    with_model!(a.model, run_with(a, Source::Run, ctx))
 }
 
 /// `--no-fsync` of `hunting sweep`.
