@@ -145,11 +145,11 @@ fn config(a: &Args) -> CriticalConfig {
 }
 
 fn run_inner(a: Args, ctx: &mut Ctx) -> Result<()> {
-    with_model!(a.model, at None, critical_speeds(a, ctx))
+    with_model!(a.model, at None, critical_of(a, ctx))
 }
 
 /// The critical speeds of the model `m` (or, with `--vary`, their curves in a parameter).
-fn critical_speeds<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+fn critical_of<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,

@@ -25,13 +25,12 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    with_model!(a.model, at a.speed, eigenvalues(a, ctx))
+    with_model!(a.model, at a.speed, eigenvalues(ctx))
 }
 
 /// The eigenvalues of the Jacobian of the model `m` at the trivial solution `x = 0`.
 fn eigenvalues<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: Loaded<M, L, N>,
-    a: Args,
     ctx: &mut Ctx,
 ) -> Result<StageOutput> {
     let v = m.speed();

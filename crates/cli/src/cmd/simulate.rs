@@ -127,11 +127,11 @@ fn print_summary<const N: usize>(
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     a.output.check()?;
-    with_model!(a.model, at a.speed, simulate(a, ctx))
+    with_model!(a.model, at a.speed, integrate(a, ctx))
 }
 
 /// Integrates the model `m` and writes the time series, its plots and the summary.
-fn simulate<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
+fn integrate<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     m: Loaded<M, L, N>,
     a: Args,
     ctx: &mut Ctx,
