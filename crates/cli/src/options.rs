@@ -243,6 +243,28 @@ pub fn check_outputs<'a>(
     Ok(())
 }
 
+/// Parses `NAME=LO:HI` (a parameter and its range) into `(NAME, LO, HI)`, with finite numbers;
+/// `hint` follows the message of a text that is not of that form (e.g. ` (e.g. k2=0:1.6e5)`).
+///
+/// # Errors
+/// The message of clap's value parser.
+pub fn parse_named_range(s: &str, hint: &str) -> Result<(String, f64, f64), String> {
+    let (name, range) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not NAME=LO:HI{hint}"))?;
+    let (lo, hi) = range
+        .split_once(':')
+        .ok_or_else(|| format!("'{range}' is not a range LO:HI"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("'{t}' in '{s}' is not a finite number"))
+    };
+    Ok((name.trim().to_string(), num(lo)?, num(hi)?))
+}
+
 /// Fails early for a plot path whose extension no plot writer knows.
 pub fn check_plot_path(p: &Path) -> Result<()> {
     let ext = p

@@ -277,33 +277,6 @@ fn single<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     Ok(())
 }
 
-fn check_output(p: &Path, plot: bool) -> Result<()> {
-    if plot {
-        let ext = p
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase())
-            .unwrap_or_default();
-        if ext != "png" && ext != "svg" {
-            bail!("plot file {} must end in .png or .svg", p.display());
-        }
-    }
-    let dir = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if p.file_name().is_none() {
-        bail!("output path {} has no file name", p.display());
-    }
-    if !dir.is_dir() {
-        bail!(
-            "cannot write {}: the folder {} does not exist",
-            p.display(),
-            dir.display()
-        );
-    }
-    Ok(())
-}
-
 /// The scan's rows: computed, or (`merge`) read from the parts; `None` after a shard's run,
 /// which writes its part and no output.
 fn scan_rows<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
@@ -371,12 +344,8 @@ fn scan<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     merge: Option<&[PartHeader]>,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    if let Some(p) = &a.out {
-        check_output(p, false)?;
-    }
-    if let Some(p) = &a.plot {
-        check_output(p, true)?;
-    }
+    // Checked again here for a merge, which does not pass through `run`.
+    crate::options::check_outputs(a.out.as_deref(), a.plot.as_deref())?;
     let x0 = a.start.state::<M, N>()?;
     let m = Loaded::<M, L, N>::new(&a.model, Some(speeds[0]))?;
     let start = Instant::now();

@@ -37,7 +37,9 @@ use super::sweep::{SweepIntegration, parse_range};
 use super::{Ctx, StageOutput};
 use crate::model::{ModelSpec, WheelsetSpec, resolve_state};
 use crate::model_args::ModelArgs;
-use crate::options::{Integration, non_negative, positive, report_plot_warnings};
+use crate::options::{
+    Integration, non_negative, parse_named_range, positive, report_plot_warnings,
+};
 use crate::resumable::{self, Resume, ResumeDefaults, Source};
 use crate::shard::{PartHeader, Shardable, mark_done};
 
@@ -138,20 +140,7 @@ fn create_out(a: &Args) -> Result<()> {
 
 /// Parses `NAME=LO:HI`.
 fn parse_vary(s: &str) -> Result<(String, f64, f64), String> {
-    let (name, range) = s
-        .split_once('=')
-        .ok_or_else(|| format!("'{s}' is not NAME=LO:HI (e.g. k2=0:1.6e5)"))?;
-    let (lo, hi) = range
-        .split_once(':')
-        .ok_or_else(|| format!("'{range}' is not a range LO:HI"))?;
-    let num = |t: &str| {
-        t.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("'{t}' in '{s}' is not a finite number"))
-    };
-    Ok((name.trim().to_string(), num(lo)?, num(hi)?))
+    parse_named_range(s, " (e.g. k2=0:1.6e5)")
 }
 
 /// One critical curve read from `--curves`, as points `(p, V)`.

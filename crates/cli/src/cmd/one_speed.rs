@@ -5,6 +5,7 @@
 //! (`hunting_analysis::attractor::classify`).
 
 use std::marker::PhantomData;
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -13,7 +14,9 @@ use hunting_analysis::section::{PoincareSection, ReturnOptions, poincare_section
 
 use crate::model::{Laws, Loaded, ModelSpec};
 use crate::model_args::ModelArgs;
-use crate::options::{Integration, Sections, Standard, Start, non_negative, positive};
+use crate::options::{
+    Integration, Output, OutputDefaults, Sections, Standard, Start, non_negative, positive,
+};
 use crate::progress::{Busy, NOTHING_WRITTEN};
 
 /// The help of `--points`, which counts different things in the two commands.
@@ -38,15 +41,18 @@ pub struct OneSpeed<D: PointsHelp> {
 }
 
 impl<D: PointsHelp> OneSpeed<D> {
-    /// Fails for `--points 0`.
+    /// The checks before the integration: `--out` given, `--points` at least 1, the outputs
+    /// writable; the output file.
     ///
     /// # Errors
     /// As described.
-    pub fn check(&self) -> Result<()> {
+    pub fn check<'a, O: OutputDefaults>(&self, output: &'a Output<O>) -> Result<&'a Path> {
+        let out = output.required()?;
         if self.points == 0 {
             bail!("--points must be at least 1");
         }
-        Ok(())
+        output.check()?;
+        Ok(out)
     }
 }
 

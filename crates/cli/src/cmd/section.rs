@@ -76,9 +76,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     a: Args,
     ctx: &mut Ctx,
 ) -> Result<()> {
-    let out = a.output.required()?;
-    a.run.check()?;
-    a.output.check()?;
+    let out = a.run.check(&a.output)?;
     let yi = match &a.y {
         Some(name) => M::coordinate(name).context("in --y")?,
         None => M::SECTION_Y,

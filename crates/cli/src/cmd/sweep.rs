@@ -669,20 +669,24 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
 ) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let measure = M::SECTION.measure;
+    // The points (speed, sign x[measure]) of one pass at its extrema `ext`.
+    let points_of = |pass, ext, sign: f64| -> Vec<(f64, f64)> {
+        outcome
+            .results
+            .iter()
+            .filter(|r| r.pass == pass)
+            .flat_map(|r| {
+                r.returns()
+                    .iter()
+                    .filter(move |q| q.extremum == ext)
+                    .map(move |q| (r.value, sign * q.x[measure]))
+            })
+            .collect()
+    };
     let mut series = Vec::new();
     if mirror {
         for (k, pass) in cfg.passes().into_iter().enumerate() {
-            let points: Vec<(f64, f64)> = outcome
-                .results
-                .iter()
-                .filter(|r| r.pass == pass)
-                .flat_map(|r| {
-                    r.returns()
-                        .iter()
-                        .filter(|q| q.extremum == Extremum::Minimum)
-                        .map(move |q| (r.value, -q.x[measure]))
-                })
-                .collect();
+            let points = points_of(pass, Extremum::Minimum, -1.0);
             let colour = if k == 0 {
                 Colour::Rgb(150, 150, 150)
             } else {
@@ -703,17 +707,7 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
             if ext == Extremum::Minimum && !minima {
                 continue;
             }
-            let points: Vec<(f64, f64)> = outcome
-                .results
-                .iter()
-                .filter(|r| r.pass == pass)
-                .flat_map(|r| {
-                    r.returns()
-                        .iter()
-                        .filter(move |q| q.extremum == ext)
-                        .map(move |q| (r.value, q.x[measure]))
-                })
-                .collect();
+            let points = points_of(pass, ext, 1.0);
             let colour = match (k, ext) {
                 (0, Extremum::Maximum) => Colour::Palette(2),
                 (_, Extremum::Maximum) => Colour::Palette(1),

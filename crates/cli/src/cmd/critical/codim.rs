@@ -24,7 +24,25 @@ use hunting_report::plot::{Colour, Curve, Marker};
 use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde::Serialize;
 
-use super::curve::Vary;
+use super::curve::{Vary, write_curve_points};
+
+/// The start of a two-parameter curve in `vary` at its value `p0`, from a located point: the
+/// speed, the orbit's state on its section (`N` values) and its period.
+pub fn fold_start<const N: usize>(
+    vary: &Vary,
+    p0: f64,
+    (speed, x, period): (f64, &[f64], f64),
+) -> FoldStart<N> {
+    let mut x0 = [0.0; N];
+    x0.copy_from_slice(x);
+    FoldStart {
+        parameter: vary.name.clone(),
+        p0,
+        speed,
+        x0,
+        period,
+    }
+}
 
 /// The continuation settings of the two-parameter curves of periodic orbits over `width`.
 pub fn curve_settings(width: f64) -> Settings {
@@ -159,15 +177,7 @@ fn condition_curves<S, const N: usize, const D: usize>(
             ));
             continue;
         };
-        let mut x0 = [0.0; N];
-        x0.copy_from_slice(&sp.x0);
-        let start = FoldStart {
-            parameter: vary.name.clone(),
-            p0,
-            speed: sp.value,
-            x0,
-            period: sp.period,
-        };
+        let start = fold_start(vary, p0, (sp.value, &sp.x0, sp.period));
         let task = (
             Default::default(),
             amp,
@@ -276,17 +286,8 @@ pub fn write_csv(dir: &Path, c: &Codim, prov: &Provenance) -> Result<()> {
             "{}_curve.csv",
             n.condition.name().replace('-', "_")
         ));
-        let rows = n
-            .curve
-            .points
-            .iter()
-            .map(|q| vec![q.parameter, q.speed, q.period, q.amplitude, q.fold_test]);
-        csv_with_header(
-            &path,
-            &["parameter", "V", "period", "amplitude", "residual"],
-            rows,
-        )?;
-        provenance_sidecar(&path, prov)?;
+        let header = ["parameter", "V", "period", "amplitude", "residual"];
+        write_curve_points(&path, &n.curve, &header, prov)?;
     }
     let path = dir.join("codim2.csv");
     let rows = codim2_points(c)

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use hunting_analysis::critical::CriticalConfig;
-use hunting_analysis::critical::fold_curve::{FoldCurve, FoldStart, fold_curve};
+use hunting_analysis::critical::fold_curve::{FoldCurve, fold_curve};
 use hunting_analysis::critical::hopf_curve::{CurveConfig, HopfCurve, hopf_curve};
 use hunting_analysis::critical::samples::{Sample, nonlinear_samples};
 use hunting_analysis::critical::{Bound, NonlinearMethod};
@@ -35,25 +35,12 @@ pub struct Vary {
 
 /// Parses `NAME=LO:HI`.
 pub fn parse_vary(s: &str) -> Result<Vary, String> {
-    let (name, range) = s
-        .split_once('=')
-        .ok_or_else(|| format!("'{s}' is not NAME=LO:HI"))?;
-    let (lo, hi) = range
-        .split_once(':')
-        .ok_or_else(|| format!("'{range}' is not a range LO:HI"))?;
-    let num = |t: &str| {
-        t.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("'{t}' in '{s}' is not a finite number"))
-    };
-    let (lo, hi) = (num(lo)?, num(hi)?);
+    let (name, lo, hi) = crate::options::parse_named_range(s, "")?;
     if lo >= hi {
         return Err(format!("the range {lo}:{hi} in '{s}' must increase"));
     }
     Ok(Vary {
-        name: name.trim().to_string(),
+        name,
         range: (lo, hi),
     })
 }
@@ -156,15 +143,7 @@ fn fold_from_samples<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         })
         .max_by(|a, b| a.2.total_cmp(&b.2))
         .map(|(p, v, _)| (p, v))?;
-    let mut x0 = [0.0; N];
-    x0.copy_from_slice(&v.x0);
-    let start = FoldStart {
-        parameter: vary.name.clone(),
-        p0,
-        speed: v.speed,
-        x0,
-        period: v.period,
-    };
+    let start = codim::fold_start(vary, p0, (v.speed, &v.x0, v.period));
     let settings = codim::curve_settings(vary.range.1 - vary.range.0);
     let s = matrix_of(|x: &[f64; N]| model.symmetry(x));
     Some(
@@ -252,7 +231,12 @@ pub fn run<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     if let Some(dir) = r.csv {
         write_csv(dir, &curve, &samples, &prov)?;
         if let Some(f) = &fold {
-            write_fold_csv(dir, f, &prov)?;
+            write_curve_points(
+                &dir.join("fold_curve.csv"),
+                f,
+                &["parameter", "V_fold", "period", "amplitude", "fold_test"],
+                &prov,
+            )?;
         }
         codim::write_csv(dir, &extra, &prov)?;
     }
@@ -370,18 +354,21 @@ fn print_text(out: &mut dyn Write, c: &HopfCurve, samples: &[Sample]) -> Result<
     Ok(())
 }
 
-fn write_fold_csv(dir: &Path, f: &FoldCurve, prov: &Provenance) -> Result<()> {
-    let path = dir.join("fold_curve.csv");
+/// Writes the points of a fold-of-cycles (or other condition) curve to `path`, one row
+/// `(parameter, V, period, amplitude, test function)` each, under the column names `header`,
+/// with the provenance sidecar.
+pub fn write_curve_points(
+    path: &Path,
+    f: &FoldCurve,
+    header: &[&str; 5],
+    prov: &Provenance,
+) -> Result<()> {
     let rows = f
         .points
         .iter()
         .map(|q| vec![q.parameter, q.speed, q.period, q.amplitude, q.fold_test]);
-    csv_with_header(
-        &path,
-        &["parameter", "V_fold", "period", "amplitude", "fold_test"],
-        rows,
-    )?;
-    provenance_sidecar(&path, prov)?;
+    csv_with_header(path, header, rows)?;
+    provenance_sidecar(path, prov)?;
     Ok(())
 }
 
