@@ -7,7 +7,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{fails_with, ok};
+use common::{fails_with, ok, words};
 
 /// A fresh scratch folder of this test file.
 fn scratch(name: &str) -> PathBuf {
@@ -16,13 +16,15 @@ fn scratch(name: &str) -> PathBuf {
 
 /// `hunting study SPEC --out OUT --quiet`, expected to succeed: its summary.
 fn study(spec: &Path, out: &Path) -> String {
-    ok(&[
+    ok(&words(
         "study",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ])
+        &[
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    ))
 }
 
 /// A Saltelli study of V_L (the Hopf point only: milliseconds per sample) in k2, lambda, G.

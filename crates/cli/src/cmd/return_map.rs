@@ -21,7 +21,7 @@ use hunting_report::plot::{
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use super::one_speed::{OneSpeed, PointsHelp, Recorded, record};
+use super::one_speed::{OneSpeed, PointsHelp, record};
 use crate::model::{Laws, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
@@ -70,13 +70,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     ctx: &mut Ctx,
 ) -> Result<()> {
     let out = a.run.check(&a.output)?;
-    let Recorded {
-        m,
-        x0,
-        sec,
-        wall,
-        attractor,
-    } = record::<M, L, _, N>(
+    let rec = record::<M, L, _, N>(
         (&a.model, &a.run, a.run.points + 1),
         &a.start,
         &a.integration,
@@ -84,7 +78,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     )?;
     let measure = M::STATE_NAMES[M::SECTION.measure];
     let section = M::STATE_NAMES[M::SECTION.index];
-    let pairs = return_map(&sec, M::SECTION.measure);
+    let pairs = return_map(&rec.sec, M::SECTION.measure);
     let rows = pairs.iter().map(|p| {
         vec![
             Cell::Num(p.x_n),
@@ -108,34 +102,34 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
-    prov.parameters = m.parameters_json()?;
+    prov.parameters = rec.m.parameters_json()?;
     prov.method = format!(
         "{} with event-located flange kinks; returns: {section} = 0 from + to - ({measure} maxima); symbols: flange contacts start.middle.end between returns",
         a.integration.method
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-    prov.extra = json!({"transient_s": a.run.transient, "x0": &x0[..], "stats": sec.run.stats,
-        "wall_time_s": wall, "attractor": attractor, "points_per_interval":
+    prov.extra = json!({"transient_s": a.run.transient, "x0": &rec.x0[..], "stats": rec.sec.run.stats,
+        "wall_time_s": rec.wall, "attractor": rec.attractor, "points_per_interval":
         {"I1": per[1], "I2": per[2], "I3": per[3], "I4": per[4], "I5": per[5], "other": per[0]},
         "observed_transitions": observed, "paper_transition_matrix": TRANSITION_MATRIX});
     provenance_sidecar(out, &prov)?;
 
     let mut drawn = Vec::new();
     for p in &a.output.plot {
-        let w = plot::<M, N>(p, &pairs, (a.run.speed, M::delta(&m.params)), &a.axes)?;
+        let w = plot::<M, N>(p, &pairs, (a.run.speed, M::delta(&rec.m.params)), &a.axes)?;
         provenance_sidecar(p, &prov)?;
         drawn.push((p.clone(), w));
     }
     report_plot_warnings(ctx, &drawn);
-    m.print_banner(&mut ctx.out)?;
+    rec.m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "V = {} m/s: {} return pairs after {} s ({}), {:.2} s wall",
         a.run.speed,
         pairs.len(),
         a.run.transient,
-        attractor.name(),
-        wall
+        rec.attractor.name(),
+        rec.wall
     )?;
     writeln!(
         ctx.out,

@@ -20,7 +20,7 @@ use hunting_report::plot::{Colour, Legend, Marker, PlotWarning, ScatterPlot, Ser
 use hunting_report::write::{Cell, Provenance, csv_table, provenance_sidecar};
 use serde_json::json;
 
-use super::one_speed::{OneSpeed, PointsHelp, Recorded, record};
+use super::one_speed::{OneSpeed, PointsHelp, record};
 use crate::model::{Laws, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
@@ -81,20 +81,15 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         Some(name) => M::coordinate(name).context("in --y")?,
         None => M::SECTION_Y,
     };
-    let Recorded {
-        m,
-        x0,
-        sec,
-        wall,
-        attractor,
-    } = record::<M, L, _, N>(
+    let rec = record::<M, L, _, N>(
         (&a.model, &a.run, a.run.points),
         &a.start,
         &a.integration,
         "recording the section",
     )?;
     let columns: Vec<usize> = (0..N).filter(|&i| i != M::SECTION.index).collect();
-    let rows = sec
+    let rows = rec
+        .sec
         .returns
         .iter()
         .filter(|r| keep(&a, r.extremum))
@@ -113,35 +108,42 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     let n = csv_table(out, &header, rows)?;
     let command = ctx.command.clone();
     let mut prov = Provenance::new(command);
-    prov.parameters = m.parameters_json()?;
+    prov.parameters = rec.m.parameters_json()?;
     let s = M::STATE_NAMES[M::SECTION.index];
     prov.method = format!(
         "{} with event-located flange kinks; section {s} = 0 located on the dense output; max: {s} from + to - (upper part), min: {s} from - to + (lower part)",
         a.integration.method
     );
     prov.tolerances = json!({"rtol": a.integration.rtol, "atol": a.integration.atol});
-    prov.extra = json!({"transient_s": a.run.transient, "x0": &x0[..], "maxima": sec.run.maxima,
-        "minima": sec.run.minima, "stats": sec.run.stats, "wall_time_s": wall,
-        "attractor": attractor, "stop": sec.run.stop});
+    prov.extra = json!({"transient_s": a.run.transient, "x0": &rec.x0[..], "maxima": rec.sec.run.maxima,
+        "minima": rec.sec.run.minima, "stats": rec.sec.run.stats, "wall_time_s": rec.wall,
+        "attractor": rec.attractor, "stop": rec.sec.run.stop});
     provenance_sidecar(out, &prov)?;
 
     let mut drawn = Vec::new();
     for p in &a.output.plot {
-        let w = plot::<M, N>(p, &a, yi, &sec, M::delta(&m.params), attractor.name())?;
+        let w = plot::<M, N>(
+            p,
+            &a,
+            yi,
+            &rec.sec,
+            M::delta(&rec.m.params),
+            rec.attractor.name(),
+        )?;
         drawn.push((p.clone(), w));
         provenance_sidecar(p, &prov)?;
     }
     report_plot_warnings(ctx, &drawn);
-    m.print_banner(&mut ctx.out)?;
+    rec.m.print_banner(&mut ctx.out)?;
     writeln!(
         ctx.out,
         "V = {} m/s: {} maxima and {} minima after {} s ({}), {:.2} s wall",
         a.run.speed,
-        sec.run.maxima,
-        sec.run.minima,
+        rec.sec.run.maxima,
+        rec.sec.run.minima,
         a.run.transient,
-        attractor.name(),
-        wall
+        rec.attractor.name(),
+        rec.wall
     )?;
     writeln!(ctx.out, "wrote {} ({n} points)", out.display())?;
     for p in &a.output.plot {
