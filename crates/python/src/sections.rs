@@ -190,7 +190,7 @@ macro_rules! returns_function {
             max_steps: u64,
         ) -> PyResult<Bound<'py, PyDict>> {
             let mut s = setup(points, transient, x0, method, (rtol, atol, max_steps))?;
-            s.maxima = $maxima(points);
+            s.maxima = ($maxima)(points);
             let v = build(model, &values, set_name, Some(speed))?;
             on_vehicle!(&v, returns_with(py, (s, speed), $finish))
         }
