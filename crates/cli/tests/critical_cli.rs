@@ -44,19 +44,10 @@ fn k2_1e5_json() {
 fn two_parameter_mode_writes_the_curves() {
     let dir = common::temp_in("critical", "k2");
     let plot = dir.join("k2.svg");
-    let o = hunting(&[
-        "critical",
-        "--vary",
-        "k2=0:1e5",
-        "--at",
-        "1e3,1e4",
-        "--samples",
-        "3",
-        "--csv",
-        dir.to_str().unwrap(),
-        "--plot",
-        plot.to_str().unwrap(),
-    ]);
+    let o = hunting(&common::words(
+        "critical --vary k2=0:1e5 --at 1e3,1e4 --samples 3 --csv",
+        &[dir.to_str().unwrap(), "--plot", plot.to_str().unwrap()],
+    ));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("k2 = 1e3: V_L = 10.2601097"), "{text}");

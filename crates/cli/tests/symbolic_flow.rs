@@ -18,22 +18,10 @@ fn speed_10_125_json_and_markdown() {
     let md = dir.join("symbolic.md");
     let md_s = md.to_str().unwrap();
     let csv = dir.join("orbits.csv");
-    let out = hunting(&[
-        "symbolic",
-        "--orbits",
-        "2",
-        "--orbits-csv",
-        csv.to_str().unwrap(),
-        "--speed",
-        "10.125",
-        "--points",
-        "20000",
-        "--transient",
-        "1000",
-        "--json",
-        "--markdown",
-        md_s,
-    ]);
+    let out = hunting(&words(
+        "symbolic --orbits 2 --speed 10.125 --points 20000 --transient 1000 --json --orbits-csv",
+        &[csv.to_str().unwrap(), "--markdown", md_s],
+    ));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     let r: serde_json::Value =
