@@ -275,14 +275,57 @@ pub struct Special<I, T> {
 }
 
 /// What a caller's check says about a converged point.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Verdict {
     /// Accept the point and go on.
     Accept,
     /// Reject the point: the step is halved and retried.
-    Reject(String),
+    Reject(CheckReason),
     /// Accept the point and end the branch there.
-    Stop(String),
+    Stop(CheckReason),
+}
+
+/// Why a caller's check rejected a point or stopped a branch: the checks of the branches of
+/// periodic orbits in a diagram ([`crate::diagram`]), with the values that decided.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckReason {
+    /// The orbit shrank onto the equilibrium.
+    #[error("the orbit shrank onto the equilibrium (size {size:.2e}) at {p:.6}")]
+    Collapsed {
+        /// The orbit's size (max norm of its extrema).
+        size: f64,
+        /// The parameter.
+        p: f64,
+    },
+    /// The orbit closes after a `1 / covers` of its period: a shorter one covered `covers`
+    /// times.
+    #[error("ran onto an orbit covered {covers} times at {p:.6}")]
+    Covered {
+        /// How many times the shorter orbit is covered.
+        covers: usize,
+        /// The parameter.
+        p: f64,
+    },
+    /// A general branch reached the symmetric branch at a pitchfork.
+    #[error("reached the symmetric branch at the pitchfork {p:.6}")]
+    Pitchfork {
+        /// The pitchfork's parameter.
+        p: f64,
+    },
+    /// The step jumped onto symmetric orbits (a sudden drop of the symmetry defect).
+    #[error("the step jumped onto symmetric orbits (defect {from:.1e} -> {to:.1e})")]
+    JumpedOntoSymmetric {
+        /// The defect at the previous point.
+        from: f64,
+        /// The defect at the rejected point.
+        to: f64,
+    },
+    /// A general branch ran onto symmetric orbits.
+    #[error("ran onto symmetric orbits at {p:.6}")]
+    OnSymmetric {
+        /// The parameter.
+        p: f64,
+    },
 }
 
 /// Why a branch ended.
@@ -306,7 +349,7 @@ pub enum Stop {
     /// A problem error stopped the branch (e.g. invalid settings).
     Error(AnalysisError),
     /// The caller's check stopped the branch.
-    Caller(String),
+    Caller(CheckReason),
 }
 
 impl fmt::Display for Stop {

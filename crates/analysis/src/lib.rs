@@ -30,6 +30,7 @@ pub mod equilibrium;
 mod error;
 pub mod floquet;
 pub mod flow;
+pub mod journal;
 pub mod lyapunov;
 pub mod orbits;
 pub mod periodic;

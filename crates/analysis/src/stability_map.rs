@@ -42,11 +42,12 @@
 //! The fraction of boundary cells that agree is the map's agreement with the curve to the grid
 //! spacing.
 
+use std::fmt;
 use std::ops::ControlFlow;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use hunting_models::{Parametric, Symmetry};
+use hunting_models::{ParamError, Parametric, Symmetry};
 use hunting_ode::{MethodKind, Options, System};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -54,6 +55,7 @@ use serde::Serialize;
 use crate::AnalysisError;
 use crate::attractor::{Attractor, ClassifyOptions, classify};
 use crate::error::{ErrorChain, InvalidInput};
+use crate::journal::JournalError;
 use crate::section::{ContactRule, ReturnOptions, poincare_section};
 use crate::sweep::ParameterGrid;
 
@@ -61,7 +63,7 @@ mod agreement;
 mod journal;
 
 pub use agreement::{Agreement, boundary_agreement};
-pub use journal::{MapJournal, MapJournalError};
+pub use journal::MapJournal;
 
 /// The most cells a map may have (every cell is kept in memory; a 200 x 100 map has 20 000).
 pub const MAX_CELLS: usize = 4_000_000;
@@ -279,19 +281,80 @@ pub struct CellEnd {
     pub period: f64,
     /// Returns per period of a periodic orbit, 0 otherwise.
     pub returns_per_period: usize,
-    /// Why the cell failed (empty otherwise).
-    pub message: String,
+    /// Why the cell failed (`None` otherwise); serialised as `message`, its text (empty
+    /// when none).
+    #[serde(rename = "message", serialize_with = "failure_text")]
+    pub failure: Option<CellFailure>,
 }
 
 impl CellEnd {
-    fn failed(message: String) -> Self {
+    fn failed(failure: CellFailure) -> Self {
         Self {
             class: CellClass::Failed,
             amplitude: f64::NAN,
             period: f64::NAN,
             returns_per_period: 0,
-            message: message.replace(['\n', '\r', '|'], " "),
+            failure: Some(failure),
         }
+    }
+
+    /// Why the cell failed, as the CSV and the journal write it (empty when it did not).
+    pub fn message(&self) -> String {
+        self.failure
+            .as_ref()
+            .map_or_else(String::new, |f| f.to_string())
+    }
+}
+
+fn failure_text<S: serde::Serializer>(f: &Option<CellFailure>, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(&f.as_ref().map_or_else(String::new, |f| f.to_string()))
+}
+
+/// Why one disturbance of a cell failed. Its `Display` is the text the map's CSV and journal
+/// record: the reason with its sources, line breaks and `|` (the journal's separator) written
+/// as spaces.
+#[derive(Debug, Clone)]
+pub enum CellFailure {
+    /// The model refused the cell's parameters.
+    Parameters {
+        /// The map's parameter.
+        parameter: String,
+        /// Its value at the cell.
+        value: f64,
+        /// The speed at the cell.
+        speed: f64,
+        /// The model's refusal.
+        error: ParamError,
+    },
+    /// The integration or the recording of the returns failed.
+    Analysis(AnalysisError),
+    /// A failure read back from a journal, which records the reason by its text.
+    Recorded(String),
+}
+
+impl fmt::Display for CellFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let text = match self {
+            Self::Parameters {
+                parameter,
+                value,
+                speed,
+                error,
+            } => format!("{parameter} = {value:e}, V = {speed}: {error}"),
+            Self::Analysis(e) => ErrorChain(e).to_string(),
+            Self::Recorded(text) => text.clone(),
+        };
+        f.write_str(&text.replace(['\n', '\r', '|'], " "))
+    }
+}
+
+impl std::error::Error for CellFailure {}
+
+impl PartialEq for CellFailure {
+    /// Two failures are the same when they read the same: a failure read back from a journal
+    /// equals the one that was written.
+    fn eq(&self, other: &Self) -> bool {
+        self.to_string() == other.to_string()
     }
 }
 
@@ -377,7 +440,7 @@ pub enum MapError {
     Analysis(#[from] AnalysisError),
     /// The journal failed.
     #[error(transparent)]
-    Journal(#[from] MapJournalError),
+    Journal(#[from] JournalError),
 }
 
 /// The end of one disturbance on a model whose parameters are set.
@@ -390,7 +453,7 @@ where
         ..cfg.returns
     };
     match poincare_section(m, x0, cfg.method, cfg.opts, &ro, &cfg.rule) {
-        Err(e) => CellEnd::failed(ErrorChain(&e).to_string()),
+        Err(e) => CellEnd::failed(CellFailure::Analysis(e)),
         Ok(sec) => {
             let at = classify(m, &sec.returns, &cfg.classify);
             let k = cfg.classify.measure.min(N - 1);
@@ -408,7 +471,7 @@ where
                 amplitude,
                 period,
                 returns_per_period,
-                message: String::new(),
+                failure: None,
             }
         }
     }
@@ -426,9 +489,14 @@ where
         .set(&cfg.parameter, value)
         .and_then(|()| m.set("V", speed));
     let ends = match set {
-        Err(e) => {
-            let msg = format!("{} = {value:e}, V = {speed}: {e}", cfg.parameter);
-            [CellEnd::failed(msg.clone()), CellEnd::failed(msg)]
+        Err(error) => {
+            let failure = CellFailure::Parameters {
+                parameter: cfg.parameter.clone(),
+                value,
+                speed,
+                error,
+            };
+            [CellEnd::failed(failure.clone()), CellEnd::failed(failure)]
         }
         Ok(()) => [
             run_end(&m, cfg, cfg.disturbances[0].x0),
@@ -501,7 +569,7 @@ where
     let done = AtomicUsize::new(resumed);
     let computed = AtomicUsize::new(0);
     let stop = AtomicBool::new(false);
-    let failure: Mutex<Option<MapJournalError>> = Mutex::new(None);
+    let failure: Mutex<Option<JournalError>> = Mutex::new(None);
     let cells: Vec<Option<MapCell>> = (0..cfg.cells())
         .into_par_iter()
         .with_max_len(1)

@@ -50,7 +50,6 @@
 //! fingerprint of the configuration; a journal of another configuration is refused.
 
 use std::ops::ControlFlow;
-use std::path::PathBuf;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -61,6 +60,7 @@ use serde::Serialize;
 use crate::AnalysisError;
 use crate::attractor::{Attractor, ClassifyOptions, classify};
 use crate::error::{ErrorChain, InvalidInput};
+use crate::journal::JournalError;
 use crate::section::{ContactRule, Return, ReturnOptions, ReturnStop, poincare_section};
 
 /// The most values a [`ParameterGrid`] may have: the sweep keeps every speed's result in memory
@@ -311,8 +311,29 @@ pub enum GridOutcome<const N: usize> {
     /// The integration failed (the next speed of a chunk restarts from `x0` with the warm-up).
     Failed {
         /// What went wrong.
-        message: String,
+        failure: GridFailure,
     },
+}
+
+/// Why the computation at one grid value failed. Its `Display` is the text the sweep's CSV
+/// and journal record (the error with its sources, [`ErrorChain`]).
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum GridFailure {
+    /// The model refused the value, or the integration or the analysis failed.
+    #[error("{}", ErrorChain(.0))]
+    Analysis(AnalysisError),
+    /// A failure read back from a journal, which records the reason by its text (the
+    /// `Display` of the original, line breaks written as spaces).
+    #[error("{0}")]
+    Recorded(String),
+}
+
+impl PartialEq for GridFailure {
+    /// Two failures are the same when they read the same: a failure read back from a journal
+    /// equals the one that was written.
+    fn eq(&self, other: &Self) -> bool {
+        self.to_string() == other.to_string()
+    }
 }
 
 /// The result at one speed.
@@ -372,34 +393,10 @@ pub enum SweepError {
     /// Invalid configuration.
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
-    /// The journal could not be read or written.
-    #[error("journal {path}: {action}: {source}")]
-    Io {
-        /// The journal file.
-        path: PathBuf,
-        /// What was being done.
-        action: &'static str,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The journal belongs to another configuration.
-    #[error(
-        "journal {path} was written by a sweep with other arguments or parameters; rerun with those, or discard it (--restart)"
-    )]
-    Mismatch {
-        /// The journal file.
-        path: PathBuf,
-    },
-    /// A journal line could not be read back.
-    #[error("journal {path}, line {line}: {message}")]
-    Corrupt {
-        /// The journal file.
-        path: PathBuf,
-        /// 1-based line number.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
+    /// The journal could not be read or written, belongs to another configuration or has a
+    /// line that cannot be read back.
+    #[error(transparent)]
+    Journal(#[from] JournalError),
 }
 
 /// Returns of each kind recorded at the end of a follow-mode warm-up to choose the twin of an
@@ -464,14 +461,13 @@ where
             t_final: sec.run.t_final,
         })
     };
-    let outcome = match m.set(cfg.parameter, speed) {
-        Err(e) => GridOutcome::Failed {
-            message: ErrorChain(&e).to_string(),
-        },
-        Ok(()) => record(&m).unwrap_or_else(|e| GridOutcome::Failed {
-            message: ErrorChain(&e).to_string(),
-        }),
-    };
+    let outcome = m
+        .set(cfg.parameter, speed)
+        .map_err(AnalysisError::from)
+        .and_then(|()| record(&m))
+        .unwrap_or_else(|e| GridOutcome::Failed {
+            failure: GridFailure::Analysis(e),
+        });
     let mut r = GridResult {
         pass,
         index,

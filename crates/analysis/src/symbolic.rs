@@ -161,7 +161,52 @@ pub enum SymbolicError {
     },
     /// An arithmetic identity that must hold failed (this indicates a bug).
     #[error("internal inconsistency in the symbolic dynamics: {0}")]
-    Internal(String),
+    Internal(#[from] Inconsistency),
+}
+
+/// An arithmetic identity of the exact computations that failed, with the numbers
+/// ([`SymbolicError::Internal`]; impossible for a genuine transition matrix).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum Inconsistency {
+    /// The power `A^k` was asked for with `k = 0`.
+    #[error("empty power")]
+    EmptyPower,
+    /// Newton's identity `k c_k = -sum c_{k-i} p_i` gave a sum not divisible by `k`.
+    #[error("Newton identity: {sum} not divisible by {k}")]
+    NewtonIdentity {
+        /// The sum `-k c_k`.
+        sum: BigInt,
+        /// The index `k`.
+        k: usize,
+    },
+    /// The enumeration of prime itineraries found another number than `N(k)`.
+    #[error("enumerated {found} prime itineraries of length {k}, but N({k}) = {expected}")]
+    ItineraryCount {
+        /// Itineraries enumerated.
+        found: usize,
+        /// Their length.
+        k: usize,
+        /// `N(k)`.
+        expected: usize,
+    },
+    /// A trace is smaller than the orbits of the divisor periods account for.
+    #[error("tr(A^{k}) = {trace} is smaller than sum_(i|k, i<k) i N(i) = {divisors}")]
+    TraceTooSmall {
+        /// The period.
+        k: usize,
+        /// `tr(A^k)`.
+        trace: BigUint,
+        /// `sum_(i|k, i<k) i N(i)`.
+        divisors: BigUint,
+    },
+    /// `tr(A^k) - sum_(i|k, i<k) i N(i)` is not divisible by `k`.
+    #[error("tr(A^{k}) - sum_(i|k, i<k) i N(i) = {difference} is not divisible by {k}")]
+    NotDivisible {
+        /// The period.
+        k: usize,
+        /// The difference.
+        difference: BigUint,
+    },
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -438,7 +483,7 @@ impl TransitionMatrix {
             }
             base = mul(&base, &base);
         }
-        let r = result.ok_or_else(|| SymbolicError::Internal("empty power".into()))?;
+        let r = result.ok_or(Inconsistency::EmptyPower)?;
         let mut tr = BigUint::ZERO;
         for i in 0..n {
             tr += &r[i * n + i];
@@ -482,9 +527,7 @@ impl TransitionMatrix {
             }
             let kk = BigInt::from(k);
             if &s % &kk != BigInt::ZERO {
-                return Err(SymbolicError::Internal(format!(
-                    "Newton identity: {s} not divisible by {k}"
-                )));
+                return Err(Inconsistency::NewtonIdentity { sum: s, k }.into());
             }
             c.push(-(s / kk));
         }
@@ -719,10 +762,12 @@ impl TransitionMatrix {
             }
         }
         if out.len() != expected {
-            return Err(SymbolicError::Internal(format!(
-                "enumerated {} prime itineraries of length {k}, but N({k}) = {expected}",
-                out.len()
-            )));
+            return Err(Inconsistency::ItineraryCount {
+                found: out.len(),
+                k,
+                expected,
+            }
+            .into());
         }
         Ok(out)
     }
@@ -804,17 +849,21 @@ pub fn prime_orbit_counts_from_traces(traces: &[Exact]) -> Result<Vec<Exact>, Sy
     for k in 1..=kmax {
         let tr = traces[k - 1].to_biguint();
         if tr < acc[k] {
-            return Err(SymbolicError::Internal(format!(
-                "tr(A^{k}) = {tr} is smaller than sum_(i|k, i<k) i N(i) = {}",
-                acc[k]
-            )));
+            return Err(Inconsistency::TraceTooSmall {
+                k,
+                trace: tr,
+                divisors: acc[k].clone(),
+            }
+            .into());
         }
         let diff = tr - &acc[k];
         let kk = BigUint::from(k);
         if &diff % &kk != BigUint::ZERO {
-            return Err(SymbolicError::Internal(format!(
-                "tr(A^{k}) - sum_(i|k, i<k) i N(i) = {diff} is not divisible by {k}"
-            )));
+            return Err(Inconsistency::NotDivisible {
+                k,
+                difference: diff,
+            }
+            .into());
         }
         let nk = diff / &kk;
         let weighted = &nk * &kk;

@@ -90,7 +90,7 @@ const NAMES: [char; 5] = ['a', 'b', 'c', 'd', 'e'];
 pub enum FlowSymbolicError {
     /// An option is out of range.
     #[error("invalid option: {0}")]
-    InvalidOptions(String),
+    InvalidOptions(#[from] OptionFault),
     /// Too few return pairs to say anything.
     #[error("the return map has only {pairs} pairs; the symbolic analysis needs at least {needed}")]
     TooFewPairs {
@@ -168,33 +168,41 @@ impl FlowSymbolicOptions {
     /// `min_count` 0, `max_bins` or `points_per_bin` 0, `min_bin_points < 3`, a covering
     /// tolerance outside `[0, 1)`, a non-positive turning threshold.
     pub fn validate(&self) -> Result<(), FlowSymbolicError> {
-        let bad = |m: String| Err(FlowSymbolicError::InvalidOptions(m));
-        if self.min_count == 0 {
-            return bad("min_count must be at least 1".into());
-        }
-        if self.max_bins == 0 || self.points_per_bin == 0 {
-            return bad("max_bins and points_per_bin must be at least 1".into());
-        }
-        if self.min_bin_points < 3 {
-            return bad(format!(
-                "min_bin_points {} must be at least 3",
-                self.min_bin_points
-            ));
-        }
-        if !(self.cover_tolerance >= 0.0 && self.cover_tolerance < 1.0) {
-            return bad(format!(
-                "cover_tolerance {} must lie in [0, 1)",
-                self.cover_tolerance
-            ));
-        }
-        if !(self.turning_threshold.is_finite() && self.turning_threshold > 0.0) {
-            return bad(format!(
-                "turning_threshold {} must be positive",
-                self.turning_threshold
-            ));
-        }
-        Ok(())
+        let fault = if self.min_count == 0 {
+            OptionFault::MinCount
+        } else if self.max_bins == 0 || self.points_per_bin == 0 {
+            OptionFault::Bins
+        } else if self.min_bin_points < 3 {
+            OptionFault::MinBinPoints(self.min_bin_points)
+        } else if !(self.cover_tolerance >= 0.0 && self.cover_tolerance < 1.0) {
+            OptionFault::CoverTolerance(self.cover_tolerance)
+        } else if !(self.turning_threshold.is_finite() && self.turning_threshold > 0.0) {
+            OptionFault::TurningThreshold(self.turning_threshold)
+        } else {
+            return Ok(());
+        };
+        Err(fault.into())
     }
+}
+
+/// Which option of [`FlowSymbolicOptions`] is out of range, with its value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OptionFault {
+    /// `min_count` is 0.
+    #[error("min_count must be at least 1")]
+    MinCount,
+    /// `max_bins` or `points_per_bin` is 0.
+    #[error("max_bins and points_per_bin must be at least 1")]
+    Bins,
+    /// `min_bin_points` is below 3.
+    #[error("min_bin_points {0} must be at least 3")]
+    MinBinPoints(usize),
+    /// `cover_tolerance` lies outside `[0, 1)`.
+    #[error("cover_tolerance {0} must lie in [0, 1)")]
+    CoverTolerance(f64),
+    /// `turning_threshold` is not positive (or not finite).
+    #[error("turning_threshold {0} must be positive")]
+    TurningThreshold(f64),
 }
 
 /// One interval `I_i` as observed.

@@ -4,6 +4,7 @@
 //! chain of the library's messages ([`ErrorChain`]).
 
 use hunting_analysis::critical::CriticalError;
+use hunting_analysis::journal::JournalError;
 use hunting_analysis::sweep::SweepError;
 use hunting_analysis::symbolic::SymbolicError;
 use hunting_analysis::{AnalysisError, ErrorChain};
@@ -49,7 +50,7 @@ pub fn param(e: ParamError) -> PyErr {
 pub fn sweep(e: SweepError) -> PyErr {
     match e {
         SweepError::Analysis(a) => analysis(a),
-        SweepError::Mismatch { .. } => value_error(chain(&e)),
+        SweepError::Journal(JournalError::Mismatch { .. }) => value_error(chain(&e)),
         other => runtime_error(chain(&other)),
     }
 }

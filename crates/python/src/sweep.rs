@@ -88,7 +88,7 @@ fn compute<S: Model<N>, const N: usize>(
                 *restart,
                 *fsync,
             )
-            .map_err(errors::sweep)?,
+            .map_err(|e| errors::sweep(e.into()))?,
         ),
         None => None,
     };
@@ -135,7 +135,7 @@ fn to_python<'py, const N: usize>(
     let classes = pyo3::types::PyList::empty(py);
     for r in &outcome.results {
         let message = match &r.outcome {
-            GridOutcome::Failed { message } => Some(message.clone()),
+            GridOutcome::Failed { failure } => Some(failure.to_string()),
             GridOutcome::Done { .. } => None,
         };
         let c = dict(

@@ -13,7 +13,10 @@ use std::fmt;
 
 use nalgebra::DVector;
 
-use super::{Branch, Continuation, ContinuationProblem, Corrected, Point, Special, Stop, Verdict};
+use super::{
+    Branch, CheckReason, Continuation, ContinuationProblem, Corrected, Point, Special, Stop,
+    Verdict,
+};
 use crate::AnalysisError;
 use crate::error::ErrorChain;
 
@@ -33,7 +36,7 @@ pub enum StepFailure {
         dp: f64,
     },
     /// The caller's check rejected the point ([`Verdict::Reject`]).
-    Rejected(String),
+    Rejected(CheckReason),
 }
 
 impl fmt::Display for StepFailure {
@@ -42,7 +45,7 @@ impl fmt::Display for StepFailure {
             Self::Problem(e) => write!(f, "{}", ErrorChain(e)),
             Self::TangentTurned { angle } => write!(f, "tangent turned by {angle:.3} rad"),
             Self::ParameterStep { dp } => write!(f, "parameter step {dp:.3e} above dp_max"),
-            Self::Rejected(r) => f.write_str(r),
+            Self::Rejected(r) => write!(f, "{r}"),
         }
     }
 }

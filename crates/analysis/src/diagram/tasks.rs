@@ -11,7 +11,9 @@ use hunting_ode::System;
 use super::{DiagramConfig, FoundOrbit};
 use crate::AnalysisError;
 use crate::bifurcation::{BranchStart, SYMMETRIC_DEFECT, SpecialPoint, switch_branch};
-use crate::continuation::{Branch, Continuation, Point, Special, Stop, TestKind, Verdict};
+use crate::continuation::{
+    Branch, CheckReason, Continuation, Point, Special, Stop, TestKind, Verdict,
+};
 use crate::periodic::{OrbitInfo, PeriodicProblem, PeriodicTest};
 
 type Matrix<const N: usize> = [[f64; N]; N];
@@ -69,10 +71,7 @@ impl<const N: usize> BranchCheck<N> {
             .chain(&pt.info.profile.min)
             .fold(0.0f64, |m, v| m.max(v.abs()));
         if size < self.collapse {
-            return Verdict::Stop(format!(
-                "the orbit shrank onto the equilibrium (size {size:.2e}) at {:.6}",
-                pt.p
-            ));
+            return Verdict::Stop(CheckReason::Collapsed { size, p: pt.p });
         }
         // An orbit that closes after a half or a third of its period is a shorter one
         // covered several times (a doubled branch that has run back onto its parent, or a
@@ -82,10 +81,7 @@ impl<const N: usize> BranchCheck<N> {
             self.halved += 1;
             self.covered = Some(k);
             if self.halved >= 2 {
-                return Verdict::Stop(format!(
-                    "ran onto an orbit covered {k} times at {:.6}",
-                    pt.p
-                ));
+                return Verdict::Stop(CheckReason::Covered { covers: k, p: pt.p });
             }
         } else {
             self.halved = 0;
@@ -113,10 +109,7 @@ impl<const N: usize> BranchCheck<N> {
                 && let Some(d) = self.defect(&sp.point.info)
                 && d < SYMMETRIC_DEFECT
             {
-                return Verdict::Stop(format!(
-                    "reached the symmetric branch at the pitchfork {:.6}",
-                    sp.point.p
-                ));
+                return Verdict::Stop(CheckReason::Pitchfork { p: sp.point.p });
             }
         }
         let d = self.defect(&pt.info);
@@ -125,9 +118,7 @@ impl<const N: usize> BranchCheck<N> {
             && d < 0.1 * prev
             && d < SYMMETRIC_DEFECT
         {
-            return Verdict::Reject(format!(
-                "the step jumped onto symmetric orbits (defect {prev:.1e} -> {d:.1e})"
-            ));
+            return Verdict::Reject(CheckReason::JumpedOntoSymmetric { from: prev, to: d });
         }
         match d {
             Some(d) if d < 0.1 * SYMMETRIC_DEFECT => self.on_symmetric += 1,
@@ -135,7 +126,7 @@ impl<const N: usize> BranchCheck<N> {
         }
         self.last_defect = d;
         if self.on_symmetric >= 2 {
-            return Verdict::Stop(format!("ran onto symmetric orbits at {:.6}", pt.p));
+            return Verdict::Stop(CheckReason::OnSymmetric { p: pt.p });
         }
         Verdict::Accept
     }

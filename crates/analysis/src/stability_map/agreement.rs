@@ -142,7 +142,7 @@ mod tests {
             amplitude: 0.0,
             period: f64::NAN,
             returns_per_period: 0,
-            message: String::new(),
+            failure: None,
         }
     }
 

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use super::journal::{format_line, parse_line};
 use super::*;
+use crate::journal::JournalError;
 use crate::sweep::on_threads;
 use hunting_models::{Params, Wheelset};
 
@@ -148,7 +149,10 @@ fn resume_after_a_partial_journal() {
     let mut other = cfg.clone();
     other.amplitude_tol = 0.02;
     let e = MapJournal::open(&path, &other.identity(), false, false).unwrap_err();
-    assert!(matches!(e, MapJournalError::Mismatch { .. }), "{e}");
+    assert!(
+        matches!(e, JournalError::Mismatch { what: "map", .. }),
+        "{e}"
+    );
     j.remove().unwrap();
     assert!(!path.exists());
 }
@@ -166,16 +170,22 @@ fn journal_lines_read_back_exactly() {
                 amplitude: 5.3e-3,
                 period: 0.7,
                 returns_per_period: 2,
-                message: String::new(),
+                failure: None,
             },
-            CellEnd::failed("parameter `m` = -1 is invalid | bad\nline".into()),
+            CellEnd::failed(CellFailure::Recorded(
+                "parameter `m` = -1 is invalid | bad\nline".into(),
+            )),
         ],
         bistable: true,
     };
     let line = format_line(&c);
     let back = parse_line(&line).unwrap();
     assert_eq!(back.ends[0], c.ends[0]);
-    assert_eq!(back.ends[1].message, c.ends[1].message);
+    assert_eq!(back.ends[1].failure, c.ends[1].failure);
+    assert_eq!(
+        back.ends[1].message(),
+        "parameter `m` = -1 is invalid   bad line"
+    );
     assert!(back.ends[1].amplitude.is_nan());
     assert_eq!(
         (back.i, back.j, back.speed, back.value),
@@ -207,7 +217,14 @@ fn bad_input_is_a_clear_error_or_a_labelled_cell() {
     for c in &out.cells {
         if c.value < 0.0 {
             assert_eq!(c.ends[0].class, CellClass::Failed);
-            assert!(c.ends[0].message.contains("`m`"), "{c:?}");
+            assert!(
+                matches!(
+                    &c.ends[0].failure,
+                    Some(CellFailure::Parameters { parameter, .. }) if parameter == "m"
+                ),
+                "{c:?}"
+            );
+            assert!(c.ends[0].message().contains("`m`"), "{c:?}");
             assert!(!c.bistable);
         } else {
             assert_ne!(c.ends[0].class, CellClass::Failed, "{c:?}");

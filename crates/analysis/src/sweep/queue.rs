@@ -96,7 +96,7 @@ where
         {
             self.stop.store(true, Ordering::Relaxed);
             let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-            f.get_or_insert(e);
+            f.get_or_insert(e.into());
             return false;
         }
         self.computed.fetch_add(1, Ordering::Relaxed);

@@ -4,10 +4,12 @@ use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::Path;
 
-use super::journal::{MAGIC, fnv1a, format_line, parse_bits, parse_line, push_bits};
+use super::journal::{MAGIC, format_line, parse_line};
 use super::*;
+use crate::journal::{JournalError, LineFault, fnv1a, parse_bits, push_bits};
 use crate::section::Extremum;
 use hunting_models::{Params, Wheelset};
+use std::path::PathBuf;
 
 fn model() -> Wheelset {
     Wheelset::new(Params::default()).unwrap()
@@ -94,7 +96,9 @@ fn journal_lines_round_trip_exactly() {
         index: 7,
         value: 1.0 / 3.0,
         outcome: GridOutcome::Failed {
-            message: "maximum number of steps (5)\nreached".into(),
+            failure: GridFailure::Analysis(AnalysisError::Internal {
+                what: "maximum number of steps (5)\nreached",
+            }),
         },
         attractor: None,
     });
@@ -115,8 +119,14 @@ fn journal_lines_round_trip_exactly() {
         let back = parse_line::<4>(&line).unwrap();
         let mut expect = r.clone();
         expect.attractor = None;
-        if let GridOutcome::Failed { message } = &mut expect.outcome {
-            *message = message.replace('\n', " ");
+        if let GridOutcome::Failed { failure } = &mut expect.outcome {
+            // The journal records the reason by its text, line breaks as spaces.
+            *failure = GridFailure::Recorded(failure.to_string().replace('\n', " "));
+            assert!(matches!(
+                &back.outcome,
+                GridOutcome::Failed { failure: GridFailure::Recorded(t) }
+                    if t == "maximum number of steps (5) reached (internal)"
+            ));
         }
         assert_eq!(back, expect, "{line}");
         // Bitwise, not only ==: -0.0 and the subnormal survive.
@@ -241,12 +251,25 @@ fn journal_of_another_configuration_is_refused() {
         ..cfg.clone()
     };
     let e = Journal::<4>::open(&path, &other.identity(), false, false).unwrap_err();
-    assert!(matches!(e, SweepError::Mismatch { .. }), "{e}");
+    assert!(
+        matches!(e, JournalError::Mismatch { what: "sweep", .. }),
+        "{e}"
+    );
     assert!(Journal::<4>::open(&path, &other.identity(), true, false).is_ok());
     // A corrupt line in the middle is an error, not silently dropped.
     write_journal(&path, MAGIC, &cfg, "S garbage\nF up 0 1e1 boom E\n");
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
-    assert!(matches!(e, SweepError::Corrupt { line: 3, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            JournalError::Corrupt {
+                line: 3,
+                fault: LineFault::NoEndMarker,
+                ..
+            }
+        ),
+        "{e}"
+    );
     // A journal of the earlier decimal format is refused with the way out.
     write_journal(
         &path,
@@ -256,7 +279,17 @@ fn journal_of_another_configuration_is_refused() {
     );
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
     let text = e.to_string();
-    assert!(matches!(e, SweepError::Corrupt { line: 1, .. }), "{text}");
+    assert!(
+        matches!(
+            e,
+            JournalError::Corrupt {
+                line: 1,
+                fault: LineFault::OtherFormat { .. },
+                ..
+            }
+        ),
+        "{text}"
+    );
     assert!(
         text.contains("hunting-sweep-journal v1") && text.contains("--restart"),
         "{text}"

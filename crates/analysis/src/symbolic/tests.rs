@@ -323,13 +323,19 @@ fn bad_input_is_reported() {
     let bogus = [Exact::from(2u64), Exact::from(3u64)];
     assert!(matches!(
         prime_orbit_counts_from_traces(&bogus),
-        Err(Internal(_))
+        Err(Internal(Inconsistency::NotDivisible { k: 2, .. }))
     ));
     let negative = [Exact::from(5u64), Exact::from(3u64)];
-    assert!(matches!(
-        prime_orbit_counts_from_traces(&negative),
-        Err(Internal(_))
-    ));
+    let e = prime_orbit_counts_from_traces(&negative).unwrap_err();
+    assert!(
+        matches!(e, Internal(Inconsistency::TraceTooSmall { k: 2, .. })),
+        "{e}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "internal inconsistency in the symbolic dynamics: tr(A^2) = 3 is smaller than \
+         sum_(i|k, i<k) i N(i) = 5"
+    );
 }
 
 #[test]

@@ -223,7 +223,9 @@ fn fewer_than_five_intervals_is_a_clear_error() {
     };
     assert!(matches!(
         analyse(&markov_pairs(100), &bad, &MODEL, 10),
-        Err(FlowSymbolicError::InvalidOptions(_))
+        Err(FlowSymbolicError::InvalidOptions(
+            OptionFault::MinBinPoints(2)
+        ))
     ));
 }
 

@@ -505,7 +505,7 @@ fn run_source(a: Args, source: Source<'_>, ctx: &mut Ctx) -> Result<StageOutput>
             .cells
             .iter()
             .find(|c| c.ends[0].class == CellClass::Failed)
-            .map(|c| c.ends[0].message.clone())
+            .map(|c| c.ends[0].message())
             .unwrap_or_default();
         bail!(
             "{failed} of {total} cells failed (labelled `failed` with the reason in {}; the other cells are valid); the first: {first}",
@@ -620,7 +620,7 @@ fn write_outputs(
             ]);
         }
         row.push(Cell::from(if c.bistable { "true" } else { "false" }));
-        row.push(Cell::Text(c.ends[0].message.clone()));
+        row.push(Cell::Text(c.ends[0].message()));
         row
     });
     csv_table(&csv, &header, rows)?;

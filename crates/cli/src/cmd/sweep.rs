@@ -28,8 +28,8 @@ use anyhow::{Context, Result, anyhow, bail};
 use hunting_analysis::attractor::{Attractor, ClassifyOptions};
 use hunting_analysis::section::{Extremum, ReturnOptions};
 use hunting_analysis::sweep::{
-    Directions, GridOutcome, GridResult, Journal, ParameterGrid, SweepConfig, SweepMode,
-    SweepOutcome, on_threads, sweep_shard,
+    Directions, GridFailure, GridOutcome, GridResult, Journal, ParameterGrid, SweepConfig,
+    SweepMode, SweepOutcome, on_threads, sweep_shard,
 };
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
 use hunting_report::plot::{Colour, Marker, PlotWarning, ScatterPlot, Series, scatter};
@@ -624,9 +624,9 @@ fn method_text(a: &Args, warmup: f64, section: &str) -> String {
 /// A sweep in which no speed could be integrated has no result to show: an error (after the
 /// files, which hold every speed's reason), with the first failure's reason.
 fn every_speed_failed<const N: usize>(outcome: &SweepOutcome<N>) -> Result<()> {
-    fn failure<const N: usize>(r: &GridResult<N>) -> Option<(f64, &str)> {
+    fn failure<const N: usize>(r: &GridResult<N>) -> Option<(f64, &GridFailure)> {
         match &r.outcome {
-            GridOutcome::Failed { message } => Some((r.value, message)),
+            GridOutcome::Failed { failure } => Some((r.value, failure)),
             GridOutcome::Done { .. } => None,
         }
     }
@@ -760,7 +760,7 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
         row.push(range(lo));
         row.push(range(hi));
         row.push(match &r.outcome {
-            GridOutcome::Failed { message } => Cell::Text(message.clone()),
+            GridOutcome::Failed { failure } => Cell::Text(failure.to_string()),
             GridOutcome::Done { stop, .. } => match stop {
                 hunting_analysis::section::ReturnStop::Complete => empty(),
                 hunting_analysis::section::ReturnStop::NoReturn { t } => {
