@@ -64,6 +64,18 @@ pub struct Analysed<I> {
     pub residual: f64,
 }
 
+/// Where [`ContinuationProblem::jacobian`] writes the linearisation of `F` at `(u, p)`: the
+/// scaled residual and its Jacobians, named so that the two vectors cannot be swapped.
+#[derive(Debug)]
+pub struct Linearisation<'a> {
+    /// The scaled residual `F(u, p)` (length `n`).
+    pub r: &'a mut [f64],
+    /// `F_u` (n x n).
+    pub fu: &'a mut DMatrix<f64>,
+    /// `F_p` (length `n`).
+    pub fp: &'a mut [f64],
+}
+
 /// A problem `F(u, p) = 0` to follow.
 pub trait ContinuationProblem {
     /// The problem's data at a converged point.
@@ -78,15 +90,8 @@ pub trait ContinuationProblem {
     /// scaled so that its max norm is a relative error.
     fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError>;
 
-    /// Evaluates the residual and its Jacobians `F_u` (n x n) and `F_p` (n).
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError>;
+    /// Evaluates the residual and its Jacobians `F_u` (n x n) and `F_p` (n) into `out`.
+    fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError>;
 
     /// The name of the test function at `index` of [`Analysed::tests`].
     fn test(&self, index: usize) -> Self::Test;
@@ -403,7 +408,8 @@ pub struct Corrected {
 /// ```
 /// use hunting_analysis::AnalysisError;
 /// use hunting_analysis::continuation::{
-///     Analysed, Continuation, ContinuationProblem, Settings, Step, Stop, TestKind, Verdict,
+///     Analysed, Continuation, ContinuationProblem, Linearisation, Settings, Step, Stop, TestKind,
+///     Verdict,
 /// };
 /// use nalgebra::DMatrix;
 ///
@@ -426,17 +432,10 @@ pub struct Corrected {
 ///         r[0] = u[0] * u[0] + p * p - 1.0;
 ///         Ok(())
 ///     }
-///     fn jacobian(
-///         &mut self,
-///         u: &[f64],
-///         p: f64,
-///         r: &mut [f64],
-///         fu: &mut DMatrix<f64>,
-///         fp: &mut [f64],
-///     ) -> Result<(), AnalysisError> {
-///         self.residual(u, p, r)?;
-///         fu[(0, 0)] = 2.0 * u[0];
-///         fp[0] = 2.0 * p;
+///     fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError> {
+///         self.residual(u, p, out.r)?;
+///         out.fu[(0, 0)] = 2.0 * u[0];
+///         out.fp[0] = 2.0 * p;
 ///         Ok(())
 ///     }
 ///     fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<()>, AnalysisError> {
@@ -550,8 +549,12 @@ impl<P: ContinuationProblem> Continuation<P> {
             if broyden {
                 self.problem.residual(u.as_slice(), p, &mut r)?;
             } else {
-                self.problem
-                    .jacobian(u.as_slice(), p, &mut r, &mut fu, &mut fp)?;
+                let out = Linearisation {
+                    r: &mut r,
+                    fu: &mut fu,
+                    fp: &mut fp,
+                };
+                self.problem.jacobian(u.as_slice(), p, out)?;
             }
             let res = inf_norm(&r);
             if !res.is_finite() {

@@ -53,7 +53,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::AnalysisError;
-use crate::continuation::ContinuationProblem;
+use crate::continuation::{ContinuationProblem, Linearisation};
 use crate::error::{ErrorChain, InvalidInput, NewtonFailure};
 use crate::floquet::Multiplier;
 use crate::periodic::{Integration, PeriodicProblem, flow, options_for, profile};
@@ -652,7 +652,12 @@ fn damped_newton<P: ContinuationProblem>(
     let mut rt = vec![0.0; n];
     let norm = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for it in 0..opts.max_iter {
-        prob.jacobian(&u, p, &mut r, &mut fu, &mut fp)?;
+        let out = Linearisation {
+            r: &mut r,
+            fu: &mut fu,
+            fp: &mut fp,
+        };
+        prob.jacobian(&u, p, out)?;
         let res = norm(&r);
         if res <= opts.residual_tol {
             return Ok(u);

@@ -61,7 +61,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
-use crate::continuation::{Analysed, ContinuationProblem};
+use crate::continuation::{Analysed, ContinuationProblem, Linearisation};
 use crate::flow::apply;
 pub use crate::flow::{
     Integration, Profile, away_from_surfaces, flow, flow_variational, matrix_of, maxima_in,
@@ -537,14 +537,8 @@ where
         self.eval_residual(u, p, r)
     }
 
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError> {
+    fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError> {
+        let Linearisation { r, fu, fp } = out;
         let m = self.fractions.len();
         let half = if self.sym.is_some() { 0.5 } else { 1.0 };
         let (mats, _, fend) = self.eval_segments(u, p, r)?;

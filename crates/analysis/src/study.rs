@@ -47,8 +47,8 @@ use crate::critical::{
 };
 use design::{Block, Plan};
 use estimate::{Bootstrap, SaltelliValues, SobolIndex, Summary, sobol_indices, summary};
-use rows::{Row, Status};
-use spec::{DesignKind, Quantity, StudySpec};
+use rows::{Row, RowFault, Status};
+use spec::{DesignKind, FieldFault, Quantity, StudySpec};
 
 /// Why a study cannot be read, set up or finished.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -60,12 +60,12 @@ pub enum StudyError {
         message: String,
     },
     /// A field of the spec has a value that is not allowed.
-    #[error("study spec, {field}: {reason}")]
+    #[error("study spec, {field}: {fault}")]
     Field {
         /// The field, as a path (`parameter[1].high`).
         field: String,
         /// What is wrong.
-        reason: String,
+        fault: FieldFault,
     },
     /// A Sobol sequence in more dimensions than supported.
     #[error("a Sobol sequence in {dims} dimensions: 1 to {max} are supported")]
@@ -76,12 +76,12 @@ pub enum StudyError {
         max: usize,
     },
     /// A row that does not read.
-    #[error("rows, line {line}: {reason}")]
+    #[error("rows, line {line}: {fault}")]
     Rows {
         /// The line number.
         line: usize,
         /// What is wrong.
-        reason: String,
+        fault: RowFault,
     },
     /// The rows do not cover the design exactly once.
     #[error(

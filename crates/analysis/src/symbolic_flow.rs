@@ -101,15 +101,17 @@ pub enum FlowSymbolicError {
     },
     /// Not all five intervals of figure 14 were observed (e.g. a periodic attractor).
     #[error(
-        "the return map has fewer than five intervals: {summary}; the symbolic dynamics of section 6 needs all of I1..I5 (a periodic attractor visits only a few, a chaotic one may not reach all)"
+        "the return map has fewer than five intervals: {}; the symbolic dynamics of section 6 needs all of I1..I5 (a periodic attractor visits only a few, a chaotic one may not reach all)",
+        missing_summary(counts, *unlabelled, words)
     )]
     MissingIntervals {
         /// Points per interval `I1..I5`.
         counts: [usize; 5],
         /// Pairs without an interval label.
         unlabelled: usize,
-        /// Human-readable summary (intervals seen, missing, contact words).
-        summary: String,
+        /// The most frequent contact words of the pairs (at most six) with their counts,
+        /// most frequent first.
+        words: Vec<(String, usize)>,
     },
     /// An interval has too few points for a slope.
     #[error("interval I{interval} has only {points} points; a slope fit needs at least {needed}")]
@@ -121,6 +123,35 @@ pub enum FlowSymbolicError {
         /// Points needed.
         needed: usize,
     },
+}
+
+/// The words of [`FlowSymbolicError::MissingIntervals`]: the intervals seen and missing, the
+/// unlabelled pairs and the contact words seen.
+fn missing_summary(counts: &[usize; 5], unlabelled: usize, words: &[(String, usize)]) -> String {
+    let labelled: usize = counts.iter().sum();
+    let seen: Vec<String> = (0..5)
+        .filter(|&i| counts[i] > 0)
+        .map(|i| format!("I{} ({} points)", i + 1, counts[i]))
+        .collect();
+    let missing: Vec<String> = (0..5)
+        .filter(|&i| counts[i] == 0)
+        .map(|i| format!("I{}", i + 1))
+        .collect();
+    let words: Vec<String> = words.iter().map(|(w, c)| format!("{w} x{c}")).collect();
+    format!(
+        "{} of {} pairs show {} of the five ({}), never {}; {} pairs unlabelled; contact words seen: {}",
+        labelled,
+        labelled + unlabelled,
+        seen.len(),
+        if seen.is_empty() {
+            "none".into()
+        } else {
+            seen.join(", ")
+        },
+        missing.join(", "),
+        unlabelled,
+        words.join(", ")
+    )
 }
 
 /// Options of [`analyse`].
@@ -553,47 +584,20 @@ pub fn analyse(
     let labelled: usize = counts.iter().sum();
     let unlabelled = pairs.len() - labelled;
     if counts.contains(&0) {
-        let seen: Vec<String> = (0..5)
-            .filter(|&i| counts[i] > 0)
-            .map(|i| format!("I{} ({} points)", i + 1, counts[i]))
-            .collect();
-        let missing: Vec<String> = (0..5)
-            .filter(|&i| counts[i] == 0)
-            .map(|i| format!("I{}", i + 1))
-            .collect();
-        let mut words: Vec<(usize, String)> = pairs
+        let mut words: Vec<(String, usize)> = pairs
             .iter()
             .fold(BTreeMap::<String, usize>::new(), |mut m, p| {
                 *m.entry(p.contacts.to_string()).or_insert(0) += 1;
                 m
             })
             .into_iter()
-            .map(|(w, c)| (c, w))
             .collect();
-        words.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
-        let words: Vec<String> = words
-            .iter()
-            .take(6)
-            .map(|(c, w)| format!("{w} x{c}"))
-            .collect();
-        let summary = format!(
-            "{} of {} pairs show {} of the five ({}), never {}; {} pairs unlabelled; contact words seen: {}",
-            labelled,
-            pairs.len(),
-            seen.len(),
-            if seen.is_empty() {
-                "none".into()
-            } else {
-                seen.join(", ")
-            },
-            missing.join(", "),
-            unlabelled,
-            words.join(", ")
-        );
+        words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        words.truncate(6);
         return Err(FlowSymbolicError::MissingIntervals {
             counts,
             unlabelled,
-            summary,
+            words,
         });
     }
     for (i, &c) in counts.iter().enumerate() {

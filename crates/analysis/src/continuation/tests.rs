@@ -1,9 +1,16 @@
 use super::*;
 
-/// The circle u^2 + p^2 = 1 with the test functions u - 1/2 and p - 1/4.
-struct Circle;
+/// A scalar problem `F(u, p) = 0` (`n = 1`) given by `F`, its partial derivatives and its
+/// test functions; it fails (an error) for `p` above `wall`.
+struct Scalar {
+    f: fn(f64, f64) -> f64,
+    fu: fn(f64, f64) -> f64,
+    fp: fn(f64, f64) -> f64,
+    tests: fn(f64, f64) -> Vec<f64>,
+    wall: f64,
+}
 
-/// The test functions of [`Circle`].
+/// The test functions of [`circle`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum CircleTest {
     /// u - 1/2.
@@ -11,7 +18,8 @@ enum CircleTest {
     /// p - 1/4.
     PQuarter,
 }
-impl ContinuationProblem for Circle {
+
+impl ContinuationProblem for Scalar {
     type Info = ();
     type Test = CircleTest;
     fn test(&self, index: usize) -> CircleTest {
@@ -21,28 +29,46 @@ impl ContinuationProblem for Circle {
         1
     }
     fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
-        r[0] = u[0] * u[0] + p * p - 1.0;
+        if p > self.wall {
+            return Err(AnalysisError::Internal { what: "wall" });
+        }
+        r[0] = (self.f)(u[0], p);
         Ok(())
     }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError> {
-        self.residual(u, p, r)?;
-        fu[(0, 0)] = 2.0 * u[0];
-        fp[0] = 2.0 * p;
+    fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError> {
+        self.residual(u, p, out.r)?;
+        out.fu[(0, 0)] = (self.fu)(u[0], p);
+        out.fp[0] = (self.fp)(u[0], p);
         Ok(())
     }
     fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<()>, AnalysisError> {
         Ok(Analysed {
             info: (),
-            tests: vec![u[0] - 0.5, p - 0.25],
-            residual: (u[0] * u[0] + p * p - 1.0).abs(),
+            tests: (self.tests)(u[0], p),
+            residual: (self.f)(u[0], p).abs(),
         })
+    }
+}
+
+/// The circle u^2 + p^2 = 1 with the test functions u - 1/2 and p - 1/4.
+fn circle() -> Scalar {
+    Scalar {
+        f: |u, p| u * u + p * p - 1.0,
+        fu: |u, _| 2.0 * u,
+        fp: |_, p| 2.0 * p,
+        tests: |u, p| vec![u - 0.5, p - 0.25],
+        wall: f64::INFINITY,
+    }
+}
+
+/// F = u - p, which fails for p > 0.3, so that the step floor is reached.
+fn wall() -> Scalar {
+    Scalar {
+        f: |u, p| u - p,
+        fu: |_, _| 1.0,
+        fp: |_, _| -1.0,
+        tests: |_, _| vec![],
+        wall: 0.3,
     }
 }
 
@@ -55,7 +81,7 @@ fn circle_turning_points_and_closed_loop() {
         locate_tol: 1e-10,
         ..Settings::default()
     };
-    let mut c = Continuation::new(Circle, settings);
+    let mut c = Continuation::new(circle(), settings);
     let start = c
         .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
         .unwrap();
@@ -99,7 +125,7 @@ fn parameter_bound_and_step_floor() {
         p_max: 0.5,
         ..Settings::default()
     };
-    let mut c = Continuation::new(Circle, settings);
+    let mut c = Continuation::new(circle(), settings);
     let start = c
         .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
         .unwrap();
@@ -108,7 +134,7 @@ fn parameter_bound_and_step_floor() {
     assert!(br.points.last().unwrap().p > 0.5);
     // No solution near u = 3, p = 3: the first correction fails with a clear error.
     let mut c = Continuation::new(
-        Circle,
+        circle(),
         Settings {
             newton_max_iter: 3,
             ..settings
@@ -120,49 +146,10 @@ fn parameter_bound_and_step_floor() {
     assert!(matches!(e, AnalysisError::Newton(_)), "{e}");
 }
 
-/// F = u^2 - p: a fold at p = 0 with F_u singular there; and a problem that fails for
-/// p > 0.3, so that the step floor is reached.
-struct Wall;
-impl ContinuationProblem for Wall {
-    type Info = ();
-    type Test = ();
-    fn test(&self, _index: usize) {}
-    fn dim(&self) -> usize {
-        1
-    }
-    fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
-        if p > 0.3 {
-            return Err(AnalysisError::Internal { what: "wall" });
-        }
-        r[0] = u[0] - p;
-        Ok(())
-    }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError> {
-        self.residual(u, p, r)?;
-        fu[(0, 0)] = 1.0;
-        fp[0] = -1.0;
-        Ok(())
-    }
-    fn analyse(&mut self, _u: &[f64], _p: f64) -> Result<Analysed<()>, AnalysisError> {
-        Ok(Analysed {
-            info: (),
-            tests: vec![],
-            residual: 0.0,
-        })
-    }
-}
-
 #[test]
 fn step_floor_keeps_the_partial_branch() {
     let mut c = Continuation::new(
-        Wall,
+        wall(),
         Settings {
             ds_min: 1e-6,
             ..Settings::default()
@@ -191,7 +178,7 @@ fn stepping_matches_follow_and_resumes() {
         p_max: 0.5,
         ..Settings::default()
     };
-    let mut c = Continuation::new(Circle, settings);
+    let mut c = Continuation::new(circle(), settings);
     let start = c
         .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
         .unwrap();

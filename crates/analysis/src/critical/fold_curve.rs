@@ -52,7 +52,7 @@ use serde::{Deserialize, Serialize};
 use super::{CriticalError, CriticalInput, with_parameter};
 use crate::AnalysisError;
 use crate::NewtonFailure;
-use crate::continuation::{Analysed, Continuation, ContinuationProblem, Settings};
+use crate::continuation::{Analysed, Continuation, ContinuationProblem, Linearisation, Settings};
 use crate::periodic::{Integration, flow_variational, options_for, profile};
 
 /// One point of the fold curve.
@@ -340,14 +340,8 @@ impl<S: System<N> + Parametric + Clone, const N: usize, const D: usize> Continua
         self.full(u, p, r).map(|_| ())
     }
 
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError> {
+    fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError> {
+        let Linearisation { r, fu, fp } = out;
         self.full(u, p, r)?;
         let w = self.scales(u, p);
         let mut rh = vec![0.0; N + 2];

@@ -68,6 +68,40 @@ impl RampConfig {
             },
         }
     }
+
+    /// Checks the settings for a model of dimension `dim` and the amplitude component `amp`.
+    ///
+    /// # Errors
+    /// Fewer than two distinct positive rates, `start <= end`, `end <= 0`, a negative
+    /// settling time, a fraction outside `(0, 1)`, an initial state of another dimension or
+    /// `amp >= dim`.
+    pub fn validate(&self, dim: usize, amp: usize) -> Result<(), CriticalError> {
+        let c = self;
+        let distinct = c.rates.len() >= 2 && c.rates[0] != c.rates[1];
+        if !(distinct
+            && c.rates.iter().all(|r| *r > 0.0 && r.is_finite())
+            && c.start > c.end
+            && c.end > 0.0
+            && c.start.is_finite()
+            && c.settle >= 0.0
+            && c.settle.is_finite()
+            && c.fraction > 0.0
+            && c.fraction < 1.0
+            && c.x_init.len() == dim
+            && amp < dim)
+        {
+            return Err(CriticalInput::Ramp {
+                rates: c.rates.clone(),
+                start: c.start,
+                end: c.end,
+                settle: c.settle,
+                fraction: c.fraction,
+                dim,
+            }
+            .into());
+        }
+        Ok(())
+    }
 }
 
 /// One ramp.
@@ -218,30 +252,8 @@ pub fn ramp_check<S, const N: usize>(
 where
     S: System<N> + Parametric + Clone + Send + Sync,
 {
+    config.validate(N, amp)?;
     let c = config;
-    let distinct = c.rates.len() >= 2 && c.rates[0] != c.rates[1];
-    if !(distinct
-        && c.rates.iter().all(|r| *r > 0.0 && r.is_finite())
-        && c.start > c.end
-        && c.end > 0.0
-        && c.start.is_finite()
-        && c.settle >= 0.0
-        && c.settle.is_finite()
-        && c.fraction > 0.0
-        && c.fraction < 1.0
-        && c.x_init.len() == N
-        && amp < N)
-    {
-        return Err(CriticalInput::Ramp {
-            rates: c.rates.clone(),
-            start: c.start,
-            end: c.end,
-            settle: c.settle,
-            fraction: c.fraction,
-            dim: N,
-        }
-        .into());
-    }
     let runs = c
         .rates
         .par_iter()

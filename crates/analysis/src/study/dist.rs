@@ -200,14 +200,14 @@ impl Distribution {
             Self::Uniform { low, high } => 0.5 * (low + high),
             Self::LogUniform { low, high } => (high - low) / (high / low).ln(),
             Self::Normal {
-                mean,
-                sd,
+                mean: mu,
+                sd: sigma,
                 low,
                 high,
             } => {
-                let (a, b) = ((low - mean) / sd, (high - mean) / sd);
-                let z = normal_cdf(b) - normal_cdf(a);
-                mean + sd * (normal_pdf(a) - normal_pdf(b)) / z
+                let (alpha, beta) = ((low - mu) / sigma, (high - mu) / sigma);
+                let z = normal_cdf(beta) - normal_cdf(alpha);
+                mu + sigma * (normal_pdf(alpha) - normal_pdf(beta)) / z
             }
             Self::Grid { values } => values.iter().sum::<f64>() / values.len() as f64,
         }

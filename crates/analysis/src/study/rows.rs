@@ -77,11 +77,49 @@ pub fn format_row(row: &Row) -> String {
     s
 }
 
-fn bad(line: usize, reason: impl Into<String>) -> StudyError {
-    StudyError::Rows {
-        line,
-        reason: reason.into(),
-    }
+/// What is wrong with a line of the rows ([`StudyError::Rows`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RowFault {
+    /// Another number of columns than the study's.
+    #[error("{found} columns, expected {expected}")]
+    Columns {
+        /// Columns found.
+        found: usize,
+        /// Columns of the study.
+        expected: usize,
+    },
+    /// The index is not a number.
+    #[error("index '{0}' is not a number")]
+    Index(String),
+    /// The index lies outside the design.
+    #[error("index {index} is outside the design (0..{evaluations})")]
+    OutsideDesign {
+        /// The index.
+        index: usize,
+        /// The design's number of points.
+        evaluations: usize,
+    },
+    /// The block is not a block of the design.
+    #[error("unknown block '{0}'")]
+    Block(String),
+    /// A value is not a number.
+    #[error("'{0}' is not a number")]
+    Number(String),
+    /// The status is neither `ok` nor `failed`.
+    #[error("status '{0}' is neither ok nor failed")]
+    Status(String),
+    /// The header is not this study's.
+    #[error("header '{found}' is not this study's '{expected}'")]
+    Header {
+        /// The header found.
+        found: String,
+        /// This study's header.
+        expected: String,
+    },
+}
+
+fn bad(line: usize, fault: RowFault) -> StudyError {
+    StudyError::Rows { line, fault }
 }
 
 /// Reads one row of `spec` from a CSV line (`line`: its number, for the error).
@@ -95,29 +133,32 @@ pub fn parse_row(text: &str, spec: &StudySpec, line: usize) -> Result<Row, Study
     if fields.len() != d + q + 4 {
         return Err(bad(
             line,
-            format!("{} columns, expected {}", fields.len(), d + q + 4),
+            RowFault::Columns {
+                found: fields.len(),
+                expected: d + q + 4,
+            },
         ));
     }
     let index: usize = fields[0]
         .parse()
-        .map_err(|_| bad(line, format!("index '{}' is not a number", fields[0])))?;
+        .map_err(|_| bad(line, RowFault::Index(fields[0].to_string())))?;
     if index >= spec.evaluations() {
         return Err(bad(
             line,
-            format!(
-                "index {index} is outside the design (0..{})",
-                spec.evaluations()
-            ),
+            RowFault::OutsideDesign {
+                index,
+                evaluations: spec.evaluations(),
+            },
         ));
     }
-    let block = Block::parse(fields[1])
-        .ok_or_else(|| bad(line, format!("unknown block '{}'", fields[1])))?;
+    let block =
+        Block::parse(fields[1]).ok_or_else(|| bad(line, RowFault::Block(fields[1].to_string())))?;
     let num = |s: &str| -> Result<f64, StudyError> {
         if s.is_empty() {
             Ok(f64::NAN)
         } else {
             s.parse()
-                .map_err(|_| bad(line, format!("'{s}' is not a number")))
+                .map_err(|_| bad(line, RowFault::Number(s.to_string())))
         }
     };
     let nums = fields[2..2 + d + q]
@@ -127,7 +168,7 @@ pub fn parse_row(text: &str, spec: &StudySpec, line: usize) -> Result<Row, Study
     let status = match fields[2 + d + q] {
         "ok" => Status::Ok,
         "failed" => Status::Failed,
-        s => return Err(bad(line, format!("status '{s}' is neither ok nor failed"))),
+        s => return Err(bad(line, RowFault::Status(s.to_string()))),
     };
     Ok(Row {
         index,
@@ -163,7 +204,10 @@ pub fn parse_rows(
             if *l != want {
                 return Err(bad(
                     k + 1,
-                    format!("header '{l}' is not this study's '{want}'"),
+                    RowFault::Header {
+                        found: l.to_string(),
+                        expected: want,
+                    },
                 ));
             }
             seen_header = true;

@@ -278,11 +278,131 @@ struct Raw {
     parameters: Vec<ParameterSpec>,
 }
 
-fn field(field: impl Into<String>, reason: impl Into<String>) -> StudyError {
+fn field(field: impl Into<String>, fault: FieldFault) -> StudyError {
     StudyError::Field {
         field: field.into(),
-        reason: reason.into(),
+        fault,
     }
+}
+
+/// What is wrong with a field of a study spec ([`StudyError::Field`]), with the values.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FieldFault {
+    /// A quantity name that is not one of [`QUANTITIES`].
+    #[error("unknown quantity '{name}'; the quantities are {}", known.join(", "))]
+    UnknownQuantity {
+        /// The name given.
+        name: String,
+        /// The known names.
+        known: Vec<&'static str>,
+    },
+    /// No quantity.
+    #[error("name at least one quantity")]
+    NoQuantity,
+    /// A quantity given twice.
+    #[error("'{0}' given twice")]
+    QuantityTwice(&'static str),
+    /// No parameter varied.
+    #[error("vary at least one parameter ([[parameter]] tables)")]
+    NoParameter,
+    /// A parameter varied twice.
+    #[error("'{0}' varied twice")]
+    VariedTwice(String),
+    /// A grid design with a parameter that has no grid distribution.
+    #[error("the grid design needs every parameter with distribution = \"grid\"")]
+    GridNeedsGrids,
+    /// No samples.
+    #[error("must be at least 1")]
+    NoSamples,
+    /// More parameters than Saltelli's scheme supports.
+    #[error(
+        "Saltelli's scheme supports at most {} parameters (a Sobol sequence in {max} dimensions)",
+        max / 2
+    )]
+    SaltelliDimensions {
+        /// The most dimensions of a Sobol sequence.
+        max: usize,
+    },
+    /// More parameters than the Sobol design supports.
+    #[error("the Sobol design supports at most {max} parameters")]
+    SobolDimensions {
+        /// The most dimensions of a Sobol sequence.
+        max: usize,
+    },
+    /// More than `2^32` evaluations.
+    #[error("too many evaluations (at most 2^32)")]
+    TooManyEvaluations,
+    /// A setting that must be finite and positive.
+    #[error("{0} must be finite and > 0")]
+    NotPositive(f64),
+    /// The start of the speed range is not below its end.
+    #[error("{from} must be below critical.to = {to}")]
+    NotBelow {
+        /// `critical.from`.
+        from: f64,
+        /// `critical.to`.
+        to: f64,
+    },
+    /// A confidence level outside `(0, 1)`.
+    #[error("{0} must lie in (0, 1)")]
+    Confidence(f64),
+    /// A quantile outside `[0, 1]`.
+    #[error("{0} must lie in [0, 1]")]
+    Quantile(f64),
+    /// A model setting that is not finite.
+    #[error("must be finite")]
+    MustBeFinite,
+    /// A number that is not finite.
+    #[error("{0} is not finite")]
+    NotFinite(f64),
+    /// The model refuses to vary the parameter (the model's reason, by its text).
+    #[error("{0}")]
+    Inadmissible(String),
+    /// A normal distribution's truncation is empty inside the admissible range.
+    #[error("the truncation [{low}, {high}] is empty inside the admissible range")]
+    EmptyInRange {
+        /// The lower bound.
+        low: f64,
+        /// The upper bound.
+        high: f64,
+    },
+    /// A distribution's support leaves the admissible range.
+    #[error("values [{a}, {b}] leave the admissible range [{lo:e}, {hi:e}]")]
+    OutsideRange {
+        /// The smallest value of the distribution.
+        a: f64,
+        /// The largest.
+        b: f64,
+        /// The smallest admissible value.
+        lo: f64,
+        /// The largest admissible value.
+        hi: f64,
+    },
+    /// An upper bound not above the lower one.
+    #[error("{high} must be above low = {low}")]
+    NotAbove {
+        /// The lower bound.
+        low: f64,
+        /// The upper bound.
+        high: f64,
+    },
+    /// A log-uniform distribution with a lower bound that is not positive.
+    #[error("{0}: a log-uniform distribution needs low > 0")]
+    LogLow(f64),
+    /// A standard deviation that is not positive.
+    #[error("{0} must be > 0")]
+    Sd(f64),
+    /// A normal distribution's truncation is empty.
+    #[error("the truncation [{low}, {high}] is empty")]
+    EmptyTruncation {
+        /// The lower bound.
+        low: f64,
+        /// The upper bound.
+        high: f64,
+    },
+    /// A grid with no value.
+    #[error("list at least one value")]
+    NoValues,
 }
 
 impl StudySpec {
@@ -302,14 +422,11 @@ impl StudySpec {
             .enumerate()
             .map(|(k, q)| {
                 Quantity::parse(q).ok_or_else(|| {
-                    let names: Vec<&str> = QUANTITIES.iter().map(|q| q.name()).collect();
-                    field(
-                        format!("quantities[{k}]"),
-                        format!(
-                            "unknown quantity '{q}'; the quantities are {}",
-                            names.join(", ")
-                        ),
-                    )
+                    let fault = FieldFault::UnknownQuantity {
+                        name: q.clone(),
+                        known: QUANTITIES.iter().map(|q| q.name()).collect(),
+                    };
+                    field(format!("quantities[{k}]"), fault)
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
@@ -327,27 +444,24 @@ impl StudySpec {
 
     fn check(&self) -> Result<(), StudyError> {
         if self.quantities.is_empty() {
-            return Err(field("quantities", "name at least one quantity"));
+            return Err(field("quantities", FieldFault::NoQuantity));
         }
         for (k, q) in self.quantities.iter().enumerate() {
             if self.quantities[..k].contains(q) {
                 return Err(field(
                     format!("quantities[{k}]"),
-                    format!("'{}' given twice", q.name()),
+                    FieldFault::QuantityTwice(q.name()),
                 ));
             }
         }
         if self.parameters.is_empty() {
-            return Err(field(
-                "parameter",
-                "vary at least one parameter ([[parameter]] tables)",
-            ));
+            return Err(field("parameter", FieldFault::NoParameter));
         }
         for (k, p) in self.parameters.iter().enumerate() {
             if self.parameters[..k].iter().any(|q| q.name == p.name) {
                 return Err(field(
                     format!("parameter[{k}].name"),
-                    format!("'{}' varied twice", p.name),
+                    FieldFault::VariedTwice(p.name.clone()),
                 ));
             }
             check_distribution(&format!("parameter[{k}] ({})", p.name), &p.distribution)?;
@@ -365,37 +479,32 @@ impl StudySpec {
             .count();
         match self.design.kind {
             DesignKind::Grid if grids < d => {
-                return Err(field(
-                    "design.kind",
-                    "the grid design needs every parameter with distribution = \"grid\"",
-                ));
+                return Err(field("design.kind", FieldFault::GridNeedsGrids));
             }
             DesignKind::Grid => {}
             _ if self.design.samples == 0 => {
-                return Err(field("design.samples", "must be at least 1"));
+                return Err(field("design.samples", FieldFault::NoSamples));
             }
             DesignKind::Saltelli if 2 * d > MAX_DIMENSIONS => {
                 return Err(field(
                     "parameter",
-                    format!(
-                        "Saltelli's scheme supports at most {} parameters (a Sobol sequence in {MAX_DIMENSIONS} dimensions)",
-                        MAX_DIMENSIONS / 2
-                    ),
+                    FieldFault::SaltelliDimensions {
+                        max: MAX_DIMENSIONS,
+                    },
                 ));
             }
             DesignKind::Sobol if d > MAX_DIMENSIONS => {
                 return Err(field(
                     "parameter",
-                    format!("the Sobol design supports at most {MAX_DIMENSIONS} parameters"),
+                    FieldFault::SobolDimensions {
+                        max: MAX_DIMENSIONS,
+                    },
                 ));
             }
             _ => {}
         }
         if u32::try_from(self.evaluations()).is_err() {
-            return Err(field(
-                "design.samples",
-                "too many evaluations (at most 2^32)",
-            ));
+            return Err(field("design.samples", FieldFault::TooManyEvaluations));
         }
         Ok(())
     }
@@ -408,7 +517,7 @@ impl StudySpec {
             } else {
                 Err(field(
                     format!("critical.{name}"),
-                    format!("{v} must be finite and > 0"),
+                    FieldFault::NotPositive(v),
                 ))
             }
         };
@@ -419,25 +528,25 @@ impl StudySpec {
         if c.from >= c.to {
             return Err(field(
                 "critical.from",
-                format!("{} must be below critical.to = {}", c.from, c.to),
+                FieldFault::NotBelow {
+                    from: c.from,
+                    to: c.to,
+                },
             ));
         }
         let s = &self.statistics;
         if s.confidence <= 0.0 || s.confidence >= 1.0 || s.confidence.is_nan() {
             return Err(field(
                 "statistics.confidence",
-                format!("{} must lie in (0, 1)", s.confidence),
+                FieldFault::Confidence(s.confidence),
             ));
         }
         if let Some(q) = s.quantiles.iter().find(|q| !(0.0..=1.0).contains(*q)) {
-            return Err(field(
-                "statistics.quantiles",
-                format!("{q} must lie in [0, 1]"),
-            ));
+            return Err(field("statistics.quantiles", FieldFault::Quantile(*q)));
         }
         for (name, v) in &self.model.set {
             if !v.is_finite() {
-                return Err(field(format!("model.set.{name}"), "must be finite"));
+                return Err(field(format!("model.set.{name}"), FieldFault::MustBeFinite));
             }
         }
         Ok(())
@@ -456,25 +565,24 @@ impl StudySpec {
     ) -> Result<(), StudyError> {
         for (k, p) in self.parameters.iter_mut().enumerate() {
             let at = format!("parameter[{k}] ({})", p.name);
-            let (lo, hi) = range(&p.name).map_err(|r| field(format!("parameter[{k}].name"), r))?;
+            let (lo, hi) = range(&p.name)
+                .map_err(|r| field(format!("parameter[{k}].name"), FieldFault::Inadmissible(r)))?;
             if let Distribution::Normal { low, high, .. } = &mut p.distribution {
                 *low = low.max(lo);
                 *high = high.min(hi);
                 if !(*low < *high) {
                     return Err(field(
                         format!("{at}.low"),
-                        format!(
-                            "the truncation [{low}, {high}] is empty inside the admissible range"
-                        ),
+                        FieldFault::EmptyInRange {
+                            low: *low,
+                            high: *high,
+                        },
                     ));
                 }
             }
             let (a, b) = p.distribution.support();
             if !(a >= lo && b <= hi) {
-                return Err(field(
-                    &at,
-                    format!("values [{a}, {b}] leave the admissible range [{lo:e}, {hi:e}]"),
-                ));
+                return Err(field(&at, FieldFault::OutsideRange { a, b, lo, hi }));
             }
         }
         Ok(())
@@ -521,7 +629,7 @@ fn check_distribution(at: &str, d: &Distribution) -> Result<(), StudyError> {
         if v.is_finite() {
             Ok(())
         } else {
-            Err(field(format!("{at}.{name}"), format!("{v} is not finite")))
+            Err(field(format!("{at}.{name}"), FieldFault::NotFinite(v)))
         }
     };
     match d {
@@ -531,14 +639,14 @@ fn check_distribution(at: &str, d: &Distribution) -> Result<(), StudyError> {
             if !(low < high) {
                 return Err(field(
                     format!("{at}.high"),
-                    format!("{high} must be above low = {low}"),
+                    FieldFault::NotAbove {
+                        low: *low,
+                        high: *high,
+                    },
                 ));
             }
             if matches!(d, Distribution::LogUniform { .. }) && !(*low > 0.0) {
-                return Err(field(
-                    format!("{at}.low"),
-                    format!("{low}: a log-uniform distribution needs low > 0"),
-                ));
+                return Err(field(format!("{at}.low"), FieldFault::LogLow(*low)));
             }
         }
         Distribution::Normal {
@@ -550,21 +658,24 @@ fn check_distribution(at: &str, d: &Distribution) -> Result<(), StudyError> {
             finite("mean", *mean)?;
             finite("sd", *sd)?;
             if !(*sd > 0.0) {
-                return Err(field(format!("{at}.sd"), format!("{sd} must be > 0")));
+                return Err(field(format!("{at}.sd"), FieldFault::Sd(*sd)));
             }
             if low.is_nan() || high.is_nan() || !(low < high) {
                 return Err(field(
                     format!("{at}.high"),
-                    format!("the truncation [{low}, {high}] is empty"),
+                    FieldFault::EmptyTruncation {
+                        low: *low,
+                        high: *high,
+                    },
                 ));
             }
         }
         Distribution::Grid { values } => {
             if values.is_empty() {
-                return Err(field(format!("{at}.values"), "list at least one value"));
+                return Err(field(format!("{at}.values"), FieldFault::NoValues));
             }
             if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-                return Err(field(format!("{at}.values"), format!("{v} is not finite")));
+                return Err(field(format!("{at}.values"), FieldFault::NotFinite(*v)));
             }
         }
     }

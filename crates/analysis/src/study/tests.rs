@@ -4,8 +4,8 @@ use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::design::Plan;
-use super::rows::{Row, parse_rows, rows_csv};
-use super::spec::StudySpec;
+use super::rows::{Row, RowFault, parse_rows, rows_csv};
+use super::spec::{FieldFault, StudySpec};
 use super::{Computed, StudyError, analyse, compute_rows};
 
 const A: f64 = 7.0;
@@ -147,7 +147,7 @@ fn rows_read_back_exactly_and_failures_keep_their_reason() {
             if x[0] > 0.0 {
                 Err(StudyError::Field {
                     field: "x".into(),
-                    reason: "refused, with a comma\nand a line".into(),
+                    fault: FieldFault::Inadmissible("refused, with a comma\nand a line".into()),
                 })
             } else {
                 Ok(Computed {
@@ -178,7 +178,35 @@ fn rows_read_back_exactly_and_failures_keep_their_reason() {
     let mut text = rows_csv(&spec, &rows);
     text.push_str("3,AB1,0.5");
     assert_eq!(parse_rows(&text, &spec, true).unwrap().len(), 3);
-    assert!(parse_rows(&text, &spec, false).is_err());
+    let e = parse_rows(&text, &spec, false).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            StudyError::Rows {
+                fault: RowFault::Columns { found: 3, .. },
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A bad status is named, with the line.
+    let csv = rows_csv(&spec, &rows);
+    let mut lines: Vec<String> = csv.lines().map(str::to_string).collect();
+    let status = 2 + spec.parameters.len() + spec.quantities.len();
+    let mut fields: Vec<&str> = lines[1].split(',').collect();
+    fields[status] = "maybe";
+    lines[1] = fields.join(",");
+    let text = lines.join("\n") + "\n";
+    let e = parse_rows(&text, &spec, false).unwrap_err();
+    assert!(
+        matches!(&e, StudyError::Rows { fault: RowFault::Status(s), .. } if s == "maybe"),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .ends_with(": status 'maybe' is neither ok nor failed"),
+        "{e}"
+    );
 }
 
 fn field_of(src: &str) -> String {

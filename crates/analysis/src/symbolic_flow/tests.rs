@@ -315,4 +315,12 @@ fn v12_periodic_has_fewer_than_five_intervals() {
         "{e}"
     );
     assert!(e.to_string().contains("fewer than five intervals"));
+    // The summary is rendered from the typed data: the intervals seen and missing.
+    assert!(
+        e.to_string().contains(
+            "100 of 100 pairs show 1 of the five (I4 (100 points)), never I1, I2, I3, I5; \
+             0 pairs unlabelled; contact words seen: "
+        ),
+        "{e}"
+    );
 }
