@@ -72,6 +72,25 @@ fn wall() -> Scalar {
     }
 }
 
+/// The continuation of [`circle`] with `settings` and its first point `(u, p) = (1, 0)`,
+/// oriented towards increasing `p`.
+fn on_circle(settings: Settings) -> (Continuation<Scalar>, Point<()>) {
+    let mut c = Continuation::new(circle(), settings);
+    let start = c
+        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
+        .unwrap();
+    (c, start)
+}
+
+/// The default settings with the parameter range `[-1/2, 1/2]`.
+fn within_half() -> Settings {
+    Settings {
+        p_min: -0.5,
+        p_max: 0.5,
+        ..Settings::default()
+    }
+}
+
 #[test]
 fn circle_turning_points_and_closed_loop() {
     let settings = Settings {
@@ -81,10 +100,7 @@ fn circle_turning_points_and_closed_loop() {
         locate_tol: 1e-10,
         ..Settings::default()
     };
-    let mut c = Continuation::new(circle(), settings);
-    let start = c
-        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-        .unwrap();
+    let (mut c, start) = on_circle(settings);
     let br = c.follow(start);
     assert!(matches!(br.stop, Stop::Closed), "{:?}", br.stop);
     let turning: Vec<f64> = br
@@ -120,15 +136,8 @@ fn circle_turning_points_and_closed_loop() {
 
 #[test]
 fn parameter_bound_and_step_floor() {
-    let settings = Settings {
-        p_min: -0.5,
-        p_max: 0.5,
-        ..Settings::default()
-    };
-    let mut c = Continuation::new(circle(), settings);
-    let start = c
-        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-        .unwrap();
+    let settings = within_half();
+    let (mut c, start) = on_circle(settings);
     let br = c.follow(start);
     assert!(matches!(br.stop, Stop::ParameterBound), "{:?}", br.stop);
     assert!(br.points.last().unwrap().p > 0.5);
@@ -173,15 +182,8 @@ fn step_floor_keeps_the_partial_branch() {
 /// resumed with a wider parameter range goes on from its last point.
 #[test]
 fn stepping_matches_follow_and_resumes() {
-    let settings = Settings {
-        p_min: -0.5,
-        p_max: 0.5,
-        ..Settings::default()
-    };
-    let mut c = Continuation::new(circle(), settings);
-    let start = c
-        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-        .unwrap();
+    let settings = within_half();
+    let (mut c, start) = on_circle(settings);
     let whole = c.follow(start.clone());
     let mut tracer = c.begin(start);
     let mut accepted = 0;

@@ -22,12 +22,57 @@ impl Record for MapCell {
         (self.i, self.j)
     }
 
+    /// One journal line (module docs).
     fn format(&self) -> String {
-        format_line(self)
+        let mut s = format!("C {} {}", self.i, self.j);
+        push_bits(&mut s, self.speed);
+        push_bits(&mut s, self.value);
+        let _ = write!(s, " {}", u8::from(self.bistable));
+        for e in &self.ends {
+            let _ = write!(s, " | {}", e.class.code());
+            push_bits(&mut s, e.amplitude);
+            push_bits(&mut s, e.period);
+            let _ = write!(s, " {}", e.returns_per_period);
+            if let Some(failure) = &e.failure {
+                let _ = write!(s, " {failure}");
+            }
+        }
+        s.push_str(" E\n");
+        s
     }
 
+    /// Reads back a line of [`Record::format`].
     fn parse(line: &str) -> Result<Self, LineFault> {
-        parse_line(line)
+        let mut parts = body(line)?.split(" | ");
+        let head = parts.next().ok_or(LineFault::Empty)?;
+        let mut tok = head.split(' ');
+        let mut next = |what: &'static str| tok.next().ok_or(LineFault::Missing(what));
+        let kind = next("record kind")?;
+        if kind != "C" {
+            return Err(LineFault::Kind(kind.to_string()));
+        }
+        let i = next("speed index")?
+            .parse()
+            .map_err(|_| LineFault::Bad("speed index"))?;
+        let j = next("parameter index")?
+            .parse()
+            .map_err(|_| LineFault::Bad("parameter index"))?;
+        let speed = parse_bits(next("speed")?)?;
+        let value = parse_bits(next("value")?)?;
+        let bistable = next("bistable flag")? == "1";
+        let a = parse_end(parts.next().ok_or(LineFault::Missing("first end"))?)?;
+        let b = parse_end(parts.next().ok_or(LineFault::Missing("second end"))?)?;
+        if parts.next().is_some() {
+            return Err(LineFault::Trailing);
+        }
+        Ok(MapCell {
+            i,
+            j,
+            speed,
+            value,
+            ends: [a, b],
+            bistable,
+        })
     }
 }
 
@@ -45,25 +90,6 @@ impl JournalFile<MapCell> {
     pub(super) fn find(&self, i: usize, j: usize) -> Option<&MapCell> {
         self.get((i, j))
     }
-}
-
-/// One journal line (module docs).
-pub(super) fn format_line(c: &MapCell) -> String {
-    let mut s = format!("C {} {}", c.i, c.j);
-    push_bits(&mut s, c.speed);
-    push_bits(&mut s, c.value);
-    let _ = write!(s, " {}", u8::from(c.bistable));
-    for e in &c.ends {
-        let _ = write!(s, " | {}", e.class.code());
-        push_bits(&mut s, e.amplitude);
-        push_bits(&mut s, e.period);
-        let _ = write!(s, " {}", e.returns_per_period);
-        if let Some(failure) = &e.failure {
-            let _ = write!(s, " {failure}");
-        }
-    }
-    s.push_str(" E\n");
-    s
 }
 
 fn parse_end(text: &str) -> Result<CellEnd, LineFault> {
@@ -85,39 +111,5 @@ fn parse_end(text: &str) -> Result<CellEnd, LineFault> {
         period,
         returns_per_period,
         failure,
-    })
-}
-
-/// Reads back a line of [`format_line`].
-pub(super) fn parse_line(line: &str) -> Result<MapCell, LineFault> {
-    let mut parts = body(line)?.split(" | ");
-    let head = parts.next().ok_or(LineFault::Empty)?;
-    let mut tok = head.split(' ');
-    let mut next = |what: &'static str| tok.next().ok_or(LineFault::Missing(what));
-    let kind = next("record kind")?;
-    if kind != "C" {
-        return Err(LineFault::Kind(kind.to_string()));
-    }
-    let i = next("speed index")?
-        .parse()
-        .map_err(|_| LineFault::Bad("speed index"))?;
-    let j = next("parameter index")?
-        .parse()
-        .map_err(|_| LineFault::Bad("parameter index"))?;
-    let speed = parse_bits(next("speed")?)?;
-    let value = parse_bits(next("value")?)?;
-    let bistable = next("bistable flag")? == "1";
-    let a = parse_end(parts.next().ok_or(LineFault::Missing("first end"))?)?;
-    let b = parse_end(parts.next().ok_or(LineFault::Missing("second end"))?)?;
-    if parts.next().is_some() {
-        return Err(LineFault::Trailing);
-    }
-    Ok(MapCell {
-        i,
-        j,
-        speed,
-        value,
-        ends: [a, b],
-        bistable,
     })
 }

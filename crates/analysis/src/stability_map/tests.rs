@@ -4,9 +4,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use super::journal::{format_line, parse_line};
 use super::*;
-use crate::journal::JournalError;
+use crate::journal::{JournalError, Record};
 use crate::sweep::on_threads;
 use hunting_models::{Params, Wheelset};
 
@@ -99,7 +98,7 @@ fn same_cells_on_one_and_two_threads() {
     assert!(one.complete && two.complete);
     assert_eq!(one.cells.len(), 9);
     // Same bytes: compare the exact journal lines of every cell.
-    let lines = |o: &MapOutcome| o.cells.iter().map(format_line).collect::<Vec<_>>();
+    let lines = |o: &MapOutcome| o.cells.iter().map(Record::format).collect::<Vec<_>>();
     assert_eq!(lines(&one), lines(&two));
     for (k, c) in one.cells.iter().enumerate() {
         assert_eq!((c.i, c.j), cfg.indices(k));
@@ -143,7 +142,7 @@ fn resume_after_a_partial_journal() {
     assert!(rest.complete);
     assert_eq!((rest.resumed, rest.computed), (4, 5));
     // Exact equality, NaN periods included: the journal lines of every cell.
-    let lines = |o: &MapOutcome| o.cells.iter().map(format_line).collect::<Vec<_>>();
+    let lines = |o: &MapOutcome| o.cells.iter().map(Record::format).collect::<Vec<_>>();
     assert_eq!(lines(&rest), lines(&full));
     // Another configuration refuses the journal.
     let mut other = cfg.clone();
@@ -178,8 +177,8 @@ fn journal_lines_read_back_exactly() {
         ],
         bistable: true,
     };
-    let line = format_line(&c);
-    let back = parse_line(&line).unwrap();
+    let line = c.format();
+    let back = MapCell::parse(&line).unwrap();
     assert_eq!(back.ends[0], c.ends[0]);
     assert_eq!(back.ends[1].failure, c.ends[1].failure);
     assert_eq!(
@@ -191,7 +190,7 @@ fn journal_lines_read_back_exactly() {
         (back.i, back.j, back.speed, back.value),
         (3, 7, 10.1, 1.0 / 3.0)
     );
-    assert!(parse_line(&line[..line.len() - 3]).is_err());
+    assert!(MapCell::parse(&line[..line.len() - 3]).is_err());
 }
 
 #[test]

@@ -2,14 +2,13 @@
 
 use std::fs::OpenOptions;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::journal::{MAGIC, format_line, parse_line};
+use super::journal::MAGIC;
 use super::*;
-use crate::journal::{JournalError, LineFault, fnv1a, parse_bits, push_bits};
+use crate::journal::{JournalError, LineFault, Record, fnv1a, parse_bits, push_bits};
 use crate::section::Extremum;
 use hunting_models::{Params, Wheelset};
-use std::path::PathBuf;
 
 fn model() -> Wheelset {
     Wheelset::new(Params::default()).unwrap()
@@ -115,8 +114,8 @@ fn journal_lines_round_trip_exactly() {
         attractor: None,
     });
     for r in &samples {
-        let line = format_line(r);
-        let back = parse_line::<4>(&line).unwrap();
+        let line = r.format();
+        let back = GridResult::<4>::parse(&line).unwrap();
         let mut expect = r.clone();
         expect.attractor = None;
         if let GridOutcome::Failed { failure } = &mut expect.outcome {
@@ -137,7 +136,7 @@ fn journal_lines_round_trip_exactly() {
         {
             assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()));
         }
-        assert!(parse_line::<4>(&line[..line.len() - 3]).is_err());
+        assert!(GridResult::<4>::parse(&line[..line.len() - 3]).is_err());
     }
 }
 
