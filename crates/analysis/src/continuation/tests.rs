@@ -113,21 +113,19 @@ fn circle_turning_points_and_closed_loop() {
     assert!(turning.iter().any(|p| (p - 1.0).abs() < 1e-9));
     assert!(turning.iter().any(|p| (p + 1.0).abs() < 1e-9));
     // u = 0.5 at p = +-sqrt(3)/2, p = 0.25 twice.
-    let zeros: Vec<&Special<(), CircleTest>> = br
-        .special
-        .iter()
-        .filter(|s| s.test == TestKind::Problem(CircleTest::UHalf))
-        .collect();
+    let zeros_of = |t: CircleTest| -> Vec<&Special<(), CircleTest>> {
+        br.special
+            .iter()
+            .filter(|s| s.test == TestKind::Problem(t))
+            .collect()
+    };
+    let zeros = zeros_of(CircleTest::UHalf);
     assert_eq!(zeros.len(), 2);
     for z in zeros {
         assert!((z.point.p.abs() - 0.75f64.sqrt()).abs() < 1e-9);
         assert!(z.converged);
     }
-    let q: Vec<&Special<(), CircleTest>> = br
-        .special
-        .iter()
-        .filter(|s| s.test == TestKind::Problem(CircleTest::PQuarter))
-        .collect();
+    let q = zeros_of(CircleTest::PQuarter);
     assert_eq!(q.len(), 2);
     for z in q {
         assert!((z.point.p - 0.25).abs() < 1e-10);
