@@ -690,6 +690,19 @@ pub struct NonFiniteMatrix {
     pub at: Option<(String, f64)>,
 }
 
+/// Serialises an optional error by its `Display` text (`null` when there is none): how an
+/// outcome record that keeps a typed reason writes it to JSON.
+pub(crate) fn text_or_null<T, S>(v: &Option<T>, s: S) -> Result<S::Ok, S::Error>
+where
+    T: fmt::Display,
+    S: serde::Serializer,
+{
+    match v {
+        Some(e) => s.collect_str(e),
+        None => s.serialize_none(),
+    }
+}
+
 /// Displays an error followed by the messages of its sources, `a: b: c`, each said once (a
 /// source whose message the text already holds is skipped): how an error is rendered into an
 /// output record such as a diagram note or a sweep's failure message.

@@ -171,8 +171,30 @@ pub struct PeriodicOrbit {
     /// An unstable orbit amplifies the segment residuals by its multipliers, so expect about
     /// `residual * |leading multiplier|`.
     pub closure: Option<f64>,
-    /// Why no orbit was accepted (last seed's failure).
-    pub failure: Option<String>,
+    /// Why no orbit was accepted (last seed's failure); serialised as its text.
+    #[serde(serialize_with = "crate::error::text_or_null")]
+    pub failure: Option<OrbitFailure>,
+}
+
+/// Why the search found no orbit of an itinerary ([`PeriodicOrbit::failure`]).
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum OrbitFailure {
+    /// No interval of the itinerary was visited, so there is no seed.
+    #[error("no seed: an interval of the itinerary was never visited")]
+    NoSeed,
+    /// The Newton iteration converged to an orbit of another itinerary.
+    #[error("converged to an orbit with itinerary {0}")]
+    OtherItinerary(Itinerary),
+    /// The shooting or the itinerary of the converged orbit failed.
+    #[error("{}", ErrorChain(.0))]
+    Analysis(AnalysisError),
+}
+
+impl PartialEq for OrbitFailure {
+    /// Two failures are the same when they read the same.
+    fn eq(&self, other: &Self) -> bool {
+        self.to_string() == other.to_string()
+    }
 }
 
 /// Counts for one length `k`.
@@ -540,7 +562,7 @@ fn search_one<S: System<4> + Parametric + Clone>(
         failure: None,
     };
     if seeds.is_empty() {
-        o.failure = Some("no seed: an interval of the itinerary was never visited".into());
+        o.failure = Some(OrbitFailure::NoSeed);
         return o;
     }
     for seed in seeds {
@@ -564,14 +586,11 @@ fn search_one<S: System<4> + Parametric + Clone>(
                     return o;
                 }
                 Ok((word, _)) => {
-                    o.failure = Some(format!(
-                        "converged to an orbit with itinerary {}",
-                        Itinerary { symbols: word }
-                    ));
+                    o.failure = Some(OrbitFailure::OtherItinerary(Itinerary { symbols: word }));
                 }
-                Err(e) => o.failure = Some(ErrorChain(&e).to_string()),
+                Err(e) => o.failure = Some(OrbitFailure::Analysis(e)),
             },
-            Err(e) => o.failure = Some(ErrorChain(&e).to_string()),
+            Err(e) => o.failure = Some(OrbitFailure::Analysis(e)),
         }
     }
     o

@@ -54,11 +54,8 @@ use spec::{DesignKind, FieldFault, Quantity, StudySpec};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StudyError {
     /// The spec is not valid TOML or does not have the spec's structure.
-    #[error("study spec: {message}")]
-    Toml {
-        /// The parser's message (line, column and field).
-        message: String,
-    },
+    #[error("study spec: {0}")]
+    Toml(toml::de::Error),
     /// A field of the spec has a value that is not allowed.
     #[error("study spec, {field}: {fault}")]
     Field {

@@ -59,7 +59,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::section::ReturnPair;
-use crate::symbolic::{SymbolicReport, TransitionMatrix};
+use crate::symbolic::{SymbolicError, SymbolicReport, TransitionMatrix};
 
 /// The structure the paper gives the return map (section 6): which transitions the five
 /// intervals admit, the sign of `f'` and the bound of the constant `a..e` on each interval,
@@ -520,8 +520,9 @@ pub struct FlowSymbolics {
     /// The symbolic dynamics of the observed matrix (traces, `N(k)`, entropy).
     pub symbolic: Option<SymbolicReport>,
     /// Why there is none (e.g. a zero row: an interval whose transitions were all rarer than
-    /// `min_count`).
-    pub symbolic_error: Option<String>,
+    /// `min_count`); serialised as its text.
+    #[serde(serialize_with = "crate::error::text_or_null")]
+    pub symbolic_error: Option<SymbolicError>,
 }
 
 impl FlowSymbolics {
@@ -678,7 +679,7 @@ pub fn analyse(
     .and_then(|m| m.report(up_to));
     let (symbolic, symbolic_error) = match symbolic {
         Ok(r) => (Some(r), None),
-        Err(e) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(e)),
     };
     Ok(FlowSymbolics {
         options: *opts,

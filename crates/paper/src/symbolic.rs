@@ -341,7 +341,7 @@ fn transitions_text(f: &mut fmt::Formatter<'_>, me: &FlowSymbolics) -> fmt::Resu
         (None, e) => writeln!(
             f,
             "no symbolic dynamics of the observed matrix: {}",
-            e.as_deref().unwrap_or("not computed")
+            e.as_ref().map_or("not computed".into(), |e| e.to_string())
         ),
     }
 }

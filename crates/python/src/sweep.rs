@@ -110,7 +110,7 @@ fn compute<S: Model<N>, const N: usize>(
         ));
     }
     if let Some(j) = journal {
-        j.remove().map_err(errors::sweep)?;
+        j.remove().map_err(|e| errors::sweep(e.into()))?;
     }
     Ok(outcome)
 }

@@ -413,9 +413,7 @@ impl StudySpec {
     /// [`StudyError::Toml`] for a file that does not parse (the message names the line and
     /// the field), [`StudyError::Field`] for a value that is not allowed.
     pub fn from_toml(src: &str) -> Result<Self, StudyError> {
-        let raw: Raw = toml::from_str(src).map_err(|e| StudyError::Toml {
-            message: e.to_string(),
-        })?;
+        let raw: Raw = toml::from_str(src).map_err(StudyError::Toml)?;
         let quantities = raw
             .quantities
             .iter()

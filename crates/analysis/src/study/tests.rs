@@ -212,7 +212,7 @@ fn rows_read_back_exactly_and_failures_keep_their_reason() {
 fn field_of(src: &str) -> String {
     match StudySpec::from_toml(src) {
         Err(StudyError::Field { field, .. }) => field,
-        Err(StudyError::Toml { message }) => message,
+        Err(StudyError::Toml(e)) => e.to_string(),
         other => panic!("{other:?}"),
     }
 }

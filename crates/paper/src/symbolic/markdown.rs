@@ -459,7 +459,9 @@ fn symbolic_dynamics(run: &FlowRun, r: &FlowSymbolics) -> Vec<Block> {
     let Some(o) = &r.symbolic else {
         return vec![para(format!(
             "No symbolic dynamics of the observed matrix: {}.",
-            r.symbolic_error.as_deref().unwrap_or("not computed")
+            r.symbolic_error
+                .as_ref()
+                .map_or("not computed".into(), |e| e.to_string())
         ))];
     };
     let pair = |name: &str, a: String, b: String| vec![name.to_string(), a, b];

@@ -139,7 +139,12 @@ pub fn write_csv(path: &Path, o: &Orbits) -> Result<()> {
         ));
         row.push(num(r.seed_distance));
         row.push(Cell::Int(r.tried as i64));
-        row.push(Cell::Text(r.failure.clone().unwrap_or_default()));
+        row.push(Cell::Text(
+            r.failure
+                .as_ref()
+                .map(|f| f.to_string())
+                .unwrap_or_default(),
+        ));
         row
     });
     csv_table(path, &header, rows)?;
