@@ -64,6 +64,18 @@ pub struct Analysed<I> {
     pub residual: f64,
 }
 
+/// Where [`ContinuationProblem::jacobian`] writes the linearisation of `F` at `(u, p)`: the
+/// scaled residual and its Jacobians, named so that the two vectors cannot be swapped.
+#[derive(Debug)]
+pub struct Linearisation<'a> {
+    /// The scaled residual `F(u, p)` (length `n`).
+    pub r: &'a mut [f64],
+    /// `F_u` (n x n).
+    pub fu: &'a mut DMatrix<f64>,
+    /// `F_p` (length `n`).
+    pub fp: &'a mut [f64],
+}
+
 /// A problem `F(u, p) = 0` to follow.
 pub trait ContinuationProblem {
     /// The problem's data at a converged point.
@@ -78,15 +90,8 @@ pub trait ContinuationProblem {
     /// scaled so that its max norm is a relative error.
     fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError>;
 
-    /// Evaluates the residual and its Jacobians `F_u` (n x n) and `F_p` (n).
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError>;
+    /// Evaluates the residual and its Jacobians `F_u` (n x n) and `F_p` (n) into `out`.
+    fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError>;
 
     /// The name of the test function at `index` of [`Analysed::tests`].
     fn test(&self, index: usize) -> Self::Test;
@@ -275,14 +280,57 @@ pub struct Special<I, T> {
 }
 
 /// What a caller's check says about a converged point.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Verdict {
     /// Accept the point and go on.
     Accept,
     /// Reject the point: the step is halved and retried.
-    Reject(String),
+    Reject(CheckReason),
     /// Accept the point and end the branch there.
-    Stop(String),
+    Stop(CheckReason),
+}
+
+/// Why a caller's check rejected a point or stopped a branch: the checks of the branches of
+/// periodic orbits in a diagram ([`crate::diagram`]), with the values that decided.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckReason {
+    /// The orbit shrank onto the equilibrium.
+    #[error("the orbit shrank onto the equilibrium (size {size:.2e}) at {p:.6}")]
+    Collapsed {
+        /// The orbit's size (max norm of its extrema).
+        size: f64,
+        /// The parameter.
+        p: f64,
+    },
+    /// The orbit closes after a `1 / covers` of its period: a shorter one covered `covers`
+    /// times.
+    #[error("ran onto an orbit covered {covers} times at {p:.6}")]
+    Covered {
+        /// How many times the shorter orbit is covered.
+        covers: usize,
+        /// The parameter.
+        p: f64,
+    },
+    /// A general branch reached the symmetric branch at a pitchfork.
+    #[error("reached the symmetric branch at the pitchfork {p:.6}")]
+    Pitchfork {
+        /// The pitchfork's parameter.
+        p: f64,
+    },
+    /// The step jumped onto symmetric orbits (a sudden drop of the symmetry defect).
+    #[error("the step jumped onto symmetric orbits (defect {from:.1e} -> {to:.1e})")]
+    JumpedOntoSymmetric {
+        /// The defect at the previous point.
+        from: f64,
+        /// The defect at the rejected point.
+        to: f64,
+    },
+    /// A general branch ran onto symmetric orbits.
+    #[error("ran onto symmetric orbits at {p:.6}")]
+    OnSymmetric {
+        /// The parameter.
+        p: f64,
+    },
 }
 
 /// Why a branch ended.
@@ -306,7 +354,7 @@ pub enum Stop {
     /// A problem error stopped the branch (e.g. invalid settings).
     Error(AnalysisError),
     /// The caller's check stopped the branch.
-    Caller(String),
+    Caller(CheckReason),
 }
 
 impl fmt::Display for Stop {
@@ -360,7 +408,8 @@ pub struct Corrected {
 /// ```
 /// use hunting_analysis::AnalysisError;
 /// use hunting_analysis::continuation::{
-///     Analysed, Continuation, ContinuationProblem, Settings, Step, Stop, TestKind, Verdict,
+///     Analysed, Continuation, ContinuationProblem, Linearisation, Settings, Step, Stop, TestKind,
+///     Verdict,
 /// };
 /// use nalgebra::DMatrix;
 ///
@@ -383,17 +432,10 @@ pub struct Corrected {
 ///         r[0] = u[0] * u[0] + p * p - 1.0;
 ///         Ok(())
 ///     }
-///     fn jacobian(
-///         &mut self,
-///         u: &[f64],
-///         p: f64,
-///         r: &mut [f64],
-///         fu: &mut DMatrix<f64>,
-///         fp: &mut [f64],
-///     ) -> Result<(), AnalysisError> {
-///         self.residual(u, p, r)?;
-///         fu[(0, 0)] = 2.0 * u[0];
-///         fp[0] = 2.0 * p;
+///     fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError> {
+///         self.residual(u, p, out.r)?;
+///         out.fu[(0, 0)] = 2.0 * u[0];
+///         out.fp[0] = 2.0 * p;
 ///         Ok(())
 ///     }
 ///     fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<()>, AnalysisError> {
@@ -507,8 +549,12 @@ impl<P: ContinuationProblem> Continuation<P> {
             if broyden {
                 self.problem.residual(u.as_slice(), p, &mut r)?;
             } else {
-                self.problem
-                    .jacobian(u.as_slice(), p, &mut r, &mut fu, &mut fp)?;
+                let out = Linearisation {
+                    r: &mut r,
+                    fu: &mut fu,
+                    fp: &mut fp,
+                };
+                self.problem.jacobian(u.as_slice(), p, out)?;
             }
             let res = inf_norm(&r);
             if !res.is_finite() {

@@ -59,7 +59,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::section::ReturnPair;
-use crate::symbolic::{SymbolicReport, TransitionMatrix};
+use crate::symbolic::{SymbolicError, SymbolicReport, TransitionMatrix};
 
 /// The structure the paper gives the return map (section 6): which transitions the five
 /// intervals admit, the sign of `f'` and the bound of the constant `a..e` on each interval,
@@ -90,7 +90,7 @@ const NAMES: [char; 5] = ['a', 'b', 'c', 'd', 'e'];
 pub enum FlowSymbolicError {
     /// An option is out of range.
     #[error("invalid option: {0}")]
-    InvalidOptions(String),
+    InvalidOptions(#[from] OptionFault),
     /// Too few return pairs to say anything.
     #[error("the return map has only {pairs} pairs; the symbolic analysis needs at least {needed}")]
     TooFewPairs {
@@ -101,15 +101,17 @@ pub enum FlowSymbolicError {
     },
     /// Not all five intervals of figure 14 were observed (e.g. a periodic attractor).
     #[error(
-        "the return map has fewer than five intervals: {summary}; the symbolic dynamics of section 6 needs all of I1..I5 (a periodic attractor visits only a few, a chaotic one may not reach all)"
+        "the return map has fewer than five intervals: {}; the symbolic dynamics of section 6 needs all of I1..I5 (a periodic attractor visits only a few, a chaotic one may not reach all)",
+        missing_summary(counts, *unlabelled, words)
     )]
     MissingIntervals {
         /// Points per interval `I1..I5`.
         counts: [usize; 5],
         /// Pairs without an interval label.
         unlabelled: usize,
-        /// Human-readable summary (intervals seen, missing, contact words).
-        summary: String,
+        /// The most frequent contact words of the pairs (at most six) with their counts,
+        /// most frequent first.
+        words: Vec<(String, usize)>,
     },
     /// An interval has too few points for a slope.
     #[error("interval I{interval} has only {points} points; a slope fit needs at least {needed}")]
@@ -121,6 +123,35 @@ pub enum FlowSymbolicError {
         /// Points needed.
         needed: usize,
     },
+}
+
+/// The words of [`FlowSymbolicError::MissingIntervals`]: the intervals seen and missing, the
+/// unlabelled pairs and the contact words seen.
+fn missing_summary(counts: &[usize; 5], unlabelled: usize, words: &[(String, usize)]) -> String {
+    let labelled: usize = counts.iter().sum();
+    let seen: Vec<String> = (0..5)
+        .filter(|&i| counts[i] > 0)
+        .map(|i| format!("I{} ({} points)", i + 1, counts[i]))
+        .collect();
+    let missing: Vec<String> = (0..5)
+        .filter(|&i| counts[i] == 0)
+        .map(|i| format!("I{}", i + 1))
+        .collect();
+    let words: Vec<String> = words.iter().map(|(w, c)| format!("{w} x{c}")).collect();
+    format!(
+        "{} of {} pairs show {} of the five ({}), never {}; {} pairs unlabelled; contact words seen: {}",
+        labelled,
+        labelled + unlabelled,
+        seen.len(),
+        if seen.is_empty() {
+            "none".into()
+        } else {
+            seen.join(", ")
+        },
+        missing.join(", "),
+        unlabelled,
+        words.join(", ")
+    )
 }
 
 /// Options of [`analyse`].
@@ -168,33 +199,41 @@ impl FlowSymbolicOptions {
     /// `min_count` 0, `max_bins` or `points_per_bin` 0, `min_bin_points < 3`, a covering
     /// tolerance outside `[0, 1)`, a non-positive turning threshold.
     pub fn validate(&self) -> Result<(), FlowSymbolicError> {
-        let bad = |m: String| Err(FlowSymbolicError::InvalidOptions(m));
-        if self.min_count == 0 {
-            return bad("min_count must be at least 1".into());
-        }
-        if self.max_bins == 0 || self.points_per_bin == 0 {
-            return bad("max_bins and points_per_bin must be at least 1".into());
-        }
-        if self.min_bin_points < 3 {
-            return bad(format!(
-                "min_bin_points {} must be at least 3",
-                self.min_bin_points
-            ));
-        }
-        if !(self.cover_tolerance >= 0.0 && self.cover_tolerance < 1.0) {
-            return bad(format!(
-                "cover_tolerance {} must lie in [0, 1)",
-                self.cover_tolerance
-            ));
-        }
-        if !(self.turning_threshold.is_finite() && self.turning_threshold > 0.0) {
-            return bad(format!(
-                "turning_threshold {} must be positive",
-                self.turning_threshold
-            ));
-        }
-        Ok(())
+        let fault = if self.min_count == 0 {
+            OptionFault::MinCount
+        } else if self.max_bins == 0 || self.points_per_bin == 0 {
+            OptionFault::Bins
+        } else if self.min_bin_points < 3 {
+            OptionFault::MinBinPoints(self.min_bin_points)
+        } else if !(self.cover_tolerance >= 0.0 && self.cover_tolerance < 1.0) {
+            OptionFault::CoverTolerance(self.cover_tolerance)
+        } else if !(self.turning_threshold.is_finite() && self.turning_threshold > 0.0) {
+            OptionFault::TurningThreshold(self.turning_threshold)
+        } else {
+            return Ok(());
+        };
+        Err(fault.into())
     }
+}
+
+/// Which option of [`FlowSymbolicOptions`] is out of range, with its value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OptionFault {
+    /// `min_count` is 0.
+    #[error("min_count must be at least 1")]
+    MinCount,
+    /// `max_bins` or `points_per_bin` is 0.
+    #[error("max_bins and points_per_bin must be at least 1")]
+    Bins,
+    /// `min_bin_points` is below 3.
+    #[error("min_bin_points {0} must be at least 3")]
+    MinBinPoints(usize),
+    /// `cover_tolerance` lies outside `[0, 1)`.
+    #[error("cover_tolerance {0} must lie in [0, 1)")]
+    CoverTolerance(f64),
+    /// `turning_threshold` is not positive (or not finite).
+    #[error("turning_threshold {0} must be positive")]
+    TurningThreshold(f64),
 }
 
 /// One interval `I_i` as observed.
@@ -481,8 +520,9 @@ pub struct FlowSymbolics {
     /// The symbolic dynamics of the observed matrix (traces, `N(k)`, entropy).
     pub symbolic: Option<SymbolicReport>,
     /// Why there is none (e.g. a zero row: an interval whose transitions were all rarer than
-    /// `min_count`).
-    pub symbolic_error: Option<String>,
+    /// `min_count`); serialised as its text.
+    #[serde(serialize_with = "crate::error::text_or_null")]
+    pub symbolic_error: Option<SymbolicError>,
 }
 
 impl FlowSymbolics {
@@ -545,47 +585,20 @@ pub fn analyse(
     let labelled: usize = counts.iter().sum();
     let unlabelled = pairs.len() - labelled;
     if counts.contains(&0) {
-        let seen: Vec<String> = (0..5)
-            .filter(|&i| counts[i] > 0)
-            .map(|i| format!("I{} ({} points)", i + 1, counts[i]))
-            .collect();
-        let missing: Vec<String> = (0..5)
-            .filter(|&i| counts[i] == 0)
-            .map(|i| format!("I{}", i + 1))
-            .collect();
-        let mut words: Vec<(usize, String)> = pairs
+        let mut words: Vec<(String, usize)> = pairs
             .iter()
             .fold(BTreeMap::<String, usize>::new(), |mut m, p| {
                 *m.entry(p.contacts.to_string()).or_insert(0) += 1;
                 m
             })
             .into_iter()
-            .map(|(w, c)| (c, w))
             .collect();
-        words.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
-        let words: Vec<String> = words
-            .iter()
-            .take(6)
-            .map(|(c, w)| format!("{w} x{c}"))
-            .collect();
-        let summary = format!(
-            "{} of {} pairs show {} of the five ({}), never {}; {} pairs unlabelled; contact words seen: {}",
-            labelled,
-            pairs.len(),
-            seen.len(),
-            if seen.is_empty() {
-                "none".into()
-            } else {
-                seen.join(", ")
-            },
-            missing.join(", "),
-            unlabelled,
-            words.join(", ")
-        );
+        words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        words.truncate(6);
         return Err(FlowSymbolicError::MissingIntervals {
             counts,
             unlabelled,
-            summary,
+            words,
         });
     }
     for (i, &c) in counts.iter().enumerate() {
@@ -666,7 +679,7 @@ pub fn analyse(
     .and_then(|m| m.report(up_to));
     let (symbolic, symbolic_error) = match symbolic {
         Ok(r) => (Some(r), None),
-        Err(e) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(e)),
     };
     Ok(FlowSymbolics {
         options: *opts,

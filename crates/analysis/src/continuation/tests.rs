@@ -1,9 +1,16 @@
 use super::*;
 
-/// The circle u^2 + p^2 = 1 with the test functions u - 1/2 and p - 1/4.
-struct Circle;
+/// A scalar problem `F(u, p) = 0` (`n = 1`) given by `F`, its partial derivatives and its
+/// test functions; it fails (an error) for `p` above `wall`.
+struct Scalar {
+    f: fn(f64, f64) -> f64,
+    fu: fn(f64, f64) -> f64,
+    fp: fn(f64, f64) -> f64,
+    tests: fn(f64, f64) -> Vec<f64>,
+    wall: f64,
+}
 
-/// The test functions of [`Circle`].
+/// The test functions of [`circle`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum CircleTest {
     /// u - 1/2.
@@ -11,7 +18,8 @@ enum CircleTest {
     /// p - 1/4.
     PQuarter,
 }
-impl ContinuationProblem for Circle {
+
+impl ContinuationProblem for Scalar {
     type Info = ();
     type Test = CircleTest;
     fn test(&self, index: usize) -> CircleTest {
@@ -21,28 +29,65 @@ impl ContinuationProblem for Circle {
         1
     }
     fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
-        r[0] = u[0] * u[0] + p * p - 1.0;
+        if p > self.wall {
+            return Err(AnalysisError::Internal { what: "wall" });
+        }
+        r[0] = (self.f)(u[0], p);
         Ok(())
     }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError> {
-        self.residual(u, p, r)?;
-        fu[(0, 0)] = 2.0 * u[0];
-        fp[0] = 2.0 * p;
+    fn jacobian(&mut self, u: &[f64], p: f64, out: Linearisation<'_>) -> Result<(), AnalysisError> {
+        self.residual(u, p, out.r)?;
+        out.fu[(0, 0)] = (self.fu)(u[0], p);
+        out.fp[0] = (self.fp)(u[0], p);
         Ok(())
     }
     fn analyse(&mut self, u: &[f64], p: f64) -> Result<Analysed<()>, AnalysisError> {
         Ok(Analysed {
             info: (),
-            tests: vec![u[0] - 0.5, p - 0.25],
-            residual: (u[0] * u[0] + p * p - 1.0).abs(),
+            tests: (self.tests)(u[0], p),
+            residual: (self.f)(u[0], p).abs(),
         })
+    }
+}
+
+/// The circle u^2 + p^2 = 1 with the test functions u - 1/2 and p - 1/4.
+fn circle() -> Scalar {
+    Scalar {
+        f: |u, p| u * u + p * p - 1.0,
+        fu: |u, _| 2.0 * u,
+        fp: |_, p| 2.0 * p,
+        tests: |u, p| vec![u - 0.5, p - 0.25],
+        wall: f64::INFINITY,
+    }
+}
+
+/// F = u - p, which fails for p > 0.3, so that the step floor is reached.
+fn wall() -> Scalar {
+    Scalar {
+        f: |u, p| u - p,
+        fu: |_, _| 1.0,
+        fp: |_, _| -1.0,
+        tests: |_, _| vec![],
+        wall: 0.3,
+    }
+}
+
+/// The continuation of [`circle`] with `settings` and its first point `(u, p) = (1, 0)`,
+/// oriented towards increasing `p`.
+fn on_circle(settings: Settings) -> (Continuation<Scalar>, Point<()>) {
+    let mut c = Continuation::new(circle(), settings);
+    let start = c
+        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
+        .unwrap();
+    (c, start)
+}
+
+/// The default settings with the parameter range `[-1/2, 1/2]`.
+fn within_half() -> Settings {
+    Settings {
+        p_min: -0.5,
+        p_max: 0.5,
+        ..Settings::default()
     }
 }
 
@@ -55,10 +100,7 @@ fn circle_turning_points_and_closed_loop() {
         locate_tol: 1e-10,
         ..Settings::default()
     };
-    let mut c = Continuation::new(Circle, settings);
-    let start = c
-        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-        .unwrap();
+    let (mut c, start) = on_circle(settings);
     let br = c.follow(start);
     assert!(matches!(br.stop, Stop::Closed), "{:?}", br.stop);
     let turning: Vec<f64> = br
@@ -71,21 +113,19 @@ fn circle_turning_points_and_closed_loop() {
     assert!(turning.iter().any(|p| (p - 1.0).abs() < 1e-9));
     assert!(turning.iter().any(|p| (p + 1.0).abs() < 1e-9));
     // u = 0.5 at p = +-sqrt(3)/2, p = 0.25 twice.
-    let zeros: Vec<&Special<(), CircleTest>> = br
-        .special
-        .iter()
-        .filter(|s| s.test == TestKind::Problem(CircleTest::UHalf))
-        .collect();
+    let zeros_of = |t: CircleTest| -> Vec<&Special<(), CircleTest>> {
+        br.special
+            .iter()
+            .filter(|s| s.test == TestKind::Problem(t))
+            .collect()
+    };
+    let zeros = zeros_of(CircleTest::UHalf);
     assert_eq!(zeros.len(), 2);
     for z in zeros {
         assert!((z.point.p.abs() - 0.75f64.sqrt()).abs() < 1e-9);
         assert!(z.converged);
     }
-    let q: Vec<&Special<(), CircleTest>> = br
-        .special
-        .iter()
-        .filter(|s| s.test == TestKind::Problem(CircleTest::PQuarter))
-        .collect();
+    let q = zeros_of(CircleTest::PQuarter);
     assert_eq!(q.len(), 2);
     for z in q {
         assert!((z.point.p - 0.25).abs() < 1e-10);
@@ -94,21 +134,14 @@ fn circle_turning_points_and_closed_loop() {
 
 #[test]
 fn parameter_bound_and_step_floor() {
-    let settings = Settings {
-        p_min: -0.5,
-        p_max: 0.5,
-        ..Settings::default()
-    };
-    let mut c = Continuation::new(Circle, settings);
-    let start = c
-        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-        .unwrap();
+    let settings = within_half();
+    let (mut c, start) = on_circle(settings);
     let br = c.follow(start);
     assert!(matches!(br.stop, Stop::ParameterBound), "{:?}", br.stop);
     assert!(br.points.last().unwrap().p > 0.5);
     // No solution near u = 3, p = 3: the first correction fails with a clear error.
     let mut c = Continuation::new(
-        Circle,
+        circle(),
         Settings {
             newton_max_iter: 3,
             ..settings
@@ -120,49 +153,10 @@ fn parameter_bound_and_step_floor() {
     assert!(matches!(e, AnalysisError::Newton(_)), "{e}");
 }
 
-/// F = u^2 - p: a fold at p = 0 with F_u singular there; and a problem that fails for
-/// p > 0.3, so that the step floor is reached.
-struct Wall;
-impl ContinuationProblem for Wall {
-    type Info = ();
-    type Test = ();
-    fn test(&self, _index: usize) {}
-    fn dim(&self) -> usize {
-        1
-    }
-    fn residual(&mut self, u: &[f64], p: f64, r: &mut [f64]) -> Result<(), AnalysisError> {
-        if p > 0.3 {
-            return Err(AnalysisError::Internal { what: "wall" });
-        }
-        r[0] = u[0] - p;
-        Ok(())
-    }
-    fn jacobian(
-        &mut self,
-        u: &[f64],
-        p: f64,
-        r: &mut [f64],
-        fu: &mut DMatrix<f64>,
-        fp: &mut [f64],
-    ) -> Result<(), AnalysisError> {
-        self.residual(u, p, r)?;
-        fu[(0, 0)] = 1.0;
-        fp[0] = -1.0;
-        Ok(())
-    }
-    fn analyse(&mut self, _u: &[f64], _p: f64) -> Result<Analysed<()>, AnalysisError> {
-        Ok(Analysed {
-            info: (),
-            tests: vec![],
-            residual: 0.0,
-        })
-    }
-}
-
 #[test]
 fn step_floor_keeps_the_partial_branch() {
     let mut c = Continuation::new(
-        Wall,
+        wall(),
         Settings {
             ds_min: 1e-6,
             ..Settings::default()
@@ -186,15 +180,8 @@ fn step_floor_keeps_the_partial_branch() {
 /// resumed with a wider parameter range goes on from its last point.
 #[test]
 fn stepping_matches_follow_and_resumes() {
-    let settings = Settings {
-        p_min: -0.5,
-        p_max: 0.5,
-        ..Settings::default()
-    };
-    let mut c = Continuation::new(Circle, settings);
-    let start = c
-        .first_point(&[1.0], 0.0, &[0.0, 1.0], &[0.0, 1.0])
-        .unwrap();
+    let settings = within_half();
+    let (mut c, start) = on_circle(settings);
     let whole = c.follow(start.clone());
     let mut tracer = c.begin(start);
     let mut accepted = 0;

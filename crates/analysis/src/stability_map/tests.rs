@@ -4,8 +4,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use super::journal::{format_line, parse_line};
 use super::*;
+use crate::journal::{JournalError, Record};
 use crate::sweep::on_threads;
 use hunting_models::{Params, Wheelset};
 
@@ -98,7 +98,7 @@ fn same_cells_on_one_and_two_threads() {
     assert!(one.complete && two.complete);
     assert_eq!(one.cells.len(), 9);
     // Same bytes: compare the exact journal lines of every cell.
-    let lines = |o: &MapOutcome| o.cells.iter().map(format_line).collect::<Vec<_>>();
+    let lines = |o: &MapOutcome| o.cells.iter().map(Record::format).collect::<Vec<_>>();
     assert_eq!(lines(&one), lines(&two));
     for (k, c) in one.cells.iter().enumerate() {
         assert_eq!((c.i, c.j), cfg.indices(k));
@@ -142,13 +142,16 @@ fn resume_after_a_partial_journal() {
     assert!(rest.complete);
     assert_eq!((rest.resumed, rest.computed), (4, 5));
     // Exact equality, NaN periods included: the journal lines of every cell.
-    let lines = |o: &MapOutcome| o.cells.iter().map(format_line).collect::<Vec<_>>();
+    let lines = |o: &MapOutcome| o.cells.iter().map(Record::format).collect::<Vec<_>>();
     assert_eq!(lines(&rest), lines(&full));
     // Another configuration refuses the journal.
     let mut other = cfg.clone();
     other.amplitude_tol = 0.02;
     let e = MapJournal::open(&path, &other.identity(), false, false).unwrap_err();
-    assert!(matches!(e, MapJournalError::Mismatch { .. }), "{e}");
+    assert!(
+        matches!(e, JournalError::Mismatch { what: "map", .. }),
+        "{e}"
+    );
     j.remove().unwrap();
     assert!(!path.exists());
 }
@@ -166,22 +169,28 @@ fn journal_lines_read_back_exactly() {
                 amplitude: 5.3e-3,
                 period: 0.7,
                 returns_per_period: 2,
-                message: String::new(),
+                failure: None,
             },
-            CellEnd::failed("parameter `m` = -1 is invalid | bad\nline".into()),
+            CellEnd::failed(CellFailure::Recorded(
+                "parameter `m` = -1 is invalid | bad\nline".into(),
+            )),
         ],
         bistable: true,
     };
-    let line = format_line(&c);
-    let back = parse_line(&line).unwrap();
+    let line = c.format();
+    let back = MapCell::parse(&line).unwrap();
     assert_eq!(back.ends[0], c.ends[0]);
-    assert_eq!(back.ends[1].message, c.ends[1].message);
+    assert_eq!(back.ends[1].failure, c.ends[1].failure);
+    assert_eq!(
+        back.ends[1].message(),
+        "parameter `m` = -1 is invalid   bad line"
+    );
     assert!(back.ends[1].amplitude.is_nan());
     assert_eq!(
         (back.i, back.j, back.speed, back.value),
         (3, 7, 10.1, 1.0 / 3.0)
     );
-    assert!(parse_line(&line[..line.len() - 3]).is_err());
+    assert!(MapCell::parse(&line[..line.len() - 3]).is_err());
 }
 
 #[test]
@@ -207,7 +216,14 @@ fn bad_input_is_a_clear_error_or_a_labelled_cell() {
     for c in &out.cells {
         if c.value < 0.0 {
             assert_eq!(c.ends[0].class, CellClass::Failed);
-            assert!(c.ends[0].message.contains("`m`"), "{c:?}");
+            assert!(
+                matches!(
+                    &c.ends[0].failure,
+                    Some(CellFailure::Parameters { parameter, .. }) if parameter == "m"
+                ),
+                "{c:?}"
+            );
+            assert!(c.ends[0].message().contains("`m`"), "{c:?}");
             assert!(!c.bistable);
         } else {
             assert_ne!(c.ends[0].class, CellClass::Failed, "{c:?}");

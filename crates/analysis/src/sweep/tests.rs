@@ -2,10 +2,11 @@
 
 use std::fs::OpenOptions;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use super::journal::{MAGIC, fnv1a, format_line, parse_bits, parse_line, push_bits};
+use super::journal::MAGIC;
 use super::*;
+use crate::journal::{JournalError, LineFault, Record, fnv1a, parse_bits, push_bits};
 use crate::section::Extremum;
 use hunting_models::{Params, Wheelset};
 
@@ -94,7 +95,9 @@ fn journal_lines_round_trip_exactly() {
         index: 7,
         value: 1.0 / 3.0,
         outcome: GridOutcome::Failed {
-            message: "maximum number of steps (5)\nreached".into(),
+            failure: GridFailure::Analysis(AnalysisError::Internal {
+                what: "maximum number of steps (5)\nreached",
+            }),
         },
         attractor: None,
     });
@@ -111,12 +114,18 @@ fn journal_lines_round_trip_exactly() {
         attractor: None,
     });
     for r in &samples {
-        let line = format_line(r);
-        let back = parse_line::<4>(&line).unwrap();
+        let line = r.format();
+        let back = GridResult::<4>::parse(&line).unwrap();
         let mut expect = r.clone();
         expect.attractor = None;
-        if let GridOutcome::Failed { message } = &mut expect.outcome {
-            *message = message.replace('\n', " ");
+        if let GridOutcome::Failed { failure } = &mut expect.outcome {
+            // The journal records the reason by its text, line breaks as spaces.
+            *failure = GridFailure::Recorded(failure.to_string().replace('\n', " "));
+            assert!(matches!(
+                &back.outcome,
+                GridOutcome::Failed { failure: GridFailure::Recorded(t) }
+                    if t == "maximum number of steps (5) reached (internal)"
+            ));
         }
         assert_eq!(back, expect, "{line}");
         // Bitwise, not only ==: -0.0 and the subnormal survive.
@@ -127,7 +136,7 @@ fn journal_lines_round_trip_exactly() {
         {
             assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()));
         }
-        assert!(parse_line::<4>(&line[..line.len() - 3]).is_err());
+        assert!(GridResult::<4>::parse(&line[..line.len() - 3]).is_err());
     }
 }
 
@@ -241,12 +250,25 @@ fn journal_of_another_configuration_is_refused() {
         ..cfg.clone()
     };
     let e = Journal::<4>::open(&path, &other.identity(), false, false).unwrap_err();
-    assert!(matches!(e, SweepError::Mismatch { .. }), "{e}");
+    assert!(
+        matches!(e, JournalError::Mismatch { what: "sweep", .. }),
+        "{e}"
+    );
     assert!(Journal::<4>::open(&path, &other.identity(), true, false).is_ok());
     // A corrupt line in the middle is an error, not silently dropped.
     write_journal(&path, MAGIC, &cfg, "S garbage\nF up 0 1e1 boom E\n");
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
-    assert!(matches!(e, SweepError::Corrupt { line: 3, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            JournalError::Corrupt {
+                line: 3,
+                fault: LineFault::NoEndMarker,
+                ..
+            }
+        ),
+        "{e}"
+    );
     // A journal of the earlier decimal format is refused with the way out.
     write_journal(
         &path,
@@ -256,7 +278,17 @@ fn journal_of_another_configuration_is_refused() {
     );
     let e = Journal::<4>::open(&path, &cfg.identity(), false, false).unwrap_err();
     let text = e.to_string();
-    assert!(matches!(e, SweepError::Corrupt { line: 1, .. }), "{text}");
+    assert!(
+        matches!(
+            e,
+            JournalError::Corrupt {
+                line: 1,
+                fault: LineFault::OtherFormat { .. },
+                ..
+            }
+        ),
+        "{text}"
+    );
     assert!(
         text.contains("hunting-sweep-journal v1") && text.contains("--restart"),
         "{text}"
