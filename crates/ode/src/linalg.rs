@@ -106,11 +106,23 @@ pub fn mat_mul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N
 
 /// Writes the product `a b` into `c` (which must not be `a` or `b`).
 pub fn mat_mul_into<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N], c: &mut [[f64; N]; N]) {
-    for (ci, ai) in c.iter_mut().zip(a) {
-        *ci = [0.0; N];
-        for k in 0..N {
+    mat_mul_corner(a, b, c, N);
+}
+
+/// The product of the leading `n x n` blocks of `a` and `b` into that of `c` (the rest of `c`
+/// untouched), in the order of [`mat_mul_into`].
+#[inline]
+fn mat_mul_corner<const N: usize>(
+    a: &[[f64; N]; N],
+    b: &[[f64; N]; N],
+    c: &mut [[f64; N]; N],
+    n: usize,
+) {
+    for (ci, ai) in c[..n].iter_mut().zip(a) {
+        ci[..n].fill(0.0);
+        for k in 0..n {
             let aik = ai[k];
-            for j in 0..N {
+            for j in 0..n {
                 ci[j] += aik * b[k][j];
             }
         }
@@ -119,8 +131,15 @@ pub fn mat_mul_into<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N], c: &mu
 
 /// The infinity norm `max_i sum_j |a_ij|` (maximum absolute row sum).
 pub fn norm_inf<const N: usize>(a: &[[f64; N]; N]) -> f64 {
-    a.iter()
-        .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+    norm_inf_corner(a, N)
+}
+
+/// [`norm_inf`] of the leading `n x n` block.
+#[inline]
+fn norm_inf_corner<const N: usize>(a: &[[f64; N]; N], n: usize) -> f64 {
+    a[..n]
+        .iter()
+        .map(|row| row[..n].iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max)
 }
 
@@ -146,18 +165,32 @@ pub fn spectral_radius_bound_in<const N: usize>(
     b: &mut [[f64; N]; N],
     sq: &mut [[f64; N]; N],
 ) -> f64 {
-    let s0 = norm_inf(a);
+    spectral_radius_bound_corner(a, N, squarings, (b, sq))
+}
+
+/// [`spectral_radius_bound_in`] of the leading `n x n` block of `a` (`n <= N`), working in
+/// the leading blocks of the workspaces. For a block lower-triangular `a` whose diagonal
+/// blocks all equal the leading one (the Jacobian of variational equations,
+/// [`crate::System::block_triangular`]) the eigenvalues of `a` are those of that block, so
+/// this bounds `rho(a)` at `O(n^3)` cost per squaring instead of `O(N^3)`.
+pub fn spectral_radius_bound_corner<const N: usize>(
+    a: &[[f64; N]; N],
+    n: usize,
+    squarings: u32,
+    (b, sq): (&mut [[f64; N]; N], &mut [[f64; N]; N]),
+) -> f64 {
+    let s0 = norm_inf_corner(a, n);
     if !s0.is_finite() {
         return f64::NAN;
     }
     if s0 == 0.0 {
         return 0.0;
     }
-    scale_into(a, 1.0 / s0, b);
+    scale_corner(a, 1.0 / s0, b, n);
     let mut bound = s0;
     for k in 1..=squarings {
-        mat_mul_into(b, b, sq);
-        let s = norm_inf(sq);
+        mat_mul_corner(b, b, sq, n);
+        let s = norm_inf_corner(sq, n);
         if s == 0.0 {
             return 0.0;
         }
@@ -166,15 +199,15 @@ pub fn spectral_radius_bound_in<const N: usize>(
             root = root.sqrt();
         }
         bound *= root;
-        scale_into(sq, 1.0 / s, b);
+        scale_corner(sq, 1.0 / s, b, n);
     }
     bound
 }
 
-/// Writes `c a` entry by entry into `out`.
-fn scale_into<const N: usize>(a: &[[f64; N]; N], c: f64, out: &mut [[f64; N]; N]) {
-    for (oi, ai) in out.iter_mut().zip(a) {
-        for (o, v) in oi.iter_mut().zip(ai) {
+/// Writes `c a` entry by entry into `out`, on the leading `n x n` blocks.
+fn scale_corner<const N: usize>(a: &[[f64; N]; N], c: f64, out: &mut [[f64; N]; N], n: usize) {
+    for (oi, ai) in out[..n].iter_mut().zip(a) {
+        for (o, v) in oi[..n].iter_mut().zip(ai) {
             *o = v * c;
         }
     }

@@ -40,6 +40,33 @@ pub struct Attempt<const N: usize> {
     pub error: f64,
 }
 
+/// What the driver asks of [`Method::attempt`]: a step of size `h` from `(t, x)`, where
+/// `fx = f(t, x)`, with the error measured in the norm of `tol`.
+#[derive(Debug, Clone, Copy)]
+pub struct StepRequest<'a, const N: usize> {
+    /// Start time.
+    pub t: f64,
+    /// Start state.
+    pub x: &'a [f64; N],
+    /// `f(t, x)`.
+    pub fx: &'a [f64; N],
+    /// Step size.
+    pub h: f64,
+    /// Tolerances of the error norm.
+    pub tol: &'a Tolerances,
+}
+
+impl<'a, const N: usize> StepRequest<'a, N> {
+    /// The request for a step of size `h` from `(t, x)` with `fx = f(t, x)`.
+    #[inline(always)]
+    pub fn new(t: f64, x: &'a [f64; N], fx: &'a [f64; N], h: f64, tol: &'a Tolerances) -> Self {
+        Self { t, x, fx, h, tol }
+    }
+}
+
+/// The result of [`Method::attempt`].
+pub type AttemptResult<const N: usize> = Result<Attempt<N>, AttemptFailure>;
+
 /// Why a step attempt produced no usable result (the driver then reduces the step).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AttemptFailure {
@@ -78,16 +105,8 @@ pub trait Method<const N: usize> {
     /// one more than the order of the error estimator.
     fn error_exponent(&self) -> f64;
 
-    /// Attempts a step of size `h > 0` from `(t, x)`, where `fx = f(t, x)`.
-    fn attempt<S: System<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        x: &[f64; N],
-        fx: &[f64; N],
-        h: f64,
-        tol: &Tolerances,
-    ) -> Result<Attempt<N>, AttemptFailure>;
+    /// Attempts the step `at` (of size `at.h > 0` from `(at.t, at.x)`, `at.fx = f(at.t, at.x)`).
+    fn attempt<S: System<N>>(&mut self, sys: &S, at: &StepRequest<'_, N>) -> AttemptResult<N>;
 
     /// Makes the dense output of the last attempted step available (may cost extra
     /// right-hand-side evaluations; calling it twice for the same step costs nothing more).

@@ -371,10 +371,11 @@ fn time_plot<M: ModelSpec<N>, L: Laws, const N: usize>(
         .filter(|c| rule.entering(c.surface, c.rising).is_some())
         .map(|c| (c.t, c.x[k]))
         .collect();
-    let y_label = if M::NAME == WheelsetSpec::NAME && k == 0 {
-        TimeSeriesPlot::default().y_label.to_string()
+    let (y_label, curve_label) = if M::NAME == WheelsetSpec::NAME && k == 0 {
+        let d = TimeSeriesPlot::default();
+        (d.y_label.to_string(), d.curve_label.to_string())
     } else {
-        M::axis_label(k)
+        (M::axis_label(k), format!("{}(t)", M::STATE_NAMES[k]))
     };
     let values: Vec<f64> = ts.x.iter().map(|x| x[k]).collect();
     Ok(time_series(
@@ -386,6 +387,7 @@ fn time_plot<M: ModelSpec<N>, L: Laws, const N: usize>(
             delta: lateral.then(|| M::delta(&m.params)),
             contacts: &contacts,
             y_label: &y_label,
+            curve_label: &curve_label,
             t_range: axes.x_range,
             y_range: axes.y_range,
             y_units: axes.axis_units(),

@@ -20,7 +20,7 @@ use super::{EventKind, EventRecord, Integrator, IntegratorError, MEMO, OVERSHOOT
 use super::{Stats, StepEnd, StepOutcome};
 use crate::System;
 use crate::events::EventSet;
-use crate::method::Method;
+use crate::method::{Method, StepRequest};
 use crate::system::{InMode, mode_at};
 
 impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
@@ -423,11 +423,15 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     sys: &self.sys,
                     mode,
                 };
-                self.method
-                    .attempt(&sys, t0, &self.x, &self.fx, *h, &self.opts.tol)
+                self.method.attempt(
+                    &sys,
+                    &StepRequest::new(t0, &self.x, &self.fx, *h, &self.opts.tol),
+                )
             } else {
-                self.method
-                    .attempt(&self.sys, t0, &self.x, &self.fx, *h, &self.opts.tol)
+                self.method.attempt(
+                    &self.sys,
+                    &StepRequest::new(t0, &self.x, &self.fx, *h, &self.opts.tol),
+                )
             };
             match res {
                 Ok(a) if a.error <= 1.0 && a.error.is_finite() => {

@@ -7,8 +7,8 @@
 //! Like [`Rodas4`], [`Auto`] requires the system's analytic Jacobian
 //! ([`crate::System::has_analytic_jacobian`]).
 
-use super::{Attempt, AttemptFailure, Evaluations, Family, Method, Rodas4, Verner65};
-use crate::{System, Tolerances};
+use super::{AttemptResult, Evaluations, Family, Method, Rodas4, StepRequest, Verner65};
+use crate::System;
 
 /// Consecutive qualifying accepted steps before a switch (both directions).
 pub const N_SWITCH: u32 = 15;
@@ -74,8 +74,10 @@ impl Default for SwitchPolicy {
 /// **Stiff -> explicit**: after each accepted stiff step, `h rho` is bounded above with the
 /// Jacobian the Rosenbrock step already has, `rho(J) <= ||J^16||_inf^(1/16)` (four rescaled
 /// squarings, [`crate::linalg::spectral_radius_bound`]: an upper bound, so the test errs
-/// towards staying stiff, and far tighter than `||J||_inf` for strongly non-normal Jacobians).
-/// When it stays below `to_explicit = 0.5` of `beta_R` (`h rho < 2.03`) on `n_switch = 15`
+/// towards staying stiff, and far tighter than `||J||_inf` for strongly non-normal Jacobians;
+/// for the variational equations of an `n`-dimensional system, [`System::block_triangular`],
+/// on the base system's `n x n` Jacobian, whose spectrum is that of `J`:
+/// [`Rodas4::spectral_radius_estimate`]). When it stays below `to_explicit = 0.5` of `beta_R` (`h rho < 2.03`) on `n_switch = 15`
 /// consecutive accepted steps (any step above resets the count), the explicit method would be
 /// stable at the step size accuracy already allows, with a margin (its error estimate
 /// amplifies a stiff component by `|R - R^| = 0.06` there, `0.53` at the other threshold),
@@ -213,19 +215,11 @@ impl<const N: usize> Method<N> for Auto<N> {
         }
     }
 
-    fn attempt<S: System<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        x: &[f64; N],
-        fx: &[f64; N],
-        h: f64,
-        tol: &Tolerances,
-    ) -> Result<Attempt<N>, AttemptFailure> {
+    fn attempt<S: System<N>>(&mut self, sys: &S, at: &StepRequest<'_, N>) -> AttemptResult<N> {
         self.last = self.mode;
         match self.mode {
-            Family::Explicit => self.explicit.attempt(sys, t, x, fx, h, tol),
-            Family::Stiff => self.stiff.attempt(sys, t, x, fx, h, tol),
+            Family::Explicit => self.explicit.attempt(sys, at),
+            Family::Stiff => self.stiff.attempt(sys, at),
         }
     }
 
@@ -350,6 +344,7 @@ impl<const N: usize> Method<N> for Auto<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Tolerances;
 
     /// `x' = lambda(t) (x - cos t) - sin t`, solution `cos t` for every `lambda(t)`:
     /// `lambda = -1` on `[0, 1]`, a smooth (log-scale smoothstep) ramp to `-1e4` on `[1, 2]`,
@@ -424,7 +419,7 @@ mod tests {
         let mut current = mode(m);
         while t < t_end {
             h = h.min(t_end - t);
-            let (err, q) = match m.attempt(sys, t, &x, &fx, h, tol) {
+            let (err, q) = match m.attempt(sys, &StepRequest::new(t, &x, &fx, h, tol)) {
                 Ok(a) => {
                     let q = m.error_exponent();
                     if a.error <= 1.0 {

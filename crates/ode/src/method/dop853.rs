@@ -31,8 +31,8 @@
 //! `[-STABILITY_BOUNDARY, 0]`, `STABILITY_BOUNDARY = 6.3936515228510649` (where `R = -1`; computed from the tableau with
 //! 40-digit arithmetic, checked in the tests).
 
-use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
-use crate::{System, Tolerances};
+use super::{AttemptResult, Evaluations, Family, Method, StepRequest};
+use crate::System;
 
 /// Stages of the step proper.
 const STAGES: usize = 12;
@@ -267,7 +267,7 @@ mod coef {
     ];
 }
 
-use super::tableau::{LastStep, combine, unrolled, weighted_sum};
+use super::tableau::{LastStep, combine_and_sum, norm_pair, stage, unrolled, weighted_sum};
 use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
 
 /// Dormand-Prince 8(5,3) exactly as in Hairer's DOP853 (Hairer, Norsett & Wanner, *Solving
@@ -314,12 +314,11 @@ impl<const N: usize> Dop853<N> {
             self.r[1][n] = d;
             self.r[2][n] = bspl;
             self.r[3][n] = d - h * self.k[12][n] - bspl;
-            for m in 0..4 {
-                let mut s = 0.0;
-                for j in 0..ALL {
-                    s += D[m][j] * self.k[j][n];
-                }
-                self.r[4 + m][n] = h * s;
+        }
+        for m in 0..4 {
+            let s = weighted_sum(&D[m], &self.k);
+            for n in 0..N {
+                self.r[4 + m][n] = h * s[n];
             }
         }
         self.last.dense_ready = true;
@@ -357,30 +356,19 @@ impl<const N: usize> Method<N> for Dop853<N> {
         8.0
     }
 
-    fn attempt<S: System<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        x: &[f64; N],
-        fx: &[f64; N],
-        h: f64,
-        tol: &Tolerances,
-    ) -> Result<Attempt<N>, AttemptFailure> {
+    fn attempt<S: System<N>>(&mut self, sys: &S, at: &StepRequest<'_, N>) -> AttemptResult<N> {
+        let StepRequest { t, x, fx, h, tol } = *at;
         self.last.begin(t, x, h);
         self.k[0] = *fx;
         let mut y12 = *x;
         unrolled!(i in [1 2 3 4 5 6 7 8 9 10 11] {
-            let y = combine(x, h, &A[i][..i], &self.k[..i]);
-            let mut ki = [0.0; N];
-            sys.rhs(t + C[i] * h, &y, &mut ki);
-            self.k[i] = ki;
+            let y = stage(sys, (t, C[i], h), x, &A[i][..i], &mut self.k[..=i]);
             if i == STAGES - 1 {
                 y12 = y;
             }
         });
         self.last.evals.rhs += (STAGES - 1) as u64;
-        let x1 = combine(x, h, &B, &self.k[..STAGES]);
-        let mut e5 = weighted_sum(&ER, &self.k[..STAGES]);
+        let (x1, mut e5) = combine_and_sum(x, h, (&B, &ER), &self.k[..STAGES]);
         let mut e3 = [0.0; N];
         for n in 0..N {
             e5[n] *= h;
@@ -392,8 +380,7 @@ impl<const N: usize> Method<N> for Dop853<N> {
         sys.rhs(t + h, &x1, &mut f1);
         self.last.evals.rhs += 1;
         self.k[12] = f1;
-        let n5 = tol.norm(&e5, x, &x1);
-        let n3 = tol.norm(&e3, x, &x1);
+        let [n5, n3] = norm_pair(tol, (&e5, &e3), x, &x1);
         let deno = n5 * n5 + 0.01 * n3 * n3;
         let error = if deno > 0.0 {
             n5 * n5 / deno.sqrt()
@@ -409,11 +396,9 @@ impl<const N: usize> Method<N> for Dop853<N> {
         if !self.last.needs_dense() {
             return;
         }
+        let (t0, h) = (self.last.t0, self.last.h);
         unrolled!(i in [13 14 15] {
-            let y = combine(&self.last.x0, self.last.h, &A[i][..i], &self.k[..i]);
-            let mut ki = [0.0; N];
-            sys.rhs(self.last.t0 + C[i] * self.last.h, &y, &mut ki);
-            self.k[i] = ki;
+            stage(sys, (t0, C[i], h), &self.last.x0, &A[i][..i], &mut self.k[..=i]);
         });
         self.last.evals.rhs += 3;
         self.build_dense();
@@ -466,6 +451,8 @@ mod tests {
     use super::super::problems::*;
     use super::super::verner65::butcher::Trees;
     use super::*;
+    use crate::Tolerances;
+    use crate::method::AttemptFailure;
 
     /// Logistic equation `x' = x (1 - x)`, `x = 1 / (1 + e^-t)`.
     struct Logistic;
@@ -599,7 +586,8 @@ mod tests {
         // relative accuracy of the quotient to about eps / |x1 - Y_12|.
         for h in [1e-3, 3e-3, 6e-3] {
             let mut m = Dop853::<1>::new();
-            m.attempt(&sys, 0.0, &[1.0], &[lambda], h, &tol).unwrap();
+            m.attempt(&sys, &StepRequest::new(0.0, &[1.0], &[lambda], h, &tol))
+                .unwrap();
             let est = m.stiffness_estimate().unwrap();
             assert!(
                 (est - h * lambda.abs()).abs() < 1e-6 * h * lambda.abs(),
@@ -625,7 +613,10 @@ mod tests {
     #[test]
     fn non_finite_is_reported() {
         let mut m = Dop853::<1>::new();
-        let r = m.attempt(&Blowup, 0.0, &[1.0], &[1.0], 2.0, &Tolerances::default());
+        let r = m.attempt(
+            &Blowup,
+            &StepRequest::new(0.0, &[1.0], &[1.0], 2.0, &Tolerances::default()),
+        );
         assert_eq!(r.unwrap_err(), AttemptFailure::NonFinite);
     }
 
@@ -636,7 +627,9 @@ mod tests {
         let x = rotation_exact(0.0);
         let mut fx = [0.0; 2];
         Rotation.rhs(0.0, &x, &mut fx);
-        let a = m.attempt(&Rotation, 0.0, &x, &fx, 0.1, &tol).unwrap();
+        let a = m
+            .attempt(&Rotation, &StepRequest::new(0.0, &x, &fx, 0.1, &tol))
+            .unwrap();
         assert_eq!(m.evaluations().rhs, 12);
         m.prepare_dense(&Rotation);
         m.prepare_dense(&Rotation);

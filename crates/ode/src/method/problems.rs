@@ -4,7 +4,7 @@
 //! Orders are measured by halving: with errors `e(h)` and `e(h/2)`, `p = log2(e(h) / e(h/2))`.
 //! The stability function of a one-step method is `R(z) = x1 / x0` for `x' = z x`, `h = 1`.
 
-use super::Method;
+use super::{Method, StepRequest};
 use crate::{System, Tolerances};
 
 /// Harmonic oscillator `x'' = -x` as a rotation in the plane.
@@ -91,7 +91,9 @@ pub fn global_error<const N: usize, M: Method<N>, S: System<N>>(
     sys.rhs(t0, &x, &mut fx);
     for i in 0..n {
         let t = t0 + i as f64 * h;
-        let a = m.attempt(sys, t, &x, &fx, h, &tol).unwrap();
+        let a = m
+            .attempt(sys, &StepRequest::new(t, &x, &fx, h, &tol))
+            .unwrap();
         x = a.x1;
         fx = a.f1;
     }
@@ -127,7 +129,9 @@ pub fn local<const N: usize, M: Method<N>, S: System<N>>(
     let x = exact(t0);
     let mut fx = [0.0; N];
     sys.rhs(t0, &x, &mut fx);
-    let a = m.attempt(sys, t0, &x, &fx, h, &tol).unwrap();
+    let a = m
+        .attempt(sys, &StepRequest::new(t0, &x, &fx, h, &tol))
+        .unwrap();
     m.prepare_dense(sys);
     let mut dense_err: f64 = 0.0;
     let mut u = [0.0; N];
@@ -150,7 +154,10 @@ pub fn local<const N: usize, M: Method<N>, S: System<N>>(
 /// `R(z) = x1 / x0` for `x' = z x`, `h = 1`, through `m`.
 pub fn stability_function<M: Method<1>>(mut m: M, z: f64) -> f64 {
     let a = m
-        .attempt(&Linear(z), 0.0, &[1.0], &[z], 1.0, &Tolerances::default())
+        .attempt(
+            &Linear(z),
+            &StepRequest::new(0.0, &[1.0], &[z], 1.0, &Tolerances::default()),
+        )
         .unwrap();
     a.x1[0]
 }

@@ -44,9 +44,9 @@
 
 use std::cell::RefCell;
 
-use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
-use crate::linalg::{lu_in_place, lu_solve, spectral_radius_bound_in, zero_matrix};
-use crate::{System, Tolerances};
+use super::{Attempt, AttemptFailure, AttemptResult, Evaluations, Family, Method, StepRequest};
+use crate::System;
+use crate::linalg::{lu_in_place, lu_solve, spectral_radius_bound_corner, zero_matrix};
 
 /// Diagonal coefficient `gamma` of RODAS.
 const GAMMA: f64 = 0.25;
@@ -233,14 +233,19 @@ impl<const N: usize> Rodas4<N> {
 
     /// Upper bound `||J^16||_inf^(1/16) >= rho(J)` on the spectral radius of the Jacobian used
     /// by the last attempted step (see [`crate::linalg::spectral_radius_bound`]), `None`
-    /// before the first step or after [`Method::reset`].
+    /// before the first step or after [`Method::reset`]. For a block-triangular Jacobian
+    /// ([`System::block_triangular`], the variational equations of an `n`-dimensional system)
+    /// the bound is taken on the leading `n x n` block `M`, the base system's Jacobian: the
+    /// diagonal blocks all equal `M`, so `rho(J) = rho(M)`, at `O(n^3)` per squaring instead of
+    /// `O(N^3)`.
     pub fn spectral_radius_estimate(&self) -> Option<f64> {
         if !self.jac_valid {
             return None;
         }
         let mut work = self.rho_work.borrow_mut();
         let (b, sq) = &mut *work;
-        let r = spectral_radius_bound_in(&self.jac, RHO_SQUARINGS, b, sq);
+        let n = self.block.unwrap_or(N);
+        let r = spectral_radius_bound_corner(&self.jac, n, RHO_SQUARINGS, (b, sq));
         r.is_finite().then_some(r)
     }
 
@@ -407,15 +412,8 @@ impl<const N: usize> Method<N> for Rodas4<N> {
         4.0
     }
 
-    fn attempt<S: System<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        x: &[f64; N],
-        fx: &[f64; N],
-        h: f64,
-        tol: &Tolerances,
-    ) -> Result<Attempt<N>, AttemptFailure> {
+    fn attempt<S: System<N>>(&mut self, sys: &S, at: &StepRequest<'_, N>) -> AttemptResult<N> {
+        let StepRequest { t, x, fx, h, tol } = *at;
         self.has_step = false;
         if !h.is_finite() || h == 0.0 {
             return Err(AttemptFailure::NonFinite);
@@ -526,6 +524,7 @@ impl<const N: usize> Method<N> for Rodas4<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Tolerances;
 
     /// Hopf normal form `z' = (1 + i) z - |z|^2 z`: `r(t) = 1 / sqrt(1 + (1/r0^2 - 1) e^-2t)`,
     /// `phase(t) = phase0 + t`. Nonlinear, autonomous, analytic Jacobian.
@@ -609,7 +608,10 @@ mod tests {
         sys.rhs(t0, &x, &mut fx);
         for k in 0..n {
             let a = m
-                .attempt(sys, t0 + k as f64 * h, &x, &fx, h, &tol())
+                .attempt(
+                    sys,
+                    &StepRequest::new(t0 + k as f64 * h, &x, &fx, h, &tol()),
+                )
                 .unwrap();
             x = a.x1;
             fx = a.f1;
@@ -722,7 +724,9 @@ mod tests {
             .iter()
             .map(|&h| {
                 let mut m = Rodas4::new().with_autonomous(true);
-                let a = m.attempt(&Hopf, t0, &x0, &f0, h, &tol()).unwrap();
+                let a = m
+                    .attempt(&Hopf, &StepRequest::new(t0, &x0, &f0, h, &tol()))
+                    .unwrap();
                 m.prepare_dense(&Hopf);
                 let mut out = [0.0; 2];
                 m.dense(0.0, &mut out);
@@ -787,7 +791,9 @@ mod tests {
         let mut steps = 0;
         while t < 10.0 {
             h = h.min(10.0 - t);
-            let a = m.attempt(&sys, t, &x, &fx, h, &tol).unwrap();
+            let a = m
+                .attempt(&sys, &StepRequest::new(t, &x, &fx, h, &tol))
+                .unwrap();
             if a.error <= 1.0 {
                 t += h;
                 x = a.x1;
@@ -815,11 +821,14 @@ mod tests {
             }
         }
         let mut m = Rodas4::new().with_autonomous(true);
-        let r = m.attempt(&Growth, 0.0, &[1.0], &[8.0], 0.5, &tol());
+        let r = m.attempt(&Growth, &StepRequest::new(0.0, &[1.0], &[8.0], 0.5, &tol()));
         assert_eq!(r.unwrap_err(), AttemptFailure::SingularMatrix);
         // A smaller step from the same point succeeds, reusing the Jacobian.
         let a = m
-            .attempt(&Growth, 0.0, &[1.0], &[8.0], 0.01, &tol())
+            .attempt(
+                &Growth,
+                &StepRequest::new(0.0, &[1.0], &[8.0], 0.01, &tol()),
+            )
             .unwrap();
         assert!((a.x1[0] - 0.08f64.exp()).abs() < 1e-8);
         assert_eq!(m.evaluations().jacobian, 1);
@@ -831,25 +840,33 @@ mod tests {
         let mut f0 = [0.0; 2];
         Hopf.rhs(0.0, &x0, &mut f0);
         let mut m = Rodas4::new();
-        let a1 = m.attempt(&Hopf, 0.0, &x0, &f0, 0.2, &tol()).unwrap();
+        let a1 = m
+            .attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.2, &tol()))
+            .unwrap();
         let e1 = m.evaluations();
         assert_eq!((e1.jacobian, e1.lu, e1.rhs), (1, 1, 8));
         // Retry with a smaller step: same Jacobian, new LU, no df/dt.
-        m.attempt(&Hopf, 0.0, &x0, &f0, 0.1, &tol()).unwrap();
+        m.attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.1, &tol()))
+            .unwrap();
         let e2 = m.evaluations();
         assert_eq!((e2.jacobian, e2.lu, e2.rhs), (1, 2, 14));
         // Retry with that same step: the LU too.
-        m.attempt(&Hopf, 0.0, &x0, &f0, 0.1, &tol()).unwrap();
+        m.attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.1, &tol()))
+            .unwrap();
         assert_eq!(m.evaluations().lu, 2);
         // Back to the first step size reproduces the first result bit for bit.
-        let a3 = m.attempt(&Hopf, 0.0, &x0, &f0, 0.2, &tol()).unwrap();
+        let a3 = m
+            .attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.2, &tol()))
+            .unwrap();
         assert_eq!(a1.x1, a3.x1);
         assert_eq!(m.evaluations().jacobian, 1);
         // A new point, or a reset, needs a new Jacobian.
-        m.attempt(&Hopf, 0.2, &a1.x1, &a1.f1, 0.2, &tol()).unwrap();
+        m.attempt(&Hopf, &StepRequest::new(0.2, &a1.x1, &a1.f1, 0.2, &tol()))
+            .unwrap();
         assert_eq!(m.evaluations().jacobian, 2);
         m.reset();
-        m.attempt(&Hopf, 0.2, &a1.x1, &a1.f1, 0.2, &tol()).unwrap();
+        m.attempt(&Hopf, &StepRequest::new(0.2, &a1.x1, &a1.f1, 0.2, &tol()))
+            .unwrap();
         assert_eq!(m.evaluations().jacobian, 3);
     }
 
@@ -860,9 +877,33 @@ mod tests {
         assert!(m.stiffness_estimate().is_none());
         let mut f0 = [0.0];
         sys.rhs(0.0, &[1.0], &mut f0);
-        m.attempt(&sys, 0.0, &[1.0], &f0, 0.01, &tol()).unwrap();
+        m.attempt(&sys, &StepRequest::new(0.0, &[1.0], &f0, 0.01, &tol()))
+            .unwrap();
         let s = m.stiffness_estimate().unwrap();
         assert!((s - 100.0).abs() < 1e-9, "{s}");
+    }
+
+    /// On the variational equations (block-triangular Jacobian) the bound is that of the base
+    /// system's Jacobian, computed on the leading block: bit for bit the bound of the 2 x 2
+    /// matrix, and below the bound of the full 6 x 6 Jacobian (whose off-diagonal blocks
+    /// enlarge its norms, not its spectrum).
+    #[test]
+    fn spectral_radius_of_variational_equations_from_the_base_block() {
+        let sys = crate::Variational::<Hopf, 2, 6>::new(Hopf);
+        let y0 = crate::Variational::<Hopf, 2, 6>::initial(&[0.5, 0.2]);
+        let mut f0 = [0.0; 6];
+        sys.rhs(0.0, &y0, &mut f0);
+        let mut m = Rodas4::<6>::new();
+        m.attempt(&sys, &StepRequest::new(0.0, &y0, &f0, 0.1, &tol()))
+            .unwrap();
+        let mut jb = [[0.0; 2]; 2];
+        Hopf.jacobian(0.0, &[0.5, 0.2], &mut jb);
+        let base = crate::linalg::spectral_radius_bound(&jb, RHO_SQUARINGS);
+        assert_eq!(m.spectral_radius_estimate(), Some(base));
+        let mut jfull = [[0.0; 6]; 6];
+        sys.jacobian(0.0, &y0, &mut jfull);
+        let full = crate::linalg::spectral_radius_bound(&jfull, RHO_SQUARINGS);
+        assert!(full > base, "full {full}, base {base}");
     }
 
     #[test]
@@ -877,9 +918,12 @@ mod tests {
             }
         }
         let mut m = Rodas4::new().with_autonomous(true);
-        let r = m.attempt(&Blowup, 0.0, &[1.0], &[1.0], 1.0, &tol());
+        let r = m.attempt(&Blowup, &StepRequest::new(0.0, &[1.0], &[1.0], 1.0, &tol()));
         assert_eq!(r.unwrap_err(), AttemptFailure::NonFinite);
-        let r = m.attempt(&Blowup, 0.0, &[1.0], &[1.0], f64::NAN, &tol());
+        let r = m.attempt(
+            &Blowup,
+            &StepRequest::new(0.0, &[1.0], &[1.0], f64::NAN, &tol()),
+        );
         assert_eq!(r.unwrap_err(), AttemptFailure::NonFinite);
     }
 }

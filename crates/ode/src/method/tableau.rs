@@ -15,6 +15,7 @@
 //! returns the stored states exactly.
 
 use super::{Attempt, AttemptFailure, Evaluations};
+use crate::{System, Tolerances};
 
 /// Expands `$body` once for each stage index listed, with `$i` bound to it as a constant.
 macro_rules! unrolled {
@@ -38,6 +39,79 @@ pub(super) fn combine<const N: usize>(x: &[f64; N], h: f64, a: &[f64], k: &[[f64
         }
     }
     y
+}
+
+/// Stage `i = a.len()` of an explicit tableau in place: `Y_i = x + h sum_{j<i} a[j] k[j]`
+/// ([`combine`]), then `k[i] = f(t + c h, Y_i)`, written into `k[i]` after zeroing it (the
+/// right-hand side sees the zeroed array it would see in a fresh one). Returns `Y_i`.
+#[inline(always)]
+pub(super) fn stage<const N: usize, S: System<N>>(
+    sys: &S,
+    (t, c, h): (f64, f64, f64),
+    x: &[f64; N],
+    a: &[f64],
+    k: &mut [[f64; N]],
+) -> [f64; N] {
+    let (done, rest) = k.split_at_mut(a.len());
+    let y = combine(x, h, a, done);
+    let ki = &mut rest[0];
+    *ki = [0.0; N];
+    sys.rhs(t + c * h, &y, ki);
+    y
+}
+
+/// `(combine(x, h, b, k), weighted_sum(e, k))` in one pass over the stages: each stage is
+/// read once for both sums, and each sum adds the same terms in the same order as its own
+/// function (the same results bit for bit).
+#[inline(always)]
+pub(super) fn combine_and_sum<const N: usize>(
+    x: &[f64; N],
+    h: f64,
+    (b, e): (&[f64], &[f64]),
+    k: &[[f64; N]],
+) -> ([f64; N], [f64; N]) {
+    let mut y = *x;
+    let mut s = [0.0; N];
+    for ((&bj, &ej), kj) in b.iter().zip(e).zip(k) {
+        if bj != 0.0 {
+            let w = h * bj;
+            for n in 0..N {
+                y[n] += w * kj[n];
+            }
+        }
+        if ej != 0.0 {
+            for n in 0..N {
+                s[n] += ej * kj[n];
+            }
+        }
+    }
+    (y, s)
+}
+
+/// `[tol.norm(e1, x0, x1), tol.norm(e2, x0, x1)]` ([`Tolerances::norm`]) with the weights
+/// `atol + rtol max(|x0_i|, |x1_i|)` computed once: the componentwise quotients first (they
+/// vectorise), then the two sums of squares in increasing `i`, as there (the same results bit
+/// for bit).
+#[inline(always)]
+pub(super) fn norm_pair<const N: usize>(
+    tol: &Tolerances,
+    (e1, e2): (&[f64; N], &[f64; N]),
+    x0: &[f64; N],
+    x1: &[f64; N],
+) -> [f64; 2] {
+    let mut r1 = [0.0; N];
+    let mut r2 = [0.0; N];
+    for i in 0..N {
+        let sc = tol.atol + tol.rtol * x0[i].abs().max(x1[i].abs());
+        r1[i] = e1[i] / sc;
+        r2[i] = e2[i] / sc;
+    }
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for i in 0..N {
+        s1 += r1[i] * r1[i];
+        s2 += r2[i] * r2[i];
+    }
+    [(s1 / N as f64).sqrt(), (s2 / N as f64).sqrt()]
 }
 
 /// `sum_j a[j] k[j]`, stage by stage over the components (contiguous, so the additions

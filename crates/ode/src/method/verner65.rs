@@ -53,9 +53,9 @@
 //! exactly for `z` in `[-STABILITY_BOUNDARY, 0]` with `STABILITY_BOUNDARY = 4.0647774412444623`
 //! (where `R = -1`). An explicit step is stability-limited when `h rho` approaches this value.
 
-use super::tableau::{LastStep, combine, unrolled, weighted_sum};
-use super::{Attempt, AttemptFailure, Evaluations, Family, Method};
-use crate::{System, Tolerances};
+use super::tableau::{LastStep, combine_and_sum, stage, unrolled, weighted_sum};
+use super::{AttemptResult, Evaluations, Family, Method, StepRequest};
+use crate::System;
 
 /// Number of stages of the step proper.
 const STAGES: usize = 8;
@@ -219,6 +219,21 @@ const BD: [[f64; DEG]; ALL] = [
     [0.0, -8.0, 32.0, -40.0, 16.0],
 ];
 
+/// [`BD`] transposed: `BD_T[m][i] = BD[i][m]`, the weights of `theta^(m+1)` by stage.
+const BD_T: [[f64; ALL]; DEG] = {
+    let mut t = [[0.0; ALL]; DEG];
+    let mut i = 0;
+    while i < ALL {
+        let mut m = 0;
+        while m < DEG {
+            t[m][i] = BD[i][m];
+            m += 1;
+        }
+        i += 1;
+    }
+    t
+};
+
 /// Verner's 6(5) pair (DVERK; Verner 1978, Hull, Enright & Jackson 1976) with local
 /// extrapolation: eight stages at `c = (0, 1/6, 4/15, 2/3, 5/6, 1, 1/15, 1)`, the order-6
 /// solution is propagated and `x1 - x1^` (order-5 solution) is the error estimate
@@ -259,12 +274,9 @@ impl<const N: usize> Verner65<N> {
     /// Fills `q` from the stored stages (all ten must be present).
     fn build_dense(&mut self) {
         for m in 0..DEG {
+            let s = weighted_sum(&BD_T[m], &self.k);
             for n in 0..N {
-                let mut s = 0.0;
-                for i in 0..ALL {
-                    s += BD[i][m] * self.k[i][n];
-                }
-                self.q[m][n] = self.last.h * s;
+                self.q[m][n] = self.last.h * s[n];
             }
         }
         self.last.dense_ready = true;
@@ -301,24 +313,14 @@ impl<const N: usize> Method<N> for Verner65<N> {
         6.0
     }
 
-    fn attempt<S: System<N>>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        x: &[f64; N],
-        fx: &[f64; N],
-        h: f64,
-        tol: &Tolerances,
-    ) -> Result<Attempt<N>, AttemptFailure> {
+    fn attempt<S: System<N>>(&mut self, sys: &S, at: &StepRequest<'_, N>) -> AttemptResult<N> {
+        let StepRequest { t, x, fx, h, tol } = *at;
         self.last.begin(t, x, h);
         self.k[0] = *fx;
         let mut y6 = *x;
         let mut y8 = *x;
         unrolled!(i in [1 2 3 4 5 6 7] {
-            let y = combine(x, h, &A[i][..i], &self.k[..i]);
-            let mut ki = [0.0; N];
-            sys.rhs(t + C[i] * h, &y, &mut ki);
-            self.k[i] = ki;
+            let y = stage(sys, (t, C[i], h), x, &A[i][..i], &mut self.k[..=i]);
             if i == 5 {
                 y6 = y;
             } else if i == 7 {
@@ -326,8 +328,7 @@ impl<const N: usize> Method<N> for Verner65<N> {
             }
         });
         self.last.evals.rhs += (STAGES - 1) as u64;
-        let x1 = combine(x, h, &B, &self.k[..STAGES]);
-        let mut err = weighted_sum(&E, &self.k[..STAGES]);
+        let (x1, mut err) = combine_and_sum(x, h, (&B, &E), &self.k[..STAGES]);
         for e in &mut err {
             *e *= h;
         }
@@ -344,11 +345,9 @@ impl<const N: usize> Method<N> for Verner65<N> {
         if !self.last.needs_dense() {
             return;
         }
-        let y = combine(&self.last.x0, self.last.h, &A[9][..9], &self.k[..9]);
-        let mut k10 = [0.0; N];
-        sys.rhs(self.last.t0 + C[9] * self.last.h, &y, &mut k10);
+        let (t0, h) = (self.last.t0, self.last.h);
+        stage(sys, (t0, C[9], h), &self.last.x0, &A[9][..9], &mut self.k);
         self.last.evals.rhs += 1;
-        self.k[9] = k10;
         self.build_dense();
     }
 
@@ -503,6 +502,8 @@ mod tests {
     use super::super::problems::*;
     use super::butcher::Trees;
     use super::*;
+    use crate::Tolerances;
+    use crate::method::AttemptFailure;
 
     #[test]
     fn tree_counts() {
@@ -647,7 +648,8 @@ mod tests {
             let mut m = Verner65::<1>::new();
             let x = [1.0];
             let fx = [lambda];
-            m.attempt(&sys, 0.0, &x, &fx, h, &tol).unwrap();
+            m.attempt(&sys, &StepRequest::new(0.0, &x, &fx, h, &tol))
+                .unwrap();
             let est = m.stiffness_estimate().unwrap();
             assert!(
                 (est - h * lambda.abs()).abs() < 1e-9 * h * lambda.abs(),
@@ -673,7 +675,10 @@ mod tests {
     #[test]
     fn non_finite_is_reported() {
         let mut m = Verner65::<1>::new();
-        let r = m.attempt(&Blowup, 0.0, &[1.0], &[1.0], 2.0, &Tolerances::default());
+        let r = m.attempt(
+            &Blowup,
+            &StepRequest::new(0.0, &[1.0], &[1.0], 2.0, &Tolerances::default()),
+        );
         assert_eq!(r.unwrap_err(), AttemptFailure::NonFinite);
     }
 
@@ -684,7 +689,8 @@ mod tests {
         let x = rotation_exact(0.0);
         let mut fx = [0.0; 2];
         Rotation.rhs(0.0, &x, &mut fx);
-        m.attempt(&Rotation, 0.0, &x, &fx, 0.1, &tol).unwrap();
+        m.attempt(&Rotation, &StepRequest::new(0.0, &x, &fx, 0.1, &tol))
+            .unwrap();
         assert_eq!(m.evaluations().rhs, 8);
         m.prepare_dense(&Rotation);
         m.prepare_dense(&Rotation);

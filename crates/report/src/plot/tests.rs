@@ -62,6 +62,14 @@ fn time_series_writes_png_and_svg() {
     assert!(s.contains("V = 25 m/s"));
     assert!(s.contains("flange contact"));
     assert!(s.contains(FONT_FAMILY));
+    assert!(s.contains("x₁(t)"));
+    let named = TimeSeriesPlot {
+        curve_label: "q1(t)",
+        ..plot
+    };
+    time_series(dir.join("q1.svg"), &named).unwrap();
+    let s = svg_text(&dir.join("q1.svg"));
+    assert!(s.contains("q1(t)") && !s.contains("x₁(t)"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

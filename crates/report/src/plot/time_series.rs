@@ -31,6 +31,8 @@ pub struct TimeSeriesPlot<'a> {
     pub contacts: &'a [(f64, f64)],
     /// The y-axis label; default "lateral displacement x₁ \[m\]".
     pub y_label: &'a str,
+    /// The curve's legend entry; default "x₁(t)".
+    pub curve_label: &'a str,
     /// The time range shown; default the data's extent.
     pub t_range: Option<(f64, f64)>,
     /// The x1 range shown; default the data's extent and +-delta, padded.
@@ -52,6 +54,7 @@ impl Default for TimeSeriesPlot<'_> {
             delta: None,
             contacts: &[],
             y_label: "lateral displacement x₁ [m]",
+            curve_label: "x₁(t)",
             t_range: None,
             y_range: None,
             y_units: AxisUnits::Auto,
@@ -119,7 +122,7 @@ impl Figure for TimeSeriesPlot<'_> {
         let red = Colour::Palette(1).rgb();
         let contact = Marker::Ring(5);
         let mut entries = Entries::default();
-        entries.push("x₁(t)", Glyph::Line(line));
+        entries.push(self.curve_label, Glyph::Line(line));
         if !self.contacts.is_empty() {
             entries.push("flange contact", Glyph::Marker(contact, red));
         }
