@@ -6,13 +6,13 @@
 # Lyapunov scan. The bogie is a reconstruction (docs/bogie.md, crates/models/src/bogie/sets.rs).
 #
 # Usage: bash tools/bogie-report.sh [OUTDIR]      (env: HUNTING=path/to/hunting, SETS="S L M")
-# About 15 minutes on two free cores with a debug (opt-level 2) build.
+# Release builds (the CLI and the example bogie_hopf).
 set -euo pipefail
 out=${1:-target/bogie-report}
 mkdir -p "$out"
 if [[ -z "${HUNTING:-}" ]]; then
-  cargo build -q -p hunting-cli --bin hunting
-  HUNTING=target/debug/hunting
+  cargo build --release -q -p hunting-cli --bin hunting
+  HUNTING=target/release/hunting
 fi
 h() { nice "$HUNTING" "$@"; }
 MPH=0.44704
@@ -21,7 +21,7 @@ v70=$(python3 -c "print(70*$MPH)")
 
 # 1. Hopf speeds of L, M, S (bisection to 1e-9 m/s, eigenvalue backward error), the wheelset
 #    check with the same creep code, and the sources' runs from q1(0) = 0.1 m at 60 and 70 mph.
-nice cargo run -q -p hunting-analysis --example bogie_hopf > "$out/hopf-sets.txt"
+nice cargo run --release -q -p hunting-analysis --example bogie_hopf > "$out/hopf-sets.txt"
 
 # 2. Hopf speed against the half wheelbase b: one-parameter scan (bisection) and the
 #    continued Hopf curve with its figure.

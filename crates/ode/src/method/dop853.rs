@@ -267,7 +267,7 @@ mod coef {
     ];
 }
 
-use super::tableau::{LastStep, combine_and_sum, norm_pair, stage, unrolled, weighted_sum};
+use super::tableau::{LastStep, combine, norm_pair, stage, unrolled, weighted_sum};
 use coef::{A, B, BHH1, BHH2, BHH3, C, D, ER};
 
 /// Dormand-Prince 8(5,3) exactly as in Hairer's DOP853 (Hairer, Norsett & Wanner, *Solving
@@ -368,7 +368,8 @@ impl<const N: usize> Method<N> for Dop853<N> {
             }
         });
         self.last.evals.rhs += (STAGES - 1) as u64;
-        let (x1, mut e5) = combine_and_sum(x, h, (&B, &ER), &self.k[..STAGES]);
+        let x1 = combine(x, h, &B, &self.k[..STAGES]);
+        let mut e5 = weighted_sum(&ER, &self.k[..STAGES]);
         let mut e3 = [0.0; N];
         for n in 0..N {
             e5[n] *= h;

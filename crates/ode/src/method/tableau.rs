@@ -6,7 +6,13 @@
 //! stage index a constant, each stage sum has a constant length and constant coefficients,
 //! so the compiler drops the tableau's zeros and unrolls it into straight-line code (DOP853's
 //! stages 2-12 use 50 nonzero `a_ij` of 66). The sums are the same operations in the same
-//! order as a loop over the stages would perform.
+//! order as a loop over the stages would perform. Each sum runs over the components innermost
+//! (contiguous `[f64; N]` rows, so it vectorises) and skips the tableau's zeros; a stage is
+//! evaluated into its row of the stage array in place ([`stage`]). DOP853's two error norms
+//! share one weight vector ([`norm_pair`]). All of these keep every component's additions in
+//! the order of the plain loops, so the results are the same bit for bit (dropping a zero
+//! coefficient is exact for finite stages: a sum started at `+0` never becomes `-0`, and adding
+//! `+-0` leaves any other value as it is).
 //!
 //! [`LastStep`] is the bookkeeping both pairs keep of their last attempted step: its start
 //! `(t0, x0)`, size `h` and end `x1`, the stiffness estimate `h ||f(Y_a) - f(Y_b)|| /
@@ -58,34 +64,6 @@ pub(super) fn stage<const N: usize, S: System<N>>(
     *ki = [0.0; N];
     sys.rhs(t + c * h, &y, ki);
     y
-}
-
-/// `(combine(x, h, b, k), weighted_sum(e, k))` in one pass over the stages: each stage is
-/// read once for both sums, and each sum adds the same terms in the same order as its own
-/// function (the same results bit for bit).
-#[inline(always)]
-pub(super) fn combine_and_sum<const N: usize>(
-    x: &[f64; N],
-    h: f64,
-    (b, e): (&[f64], &[f64]),
-    k: &[[f64; N]],
-) -> ([f64; N], [f64; N]) {
-    let mut y = *x;
-    let mut s = [0.0; N];
-    for ((&bj, &ej), kj) in b.iter().zip(e).zip(k) {
-        if bj != 0.0 {
-            let w = h * bj;
-            for n in 0..N {
-                y[n] += w * kj[n];
-            }
-        }
-        if ej != 0.0 {
-            for n in 0..N {
-                s[n] += ej * kj[n];
-            }
-        }
-    }
-    (y, s)
 }
 
 /// `[tol.norm(e1, x0, x1), tol.norm(e2, x0, x1)]` ([`Tolerances::norm`]) with the weights
@@ -260,5 +238,55 @@ impl<const N: usize> LastStep<N> {
         self.have_step = false;
         self.dense_ready = false;
         self.stiffness = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic values of mixed sign and magnitude (a linear congruential sequence).
+    fn values<const N: usize>(seed: u64) -> [f64; N] {
+        let mut s = seed;
+        std::array::from_fn(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((s % 7) as i32 - 3)
+        })
+    }
+
+    #[test]
+    fn norm_pair_is_two_norms_bit_for_bit() {
+        let tol = Tolerances::new(1e-8, 1e-11);
+        for seed in 0..50 {
+            let (e1, e2) = (values::<14>(seed), values::<14>(seed + 100));
+            let (x0, x1) = (values::<14>(seed + 200), values::<14>(seed + 300));
+            let [n1, n2] = norm_pair(&tol, (&e1, &e2), &x0, &x1);
+            assert_eq!(n1.to_bits(), tol.norm(&e1, &x0, &x1).to_bits());
+            assert_eq!(n2.to_bits(), tol.norm(&e2, &x0, &x1).to_bits());
+        }
+    }
+
+    /// `x' = -x` componentwise, writing only the components it is given (so a stale `k[i]`
+    /// would show).
+    struct Decay;
+    impl System<3> for Decay {
+        fn rhs(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
+            for (d, v) in dx.iter_mut().zip(x) {
+                *d += -v;
+            }
+        }
+    }
+
+    #[test]
+    fn stage_writes_a_fresh_stage_and_returns_its_argument() {
+        let x = [1.0, -2.0, 0.5];
+        let mut k = [[0.3, 0.1, -0.2], [7.0, 7.0, 7.0], [9.0; 3]];
+        let a = [0.25, 0.0];
+        let y = stage(&Decay, (0.0, 0.25, 0.1), &x, &a, &mut k[..]);
+        assert_eq!(y, combine(&x, 0.1, &a, &k[..2]));
+        assert_eq!(k[2], [-y[0], -y[1], -y[2]]);
+        assert_eq!(k[1], [7.0; 3]);
     }
 }

@@ -53,7 +53,7 @@
 //! exactly for `z` in `[-STABILITY_BOUNDARY, 0]` with `STABILITY_BOUNDARY = 4.0647774412444623`
 //! (where `R = -1`). An explicit step is stability-limited when `h rho` approaches this value.
 
-use super::tableau::{LastStep, combine_and_sum, stage, unrolled, weighted_sum};
+use super::tableau::{LastStep, combine, stage, unrolled, weighted_sum};
 use super::{AttemptResult, Evaluations, Family, Method, StepRequest};
 use crate::System;
 
@@ -328,7 +328,8 @@ impl<const N: usize> Method<N> for Verner65<N> {
             }
         });
         self.last.evals.rhs += (STAGES - 1) as u64;
-        let (x1, mut err) = combine_and_sum(x, h, (&B, &E), &self.k[..STAGES]);
+        let x1 = combine(x, h, &B, &self.k[..STAGES]);
+        let mut err = weighted_sum(&E, &self.k[..STAGES]);
         for e in &mut err {
             *e *= h;
         }
