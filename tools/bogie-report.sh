@@ -5,7 +5,8 @@
 # grazing, Floquet multipliers), the critical speeds, the time series at 60 and 70 mph and a
 # Lyapunov scan. The bogie is a reconstruction (docs/bogie.md, crates/models/src/bogie/sets.rs).
 #
-# Usage: bash tools/bogie-report.sh [OUTDIR]      (env: HUNTING=path/to/hunting, SETS="S L M")
+# Usage: bash tools/bogie-report.sh [OUTDIR]
+#   (env: HUNTING=path/to/hunting, BOGIE_HOPF=path/to/the bogie_hopf example, SETS="S L M")
 # Release builds (the CLI and the example bogie_hopf).
 set -euo pipefail
 out=${1:-target/bogie-report}
@@ -21,7 +22,11 @@ v70=$(python3 -c "print(70*$MPH)")
 
 # 1. Hopf speeds of L, M, S (bisection to 1e-9 m/s, eigenvalue backward error), the wheelset
 #    check with the same creep code, and the sources' runs from q1(0) = 0.1 m at 60 and 70 mph.
-nice cargo run --release -q -p hunting-analysis --example bogie_hopf > "$out/hopf-sets.txt"
+if [[ -n "${BOGIE_HOPF:-}" ]]; then
+  nice "$BOGIE_HOPF" > "$out/hopf-sets.txt"
+else
+  nice cargo run --release -q -p hunting-analysis --example bogie_hopf > "$out/hopf-sets.txt"
+fi
 
 # 2. Hopf speed against the half wheelbase b: one-parameter scan (bisection) and the
 #    continued Hopf curve with its figure.
@@ -29,7 +34,7 @@ echo "set,b,V_hopf,bracket,omega" > "$out/hopf-b.csv"
 for s in ${SETS:-S L M}; do
   for b in 0.70 0.80 0.90 1.00 1.074 1.10 1.20 1.30 1.40 1.50; do
     h hopf --model bogie --set-name "$s" --set b=$b --json |
-      python3 -c "import json,sys; d=json.load(sys.stdin); print('$s,$b,%.9f,%.2e,%.6f' % (d['value'], d['bracket'], d['omega']))" \
+      python3 -c "import json,sys; d=json.load(sys.stdin)['result']; print('$s,$b,%.9f,%.2e,%.6f' % (d['value'], d['bracket'], d['omega']))" \
       >> "$out/hopf-b.csv"
   done
   h critical --model bogie --set-name "$s" --vary b=0.7:1.5 --samples 0 \
