@@ -8,15 +8,19 @@
 //! `x = (q_1..q_7, q_1'..q_7')`. The trace of its Jacobian is `-7 c` everywhere, so by
 //! Liouville's formula the fundamental matrix has `det Phi(t) = exp(-7 c t)` exactly: a
 //! property of the whole `Phi` that each integration must reproduce, besides agreeing with
-//! the others on every component of `(x, Phi)`.
+//! the others on every component of `(x, Phi)`. Rodas4's stiffness bound on these 210 states
+//! is computed on the chain's own 14 x 14 Jacobian (the leading block).
 
 #[path = "common/chain.rs"]
 mod chain;
 
 use chain::{C, Chain, D, M, N, Plain, x0};
-use hunting_ode::linalg::lu_in_place;
+use hunting_ode::linalg::{
+    lu_in_place, spectral_radius_bound, spectral_radius_bound_in, zero_matrix,
+};
+use hunting_ode::method::StepRequest;
 use hunting_ode::method::{Auto, Dop853, Family, Rodas4, Verner65};
-use hunting_ode::{Integrator, IntegratorError, Method, Options, Variational};
+use hunting_ode::{Integrator, IntegratorError, Method, Options, System, Tolerances, Variational};
 
 /// Integration time.
 const T_END: f64 = 4.0;
@@ -258,4 +262,30 @@ fn the_variational_jacobian_is_structured_and_matches_differences() {
         }
     }
     assert!(worst < 1e-6, "max relative difference {worst:e}");
+}
+
+/// On the variational equations (a block-triangular Jacobian, `System::block_triangular`) the
+/// spectral-radius bound behind Rodas4's stiffness estimate is that of the base system's
+/// `14 x 14` Jacobian (four squarings, `RHO_SQUARINGS`), bit for bit, and lies below the bound
+/// of the full `210 x 210` Jacobian, whose off-diagonal blocks enlarge its norms but not its
+/// spectrum.
+#[test]
+fn rodas4_bounds_rho_on_the_base_block_of_the_variational_equations() {
+    let sys = Variational::<Chain, N, D>::new(Chain { analytic: true });
+    let y0 = Variational::<Chain, N, D>::initial(&x0());
+    let mut f0 = [0.0; D];
+    sys.rhs(0.0, &y0, &mut f0);
+    let mut m = Rodas4::<D>::new();
+    let tol = Tolerances::new(1e-9, 1e-12);
+    m.attempt(&sys, &StepRequest::new(0.0, &y0, &f0, 0.01, &tol))
+        .expect("a step");
+    let mut jb = [[0.0; N]; N];
+    Chain { analytic: true }.jacobian(0.0, &x0(), &mut jb);
+    let base = spectral_radius_bound(&jb, 4);
+    assert_eq!(m.spectral_radius_estimate(), Some(base));
+    let mut full = zero_matrix::<D>();
+    sys.jacobian(0.0, &y0, &mut full);
+    let (mut b, mut sq) = (zero_matrix::<D>(), zero_matrix::<D>());
+    let full_bound = spectral_radius_bound_in(&full, 4, &mut b, &mut sq);
+    assert!(full_bound > base, "full {full_bound}, base {base}");
 }

@@ -526,6 +526,16 @@ mod tests {
     use super::*;
     use crate::Tolerances;
 
+    /// `m.attempt` of a step `h` from `(t, x)`, `fx = f(t, x)`, at [`tol`].
+    fn step<S: System<N>, const N: usize>(
+        m: &mut Rodas4<N>,
+        sys: &S,
+        (t, x, fx): (f64, &[f64; N], &[f64; N]),
+        h: f64,
+    ) -> AttemptResult<N> {
+        m.attempt(sys, &StepRequest::new(t, x, fx, h, &tol()))
+    }
+
     /// Hopf normal form `z' = (1 + i) z - |z|^2 z`: `r(t) = 1 / sqrt(1 + (1/r0^2 - 1) e^-2t)`,
     /// `phase(t) = phase0 + t`. Nonlinear, autonomous, analytic Jacobian.
     struct Hopf;
@@ -607,12 +617,7 @@ mod tests {
         let mut fx = [0.0; N];
         sys.rhs(t0, &x, &mut fx);
         for k in 0..n {
-            let a = m
-                .attempt(
-                    sys,
-                    &StepRequest::new(t0 + k as f64 * h, &x, &fx, h, &tol()),
-                )
-                .unwrap();
+            let a = step(m, sys, (t0 + k as f64 * h, &x, &fx), h).unwrap();
             x = a.x1;
             fx = a.f1;
         }
@@ -724,9 +729,7 @@ mod tests {
             .iter()
             .map(|&h| {
                 let mut m = Rodas4::new().with_autonomous(true);
-                let a = m
-                    .attempt(&Hopf, &StepRequest::new(t0, &x0, &f0, h, &tol()))
-                    .unwrap();
+                let a = step(&mut m, &Hopf, (t0, &x0, &f0), h).unwrap();
                 m.prepare_dense(&Hopf);
                 let mut out = [0.0; 2];
                 m.dense(0.0, &mut out);
@@ -821,15 +824,10 @@ mod tests {
             }
         }
         let mut m = Rodas4::new().with_autonomous(true);
-        let r = m.attempt(&Growth, &StepRequest::new(0.0, &[1.0], &[8.0], 0.5, &tol()));
+        let r = step(&mut m, &Growth, (0.0, &[1.0], &[8.0]), 0.5);
         assert_eq!(r.unwrap_err(), AttemptFailure::SingularMatrix);
         // A smaller step from the same point succeeds, reusing the Jacobian.
-        let a = m
-            .attempt(
-                &Growth,
-                &StepRequest::new(0.0, &[1.0], &[8.0], 0.01, &tol()),
-            )
-            .unwrap();
+        let a = step(&mut m, &Growth, (0.0, &[1.0], &[8.0]), 0.01).unwrap();
         assert!((a.x1[0] - 0.08f64.exp()).abs() < 1e-8);
         assert_eq!(m.evaluations().jacobian, 1);
     }
@@ -840,33 +838,25 @@ mod tests {
         let mut f0 = [0.0; 2];
         Hopf.rhs(0.0, &x0, &mut f0);
         let mut m = Rodas4::new();
-        let a1 = m
-            .attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.2, &tol()))
-            .unwrap();
+        let a1 = step(&mut m, &Hopf, (0.0, &x0, &f0), 0.2).unwrap();
         let e1 = m.evaluations();
         assert_eq!((e1.jacobian, e1.lu, e1.rhs), (1, 1, 8));
         // Retry with a smaller step: same Jacobian, new LU, no df/dt.
-        m.attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.1, &tol()))
-            .unwrap();
+        step(&mut m, &Hopf, (0.0, &x0, &f0), 0.1).unwrap();
         let e2 = m.evaluations();
         assert_eq!((e2.jacobian, e2.lu, e2.rhs), (1, 2, 14));
         // Retry with that same step: the LU too.
-        m.attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.1, &tol()))
-            .unwrap();
+        step(&mut m, &Hopf, (0.0, &x0, &f0), 0.1).unwrap();
         assert_eq!(m.evaluations().lu, 2);
         // Back to the first step size reproduces the first result bit for bit.
-        let a3 = m
-            .attempt(&Hopf, &StepRequest::new(0.0, &x0, &f0, 0.2, &tol()))
-            .unwrap();
+        let a3 = step(&mut m, &Hopf, (0.0, &x0, &f0), 0.2).unwrap();
         assert_eq!(a1.x1, a3.x1);
         assert_eq!(m.evaluations().jacobian, 1);
         // A new point, or a reset, needs a new Jacobian.
-        m.attempt(&Hopf, &StepRequest::new(0.2, &a1.x1, &a1.f1, 0.2, &tol()))
-            .unwrap();
+        step(&mut m, &Hopf, (0.2, &a1.x1, &a1.f1), 0.2).unwrap();
         assert_eq!(m.evaluations().jacobian, 2);
         m.reset();
-        m.attempt(&Hopf, &StepRequest::new(0.2, &a1.x1, &a1.f1, 0.2, &tol()))
-            .unwrap();
+        step(&mut m, &Hopf, (0.2, &a1.x1, &a1.f1), 0.2).unwrap();
         assert_eq!(m.evaluations().jacobian, 3);
     }
 
@@ -877,33 +867,9 @@ mod tests {
         assert!(m.stiffness_estimate().is_none());
         let mut f0 = [0.0];
         sys.rhs(0.0, &[1.0], &mut f0);
-        m.attempt(&sys, &StepRequest::new(0.0, &[1.0], &f0, 0.01, &tol()))
-            .unwrap();
+        step(&mut m, &sys, (0.0, &[1.0], &f0), 0.01).unwrap();
         let s = m.stiffness_estimate().unwrap();
         assert!((s - 100.0).abs() < 1e-9, "{s}");
-    }
-
-    /// On the variational equations (block-triangular Jacobian) the bound is that of the base
-    /// system's Jacobian, computed on the leading block: bit for bit the bound of the 2 x 2
-    /// matrix, and below the bound of the full 6 x 6 Jacobian (whose off-diagonal blocks
-    /// enlarge its norms, not its spectrum).
-    #[test]
-    fn spectral_radius_of_variational_equations_from_the_base_block() {
-        let sys = crate::Variational::<Hopf, 2, 6>::new(Hopf);
-        let y0 = crate::Variational::<Hopf, 2, 6>::initial(&[0.5, 0.2]);
-        let mut f0 = [0.0; 6];
-        sys.rhs(0.0, &y0, &mut f0);
-        let mut m = Rodas4::<6>::new();
-        m.attempt(&sys, &StepRequest::new(0.0, &y0, &f0, 0.1, &tol()))
-            .unwrap();
-        let mut jb = [[0.0; 2]; 2];
-        Hopf.jacobian(0.0, &[0.5, 0.2], &mut jb);
-        let base = crate::linalg::spectral_radius_bound(&jb, RHO_SQUARINGS);
-        assert_eq!(m.spectral_radius_estimate(), Some(base));
-        let mut jfull = [[0.0; 6]; 6];
-        sys.jacobian(0.0, &y0, &mut jfull);
-        let full = crate::linalg::spectral_radius_bound(&jfull, RHO_SQUARINGS);
-        assert!(full > base, "full {full}, base {base}");
     }
 
     #[test]
@@ -918,12 +884,9 @@ mod tests {
             }
         }
         let mut m = Rodas4::new().with_autonomous(true);
-        let r = m.attempt(&Blowup, &StepRequest::new(0.0, &[1.0], &[1.0], 1.0, &tol()));
+        let r = step(&mut m, &Blowup, (0.0, &[1.0], &[1.0]), 1.0);
         assert_eq!(r.unwrap_err(), AttemptFailure::NonFinite);
-        let r = m.attempt(
-            &Blowup,
-            &StepRequest::new(0.0, &[1.0], &[1.0], f64::NAN, &tol()),
-        );
+        let r = step(&mut m, &Blowup, (0.0, &[1.0], &[1.0]), f64::NAN);
         assert_eq!(r.unwrap_err(), AttemptFailure::NonFinite);
     }
 }
