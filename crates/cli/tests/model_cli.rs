@@ -154,6 +154,20 @@ fn simulate_names_the_bogie_coordinates() {
 }
 
 #[test]
+fn simulate_plot_legend_names_the_coordinate() {
+    let (bogie, wheelset) = (temp("legend-bogie.svg"), temp("legend-wheelset.svg"));
+    let run = |model: &str, x0: &str, plot: &str| {
+        let args = ["simulate", "--model", model, "--duration", "0.5", "--x0", x0];
+        ok(&[&args[..], &["--plot", plot]].concat());
+        std::fs::read_to_string(plot).unwrap()
+    };
+    let b = run("bogie", "q1=0.005", &bogie);
+    assert!(b.contains("q1(t)") && !b.contains("x₁(t)"));
+    let w = run("wheelset", "x1=0.001", &wheelset);
+    assert!(w.contains("x₁(t)"));
+}
+
+#[test]
 fn wrong_start_states_are_clear_errors() {
     fails_with(
         &["simulate", "--model", "bogie", "--x0", "0.001,0,0,0"],
