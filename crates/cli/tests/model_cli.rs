@@ -157,7 +157,15 @@ fn simulate_names_the_bogie_coordinates() {
 fn simulate_plot_legend_names_the_coordinate() {
     let (bogie, wheelset) = (temp("legend-bogie.svg"), temp("legend-wheelset.svg"));
     let run = |model: &str, x0: &str, plot: &str| {
-        let args = ["simulate", "--model", model, "--duration", "0.5", "--x0", x0];
+        let args = [
+            "simulate",
+            "--model",
+            model,
+            "--duration",
+            "0.5",
+            "--x0",
+            x0,
+        ];
         ok(&[&args[..], &["--plot", plot]].concat());
         std::fs::read_to_string(plot).unwrap()
     };
