@@ -6,7 +6,13 @@
 //! stage index a constant, each stage sum has a constant length and constant coefficients,
 //! so the compiler drops the tableau's zeros and unrolls it into straight-line code (DOP853's
 //! stages 2-12 use 50 nonzero `a_ij` of 66). The sums are the same operations in the same
-//! order as a loop over the stages would perform.
+//! order as a loop over the stages would perform. Each sum runs over the components innermost
+//! (contiguous `[f64; N]` rows, so it vectorises) and skips the tableau's zeros; a stage is
+//! evaluated into its row of the stage array in place ([`stage`]). DOP853's two error norms
+//! share one weight vector ([`norm_pair`]). All of these keep every component's additions in
+//! the order of the plain loops, so the results are the same bit for bit (dropping a zero
+//! coefficient is exact for finite stages: a sum started at `+0` never becomes `-0`, and adding
+//! `+-0` leaves any other value as it is).
 //!
 //! [`LastStep`] is the bookkeeping both pairs keep of their last attempted step: its start
 //! `(t0, x0)`, size `h` and end `x1`, the stiffness estimate `h ||f(Y_a) - f(Y_b)|| /
@@ -15,6 +21,7 @@
 //! returns the stored states exactly.
 
 use super::{Attempt, AttemptFailure, Evaluations};
+use crate::{System, Tolerances};
 
 /// Expands `$body` once for each stage index listed, with `$i` bound to it as a constant.
 macro_rules! unrolled {
@@ -38,6 +45,51 @@ pub(super) fn combine<const N: usize>(x: &[f64; N], h: f64, a: &[f64], k: &[[f64
         }
     }
     y
+}
+
+/// Stage `i = a.len()` of an explicit tableau in place: `Y_i = x + h sum_{j<i} a[j] k[j]`
+/// ([`combine`]), then `k[i] = f(t + c h, Y_i)`, written into `k[i]` after zeroing it (the
+/// right-hand side sees the zeroed array it would see in a fresh one). Returns `Y_i`.
+#[inline(always)]
+pub(super) fn stage<const N: usize, S: System<N>>(
+    sys: &S,
+    (t, c, h): (f64, f64, f64),
+    x: &[f64; N],
+    a: &[f64],
+    k: &mut [[f64; N]],
+) -> [f64; N] {
+    let (done, rest) = k.split_at_mut(a.len());
+    let y = combine(x, h, a, done);
+    let ki = &mut rest[0];
+    *ki = [0.0; N];
+    sys.rhs(t + c * h, &y, ki);
+    y
+}
+
+/// `[tol.norm(e1, x0, x1), tol.norm(e2, x0, x1)]` ([`Tolerances::norm`]) with the weights
+/// `atol + rtol max(|x0_i|, |x1_i|)` computed once: the componentwise quotients first (they
+/// vectorise), then the two sums of squares in increasing `i`, as there (the same results bit
+/// for bit).
+#[inline(always)]
+pub(super) fn norm_pair<const N: usize>(
+    tol: &Tolerances,
+    (e1, e2): (&[f64; N], &[f64; N]),
+    x0: &[f64; N],
+    x1: &[f64; N],
+) -> [f64; 2] {
+    let mut r1 = [0.0; N];
+    let mut r2 = [0.0; N];
+    for i in 0..N {
+        let sc = tol.atol + tol.rtol * x0[i].abs().max(x1[i].abs());
+        r1[i] = e1[i] / sc;
+        r2[i] = e2[i] / sc;
+    }
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for i in 0..N {
+        s1 += r1[i] * r1[i];
+        s2 += r2[i] * r2[i];
+    }
+    [(s1 / N as f64).sqrt(), (s2 / N as f64).sqrt()]
 }
 
 /// `sum_j a[j] k[j]`, stage by stage over the components (contiguous, so the additions
@@ -186,5 +238,55 @@ impl<const N: usize> LastStep<N> {
         self.have_step = false;
         self.dense_ready = false;
         self.stiffness = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic values of mixed sign and magnitude (a linear congruential sequence).
+    fn values<const N: usize>(seed: u64) -> [f64; N] {
+        let mut s = seed;
+        std::array::from_fn(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((s % 7) as i32 - 3)
+        })
+    }
+
+    #[test]
+    fn norm_pair_is_two_norms_bit_for_bit() {
+        let tol = Tolerances::new(1e-8, 1e-11);
+        for seed in 0..50 {
+            let (e1, e2) = (values::<14>(seed), values::<14>(seed + 100));
+            let (x0, x1) = (values::<14>(seed + 200), values::<14>(seed + 300));
+            let [n1, n2] = norm_pair(&tol, (&e1, &e2), &x0, &x1);
+            assert_eq!(n1.to_bits(), tol.norm(&e1, &x0, &x1).to_bits());
+            assert_eq!(n2.to_bits(), tol.norm(&e2, &x0, &x1).to_bits());
+        }
+    }
+
+    /// `x' = -x` componentwise, writing only the components it is given (so a stale `k[i]`
+    /// would show).
+    struct Decay;
+    impl System<3> for Decay {
+        fn rhs(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) {
+            for (d, v) in dx.iter_mut().zip(x) {
+                *d += -v;
+            }
+        }
+    }
+
+    #[test]
+    fn stage_writes_a_fresh_stage_and_returns_its_argument() {
+        let x = [1.0, -2.0, 0.5];
+        let mut k = [[0.3, 0.1, -0.2], [7.0, 7.0, 7.0], [9.0; 3]];
+        let a = [0.25, 0.0];
+        let y = stage(&Decay, (0.0, 0.25, 0.1), &x, &a, &mut k[..]);
+        assert_eq!(y, combine(&x, 0.1, &a, &k[..2]));
+        assert_eq!(k[2], [-y[0], -y[1], -y[2]]);
+        assert_eq!(k[1], [7.0; 3]);
     }
 }
