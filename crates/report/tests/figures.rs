@@ -144,6 +144,76 @@ fn coinciding_up_and_down_sweeps_both_show() {
     assert_eq!(count(&img, data, BLUE), 0);
 }
 
+/// A full-report sweep, as figure 7: 500 speeds from 13.5 to 14.2 m/s, `per` maxima each,
+/// up and down identical, on a periodic curve (the first 200 speeds) and a chaotic band.
+fn dense_sweeps(per: usize, marker: Marker) -> ScatterPlot {
+    let mut state = 12345u64;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let points: Vec<(f64, f64)> = (0..500)
+        .flat_map(|i| {
+            let v = 13.5 + 0.7 * i as f64 / 499.0;
+            let chaotic = i >= 200;
+            (0..per)
+                .map(|_| {
+                    let y = if chaotic {
+                        9.0e-3 + 2e-4 * uniform()
+                    } else {
+                        8.7e-3 + 6e-4 * (v - 13.5)
+                    };
+                    (v, y)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    ScatterPlot {
+        x_label: "speed V [m/s]".into(),
+        y_label: "x₁ at the maxima [m]".into(),
+        series: vec![
+            Series::new("maxima (up)", points.clone())
+                .colour(rgb(BLUE))
+                .marker(marker),
+            Series::new("maxima (down)", points)
+                .colour(rgb(RED))
+                .marker(marker),
+        ],
+        panels: hunting_report::plot::Panels::Single,
+        ..ScatterPlot::default()
+    }
+}
+
+#[test]
+fn dense_coinciding_sweeps_interleave_column_by_column() {
+    let dir = scratch("dense");
+    let path = dir.join("dense.png");
+    // 300 maxima per speed in single pixels (the full report's figure 7), and 30 per speed
+    // in dots of radius 1 (a sweep of fewer points).
+    for (per, marker) in [(300, Marker::Pixel), (30, Marker::Dot(1))] {
+        scatter(&path, &dense_sweeps(per, marker)).unwrap();
+        let img = pixels(&path);
+        let data = 0..(img.1 * 85 / 100);
+        let (up, down) = (
+            count(&img, data.clone(), BLUE),
+            count(&img, data.clone(), RED),
+        );
+        // Interleaved, each sweep keeps a good part of its own pixels: at least a quarter of
+        // the two (single pixels: about a half; dots 3 px wide on columns 2 px apart overlap).
+        assert!(
+            4 * up.min(down) >= up + down,
+            "{marker:?}: up {up} px, down {down} px"
+        );
+        // The same data painted over: the up sweep is (all but) gone, so the check can fail.
+        let over = dense_sweeps(per, marker).with_overlap(Overlap::Overdraw);
+        scatter(&path, &over).unwrap();
+        let img = pixels(&path);
+        assert!(count(&img, data, BLUE) < up / 10, "{marker:?}");
+    }
+}
+
 #[test]
 fn png_carries_its_resolution() {
     let dir = scratch("dpi");

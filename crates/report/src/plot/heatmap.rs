@@ -18,8 +18,8 @@ use plotters::prelude::*;
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke};
 use super::legend::Entries;
 use super::{
-    AxisUnits, Colour, Curve, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_range,
-    render,
+    AxisUnits, Colour, Curve, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning,
+    check_range, render,
 };
 use crate::ReportError;
 
@@ -65,6 +65,17 @@ pub struct HeatMap {
     pub curves: Vec<Curve>,
     /// Legend position.
     pub legend: Legend,
+    /// The x range shown; default the cells' extent (half a spacing beyond the first and
+    /// the last centre).
+    pub x_range: Option<(f64, f64)>,
+    /// The y range shown; default the cells' extent.
+    pub y_range: Option<(f64, f64)>,
+    /// How the x axis labels its values (the speed \[m/s\] is never rescaled).
+    pub x_units: AxisUnits,
+    /// How the y axis labels its values (mm for a parameter in \[m\] under 0.1 m).
+    pub y_units: AxisUnits,
+    /// Resolution written into a PNG, dots per inch.
+    pub dpi: u32,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
 }
@@ -85,9 +96,18 @@ impl Default for HeatMap {
             marked_label: String::new(),
             curves: Vec::new(),
             legend: Legend::UpperRight,
+            x_range: None,
+            y_range: None,
+            x_units: AxisUnits::Auto,
+            y_units: AxisUnits::Auto,
+            dpi: DEFAULT_DPI,
             size: DEFAULT_SIZE,
         }
     }
+}
+
+impl HeatMap {
+    common_setters!();
 }
 
 /// Draws the heat map to `path`, PNG or SVG by extension.
@@ -176,7 +196,13 @@ impl Figure for HeatMap {
         self.size
     }
 
+    fn dpi(&self) -> u32 {
+        self.dpi
+    }
+
     fn validate(&self) -> Result<(), String> {
+        check_range("x_range", self.x_range)?;
+        check_range("y_range", self.y_range)?;
         if self.columns == 0 || self.rows == 0 {
             return Err("a heat map needs at least one column and one row".into());
         }
@@ -217,10 +243,14 @@ impl Figure for HeatMap {
             half_step(self.x_centres, self.columns),
             half_step(self.y_centres, self.rows),
         );
-        let x = (self.x_centres.0 - hx, self.x_centres.1 + hx);
-        let y = (self.y_centres.0 - hy, self.y_centres.1 + hy);
-        check_range("x range", Some(x)).map_err(DrawFail)?;
-        check_range("y range", Some(y)).map_err(DrawFail)?;
+        let full_x = (self.x_centres.0 - hx, self.x_centres.1 + hx);
+        let full_y = (self.y_centres.0 - hy, self.y_centres.1 + hy);
+        check_range("x range", Some(full_x)).map_err(DrawFail)?;
+        check_range("y range", Some(full_y)).map_err(DrawFail)?;
+        let (x, y) = (
+            self.x_range.unwrap_or(full_x),
+            self.y_range.unwrap_or(full_y),
+        );
         let cv = Canvas::new(
             root,
             &Frame {
@@ -229,8 +259,8 @@ impl Figure for HeatMap {
                 y_label: &self.y_label,
                 x,
                 y,
-                x_units: AxisUnits::AsGiven,
-                y_units: AxisUnits::AsGiven,
+                x_units: self.x_units,
+                y_units: self.y_units,
                 legend: self.legend,
                 entries: self.entries(),
                 scale: None,
@@ -265,7 +295,12 @@ impl Figure for HeatMap {
                 cv.points(c.points.iter().copied(), m, c.colour.rgb())?;
             }
         }
-        cv.finish()
+        // The cells cover their whole extent: a given range shows data when it overlaps it.
+        let overlaps = |a: (f64, f64), b: (f64, f64)| a.0 < b.1 && b.0 < a.1;
+        let shown = overlaps(x, full_x) && overlaps(y, full_y);
+        let mut warnings = cv.finish()?;
+        warnings.extend(super::empty_ranges(true, shown, self.x_range, self.y_range));
+        Ok(warnings)
     }
 }
 

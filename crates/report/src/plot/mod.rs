@@ -29,8 +29,9 @@
 //!   (`labels` module); a label that finds no place is left out and reported.
 //! - Axes labelled `[m]` (`[rad]`) showing values below 0.1 are labelled in mm (mrad) by
 //!   default ([`AxisUnits`]); the data stay in SI units.
-//! - Points of different series on one pixel are drawn side by side ([`Overlap::Dodge`]),
-//!   so that an up sweep under a down sweep stays visible.
+//! - Coinciding series are drawn side by side ([`Overlap::Dodge`]): in a sweep the down
+//!   sweep's columns go beside the up sweep's, so that an up sweep under a down sweep stays
+//!   visible, in dense bands of single pixels too.
 //! - PNGs carry a pHYs chunk of [`DEFAULT_DPI`] (or the plot's `dpi`).
 //! - Everything is clipped to the plotting area (points outside are dropped, lines are cut at
 //!   the frame with the Liang-Barsky algorithm, bands with Sutherland-Hodgman), because
@@ -226,10 +227,12 @@ pub enum AxisUnits {
 /// How the points of different series that fall on the same device pixel are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Overlap {
-    /// Such points of series with the same marker are drawn side by side, shifted
-    /// horizontally by one marker width per series (the first series leftmost), so that
-    /// coinciding up and down sweeps both show; all other points are drawn exactly where
-    /// they are.
+    /// Series with the same marker that share pixels are drawn side by side. In a parameter
+    /// sweep (x values on a grid) the whole series is shifted, by one marker width per
+    /// series or, where the grid's columns are closer, by a fraction of their spacing (at
+    /// least one pixel), so that coinciding up and down sweeps interleave column by column
+    /// and both show, dense bands of single pixels included; elsewhere only the shared
+    /// points are shifted, by one marker width per series (the first series leftmost).
     #[default]
     Dodge,
     /// Later series are painted over earlier ones.

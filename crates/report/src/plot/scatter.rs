@@ -4,7 +4,6 @@
 //! first return maps (x1 at return n against x1 at return n+1, with the identity line and
 //! points coloured by their flange-contact symbol, figure 14).
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use plotters::coord::Shift;
@@ -175,8 +174,8 @@ impl ScatterPlot {
         self
     }
 
-    /// Draws the series, dodging points of different series that share a pixel (see
-    /// [`Overlap::Dodge`]); returns how many points were drawn.
+    /// Draws the series, dodging coinciding series (see [`Overlap::Dodge`] and
+    /// [`dodge_shifts`]); returns how many points were drawn.
     fn draw_series<DB: DrawingBackend>(&self, c: &Canvas<DB>) -> Result<usize, DrawFail> {
         let pixels: Vec<Vec<(i32, i32)>> = self
             .series
@@ -190,34 +189,24 @@ impl ScatterPlot {
                     .collect()
             })
             .collect();
-        // Only series with the same marker are dodged (up and down sweeps); a ring marking
-        // a periodic orbit on a cloud of dots stays where it is.
-        let mut owners: HashMap<((i32, i32), Marker), u64> = HashMap::new();
-        if self.overlap == Overlap::Dodge {
-            for (k, (px, s)) in pixels.iter().zip(&self.series).enumerate().take(64) {
-                for q in px {
-                    *owners.entry((*q, s.marker)).or_default() |= 1u64 << k;
-                }
-            }
-        }
+        let markers: Vec<Marker> = self.series.iter().map(|s| s.marker).collect();
+        let shifts = match self.overlap {
+            Overlap::Dodge => dodge_shifts(&pixels, &markers, self.on_grid(), c.s),
+            Overlap::Overdraw => vec![Offset::None; pixels.len()],
+        };
         let mut drawn = 0;
-        for (k, (s, px)) in self.series.iter().zip(&pixels).enumerate() {
-            let step = match s.marker {
-                Marker::Pixel => 1.0,
-                Marker::Dot(r)
-                | Marker::Ring(r)
-                | Marker::Cross(r)
-                | Marker::Square(r)
-                | Marker::Triangle(r) => (2 * r + 1) as f64 * c.s,
-            };
+        for ((s, px), shift) in self.series.iter().zip(&pixels).zip(&shifts) {
             for &q in px {
-                let mask = owners.get(&(q, s.marker)).copied().unwrap_or(0);
-                let n = mask.count_ones();
-                let dx = if n > 1 && k < 64 {
-                    let rank = (mask & ((1u64 << k) - 1)).count_ones() as f64;
-                    ((rank - (n - 1) as f64 / 2.0) * step).round() as i32
-                } else {
-                    0
+                let dx = match shift {
+                    Offset::None => 0,
+                    Offset::All(dx) => *dx,
+                    Offset::Shared(dx, shared) => {
+                        if shared.contains(&q) {
+                            *dx
+                        } else {
+                            0
+                        }
+                    }
                 };
                 c.marker_px((q.0 + dx, q.1), s.marker, s.colour.rgb())?;
             }
@@ -225,6 +214,124 @@ impl ScatterPlot {
         }
         Ok(drawn)
     }
+
+    /// Whether the x values lie on a grid, as the speeds of a parameter sweep: at least 100
+    /// points and at most a tenth as many distinct x values as points.
+    fn on_grid(&self) -> bool {
+        let xs: std::collections::HashSet<u64> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0.to_bits()))
+            .collect();
+        let n: usize = self.series.iter().map(|s| s.points.len()).sum();
+        n >= 100 && xs.len() * 10 <= n
+    }
+}
+
+/// The range `r` of a panel whose `values` sit at one level (the trivial solution x1 = 0 of
+/// figure 4 below the Hopf point, with a few decaying transients above it), centred on that
+/// level, so that the level is drawn in the middle of the panel, not on its lower frame; `r`
+/// itself for any other band. A level: the central 98 % of the values (quantiles 0.01 and
+/// 0.99) span under 2 % of `r`.
+fn centre_level(values: &[f64], r: (f64, f64)) -> (f64, f64) {
+    let mut v = values.to_vec();
+    if v.len() < 100 {
+        return r;
+    }
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    let (lo, hi, median) = (q(0.01), q(0.99), q(0.5));
+    if hi - lo >= 0.02 * (r.1 - r.0) {
+        return r;
+    }
+    let h = (r.1 - median).max(median - r.0);
+    (median - h, median + h)
+}
+
+/// The horizontal shift of one series' points, in device pixels.
+#[derive(Debug, Clone, PartialEq)]
+enum Offset {
+    /// Drawn where they are.
+    None,
+    /// Every point shifted.
+    All(i32),
+    /// The points on these pixels (shared with another series) shifted, the others not.
+    Shared(i32, std::collections::HashSet<(i32, i32)>),
+}
+
+/// The shifts of [`Overlap::Dodge`] for series drawn on the device pixels `pixels` with
+/// `markers` at scale `s`. The series of one marker that share a pixel with another series
+/// of that marker form a group of n; its k-th member (k = 0, ..., n - 1, in drawing order)
+/// is shifted by floor((k - (n - 1) / 2) d) pixels. On a grid of x values (`grid`: a sweep,
+/// whose columns are g pixels apart, g the median spacing of the occupied columns) the whole
+/// series is shifted, with d = min(marker width, floor(g / n)), at least 1: coinciding up
+/// and down sweeps then interleave, the down sweep's column beside the up sweep's, instead
+/// of the later one covering the earlier (with single pixels 2 px apart a shift of 1 px puts
+/// the down sweep into the free column between two speeds, where a centred shift of one
+/// pixel each way would land on the neighbouring speed's column). Off a grid only the shared
+/// pixels are shifted, by d = the marker width.
+fn dodge_shifts(pixels: &[Vec<(i32, i32)>], markers: &[Marker], grid: bool, s: f64) -> Vec<Offset> {
+    use std::collections::{HashMap, HashSet};
+    let mut owners: HashMap<((i32, i32), Marker), Vec<usize>> = HashMap::new();
+    for (k, (px, m)) in pixels.iter().zip(markers).enumerate() {
+        for q in px {
+            owners.entry((*q, *m)).or_default().push(k);
+        }
+    }
+    let mut shared: Vec<HashSet<(i32, i32)>> = vec![HashSet::new(); pixels.len()];
+    for ((q, _), ks) in &owners {
+        if ks.len() > 1 {
+            for &k in ks {
+                shared[k].insert(*q);
+            }
+        }
+    }
+    let gap = grid.then(|| column_spacing(pixels)).flatten();
+    let mut shifts = vec![Offset::None; pixels.len()];
+    let mut done: HashSet<Marker> = HashSet::new();
+    for m in markers {
+        if !done.insert(*m) {
+            continue;
+        }
+        let group: Vec<usize> = (0..pixels.len())
+            .filter(|&k| markers[k] == *m && !shared[k].is_empty())
+            .collect();
+        let n = group.len() as i32;
+        if n < 2 {
+            continue;
+        }
+        let width = match m {
+            Marker::Pixel => 1.0,
+            Marker::Dot(r)
+            | Marker::Ring(r)
+            | Marker::Cross(r)
+            | Marker::Square(r)
+            | Marker::Triangle(r) => (2 * r + 1) as f64 * s,
+        };
+        let d = match gap {
+            Some(g) => width.min((g / n).max(1) as f64),
+            None => width,
+        };
+        for (rank, &k) in group.iter().enumerate() {
+            let dx = ((rank as f64 - f64::from(n - 1) / 2.0) * d).floor() as i32;
+            shifts[k] = match gap {
+                Some(_) => Offset::All(dx),
+                None => Offset::Shared(dx, std::mem::take(&mut shared[k])),
+            };
+        }
+    }
+    shifts
+}
+
+/// The median spacing in pixels of the occupied pixel columns of all series (`None` with
+/// fewer than two columns).
+fn column_spacing(pixels: &[Vec<(i32, i32)>]) -> Option<i32> {
+    let mut cols: Vec<i32> = pixels.iter().flatten().map(|q| q.0).collect();
+    cols.sort_unstable();
+    cols.dedup();
+    let mut gaps: Vec<i32> = cols.windows(2).map(|w| w[1] - w[0]).collect();
+    gaps.sort_unstable();
+    gaps.get(gaps.len() / 2).copied()
 }
 
 impl Figure for ScatterPlot {
@@ -275,8 +382,13 @@ impl Figure for ScatterPlot {
         let mut ranges = Vec::new();
         if bands.len() >= 2 {
             for b in &bands {
-                let inside = ys.iter().copied().filter(|y| *y >= b.0 && *y <= b.1);
-                ranges.push(robust_range(None, inside, &refs).0);
+                let inside: Vec<f64> = ys
+                    .iter()
+                    .copied()
+                    .filter(|y| *y >= b.0 && *y <= b.1)
+                    .collect();
+                let r = robust_range(None, inside.iter().copied(), &refs).0;
+                ranges.push(centre_level(&inside, r));
             }
         } else {
             ranges.push(robust_range(self.y_range, ys.iter().copied(), &refs).0);
@@ -391,15 +503,7 @@ impl ScatterPlot {
         match self.panels {
             Panels::Single => false,
             Panels::Bands => true,
-            Panels::Auto => {
-                let xs: std::collections::HashSet<u64> = self
-                    .series
-                    .iter()
-                    .flat_map(|s| s.points.iter().map(|p| p.0.to_bits()))
-                    .collect();
-                let n: usize = self.series.iter().map(|s| s.points.len()).sum();
-                !self.diagonal && n >= 100 && xs.len() * 10 <= n
-            }
+            Panels::Auto => !self.diagonal && self.on_grid(),
         }
     }
 
@@ -469,5 +573,52 @@ impl ScatterPlot {
             c.no_data()?;
         }
         Ok((drawn, c.finish()?))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_level_with_transients_is_centred_in_its_panel() {
+        // Figure 4's lower band: 990 maxima at 0 and 10 transients up to 6e-5 m.
+        let mut v = vec![0.0; 990];
+        v.extend((1..=10).map(|i| 6e-6 * i as f64));
+        let r = centre_level(&v, (-2.4e-6, 6.24e-5));
+        assert!(
+            (r.0 + 6.24e-5).abs() < 1e-12 && (r.1 - 6.24e-5).abs() < 1e-12,
+            "{r:?}"
+        );
+        // A band spread over its range keeps its range.
+        let spread: Vec<f64> = (0..1000).map(|i| 1e-6 * i as f64).collect();
+        assert_eq!(centre_level(&spread, (0.0, 1e-3)), (0.0, 1e-3));
+    }
+
+    #[test]
+    fn sweeps_on_a_dense_grid_shift_into_the_free_columns() {
+        // Two identical series on columns 2 px apart, single pixels: the first is shifted one
+        // pixel left, the second stays, so each lands in a column of its own.
+        let px: Vec<(i32, i32)> = (0..50).map(|i| (100 + 2 * i, 10)).collect();
+        let pixels = vec![px.clone(), px];
+        let m = [Marker::Pixel, Marker::Pixel];
+        assert_eq!(
+            dodge_shifts(&pixels, &m, true, 1.0),
+            vec![Offset::All(-1), Offset::All(0)]
+        );
+        // Off a grid only the shared pixels move, by a marker width (3 px for Dot(1)).
+        let d = [Marker::Dot(1), Marker::Dot(1)];
+        let shifts = dodge_shifts(&pixels, &d, false, 1.0);
+        assert!(
+            matches!(&shifts[0], Offset::Shared(-2, s) if s.len() == 50),
+            "{shifts:?}"
+        );
+        assert!(matches!(&shifts[1], Offset::Shared(1, _)), "{shifts:?}");
+        // A series sharing no pixel is not moved.
+        let apart = vec![vec![(1, 1)], vec![(5, 5)]];
+        assert_eq!(
+            dodge_shifts(&apart, &m, true, 1.0),
+            vec![Offset::None, Offset::None]
+        );
     }
 }
