@@ -373,7 +373,7 @@ pub enum SweepError {
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
     /// The journal could not be read or written.
-    #[error("journal {path}: {action}: {source}")]
+    #[error("journal {path}: {action}")]
     Io {
         /// The journal file.
         path: PathBuf,

@@ -359,6 +359,16 @@ pub fn parse_plot_range(s: &str) -> Result<(f64, f64), String> {
     }
 }
 
+/// Parses a per-figure plot range `FIG=LO:HI` (`hunting reproduce --y-range fig07=8.5mm:9.6mm`):
+/// the figure's id and the range as given, checked by [`parse_plot_range`].
+pub fn parse_figure_range(s: &str) -> Result<(String, String), String> {
+    let (fig, range) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not FIG=LO:HI (e.g. fig07=8.5mm:9.6mm)"))?;
+    parse_plot_range(range)?;
+    Ok((fig.trim().to_string(), range.trim().to_string()))
+}
+
 /// Says each distinct warning of the plots once ([`crate::cmd::Ctx::warn`]: on stderr as
 /// `warning: <plot files>: ...`, and kept for the command's JSON summary) and returns them as
 /// text. `plots` holds each plot file with the warnings its drawing returned; the same figure

@@ -85,17 +85,16 @@ impl fmt::Display for Orbits {
             "periodic orbits by itinerary (computed matrix {}, paper's A), {:.1} s:",
             self.computed_matrix, self.wall_time_s
         )?;
-        writeln!(
+        table(
             f,
-            "   k  N(k) computed  found   N(k) paper  found   not seen on the trajectory"
+            "   k  N(k) computed  found   N(k) paper  found   not seen on the trajectory".into(),
+            s.counts.iter().map(|c| {
+                format!(
+                    "{:>4} {:>15} {:>6} {:>12} {:>6} {:>6}",
+                    c.k, c.computed_n, c.computed_found, c.paper_n, c.paper_found, c.unseen
+                )
+            }),
         )?;
-        for c in &s.counts {
-            writeln!(
-                f,
-                "{:>4} {:>15} {:>6} {:>12} {:>6} {:>6}",
-                c.k, c.computed_n, c.computed_found, c.paper_n, c.paper_found, c.unseen
-            )?;
-        }
         if let Some((res, triv, lo, hi)) = s.worst() {
             writeln!(
                 f,
@@ -104,6 +103,19 @@ impl fmt::Display for Orbits {
         }
         Ok(())
     }
+}
+
+/// Writes a plain-text table: the header line, then one line per row.
+fn table(
+    f: &mut fmt::Formatter<'_>,
+    header: String,
+    rows: impl Iterator<Item = String>,
+) -> fmt::Result {
+    writeln!(f, "{header}")?;
+    for r in rows {
+        writeln!(f, "{r}")?;
+    }
+    Ok(())
 }
 
 /// The plain-text report of a [`FlowSymbolics`]: partition, slopes, constants, matrices
@@ -145,18 +157,19 @@ fn partition_text(f: &mut fmt::Formatter<'_>, me: &FlowSymbolics) -> fmt::Result
             "NOT disjoint and ordered"
         }
     )?;
-    writeln!(
+    table(
         f,
-        "  {:<3} {:>6}  {:>14} {:>14}  {:>14} {:>14}",
-        "", "points", "x1 from", "x1 to", "f from", "f to"
+        format!(
+            "  {:<3} {:>6}  {:>14} {:>14}  {:>14} {:>14}",
+            "", "points", "x1 from", "x1 to", "f from", "f to"
+        ),
+        p.intervals.iter().map(|iv| {
+            format!(
+                "  I{}  {:>6}  {:>14.8e} {:>14.8e}  {:>14.8e} {:>14.8e}",
+                iv.interval, iv.points, iv.lo, iv.hi, iv.image_lo, iv.image_hi
+            )
+        }),
     )?;
-    for iv in &p.intervals {
-        writeln!(
-            f,
-            "  I{}  {:>6}  {:>14.8e} {:>14.8e}  {:>14.8e} {:>14.8e}",
-            iv.interval, iv.points, iv.lo, iv.hi, iv.image_lo, iv.image_hi
-        )?;
-    }
     for b in &p.borders {
         writeln!(
             f,

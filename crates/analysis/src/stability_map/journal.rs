@@ -21,7 +21,7 @@ const MAGIC: &str = "hunting-map-journal v1";
 #[derive(Debug, thiserror::Error)]
 pub enum MapJournalError {
     /// The journal could not be read or written.
-    #[error("journal {path}: {action}: {source}")]
+    #[error("journal {path}: {action}")]
     Io {
         /// The journal file.
         path: PathBuf,

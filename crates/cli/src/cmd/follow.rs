@@ -460,11 +460,13 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     }
     writeln!(
         ctx.out,
-        "{} branches, {} special points in {wall:.1} s ({} errors kept in the JSON)",
+        "{} branches, {} special points in {wall:.1} s",
         d.branches.len(),
         d.special.len(),
-        d.errors.len()
     )?;
+    for line in error_summary(&d.errors, &a.out) {
+        writeln!(ctx.out, "{line}")?;
+    }
     for s in significant(&d) {
         writeln!(
             ctx.out,
@@ -478,6 +480,61 @@ fn run_inner<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
         )?;
     }
     Ok(StageOutput::Follow(validation))
+}
+
+/// What the diagram's `errors` (kept in the JSON file `out`) mean, in lines for the console:
+/// how many are starts skipped because a computed branch already covers them (harmless),
+/// branch switchings that fell back onto the parent branch and Newton corrections that did
+/// not converge (the branch that would have started there is not in the diagram), and other
+/// failures; empty when there are none.
+fn error_summary(errors: &[String], out: &Path) -> Vec<String> {
+    if errors.is_empty() {
+        return vec!["no branch start failed: the diagram holds every branch it found".into()];
+    }
+    let (mut skipped, mut fell_back, mut newton, mut other) = (0, 0, 0, Vec::new());
+    for e in errors {
+        if e.contains("not followed") {
+            skipped += 1;
+        } else if e.contains("fell back onto the parent branch") {
+            fell_back += 1;
+        } else if e.contains("did not converge") {
+            newton += 1;
+        } else {
+            other.push(e.as_str());
+        }
+    }
+    let mut lines = vec![format!(
+        "{} notes in \"errors\" of {}:",
+        errors.len(),
+        out.display()
+    )];
+    if skipped > 0 {
+        lines.push(format!(
+            "  {skipped} starts not followed because a computed branch already passes there (harmless: nothing is missing)"
+        ));
+    }
+    if fell_back > 0 {
+        lines.push(format!(
+            "  {fell_back} branch switchings at a symmetry-breaking or period-doubling point that converged back onto the parent branch: the daughter branch born there is not in the diagram"
+        ));
+    }
+    if newton > 0 {
+        lines.push(format!(
+            "  {newton} end points (a symmetric orbit ending a branch) where Newton's method did not converge: the branch that would continue from there is not in the diagram"
+        ));
+    }
+    if !other.is_empty() {
+        lines.push(format!(
+            "  {} other failures (a branch that could not be followed)",
+            other.len()
+        ));
+    }
+    if fell_back + newton + other.len() > 0 {
+        lines.push(
+            "  so the diagram may lack the branches named there; the branches and special points it holds are not affected (the located points are compared with the paper in --validation)".into(),
+        );
+    }
+    lines
 }
 
 fn write_csv(dir: &Path, d: &Diagram, prov: &Provenance, measure: &str) -> Result<()> {
@@ -664,4 +721,36 @@ fn plot<M: ModelSpec<N>, const N: usize>(
     }
     .with_units(axes.axis_units());
     Ok(branches(path, &p)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_errors_are_explained_by_kind() {
+        let errors = [
+            "seed at 10.3215 (period 1.6059 s) not followed: it lies on branch 1",
+            "not followed: the symmetry-breaking point 17.232859 was already reached by a computed branch",
+            "switching at the period-doubling point 13.814362 of branch 4: Newton iteration did not converge: branch switching at the period-doubling point V = 13.81436223 with perturbation 5.6e-4 fell back onto the parent branch",
+            "the symmetric orbit at 14.927110 ending branch 20 did not converge: no convergence",
+        ]
+        .map(String::from);
+        let lines = error_summary(&errors, Path::new("f.json"));
+        let text = lines.join("\n");
+        assert!(
+            lines[0].starts_with("4 notes in \"errors\" of f.json"),
+            "{text}"
+        );
+        assert!(
+            text.contains("2 starts not followed") && text.contains("harmless"),
+            "{text}"
+        );
+        assert!(text.contains("1 branch switchings"), "{text}");
+        assert!(text.contains("1 end points"), "{text}");
+        assert!(text.contains("may lack"), "{text}");
+        // Only harmless notes: nothing is said to be missing.
+        let lines = error_summary(&errors[..2], Path::new("f.json"));
+        assert!(!lines.join("\n").contains("may lack"));
+    }
 }

@@ -109,6 +109,8 @@ pub struct Args {
     #[arg(long)]
     quiet: bool,
     #[command(flatten)]
+    axes: crate::options::PlotAxes,
+    #[command(flatten)]
     shard: ShardArg,
 }
 
@@ -638,7 +640,11 @@ fn write_outputs(
     let mut drawn = Vec::new();
     for ext in ["png", "svg"] {
         let path = a.out.join(format!("map.{ext}"));
-        let w = heatmap(&path, &figure(cfg, outcome, curves, delta))?;
+        let plot = figure(cfg, outcome, curves, delta)
+            .with_x_range(a.axes.x_range)
+            .with_y_range(a.axes.y_range)
+            .with_units(a.axes.axis_units());
+        let w = heatmap(&path, &plot)?;
         provenance_sidecar(&path, &prov)?;
         drawn.push((path, w));
     }

@@ -15,6 +15,7 @@ use anyhow::{Context, Result, bail};
 use hunting_paper::reproduce::{FULL, QUICK, Stage, StageRun, document, stages};
 
 use super::Ctx;
+use crate::options::{PlotUnits, parse_figure_range};
 
 /// Arguments of `hunting reproduce`.
 #[derive(Debug, clap::Args)]
@@ -33,6 +34,18 @@ pub struct Args {
     /// (repeatable; applied after --params).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// Horizontal range of one figure, FIG=LO:HI as `--x-range` of the figure's command
+    /// (e.g. fig09=15:30; repeatable; FIG is a stage id: fig03 ... fig14, orbits' stage
+    /// symbolic, follow, lyapunov). A range for all figures at once would leave most empty.
+    #[arg(long, value_name = "FIG=LO:HI", value_parser = parse_figure_range, allow_hyphen_values = true)]
+    x_range: Vec<(String, String)>,
+    /// Vertical range of one figure, FIG=LO:HI as `--y-range` of the figure's command (e.g.
+    /// fig07=8.6mm:9.6mm; repeatable).
+    #[arg(long, value_name = "FIG=LO:HI", value_parser = parse_figure_range, allow_hyphen_values = true)]
+    y_range: Vec<(String, String)>,
+    /// Units of the axes in metres (radians) of every figure: auto (mm below 0.1 m), mm, m.
+    #[arg(long, value_enum, default_value_t = PlotUnits::Auto)]
+    units: PlotUnits,
 }
 
 impl Args {
@@ -52,19 +65,55 @@ impl Args {
     }
 }
 
-/// `stages` with `extra` appended to the arguments of each stage whose command takes them
-/// (the symbolic dynamics of a given matrix builds no model and is left as it is).
-fn with_model_options(mut stages: Vec<Stage>, extra: &[String]) -> Vec<Stage> {
-    if extra.is_empty() {
-        return stages;
-    }
-    for s in &mut stages {
+/// Appends `extra` to the arguments of each stage (of the stage `only`, when given) whose
+/// command takes them (the symbolic dynamics of a given matrix builds no model and takes no
+/// `--set`; `hopf` draws no plot and takes no `--units`); returns how many stages took them.
+fn append_where_taken(stages: &mut [Stage], extra: &[String], only: Option<&str>) -> usize {
+    let mut taken = 0;
+    for s in stages
+        .iter_mut()
+        .filter(|s| only.is_none_or(|id| s.id == id))
+    {
         let args: Vec<String> = s.args.iter().chain(extra).cloned().collect();
         if crate::parse(args.iter().cloned()).is_ok() {
             s.args = args;
+            taken += 1;
         }
     }
-    stages
+    taken
+}
+
+/// The plot options of the stages: `--units` on every figure that has axes in metres
+/// (radians), each `--x-range`/`--y-range` on its figure's stage. Errors: a figure id that is
+/// no stage, or a stage whose command draws no plot with that option.
+fn with_plot_options(mut stages: Vec<Stage>, a: &Args) -> Result<Vec<Stage>> {
+    if a.units != PlotUnits::Auto {
+        let units = match a.units {
+            PlotUnits::Mm => "mm",
+            _ => "m",
+        };
+        append_where_taken(&mut stages, &["--units".into(), units.into()], None);
+    }
+    for (option, ranges) in [("--x-range", &a.x_range), ("--y-range", &a.y_range)] {
+        for (fig, range) in ranges {
+            if !stages.iter().any(|s| s.id == fig) {
+                let ids: Vec<&str> = stages
+                    .iter()
+                    .filter(|s| !s.images.is_empty())
+                    .map(|s| s.id)
+                    .collect();
+                bail!(
+                    "{option} {fig}={range}: no figure {fig}; the figures are {}",
+                    ids.join(", ")
+                );
+            }
+            let extra = [option.to_string(), range.clone()];
+            if append_where_taken(&mut stages, &extra, Some(fig)) == 0 {
+                bail!("{option} {fig}={range}: the command of {fig} takes no {option}");
+            }
+        }
+    }
+    Ok(stages)
 }
 
 /// Says at the top of the report, and in the validation section's title, that the
@@ -139,10 +188,14 @@ fn run_stages(dir: &Path, stages: &[Stage]) -> Result<Vec<StageRun>> {
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<()> {
     let extra = a.model_options()?;
+    let res = if a.quick { &QUICK } else { &FULL };
+    let mut stages = stages(res);
+    if !extra.is_empty() {
+        append_where_taken(&mut stages, &extra, None);
+    }
+    let stages = with_plot_options(stages, &a)?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create the report folder {}", a.out.display()))?;
-    let res = if a.quick { &QUICK } else { &FULL };
-    let stages = with_model_options(stages(res), &extra);
     let total = Instant::now();
     crate::progress::quiet();
     let _busy = crate::progress::Busy::new("", INTERRUPTED);

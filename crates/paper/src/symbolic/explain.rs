@@ -38,30 +38,20 @@ pub(super) fn explain_matrix(r: &FlowSymbolics) -> String {
         }
     );
     for d in &t.observed_differences {
-        if d.paper == 0 {
-            let _ = write!(
+        let (from, to, count, cover) = (d.from, d.to, d.count, 100.0 * d.coverage);
+        let _ = if d.paper == 0 {
+            write!(
                 s,
-                " The transition I{} -> I{} is seen {} times although A excludes it: the image of \
-                 I{} overlaps {:.1} % of I{} without covering it.",
-                d.from,
-                d.to,
-                d.count,
-                d.from,
-                100.0 * d.coverage,
-                d.to
-            );
+                " The transition I{from} -> I{to} is seen {count} times although A excludes it: \
+                 the image of I{from} overlaps {cover:.1} % of I{to} without covering it."
+            )
         } else {
-            let _ = write!(
+            write!(
                 s,
-                " The transition I{} -> I{} of A is seen only {} times (f(I{}) covers {:.1} % of I{}).",
-                d.from,
-                d.to,
-                d.count,
-                d.from,
-                100.0 * d.coverage,
-                d.to
-            );
-        }
+                " The transition I{from} -> I{to} of A is seen only {count} times (f(I{from}) \
+                 covers {cover:.1} % of I{to})."
+            )
+        };
     }
     let narrowest = r
         .partition

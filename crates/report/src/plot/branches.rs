@@ -32,7 +32,7 @@ use super::legend::Entries;
 use super::panels::{cluster, crowd};
 use super::{
     AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Panels, PlotWarning,
-    Zoom, check_lines, check_range, render,
+    Zoom, check_frame, render,
 };
 use crate::ReportError;
 
@@ -287,11 +287,12 @@ impl Figure for BranchPlot {
                 ));
             }
         }
-        check_range("x_range", self.x_range)?;
-        check_range("y_range", self.y_range)?;
-        check_range("zoom", self.zoom)?;
-        check_lines("horizontal line", &self.hlines)?;
-        check_lines("vertical line", &self.vlines)
+        check_frame(
+            (self.x_range, self.y_range),
+            &[("zoom", self.zoom)],
+            &self.hlines,
+            &self.vlines,
+        )
     }
 
     fn dpi(&self) -> u32 {

@@ -54,6 +54,33 @@ pub(crate) struct Frame<'t> {
     pub y_tick_w: u32,
 }
 
+impl<'t> Frame<'t> {
+    /// The frame of a chart that fills its whole image: `labels` (title, x label, y label),
+    /// the ranges `(x, y)`, their units, the legend and its entries; the scale from the
+    /// image's size and no aligned tick width.
+    pub fn whole(
+        labels: (&'t str, &'t str, &'t str),
+        (x, y): ((f64, f64), (f64, f64)),
+        (x_units, y_units): (AxisUnits, AxisUnits),
+        legend: Legend,
+        entries: Entries,
+    ) -> Self {
+        Self {
+            title: labels.0,
+            x_label: labels.1,
+            y_label: labels.2,
+            x,
+            y,
+            x_units,
+            y_units,
+            legend,
+            entries,
+            scale: None,
+            y_tick_w: 0,
+        }
+    }
+}
+
 /// The most y ticks for an area `h` pixels high at scale `s`: [`Y_TICKS`] on a full-height
 /// chart, fewer on a stacked panel (at least 3), so that tick labels never crowd.
 pub(crate) fn y_tick_count(h: u32, s: f64) -> usize {

@@ -57,14 +57,6 @@ pub struct HeatMap {
     pub cells: Vec<Option<usize>>,
     /// The classes.
     pub classes: Vec<HeatClass>,
-    /// Points `(x, y)` marked with a cross (e.g. bistable cells).
-    pub marked: Vec<(f64, f64)>,
-    /// Legend label of the marks.
-    pub marked_label: String,
-    /// Curves drawn over the cells.
-    pub curves: Vec<Curve>,
-    /// Legend position.
-    pub legend: Legend,
     /// The x range shown; default the cells' extent (half a spacing beyond the first and
     /// the last centre).
     pub x_range: Option<(f64, f64)>,
@@ -76,6 +68,14 @@ pub struct HeatMap {
     pub y_units: AxisUnits,
     /// Resolution written into a PNG, dots per inch.
     pub dpi: u32,
+    /// Points `(x, y)` marked with a cross (e.g. bistable cells).
+    pub marked: Vec<(f64, f64)>,
+    /// Legend label of the marks.
+    pub marked_label: String,
+    /// Curves drawn over the cells.
+    pub curves: Vec<Curve>,
+    /// Legend position.
+    pub legend: Legend,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
 }
@@ -92,15 +92,15 @@ impl Default for HeatMap {
             rows: 0,
             cells: Vec::new(),
             classes: Vec::new(),
-            marked: Vec::new(),
-            marked_label: String::new(),
-            curves: Vec::new(),
-            legend: Legend::UpperRight,
             x_range: None,
             y_range: None,
             x_units: AxisUnits::Auto,
             y_units: AxisUnits::Auto,
             dpi: DEFAULT_DPI,
+            marked: Vec::new(),
+            marked_label: String::new(),
+            curves: Vec::new(),
+            legend: Legend::UpperRight,
             size: DEFAULT_SIZE,
         }
     }
@@ -253,19 +253,13 @@ impl Figure for HeatMap {
         );
         let cv = Canvas::new(
             root,
-            &Frame {
-                title: &self.title,
-                x_label: &self.x_label,
-                y_label: &self.y_label,
-                x,
-                y,
-                x_units: self.x_units,
-                y_units: self.y_units,
-                legend: self.legend,
-                entries: self.entries(),
-                scale: None,
-                y_tick_w: 0,
-            },
+            &Frame::whole(
+                (&self.title, &self.x_label, &self.y_label),
+                (x, y),
+                (self.x_units, self.y_units),
+                self.legend,
+                self.entries(),
+            ),
         )?;
         for (r, c0, c1, k) in self.runs() {
             let yc = Self::centre(self.y_centres, self.rows, r);

@@ -11,8 +11,7 @@ use plotters::prelude::*;
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke, axis_range};
 use super::legend::Entries;
 use super::{
-    AxisUnits, Colour, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_lines, check_range,
-    render,
+    AxisUnits, Colour, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_frame, render,
 };
 use crate::ReportError;
 
@@ -163,10 +162,12 @@ impl Figure for LinePlot {
                 ));
             }
         }
-        check_range("x_range", self.x_range)?;
-        check_range("y_range", self.y_range)?;
-        check_lines("horizontal line", &self.hlines)?;
-        check_lines("vertical line", &self.vlines)
+        check_frame(
+            (self.x_range, self.y_range),
+            &[],
+            &self.hlines,
+            &self.vlines,
+        )
     }
 
     fn draw<DB: DrawingBackend>(
@@ -200,19 +201,13 @@ impl Figure for LinePlot {
         let (y, _) = axis_range(self.y_range, ys.chain(self.hlines.iter().map(|l| l.0)));
         let mut cv = Canvas::new(
             root,
-            &Frame {
-                title: &self.title,
-                x_label: &self.x_label,
-                y_label: &self.y_label,
-                x,
-                y,
-                x_units: self.x_units,
-                y_units: self.y_units,
-                legend: self.legend,
-                entries: self.entries(),
-                scale: None,
-                y_tick_w: 0,
-            },
+            &Frame::whole(
+                (&self.title, &self.x_label, &self.y_label),
+                (x, y),
+                (self.x_units, self.y_units),
+                self.legend,
+                self.entries(),
+            ),
         )?;
         for (v, l) in &self.hlines {
             cv.hline(*v, l)?;

@@ -444,6 +444,23 @@ pub(crate) fn any_inside(
     points.any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1)
 }
 
+/// Checks the user-given parts of a plot's frame: its axis ranges, the `zooms` (named ranges
+/// of a detail panel or inset) and its reference lines.
+pub(crate) fn check_frame(
+    (x_range, y_range): (Option<(f64, f64)>, Option<(f64, f64)>),
+    zooms: &[(&str, Option<(f64, f64)>)],
+    hlines: &[(f64, String)],
+    vlines: &[(f64, String)],
+) -> Result<(), String> {
+    check_range("x_range", x_range)?;
+    check_range("y_range", y_range)?;
+    for (name, r) in zooms {
+        check_range(name, *r)?;
+    }
+    check_lines("horizontal line", hlines)?;
+    check_lines("vertical line", vlines)
+}
+
 /// Checks reference lines (their positions must be finite).
 pub(crate) fn check_lines(name: &str, lines: &[(f64, String)]) -> Result<(), String> {
     match lines.iter().find(|(v, _)| !v.is_finite()) {

@@ -17,7 +17,7 @@ use super::panels::bands;
 use super::range::robust_range;
 use super::{
     AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Overlap, Panels,
-    PlotWarning, check_lines, check_range, render,
+    PlotWarning, check_frame, empty_ranges, render,
 };
 use crate::ReportError;
 
@@ -340,12 +340,16 @@ impl Figure for ScatterPlot {
     }
 
     fn validate(&self) -> Result<(), String> {
-        check_range("x_range", self.x_range)?;
-        check_range("y_range", self.y_range)?;
-        check_range("zoom x range", self.zoom.map(|z| z.0))?;
-        check_range("zoom y range", self.zoom.map(|z| z.1))?;
-        check_lines("horizontal line", &self.hlines)?;
-        check_lines("vertical line", &self.vlines)
+        let zooms = [
+            ("zoom x range", self.zoom.map(|z| z.0)),
+            ("zoom y range", self.zoom.map(|z| z.1)),
+        ];
+        check_frame(
+            (self.x_range, self.y_range),
+            &zooms,
+            &self.hlines,
+            &self.vlines,
+        )
     }
 
     fn dpi(&self) -> u32 {
@@ -429,13 +433,7 @@ impl Figure for ScatterPlot {
             drawn += d;
             warnings.extend(w);
         }
-        if seen && drawn == 0 {
-            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
-                if let Some(range) = r {
-                    warnings.push(PlotWarning::EmptyRange { axis, range });
-                }
-            }
-        }
+        warnings.extend(empty_ranges(seen, drawn > 0, self.x_range, self.y_range));
         let outside = ys
             .iter()
             .filter(|y| !ranges.iter().any(|r| **y >= r.0 && **y <= r.1))
@@ -486,13 +484,7 @@ impl ScatterPlot {
             drawn += d;
             warnings.extend(w);
         }
-        if seen && drawn == 0 {
-            for (axis, r) in [("x", self.x_range), ("y", self.y_range)] {
-                if let Some(range) = r {
-                    warnings.push(PlotWarning::EmptyRange { axis, range });
-                }
-            }
-        }
+        warnings.extend(empty_ranges(seen, drawn > 0, self.x_range, self.y_range));
         Ok(warnings)
     }
 

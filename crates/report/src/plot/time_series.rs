@@ -131,19 +131,13 @@ impl Figure for TimeSeriesPlot<'_> {
         }
         let mut c = Canvas::new(
             root,
-            &Frame {
-                title: self.title,
-                x_label: "time t [s]",
-                y_label: self.y_label,
-                x,
-                y,
-                x_units: AxisUnits::Auto,
-                y_units: self.y_units,
-                legend: self.legend,
+            &Frame::whole(
+                (self.title, "time t [s]", self.y_label),
+                (x, y),
+                (AxisUnits::Auto, self.y_units),
+                self.legend,
                 entries,
-                scale: None,
-                y_tick_w: 0,
-            },
+            ),
         )?;
         if let Some(d) = self.delta {
             let (up, down) = if in_legend {
