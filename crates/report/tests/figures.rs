@@ -109,18 +109,22 @@ fn sweeps(overlap: Overlap) -> ScatterPlot {
     let points: Vec<(f64, f64)> = (0..40)
         .flat_map(|i| (0..5).map(move |k| (10.0 + 0.1 * i as f64, 0.008 + 2e-4 * k as f64)))
         .collect();
+    up_and_down(points, Marker::Dot(1)).with_overlap(overlap)
+}
+
+/// An amplitude diagram of two identical sweeps, up in blue drawn first, down in red.
+fn up_and_down(points: Vec<(f64, f64)>, marker: Marker) -> ScatterPlot {
     ScatterPlot {
         x_label: "speed V [m/s]".into(),
         y_label: "x₁ at the maxima [m]".into(),
         series: vec![
             Series::new("maxima (up)", points.clone())
                 .colour(rgb(BLUE))
-                .marker(Marker::Dot(1)),
+                .marker(marker),
             Series::new("maxima (down)", points)
                 .colour(rgb(RED))
-                .marker(Marker::Dot(1)),
+                .marker(marker),
         ],
-        overlap,
         ..ScatterPlot::default()
     }
 }
@@ -170,20 +174,7 @@ fn dense_sweeps(per: usize, marker: Marker) -> ScatterPlot {
                 .collect::<Vec<_>>()
         })
         .collect();
-    ScatterPlot {
-        x_label: "speed V [m/s]".into(),
-        y_label: "x₁ at the maxima [m]".into(),
-        series: vec![
-            Series::new("maxima (up)", points.clone())
-                .colour(rgb(BLUE))
-                .marker(marker),
-            Series::new("maxima (down)", points)
-                .colour(rgb(RED))
-                .marker(marker),
-        ],
-        panels: hunting_report::plot::Panels::Single,
-        ..ScatterPlot::default()
-    }
+    up_and_down(points, marker).with_panels(hunting_report::plot::Panels::Single)
 }
 
 #[test]

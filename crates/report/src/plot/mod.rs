@@ -444,11 +444,14 @@ pub(crate) fn any_inside(
     points.any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1)
 }
 
+/// An optional user-given axis range (lower, upper).
+pub(crate) type AxisRange = Option<(f64, f64)>;
+
 /// Checks the user-given parts of a plot's frame: its axis ranges, the `zooms` (named ranges
 /// of a detail panel or inset) and its reference lines.
 pub(crate) fn check_frame(
-    (x_range, y_range): (Option<(f64, f64)>, Option<(f64, f64)>),
-    zooms: &[(&str, Option<(f64, f64)>)],
+    (x_range, y_range): (AxisRange, AxisRange),
+    zooms: &[(&str, AxisRange)],
     hlines: &[(f64, String)],
     vlines: &[(f64, String)],
 ) -> Result<(), String> {
