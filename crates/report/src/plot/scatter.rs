@@ -231,8 +231,9 @@ impl ScatterPlot {
 /// The range `r` of a panel whose `values` sit at one level (the trivial solution x1 = 0 of
 /// figure 4 below the Hopf point, with a few decaying transients above it), centred on that
 /// level, so that the level is drawn in the middle of the panel, not on its lower frame; `r`
-/// itself for any other band. A level: the central 98 % of the values (quantiles 0.01 and
-/// 0.99) span under 2 % of `r`.
+/// itself for any other band. A level: the central 90 % of the values (quantiles 0.05 and
+/// 0.95) span under 2 % of `r` (in the full report's figure 4, 24 600 maxima below 0.1 mm:
+/// q(0.05) = -1e-14 m, q(0.95) = 3e-8 m, the transients reaching 6e-5 m).
 fn centre_level(values: &[f64], r: (f64, f64)) -> (f64, f64) {
     let mut v = values.to_vec();
     if v.len() < 100 {
@@ -240,7 +241,7 @@ fn centre_level(values: &[f64], r: (f64, f64)) -> (f64, f64) {
     }
     v.sort_by(f64::total_cmp);
     let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
-    let (lo, hi, median) = (q(0.01), q(0.99), q(0.5));
+    let (lo, hi, median) = (q(0.05), q(0.95), q(0.5));
     if hi - lo >= 0.02 * (r.1 - r.0) {
         return r;
     }
@@ -574,9 +575,9 @@ mod tests {
 
     #[test]
     fn a_level_with_transients_is_centred_in_its_panel() {
-        // Figure 4's lower band: 990 maxima at 0 and 10 transients up to 6e-5 m.
-        let mut v = vec![0.0; 990];
-        v.extend((1..=10).map(|i| 6e-6 * i as f64));
+        // Figure 4's lower band: 960 maxima at 0 and 40 transients (4 %) up to 6e-5 m.
+        let mut v = vec![0.0; 960];
+        v.extend((1..=40).map(|i| 1.5e-6 * i as f64));
         let r = centre_level(&v, (-2.4e-6, 6.24e-5));
         assert!(
             (r.0 + 6.24e-5).abs() < 1e-12 && (r.1 - 6.24e-5).abs() < 1e-12,

@@ -37,7 +37,8 @@ pub struct TimeSeriesPlot<'a> {
     pub y_range: Option<(f64, f64)>,
     /// How the y axis labels its values (the time axis is always in seconds).
     pub y_units: AxisUnits,
-    /// Legend position.
+    /// Legend position; default below the plot, outside the data (a corner box would
+    /// cover the last oscillation's maximum and its flange contact).
     pub legend: Legend,
     /// Image size in pixels (width, height).
     pub size: (u32, u32),
@@ -55,7 +56,7 @@ impl Default for TimeSeriesPlot<'_> {
             t_range: None,
             y_range: None,
             y_units: AxisUnits::Auto,
-            legend: Legend::UpperRight,
+            legend: Legend::Below,
             size: DEFAULT_SIZE,
         }
     }
@@ -107,8 +108,8 @@ impl Figure for TimeSeriesPlot<'_> {
         let (x, seen) = axis_range(self.t_range, self.t.iter().copied());
         let deltas = self.delta.map(|d| [-d, d]).unwrap_or([f64::NAN; 2]);
         let (mut y, _) = axis_range(self.y_range, self.x1.iter().copied().chain(deltas));
-        if self.y_range.is_none() && self.legend != Legend::None {
-            // Headroom above the curve for the legend box.
+        if self.y_range.is_none() && matches!(self.legend, Legend::UpperLeft | Legend::UpperRight) {
+            // Headroom above the curve for a legend box in an upper corner.
             y.1 += 0.15 * (y.1 - y.0);
         }
         let line = Stroke {
@@ -123,7 +124,7 @@ impl Figure for TimeSeriesPlot<'_> {
         if !self.contacts.is_empty() {
             entries.push("flange contact", Glyph::Marker(contact, red));
         }
-        // The flange lines are named in the legend (which sits above the data), not by a
+        // The flange lines are named in the legend (outside the data), not by a
         // label on the line, which the curve would cross wherever it is put.
         let in_legend = self.delta.is_some() && self.legend != Legend::None;
         if in_legend {
