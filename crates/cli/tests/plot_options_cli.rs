@@ -58,22 +58,22 @@ fn reproduce_checks_its_figure_ranges_before_any_stage() {
     let d = scratch("reproduce");
     let out = d.join("report");
     let o = out.to_str().unwrap();
-    common::fails_with(
-        &["reproduce", "--quick", "--out", o, "--y-range", "fig99=0:1"],
-        "no figure fig99; the figures are fig05",
-    );
-    common::fails_with(
-        &["reproduce", "--quick", "--out", o, "--x-range", "hopf=0:1"],
-        "the command of hopf takes no --x-range",
-    );
-    common::fails_with(
-        &["reproduce", "--quick", "--out", o, "--y-range", "fig07"],
-        "is not FIG=LO:HI",
-    );
-    common::fails_with(
-        &["reproduce", "--quick", "--out", o, "--y-range", "fig07=2:1"],
-        "needs LO < HI",
-    );
+    for (option, value, needle) in [
+        (
+            "--y-range",
+            "fig99=0:1",
+            "no figure fig99; the figures are fig05",
+        ),
+        (
+            "--x-range",
+            "hopf=0:1",
+            "the command of hopf takes no --x-range",
+        ),
+        ("--y-range", "fig07", "is not FIG=LO:HI"),
+        ("--y-range", "fig07=2:1", "needs LO < HI"),
+    ] {
+        common::fails_with(&["reproduce", "--quick", "--out", o, option, value], needle);
+    }
     assert!(
         !out.exists(),
         "the report folder was made before the options were checked"
