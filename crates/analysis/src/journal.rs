@@ -99,7 +99,7 @@ pub enum LineFault {
 #[derive(Debug, thiserror::Error)]
 pub enum JournalError {
     /// The journal could not be read or written.
-    #[error("journal {path}: {action}: {source}")]
+    #[error("journal {path}: {action}")]
     Io {
         /// The journal file.
         path: PathBuf,

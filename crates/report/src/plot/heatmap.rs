@@ -18,8 +18,8 @@ use plotters::prelude::*;
 use super::draw::{Canvas, DrawFail, Frame, Glyph, Stroke};
 use super::legend::Entries;
 use super::{
-    AxisUnits, Colour, Curve, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning, check_range,
-    render,
+    AxisUnits, Colour, Curve, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, PlotWarning,
+    check_range, render,
 };
 use crate::ReportError;
 
@@ -57,6 +57,17 @@ pub struct HeatMap {
     pub cells: Vec<Option<usize>>,
     /// The classes.
     pub classes: Vec<HeatClass>,
+    /// The x range shown; default the cells' extent (half a spacing beyond the first and
+    /// the last centre).
+    pub x_range: Option<(f64, f64)>,
+    /// The y range shown; default the cells' extent.
+    pub y_range: Option<(f64, f64)>,
+    /// How the x axis labels its values (the speed \[m/s\] is never rescaled).
+    pub x_units: AxisUnits,
+    /// How the y axis labels its values (mm for a parameter in \[m\] under 0.1 m).
+    pub y_units: AxisUnits,
+    /// Resolution written into a PNG, dots per inch.
+    pub dpi: u32,
     /// Points `(x, y)` marked with a cross (e.g. bistable cells).
     pub marked: Vec<(f64, f64)>,
     /// Legend label of the marks.
@@ -81,6 +92,11 @@ impl Default for HeatMap {
             rows: 0,
             cells: Vec::new(),
             classes: Vec::new(),
+            x_range: None,
+            y_range: None,
+            x_units: AxisUnits::Auto,
+            y_units: AxisUnits::Auto,
+            dpi: DEFAULT_DPI,
             marked: Vec::new(),
             marked_label: String::new(),
             curves: Vec::new(),
@@ -88,6 +104,10 @@ impl Default for HeatMap {
             size: DEFAULT_SIZE,
         }
     }
+}
+
+impl HeatMap {
+    common_setters!();
 }
 
 /// Draws the heat map to `path`, PNG or SVG by extension.
@@ -176,7 +196,13 @@ impl Figure for HeatMap {
         self.size
     }
 
+    fn dpi(&self) -> u32 {
+        self.dpi
+    }
+
     fn validate(&self) -> Result<(), String> {
+        check_range("x_range", self.x_range)?;
+        check_range("y_range", self.y_range)?;
         if self.columns == 0 || self.rows == 0 {
             return Err("a heat map needs at least one column and one row".into());
         }
@@ -217,25 +243,23 @@ impl Figure for HeatMap {
             half_step(self.x_centres, self.columns),
             half_step(self.y_centres, self.rows),
         );
-        let x = (self.x_centres.0 - hx, self.x_centres.1 + hx);
-        let y = (self.y_centres.0 - hy, self.y_centres.1 + hy);
-        check_range("x range", Some(x)).map_err(DrawFail)?;
-        check_range("y range", Some(y)).map_err(DrawFail)?;
+        let full_x = (self.x_centres.0 - hx, self.x_centres.1 + hx);
+        let full_y = (self.y_centres.0 - hy, self.y_centres.1 + hy);
+        check_range("x range", Some(full_x)).map_err(DrawFail)?;
+        check_range("y range", Some(full_y)).map_err(DrawFail)?;
+        let (x, y) = (
+            self.x_range.unwrap_or(full_x),
+            self.y_range.unwrap_or(full_y),
+        );
         let cv = Canvas::new(
             root,
-            &Frame {
-                title: &self.title,
-                x_label: &self.x_label,
-                y_label: &self.y_label,
-                x,
-                y,
-                x_units: AxisUnits::AsGiven,
-                y_units: AxisUnits::AsGiven,
-                legend: self.legend,
-                entries: self.entries(),
-                scale: None,
-                y_tick_w: 0,
-            },
+            &Frame::whole(
+                (&self.title, &self.x_label, &self.y_label),
+                (x, y),
+                (self.x_units, self.y_units),
+                self.legend,
+                self.entries(),
+            ),
         )?;
         for (r, c0, c1, k) in self.runs() {
             let yc = Self::centre(self.y_centres, self.rows, r);
@@ -265,7 +289,12 @@ impl Figure for HeatMap {
                 cv.points(c.points.iter().copied(), m, c.colour.rgb())?;
             }
         }
-        cv.finish()
+        // The cells cover their whole extent: a given range shows data when it overlaps it.
+        let overlaps = |a: (f64, f64), b: (f64, f64)| a.0 < b.1 && b.0 < a.1;
+        let shown = overlaps(x, full_x) && overlaps(y, full_y);
+        let mut warnings = cv.finish()?;
+        warnings.extend(super::empty_ranges(true, shown, self.x_range, self.y_range));
+        Ok(warnings)
     }
 }
 

@@ -29,8 +29,9 @@
 //!   (`labels` module); a label that finds no place is left out and reported.
 //! - Axes labelled `[m]` (`[rad]`) showing values below 0.1 are labelled in mm (mrad) by
 //!   default ([`AxisUnits`]); the data stay in SI units.
-//! - Points of different series on one pixel are drawn side by side ([`Overlap::Dodge`]),
-//!   so that an up sweep under a down sweep stays visible.
+//! - Coinciding series are drawn side by side ([`Overlap::Dodge`]): in a sweep the down
+//!   sweep's columns go beside the up sweep's, so that an up sweep under a down sweep stays
+//!   visible, in dense bands of single pixels too.
 //! - PNGs carry a pHYs chunk of [`DEFAULT_DPI`] (or the plot's `dpi`).
 //! - Everything is clipped to the plotting area (points outside are dropped, lines are cut at
 //!   the frame with the Liang-Barsky algorithm, bands with Sutherland-Hodgman), because
@@ -226,10 +227,12 @@ pub enum AxisUnits {
 /// How the points of different series that fall on the same device pixel are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Overlap {
-    /// Such points of series with the same marker are drawn side by side, shifted
-    /// horizontally by one marker width per series (the first series leftmost), so that
-    /// coinciding up and down sweeps both show; all other points are drawn exactly where
-    /// they are.
+    /// Series with the same marker that share pixels are drawn side by side. In a parameter
+    /// sweep (x values on a grid) the whole series is shifted, by one marker width per
+    /// series or, where the grid's columns are closer, by a fraction of their spacing (at
+    /// least one pixel), so that coinciding up and down sweeps interleave column by column
+    /// and both show, dense bands of single pixels included; elsewhere only the shared
+    /// points are shifted, by one marker width per series (the first series leftmost).
     #[default]
     Dodge,
     /// Later series are painted over earlier ones.
@@ -439,6 +442,26 @@ pub(crate) fn any_inside(
     y: (f64, f64),
 ) -> bool {
     points.any(|p| p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1)
+}
+
+/// An optional user-given axis range (lower, upper).
+pub(crate) type AxisRange = Option<(f64, f64)>;
+
+/// Checks the user-given parts of a plot's frame: its axis ranges, the `zooms` (named ranges
+/// of a detail panel or inset) and its reference lines.
+pub(crate) fn check_frame(
+    (x_range, y_range): (AxisRange, AxisRange),
+    zooms: &[(&str, AxisRange)],
+    hlines: &[(f64, String)],
+    vlines: &[(f64, String)],
+) -> Result<(), String> {
+    check_range("x_range", x_range)?;
+    check_range("y_range", y_range)?;
+    for (name, r) in zooms {
+        check_range(name, *r)?;
+    }
+    check_lines("horizontal line", hlines)?;
+    check_lines("vertical line", vlines)
 }
 
 /// Checks reference lines (their positions must be finite).
