@@ -8,16 +8,22 @@
 //!
 //! Every helper is retried once without kink restarts when the integrator gets stuck on a
 //! switching surface ([`retry_without_kinks`]); the method is chosen at run time and
-//! dispatched once, in the private `drive`.
+//! dispatched once for the whole crate, in the private `drive` submodule (an integration
+//! reports to an observer of its steps and events).
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::{
-    Direction, EventRecord, EventSet, Integrator, IntegratorError, Method, MethodKind,
-    MethodVisitor, NoEvents, Options, StepOutcome, System, Tolerances, Variational,
+    Direction, EventRecord, EventSet, IntegratorError, MethodKind, NoEvents, Options, System,
+    Tolerances, Variational,
 };
 use serde::{Deserialize, Serialize};
 
 use crate::AnalysisError;
+
+mod drive;
+
+pub(crate) use drive::{Observer, Run, drive};
+use drive::Steps;
 
 /// Integration settings of the shooting.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -44,67 +50,35 @@ impl Default for Integration {
     }
 }
 
-/// Runs an integration with a run-time chosen method (monomorphised by the visitor): the
-/// one dispatcher of the plain runs of this module ([`drive`]).
-struct Drive<'a, Sys, E, F, G, const K: usize> {
-    sys: Sys,
-    x0: [f64; K],
-    duration: f64,
-    opts: Options,
-    events: &'a E,
-    on_event: &'a mut F,
-    on_step: &'a mut G,
-}
-
-impl<Sys, E, F, G, const K: usize> MethodVisitor<K> for Drive<'_, Sys, E, F, G, K>
-where
-    Sys: System<K>,
-    E: EventSet<K>,
-    F: FnMut(&EventRecord<K>),
-    G: FnMut(&[f64; K]),
-{
-    type Output = Result<[f64; K], IntegratorError>;
-
-    fn visit<M: Method<K>>(self, m: M) -> Self::Output {
-        let mut it = Integrator::new(self.sys, m, 0.0, self.x0, self.opts)?;
-        loop {
-            match it.step(self.duration, self.events, self.on_event)? {
-                StepOutcome::Step | StepOutcome::Terminal(_) => (self.on_step)(it.x()),
-                StepOutcome::Reached => return Ok(*it.x()),
-            }
-        }
-    }
-}
-
-/// Integrates `sys` from `x0` over `duration` with the method `method`, calling `on_event` at
-/// every located event of `events` and `on_step` at every step end; the end state.
+/// Integrates `sys` from `x0` at `t = 0` over `duration` with the method `method`, calling
+/// `on_event` at every located event of `events` and `on_step` at every step end before the
+/// last; the end state.
 #[allow(clippy::too_many_arguments)]
-fn drive<Sys, E, const K: usize>(
+fn drive_steps<Sys, E, const K: usize>(
     method: MethodKind,
     sys: Sys,
     x0: [f64; K],
     duration: f64,
     opts: Options,
     events: &E,
-    on_event: &mut impl FnMut(&EventRecord<K>),
+    on_event: &mut impl FnMut(&EventRecord<K, E::Event>),
     on_step: &mut impl FnMut(&[f64; K]),
 ) -> Result<[f64; K], AnalysisError>
 where
     Sys: System<K>,
     E: EventSet<K>,
 {
-    Ok(method.visit(Drive {
+    let run = Run {
         sys,
+        t0: 0.0,
         x0,
-        duration,
         opts,
         events,
-        on_event,
-        on_step,
-    })?)
+    };
+    drive(method, run, Steps::new(duration, on_event, on_step))
 }
 
-/// [`drive`] without events or step callbacks: `phi_duration(x0)`.
+/// [`drive_steps`] without events or step callbacks: `phi_duration(x0)`.
 fn drive_plain<Sys: System<K>, const K: usize>(
     method: MethodKind,
     sys: Sys,
@@ -112,7 +86,7 @@ fn drive_plain<Sys: System<K>, const K: usize>(
     duration: f64,
     opts: Options,
 ) -> Result<[f64; K], AnalysisError> {
-    drive(
+    drive_steps(
         method,
         sys,
         x0,
@@ -122,6 +96,17 @@ fn drive_plain<Sys: System<K>, const K: usize>(
         &mut |_| {},
         &mut |_| {},
     )
+}
+
+/// What an event function of [`Extrema`] marks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mark {
+    /// An extremum of the amplitude component (a zero of `f_amp`).
+    Amplitude,
+    /// An extremum of switching surface `k` (a zero of `d s_k / dt`).
+    SurfaceExtremum(usize),
+    /// A crossing of switching surface `k` (a zero of `s_k`).
+    SurfaceCrossing(usize),
 }
 
 /// Extrema of the amplitude component (zeros of `f_amp`), extrema of each switching surface
@@ -142,20 +127,30 @@ impl<S: System<N>, const N: usize, const K: usize> Extrema<'_, S, N, K> {
 }
 
 impl<S: System<N>, const N: usize, const K: usize> EventSet<K> for Extrema<'_, S, N, K> {
+    type Event = Mark;
     fn count(&self) -> usize {
         1 + 2 * self.sys.surface_count()
     }
+    /// The amplitude first, then the extrema of the surfaces, then their crossings.
+    fn event(&self, i: usize) -> Mark {
+        let ns = self.sys.surface_count();
+        match i {
+            0 => Mark::Amplitude,
+            i if i <= ns => Mark::SurfaceExtremum(i - 1),
+            i => Mark::SurfaceCrossing(i - ns - 1),
+        }
+    }
     fn value(&self, i: usize, t: f64, y: &[f64; K]) -> f64 {
         let x = Self::head(y);
-        let ns = self.sys.surface_count();
-        if i > ns {
-            return self.sys.surface(i - ns - 1, t, &x);
+        let mark = self.event(i);
+        if let Mark::SurfaceCrossing(k) = mark {
+            return self.sys.surface(k, t, &x);
         }
         let mut f = [0.0; N];
         self.sys.rhs(t, &x, &mut f);
-        if i == 0 {
+        let Mark::SurfaceExtremum(k) = mark else {
             return f[self.amp];
-        }
+        };
         let fnorm = f.iter().map(|v| v * v).sum::<f64>().sqrt();
         let xnorm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
         let eps = 1e-6 * (xnorm / fnorm.max(f64::MIN_POSITIVE)).clamp(1e-12, 1.0);
@@ -165,7 +160,7 @@ impl<S: System<N>, const N: usize, const K: usize> EventSet<K> for Extrema<'_, S
             xp[k] += eps * f[k];
             xm[k] -= eps * f[k];
         }
-        (self.sys.surface(i - 1, t, &xp) - self.sys.surface(i - 1, t, &xm)) / (2.0 * eps)
+        (self.sys.surface(k, t, &xp) - self.sys.surface(k, t, &xm)) / (2.0 * eps)
     }
     fn direction(&self, _i: usize) -> Direction {
         Direction::Both
@@ -176,11 +171,9 @@ impl<S: System<N>, const N: usize, const K: usize> EventSet<K> for Extrema<'_, S
     /// The crossings of coordinate surfaces read one component of the state (the first `N`
     /// of `y`).
     fn axis(&self, i: usize) -> Option<(usize, f64)> {
-        let ns = self.sys.surface_count();
-        if i > ns {
-            self.sys.surface_axis(i - ns - 1)
-        } else {
-            None
+        match self.event(i) {
+            Mark::SurfaceCrossing(k) => self.sys.surface_axis(k),
+            Mark::Amplitude | Mark::SurfaceExtremum(_) => None,
         }
     }
 }
@@ -289,8 +282,8 @@ fn measure<S: System<N>, const N: usize>(
     let mut contacts = String::new();
     let (mut amp_max, mut amp_min) = (x0[amp], x0[amp]);
     let ev = Extrema::<S, N, N> { sys, amp };
-    let mut on_event = |e: &EventRecord<N>| match e.kind {
-        EventKind::User(0) => {
+    let mut on_event = |e: &EventRecord<N, Mark>| match e.kind {
+        EventKind::User(Mark::Amplitude) => {
             let v = e.x[amp];
             if e.rising {
                 minima.push(v);
@@ -300,8 +293,7 @@ fn measure<S: System<N>, const N: usize>(
             amp_max = amp_max.max(v);
             amp_min = amp_min.min(v);
         }
-        EventKind::User(i) if i <= ns => {
-            let k = i - 1;
+        EventKind::User(Mark::SurfaceExtremum(k)) => {
             let v = sys.surface(k, e.t, &e.x);
             if nearest[k].is_nan() || v.abs() < nearest[k].abs() {
                 nearest[k] = v;
@@ -309,8 +301,7 @@ fn measure<S: System<N>, const N: usize>(
         }
         // Crossings: the integrator's restarts on the surfaces when it locates them, else
         // the user events on the surface values.
-        EventKind::User(i) if !opts.locate_surfaces => {
-            let k = i - ns - 1;
+        EventKind::User(Mark::SurfaceCrossing(k)) if !opts.locate_surfaces => {
             crossings[k] += 1;
             contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
         }
@@ -334,7 +325,7 @@ fn measure<S: System<N>, const N: usize>(
         .into_iter()
         .enumerate()
     {
-        x = drive(method, sys, x, d, opts, &ev, &mut on_event, &mut on_step)?;
+        x = drive_steps(method, sys, x, d, opts, &ev, &mut on_event, &mut on_step)?;
         if leg < 2 {
             at[leg] = x;
         }
@@ -422,7 +413,7 @@ pub fn away_from_surfaces<S: System<N>, const N: usize>(
                 best = *x;
             }
         };
-        drive(
+        drive_steps(
             method,
             sys,
             *x0,
@@ -451,12 +442,12 @@ pub fn maxima_in<S: System<N>, const N: usize>(
     let ev = Extrema::<S, N, N> { sys, amp };
     retry_without_kinks(opts, |o| {
         let mut out = Vec::new();
-        let mut on_event = |e: &EventRecord<N>| {
-            if e.kind == EventKind::User(0) && !e.rising {
+        let mut on_event = |e: &EventRecord<N, Mark>| {
+            if e.kind == EventKind::User(Mark::Amplitude) && !e.rising {
                 out.push((e.t, e.x));
             }
         };
-        let end = drive(
+        let end = drive_steps(
             method,
             sys,
             *x0,

@@ -58,16 +58,20 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hunting_models::Parametric;
-use hunting_ode::{
-    Integrator, IntegratorError, Method, MethodKind, MethodVisitor, NoEvents, Options, Stats,
-    System, Variational,
-};
+use hunting_ode::{MethodKind, NoEvents, Options, Stats, System, Variational};
 use rayon::prelude::*;
 use serde::Serialize;
 use serde::ser::SerializeStruct;
 
 use crate::AnalysisError;
 use crate::error::InvalidInput;
+use crate::flow::{Run, drive};
+
+mod tangent;
+
+use tangent::{Tangent, Transient, rhs};
+#[cfg(test)]
+use tangent::qr_target;
 
 /// Settings of a Lyapunov-spectrum computation. Times in the units of the system (seconds for
 /// the wheelset).
@@ -305,280 +309,29 @@ pub fn spectrum<S: System<N>, const N: usize, const D: usize>(
     opts.validate()?;
     InvalidInput::finite_state(&x0)?;
     let (x, transient_steps) = if opts.transient > 0.0 {
-        opts.method.visit(Transient {
+        let run = Run {
             sys,
+            t0: 0.0,
             x0,
-            t_end: opts.transient,
             opts: opts.opts,
-        })?
+            events: &NoEvents,
+        };
+        drive(opts.method, run, Transient::to(opts.transient))?
     } else {
         (x0, 0)
     };
-    opts.method.visit(Tangent::<S, N, D> {
-        sys,
-        x,
+    let run = Run {
+        sys: Variational::<&S, N, D>::new(sys),
         t0: opts.transient,
-        cfg: opts,
-        transient_steps,
-    })
-}
-
-/// Integrates the state alone over the transient.
-struct Transient<'a, S, const N: usize> {
-    sys: &'a S,
-    x0: [f64; N],
-    t_end: f64,
-    opts: Options,
-}
-
-impl<S: System<N>, const N: usize> MethodVisitor<N> for Transient<'_, S, N> {
-    type Output = Result<([f64; N], u64), IntegratorError>;
-
-    fn visit<M: Method<N>>(self, m: M) -> Self::Output {
-        let mut it = Integrator::new(self.sys, m, 0.0, self.x0, self.opts)?;
-        it.integrate_to(self.t_end)?;
-        Ok((*it.x(), it.stats().accepted))
-    }
-}
-
-/// Integrates state and tangent dynamics with re-orthonormalisation.
-struct Tangent<'a, S, const N: usize, const D: usize> {
-    sys: &'a S,
-    x: [f64; N],
-    t0: f64,
-    cfg: &'a LyapunovOptions,
-    transient_steps: u64,
-}
-
-/// Running sums of one phase (alignment or a segment).
-struct Sums<const N: usize> {
-    logs: [f64; N],
-    divergence: f64,
-}
-
-/// The state of the quadrature of `tr J` at the end of the last step.
-struct Quad<const N: usize> {
-    t: f64,
-    x: [f64; N],
-    f: [f64; N],
-    trace: f64,
-}
-
-impl<S: System<N>, const N: usize, const D: usize> MethodVisitor<D> for Tangent<'_, S, N, D> {
-    type Output = Result<Spectrum<N>, AnalysisError>;
-
-    fn visit<M: Method<D>>(self, m: M) -> Self::Output {
-        let cfg = self.cfg;
-        let var = Variational::<&S, N, D>::new(self.sys);
-        let y0 = Variational::<&S, N, D>::initial(&self.x);
-        let mut it = Integrator::new(var, m, self.t0, y0, cfg.opts)?;
-        let mut quad = Quad {
-            t: self.t0,
-            x: self.x,
-            f: [0.0; N],
-            trace: 0.0,
-        };
-        quad.f = rhs(self.sys, quad.t, &quad.x);
-        quad.trace = trace(self.sys, quad.t, &quad.x);
-        let mut reorth = 0u64;
-        let mut nudges = 0u64;
-
-        // Alignment: re-orthonormalise, discard the sums.
-        if cfg.align > 0.0 {
-            run_phase(
-                self.sys,
-                &mut it,
-                self.t0 + cfg.align,
-                cfg,
-                &mut quad,
-                &mut reorth,
-                &mut nudges,
-            )?;
-        }
-
-        let k = cfg.segments;
-        let l = cfg.segment_length();
-        let t_avg = it.t();
-        let mut segments = Vec::with_capacity(k);
-        let mut segment_divergence = Vec::with_capacity(k);
-        let mut t_start = t_avg;
-        for s in 0..k {
-            let t_end = if s + 1 == k {
-                t_avg + cfg.duration
-            } else {
-                t_avg + (s + 1) as f64 * l
-            };
-            let sums = run_phase(
-                self.sys,
-                &mut it,
-                t_end,
-                cfg,
-                &mut quad,
-                &mut reorth,
-                &mut nudges,
-            )?;
-            let len = t_end - t_start;
-            let mut lam = [0.0; N];
-            for i in 0..N {
-                lam[i] = sums.logs[i] / len;
-            }
-            segments.push(lam);
-            segment_divergence.push(sums.divergence / len);
-            t_start = t_end;
-        }
-
-        let kf = k as f64;
-        let mut exponents = [0.0; N];
-        let mut stderr = [0.0; N];
-        for i in 0..N {
-            let mean = segments.iter().map(|s| s[i]).sum::<f64>() / kf;
-            let var = segments.iter().map(|s| (s[i] - mean).powi(2)).sum::<f64>() / (kf - 1.0);
-            exponents[i] = mean;
-            stderr[i] = (var / kf).sqrt();
-        }
-        let mean_divergence = segment_divergence.iter().sum::<f64>() / kf;
-        let dvar = segment_divergence
-            .iter()
-            .map(|d| (d - mean_divergence).powi(2))
-            .sum::<f64>()
-            / (kf - 1.0);
-        let mut final_state = [0.0; N];
-        final_state.copy_from_slice(&it.x()[..N]);
-        Ok(Spectrum {
-            exponents,
-            stderr,
-            segments,
-            segment_divergence,
-            mean_divergence,
-            divergence_stderr: (dvar / kf).sqrt(),
-            averaging_time: cfg.duration,
-            reorthonormalisations: reorth,
-            surface_nudges: nudges,
-            stats: it.stats(),
-            transient_steps: self.transient_steps,
-            start_state: self.x,
-            final_state,
-        })
-    }
-}
-
-/// `f(t, x)` of the base system.
-#[inline]
-fn rhs<S: System<N>, const N: usize>(sys: &S, t: f64, x: &[f64; N]) -> [f64; N] {
-    let mut f = [0.0; N];
-    sys.rhs(t, x, &mut f);
-    f
-}
-
-/// The divergence `tr J(t, x)` of the base system.
-#[inline]
-fn trace<S: System<N>, const N: usize>(sys: &S, t: f64, x: &[f64; N]) -> f64 {
-    let mut jac = [[0.0; N]; N];
-    sys.jacobian(t, x, &mut jac);
-    (0..N).map(|i| jac[i][i]).sum()
-}
-
-/// The next re-orthonormalisation time, `t_qr + interval`, at most `t_end`, and `t_end` itself
-/// when it is only a sliver beyond: the interval times are sums that round, and a target a few
-/// ulps short of `t_end` would leave a last step below the integrator's resolution
-/// (`8 eps |t|`, a step-size underflow). The sliver is `1e-6 interval` or `64 eps |t_end|`,
-/// whichever is larger; an interval stretched by that much changes nothing.
-fn qr_target(t_qr: f64, interval: f64, t_end: f64) -> f64 {
-    let target = (t_qr + interval).min(t_end);
-    let sliver = (1e-6 * interval).max(64.0 * f64::EPSILON * t_end.abs());
-    if t_end - target <= sliver {
-        t_end
-    } else {
-        target
-    }
-}
-
-/// Integrates to `t_end` and returns the phase's sums of `ln R_ii` and `int tr J dt`;
-/// re-orthonormalises at `t_end`, at least every `cfg.interval` and when a column norm leaves
-/// `[1/growth, growth]`.
-fn run_phase<S, M, const N: usize, const D: usize>(
-    sys: &S,
-    it: &mut Integrator<Variational<&S, N, D>, M, D>,
-    t_end: f64,
-    cfg: &LyapunovOptions,
-    quad: &mut Quad<N>,
-    reorth: &mut u64,
-    nudges: &mut u64,
-) -> Result<Sums<N>, AnalysisError>
-where
-    S: System<N>,
-    M: Method<D>,
-{
-    let (hi, lo) = (cfg.growth * cfg.growth, 1.0 / (cfg.growth * cfg.growth));
-    let mut sums = Sums {
-        logs: [0.0; N],
-        divergence: 0.0,
+        x0: Variational::<&S, N, D>::initial(&x),
+        opts: opts.opts,
+        events: &NoEvents,
     };
-    let mut t_qr = it.t();
-    while it.t() < t_end {
-        let target = qr_target(t_qr, cfg.interval, t_end);
-        if target <= it.t() {
-            return Err(InvalidInput::TimeResolution {
-                interval: cfg.interval,
-                t: it.t(),
-            }
-            .into());
-        }
-        let outcome = it.step(target, &NoEvents, &mut |_| {})?;
-        let mut t1 = it.t();
-        let mut y = *it.x();
-        let nudged = cross_imminent_surface(sys, &mut t1, &mut y);
-        // Simpson's rule for tr J on the accepted step, midpoint from the cubic Hermite
-        // interpolant through (x0, f0, x1, f1).
-        let mut x1 = [0.0; N];
-        x1.copy_from_slice(&y[..N]);
-        let f1 = rhs(sys, t1, &x1);
-        let tr1 = trace(sys, t1, &x1);
-        let h = t1 - quad.t;
-        if h > 0.0 {
-            let mut xm = [0.0; N];
-            for i in 0..N {
-                xm[i] = 0.5 * (quad.x[i] + x1[i]) + 0.125 * h * (quad.f[i] - f1[i]);
-            }
-            let trm = trace(sys, quad.t + 0.5 * h, &xm);
-            sums.divergence += h / 6.0 * (quad.trace + 4.0 * trm + tr1);
-        }
-        *quad = Quad {
-            t: t1,
-            x: x1,
-            f: f1,
-            trace: tr1,
-        };
-
-        let reached = matches!(outcome, hunting_ode::StepOutcome::Reached) || t1 >= target;
-        let mut out_of_range = false;
-        for j in 0..N {
-            let col = &y[N + j * N..N + (j + 1) * N];
-            let n2: f64 = col.iter().map(|v| v * v).sum();
-            if !(lo..=hi).contains(&n2) {
-                out_of_range = true;
-                break;
-            }
-        }
-        if nudged {
-            *nudges += 1;
-            if !(reached || out_of_range) {
-                it.restart(t1, y)?;
-            }
-        }
-        if reached || out_of_range {
-            reorthonormalise::<N, D>(&mut y, &mut sums.logs).map_err(|j| {
-                AnalysisError::from(InvalidInput::DependentTangent {
-                    vector: j + 1,
-                    t: t1,
-                })
-            })?;
-            it.restart(t1, y)?;
-            *reorth += 1;
-            t_qr = t1;
-        }
-    }
-    Ok(sums)
+    drive(
+        opts.method,
+        run,
+        Tangent::new(sys, x, opts.transient, opts, transient_steps),
+    )
 }
 
 /// A step that ends on a switching surface, or a hair before one with the solution heading

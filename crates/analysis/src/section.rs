@@ -60,12 +60,13 @@ use std::str::FromStr;
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::{
-    Direction, EventRecord, Integrator, Method, MethodKind, MethodVisitor, NoEvents, Options,
-    Section, Stats, StepOutcome, System,
+    Direction, EventRecord, Integrator, Method, MethodKind, Options, Section, Stats, StepOutcome,
+    System,
 };
 use serde::Serialize;
 
 use crate::AnalysisError;
+use crate::flow::{Observer, Run, drive};
 use crate::error::InvalidInput;
 
 /// The most switching surfaces a [`ContactRule`] can describe.
@@ -574,16 +575,7 @@ pub fn collect_returns<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
     // screened from t = 0.
     let screen_from = (ro.transient - ro.max_gap).max(0.0);
     for from in [screen_from, 0.0] {
-        let out = method.visit(Collect {
-            sys,
-            x0,
-            opts,
-            ro,
-            rule,
-            on_return: &mut on_return,
-            screen_from: from,
-        })?;
-        if let Some(run) = out {
+        if let Some(run) = run_once(sys, x0, method, opts, ro, rule, &mut on_return, from)? {
             return Ok(run);
         }
     }
@@ -592,147 +584,185 @@ pub fn collect_returns<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
     })
 }
 
-struct Collect<'a, S, F, const N: usize> {
-    sys: &'a S,
-    x0: [f64; N],
-    opts: Options,
-    ro: &'a ReturnOptions,
-    rule: &'a ContactRule,
-    on_return: &'a mut F,
-    screen_from: f64,
-}
-
-impl<S: System<N>, F: FnMut(&Return<N>), const N: usize> MethodVisitor<N> for Collect<'_, S, F, N> {
-    type Output = Result<Option<ReturnRun<N>>, AnalysisError>;
-
-    fn visit<M: Method<N>>(self, m: M) -> Self::Output {
-        let Collect {
-            sys,
-            x0,
-            opts,
-            ro,
-            rule,
-            on_return,
-            screen_from,
-        } = self;
-        run(sys, m, x0, opts, ro, rule, on_return, screen_from)
-    }
-}
-
 /// One section run with the section screened from `screen_from` on (module docs, "Cost");
 /// `None` when a return at or after the transient finds no earlier return of some kind in
 /// the screened window while `screen_from > 0` (nothing has been passed to `on_return` then).
 #[allow(clippy::too_many_arguments)]
-fn run<S: System<N>, M: Method<N>, F: FnMut(&Return<N>), const N: usize>(
+fn run_once<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
     sys: &S,
-    m: M,
     x0: [f64; N],
+    method: MethodKind,
     opts: Options,
     ro: &ReturnOptions,
     rule: &ContactRule,
     on_return: &mut F,
     screen_from: f64,
 ) -> Result<Option<ReturnRun<N>>, AnalysisError> {
-    let mut it = Integrator::new(sys, m, 0.0, x0, opts)?;
     let section = Section {
         index: ro.index,
         value: ro.value,
         direction: Direction::Both,
         terminal: false,
     };
-    let mut builders = [WordBuilder::new(), WordBuilder::new()];
-    let mut counts = [0usize; 2];
-    let mut last_cross = 0.0f64;
-    let mut last_max: Option<(f64, [f64; N])> = None;
-    let transient = ro.transient;
-    let want = ro.maxima;
-    let minima = ro.minima;
-    let mut unstarted = false;
-    let mut checked = screen_from <= 0.0;
-    loop {
-        let horizon = transient.max(last_cross) + ro.max_gap;
-        let mut on_event = |e: &EventRecord<N>| match e.kind {
-            EventKind::Surface(i) => {
-                if let Some(c) = rule.entering(i, e.rising) {
-                    builders[0].enter(c);
-                    builders[1].enter(c);
-                }
-            }
-            EventKind::User(_) => {
-                let ext = if e.rising {
-                    Extremum::Minimum
-                } else {
-                    Extremum::Maximum
-                };
-                let k = ext.slot();
-                last_cross = e.t;
-                if counts[0] >= want || unstarted {
-                    return;
-                }
-                if !checked && e.t >= transient {
-                    // The first return of the recording: both words need an earlier return.
-                    checked = true;
-                    if !(builders[0].started && builders[1].started) {
-                        unstarted = true;
-                        return;
-                    }
-                }
-                let contact = rule.contact_at(sys, e.t, &e.x);
-                let word = if builders[k].started {
-                    builders[k].finish(contact)
-                } else {
-                    let mut w = ContactWord::empty();
-                    w.end = contact.unwrap_or(0);
-                    w
-                };
-                builders[k].begin(contact);
-                if e.t >= transient && (ext == Extremum::Maximum || minima) {
-                    on_return(&Return {
-                        index: counts[k],
-                        extremum: ext,
-                        t: e.t,
-                        x: e.x,
-                        contacts: word,
-                    });
-                    counts[k] += 1;
-                    if ext == Extremum::Maximum {
-                        last_max = Some((e.t, e.x));
-                    }
-                }
-            }
-        };
-        // Before `screen_from` the section is not screened (the trajectory is the same: a
-        // non-terminal event does not change the steps).
-        let outcome = if it.t() < screen_from {
-            it.step(horizon, &NoEvents, &mut on_event)?
+    let collect = Collect {
+        sys,
+        ro,
+        rule,
+        on_return,
+        screen_from,
+        builders: [WordBuilder::new(), WordBuilder::new()],
+        counts: [0; 2],
+        last_cross: 0.0,
+        last_max: None,
+        unstarted: false,
+        checked: screen_from <= 0.0,
+        stop: None,
+    };
+    let run = Run {
+        sys,
+        t0: 0.0,
+        x0,
+        opts,
+        events: &section,
+    };
+    drive(method, run, collect)
+}
+
+/// The observer of a section run: the words between the returns, the returns passed on, and
+/// when to stop.
+struct Collect<'a, S, F, const N: usize> {
+    sys: &'a S,
+    ro: &'a ReturnOptions,
+    rule: &'a ContactRule,
+    on_return: &'a mut F,
+    /// The section is screened from this time on.
+    screen_from: f64,
+    /// The words since the last maximum and the last minimum.
+    builders: [WordBuilder; 2],
+    /// Maxima and minima passed on.
+    counts: [usize; 2],
+    /// Time of the last crossing of the section.
+    last_cross: f64,
+    /// Time and state of the last maximum passed on.
+    last_max: Option<(f64, [f64; N])>,
+    /// The first recorded return found no earlier return of some kind (`run_once`).
+    unstarted: bool,
+    /// Whether the first recorded return has been checked for its words' starts.
+    checked: bool,
+    /// Why the run stopped, once it has.
+    stop: Option<ReturnStop>,
+}
+
+impl<S: System<N>, F: FnMut(&Return<N>), const N: usize> Collect<'_, S, F, N> {
+    /// A crossing of the section.
+    fn on_section(&mut self, e: &EventRecord<N, ()>) {
+        let ext = if e.rising {
+            Extremum::Minimum
         } else {
-            it.step(horizon, &section, &mut on_event)?
+            Extremum::Maximum
         };
-        if unstarted {
+        let k = ext.slot();
+        self.last_cross = e.t;
+        if self.counts[0] >= self.ro.maxima || self.unstarted {
+            return;
+        }
+        let transient = self.ro.transient;
+        if !self.checked && e.t >= transient {
+            // The first return of the recording: both words need an earlier return.
+            self.checked = true;
+            if !(self.builders[0].started && self.builders[1].started) {
+                self.unstarted = true;
+                return;
+            }
+        }
+        let contact = self.rule.contact_at(self.sys, e.t, &e.x);
+        let word = if self.builders[k].started {
+            self.builders[k].finish(contact)
+        } else {
+            let mut w = ContactWord::empty();
+            w.end = contact.unwrap_or(0);
+            w
+        };
+        self.builders[k].begin(contact);
+        if e.t >= transient && (ext == Extremum::Maximum || self.ro.minima) {
+            (self.on_return)(&Return {
+                index: self.counts[k],
+                extremum: ext,
+                t: e.t,
+                x: e.x,
+                contacts: word,
+            });
+            self.counts[k] += 1;
+            if ext == Extremum::Maximum {
+                self.last_max = Some((e.t, e.x));
+            }
+        }
+    }
+
+    /// The end of the window in which the next return must come.
+    fn horizon(&self) -> f64 {
+        self.ro.transient.max(self.last_cross) + self.ro.max_gap
+    }
+}
+
+impl<S: System<N>, F: FnMut(&Return<N>), const N: usize> Observer<N, ()> for Collect<'_, S, F, N> {
+    type Output = Option<ReturnRun<N>>;
+
+    fn target(&mut self, _t: f64) -> Result<Option<f64>, AnalysisError> {
+        Ok((self.stop.is_none() && !self.unstarted).then(|| self.horizon()))
+    }
+
+    /// Before `screen_from` the section is not screened (the trajectory is the same: a
+    /// non-terminal event does not change the steps).
+    fn screens(&self, t: f64) -> bool {
+        t >= self.screen_from
+    }
+
+    fn on_event(&mut self, e: &EventRecord<N, ()>) {
+        match e.kind {
+            EventKind::Surface(i) => {
+                if let Some(c) = self.rule.entering(i, e.rising) {
+                    self.builders[0].enter(c);
+                    self.builders[1].enter(c);
+                }
+            }
+            EventKind::User(()) => self.on_section(e),
+        }
+    }
+
+    fn on_step<Sys: System<N>, M: Method<N>>(
+        &mut self,
+        it: &mut Integrator<Sys, M, N>,
+        outcome: &StepOutcome<N, ()>,
+    ) -> Result<(), AnalysisError> {
+        if self.counts[0] >= self.ro.maxima {
+            self.stop = Some(ReturnStop::Complete);
+        } else if matches!(outcome, StepOutcome::Reached) && it.t() >= self.horizon() {
+            self.stop = Some(ReturnStop::NoReturn { t: it.t() });
+        }
+        Ok(())
+    }
+
+    fn finish<Sys: System<N>, M: Method<N>>(
+        self,
+        it: &Integrator<Sys, M, N>,
+    ) -> Result<Option<ReturnRun<N>>, AnalysisError> {
+        // The run stops with a reason unless the first recorded return was unstarted.
+        let (false, Some(stop)) = (self.unstarted, self.stop) else {
             return Ok(None);
-        }
-        if counts[0] >= want {
-            let (t_final, final_state) = last_max.unwrap_or((it.t(), *it.x()));
-            return Ok(Some(ReturnRun {
-                stop: ReturnStop::Complete,
-                final_state,
-                t_final,
-                maxima: counts[0],
-                minima: counts[1],
-                stats: it.stats(),
-            }));
-        }
-        let horizon_now = transient.max(last_cross) + ro.max_gap;
-        if matches!(outcome, StepOutcome::Reached) && it.t() >= horizon_now {
-            return Ok(Some(ReturnRun {
-                stop: ReturnStop::NoReturn { t: it.t() },
-                final_state: *it.x(),
-                t_final: it.t(),
-                maxima: counts[0],
-                minima: counts[1],
-                stats: it.stats(),
-            }));
-        }
+        };
+        let (t_final, final_state) = match stop {
+            ReturnStop::Complete => self.last_max.unwrap_or((it.t(), *it.x())),
+            ReturnStop::NoReturn { .. } => (it.t(), *it.x()),
+        };
+        Ok(Some(ReturnRun {
+            stop,
+            final_state,
+            t_final,
+            maxima: self.counts[0],
+            minima: self.counts[1],
+            stats: it.stats(),
+        }))
     }
 }
 

@@ -3,17 +3,18 @@
 //! The solution is sampled every `every` seconds from the method's dense output (so the grid
 //! does not constrain the step size) and every crossing of a switching surface (for the
 //! wheelset, the flange positions `x1 = +-delta`, eq. (8) of Knudsen et al. 1992) is recorded
-//! with its time and state. Integration uses any [`MethodKind`], monomorphised through
-//! [`MethodVisitor`].
+//! with its time and state. Integration uses any [`MethodKind`], through the crate's one
+//! method dispatch (an observer of the steps).
 
 use hunting_ode::integrator::EventKind;
 use hunting_ode::{
-    EventRecord, Integrator, Method, MethodKind, MethodVisitor, NoEvents, Options, Stats,
-    StepOutcome, System,
+    EventRecord, Integrator, Method, MethodKind, NoEvent, NoEvents, Options, Stats, StepOutcome,
+    System,
 };
 use serde::Serialize;
 
 use crate::AnalysisError;
+use crate::flow::{Observer, Run, drive};
 use crate::error::InvalidInput;
 
 /// A crossing of a switching surface.
@@ -89,68 +90,93 @@ pub fn simulate<S: System<N>, const N: usize>(
         }
         .into());
     }
-    method.visit(Run {
+    let run = Run {
         sys,
+        t0: 0.0,
         x0,
+        opts,
+        events: &NoEvents,
+    };
+    let n = (duration / every).floor() as usize + 1;
+    let mut ts = TimeSeries {
+        t: Vec::with_capacity(n),
+        x: Vec::with_capacity(n),
+        crossings: Vec::new(),
+        stats: Stats::default(),
+        method: "",
+        switches: 0,
+        final_state: x0,
+    };
+    ts.t.push(0.0);
+    ts.x.push(x0);
+    let sampler = Sampler {
+        ts,
         duration,
         every,
-        opts,
-    })
+        n,
+        k: 1,
+        reached: false,
+    };
+    drive(method, run, sampler)
 }
 
-struct Run<'a, S, const N: usize> {
-    sys: &'a S,
-    x0: [f64; N],
+/// The observer of [`simulate`]: samples the dense output of every step on the grid `k every`
+/// and records the surface crossings.
+struct Sampler<const N: usize> {
+    ts: TimeSeries<N>,
     duration: f64,
     every: f64,
-    opts: Options,
+    /// Number of samples.
+    n: usize,
+    /// The next sample.
+    k: usize,
+    reached: bool,
 }
 
-impl<S: System<N>, const N: usize> MethodVisitor<N> for Run<'_, S, N> {
-    type Output = Result<TimeSeries<N>, AnalysisError>;
+impl<const N: usize> Observer<N, NoEvent> for Sampler<N> {
+    type Output = TimeSeries<N>;
 
-    fn visit<M: Method<N>>(self, m: M) -> Self::Output {
-        let mut it = Integrator::new(self.sys, m, 0.0, self.x0, self.opts)?;
-        let n = (self.duration / self.every).floor() as usize + 1;
-        let mut ts = TimeSeries {
-            t: Vec::with_capacity(n),
-            x: Vec::with_capacity(n),
-            crossings: Vec::new(),
-            stats: Stats::default(),
-            method: "",
-            switches: 0,
-            final_state: self.x0,
-        };
-        ts.t.push(0.0);
-        ts.x.push(self.x0);
-        let mut k = 1usize;
-        let mut on_event = |e: &EventRecord<N>| {
-            if let EventKind::Surface(i) = e.kind {
-                ts.crossings.push(SurfaceCrossing {
-                    surface: i,
-                    t: e.t,
-                    x: e.x,
-                    rising: e.rising,
-                });
-            }
-        };
-        loop {
-            let outcome = it.step(self.duration, &NoEvents, &mut on_event)?;
-            while k < n && (k as f64) * self.every <= it.t() {
-                let tk = k as f64 * self.every;
-                let xk = it.dense(tk)?;
-                ts.t.push(tk);
-                ts.x.push(xk);
-                k += 1;
-            }
-            if matches!(outcome, StepOutcome::Reached) {
-                break;
-            }
+    fn target(&mut self, _t: f64) -> Result<Option<f64>, AnalysisError> {
+        Ok((!self.reached).then_some(self.duration))
+    }
+
+    fn on_event(&mut self, e: &EventRecord<N>) {
+        if let EventKind::Surface(i) = e.kind {
+            self.ts.crossings.push(SurfaceCrossing {
+                surface: i,
+                t: e.t,
+                x: e.x,
+                rising: e.rising,
+            });
         }
-        ts.stats = it.stats();
-        ts.method = it.method().name();
-        ts.switches = it.method().switches();
-        ts.final_state = *it.x();
-        Ok(ts)
+    }
+
+    fn on_step<S: System<N>, M: Method<N>>(
+        &mut self,
+        it: &mut Integrator<S, M, N>,
+        outcome: &StepOutcome<N>,
+    ) -> Result<(), AnalysisError> {
+        while self.k < self.n && (self.k as f64) * self.every <= it.t() {
+            let tk = self.k as f64 * self.every;
+            let xk = it.dense(tk)?;
+            self.ts.t.push(tk);
+            self.ts.x.push(xk);
+            self.k += 1;
+        }
+        self.reached = matches!(outcome, StepOutcome::Reached);
+        Ok(())
+    }
+
+    fn finish<S: System<N>, M: Method<N>>(
+        self,
+        it: &Integrator<S, M, N>,
+    ) -> Result<TimeSeries<N>, AnalysisError> {
+        Ok(TimeSeries {
+            stats: it.stats(),
+            method: it.method().name(),
+            switches: it.method().switches(),
+            final_state: *it.x(),
+            ..self.ts
+        })
     }
 }

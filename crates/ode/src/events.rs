@@ -4,6 +4,12 @@
 //! flag saying whether reaching it stops the integration. The driver locates their zeros on the
 //! dense output of every accepted step, including pairs of zeros inside one step where `g` has
 //! the same sign at both ends (a grazing pass), see [`crate::integrator`].
+//!
+//! Each set names its functions ([`EventSet::Event`]): a located crossing is reported as
+//! [`EventKind::User`](crate::EventKind::User) with the name of the function that crossed
+//! zero, so that a caller matches on what the function means (a section, an extremum of some
+//! component, ...), never on its position in the set. A set of one function names it `()`;
+//! [`NoEvents`] names none ([`NoEvent`] has no value).
 
 /// Which sign changes of `g` count as an event.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -27,10 +33,20 @@ impl Direction {
     }
 }
 
-/// A fixed set of event functions.
+/// The name of an event of [`NoEvents`]: there is none, so no value of this type exists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum NoEvent {}
+
+/// A fixed set of event functions `g_i(t, x)`, `i < count()`, each with a name
+/// ([`EventSet::event`]) under which its crossings are reported.
 pub trait EventSet<const N: usize> {
+    /// What names an event function of the set (`()` for a set of one function, an enum of
+    /// the roles of the functions for a larger one).
+    type Event: Copy + PartialEq + std::fmt::Debug;
     /// Number of event functions.
     fn count(&self) -> usize;
+    /// The name of event function `i` (`i < count()`).
+    fn event(&self, i: usize) -> Self::Event;
     /// Value of event function `i`.
     fn value(&self, i: usize, t: f64, x: &[f64; N]) -> f64;
     /// Crossing direction of event `i`.
@@ -56,8 +72,13 @@ pub trait EventSet<const N: usize> {
 pub struct NoEvents;
 
 impl<const N: usize> EventSet<N> for NoEvents {
+    type Event = NoEvent;
     fn count(&self) -> usize {
         0
+    }
+    /// Never called: the set is empty (`count() == 0`), so no index names a function.
+    fn event(&self, i: usize) -> NoEvent {
+        unreachable!("NoEvents has no event function {i}")
     }
     fn value(&self, _i: usize, _t: f64, _x: &[f64; N]) -> f64 {
         0.0
@@ -85,9 +106,11 @@ pub struct Section {
 }
 
 impl<const N: usize> EventSet<N> for Section {
+    type Event = ();
     fn count(&self) -> usize {
         1
     }
+    fn event(&self, _i: usize) {}
     fn value(&self, _i: usize, _t: f64, x: &[f64; N]) -> f64 {
         x[self.index] - self.value
     }
@@ -116,9 +139,11 @@ pub struct FnEvent<F> {
 }
 
 impl<const N: usize, F: Fn(f64, &[f64; N]) -> f64> EventSet<N> for FnEvent<F> {
+    type Event = ();
     fn count(&self) -> usize {
         1
     }
+    fn event(&self, _i: usize) {}
     fn value(&self, _i: usize, t: f64, x: &[f64; N]) -> f64 {
         (self.g)(t, x)
     }

@@ -20,6 +20,7 @@
 //! bracketing by an Illinois-type secant method.
 
 use crate::Tolerances;
+use crate::events::NoEvent;
 use crate::method::Evaluations;
 use crate::system::Mode;
 
@@ -39,7 +40,7 @@ const MEMO: usize = 8;
 const OVERSHOOT: f64 = 1e-6;
 
 /// Where and how a step restarts: time, state, and the surface crossing it records.
-type Restart<const N: usize> = (f64, [f64; N], Option<(usize, EventRecord<N>)>);
+type Restart<const N: usize> = (f64, [f64; N], Option<SurfaceRecord<N>>);
 
 /// Options of the driver.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -103,20 +104,22 @@ impl Stats {
     }
 }
 
-/// What kind of crossing an [`EventRecord`] describes.
+/// What kind of crossing an [`EventRecord`] describes: a user event, by the name its
+/// [`EventSet`](crate::EventSet) gives it ([`EventSet::Event`](crate::EventSet::Event)), or a
+/// switching surface of the system.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum EventKind {
-    /// User event function `i` of the [`EventSet`](crate::EventSet).
-    User(usize),
-    /// Switching surface `i` of the system.
+pub enum EventKind<E = NoEvent> {
+    /// The user event function named `E` of the [`EventSet`](crate::EventSet).
+    User(E),
+    /// Switching surface `i` of the system ([`System::surface`](crate::System::surface)).
     Surface(usize),
 }
 
-/// A located crossing.
+/// A located crossing, of a user event named by an `E` or of a switching surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EventRecord<const N: usize> {
+pub struct EventRecord<const N: usize, E = NoEvent> {
     /// Which function crossed zero.
-    pub kind: EventKind,
+    pub kind: EventKind<E>,
     /// Time of the crossing.
     pub t: f64,
     /// State at the crossing.
@@ -125,15 +128,37 @@ pub struct EventRecord<const N: usize> {
     pub rising: bool,
 }
 
+/// The crossing of switching surface `surface`, as a record of any event set (the
+/// integrator keeps surface crossings apart from the caller's events until it reports them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SurfaceRecord<const N: usize> {
+    surface: usize,
+    t: f64,
+    x: [f64; N],
+    rising: bool,
+}
+
+impl<const N: usize> SurfaceRecord<N> {
+    /// The record passed to the caller's callback.
+    fn record<E>(&self) -> EventRecord<N, E> {
+        EventRecord {
+            kind: EventKind::Surface(self.surface),
+            t: self.t,
+            x: self.x,
+            rising: self.rising,
+        }
+    }
+}
+
 /// Why [`Integrator::step`] returned.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum StepOutcome<const N: usize> {
+pub enum StepOutcome<const N: usize, E = NoEvent> {
     /// An accepted internal step.
     Step,
     /// The end time was reached exactly.
     Reached,
     /// A terminal user event stopped the step; the state is at the event.
-    Terminal(EventRecord<N>),
+    Terminal(EventRecord<N, E>),
 }
 
 /// Failure of an integration, with where and why.
@@ -238,7 +263,7 @@ pub struct Integrator<S, M, const N: usize> {
     memo: [[f64; 2]; MEMO],
     memo_pending: Option<(usize, usize)>,
     /// A crossing made by [`Self::snap_across`] during the current step, to be reported.
-    snapped: Option<EventRecord<N>>,
+    snapped: Option<SurfaceRecord<N>>,
     /// Whether the steps are taken on the smooth piece of their start
     /// ([`System::continues_pieces`](crate::System::continues_pieces), with surfaces located).
     pieces: bool,

@@ -39,7 +39,7 @@ pub mod method;
 pub mod system;
 pub mod tolerance;
 
-pub use events::{Direction, EventSet, FnEvent, NoEvents, Section};
+pub use events::{Direction, EventSet, FnEvent, NoEvent, NoEvents, Section};
 pub use integrator::{
     EventKind, EventRecord, Integrator, IntegratorError, Options, Stats, StepOutcome,
 };

@@ -45,7 +45,7 @@ fn zero_crossings<M: Method<2>>(m: M) -> Vec<(f64, bool)> {
     };
     let mut found = Vec::new();
     it.integrate_with_events(50.0, &sec, &mut |e| {
-        if let EventKind::User(0) = e.kind {
+        if let EventKind::User(()) = e.kind {
             found.push((e.t, e.rising));
         }
     })
@@ -70,6 +70,63 @@ fn zero_crossings_of_the_oscillator_agree_with_closed_form_to_1e_12() {
             );
             assert_eq!(rising, k % 2 == 1, "{name}: direction of crossing {k}");
         }
+    }
+}
+
+/// What an event function of [`Turns`] measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Turn {
+    /// `x` crosses zero.
+    Position,
+    /// `x'` crosses zero (`x` at an extremum).
+    Velocity,
+}
+
+/// The zeros of `x` and of `x'`: a set of two events named by their roles.
+struct Turns;
+
+impl EventSet<2> for Turns {
+    type Event = Turn;
+    fn count(&self) -> usize {
+        2
+    }
+    fn event(&self, i: usize) -> Turn {
+        [Turn::Position, Turn::Velocity][i]
+    }
+    fn value(&self, i: usize, _t: f64, x: &[f64; 2]) -> f64 {
+        x[i]
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Both
+    }
+    fn terminal(&self, _i: usize) -> bool {
+        false
+    }
+}
+
+/// Along `x = cos t` the events of a set come back under their names, in time order: `x = 0`
+/// at `pi/2 + k pi`, `x' = 0` at `k pi`, alternating.
+#[test]
+fn events_are_reported_under_the_names_of_their_set() {
+    let sys = Oscillator {
+        level: None,
+        affine: false,
+    };
+    let opts = Options::with_tol(1e-12, 1e-14);
+    let mut it = Integrator::new(&sys, Verner65::<2>::new(), 0.0, [1.0, 0.0], opts).unwrap();
+    let mut found = Vec::new();
+    it.integrate_with_events(10.0, &Turns, &mut |e| found.push((e.kind, e.t)))
+        .unwrap();
+    assert_eq!(found.len(), 6, "{found:?}");
+    for (k, &(kind, t)) in found.iter().enumerate() {
+        let name = if k % 2 == 0 {
+            Turn::Position
+        } else {
+            Turn::Velocity
+        };
+        let exact = std::f64::consts::FRAC_PI_2 * (k + 1) as f64;
+        assert_eq!(kind, EventKind::User(name), "event {k} at {t}");
+        assert!((t - exact).abs() < 1e-10, "event {k}: {t} vs {exact}");
     }
 }
 
@@ -174,7 +231,11 @@ fn grazing_double_crossings_inside_one_step_are_found() {
 
 /// Every crossing recorded along x = sin(-t) (from x = 0, x' = -1; Verner65, rtol 1e-10) up
 /// to t = 40, as `(kind, t, rising)`, and the number of accepted steps.
-fn grazing_run<E: EventSet<2>>(sys: &Oscillator, events: &E) -> (Vec<(EventKind, f64, bool)>, u64) {
+#[allow(clippy::type_complexity)]
+fn grazing_run<E: EventSet<2>>(
+    sys: &Oscillator,
+    events: &E,
+) -> (Vec<(EventKind<E::Event>, f64, bool)>, u64) {
     let mut it = Integrator::new(
         sys,
         Verner65::<2>::new(),

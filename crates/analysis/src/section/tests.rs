@@ -317,15 +317,16 @@ fn screening_window_does_not_change_the_returns() {
     }
     let mut n = 0;
     let mut count = |_: &Return<4>| n += 1;
-    let short = MethodKind::Verner65.visit(Collect {
-        sys: &ws,
-        x0: X0,
+    let short = run_once(
+        &ws,
+        X0,
+        MethodKind::Verner65,
         opts,
-        ro: &ro(500.0),
-        rule: &rule,
-        on_return: &mut count,
-        screen_from: 100.0 - 1e-3,
-    });
+        &ro(500.0),
+        &rule,
+        &mut count,
+        100.0 - 1e-3,
+    );
     assert!(matches!(short, Ok(None)), "{short:?}");
     assert_eq!(n, 0, "nothing is passed on before the redo");
 }

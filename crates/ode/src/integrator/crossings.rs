@@ -53,6 +53,7 @@ use super::roots::{
     tangent_points,
 };
 use super::{EventKind, EventRecord, Integrator, IntegratorError, OVERSHOOT, Restart, SAMPLES};
+use super::SurfaceRecord;
 use crate::System;
 use crate::events::EventSet;
 use crate::method::Method;
@@ -127,7 +128,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     /// one truncates the step there (and cancels a restart on a surface beyond it) and is
     /// returned.
     #[inline(always)]
-    pub(super) fn locate_user_events<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+    pub(super) fn locate_user_events<E: EventSet<N>, F: FnMut(&EventRecord<N, E::Event>)>(
         &mut self,
         t0: f64,
         (x0, f0): (&[f64; N], &[f64; N]),
@@ -135,9 +136,9 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         events: &E,
         on_event: &mut F,
         end: &mut StepEnd,
-    ) -> Option<EventRecord<N>> {
+    ) -> Option<EventRecord<N, E::Event>> {
         let (h, theta_end) = (end.h, end.theta_end);
-        let mut terminal: Option<EventRecord<N>> = None;
+        let mut terminal: Option<EventRecord<N, E::Event>> = None;
         let mut best: Option<(f64, f64, usize, bool)> = None;
         let mut found = [(0.0f64, 0.0f64, 0usize, false); 2 * SAMPLES + 2];
         let mut nfound = 0;
@@ -177,7 +178,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
             let x = self.dense_theta(th);
             let rec = EventRecord {
-                kind: EventKind::User(i),
+                kind: EventKind::User(events.event(i)),
                 t: t0 + th * h,
                 x,
                 rising,
@@ -228,14 +229,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         } else {
             (t0 + *theta_end * h, self.dense_theta(*theta_end))
         };
-        let at = crossing.map(|(i, rising)| {
-            let rec = EventRecord {
-                kind: EventKind::Surface(i),
-                t: te,
-                x: xe,
-                rising,
-            };
-            (i, rec)
+        let at = crossing.map(|(surface, rising)| SurfaceRecord {
+            surface,
+            t: te,
+            x: xe,
+            rising,
         });
         Some((te, xe, at))
     }
@@ -398,8 +396,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             if (rising && g > 0.0) || (!rising && g < 0.0) {
                 self.restart(t, x)?;
                 self.stats.surface_crossings += 1;
-                self.snapped = Some(EventRecord {
-                    kind: EventKind::Surface(i),
+                self.snapped = Some(SurfaceRecord {
+                    surface: i,
                     t,
                     x,
                     rising,

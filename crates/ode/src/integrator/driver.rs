@@ -16,8 +16,8 @@
 //! scales differ across a kink (a stiff flange spring on one side, none on the other), so the
 //! step before the kink says little about the step after it.
 
-use super::{EventKind, EventRecord, Integrator, IntegratorError, MEMO, OVERSHOOT, Options};
-use super::{Stats, StepEnd, StepOutcome};
+use super::{EventRecord, Integrator, IntegratorError, MEMO, OVERSHOOT, Options};
+use super::{Stats, StepEnd, StepOutcome, SurfaceRecord};
 use crate::System;
 use crate::events::EventSet;
 use crate::method::Method;
@@ -197,12 +197,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
 
     /// Integrates to `t_end`, passing every located event (and surface crossing) to
     /// `on_event`; returns the terminal event if one stopped the integration.
-    pub fn integrate_with_events<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+    pub fn integrate_with_events<E: EventSet<N>, F: FnMut(&EventRecord<N, E::Event>)>(
         &mut self,
         t_end: f64,
         events: &E,
         on_event: &mut F,
-    ) -> Result<Option<EventRecord<N>>, IntegratorError> {
+    ) -> Result<Option<EventRecord<N, E::Event>>, IntegratorError> {
         loop {
             match self.step(t_end, events, on_event)? {
                 StepOutcome::Step => {}
@@ -241,12 +241,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     }
 
     /// Takes one accepted step towards `t_end`, handling switching surfaces and events.
-    pub fn step<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+    pub fn step<E: EventSet<N>, F: FnMut(&EventRecord<N, E::Event>)>(
         &mut self,
         t_end: f64,
         events: &E,
         on_event: &mut F,
-    ) -> Result<StepOutcome<N>, IntegratorError> {
+    ) -> Result<StepOutcome<N, E::Event>, IntegratorError> {
         if !(t_end >= self.t) {
             return Err(if t_end.is_nan() {
                 IntegratorError::NanEnd { t: self.t }
@@ -268,7 +268,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // have been crossed by `snap_across` before it).
         let (t0, x0, f0) = (self.t, self.x, self.fx);
         if let Some(rec) = self.snapped.take() {
-            on_event(&rec);
+            on_event(&rec.record());
         }
         let h_next = self.next_step_size(h, err, false);
         if let Some((i, r)) = self.memo_pending.take() {
@@ -309,7 +309,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     /// Inlined into [`Integrator::step`], its one caller, as are the surface and event stages:
     /// the step keeps its end state in place instead of passing it between functions.
     #[inline(always)]
-    fn commit<F: FnMut(&EventRecord<N>)>(
+    fn commit<E, F: FnMut(&EventRecord<N, E>)>(
         &mut self,
         t0: f64,
         t_end: f64,
@@ -328,8 +328,13 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     x[n] += tau * f1[n];
                 }
                 let t = t0 + h + tau;
-                let kind = EventKind::Surface(i);
-                Some((t, x, Some((i, EventRecord { kind, t, x, rising }))))
+                let at = SurfaceRecord {
+                    surface: i,
+                    t,
+                    x,
+                    rising,
+                };
+                Some((t, x, Some(at)))
             }
             _ => {
                 let stop = reaches_end.then_some(t_end);
@@ -338,12 +343,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
         };
         if let Some((te, xe, at)) = restart {
-            if let Some((i, at)) = at {
+            if let Some(at) = at {
                 self.stats.surface_crossings += 1;
-                if i < MEMO {
-                    self.memo_pending = Some((i, usize::from(at.rising)));
+                if at.surface < MEMO {
+                    self.memo_pending = Some((at.surface, usize::from(at.rising)));
                 }
-                on_event(&at);
+                on_event(&at.record());
             }
             self.t = te;
             self.x = xe;
