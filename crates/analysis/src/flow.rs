@@ -22,8 +22,8 @@ use crate::AnalysisError;
 
 mod drive;
 
-pub(crate) use drive::{Observer, Run, drive};
 use drive::Steps;
+pub(crate) use drive::{Observer, Run, drive};
 
 /// Integration settings of the shooting.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -263,92 +263,6 @@ impl Profile {
     }
 }
 
-/// Integrates `sys` from `x0` over `period` and measures the orbit (one attempt of [`profile`]).
-fn measure<S: System<N>, const N: usize>(
-    sys: &S,
-    x0: &[f64; N],
-    period: f64,
-    amp: usize,
-    opts: Options,
-    method: MethodKind,
-) -> Result<Profile, AnalysisError> {
-    let ns = sys.surface_count();
-    let mut max = x0.to_vec();
-    let mut min = x0.to_vec();
-    let mut maxima = Vec::new();
-    let mut minima = Vec::new();
-    let mut crossings = vec![0usize; ns];
-    let mut nearest = vec![f64::NAN; ns];
-    let mut contacts = String::new();
-    let (mut amp_max, mut amp_min) = (x0[amp], x0[amp]);
-    let ev = Extrema::<S, N, N> { sys, amp };
-    let mut on_event = |e: &EventRecord<N, Mark>| match e.kind {
-        EventKind::User(Mark::Amplitude) => {
-            let v = e.x[amp];
-            if e.rising {
-                minima.push(v);
-            } else {
-                maxima.push(v);
-            }
-            amp_max = amp_max.max(v);
-            amp_min = amp_min.min(v);
-        }
-        EventKind::User(Mark::SurfaceExtremum(k)) => {
-            let v = sys.surface(k, e.t, &e.x);
-            if nearest[k].is_nan() || v.abs() < nearest[k].abs() {
-                nearest[k] = v;
-            }
-        }
-        // Crossings: the integrator's restarts on the surfaces when it locates them, else
-        // the user events on the surface values.
-        EventKind::User(Mark::SurfaceCrossing(k)) if !opts.locate_surfaces => {
-            crossings[k] += 1;
-            contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
-        }
-        EventKind::Surface(k) if opts.locate_surfaces && k < ns => {
-            crossings[k] += 1;
-            contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
-        }
-        _ => {}
-    };
-    let mut on_step = |x: &[f64; N]| {
-        for k in 0..N {
-            max[k] = max[k].max(x[k]);
-            min[k] = min[k].min(x[k]);
-        }
-    };
-    // Three legs, so that the states a third and a half of the period on are known: they
-    // measure whether the orbit is a shorter one covered several times, or symmetric.
-    let mut x = *x0;
-    let mut at = [[0.0; N]; 2];
-    for (leg, d) in [period / 3.0, period / 6.0, period / 2.0]
-        .into_iter()
-        .enumerate()
-    {
-        x = drive_steps(method, sys, x, d, opts, &ev, &mut on_event, &mut on_step)?;
-        if leg < 2 {
-            at[leg] = x;
-        }
-    }
-    max[amp] = amp_max;
-    min[amp] = amp_min;
-    if maxima.is_empty() || minima.is_empty() {
-        max[amp] = max[amp].max(x0[amp]);
-        min[amp] = min[amp].min(x0[amp]);
-    }
-    Ok(Profile {
-        max,
-        min,
-        maxima,
-        minima,
-        crossings,
-        nearest_extremum: nearest,
-        contacts,
-        at_third: at[0].to_vec(),
-        at_half: at[1].to_vec(),
-    })
-}
-
 /// Runs `f` with `opts`; if the integration got stuck (step-size underflow or the step
 /// limit, which happens to the kink restarts on an orbit exactly tangent to a switching
 /// surface), runs it again with the switching surfaces not located: the steps then straddle
@@ -380,7 +294,81 @@ pub fn profile<S: System<N>, const N: usize>(
     opts: Options,
     method: MethodKind,
 ) -> Result<Profile, AnalysisError> {
-    retry_without_kinks(opts, |o| measure(sys, x0, period, amp, o, method))
+    retry_without_kinks(opts, |opts| {
+        let ns = sys.surface_count();
+        let mut max = x0.to_vec();
+        let mut min = x0.to_vec();
+        let mut maxima = Vec::new();
+        let mut minima = Vec::new();
+        let mut crossings = vec![0usize; ns];
+        let mut nearest = vec![f64::NAN; ns];
+        let mut contacts = String::new();
+        let (mut amp_max, mut amp_min) = (x0[amp], x0[amp]);
+        let ev = Extrema::<S, N, N> { sys, amp };
+        let mut on_event = |e: &EventRecord<N, Mark>| match e.kind {
+            EventKind::User(Mark::Amplitude) => {
+                let v = e.x[amp];
+                if e.rising {
+                    minima.push(v);
+                } else {
+                    maxima.push(v);
+                }
+                amp_max = amp_max.max(v);
+                amp_min = amp_min.min(v);
+            }
+            EventKind::User(Mark::SurfaceExtremum(k)) => {
+                let v = sys.surface(k, e.t, &e.x);
+                if nearest[k].is_nan() || v.abs() < nearest[k].abs() {
+                    nearest[k] = v;
+                }
+            }
+            // Crossings: the integrator's restarts on the surfaces when it locates them, else
+            // the user events on the surface values.
+            EventKind::User(Mark::SurfaceCrossing(k)) | EventKind::Surface(k)
+                if matches!(e.kind, EventKind::Surface(_)) == opts.locate_surfaces && k < ns =>
+            {
+                crossings[k] += 1;
+                contacts.push_str(&format!("{k}{}", if e.rising { '+' } else { '-' }));
+            }
+            _ => {}
+        };
+        let mut on_step = |x: &[f64; N]| {
+            for k in 0..N {
+                max[k] = max[k].max(x[k]);
+                min[k] = min[k].min(x[k]);
+            }
+        };
+        // Three legs, so that the states a third and a half of the period on are known: they
+        // measure whether the orbit is a shorter one covered several times, or symmetric.
+        let mut x = *x0;
+        let mut at = [[0.0; N]; 2];
+        for (leg, d) in [period / 3.0, period / 6.0, period / 2.0]
+            .into_iter()
+            .enumerate()
+        {
+            x = drive_steps(method, sys, x, d, opts, &ev, &mut on_event, &mut on_step)?;
+            if leg < 2 {
+                at[leg] = x;
+            }
+        }
+        max[amp] = amp_max;
+        min[amp] = amp_min;
+        if maxima.is_empty() || minima.is_empty() {
+            max[amp] = max[amp].max(x0[amp]);
+            min[amp] = min[amp].min(x0[amp]);
+        }
+        Ok(Profile {
+            max,
+            min,
+            maxima,
+            minima,
+            crossings,
+            nearest_extremum: nearest,
+            contacts,
+            at_third: at[0].to_vec(),
+            at_half: at[1].to_vec(),
+        })
+    })
 }
 
 /// The state on the orbit through `x0` (period `period`) farthest from every switching

@@ -69,9 +69,9 @@ use crate::flow::{Run, drive};
 
 mod tangent;
 
-use tangent::{Tangent, Transient, rhs};
 #[cfg(test)]
 use tangent::qr_target;
+use tangent::{Tangent, Transient, rhs};
 
 /// Settings of a Lyapunov-spectrum computation. Times in the units of the system (seconds for
 /// the wheelset).

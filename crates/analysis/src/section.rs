@@ -66,8 +66,8 @@ use hunting_ode::{
 use serde::Serialize;
 
 use crate::AnalysisError;
-use crate::flow::{Observer, Run, drive};
 use crate::error::InvalidInput;
+use crate::flow::{Observer, Run, drive};
 
 /// The most switching surfaces a [`ContactRule`] can describe.
 pub const MAX_SURFACES: usize = 4;
@@ -575,7 +575,8 @@ pub fn collect_returns<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
     // screened from t = 0.
     let screen_from = (ro.transient - ro.max_gap).max(0.0);
     for from in [screen_from, 0.0] {
-        if let Some(run) = run_once(sys, x0, method, opts, ro, rule, &mut on_return, from)? {
+        let collect = Collect::new(sys, ro, rule, &mut on_return, from);
+        if let Some(run) = run_once(collect, x0, method, opts)? {
             return Ok(run);
         }
     }
@@ -584,42 +585,24 @@ pub fn collect_returns<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
     })
 }
 
-/// One section run with the section screened from `screen_from` on (module docs, "Cost");
-/// `None` when a return at or after the transient finds no earlier return of some kind in
-/// the screened window while `screen_from > 0` (nothing has been passed to `on_return` then).
-#[allow(clippy::too_many_arguments)]
+/// One section run from `x0` at `t = 0`, observed by `collect` (its section screened from
+/// `collect.screen_from` on, module docs, "Cost"); `None` when a return at or after the
+/// transient finds no earlier return of some kind in the screened window while
+/// `screen_from > 0` (nothing has been passed to `on_return` then).
 fn run_once<S: System<N>, F: FnMut(&Return<N>), const N: usize>(
-    sys: &S,
+    collect: Collect<'_, S, F, N>,
     x0: [f64; N],
     method: MethodKind,
     opts: Options,
-    ro: &ReturnOptions,
-    rule: &ContactRule,
-    on_return: &mut F,
-    screen_from: f64,
 ) -> Result<Option<ReturnRun<N>>, AnalysisError> {
     let section = Section {
-        index: ro.index,
-        value: ro.value,
+        index: collect.ro.index,
+        value: collect.ro.value,
         direction: Direction::Both,
         terminal: false,
     };
-    let collect = Collect {
-        sys,
-        ro,
-        rule,
-        on_return,
-        screen_from,
-        builders: [WordBuilder::new(), WordBuilder::new()],
-        counts: [0; 2],
-        last_cross: 0.0,
-        last_max: None,
-        unstarted: false,
-        checked: screen_from <= 0.0,
-        stop: None,
-    };
     let run = Run {
-        sys,
+        sys: collect.sys,
         t0: 0.0,
         x0,
         opts,
@@ -653,7 +636,32 @@ struct Collect<'a, S, F, const N: usize> {
     stop: Option<ReturnStop>,
 }
 
-impl<S: System<N>, F: FnMut(&Return<N>), const N: usize> Collect<'_, S, F, N> {
+impl<'a, S: System<N>, F: FnMut(&Return<N>), const N: usize> Collect<'a, S, F, N> {
+    /// The observer of a run of `ro` with contact words by `rule`, passing the returns to
+    /// `on_return`, with the section screened from `screen_from` on.
+    fn new(
+        sys: &'a S,
+        ro: &'a ReturnOptions,
+        rule: &'a ContactRule,
+        on_return: &'a mut F,
+        screen_from: f64,
+    ) -> Self {
+        Self {
+            sys,
+            ro,
+            rule,
+            on_return,
+            screen_from,
+            builders: [WordBuilder::new(), WordBuilder::new()],
+            counts: [0; 2],
+            last_cross: 0.0,
+            last_max: None,
+            unstarted: false,
+            checked: screen_from <= 0.0,
+            stop: None,
+        }
+    }
+
     /// A crossing of the section.
     fn on_section(&mut self, e: &EventRecord<N, ()>) {
         let ext = if e.rising {

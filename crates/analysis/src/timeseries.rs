@@ -14,8 +14,8 @@ use hunting_ode::{
 use serde::Serialize;
 
 use crate::AnalysisError;
-use crate::flow::{Observer, Run, drive};
 use crate::error::InvalidInput;
+use crate::flow::{Observer, Run, drive};
 
 /// A crossing of a switching surface.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -248,13 +248,9 @@ pub struct Integrator<S, M, const N: usize> {
     x: [f64; N],
     fx: [f64; N],
     h: f64,
-    /// Start, size and start state of the step whose dense output is held by the method.
+    /// Start and size of the step whose dense output is held by the method.
     step_t0: f64,
     step_h: f64,
-    step_x0: [f64; N],
-    step_f0: [f64; N],
-    step_x1: [f64; N],
-    step_f1: [f64; N],
     dense_ready: bool,
     reset_pending: bool,
     /// The step size the controller proposed after the first accepted step that followed the

@@ -317,16 +317,9 @@ fn screening_window_does_not_change_the_returns() {
     }
     let mut n = 0;
     let mut count = |_: &Return<4>| n += 1;
-    let short = run_once(
-        &ws,
-        X0,
-        MethodKind::Verner65,
-        opts,
-        &ro(500.0),
-        &rule,
-        &mut count,
-        100.0 - 1e-3,
-    );
+    let ro_long = ro(500.0);
+    let collect = Collect::new(&ws, &ro_long, &rule, &mut count, 100.0 - 1e-3);
+    let short = run_once(collect, X0, MethodKind::Verner65, opts);
     assert!(matches!(short, Ok(None)), "{short:?}");
     assert_eq!(n, 0, "nothing is passed on before the redo");
 }

@@ -48,12 +48,11 @@
 //! caller's callback in time order, and a terminal one ends the step there.
 
 use super::StepEnd;
+use super::SurfaceRecord;
 use super::roots::{
-    affine_cubic, affine_may_cross, extremum_near_zero, hermite, may_cross, min_max, search,
-    tangent_points,
+    Hermite, affine_cubic, affine_may_cross, extremum_near_zero, may_cross, min_max, search,
 };
 use super::{EventKind, EventRecord, Integrator, IntegratorError, OVERSHOOT, Restart, SAMPLES};
-use super::SurfaceRecord;
 use crate::System;
 use crate::events::EventSet;
 use crate::method::Method;
@@ -81,8 +80,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         } else {
             1.0 + OVERSHOOT
         };
-        let Some((i, theta, far, rising)) =
-            self.first_surface_crossing_within(t0, h, x0, f0, x1, f1, reach)
+        let step = Hermite { h, x0, f0, x1, f1 };
+        let Some((i, theta, far, rising)) = self.first_surface_crossing_within(t0, &step, reach)
         else {
             return Ok(());
         };
@@ -115,7 +114,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             end.end_crossing = Some(tau);
             end.theta_end = 1.0 + tau / h;
         } else if let Some((j, _, far, rising)) =
-            self.first_surface_crossing_within(t0, h, x0, f0, x1, f1, 1.0 + OVERSHOOT)
+            self.first_surface_crossing_within(t0, &Hermite { h, x0, f0, x1, f1 }, 1.0 + OVERSHOOT)
         {
             end.theta_end = far;
             end.crossing = Some((j, rising));
@@ -138,6 +137,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         end: &mut StepEnd,
     ) -> Option<EventRecord<N, E::Event>> {
         let (h, theta_end) = (end.h, end.theta_end);
+        let step = Hermite { h, x0, f0, x1, f1 };
         let mut terminal: Option<EventRecord<N, E::Event>> = None;
         let mut best: Option<(f64, f64, usize, bool)> = None;
         let mut found = [(0.0f64, 0.0f64, 0usize, false); 2 * SAMPLES + 2];
@@ -161,11 +161,11 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             let value = |th: f64, x: &[f64; N]| events.value(i, t0 + th * h, x);
             let screened = if events.affine(i) {
                 affine_may_cross(
-                    &affine_cubic(value, x0, x1, &tangent_points(h, x0, f0, x1, f1)),
+                    &affine_cubic(value, x0, x1, &step.tangent_points()),
                     theta_end,
                 )
             } else {
-                may_cross(|th| value(th, &hermite(th, h, x0, f0, x1, f1)), theta_end)
+                may_cross(|th| value(th, &step.at(th)), theta_end)
             };
             if screened {
                 search(self, &g, theta_end, dir, &mut record);
@@ -325,32 +325,32 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         if !self.opts.locate_surfaces || self.pieces {
             return None;
         }
-        self.first_hermite_crossing(self.t, h, &self.x, &self.fx, x1, f1, 0.0, 1.0)
+        let step = Hermite {
+            h,
+            x0: &self.x,
+            f0: &self.fx,
+            x1,
+            f1,
+        };
+        self.first_hermite_crossing(self.t, &step, 0.0, 1.0)
             .filter(|&(_, th, _)| th > 0.0 && th < 1.0)
     }
 
     /// The first sign change of any switching surface along the cubic Hermite polynomial of
-    /// the step `(t0, h)` for `theta` in `[from, to]`, sampled and then bisected:
+    /// the step `step` from `t0` for `theta` in `[from, to]`, sampled and then bisected:
     /// `(surface, theta just past the crossing, rising)`.
-    #[allow(clippy::too_many_arguments)]
     fn first_hermite_crossing(
         &self,
         t0: f64,
-        h: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
-        x1: &[f64; N],
-        f1: &[f64; N],
+        step: &Hermite<'_, N>,
         from: f64,
         to: f64,
     ) -> Option<(usize, f64, bool)> {
+        let h = step.h;
         let width = (to - from) / SAMPLES as f64;
         let mut first: Option<(usize, f64, bool)> = None;
         for i in 0..self.sys.surface_count() {
-            let g = |th: f64| {
-                self.sys
-                    .surface(i, t0 + th * h, &hermite(th, h, x0, f0, x1, f1))
-            };
+            let g = |th: f64| self.sys.surface(i, t0 + th * h, &step.at(th));
             let mut ga = g(from);
             for k in 1..=SAMPLES {
                 let b = from + width * k as f64;
@@ -409,20 +409,16 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         Err(IntegratorError::StepSizeUnderflow { t: self.t, h: tau })
     }
 
-    /// The first crossing of any switching surface in the last attempted step, searching
-    /// `theta` in `[0, theta_end]`: `(surface, theta of the root, theta of the far end of its
-    /// bracket, rising)`.
-    #[allow(clippy::too_many_arguments)]
+    /// The first crossing of any switching surface in the last attempted step `step` from
+    /// `t0`, searching `theta` in `[0, theta_end]`: `(surface, theta of the root, theta of the
+    /// far end of its bracket, rising)`.
     fn first_surface_crossing_within(
         &mut self,
         t0: f64,
-        h: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
-        x1: &[f64; N],
-        f1: &[f64; N],
+        step: &Hermite<'_, N>,
         theta_end: f64,
     ) -> Option<(usize, f64, f64, bool)> {
+        let (h, x0, x1) = (step.h, step.x0, step.x1);
         let mut best: Option<(usize, f64, f64, bool)> = None;
         let affine = self.sys.surfaces_affine();
         // The Hermite states at the screen's nodes, shared by all surfaces (unless the
@@ -432,13 +428,13 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         let mut nodes = [[0.0; N]; SAMPLES + 1];
         if !affine {
             for (k, xk) in nodes.iter_mut().enumerate() {
-                *xk = hermite(theta_end * k as f64 / SAMPLES as f64, h, x0, f0, x1, f1);
+                *xk = step.at(theta_end * k as f64 / SAMPLES as f64);
             }
         }
         let eps = 1e-7 * theta_end;
         let mut ends: Option<([f64; N], [f64; N])> = None;
         let tangents = if affine {
-            tangent_points(h, x0, f0, x1, f1)
+            step.tangent_points()
         } else {
             ([0.0; N], [0.0; N])
         };
@@ -454,12 +450,8 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                 }
                 let (lo, hi) = min_max(&v);
                 (lo <= 0.0 && hi >= 0.0) || {
-                    let (xa, xb) = *ends.get_or_insert_with(|| {
-                        (
-                            hermite(eps, h, x0, f0, x1, f1),
-                            hermite(theta_end - eps, h, x0, f0, x1, f1),
-                        )
-                    });
+                    let (xa, xb) =
+                        *ends.get_or_insert_with(|| (step.at(eps), step.at(theta_end - eps)));
                     let ga = self.sys.surface(i, t0 + eps * h, &xa);
                     let gb = self.sys.surface(i, t0 + (theta_end - eps) * h, &xb);
                     extremum_near_zero(&v, ga - v[0], v[SAMPLES] - gb, eps, theta_end)

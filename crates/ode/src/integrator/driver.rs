@@ -61,10 +61,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             h: 0.0,
             step_t0: t0,
             step_h: 0.0,
-            step_x0: x0,
-            step_f0: fx,
-            step_x1: x0,
-            step_f1: fx,
             dense_ready: false,
             reset_pending: false,
             memo: [[0.0; 2]; MEMO],
@@ -286,7 +282,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         if self.opts.locate_surfaces && self.sys.surface_count() > 0 {
             self.end_on_first_crossing(t0, (&x0, &f0), (&mut x1, &mut f1), t_end, &mut end)?;
         }
-        self.set_step(t0, end.h, &x0, &f0, &x1, &f1);
+        self.set_step(t0, end.h);
         // User events on the final step, in time order; a terminal one truncates.
         let terminal = if events.count() > 0 {
             self.locate_user_events(t0, (&x0, &f0), (&x1, &f1), events, on_event, &mut end)
@@ -375,21 +371,10 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         }
     }
 
-    pub(super) fn set_step(
-        &mut self,
-        t0: f64,
-        h: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
-        x1: &[f64; N],
-        f1: &[f64; N],
-    ) {
+    /// Records the step of size `h` from `t0` as the one whose dense output the method holds.
+    pub(super) fn set_step(&mut self, t0: f64, h: f64) {
         self.step_t0 = t0;
         self.step_h = h;
-        self.step_x0 = *x0;
-        self.step_f0 = *f0;
-        self.step_x1 = *x1;
-        self.step_f1 = *f1;
     }
 
     /// Attempts steps from the current point, shrinking `h` until one is accepted.
@@ -436,8 +421,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             };
             match res {
                 Ok(a) if a.error <= 1.0 && a.error.is_finite() => {
-                    let (x0, f0) = (self.x, self.fx);
-                    self.set_step(t0, *h, &x0, &f0, &a.x1, &a.f1);
+                    self.set_step(t0, *h);
                     return Ok((a.x1, a.f1, a.error));
                 }
                 Ok(a) => {

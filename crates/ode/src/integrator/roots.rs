@@ -300,27 +300,10 @@ pub(super) fn affine_may_cross(c: &[f64; 4], theta_end: f64) -> bool {
         && cubic_may_cross(c, theta_end)
 }
 
-/// The points `x0 + h f0` and `x1 + h f1` from which [`affine_cubic`] takes the slopes.
-#[inline]
-pub(super) fn tangent_points<const N: usize>(
-    h: f64,
-    x0: &[f64; N],
-    f0: &[f64; N],
-    x1: &[f64; N],
-    f1: &[f64; N],
-) -> ([f64; N], [f64; N]) {
-    let (mut xa, mut xb) = (*x0, *x1);
-    for n in 0..N {
-        xa[n] += h * f0[n];
-        xb[n] += h * f1[n];
-    }
-    (xa, xb)
-}
-
 /// The cubic (as in [`hermite_scalar`]) that a function `s(theta, x)`, affine in both, makes
 /// along the step's cubic Hermite interpolant: `s(theta, hermite(theta)) = h00 s0 + h10 d0 +
 /// h01 s1 + h11 d1` exactly, with the slopes `d0 = s(1, x0 + h f0) - s0` and
-/// `d1 = s(2, x1 + h f1) - s1` (`tangents` from [`tangent_points`]).
+/// `d1 = s(2, x1 + h f1) - s1` (`tangents` from [`Hermite::tangent_points`]).
 #[inline]
 pub(super) fn affine_cubic<const N: usize, G: Fn(f64, &[f64; N]) -> f64>(
     s: G,
@@ -413,26 +396,49 @@ pub(super) fn monotone_one_sign(c: &[f64; 4], theta_end: f64) -> bool {
     size.is_finite() && slope * theta_end > 1e-6 * size && c[0] * hermite_scalar(theta_end, c) > 0.0
 }
 
-/// Cubic Hermite interpolant through `(x0, f0)` and `(x1, f1)` at `theta` of a step `h`.
-#[inline]
-pub(super) fn hermite<const N: usize>(
-    theta: f64,
-    h: f64,
-    x0: &[f64; N],
-    f0: &[f64; N],
-    x1: &[f64; N],
-    f1: &[f64; N],
-) -> [f64; N] {
-    let t = theta;
-    let h00 = (1.0 + 2.0 * t) * (1.0 - t) * (1.0 - t);
-    let h10 = t * (1.0 - t) * (1.0 - t);
-    let h01 = t * t * (3.0 - 2.0 * t);
-    let h11 = t * t * (t - 1.0);
-    let mut out = [0.0; N];
-    for i in 0..N {
-        out[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
+/// A step of size `h` by its ends: the states `x0`, `x1` and the derivatives `f0`, `f1`
+/// there, which define its cubic Hermite interpolant.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Hermite<'a, const N: usize> {
+    /// Step size.
+    pub h: f64,
+    /// State at the start.
+    pub x0: &'a [f64; N],
+    /// Derivative at the start.
+    pub f0: &'a [f64; N],
+    /// State at the end.
+    pub x1: &'a [f64; N],
+    /// Derivative at the end.
+    pub f1: &'a [f64; N],
+}
+
+impl<const N: usize> Hermite<'_, N> {
+    /// The cubic Hermite interpolant at `theta`.
+    #[inline]
+    pub(super) fn at(&self, theta: f64) -> [f64; N] {
+        let (h, t) = (self.h, theta);
+        let h00 = (1.0 + 2.0 * t) * (1.0 - t) * (1.0 - t);
+        let h10 = t * (1.0 - t) * (1.0 - t);
+        let h01 = t * t * (3.0 - 2.0 * t);
+        let h11 = t * t * (t - 1.0);
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] =
+                h00 * self.x0[i] + h10 * h * self.f0[i] + h01 * self.x1[i] + h11 * h * self.f1[i];
+        }
+        out
     }
-    out
+
+    /// The points `x0 + h f0` and `x1 + h f1` from which [`affine_cubic`] takes the slopes.
+    #[inline]
+    pub(super) fn tangent_points(&self) -> ([f64; N], [f64; N]) {
+        let (mut xa, mut xb) = (*self.x0, *self.x1);
+        for n in 0..N {
+            xa[n] += self.h * self.f0[n];
+            xb[n] += self.h * self.f1[n];
+        }
+        (xa, xb)
+    }
 }
 
 #[cfg(test)]
