@@ -16,8 +16,8 @@
 //! scales differ across a kink (a stiff flange spring on one side, none on the other), so the
 //! step before the kink says little about the step after it.
 
-use super::{EventKind, EventRecord, Integrator, IntegratorError, MEMO, OVERSHOOT, Options};
-use super::{Stats, StepEnd, StepOutcome};
+use super::{EventRecord, Integrator, IntegratorError, MEMO, OVERSHOOT, Options};
+use super::{Stats, StepEnd, StepOutcome, SurfaceRecord};
 use crate::System;
 use crate::events::EventSet;
 use crate::method::{Method, StepRequest};
@@ -61,10 +61,6 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             h: 0.0,
             step_t0: t0,
             step_h: 0.0,
-            step_x0: x0,
-            step_f0: fx,
-            step_x1: x0,
-            step_f1: fx,
             dense_ready: false,
             reset_pending: false,
             memo: [[0.0; 2]; MEMO],
@@ -197,12 +193,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
 
     /// Integrates to `t_end`, passing every located event (and surface crossing) to
     /// `on_event`; returns the terminal event if one stopped the integration.
-    pub fn integrate_with_events<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+    pub fn integrate_with_events<E: EventSet<N>, F: FnMut(&EventRecord<N, E::Event>)>(
         &mut self,
         t_end: f64,
         events: &E,
         on_event: &mut F,
-    ) -> Result<Option<EventRecord<N>>, IntegratorError> {
+    ) -> Result<Option<EventRecord<N, E::Event>>, IntegratorError> {
         loop {
             match self.step(t_end, events, on_event)? {
                 StepOutcome::Step => {}
@@ -241,12 +237,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     }
 
     /// Takes one accepted step towards `t_end`, handling switching surfaces and events.
-    pub fn step<E: EventSet<N>, F: FnMut(&EventRecord<N>)>(
+    pub fn step<E: EventSet<N>, F: FnMut(&EventRecord<N, E::Event>)>(
         &mut self,
         t_end: f64,
         events: &E,
         on_event: &mut F,
-    ) -> Result<StepOutcome<N>, IntegratorError> {
+    ) -> Result<StepOutcome<N, E::Event>, IntegratorError> {
         if !(t_end >= self.t) {
             return Err(if t_end.is_nan() {
                 IntegratorError::NanEnd { t: self.t }
@@ -268,7 +264,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         // have been crossed by `snap_across` before it).
         let (t0, x0, f0) = (self.t, self.x, self.fx);
         if let Some(rec) = self.snapped.take() {
-            on_event(&rec);
+            on_event(&rec.record());
         }
         let h_next = self.next_step_size(h, err, false);
         if let Some((i, r)) = self.memo_pending.take() {
@@ -286,7 +282,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         if self.opts.locate_surfaces && self.sys.surface_count() > 0 {
             self.end_on_first_crossing(t0, (&x0, &f0), (&mut x1, &mut f1), t_end, &mut end)?;
         }
-        self.set_step(t0, end.h, &x0, &f0, &x1, &f1);
+        self.set_step(t0, end.h);
         // User events on the final step, in time order; a terminal one truncates.
         let terminal = if events.count() > 0 {
             self.locate_user_events(t0, (&x0, &f0), (&x1, &f1), events, on_event, &mut end)
@@ -309,7 +305,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
     /// Inlined into [`Integrator::step`], its one caller, as are the surface and event stages:
     /// the step keeps its end state in place instead of passing it between functions.
     #[inline(always)]
-    fn commit<F: FnMut(&EventRecord<N>)>(
+    fn commit<E, F: FnMut(&EventRecord<N, E>)>(
         &mut self,
         t0: f64,
         t_end: f64,
@@ -328,8 +324,13 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
                     x[n] += tau * f1[n];
                 }
                 let t = t0 + h + tau;
-                let kind = EventKind::Surface(i);
-                Some((t, x, Some((i, EventRecord { kind, t, x, rising }))))
+                let at = SurfaceRecord {
+                    surface: i,
+                    t,
+                    x,
+                    rising,
+                };
+                Some((t, x, Some(at)))
             }
             _ => {
                 let stop = reaches_end.then_some(t_end);
@@ -338,12 +339,12 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             }
         };
         if let Some((te, xe, at)) = restart {
-            if let Some((i, at)) = at {
+            if let Some(at) = at {
                 self.stats.surface_crossings += 1;
-                if i < MEMO {
-                    self.memo_pending = Some((i, usize::from(at.rising)));
+                if at.surface < MEMO {
+                    self.memo_pending = Some((at.surface, usize::from(at.rising)));
                 }
-                on_event(&at);
+                on_event(&at.record());
             }
             self.t = te;
             self.x = xe;
@@ -370,21 +371,10 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
         }
     }
 
-    pub(super) fn set_step(
-        &mut self,
-        t0: f64,
-        h: f64,
-        x0: &[f64; N],
-        f0: &[f64; N],
-        x1: &[f64; N],
-        f1: &[f64; N],
-    ) {
+    /// Records the step of size `h` from `t0` as the one whose dense output the method holds.
+    pub(super) fn set_step(&mut self, t0: f64, h: f64) {
         self.step_t0 = t0;
         self.step_h = h;
-        self.step_x0 = *x0;
-        self.step_f0 = *f0;
-        self.step_x1 = *x1;
-        self.step_f1 = *f1;
     }
 
     /// Attempts steps from the current point, shrinking `h` until one is accepted.
@@ -435,8 +425,7 @@ impl<S: System<N>, M: Method<N>, const N: usize> Integrator<S, M, N> {
             };
             match res {
                 Ok(a) if a.error <= 1.0 && a.error.is_finite() => {
-                    let (x0, f0) = (self.x, self.fx);
-                    self.set_step(t0, *h, &x0, &f0, &a.x1, &a.f1);
+                    self.set_step(t0, *h);
                     return Ok((a.x1, a.f1, a.error));
                 }
                 Ok(a) => {
