@@ -202,7 +202,15 @@ fn fmt_state(x: &[f64; 4]) -> String {
     format!("[{}]", parts.join(", "))
 }
 
-fn main() {
+/// The command line: `[--repeats N] [--write-ref PATH] [--only LABEL]`.
+struct Options {
+    repeats: usize,
+    write_ref: Option<String>,
+    only: Option<String>,
+}
+
+/// Reads [`Options`] from the command line; exits with status 2 on a bad argument.
+fn parse_args() -> Options {
     let mut repeats = 5usize;
     let mut write_ref: Option<String> = None;
     let mut only: Option<String> = None;
@@ -239,7 +247,19 @@ fn main() {
             }
         }
     }
+    Options {
+        repeats,
+        write_ref,
+        only,
+    }
+}
 
+fn main() {
+    let Options {
+        repeats,
+        write_ref,
+        only,
+    } = parse_args();
     let fast = wheelset(FAST.speed);
     let slow = wheelset(SLOW.speed);
     let t0 = Instant::now();
@@ -281,32 +301,7 @@ fn main() {
         push(kind.name().to_string(), kind, SLOW, true, &ref_slow);
     }
 
-    println!();
-    println!(
-        "| method | V (m/s) | T (s) | rtol | atol | CPU (ms, median of {repeats}; x{SHORT_FACTOR} if < {SHORT_MS} ms) | wall (ms, median) | accepted | rejected | RHS evals | Jacobians | error of x(100 s) |"
-    );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for r in &rows {
-        println!(
-            "| hunting {} | {} | {} | {:.0e} | {:.0e} | {} | {:.2} | {} | {} | {} | {} | {:.2e} |",
-            r.label,
-            r.case.speed,
-            r.case.duration,
-            r.case.rtol,
-            r.case.atol,
-            r.cpu_median_ms
-                .map_or("n/a".to_string(), |c| format!("{c:.2}")),
-            r.median_ms,
-            r.accepted,
-            r.rejected,
-            r.rhs,
-            r.jacobians,
-            r.error
-        );
-    }
-    for f in &failures {
-        println!("\nFAILED: {f}");
-    }
+    print_table(&rows, &failures, repeats);
     // The targets of the peers: hunting's fastest explicit method at V = 12 (kinks located)
     // and the automatic method at V = 0.2.
     let fastest = rows
@@ -350,5 +345,35 @@ fn main() {
             std::process::exit(1)
         });
         eprintln!("wrote {path}");
+    }
+}
+
+/// Prints the Markdown table of the runs and the failures.
+fn print_table(rows: &[Row], failures: &[String], repeats: usize) {
+    println!();
+    println!(
+        "| method | V (m/s) | T (s) | rtol | atol | CPU (ms, median of {repeats}; x{SHORT_FACTOR} if < {SHORT_MS} ms) | wall (ms, median) | accepted | rejected | RHS evals | Jacobians | error of x(100 s) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        println!(
+            "| hunting {} | {} | {} | {:.0e} | {:.0e} | {} | {:.2} | {} | {} | {} | {} | {:.2e} |",
+            r.label,
+            r.case.speed,
+            r.case.duration,
+            r.case.rtol,
+            r.case.atol,
+            r.cpu_median_ms
+                .map_or("n/a".to_string(), |c| format!("{c:.2}")),
+            r.median_ms,
+            r.accepted,
+            r.rejected,
+            r.rhs,
+            r.jacobians,
+            r.error
+        );
+    }
+    for f in &failures {
+        println!("\nFAILED: {f}");
     }
 }

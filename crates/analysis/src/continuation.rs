@@ -563,13 +563,7 @@ impl<P: ContinuationProblem> Continuation<P> {
             if res > 2.0 * last_res && res > 10.0 * s.residual_tol {
                 growth += 1;
                 if growth >= 2 {
-                    return Err(NewtonFailure::ResidualGrows {
-                        from: last_res,
-                        to: res,
-                        iteration: it,
-                        p,
-                    }
-                    .into());
+                    return Err(residual_grows(last_res, res, it, p));
                 }
             }
             let slow = it >= 2 && res > 0.3 * last_res;
@@ -613,10 +607,7 @@ impl<P: ContinuationProblem> Continuation<P> {
             if dz.iter().any(|v| !v.is_finite()) {
                 return Err(NewtonFailure::NonFiniteStep { iteration: it, p }.into());
             }
-            let big = dz.amax();
-            if big > s.max_correction {
-                dz *= s.max_correction / big;
-            }
+            let big = limit_step(&mut dz, s.max_correction);
             for j in 0..n {
                 u[j] += dz[j] * w[j];
             }
@@ -692,6 +683,27 @@ fn bordered(a: &mut DMatrix<f64>, fu: &DMatrix<f64>, fp: &[f64], w: &DVector<f64
 
 /// Broyden's update of the first `n` rows of the bordered matrix,
 /// `a <- a + (y - a s) s^T / (s . s)`, with `y = r - r_old` and `s = dz_old`.
+/// The failure of a Newton iteration whose residual grew from `from` to `to` twice.
+fn residual_grows(from: f64, to: f64, iteration: usize, p: f64) -> AnalysisError {
+    NewtonFailure::ResidualGrows {
+        from,
+        to,
+        iteration,
+        p,
+    }
+    .into()
+}
+
+/// Scales the Newton correction `dz` down to at most `max` in its largest component; returns
+/// that component's size before the scaling.
+fn limit_step(dz: &mut DVector<f64>, max: f64) -> f64 {
+    let big = dz.amax();
+    if big > max {
+        *dz *= max / big;
+    }
+    big
+}
+
 fn broyden_update(a: &mut DMatrix<f64>, r: &[f64], r_old: &[f64], dz_old: &DVector<f64>) {
     let n = r.len();
     let ss = dz_old.norm_squared();

@@ -567,13 +567,75 @@ pub fn analyse(
         });
     }
     let labels: Vec<Option<u8>> = pairs.iter().map(|p| label(p, opts)).collect();
-    let mut pts: [Vec<(f64, f64)>; 5] = Default::default();
+    let sorted = sort_into_intervals(pairs, &labels)?;
+    let pts = sorted.points;
+    let partition = partition(&pts);
+    let boundary_images = boundary_images(&pts, &partition, model);
+    let slopes: Vec<SlopeFit> = (0..5)
+        .map(|i| slopes::fit_interval(i, &pts[i], opts, model.signs[i]))
+        .collect();
+    let constants = slope_constants(&slopes, model);
+    let products = product_checks(&constants, model);
+    let expansion = orbit_expansion(pairs, &labels, &slopes);
+    let transitions = transitions::transitions(pairs, &labels, &partition, opts, &model.matrix);
+    let symbolic = TransitionMatrix::new(
+        transitions
+            .observed
+            .iter()
+            .map(|r| r.to_vec())
+            .collect::<Vec<_>>(),
+    )
+    .and_then(|m| m.report(up_to));
+    let (symbolic, symbolic_error) = match symbolic {
+        Ok(r) => (Some(r), None),
+        Err(e) => (None, Some(e)),
+    };
+    Ok(FlowSymbolics {
+        options: *opts,
+        pairs: pairs.len(),
+        labelled: sorted.labelled,
+        unlabelled_words: sorted.unlabelled_words,
+        partition,
+        interval_words: sorted.interval_words,
+        boundary_images,
+        slopes,
+        constants,
+        products,
+        expansion,
+        transitions,
+        symbolic,
+        symbolic_error,
+    })
+}
+
+/// The pairs sorted into the five intervals of the symbols 1..5, with their contact words.
+struct Sorted {
+    /// `(x_n, x_n+1)` of the pairs labelled `i + 1`, sorted by `x_n`.
+    points: [Vec<(f64, f64)>; 5],
+    /// How many pairs carry a label.
+    labelled: usize,
+    /// The contact words of the unlabelled pairs, with their counts.
+    unlabelled_words: BTreeMap<String, usize>,
+    /// The contact words of each interval, with their counts.
+    interval_words: Vec<BTreeMap<String, usize>>,
+}
+
+/// Sorts the labelled pairs into their intervals.
+///
+/// # Errors
+/// An interval never observed ([`FlowSymbolicError::MissingIntervals`], with the six most
+/// frequent contact words of all pairs) or with fewer than [`MIN_INTERVAL_POINTS`] points.
+fn sort_into_intervals(
+    pairs: &[ReturnPair],
+    labels: &[Option<u8>],
+) -> Result<Sorted, FlowSymbolicError> {
+    let mut points: [Vec<(f64, f64)>; 5] = Default::default();
     let mut unlabelled_words = BTreeMap::new();
     let mut interval_words = vec![BTreeMap::new(); 5];
-    for (p, l) in pairs.iter().zip(&labels) {
+    for (p, l) in pairs.iter().zip(labels) {
         match l {
             Some(i) => {
-                pts[*i as usize - 1].push((p.x_n, p.x_next));
+                points[*i as usize - 1].push((p.x_n, p.x_next));
                 *interval_words[*i as usize - 1]
                     .entry(p.contacts.to_string())
                     .or_insert(0) += 1;
@@ -581,24 +643,13 @@ pub fn analyse(
             None => *unlabelled_words.entry(p.contacts.to_string()).or_insert(0) += 1,
         }
     }
-    let counts: [usize; 5] = std::array::from_fn(|i| pts[i].len());
+    let counts: [usize; 5] = std::array::from_fn(|i| points[i].len());
     let labelled: usize = counts.iter().sum();
-    let unlabelled = pairs.len() - labelled;
     if counts.contains(&0) {
-        let mut words: Vec<(String, usize)> = pairs
-            .iter()
-            .fold(BTreeMap::<String, usize>::new(), |mut m, p| {
-                *m.entry(p.contacts.to_string()).or_insert(0) += 1;
-                m
-            })
-            .into_iter()
-            .collect();
-        words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-        words.truncate(6);
         return Err(FlowSymbolicError::MissingIntervals {
             counts,
-            unlabelled,
-            words,
+            unlabelled: pairs.len() - labelled,
+            words: most_frequent_words(pairs, 6),
         });
     }
     for (i, &c) in counts.iter().enumerate() {
@@ -610,11 +661,40 @@ pub fn analyse(
             });
         }
     }
-    for v in &mut pts {
+    for v in &mut points {
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
-    let partition = partition(&pts);
-    let boundary_images: [BoundaryImage; 6] = std::array::from_fn(|k| {
+    Ok(Sorted {
+        points,
+        labelled,
+        unlabelled_words,
+        interval_words,
+    })
+}
+
+/// The `most` most frequent contact words of all pairs, most frequent first (ties by word).
+fn most_frequent_words(pairs: &[ReturnPair], most: usize) -> Vec<(String, usize)> {
+    let mut words: Vec<(String, usize)> = pairs
+        .iter()
+        .fold(BTreeMap::<String, usize>::new(), |mut m, p| {
+            *m.entry(p.contacts.to_string()).or_insert(0) += 1;
+            m
+        })
+        .into_iter()
+        .collect();
+    words.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    words.truncate(most);
+    words
+}
+
+/// The images of the six interval boundaries, from the interval on either side, against the
+/// boundary the model's cycle sends them to.
+fn boundary_images(
+    pts: &[Vec<(f64, f64)>; 5],
+    partition: &Partition,
+    model: &IntervalModel,
+) -> [BoundaryImage; 6] {
+    std::array::from_fn(|k| {
         let left = (k >= 1).then(|| pts[k - 1][pts[k - 1].len() - 1].1);
         let right = (k <= 4).then(|| pts[k][0].1);
         let target = model.boundary_cycle[k];
@@ -633,29 +713,38 @@ pub fn analyse(
             target_x,
             miss: mean - target_x,
         }
-    });
-    let slopes: Vec<SlopeFit> = (0..5)
-        .map(|i| slopes::fit_interval(i, &pts[i], opts, model.signs[i]))
-        .collect();
-    let constants: [SlopeConstant; 5] =
-        std::array::from_fn(|i| {
-            let s = &slopes[i];
-            let sign = f64::from(model.signs[i]);
-            let (value, at) = s.bins.iter().map(|b| (sign * b.slope, b.x)).fold(
-                (f64::INFINITY, f64::NAN),
-                |m, q| if q.0 < m.0 { q } else { m },
-            );
-            SlopeConstant {
-                name: NAMES[i],
-                interval: i as u8 + 1,
-                value,
-                at,
-                bound: model.bounds[i],
-                holds: value > model.bounds[i],
-                turning_point: !s.turning_points.is_empty(),
-            }
-        });
-    let products = model
+    })
+}
+
+/// Each interval's slope constant: the least signed slope over its bins, against the model's
+/// bound.
+fn slope_constants(slopes: &[SlopeFit], model: &IntervalModel) -> [SlopeConstant; 5] {
+    std::array::from_fn(|i| {
+        let s = &slopes[i];
+        let sign = f64::from(model.signs[i]);
+        let (value, at) =
+            s.bins
+                .iter()
+                .map(|b| (sign * b.slope, b.x))
+                .fold(
+                    (f64::INFINITY, f64::NAN),
+                    |m, q| if q.0 < m.0 { q } else { m },
+                );
+        SlopeConstant {
+            name: NAMES[i],
+            interval: i as u8 + 1,
+            value,
+            at,
+            bound: model.bounds[i],
+            holds: value > model.bounds[i],
+            turning_point: !s.turning_points.is_empty(),
+        }
+    })
+}
+
+/// The model's products of slope constants, each checked against 1.
+fn product_checks(constants: &[SlopeConstant; 5], model: &IntervalModel) -> Vec<ProductCheck> {
+    model
         .products
         .iter()
         .map(|(name, idx)| {
@@ -666,37 +755,7 @@ pub fn analyse(
                 holds: value > 1.0,
             }
         })
-        .collect();
-    let expansion = orbit_expansion(pairs, &labels, &slopes);
-    let transitions = transitions::transitions(pairs, &labels, &partition, opts, &model.matrix);
-    let symbolic = TransitionMatrix::new(
-        transitions
-            .observed
-            .iter()
-            .map(|r| r.to_vec())
-            .collect::<Vec<_>>(),
-    )
-    .and_then(|m| m.report(up_to));
-    let (symbolic, symbolic_error) = match symbolic {
-        Ok(r) => (Some(r), None),
-        Err(e) => (None, Some(e)),
-    };
-    Ok(FlowSymbolics {
-        options: *opts,
-        pairs: pairs.len(),
-        labelled,
-        unlabelled_words,
-        partition,
-        interval_words,
-        boundary_images,
-        slopes,
-        constants,
-        products,
-        expansion,
-        transitions,
-        symbolic,
-        symbolic_error,
-    })
+        .collect()
 }
 
 fn partition(pts: &[Vec<(f64, f64)>; 5]) -> Partition {

@@ -285,6 +285,21 @@ fn field(field: impl Into<String>, fault: FieldFault) -> StudyError {
     }
 }
 
+/// Why a model refuses to vary a parameter of a study (the answer of the `range` callback of
+/// [`StudySpec::check_parameters`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refusal {
+    /// The model has no parameter of that name (its error lists the valid ones).
+    #[error(transparent)]
+    Unknown(#[from] hunting_models::ParamError),
+    /// The parameter is the speed the critical speeds are searched in.
+    #[error("'{0}' is the speed the critical speeds are searched in; it cannot vary")]
+    IsTheSpeed(String),
+    /// The model accepts neither 0 nor the smallest positive value (a sign switch or a count).
+    #[error("'{0}' takes no continuous range of values (see `hunting params`)")]
+    NoContinuousRange(String),
+}
+
 /// What is wrong with a field of a study spec ([`StudyError::Field`]), with the values.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FieldFault {
@@ -355,9 +370,9 @@ pub enum FieldFault {
     /// A number that is not finite.
     #[error("{0} is not finite")]
     NotFinite(f64),
-    /// The model refuses to vary the parameter (the model's reason, by its text).
+    /// The model refuses to vary the parameter.
     #[error("{0}")]
-    Inadmissible(String),
+    Inadmissible(Refusal),
     /// A normal distribution's truncation is empty inside the admissible range.
     #[error("the truncation [{low}, {high}] is empty inside the admissible range")]
     EmptyInRange {
@@ -559,7 +574,7 @@ impl StudySpec {
     /// [`StudyError::Field`] naming the parameter.
     pub fn check_parameters(
         &mut self,
-        range: impl Fn(&str) -> Result<(f64, f64), String>,
+        range: impl Fn(&str) -> Result<(f64, f64), Refusal>,
     ) -> Result<(), StudyError> {
         for (k, p) in self.parameters.iter_mut().enumerate() {
             let at = format!("parameter[{k}] ({})", p.name);

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::design::Plan;
 use super::rows::{Row, RowFault, parse_rows, rows_csv};
-use super::spec::{FieldFault, StudySpec};
+use super::spec::{FieldFault, Refusal, StudySpec};
 use super::{Computed, StudyError, analyse, compute_rows};
 
 const A: f64 = 7.0;
@@ -147,7 +147,9 @@ fn rows_read_back_exactly_and_failures_keep_their_reason() {
             if x[0] > 0.0 {
                 Err(StudyError::Field {
                     field: "x".into(),
-                    fault: FieldFault::Inadmissible("refused, with a comma\nand a line".into()),
+                    fault: FieldFault::Inadmissible(Refusal::IsTheSpeed(
+                        "V, with a comma\nand a line".into(),
+                    )),
                 })
             } else {
                 Ok(Computed {

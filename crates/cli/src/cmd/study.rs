@@ -22,7 +22,7 @@ use clap::ValueEnum;
 use hunting_analysis::periodic::matrix_of;
 use hunting_analysis::study::design::Plan;
 use hunting_analysis::study::rows::Row;
-use hunting_analysis::study::spec::StudySpec;
+use hunting_analysis::study::spec::{Refusal, StudySpec};
 use hunting_analysis::study::{compute_rows, critical_config, evaluate};
 use hunting_models::{Parametric, Symmetry};
 
@@ -142,12 +142,10 @@ fn admissible<S: Parametric + Clone>(
     model: &S,
     name: &str,
     speed: &str,
-) -> Result<(f64, f64), String> {
-    model.get(name).map_err(|e| e.to_string())?;
+) -> Result<(f64, f64), Refusal> {
+    model.get(name)?;
     if name == speed {
-        return Err(format!(
-            "'{name}' is the speed the critical speeds are searched in; it cannot vary"
-        ));
+        return Err(Refusal::IsTheSpeed(name.into()));
     }
     let accepts = |v: f64| model.clone().set(name, v).is_ok();
     if accepts(0.0) {
@@ -155,9 +153,7 @@ fn admissible<S: Parametric + Clone>(
     } else if accepts(f64::MIN_POSITIVE) {
         Ok((f64::MIN_POSITIVE, f64::INFINITY))
     } else {
-        Err(format!(
-            "'{name}' takes no continuous range of values (see `hunting params`)"
-        ))
+        Err(Refusal::NoContinuousRange(name.into()))
     }
 }
 

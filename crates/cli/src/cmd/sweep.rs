@@ -345,25 +345,39 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     resumable::finish(journal, source)?;
     drop(lock);
 
-    let mut said = m.banner();
+    let written: Vec<&PathBuf> = std::iter::once(&classes_path)
+        .chain(&a.output.plot)
+        .collect();
+    let run = (wall, threads, rows);
+    say_done(ctx, m.banner(), &outcome, run, out, &written)?;
+    every_speed_failed(&outcome)?;
+    Ok(StageOutput::Sweep(points(&outcome)))
+}
+
+/// Prints what a finished sweep did: the model's banner, the speeds (computed, resumed), the
+/// time (`run` = wall seconds, threads, rows of returns) and the files written.
+fn say_done<const N: usize>(
+    ctx: &mut Ctx,
+    banner: Vec<String>,
+    outcome: &SweepOutcome<N>,
+    (wall, threads, rows): (f64, usize, usize),
+    out: &Path,
+    written: &[&PathBuf],
+) -> Result<()> {
+    let mut said = banner;
     said.push(format!(
         "{} speeds ({} computed, {} resumed) in {wall:.2} s on {threads} threads: {}",
         outcome.results.len(),
         outcome.computed,
         outcome.resumed,
-        summary(&outcome),
+        summary(outcome),
     ));
     said.push(format!("wrote {} ({rows} returns)", out.display()));
-    said.extend(
-        std::iter::once(&classes_path)
-            .chain(&a.output.plot)
-            .map(|p| format!("wrote {}", p.display())),
-    );
+    said.extend(written.iter().map(|p| format!("wrote {}", p.display())));
     for line in said {
         writeln!(ctx.out, "{line}")?;
     }
-    every_speed_failed(&outcome)?;
-    Ok(StageOutput::Sweep(points(&outcome)))
+    Ok(())
 }
 
 /// The speed grid of the arguments.
