@@ -203,14 +203,14 @@ fn fmt_state(x: &[f64; 4]) -> String {
 }
 
 /// The command line: `[--repeats N] [--write-ref PATH] [--only LABEL]`.
-struct Options {
+struct CommandLine {
     repeats: usize,
     write_ref: Option<String>,
     only: Option<String>,
 }
 
-/// Reads [`Options`] from the command line; exits with status 2 on a bad argument.
-fn parse_args() -> Options {
+/// Reads [`CommandLine`] from the command line; exits with status 2 on a bad argument.
+fn parse_args() -> CommandLine {
     let mut repeats = 5usize;
     let mut write_ref: Option<String> = None;
     let mut only: Option<String> = None;
@@ -247,7 +247,7 @@ fn parse_args() -> Options {
             }
         }
     }
-    Options {
+    CommandLine {
         repeats,
         write_ref,
         only,
@@ -255,7 +255,7 @@ fn parse_args() -> Options {
 }
 
 fn main() {
-    let Options {
+    let CommandLine {
         repeats,
         write_ref,
         only,
@@ -355,7 +355,7 @@ fn print_table(rows: &[Row], failures: &[String], repeats: usize) {
         "| method | V (m/s) | T (s) | rtol | atol | CPU (ms, median of {repeats}; x{SHORT_FACTOR} if < {SHORT_MS} ms) | wall (ms, median) | accepted | rejected | RHS evals | Jacobians | error of x(100 s) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for r in &rows {
+    for r in rows {
         println!(
             "| hunting {} | {} | {} | {:.0e} | {:.0e} | {} | {:.2} | {} | {} | {} | {} | {:.2e} |",
             r.label,
@@ -373,7 +373,7 @@ fn print_table(rows: &[Row], failures: &[String], repeats: usize) {
             r.error
         );
     }
-    for f in &failures {
+    for f in failures {
         println!("\nFAILED: {f}");
     }
 }

@@ -272,7 +272,10 @@ fn spec_errors_name_the_field() {
         if n == "k2" {
             Ok((f64::MIN_POSITIVE, f64::INFINITY))
         } else {
-            Err(format!("unknown parameter `{n}`"))
+            Err(Refusal::Unknown(hunting_models::ParamError::UnknownName {
+                name: n.into(),
+                valid: "k2".into(),
+            }))
         }
     };
     s.check_parameters(range).unwrap();
