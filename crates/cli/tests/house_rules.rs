@@ -44,7 +44,10 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 /// Every non-test Rust source of the workspace's crates.
 fn sources() -> Vec<PathBuf> {
     let mut files = Vec::new();
-    for c in std::fs::read_dir(crates_dir()).expect("crates folder").flatten() {
+    for c in std::fs::read_dir(crates_dir())
+        .expect("crates folder")
+        .flatten()
+    {
         for sub in ["src", "examples", "benches"] {
             rust_files(&c.path().join(sub), &mut files);
         }
@@ -67,7 +70,10 @@ fn fn_start(line: &str) -> Option<usize> {
     if words.peek().is_some_and(|w| w.starts_with("pub")) {
         words.next();
     }
-    while words.peek().is_some_and(|w| *w == "const" || *w == "unsafe") {
+    while words
+        .peek()
+        .is_some_and(|w| *w == "const" || *w == "unsafe")
+    {
         words.next();
     }
     (words.next() == Some("fn") && !line.trim_end().ends_with(';')).then_some(indent)
@@ -118,5 +124,8 @@ fn no_function_is_over_120_lines() {
             }
         }
     }
-    assert!(long.is_empty(), "functions over {MAX_FN_LINES} lines: {long:#?}");
+    assert!(
+        long.is_empty(),
+        "functions over {MAX_FN_LINES} lines: {long:#?}"
+    );
 }
