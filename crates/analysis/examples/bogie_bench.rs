@@ -37,28 +37,8 @@ use hunting_models::{
 use hunting_ode::method::{Dop853, Verner65};
 use hunting_ode::{Integrator, Method, Options, System};
 
-/// CPU time of this thread in ns (`/proc/thread-self/schedstat`, Linux).
-fn cpu_ns() -> u64 {
-    std::thread::yield_now();
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(0)
-}
-
-/// Minimum and median CPU milliseconds of `repeats` calls of `f`, and the last result.
-fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, f64, T) {
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..repeats.max(1) {
-        let c0 = cpu_ns();
-        last = Some(f());
-        times.push((cpu_ns() - c0) as f64 * 1e-6);
-    }
-    times.sort_by(f64::total_cmp);
-    let med = times[times.len() / 2];
-    (times[0], med, last.expect("one run"))
-}
+mod cpu_time;
+use cpu_time::timed;
 
 /// `x(t_end)` and the accepted and rejected steps of `method` from `x0`.
 fn integrate<M: Method<14>>(

@@ -33,6 +33,9 @@ use hunting_analysis::timeseries::simulate;
 use hunting_models::{Params, Wheelset};
 use hunting_ode::{MethodKind, Options, System};
 
+mod cpu_time;
+use cpu_time::timed;
+
 const X0: [f64; 4] = [1e-3, 0.0, 0.0, 0.0];
 const T_ERR: f64 = 100.0;
 
@@ -49,28 +52,6 @@ fn opts(rtol: f64) -> Options {
         max_steps: 200_000_000,
         ..Options::with_tol(rtol, rtol * 1e-3)
     }
-}
-
-/// CPU time of this thread in ns.
-fn cpu_ns() -> u64 {
-    std::thread::yield_now();
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(0)
-}
-
-/// Runs `f` `repeats` times; the minimum CPU time (ms) and the last result.
-fn timed<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
-    let mut best = f64::INFINITY;
-    let mut last = None;
-    for _ in 0..repeats.max(1) {
-        let a = cpu_ns();
-        let r = f();
-        best = best.min((cpu_ns() - a) as f64 * 1e-6);
-        last = Some(r);
-    }
-    (best, last.expect("one repeat"))
 }
 
 /// The tolerances of each method's line (the implicit method is slow at tight ones).
@@ -101,7 +82,7 @@ fn periodic(repeats: usize) {
     println!("method,rtol,cpu_ms,error,rhs,attempts");
     for m in MethodKind::ALL {
         for rtol in rtols(m) {
-            let (ms, (x, rhs, att)) = timed(repeats, || x_at(12.0, m, opts(rtol), T_ERR, T_ERR));
+            let (ms, _, (x, rhs, att)) = timed(repeats, || x_at(12.0, m, opts(rtol), T_ERR, T_ERR));
             println!(
                 "{m},{rtol:e},{ms:.4},{:.4e},{rhs},{att}",
                 max_diff(&x, &reference)
@@ -130,7 +111,7 @@ fn lyapunov(speed: f64, repeats: usize) {
     println!("method,rtol,cpu_ms,error,rhs,lambda1");
     for m in [MethodKind::Dop853, MethodKind::Verner65, MethodKind::Auto] {
         for rtol in rtols(m).into_iter().filter(|&r| r >= 1e-11) {
-            let (ms, (l, _, rhs)) = timed(repeats, || lyap(speed, m, rtol));
+            let (ms, _, (l, _, rhs)) = timed(repeats, || lyap(speed, m, rtol));
             println!(
                 "{m},{rtol:e},{ms:.4},{:.4e},{rhs},{l:.6e}",
                 (l - reference).abs()
@@ -156,7 +137,7 @@ fn section(speed: f64, repeats: usize) {
     println!("method,rtol,cpu_ms,error,rhs");
     for m in MethodKind::ALL {
         for rtol in rtols(m).into_iter().filter(|&r| r >= 1e-11) {
-            let (ms, (v, rhs)) = timed(repeats, || maxima(speed, m, rtol));
+            let (ms, _, (v, rhs)) = timed(repeats, || maxima(speed, m, rtol));
             let err = if v.len() == reference.len() {
                 v.iter()
                     .zip(&reference)
@@ -175,7 +156,7 @@ fn case_a(m: MethodKind, rtol: f64, repeats: usize, profile: bool) {
         max_steps: 200_000_000,
         ..Options::with_tol(rtol, 1e-13)
     };
-    let (ms, (_, rhs, att)) = timed(repeats, || x_at(12.0, m, o, 1000.0, 1000.0));
+    let (ms, _, (_, rhs, att)) = timed(repeats, || x_at(12.0, m, o, 1000.0, 1000.0));
     if profile {
         // Only the run itself (for callgrind).
         println!("{m},{rtol:e},{ms:.4},{rhs},{att}");
@@ -197,7 +178,7 @@ fn rhs_only(repeats: usize) {
     let ts = simulate(&ws, X0, 1000.0, 0.01, MethodKind::Dop853, o).expect("integration");
     let (_, evals, _) = x_at(12.0, MethodKind::Dop853, o, 1000.0, 1000.0);
     let states = &ts.x;
-    let (ms, sum) = timed(repeats, || {
+    let (ms, _, sum) = timed(repeats, || {
         let mut acc = 0.0;
         let mut dx = [0.0; 4];
         for k in 0..evals as usize {
@@ -211,7 +192,7 @@ fn rhs_only(repeats: usize) {
     // The same evaluations in a dependent chain, as the stages of a step are: each argument
     // waits for the previous result (a perturbation of 1e-300 of it, which leaves the state
     // unchanged but orders the evaluations).
-    let (chain_ms, chain_sum) = timed(repeats, || {
+    let (chain_ms, _, chain_sum) = timed(repeats, || {
         let mut dx = [0.0; 4];
         for k in 0..evals as usize {
             let mut x = states[k % states.len()];
