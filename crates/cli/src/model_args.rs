@@ -36,6 +36,17 @@ pub struct ModelArgs {
     pub set: Vec<String>,
 }
 
+/// The model and one speed: the options of the commands that study the model at a single
+/// speed (`eigen`, `simulate`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelAtSpeed {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Speed V [m/s] (default: the parameter set's V).
+    #[arg(long, value_parser = crate::options::positive)]
+    pub speed: Option<f64>,
+}
+
 impl ModelArgs {
     /// The text of a parameter file.
     ///

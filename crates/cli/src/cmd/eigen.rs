@@ -10,22 +10,18 @@ use hunting_report::write::format_f64;
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
-use crate::model_args::ModelArgs;
-use crate::options::positive;
+use crate::model_args::ModelAtSpeed;
 
 /// Arguments of `hunting eigen`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    model: ModelArgs,
-    /// Speed V [m/s] (default: the parameter set's V).
-    #[arg(long, value_parser = positive)]
-    speed: Option<f64>,
+    at: ModelAtSpeed,
 }
 
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
-    with_model!(a.model, at a.speed, eigenvalues(ctx))
+    with_model!(a.at.model, at a.at.speed, eigenvalues(ctx))
 }
 
 /// The eigenvalues of the Jacobian of the model `m` at the trivial solution `x = 0`.

@@ -21,7 +21,7 @@ use hunting_report::write::{Provenance, csv_with_header, provenance_sidecar};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, WheelsetSpec, with_model};
-use crate::model_args::ModelArgs;
+use crate::model_args::ModelAtSpeed;
 use crate::options::{
     Integration, IntegrationDefaults, Output, OutputDefaults, PlotAxes, Standard, Start,
     non_negative, positive, report_plot_warnings,
@@ -32,10 +32,7 @@ use crate::progress::{Busy, NOTHING_WRITTEN};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    model: ModelArgs,
-    /// Speed V [m/s] (default: the parameter set's V).
-    #[arg(long, value_parser = positive)]
-    speed: Option<f64>,
+    at: ModelAtSpeed,
     /// Duration of the recorded time series [s].
     #[arg(long, default_value_t = 20.0, value_parser = positive)]
     duration: f64,
@@ -127,7 +124,7 @@ fn print_summary<const N: usize>(
 /// Runs the command.
 pub fn run(a: Args, ctx: &mut Ctx) -> Result<StageOutput> {
     a.output.check()?;
-    with_model!(a.model, at a.speed, integrate(a, ctx))
+    with_model!(a.at.model, at a.at.speed, integrate(a, ctx))
 }
 
 /// Integrates the model `m` and writes the time series, its plots and the summary.
