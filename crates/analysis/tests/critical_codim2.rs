@@ -71,13 +71,11 @@ fn start_of(kind: Kind) -> SpecialPoint {
 
 fn curve(kind: Kind, condition: Condition) -> FoldCurve {
     let s = start_of(kind);
-    let mut x0 = [0.0; 4];
-    x0.copy_from_slice(&s.x0);
     let start = FoldStart {
         parameter: "k2".into(),
         p0: 0.0,
         speed: s.value,
-        x0,
+        x0: s.x0[..].try_into().unwrap(),
         period: s.period,
     };
     let settings = Settings {

@@ -121,13 +121,11 @@ fn fold_curve_points_are_folds_of_the_branch() {
         .unwrap()
         .nonlinear
         .unwrap();
-    let mut x0 = [0.0; 4];
-    x0.copy_from_slice(&v.x0);
     let start = FoldStart {
         parameter: "k2".into(),
         p0: 1e5,
         speed: v.speed,
-        x0,
+        x0: v.x0[..].try_into().unwrap(),
         period: v.period,
     };
     let settings = Settings {

@@ -73,20 +73,13 @@ fn ishigami_indices_lie_in_their_bootstrap_intervals() {
     assert_eq!(r.quantities[0].sobol_rows, 4096);
     for i in 0..3 {
         let e = &idx[i];
-        assert!(
-            e.first_ci.0 <= s[i] && s[i] <= e.first_ci.1,
-            "S{}: {} not in {:?} ({e:?})",
-            i + 1,
-            s[i],
-            e.first_ci
-        );
-        assert!(
-            e.total_ci.0 <= st[i] && st[i] <= e.total_ci.1,
-            "ST{}: {} not in {:?} ({e:?})",
-            i + 1,
-            st[i],
-            e.total_ci
-        );
+        for (name, value, ci) in [("S", s[i], e.first_ci), ("ST", st[i], e.total_ci)] {
+            assert!(
+                ci.0 <= value && value <= ci.1,
+                "{name}{}: {value} not in {ci:?} ({e:?})",
+                i + 1
+            );
+        }
         // The intervals are informative: narrower than 0.1.
         assert!(
             e.first_ci.1 - e.first_ci.0 < 0.1 && e.total_ci.1 - e.total_ci.0 < 0.1,
