@@ -101,7 +101,7 @@ def simulate(speed: Optional[float] = None, duration: float = 20.0, *, transient
     Returns:
         A :class:`Simulation` (``t`` [s], ``x``, the flange ``contacts``).
     """
-    d = _native.simulate(model, _values(params, overrides), set_name, speed, duration,
+    d = _native.simulate((model, _values(params, overrides), set_name), speed, duration,
                          transient, _state(model, x0), every, locate_kinks, method, rtol,
                          atol, max_steps)
     return Simulation._of(d, *state_names(model))
@@ -112,7 +112,7 @@ def eigen(speed: Optional[float] = None, *, model: str = "wheelset",
           **overrides: float) -> Eigen:
     """Eigenvalues [1/s] of the Jacobian at the trivial solution x = 0 (``hunting eigen``) at
     the speed ``speed`` [m/s] (default: the parameters' V)."""
-    d = _native.eigen(model, _values(params, overrides), set_name, speed)
+    d = _native.eigen((model, _values(params, overrides), set_name), speed)
     return Eigen(d["re"] + 1j * d["im"], d["backward_error"], d["asymptotically_stable"],
                  d["speed"], d["jacobian"])
 
@@ -123,7 +123,7 @@ def hopf(from_speed: float = 1.0, to: Optional[float] = None, *, tol: float = 1e
     """The speed where the trivial solution loses stability (``hunting hopf``): bisection on
     the spectral abscissa in ``[from_speed, to]`` [m/s] (``to`` defaults to 50 m/s for the
     wheelset, 100 m/s for the bogie) to ``tol`` [m/s]."""
-    return HopfPoint._of(_native.hopf(model, _values(params, overrides), set_name,
+    return HopfPoint._of(_native.hopf((model, _values(params, overrides), set_name),
                                       from_speed, to, tol))
 
 
@@ -167,7 +167,7 @@ def sweep(speeds: Union[Tuple[float, float], Sequence[float], np.ndarray],
     """
     start, end, n = _grid(speeds, points)
     with progress_for(progress, "speed", "sweep") as cb:
-        d = _native.sweep(start, end, n, model, _values(params, overrides), set_name,
+        d = _native.sweep(start, end, n, (model, _values(params, overrides), set_name),
                           transient, record, minima, direction, mode, _state(model, x0),
                           chunk_len, warmup, method, rtol, atol, max_steps, class_tol, threads,
                           journal, restart, fsync, cb)
@@ -182,7 +182,7 @@ def section(speed: float, points: int = 2000, *, transient: float = 1000.0, x0: 
             **overrides: float) -> Section:
     """The Poincare section x2 = 0 of the attractor at ``speed`` [m/s] (``hunting section``;
     figures 11, 12): ``points`` maxima (and the minima between) after ``transient`` [s]."""
-    d = _native.section(speed, model, _values(params, overrides), set_name, points, transient,
+    d = _native.section(speed, (model, _values(params, overrides), set_name), points, transient,
                         _state(model, x0), method, rtol, atol, max_steps)
     names, _ = state_names(model)
     return Section._of(d, names, 1 if model == "wheelset" else 7)
@@ -196,7 +196,7 @@ def return_map(speed: float, points: int = 2000, *, transient: float = 1000.0,
     """The first return map of x1 at ``speed`` [m/s] (``hunting return-map``; figure 14):
     ``points`` pairs (x1 at maximum n, at maximum n + 1) [m] after ``transient`` [s], with the
     flange contacts between them and the interval I1..I5."""
-    d = _native.return_map(speed, model, _values(params, overrides), set_name, points,
+    d = _native.return_map(speed, (model, _values(params, overrides), set_name), points,
                            transient, _state(model, x0), method, rtol, atol, max_steps)
     return ReturnMap._of(d)
 
@@ -218,7 +218,7 @@ def follow(speed: Optional[float] = None, to: float = 50.0, *, auto: bool = Fals
     default 10.5, 11.5, ..., 49.5, and the gaps searched every ``gap_spacing`` [m/s]).
     ``method``, ``rtol``: the shooting's integration (the CLI's defaults: DOP853 at 1e-12).
     Returns a :class:`Diagram`."""
-    d = _native.follow(model, _values(params, overrides), set_name, speed, to, max_step, tol,
+    d = _native.follow((model, _values(params, overrides), set_name), speed, to, max_step, tol,
                        rtol, locate_tol, segments, auto, depth,
                        None if seeds is None else [float(v) for v in seeds], transient,
                        gap_spacing, gap_samples, search_rtol, threads, _state(model, x0),
@@ -239,17 +239,16 @@ def lyapunov(speed: Union[float, Tuple[float, float]], points: Optional[int] = N
     averaged over ``duration`` [s] in ``segments`` segments (the standard errors), at least
     every ``interval`` [s]. ``speed`` [m/s] gives a :class:`Lyapunov`; a range
     ``(start, end)`` with ``points`` a :class:`LyapunovScan` computed in parallel."""
-    values = _values(params, overrides)
+    choice = (model, _values(params, overrides), set_name)
+    settings = dict(transient=transient, align=align, duration=duration, segments=segments,
+                    interval=interval, method=method, rtol=rtol, atol=atol, max_steps=max_steps)
     state = _state(model, x0)
     if points is None:
-        d = _native.lyapunov(float(speed), model, values, set_name, transient, align, duration,
-                             segments, interval, state, method, rtol, atol, max_steps)
+        d = _native.lyapunov(float(speed), choice, settings, state)
         return Lyapunov._of(float(speed), d)
     start, end = (float(v) for v in speed)  # type: ignore[union-attr]
     with progress_for(progress, "speed", "lyapunov") as cb:
-        d = _native.lyapunov_scan(start, end, int(points), model, values, set_name, transient,
-                                  align, duration, segments, interval, state, method, rtol,
-                                  atol, max_steps, threads, cb)
+        d = _native.lyapunov_scan(start, end, int(points), choice, settings, state, threads, cb)
     return LyapunovScan(d["speed"], d["exponents"], d["stderr"], d["message"])
 
 
@@ -279,7 +278,7 @@ def critical(from_speed: float = 1.0, to: float = 200.0, *, floor: Optional[floa
     ``bistable`` (``[V_NL, V_L]`` where both the trivial solution and hunting are stable),
     the ``branch`` from the Hopf point and its ``special`` points, and the ``convergence``
     study at tolerances / 10 (``convergence=False`` skips it)."""
-    return Record(_native.critical(model, _values(params, overrides), set_name, from_speed,
+    return Record(_native.critical((model, _values(params, overrides), set_name), from_speed,
                                    to, floor, ceiling, max_step, rtol, convergence, threads))
 
 

@@ -5,8 +5,6 @@
 //! equations, Benettin et al. 1980, with standard errors over segments) and `symbolic` (the
 //! symbolic dynamics of a 0/1 transition matrix, §6: traces, prime periodic orbits, entropy).
 
-use std::collections::HashMap;
-
 use hunting_analysis::equilibrium::{backward_error, jacobian, locate_hopf, matrix_eigenvalues};
 use hunting_analysis::lyapunov::{
     LyapunovOptions, Spectrum, grid, lyapunov_scan as scan, spectrum,
@@ -19,7 +17,7 @@ use pyo3::types::PyDict;
 use crate::background;
 use crate::convert::{dict, json, matrix, vector};
 use crate::errors::{self, value_error};
-use crate::vehicle::{self, Model, build, on_vehicle};
+use crate::vehicle::{self, Choice, Model, on_vehicle};
 
 /// `noop()`: does nothing; measures the cost of a call into the module.
 #[pyfunction]
@@ -58,18 +56,16 @@ fn eigen_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The native `eigen`; see `hunting.eigen`.
 #[pyfunction]
-#[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, speed=None))]
+#[pyo3(signature = (choice, speed=None))]
 pub fn eigen<'py>(
     py: Python<'py>,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
+    choice: Choice,
     speed: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if let Some(v) = speed {
         vehicle::positive("speed [m/s]", v)?;
     }
-    let v = build(model, &values, set_name, speed)?;
+    let v = choice.build(speed)?;
     let d = on_vehicle!(&v, eigen_with(py))?;
     d.set_item("speed", v.speed())?;
     Ok(d)
@@ -94,13 +90,11 @@ fn hopf_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The native `hopf`; see `hunting.hopf`.
 #[pyfunction]
-#[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, from_speed=1.0,
+#[pyo3(signature = (choice, from_speed=1.0,
     to=None, tol=1e-9))]
 pub fn hopf<'py>(
     py: Python<'py>,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
+    choice: Choice,
     from_speed: f64,
     to: Option<f64>,
     tol: f64,
@@ -110,7 +104,7 @@ pub fn hopf<'py>(
         vehicle::positive("to [m/s]", t)?;
     }
     vehicle::positive("tol [m/s]", tol)?;
-    let v = build(model, &values, set_name, None)?;
+    let v = choice.build(None)?;
     on_vehicle!(&v, hopf_with(py, from_speed, to, tol))
 }
 
@@ -177,68 +171,53 @@ fn lyapunov_with<'py, S: Model<N>, const N: usize, const D: usize>(
     spectrum_dict(py, &s)
 }
 
-/// The Lyapunov settings of the command line's options, checked.
-#[allow(clippy::too_many_arguments)]
-fn lyapunov_options(
+/// The Lyapunov settings of a native call, one dict from the Python layer with the keys of
+/// `hunting.lyapunov`: `transient`, `align`, `duration` [s], `segments`, `interval` [s],
+/// `method`, `rtol`, `atol`, `max_steps`.
+#[derive(Debug, FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct LyapunovSettings {
     transient: f64,
     align: f64,
     duration: f64,
     segments: usize,
     interval: f64,
-    method: &str,
-    (rtol, atol, max_steps): (f64, f64, u64),
-) -> PyResult<LyapunovOptions> {
-    let opts = LyapunovOptions {
-        transient,
-        align,
-        duration,
-        segments,
-        interval,
-        method: vehicle::method(method)?,
-        opts: vehicle::options(rtol, atol, max_steps)?,
-        ..LyapunovOptions::default()
-    };
-    opts.validate().map_err(errors::analysis)?;
-    Ok(opts)
+    method: String,
+    rtol: f64,
+    atol: f64,
+    max_steps: u64,
+}
+
+impl LyapunovSettings {
+    /// The analysis options, checked.
+    fn options(&self) -> PyResult<LyapunovOptions> {
+        let opts = LyapunovOptions {
+            transient: self.transient,
+            align: self.align,
+            duration: self.duration,
+            segments: self.segments,
+            interval: self.interval,
+            method: vehicle::method(&self.method)?,
+            opts: vehicle::options(self.rtol, self.atol, self.max_steps)?,
+            ..LyapunovOptions::default()
+        };
+        opts.validate().map_err(errors::analysis)?;
+        Ok(opts)
+    }
 }
 
 /// The native `lyapunov` at one speed; see `hunting.lyapunov`.
 #[pyfunction]
-#[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
-    transient=1000.0, align=100.0, duration=2000.0, segments=10, interval=1.0, x0=None,
-    method="dop853", rtol=1e-9, atol=1e-12, max_steps=50_000_000))]
+#[pyo3(signature = (speed, choice, settings, x0=None))]
 pub fn lyapunov<'py>(
     py: Python<'py>,
     speed: f64,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
-    transient: f64,
-    align: f64,
-    duration: f64,
-    segments: usize,
-    interval: f64,
+    choice: Choice,
+    settings: LyapunovSettings,
     x0: Option<Vec<f64>>,
-    method: &str,
-    rtol: f64,
-    atol: f64,
-    max_steps: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = lyapunov_options(
-        transient,
-        align,
-        duration,
-        segments,
-        interval,
-        method,
-        (rtol, atol, max_steps),
-    )?;
-    let v = build(
-        model,
-        &values,
-        set_name,
-        Some(vehicle::positive("speed [m/s]", speed)?),
-    )?;
+    let opts = settings.options()?;
+    let v = choice.build(Some(vehicle::positive("speed [m/s]", speed)?))?;
     on_vehicle!(&v, lyapunov_with(py, x0, opts))
 }
 
@@ -291,42 +270,21 @@ fn scan_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The native Lyapunov scan over `points` evenly spaced speeds from `start` to `end`.
 #[pyfunction]
-#[pyo3(signature = (start, end, points, model="wheelset", values=HashMap::new(),
-    set_name=None, transient=1000.0, align=100.0, duration=2000.0, segments=10, interval=1.0,
-    x0=None, method="dop853", rtol=1e-9, atol=1e-12, max_steps=50_000_000, threads=0,
-    progress=None))]
+#[pyo3(signature = (start, end, points, choice, settings, x0=None, threads=0, progress=None))]
 pub fn lyapunov_scan<'py>(
     py: Python<'py>,
     start: f64,
     end: f64,
     points: usize,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
-    transient: f64,
-    align: f64,
-    duration: f64,
-    segments: usize,
-    interval: f64,
+    choice: Choice,
+    settings: LyapunovSettings,
     x0: Option<Vec<f64>>,
-    method: &str,
-    rtol: f64,
-    atol: f64,
-    max_steps: u64,
     threads: usize,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = lyapunov_options(
-        transient,
-        align,
-        duration,
-        segments,
-        interval,
-        method,
-        (rtol, atol, max_steps),
-    )?;
+    let opts = settings.options()?;
     let speeds = grid(start, end, points).map_err(errors::analysis)?;
-    let v = build(model, &values, set_name, Some(start))?;
+    let v = choice.build(Some(start))?;
     on_vehicle!(&v, scan_with(py, speeds, x0, opts, (threads, progress)))
 }
 

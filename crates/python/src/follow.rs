@@ -7,8 +7,6 @@
 //! the bistable range, `hunting_analysis::critical::critical_speeds`), both with the command
 //! line's defaults.
 
-use std::collections::HashMap;
-
 use hunting_analysis::critical::{CriticalConfig, critical_speeds};
 use hunting_analysis::diagram::{DiagramConfig, Seeding, auto_diagram};
 use hunting_analysis::equilibrium::locate_hopf;
@@ -19,7 +17,7 @@ use pyo3::prelude::*;
 use crate::background;
 use crate::convert::json;
 use crate::errors::{self, value_error};
-use crate::vehicle::{self, Model, build, on_vehicle};
+use crate::vehicle::{self, Choice, Model, on_vehicle};
 
 /// The settings of `follow`, as the command line's options.
 #[derive(Debug, Clone)]
@@ -109,15 +107,13 @@ fn follow_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The native `follow`; see `hunting.follow` for the arguments (SI units).
 #[pyfunction]
-#[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, speed=None,
+#[pyo3(signature = (choice, speed=None,
     to=50.0, max_step=0.25, tol=1e-10, rtol=1e-12, locate_tol=1e-7, segments=1, auto=false,
     depth=2, seeds=None, transient=300.0, gap_spacing=0.02, gap_samples=32, search_rtol=1e-8,
     threads=0, x0=None, hopf_amplitude=1e-4, max_branches=40, method="dop853"))]
 pub fn follow<'py>(
     py: Python<'py>,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
+    choice: Choice,
     speed: Option<f64>,
     to: f64,
     max_step: f64,
@@ -189,7 +185,7 @@ pub fn follow<'py>(
         threads,
         x0,
     };
-    let v = build(model, &values, set_name, None)?;
+    let v = choice.build(None)?;
     on_vehicle!(&v, follow_with(py, setup))
 }
 
@@ -212,14 +208,12 @@ fn critical_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The native `critical`; see `hunting.critical` for the arguments (SI units).
 #[pyfunction]
-#[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, from_speed=1.0,
+#[pyo3(signature = (choice, from_speed=1.0,
     to=200.0, floor=None, ceiling=None, max_step=0.25, rtol=1e-11, convergence=true,
     threads=0))]
 pub fn critical<'py>(
     py: Python<'py>,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
+    choice: Choice,
     from_speed: f64,
     to: f64,
     floor: Option<f64>,
@@ -250,6 +244,6 @@ pub fn critical<'py>(
     };
     c.diagram.integration.rtol = rtol;
     c.diagram.continuation.dp_max = max_step;
-    let v = build(model, &values, set_name, None)?;
+    let v = choice.build(None)?;
     on_vehicle!(&v, critical_with(py, c, threads))
 }

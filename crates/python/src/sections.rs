@@ -4,7 +4,6 @@
 //! interval `I1..I5` of figure 14, as `hunting section` and `hunting return-map` compute them
 //! (`hunting_analysis::section::poincare_section`, `return_map`).
 
-use std::collections::HashMap;
 use std::time::Instant;
 
 use hunting_analysis::attractor::{ClassifyOptions, classify};
@@ -18,7 +17,7 @@ use pyo3::types::PyDict;
 use crate::background;
 use crate::convert::{dict, json, returns, vector};
 use crate::errors::{self, value_error};
-use crate::vehicle::{self, Model, build, on_vehicle};
+use crate::vehicle::{self, Choice, Model, on_vehicle};
 
 /// What a section run needs besides the model.
 #[derive(Debug, Clone)]
@@ -172,15 +171,13 @@ macro_rules! returns_function {
     ($(#[$doc:meta])* $name:ident, $finish:ident, $maxima:expr) => {
         $(#[$doc])*
         #[pyfunction]
-        #[pyo3(signature = (speed, model="wheelset", values=HashMap::new(), set_name=None,
+        #[pyo3(signature = (speed, choice,
             points=2000, transient=1000.0, x0=None, method="dop853", rtol=1e-11, atol=1e-12,
             max_steps=200_000_000))]
         pub fn $name<'py>(
             py: Python<'py>,
             speed: f64,
-            model: &str,
-            values: HashMap<String, f64>,
-            set_name: Option<&str>,
+            choice: Choice,
             points: usize,
             transient: f64,
             x0: Option<Vec<f64>>,
@@ -191,7 +188,7 @@ macro_rules! returns_function {
         ) -> PyResult<Bound<'py, PyDict>> {
             let mut s = setup(points, transient, x0, method, (rtol, atol, max_steps))?;
             s.maxima = ($maxima)(points);
-            let v = build(model, &values, set_name, Some(speed))?;
+            let v = choice.build(Some(speed))?;
             on_vehicle!(&v, returns_with(py, (s, speed), $finish))
         }
     };

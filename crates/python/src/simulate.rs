@@ -2,7 +2,6 @@
 //! (s) after an unrecorded transient, with the located crossings of the flange switching
 //! surfaces, as `hunting simulate` computes it (`hunting_analysis::timeseries::simulate`).
 
-use std::collections::HashMap;
 use std::time::Instant;
 
 use hunting_analysis::timeseries::{TimeSeries, simulate as run_simulation};
@@ -13,7 +12,7 @@ use pyo3::types::PyDict;
 use crate::background;
 use crate::convert::{dict, json, matrix, vector};
 use crate::errors;
-use crate::vehicle::{self, Model, build, on_vehicle};
+use crate::vehicle::{self, Choice, Model, on_vehicle};
 
 /// What one simulation needs besides the model.
 #[derive(Debug, Clone, Copy)]
@@ -132,14 +131,12 @@ fn simulate_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The native `simulate`; see `hunting.simulate` for the arguments (SI units).
 #[pyfunction]
-#[pyo3(signature = (model="wheelset", values=HashMap::new(), set_name=None, speed=None,
+#[pyo3(signature = (choice, speed=None,
     duration=20.0, transient=0.0, x0=None, every=0.01, locate_kinks=true,
     method="dop853", rtol=1e-10, atol=1e-12, max_steps=50_000_000))]
 pub fn simulate<'py>(
     py: Python<'py>,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
+    choice: Choice,
     speed: Option<f64>,
     duration: f64,
     transient: f64,
@@ -164,7 +161,7 @@ pub fn simulate<'py>(
             ..vehicle::options(rtol, atol, max_steps)?
         },
     };
-    let v = build(model, &values, set_name, speed)?;
+    let v = choice.build(speed)?;
     let speed = v.speed();
     on_vehicle!(&v, simulate_with(py, x0, setup, speed))
 }

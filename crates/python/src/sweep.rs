@@ -8,7 +8,6 @@
 //! Ctrl-C and called again with the same arguments resumes from it, and the journal is
 //! removed once the sweep is complete.
 
-use std::collections::HashMap;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
@@ -25,7 +24,7 @@ use pyo3::types::PyDict;
 use crate::background::{self, Ticker};
 use crate::convert::{dict, json, returns};
 use crate::errors::{self, value_error};
-use crate::vehicle::{self, Model, Vehicle, build, on_vehicle};
+use crate::vehicle::{self, Choice, Model, Vehicle, on_vehicle};
 
 /// The sweep's settings, as the command line's options.
 #[derive(Debug, Clone)]
@@ -211,7 +210,7 @@ fn identity(v: &Vehicle, model: &str) -> PyResult<String> {
 
 /// The native `sweep`; see `hunting.sweep` for the arguments (SI units).
 #[pyfunction]
-#[pyo3(signature = (start, end, points, model="wheelset", values=HashMap::new(), set_name=None,
+#[pyo3(signature = (start, end, points, choice,
     transient=1000.0, record=300, minima=false, direction="up",
     mode="follow", x0=None, chunk_len=50, warmup=None, method="dop853", rtol=1e-8,
     atol=1e-12, max_steps=50_000_000, class_tol=1e-6, threads=0, journal=None,
@@ -221,9 +220,7 @@ pub fn sweep<'py>(
     start: f64,
     end: f64,
     points: usize,
-    model: &str,
-    values: HashMap<String, f64>,
-    set_name: Option<&str>,
+    choice: Choice,
     transient: f64,
     record: usize,
     minima: bool,
@@ -247,7 +244,7 @@ pub fn sweep<'py>(
         return Err(value_error("record must be at least 1"));
     }
     let grid = ParameterGrid::new(start, end, points).map_err(errors::analysis)?;
-    let v = build(model, &values, set_name, Some(start))?;
+    let v = choice.build(Some(start))?;
     let setup = Setup {
         grid,
         transient: vehicle::non_negative("transient [s]", transient)?,
@@ -265,7 +262,7 @@ pub fn sweep<'py>(
         class_tol: vehicle::positive("class_tol", class_tol)?,
         threads,
         journal: journal.map(|p| (p, restart, fsync)),
-        identity: identity(&v, model)?,
+        identity: identity(&v, choice.model())?,
     };
     on_vehicle!(&v, sweep_with(py, setup, progress))
 }

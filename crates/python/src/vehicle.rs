@@ -231,6 +231,27 @@ pub fn non_negative(what: &str, v: f64) -> PyResult<f64> {
     }
 }
 
+/// The model of a native call as the Python layer passes it, one tuple
+/// `(model, values, set_name)`: the vehicle's name (`"wheelset"` or `"bogie"`), the parameter
+/// overrides `{name: value}` in SI units and the built-in set (`None`: the model's default).
+#[derive(Debug, FromPyObject)]
+pub struct Choice(pub String, pub HashMap<String, f64>, pub Option<String>);
+
+impl Choice {
+    /// The model's name.
+    pub fn model(&self) -> &str {
+        &self.0
+    }
+
+    /// The vehicle at `speed` (`None`: the parameters' own), as [`build`] makes it.
+    ///
+    /// # Errors
+    /// As [`build`].
+    pub fn build(&self, speed: Option<f64>) -> PyResult<Vehicle> {
+        build(&self.0, &self.1, self.2.as_deref(), speed)
+    }
+}
+
 /// `params(model="wheelset", values={}, set_name=None)`: the parameters of the model after the
 /// overrides, validated, as a dict `{name: value}` in SI units.
 #[pyfunction]
