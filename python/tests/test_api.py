@@ -32,6 +32,23 @@ def test_params_pass_through_every_function():
     assert not np.array_equal(a.eigenvalues, c.eigenvalues)
 
 
+def test_vector_field_matches_eigen_and_checks_the_state_length():
+    # The Jacobian of vector_field is eigen's (the same model, the same derivative), the
+    # trivial solution is an equilibrium, and a state of the wrong length is refused.
+    for model, n in (("wheelset", 4), ("bogie", 14)):
+        f = hunting.vector_field(20.0, model=model)
+        assert f.dim == n and f.speed == 20.0
+        zero = np.zeros(n)
+        assert np.array_equal(f.rhs(0.0, zero), zero)
+        j = f.jacobian(0.0, zero)
+        assert j.shape == (n, n)
+        assert np.array_equal(j, hunting.eigen(20.0, model=model).jacobian)
+        with pytest.raises(ValueError, match=f"x has 3 values; the model has {n} states"):
+            f.rhs(0.0, np.zeros(3))
+        with pytest.raises(ValueError, match=f"the model has {n} states"):
+            f.jacobian(0.0, np.zeros(n + 1))
+
+
 def test_eigen_changes_stability_at_the_hopf_point():
     h = hunting.hopf()
     assert h.bracket <= 1e-9 and h.omega > 0

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{matrix, vector};
 use crate::errors::value_error;
-use crate::vehicle::{Vehicle, build};
+use crate::vehicle::{Vehicle, build, on_vehicle};
 
 /// A built model: `Model(model="wheelset", values={}, set_name=None, speed=None)`.
 #[pyclass(frozen, name = "Model", module = "hunting._native")]
@@ -29,16 +29,26 @@ fn array<const N: usize>(x: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; N]> {
     })
 }
 
-fn rhs_of<S: System<N>, const N: usize>(m: &S, t: f64, x: [f64; N]) -> Vec<f64> {
+/// `dx/dt` of `m` at `(t, x)`, as a numpy vector.
+fn rhs_of<'py, S: System<N>, const N: usize, const D: usize>(
+    m: &S,
+    t: f64,
+    x: &PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let mut dx = [0.0; N];
-    m.rhs(t, &x, &mut dx);
-    dx.to_vec()
+    m.rhs(t, &array::<N>(x)?, &mut dx);
+    Ok(vector(x.py(), dx.to_vec()))
 }
 
-fn jac_of<S: System<N>, const N: usize>(m: &S, t: f64, x: [f64; N]) -> Vec<[f64; N]> {
+/// The Jacobian `df/dx` of `m` at `(t, x)`, as a numpy matrix.
+fn jac_of<'py, S: System<N>, const N: usize, const D: usize>(
+    m: &S,
+    t: f64,
+    x: &PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let mut j = [[0.0; N]; N];
-    m.jacobian(t, &x, &mut j);
-    j.to_vec()
+    m.jacobian(t, &array::<N>(x)?, &mut j);
+    matrix(x.py(), j.to_vec())
 }
 
 #[pymethods]
@@ -59,28 +69,19 @@ impl PyModel {
     /// `rhs(t, x)`: `dx/dt` at time `t` [s] and state `x` (SI units).
     fn rhs<'py>(
         &self,
-        py: Python<'py>,
         t: f64,
         x: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let dx = match &self.vehicle {
-            Vehicle::Wheelset(m) => rhs_of(&**m, t, array::<4>(&x)?),
-            Vehicle::Bogie(m) => rhs_of(&**m, t, array::<14>(&x)?),
-        };
-        Ok(vector(py, dx))
+        on_vehicle!(&self.vehicle, rhs_of(t, &x))
     }
 
     /// `jacobian(t, x)`: the matrix `df/dx` at `(t, x)`.
     fn jacobian<'py>(
         &self,
-        py: Python<'py>,
         t: f64,
         x: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        match &self.vehicle {
-            Vehicle::Wheelset(m) => matrix(py, jac_of(&**m, t, array::<4>(&x)?)),
-            Vehicle::Bogie(m) => matrix(py, jac_of(&**m, t, array::<14>(&x)?)),
-        }
+        on_vehicle!(&self.vehicle, jac_of(t, &x))
     }
 
     /// The number of states.
