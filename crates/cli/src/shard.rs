@@ -438,6 +438,20 @@ pub trait Shardable: Sized {
     fn merge(self, parts: &[PartHeader], ctx: &mut Ctx) -> Result<StageOutput>;
 }
 
+/// [`Shardable::from_command`] for the arguments of the [`Command`] variant `$variant`
+/// (written inside the type's `impl Shardable` block).
+macro_rules! from_command {
+    ($variant:ident) => {
+        fn from_command(command: crate::Command) -> Option<Self> {
+            match command {
+                crate::Command::$variant(a) => Some(a),
+                _ => None,
+            }
+        }
+    };
+}
+pub(crate) use from_command;
+
 /// The magic word of a generic part ([`PartFile`]).
 const PART_FILE_MAGIC: &str = "hunting-part v1";
 

@@ -33,7 +33,7 @@ use crate::model_args::ModelArgs;
 use crate::options::{
     Integration, IntegrationDefaults, PlotAxes, Standard, Start, positive, report_plot_warnings,
 };
-use crate::shard::{PartHeader, ShardArg, Shardable};
+use crate::shard::{PartHeader, ShardArg, Shardable, from_command};
 use rows::{Row, merged_rows, run_shard};
 
 /// A single speed or a range `A:B`.
@@ -114,12 +114,7 @@ pub struct Args {
 impl Shardable for Args {
     const NAME: &'static str = "lyapunov";
 
-    fn from_command(command: crate::Command) -> Option<Self> {
-        match command {
-            crate::Command::Lyapunov(a) => Some(a),
-            _ => None,
-        }
-    }
+    from_command!(Lyapunov);
 
     fn output(&self) -> PathBuf {
         self.out.clone().unwrap_or_default()

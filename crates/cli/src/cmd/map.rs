@@ -41,7 +41,7 @@ use crate::options::{
     Integration, non_negative, parse_named_range, positive, report_plot_warnings,
 };
 use crate::resumable::{self, Resume, ResumeDefaults, Source};
-use crate::shard::{PartHeader, Shardable, mark_done};
+use crate::shard::{PartHeader, Shardable, from_command, mark_done};
 
 /// Arguments of `hunting map`.
 #[derive(Debug, clap::Args)]
@@ -110,12 +110,7 @@ pub struct Args {
 impl Shardable for Args {
     const NAME: &'static str = "map";
 
-    fn from_command(command: crate::Command) -> Option<Self> {
-        match command {
-            crate::Command::Map(a) => Some(a),
-            _ => None,
-        }
-    }
+    from_command!(Map);
 
     fn output(&self) -> PathBuf {
         self.out.clone()

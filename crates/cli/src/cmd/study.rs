@@ -27,10 +27,9 @@ use hunting_analysis::study::{compute_rows, critical_config, evaluate};
 use hunting_models::{Parametric, Symmetry};
 
 use super::{Ctx, StageOutput};
-use crate::Command;
 use crate::model::{CreepKind, FlangeKind, Laws, Loaded, ModelKind, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
-use crate::shard::{PartFile, PartHeader, ShardArg, ShardSpec, Shardable, mark_done};
+use crate::shard::{PartFile, PartHeader, ShardArg, ShardSpec, Shardable, from_command, mark_done};
 
 /// Arguments of `hunting study`.
 #[derive(Debug, Clone, clap::Args)]
@@ -65,12 +64,7 @@ struct Job {
 impl Shardable for Args {
     const NAME: &'static str = "study";
 
-    fn from_command(command: Command) -> Option<Self> {
-        match command {
-            Command::Study(a) => Some(a),
-            _ => None,
-        }
-    }
+    from_command!(Study);
 
     fn output(&self) -> PathBuf {
         self.out.clone()

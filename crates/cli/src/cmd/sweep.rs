@@ -43,7 +43,7 @@ use crate::options::{
     check_writable, non_negative, positive, report_plot_warnings,
 };
 use crate::resumable::{self, Resume, ResumeDefaults, Source};
-use crate::shard::{PartHeader, ShardSpec, Shardable, mark_done};
+use crate::shard::{PartHeader, ShardSpec, Shardable, from_command, mark_done};
 
 /// Arguments of `hunting sweep`.
 #[derive(Debug, clap::Args)]
@@ -108,12 +108,7 @@ pub struct Args {
 impl Shardable for Args {
     const NAME: &'static str = "sweep";
 
-    fn from_command(command: crate::Command) -> Option<Self> {
-        match command {
-            crate::Command::Sweep(a) => Some(a),
-            _ => None,
-        }
-    }
+    from_command!(Sweep);
 
     fn output(&self) -> PathBuf {
         self.output.out().map(Path::to_path_buf).unwrap_or_default()
