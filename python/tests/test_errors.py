@@ -73,3 +73,17 @@ def test_journal_of_another_sweep_is_refused(tmp_path):
     with pytest.raises((ValueError, RuntimeError)):
         hunting.sweep((10.1, 10.2), points=2, transient=10.0, record=5, journal=j,
                       progress=False)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: hunting.eigen(12.0, model=3), "model"),
+    (lambda: hunting.hopf(model="bogie", set_name=5), "set_name"),
+    (lambda: hunting.section(12.0, model=None), "model"),
+    (lambda: hunting.lyapunov(12.0, segments="a"), "segments"),
+    (lambda: hunting.lyapunov((10.0, 11.0), 2, method=3, progress=False), "method"),
+])
+def test_a_wrongly_typed_argument_is_named(call, name):
+    # The model and the Lyapunov settings reach the extension grouped; a member of the
+    # wrong type is still the TypeError of that argument by its own name.
+    with pytest.raises(TypeError, match=f"^argument '{name}': "):
+        call()

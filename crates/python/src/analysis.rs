@@ -173,32 +173,37 @@ fn lyapunov_with<'py, S: Model<N>, const N: usize, const D: usize>(
 
 /// The Lyapunov settings of a native call, one dict from the Python layer with the keys of
 /// `hunting.lyapunov`: `transient`, `align`, `duration` [s], `segments`, `interval` [s],
-/// `method`, `rtol`, `atol`, `max_steps`.
+/// `method`, `rtol`, `atol`, `max_steps`. The entries are read when they are used, so that one
+/// of the wrong type is the `TypeError` of the argument by its own name, as when the settings
+/// were separate arguments.
 #[derive(Debug, FromPyObject)]
-#[pyo3(from_item_all)]
-pub struct LyapunovSettings {
-    transient: f64,
-    align: f64,
-    duration: f64,
-    segments: usize,
-    interval: f64,
-    method: String,
-    rtol: f64,
-    atol: f64,
-    max_steps: u64,
-}
+pub struct LyapunovSettings(Py<PyDict>);
 
 impl LyapunovSettings {
     /// The analysis options, checked.
-    fn options(&self) -> PyResult<LyapunovOptions> {
+    fn options(&self, py: Python<'_>) -> PyResult<LyapunovOptions> {
+        let d = self.0.bind(py).as_any();
+        // All read before any is checked, as pyo3 extracted the separate arguments.
+        let (transient, align, duration) = (
+            errors::entry(d, "transient")?,
+            errors::entry(d, "align")?,
+            errors::entry(d, "duration")?,
+        );
+        let (segments, interval) = (errors::entry(d, "segments")?, errors::entry(d, "interval")?);
+        let method: String = errors::entry(d, "method")?;
+        let (rtol, atol, max_steps) = (
+            errors::entry(d, "rtol")?,
+            errors::entry(d, "atol")?,
+            errors::entry(d, "max_steps")?,
+        );
         let opts = LyapunovOptions {
-            transient: self.transient,
-            align: self.align,
-            duration: self.duration,
-            segments: self.segments,
-            interval: self.interval,
-            method: vehicle::method(&self.method)?,
-            opts: vehicle::options(self.rtol, self.atol, self.max_steps)?,
+            transient,
+            align,
+            duration,
+            segments,
+            interval,
+            method: vehicle::method(&method)?,
+            opts: vehicle::options(rtol, atol, max_steps)?,
             ..LyapunovOptions::default()
         };
         opts.validate().map_err(errors::analysis)?;
@@ -216,7 +221,7 @@ pub fn lyapunov<'py>(
     settings: LyapunovSettings,
     x0: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = settings.options()?;
+    let opts = settings.options(py)?;
     let v = choice.build(Some(vehicle::positive("speed [m/s]", speed)?))?;
     on_vehicle!(&v, lyapunov_with(py, x0, opts))
 }
@@ -282,7 +287,7 @@ pub fn lyapunov_scan<'py>(
     threads: usize,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = settings.options()?;
+    let opts = settings.options(py)?;
     let speeds = grid(start, end, points).map_err(errors::analysis)?;
     let v = choice.build(Some(start))?;
     on_vehicle!(&v, scan_with(py, speeds, x0, opts, (threads, progress)))

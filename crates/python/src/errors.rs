@@ -9,8 +9,34 @@ use hunting_analysis::sweep::SweepError;
 use hunting_analysis::symbolic::SymbolicError;
 use hunting_analysis::{AnalysisError, ErrorChain};
 use hunting_models::ParamError;
-use pyo3::PyErr;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+
+/// `item` of a grouped argument (the model tuple, a settings dict) extracted as the argument
+/// `name`: a `TypeError` names it, as pyo3 names a native's own argument.
+///
+/// # Errors
+/// `item` is not a `T`.
+pub fn argument<'py, T: FromPyObject<'py>>(name: &str, item: &Bound<'py, PyAny>) -> PyResult<T> {
+    item.extract().map_err(|e| {
+        let py = item.py();
+        if !e.is_instance_of::<PyTypeError>(py) {
+            return e;
+        }
+        let named = PyTypeError::new_err(format!("argument '{name}': {}", e.value(py)));
+        named.set_cause(py, e.cause(py));
+        named
+    })
+}
+
+/// The entry `name` of the settings dict `d`, extracted as the argument `name`
+/// ([`argument`]).
+///
+/// # Errors
+/// No such entry, or not a `T`.
+pub fn entry<'py, T: FromPyObject<'py>>(d: &Bound<'py, PyAny>, name: &str) -> PyResult<T> {
+    argument(name, &d.get_item(name)?)
+}
 
 /// A `ValueError` with `message`.
 pub fn value_error(message: impl Into<String>) -> PyErr {

@@ -262,7 +262,7 @@ pub fn sweep<'py>(
         class_tol: vehicle::positive("class_tol", class_tol)?,
         threads,
         journal: journal.map(|p| (p, restart, fsync)),
-        identity: identity(&v, choice.model())?,
+        identity: identity(&v, &choice.model()?)?,
     };
     on_vehicle!(&v, sweep_with(py, setup, progress))
 }

@@ -16,6 +16,7 @@ use hunting_models::{
 };
 use hunting_ode::{MethodKind, Options, System};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::errors::{self, value_error};
 
@@ -234,21 +235,34 @@ pub fn non_negative(what: &str, v: f64) -> PyResult<f64> {
 /// The model of a native call as the Python layer passes it, one tuple
 /// `(model, values, set_name)`: the vehicle's name (`"wheelset"` or `"bogie"`), the parameter
 /// overrides `{name: value}` in SI units and the built-in set (`None`: the model's default).
+/// The members are read when they are used, so that one of the wrong type is the `TypeError`
+/// of the argument by its own name, as when the three were separate arguments.
 #[derive(Debug, FromPyObject)]
-pub struct Choice(pub String, pub HashMap<String, f64>, pub Option<String>);
+pub struct Choice(Py<PyTuple>);
 
 impl Choice {
     /// The model's name.
-    pub fn model(&self) -> &str {
-        &self.0
+    ///
+    /// # Errors
+    /// Not a string.
+    pub fn model(&self) -> PyResult<String> {
+        Python::with_gil(|py| errors::argument("model", &self.0.bind(py).get_item(0)?))
     }
 
     /// The vehicle at `speed` (`None`: the parameters' own), as [`build`] makes it.
     ///
     /// # Errors
-    /// As [`build`].
+    /// A member of the wrong type; as [`build`].
     pub fn build(&self, speed: Option<f64>) -> PyResult<Vehicle> {
-        build(&self.0, &self.1, self.2.as_deref(), speed)
+        let model = self.model()?;
+        let (values, set_name): (HashMap<String, f64>, Option<String>) = Python::with_gil(|py| {
+            let t = self.0.bind(py);
+            Ok::<_, PyErr>((
+                errors::argument("values", &t.get_item(1)?)?,
+                errors::argument("set_name", &t.get_item(2)?)?,
+            ))
+        })?;
+        build(&model, &values, set_name.as_deref(), speed)
     }
 }
 
