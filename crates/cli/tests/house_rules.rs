@@ -66,7 +66,7 @@ fn non_test_lines(text: &str) -> Vec<&str> {
 /// Whether `line` opens a function body (see the module docs); returns its indentation.
 fn fn_start(line: &str) -> Option<usize> {
     let indent = line.len() - line.trim_start().len();
-    let mut words = line.trim_start().split_whitespace().peekable();
+    let mut words = line.split_whitespace().peekable();
     if words.peek().is_some_and(|w| w.starts_with("pub")) {
         words.next();
     }
