@@ -292,6 +292,13 @@ pub fn check_writable(path: &Path) -> Result<()> {
             path.display()
         );
     }
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "cannot write {}: {} is a file, not a folder",
+            path.display(),
+            dir.display()
+        );
+    }
     if !dir.is_dir() {
         bail!(
             "cannot write {}: the folder {} does not exist",

@@ -54,6 +54,9 @@ fn a_missing_folder_or_a_file_as_folder_is_said_once() {
     let under_file = file.join("x.csv");
     for args in writers(under_file.to_str().unwrap()) {
         fails_once(&args, file.to_str().unwrap());
+        if args[0] != "map" && args[0] != "reproduce" {
+            fails_once(&args, "is a file, not a folder");
+        }
     }
     // map and reproduce create their output folder; the others refuse a missing one.
     for args in writers(missing.to_str().unwrap())
