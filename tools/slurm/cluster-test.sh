@@ -50,21 +50,8 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 
-# Waits (wall-clock bound) until the command "$3..." succeeds; $1 seconds, $2 what.
-wait_until() {
-    local limit=$1 what=$2
-    shift 2
-    local end=$((SECONDS + limit))
-    until "$@"; do
-        ((SECONDS < end)) || fail "timed out after ${limit} s waiting until $what"
-        sleep 0.2
-    done
-}
-
-job_state() {
-    timeout 5 scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -n 1 | cut -d= -f2
-}
-state_is() { [[ $(job_state "$1") == "$2" ]]; }
+# shellcheck source=tools/slurm/poll.sh
+source "$(dirname "${BASH_SOURCE[0]}")/poll.sh"
 cancelled_or_gone() { [[ $(job_state "$1") == CANCELLED || -z $(job_state "$1") ]]; }
 # Rows in shard k's part (lines after the two header lines, comments apart).
 rows() {

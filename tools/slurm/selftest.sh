@@ -39,22 +39,9 @@ trap cleanup EXIT
 trap "exit 143" TERM
 trap "exit 130" INT
 
-# wait_until SECONDS WHAT CMD...: poll CMD every 0.1 s for at most SECONDS of wall time.
-wait_until() {
-    local limit=$1 what=$2
-    shift 2
-    local end=$((SECONDS + limit))
-    until "$@"; do
-        ((SECONDS < end)) || fail "not within ${limit}s: $what"
-        sleep 0.1
-    done
-}
-
-# The JobState of a job or array task as scontrol reports it (no accounting, so no sacct).
-job_state() {
-    timeout 5 scontrol -o show job "$1" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | head -n 1 | cut -d= -f2
-}
-state_is() { [[ $(job_state "$1") == "$2" ]]; }
+POLL_INTERVAL=0.1
+# shellcheck source=tools/slurm/poll.sh
+source "$(dirname "${BASH_SOURCE[0]}")/poll.sh"
 now() { date +%s.%N; }
 
 write_payloads() {
