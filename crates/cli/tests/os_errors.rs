@@ -1,7 +1,9 @@
 //! Operating-system errors of the commands that write files: a missing folder, a file where
 //! a folder should be, a folder where a file should be, and a journal that cannot be opened
 //! (a folder in its place) are each refused with one message that says the cause once, no
-//! panic, and a failing exit status.
+//! panic, and a failing exit status. The rule for missing folders (README, "Interface
+//! contract"): an `--out` that names a folder (`map`, `reproduce`) is created with its parents;
+//! the folder of an `--out` file must exist.
 
 mod common;
 
@@ -69,6 +71,24 @@ fn a_missing_folder_or_a_file_as_folder_is_said_once() {
         !d.join("no-such-folder").exists(),
         "a command created the missing folder"
     );
+}
+
+#[test]
+fn a_missing_output_folder_is_created_by_the_commands_that_write_into_one() {
+    let d = scratch("create");
+    let nested = d.join("no-such-folder").join("deeper");
+    let map = writers(nested.to_str().unwrap())
+        .into_iter()
+        .find(|a| a[0] == "map")
+        .unwrap();
+    let args: Vec<&str> = map.iter().map(String::as_str).collect();
+    let out = common::hunting(&args);
+    assert!(
+        out.status.success(),
+        "map into a missing folder failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(nested.join("map.csv").is_file(), "map wrote no map.csv");
 }
 
 #[test]
