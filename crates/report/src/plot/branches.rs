@@ -13,12 +13,21 @@
 //! entry of `families`, else its `label`; an unnamed branch joins the nearest earlier family of its
 //! colour, or "other branches") are all drawn in the colour of the family's first branch,
 //! and the swatch is drawn with that colour, so legend and lines match by construction.
-//! Special-point labels are placed by the collision-avoiding placer of the `labels` module.
+//! The stable/unstable swatches are a neutral grey that no family uses, so that they show
+//! a line style and cannot be read as a family.
+//!
+//! Special-point labels are placed by the placer of the `labels` module, which keeps them
+//! off each other, the markers and, where a free place exists, the drawn branch and
+//! reference lines (a label moved away gets a leader line). Special points whose markers
+//! coincide on the image (within `SAME` px: a grazing, a symmetry-breaking and a period-
+//! doubling point a thousandth of a m/s apart) share one label, their distinct labels
+//! joined by "/" ("G/SB/PD").
 //!
 //! Where the special points cluster (the `panels` module), a panel above the whole diagram
 //! zooms to their y band, and an inset to its right zooms in both axes to their crowd in
 //! x; each special point is labelled once, in the panel that zooms in most, and each
-//! zoomed region is outlined (dashed) in the panels around it.
+//! zoomed region is outlined (dashed) in the panels around it, the inset's region named
+//! "inset" in the panel beside it.
 
 use std::path::Path;
 
@@ -198,8 +207,8 @@ impl BranchPlot {
             e.push(&f.name, line(f.colour.rgb(), false));
         }
         if any_unstable {
-            e.push("stable", line(BLACK, false));
-            e.push("unstable", line(BLACK, true));
+            e.push("stable", line(STABILITY, false));
+            e.push("unstable", line(STABILITY, true));
         }
         if !self.special.is_empty() {
             e.push("special point", Glyph::Marker(SPECIAL, BLACK));
@@ -246,6 +255,36 @@ impl BranchPlot {
     }
 }
 
+/// The labels of the special points `pts` (x, y, label) drawn in canvas `c`, one per group
+/// of points whose markers coincide (within `SAME` px of the group's first point, at the
+/// default scale): the group's first point and its distinct labels joined by "/" in order
+/// of appearance ("G/SB/PD" for a grazing, a symmetry-breaking and a period-doubling point
+/// a thousandth of a m/s apart).
+fn coincident<DB: DrawingBackend>(
+    c: &Canvas<DB>,
+    pts: &[(f64, f64, &str)],
+) -> Vec<((f64, f64), String)> {
+    let near = c.len(SAME);
+    let mut groups: Vec<((i32, i32), (f64, f64), Vec<&str>)> = Vec::new();
+    for &(x, y, label) in pts {
+        let Some(q) = c.pixel_of((x, y)) else {
+            continue;
+        };
+        let found = groups
+            .iter_mut()
+            .find(|g| (g.0.0 - q.0).abs().max((g.0.1 - q.1).abs()) <= near);
+        match found {
+            Some(g) if g.2.contains(&label) => {}
+            Some(g) => g.2.push(label),
+            None => groups.push((q, (x, y), vec![label])),
+        }
+    }
+    groups.into_iter().map(|g| (g.1, g.2.join("/"))).collect()
+}
+
+/// The distance in pixels (at the default scale) within which special points share a label.
+const SAME: f64 = 4.0;
+
 /// How one panel of a branch plot is laid out.
 struct Spec {
     /// Whether the panel has the title, and the x label and legend.
@@ -254,8 +293,9 @@ struct Spec {
     scale: f64,
     /// The shared width of the y tick labels (0: its own).
     tick_w: u32,
-    /// Regions shown in a zoomed panel: outlined, their special points not labelled.
-    boxes: Vec<Zoom>,
+    /// Regions shown in a zoomed panel, each with its name (empty: none): outlined and
+    /// named, their special points not labelled.
+    boxes: Vec<(Zoom, &'static str)>,
     /// Whether the panel shows the y label.
     y_label: bool,
     /// The y units (an inset without a label takes those of the whole diagram).
@@ -270,6 +310,16 @@ const SPECIAL: Marker = Marker::Square(4);
 
 /// The colour of the overlaid sweep points.
 const OVERLAY: RGBColor = RGBColor(140, 140, 140);
+
+/// The colour of the legend's stable/unstable swatches: a neutral grey that no family
+/// uses, so that the line style, not a family, is what they show.
+const STABILITY: RGBColor = RGBColor(130, 130, 130);
+
+/// The colour of the outlines of zoomed regions and of their names.
+const OUTLINE: RGBColor = RGBColor(120, 120, 120);
+
+/// The name written beside the outline of the inset's region in the panel it zooms into.
+const INSET: &str = "inset";
 
 impl Figure for BranchPlot {
     fn size(&self) -> (u32, u32) {
@@ -423,7 +473,7 @@ impl BranchPlot {
             Some(l) => tick(main_y, &main)?.max(tick(y, l)?),
             None => 0,
         };
-        let spec = |ends, boxes: Vec<Zoom>, y_label| Spec {
+        let spec = |ends, boxes: Vec<(Zoom, &'static str)>, y_label| Spec {
             ends,
             scale,
             tick_w,
@@ -431,11 +481,11 @@ impl BranchPlot {
             y_label,
             y_units: self.y_units,
         };
-        let boxes: Vec<Zoom> = inset.into_iter().collect();
+        let named: Vec<(Zoom, &'static str)> = inset.into_iter().map(|r| (r, INSET)).collect();
         let mut warnings = self.panel(
             &main,
             (x, main_y),
-            &spec((titled, lower.is_none()), boxes.clone(), true),
+            &spec((titled, lower.is_none()), named, true),
         )?;
         if let (Some(area), Some(r)) = (&detail, inset) {
             let s = Spec {
@@ -446,8 +496,8 @@ impl BranchPlot {
             warnings.extend(self.panel(area, r, &s)?);
         }
         if let (Some(area), Some(z)) = (&lower, zoom) {
-            let mut b = boxes;
-            b.push((x, z));
+            let mut b: Vec<(Zoom, &'static str)> = inset.into_iter().map(|r| (r, "")).collect();
+            b.push(((x, z), ""));
             warnings.extend(self.panel(area, (x, y), &spec((false, true), b, true))?);
         }
         Ok(warnings)
@@ -489,6 +539,7 @@ impl BranchPlot {
                 y_tick_w: tick_w,
             },
         )?;
+        c.avoid_lines();
         for (v, l) in &self.hlines {
             c.hline(*v, l)?;
         }
@@ -505,22 +556,27 @@ impl BranchPlot {
         let boxed = |p: (f64, f64)| {
             spec.boxes
                 .iter()
-                .any(|b| p.0 >= b.0.0 && p.0 <= b.0.1 && p.1 >= b.1.0 && p.1 <= b.1.1)
+                .any(|(b, _)| p.0 >= b.0.0 && p.0 <= b.0.1 && p.1 >= b.1.0 && p.1 <= b.1.1)
         };
-        for (sx, sy, label) in &self.special {
-            if !boxed((*sx, *sy)) {
-                c.label_at((*sx, *sy), label, BLACK)?;
-            }
-        }
-        for &((x0, x1), (y0, y1)) in &spec.boxes {
+        for &(((x0, x1), (y0, y1)), name) in &spec.boxes {
             c.polyline(
                 [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
                 Stroke {
-                    colour: RGBColor(120, 120, 120),
+                    colour: OUTLINE,
                     width: 1,
                     dashed: true,
                 },
             )?;
+            c.label_at((x1, y1), name, OUTLINE)?;
+        }
+        let shown: Vec<(f64, f64, &str)> = self
+            .special
+            .iter()
+            .filter(|s| !s.2.is_empty() && !boxed((s.0, s.1)))
+            .map(|s| (s.0, s.1, s.2.as_str()))
+            .collect();
+        for (p, text) in coincident(&c, &shown) {
+            c.label_at(p, &text, BLACK)?;
         }
         if !self
             .all()

@@ -4,6 +4,7 @@
 //! Clipping is done by the `clip` module. Ticks are placed at multiples of a
 //! 1-2-5 step, the smallest that gives at most the requested number of ticks.
 
+use std::cell::RefCell;
 use std::collections::HashSet;
 use std::ops::Range;
 
@@ -14,7 +15,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::clip::{clip_polygon, clip_segment};
-use super::labels::{Rect, nearest_on_box, place_labels};
+use super::labels::{Avoid, Rect, Segment, nearest_on_box, place_labels};
 use super::legend::{self, Entries, Layout};
 use super::{AxisUnits, Legend, Marker, PlotWarning};
 use crate::FONT_FAMILY;
@@ -253,6 +254,9 @@ pub(crate) struct Canvas<'a, DB: DrawingBackend> {
     notes: Vec<Note>,
     /// Point labels, placed by [`place_labels`] when the canvas is finished.
     labels: Vec<(String, (i32, i32), RGBColor)>,
+    /// The device segments of the lines drawn since [`Canvas::avoid_lines`], which the
+    /// point labels keep clear of; `None`: not recorded.
+    drawn: Option<RefCell<Vec<Segment>>>,
 }
 
 /// A legend layout and the device position of its top left corner.
@@ -385,6 +389,7 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             below,
             notes: Vec::new(),
             labels: Vec::new(),
+            drawn: None,
         })
     }
 
@@ -449,10 +454,19 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         Ok(())
     }
 
+    /// From now on, records the lines drawn (polylines, reference lines), so that the point
+    /// labels placed by [`Canvas::finish`] keep clear of them where they can.
+    pub fn avoid_lines(&mut self) {
+        self.drawn = Some(RefCell::new(Vec::new()));
+    }
+
     fn flush(&self, run: &mut Vec<(i32, i32)>, st: Stroke) -> Result<(), DrawFail> {
         if run.len() >= 2 {
             let style = st.colour.stroke_width(self.len(st.width as f64) as u32);
             let pts = std::mem::take(run);
+            if let Some(d) = &self.drawn {
+                d.borrow_mut().extend(pts.windows(2).map(|w| (w[0], w[1])));
+            }
             if st.dashed {
                 let (dash, gap) = (self.len(9.0), self.len(6.0));
                 self.root
@@ -575,7 +589,8 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
 
     /// Queues a text label for a data point (if inside); [`Canvas::finish`] places all labels
     /// so that none overlaps another, a reference-line label, the legend or a labelled point,
-    /// and none leaves the plotting area.
+    /// none leaves the plotting area, and none covers a line recorded since
+    /// [`Canvas::avoid_lines`] where a free place exists.
     pub fn label_at(&mut self, p: (f64, f64), text: &str, c: RGBColor) -> Result<(), DrawFail> {
         if self.inside(p) && !text.is_empty() {
             self.labels.push((text.to_owned(), self.to_px(p), c));
@@ -721,14 +736,17 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
             self.px.0.end,
             self.px.1.end,
         );
-        let placed = place_labels(
-            &anchors,
-            &sizes,
-            area,
-            obstacles,
-            self.len(4.0),
-            self.len(6.0),
-        );
+        let lines = self
+            .drawn
+            .take()
+            .map(RefCell::into_inner)
+            .unwrap_or_default();
+        let avoid = Avoid {
+            boxes: obstacles,
+            lines: &lines,
+            pad: self.len(2.0),
+        };
+        let placed = place_labels(&anchors, &sizes, area, avoid, self.len(4.0), self.len(6.0));
         let mut warnings = Vec::new();
         for ((text, p, c), spot) in std::mem::take(&mut self.labels).into_iter().zip(placed) {
             let Some((r, leader)) = spot else {

@@ -25,8 +25,9 @@
 //! - Legends are drawn by the crate, each swatch with the exact colour, width and dash of its
 //!   series: below the plot (outside the data; the default of scatter and branch plots) or in
 //!   a corner box. Point labels are placed so that none overlaps another label, a
-//!   reference-line label, the legend or a marked point, and none leaves the plotting area
-//!   (`labels` module); a label that finds no place is left out and reported.
+//!   reference-line label, the legend or a marked point, none leaves the plotting area, and
+//!   none covers a drawn branch or reference line where a free place exists (`labels`
+//!   module); a label that finds no place is left out and reported, its point still marked.
 //! - Axes labelled `[m]` (`[rad]`) showing values below 0.1 are labelled in mm (mrad) by
 //!   default ([`AxisUnits`]); the data stay in SI units.
 //! - Coinciding series are drawn side by side ([`Overlap::Dodge`]): in a sweep the down
@@ -102,7 +103,7 @@ use plotters::prelude::*;
 
 pub use branches::{BranchLine, BranchPlot, branches};
 pub use heatmap::{HeatClass, HeatMap, heatmap};
-pub use labels::{Rect, place_labels};
+pub use labels::{Avoid, Rect, Segment, place_labels};
 pub use line::{Curve, LinePlot, line_xy};
 pub use scatter::{ScatterPlot, Series, Zoom, scatter};
 pub use time_series::{TimeSeriesPlot, time_series};
@@ -287,7 +288,10 @@ impl std::fmt::Display for PlotWarning {
                 "{count} outlying points lie outside the automatic y range (give a y range to show them)"
             ),
             PlotWarning::LabelDropped { text } => {
-                write!(f, "label {text:?} found no free place and was left out")
+                write!(
+                    f,
+                    "label {text:?} found no free place and was left out (its point is still marked)"
+                )
             }
         }
     }
