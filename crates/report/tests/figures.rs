@@ -420,6 +420,22 @@ fn the_crowd_of_special_points_is_labelled_in_an_inset() {
         assert_eq!(at.len(), 1, "{name} labelled {} times", at.len());
         assert!(!in_inset(at[0]), "{name} at {:?}, in the inset", at[0]);
     }
+    // The main panel outlines the inset's region and names it.
+    let named = text_at(&svg, "inset");
+    assert_eq!(
+        named.len(),
+        1,
+        "the inset's region named {} times",
+        named.len()
+    );
+    assert!(named[0].0 < 720.0 && named[0].1 < 440.0, "{:?}", named[0]);
+    let png = dir.join("inset.png");
+    branches(&png, &plot).unwrap();
+    let img = pixels(&png);
+    // The outline's grey dashes (120, 120, 120), in the main panel (left 60 % of the upper
+    // part).
+    let outline = |img: &(usize, usize, Vec<[u8; 3]>)| dashes(img, (0..700, 60..440), OUTLINE);
+    assert!(outline(&img) >= 20, "no outline: {} px", outline(&img));
     // One panel only: every label in the whole diagram, none to the right of an inset.
     let single = plot.with_zoom(hunting_report::plot::Panels::Single, None);
     branches(&path, &single).unwrap();
@@ -432,4 +448,148 @@ fn the_crowd_of_special_points_is_labelled_in_an_inset() {
         inside < 10,
         "without the inset the crowd's labels sit at their points"
     );
+    assert!(text_at(&svg, "inset").is_empty());
+    branches(&png, &single).unwrap();
+    assert_eq!(outline(&pixels(&png)), 0, "an outline without an inset");
+}
+
+/// The grey of the outline of a zoomed region.
+const OUTLINE: [u8; 3] = [120, 120, 120];
+
+/// How many pixels of exactly colour `c` in the region (columns, rows) lie on horizontal or
+/// vertical runs of at least 5 such pixels: lines and dashes, not the grey edges of text.
+fn dashes(
+    img: &(usize, usize, Vec<[u8; 3]>),
+    (cols, rows): (std::ops::Range<usize>, std::ops::Range<usize>),
+    c: [u8; 3],
+) -> usize {
+    let (w, _, px) = img;
+    let at = |x: usize, y: usize| px[y * w + x] == c;
+    let run = |len: &mut usize, total: &mut usize, on: bool| {
+        if on {
+            *len += 1;
+        } else {
+            if *len >= 5 {
+                *total += *len;
+            }
+            *len = 0;
+        }
+    };
+    let mut total = 0;
+    for y in rows.clone() {
+        let mut len = 0;
+        for x in cols.clone() {
+            run(&mut len, &mut total, at(x, y));
+        }
+        run(&mut len, &mut total, false);
+    }
+    for x in cols {
+        let mut len = 0;
+        for y in rows.clone() {
+            run(&mut len, &mut total, at(x, y));
+        }
+        run(&mut len, &mut total, false);
+    }
+    total
+}
+
+/// A crowded follow diagram: four branches of distinct colours fanning out from (10 m/s,
+/// 9 mm), as the follow diagram's between 10 and 20 m/s, one partly unstable, with 24
+/// special points on them; `labelled`: the points carry labels, else none.
+fn fan(labelled: bool) -> BranchPlot {
+    let colours = [RED, GREEN, BLUE, [200, 120, 0]];
+    let level = |k: usize, v: f64| 9.0e-3 + (0.2e-3 + 0.15e-3 * k as f64) * (v - 10.0).sqrt();
+    let branches = colours
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let points: Vec<(f64, f64)> = (0..200)
+                .map(|i| {
+                    let v = 10.0 + 0.1 * i as f64;
+                    (v, level(k, v))
+                })
+                .collect();
+            BranchLine {
+                label: format!("family {k}"),
+                stable: (0..200).map(|i| k != 1 || i < 100).collect(),
+                points,
+                colour: rgb(c),
+            }
+        })
+        .collect();
+    let kinds = ["G", "SB", "PD", "LP", "BP"];
+    let special = (0..24)
+        .map(|i| {
+            let v = 10.3 + 0.2 * i as f64;
+            let label = if labelled { kinds[i % 5] } else { "" };
+            (v, level(i % 4, v), label.to_string())
+        })
+        .collect();
+    BranchPlot {
+        x_label: "speed V [m/s]".into(),
+        y_label: "amplitude max x₁ [m]".into(),
+        branches,
+        special,
+        ..BranchPlot::default()
+    }
+    .with_zoom(hunting_report::plot::Panels::Single, None)
+}
+
+#[test]
+fn follow_labels_hide_no_branch_line() {
+    let dir = scratch("fan");
+    let (with, without) = (dir.join("with.png"), dir.join("without.png"));
+    let w = branches(&with, &fan(true)).unwrap();
+    assert!(w.is_empty(), "{w:?}");
+    branches(&without, &fan(false)).unwrap();
+    let (a, b) = (pixels(&with), pixels(&without));
+    // Every branch keeps its pixels: a label's box (drawn on white) covers none of them;
+    // only the thin leader lines, drawn over the branches, take a few where they cross.
+    for c in [RED, GREEN, BLUE, [200, 120, 0]] {
+        let (kept, all) = (count(&a, 0..a.1, c), count(&b, 0..b.1, c));
+        assert!(all > 500, "{c:?}: {all} px");
+        assert!(1000 * kept >= 998 * all, "{c:?}: {kept} of {all} px left");
+    }
+}
+
+#[test]
+fn stability_swatches_are_grey_not_a_family_colour() {
+    let dir = scratch("stability");
+    let path = dir.join("stability.png");
+    let plot = fan(false);
+    branches(&path, &plot).unwrap();
+    let img = pixels(&path);
+    let h = img.1;
+    const GREY: [u8; 3] = [130, 130, 130];
+    // Two swatches (solid and dashed) in the legend rows, no such lines in the data.
+    let w = img.0;
+    assert!(
+        dashes(&img, (0..w, (h * 90 / 100)..h), GREY) >= 40,
+        "no grey swatches"
+    );
+    assert_eq!(dashes(&img, (0..w, 0..(h * 85 / 100)), GREY), 0);
+}
+
+#[test]
+fn coinciding_special_points_share_one_label() {
+    let dir = scratch("coincide");
+    let path = dir.join("coincide.svg");
+    let mut plot = fan(false);
+    // A grazing, a symmetry-breaking and a second grazing point 0.001 m/s apart, and a
+    // period doubling far from them.
+    plot.special = vec![
+        (15.0, 9.4e-3, "G".into()),
+        (15.001, 9.4e-3, "SB".into()),
+        (15.002, 9.4e-3, "G".into()),
+        (25.0, 9.6e-3, "PD".into()),
+    ];
+    branches(&path, &plot).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        text_at(&svg, "G/SB").len(),
+        1,
+        "one label for the three points"
+    );
+    assert!(text_at(&svg, "G").is_empty() && text_at(&svg, "SB").is_empty());
+    assert_eq!(text_at(&svg, "PD").len(), 1);
 }

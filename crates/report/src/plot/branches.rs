@@ -264,22 +264,35 @@ fn coincident<DB: DrawingBackend>(
     c: &Canvas<DB>,
     pts: &[(f64, f64, &str)],
 ) -> Vec<((f64, f64), String)> {
+    /// A group: its first point's pixel and data coordinates, its distinct labels.
+    struct Group<'l> {
+        px: (i32, i32),
+        at: (f64, f64),
+        labels: Vec<&'l str>,
+    }
     let near = c.len(SAME);
-    let mut groups: Vec<((i32, i32), (f64, f64), Vec<&str>)> = Vec::new();
+    let mut groups: Vec<Group> = Vec::new();
     for &(x, y, label) in pts {
         let Some(q) = c.pixel_of((x, y)) else {
             continue;
         };
         let found = groups
             .iter_mut()
-            .find(|g| (g.0.0 - q.0).abs().max((g.0.1 - q.1).abs()) <= near);
+            .find(|g| (g.px.0 - q.0).abs().max((g.px.1 - q.1).abs()) <= near);
         match found {
-            Some(g) if g.2.contains(&label) => {}
-            Some(g) => g.2.push(label),
-            None => groups.push((q, (x, y), vec![label])),
+            Some(g) if g.labels.contains(&label) => {}
+            Some(g) => g.labels.push(label),
+            None => groups.push(Group {
+                px: q,
+                at: (x, y),
+                labels: vec![label],
+            }),
         }
     }
-    groups.into_iter().map(|g| (g.1, g.2.join("/"))).collect()
+    groups
+        .into_iter()
+        .map(|g| (g.at, g.labels.join("/")))
+        .collect()
 }
 
 /// The distance in pixels (at the default scale) within which special points share a label.

@@ -13,9 +13,11 @@
 //! polylines, reference lines and earlier leader lines, each widened by `pad`).
 //!
 //! Of the free positions a label takes the one of least score k + `CROSSING` c, where c
-//! counts the drawn segments its leader line crosses (beyond the marker it starts from)
-//! plus `LABEL_CROSSING` for each label it crosses: the nearest ring, unless a little
-//! farther out the leader line crosses fewer lines. When no position is free, it takes the
+//! counts the lines its leader line crosses (beyond the marker it starts from: the pixels
+//! along it within `pad` of a drawn segment, over the 2 pad + 1 of one crossing at right
+//! angles, so that a leader running along a line counts as many crossings) plus
+//! `LABEL_CROSSING` for each label it crosses: the nearest ring, unless a little farther
+//! out the leader line crosses fewer lines. When no position is free, it takes the
 //! admissible one covering the least length of line. A label on a ring k > 0 gets a leader
 //! line to its point. A label with no admissible position is left out (reported to the
 //! caller as a warning; its point stays marked), never drawn on top of another.
@@ -77,18 +79,16 @@ fn f(q: (i32, i32)) -> (f64, f64) {
     (f64::from(q.0), f64::from(q.1))
 }
 
-/// Whether the segments a-b and c-d meet (touching counts), by the signs of the orientations
-/// of each segment's ends against the other.
-fn intersect((a, b): ((f64, f64), (f64, f64)), (c, d): ((f64, f64), (f64, f64))) -> bool {
-    let orient = |p: (f64, f64), q: (f64, f64), r: (f64, f64)| {
-        let v = (q.0 - p.0) * (r.1 - p.1) - (q.1 - p.1) * (r.0 - p.0);
-        f64::from(i8::from(v > 0.0) - i8::from(v < 0.0))
+/// The distance from point `q` to the segment c-d.
+fn distance(q: (f64, f64), (c, d): ((f64, f64), (f64, f64))) -> f64 {
+    let (dx, dy) = (d.0 - c.0, d.1 - c.1);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((q.0 - c.0) * dx + (q.1 - c.1) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
     };
-    let apart = |u: f64, v: f64, w: f64, z: f64| u.max(v) < w.min(z) || w.max(z) < u.min(v);
-    if apart(a.0, b.0, c.0, d.0) || apart(a.1, b.1, c.1, d.1) {
-        return false;
-    }
-    orient(a, b, c) * orient(a, b, d) <= 0.0 && orient(c, d, a) * orient(c, d, b) <= 0.0
+    (q.0 - c.0 - t * dx).hypot(q.1 - c.1 - t * dy)
 }
 
 /// The part of segment `s` inside box `r` widened by `pad`: the parameter interval, or `None`.
@@ -141,29 +141,30 @@ impl Ink {
         }
     }
 
-    /// How many segments the leader line `s` crosses, leaving out its first `skip` pixels
-    /// (the marker it starts from, on the point's own branch).
+    /// How many lines the leader line `s` crosses, in crossings: the pixels along it
+    /// (beyond its first `skip`, the marker it starts from) within `pad` of a drawn
+    /// segment, divided by the 2 pad + 1 that a line crossed at right angles takes, rounded
+    /// up; a leader running along a line counts as many crossings.
     fn crossings(&self, s: Segment, skip: i32) -> usize {
         let (a, b) = (f(s.0), f(s.1));
         let len = (b.0 - a.0).hypot(b.1 - a.1);
-        if len <= f64::from(skip) {
-            return 0;
-        }
-        let t = f64::from(skip) / len;
-        let a = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-        let bb = (
-            a.0.min(b.0).floor() as i32,
-            a.1.min(b.1).floor() as i32,
-            a.0.max(b.0).ceil() as i32 + 1,
-            a.1.max(b.1).ceil() as i32 + 1,
-        );
-        self.near(bb)
-            .into_iter()
-            .filter(|&k| {
+        let pad = f64::from(self.pad);
+        let mut on = 0usize;
+        let mut l = f64::from(skip);
+        while l <= len {
+            let t = l / len;
+            let q = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+            let (x, y) = (q.0.round() as i32, q.1.round() as i32);
+            let near = self.near((x, y, x + 1, y + 1));
+            if near.into_iter().any(|k| {
                 let (c, d) = self.segs[k];
-                intersect((a, b), (f(c), f(d)))
-            })
-            .count()
+                distance(q, (f(c), f(d))) <= pad
+            }) {
+                on += 1;
+            }
+            l += 1.0;
+        }
+        on.div_ceil(2 * self.pad.max(0) as usize + 1)
     }
 
     /// The segments whose cells meet box `r`, each once.
