@@ -16,7 +16,7 @@
 //! counts the lines its leader line crosses (beyond the marker it starts from: the pixels
 //! along it within `pad` of a drawn segment, over the 2 pad + 1 of one crossing at right
 //! angles, so that a leader running along a line counts as many crossings) plus
-//! `LABEL_CROSSING` for each label it crosses: the nearest ring, unless a little farther
+//! `LABEL_CROSSING` for each label or fixed box it crosses: the nearest ring, unless a little farther
 //! out the leader line crosses fewer lines. When no position is free, it takes the
 //! admissible one covering the least length of line. A label on a ring k > 0 gets a leader
 //! line to its point. A label with no admissible position is left out (reported to the
@@ -50,7 +50,8 @@ const CELL: i32 = 24;
 /// of a drawn line.
 const CROSSING: i32 = 3;
 
-/// How many crossings of drawn lines one crossing of a label by a leader line counts as.
+/// How many crossings of drawn lines one crossing of a label (or a fixed box) by a leader
+/// line counts as.
 const LABEL_CROSSING: usize = 10;
 
 /// What labels must keep clear of: fixed `boxes` (never covered), and drawn `lines`, each
@@ -274,8 +275,9 @@ fn best_place(
         .or(inked.map(|b| (b.1, b.2, Cost::Ink(b.0))))
 }
 
-/// The score of a free position on ring `ring` whose leader line crosses `crossed` drawn
-/// segments: each crossing counts as `CROSSING` rings farther out.
+/// The score of a free position on ring `ring` whose leader line crosses `crossed` lines
+/// (in crossings, see [`Ink::crossings`]): each crossing counts as `CROSSING` rings farther
+/// out.
 fn score(ring: i32, crossed: usize) -> i32 {
     ring.saturating_add(CROSSING.saturating_mul(crossed.min(1 << 20) as i32))
 }
