@@ -15,17 +15,23 @@
 //!    (`RuntimeCreep`, a `match` over the two laws in every call) instead of the compile-time
 //!    generic law: the measurement behind the choice recorded in `docs/architecture.md`.
 //!
-//! 4. **The sweep's segments at equal accuracy** (`-- REPEATS segments FILE`): the sweep of 2.
-//!    in follow mode at `rtol = 1e-14` gives each speed's start and end state (written to `FILE`
-//!    for the peer's `--segments`, one line `V, start (14), end (14)` per speed); each of the 50
-//!    segments is then integrated from its reference start state, and the sweep's cost is the
-//!    sum, its error the largest max-norm error of a segment's end state. (The end state of the
-//!    follow-mode sweep itself is not reproducible between tolerances: the sweep crosses a
-//!    bistable window, `docs/benchmarks.md`.) The reference's error bound: Verner 6(5) at
-//!    `rtol = 1e-14` on the same segments.
+//! 4. **The sweep's segments at equal accuracy, a work-precision table** (`-- REPEATS segments
+//!    FILE [STATES]`): the sweep of 2. in follow mode at `rtol = 1e-14` gives each speed's start
+//!    and end state (written to `FILE` for the peer's `--segments`, one line
+//!    `V, start (14), end (14)` per speed); each of the 50 segments is then integrated from its
+//!    reference start state, and the sweep's cost is the sum, its error the largest max-norm
+//!    error of a segment's end state. (The end state of the follow-mode sweep itself is not
+//!    reproducible between tolerances: the sweep crosses a bistable window,
+//!    `docs/benchmarks.md`.) The reference's error bound: Verner 6(5) at `rtol = 1e-14` on the
+//!    same segments. Every method (DOP853, Verner 6(5), Rodas4, Auto) runs over a range of
+//!    tolerances (`atol = 1e-3 rtol`); stdout is CSV `method,rtol,cpu_ms,error,rhs,attempts,
+//!    cpu_median_ms` with `#` comments (the input of `hunting-report`'s `wp_plot`), and
+//!    `STATES`, if given, receives every run's 50 end states (`method,rtol,segment,x`, 17
+//!    digits: a bit-identity check of the integrators).
 //!
 //! Usage: `nice cargo run --release -p hunting-analysis --example bogie_bench [-- REPEATS]`;
-//! `-- REPEATS sweep RTOL` runs only the sweep at `RTOL`, without its reference (for
+//! `-- REPEATS sweep RTOL [METHOD]` runs only the sweep at `RTOL` with `METHOD` (`dop853`,
+//! the default, `verner65`, `stiff` or `auto`), without its reference (for
 //! `valgrind --tool=callgrind`, whose instruction counts are repeatable on a loaded machine).
 
 use std::hint::black_box;
@@ -34,8 +40,8 @@ use hunting_models::{
     Bogie, BogieSet, CreepForce, CreepLaw, CreepParams, DeadBandSpring, LinearKalker, MPH,
     Parametric, Params, VermeulenJohnson, Wheelset,
 };
-use hunting_ode::method::{Dop853, Verner65};
-use hunting_ode::{Integrator, Method, Options, System};
+use hunting_ode::method::{Auto, Dop853, Rodas4, Verner65};
+use hunting_ode::{Integrator, Method, MethodKind, Options, Stats, System};
 
 mod cpu_time;
 use cpu_time::timed;
@@ -48,10 +54,22 @@ fn integrate<M: Method<14>>(
     t_end: f64,
     rtol: f64,
 ) -> ([f64; 14], u64, u64) {
+    let (x, stats) = integrate_stats(sys, method, x0, t_end, rtol);
+    (x, stats.accepted, stats.rejected)
+}
+
+/// `x(t_end)` and the integrator's counters, `atol = 1e-3 rtol`.
+fn integrate_stats<M: Method<14>>(
+    sys: &Bogie,
+    method: M,
+    x0: [f64; 14],
+    t_end: f64,
+    rtol: f64,
+) -> ([f64; 14], Stats) {
     let opts = Options::with_tol(rtol, 1e-3 * rtol);
     let mut it = Integrator::new(sys, method, 0.0, x0, opts).expect("valid options");
     it.integrate_to(t_end).expect("integration");
-    (*it.x(), it.stats().accepted, it.stats().rejected)
+    (*it.x(), it.stats())
 }
 
 fn max_diff(a: &[f64; 14], b: &[f64; 14]) -> f64 {
@@ -83,8 +101,13 @@ fn simulation(repeats: usize) {
     );
 }
 
-/// The sweep's final state: 50 speeds from 25 to 35 m/s, 20 s each, in follow mode.
+/// The sweep's final state: 50 speeds from 25 to 35 m/s, 20 s each, in follow mode, DOP853.
 fn sweep_run(bogie: &Bogie, rtol: f64) -> [f64; 14] {
+    sweep_run_with(bogie, rtol, Dop853::new)
+}
+
+/// [`sweep_run`] with the methods `method()`.
+fn sweep_run_with<M: Method<14>>(bogie: &Bogie, rtol: f64, method: impl Fn() -> M) -> [f64; 14] {
     let (n, a, b) = (50usize, 25.0, 35.0);
     let mut sys = bogie.clone();
     let mut x = [0.0; 14];
@@ -92,7 +115,7 @@ fn sweep_run(bogie: &Bogie, rtol: f64) -> [f64; 14] {
     for k in 0..n {
         sys.set("V", a + (b - a) * k as f64 / (n - 1) as f64)
             .expect("a valid speed");
-        x = integrate(&sys, Dop853::new(), x, 20.0, rtol).0;
+        x = integrate(&sys, method(), x, 20.0, rtol).0;
     }
     x
 }
@@ -117,27 +140,65 @@ fn reference_segments(bogie: &Bogie) -> Vec<Segment> {
     out
 }
 
-/// The largest error of a segment's end state, every segment integrated by `method(rtol)`
-/// from its reference start.
+/// One method's run over the segments: the largest max-norm error of a segment's end state,
+/// the right-hand sides and step attempts of all segments, and the end states.
+struct SegmentRun {
+    error: f64,
+    rhs: u64,
+    attempts: u64,
+    ends: Vec<[f64; 14]>,
+}
+
+/// Every segment integrated by `method()` at `rtol` from its reference start.
 fn run_segments<M: Method<14>>(
     bogie: &Bogie,
     segs: &[Segment],
     rtol: f64,
     method: impl Fn() -> M,
-) -> f64 {
+) -> SegmentRun {
     let mut sys = bogie.clone();
-    let mut err: f64 = 0.0;
+    let mut run = SegmentRun {
+        error: 0.0,
+        rhs: 0,
+        attempts: 0,
+        ends: Vec::with_capacity(segs.len()),
+    };
     for (v, start, end) in segs {
         sys.set("V", *v).expect("a valid speed");
-        let x = integrate(&sys, method(), *start, 20.0, rtol).0;
-        err = err.max(max_diff(&x, end));
+        let (x, stats) = integrate_stats(&sys, method(), *start, 20.0, rtol);
+        run.error = run.error.max(max_diff(&x, end));
+        run.rhs += stats.rhs();
+        run.attempts += stats.accepted + stats.rejected;
+        run.ends.push(x);
     }
-    err
+    run
 }
 
-fn segments(repeats: usize, file: &str) {
-    let bogie = Bogie::from_set(BogieSet::S);
-    let segs = reference_segments(&bogie);
+/// [`run_segments`] with the method named by `kind`.
+fn run_segments_with(bogie: &Bogie, segs: &[Segment], rtol: f64, kind: MethodKind) -> SegmentRun {
+    match kind {
+        MethodKind::Dop853 => run_segments(bogie, segs, rtol, Dop853::new),
+        MethodKind::Verner65 => run_segments(bogie, segs, rtol, Verner65::new),
+        MethodKind::Stiff => run_segments(bogie, segs, rtol, Rodas4::new),
+        MethodKind::Auto => run_segments(bogie, segs, rtol, Auto::new),
+    }
+}
+
+/// The work-precision grid of the segments: each method and its tolerances (`Rodas4` in
+/// half decades, where its time changes fastest; `Auto` only where it may switch).
+fn wp_grid() -> Vec<(MethodKind, Vec<f64>)> {
+    let decades = |lo: i32, hi: i32| (lo..=hi).map(|k| 10f64.powi(-k)).collect::<Vec<_>>();
+    let halves = (12..=20).map(|k| 10f64.powf(-k as f64 / 2.0)).collect();
+    vec![
+        (MethodKind::Dop853, decades(6, 11)),
+        (MethodKind::Verner65, decades(6, 10)),
+        (MethodKind::Stiff, halves),
+        (MethodKind::Auto, decades(5, 8)),
+    ]
+}
+
+/// Writes the reference segments to `file`, one line `V, start (14), end (14)` per speed.
+fn write_segments(segs: &[Segment], file: &str) {
     let lines: Vec<String> = segs
         .iter()
         .map(|(v, a, b)| {
@@ -150,15 +211,39 @@ fn segments(repeats: usize, file: &str) {
         })
         .collect();
     std::fs::write(file, lines.join("\n") + "\n").expect("writable segment file");
+}
+
+/// The segments' work-precision table as CSV on stdout (`method,rtol,cpu_ms,error,rhs,
+/// attempts,cpu_median_ms`, `#` comment lines, the format of `wp_plot`); with `states`, every
+/// run's end states are written there (`method,rtol,segment,x (14)`, for bit-identity checks).
+fn segments(repeats: usize, file: &str, states: Option<&str>) {
+    let bogie = Bogie::from_set(BogieSet::S);
+    let segs = reference_segments(&bogie);
+    write_segments(&segs, file);
     println!(
-        "segments written to {file}; reference bound (Verner65 at rtol 1e-14 on the same segments): {:.2e}",
-        run_segments(&bogie, &segs, 1e-14, Verner65::new)
+        "# segments written to {file}; reference bound (Verner65 at rtol 1e-14 on the same segments): {:.2e}",
+        run_segments(&bogie, &segs, 1e-14, Verner65::new).error
     );
-    for rtol in [1e-8, 1e-10] {
-        let (min, med, err) = timed(repeats, || run_segments(&bogie, &segs, rtol, Dop853::new));
-        println!(
-            "hunting dop853 sweep segments, set S, 25:35:50 x 20 s, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, max segment error {err:.3e}"
-        );
+    println!("method,rtol,cpu_ms,error,rhs,attempts,cpu_median_ms");
+    let mut out = String::new();
+    for (kind, rtols) in wp_grid() {
+        for rtol in rtols {
+            let (min, med, run) = timed(repeats, || run_segments_with(&bogie, &segs, rtol, kind));
+            println!(
+                "{},{rtol:.4e},{min:.3},{:.4e},{},{},{med:.3}",
+                kind.name(),
+                run.error,
+                run.rhs,
+                run.attempts
+            );
+            for (k, x) in run.ends.iter().enumerate() {
+                let nums: Vec<String> = x.iter().map(|v| format!("{v:.17e}")).collect();
+                out += &format!("{},{rtol:.4e},{k},{}\n", kind.name(), nums.join(","));
+            }
+        }
+    }
+    if let Some(path) = states {
+        std::fs::write(path, out).expect("writable states file");
     }
 }
 
@@ -256,32 +341,42 @@ fn rhs_costs(repeats: usize) {
     }
 }
 
+/// `-- REPEATS sweep RTOL [METHOD]`: the follow-mode sweep alone.
+fn sweep_only(repeats: usize, rtol: f64, kind: MethodKind) {
+    let bogie = Bogie::from_set(BogieSet::S);
+    let (min, med, x) = timed(repeats, || match kind {
+        MethodKind::Dop853 => sweep_run(&bogie, rtol),
+        MethodKind::Verner65 => sweep_run_with(&bogie, rtol, Verner65::new),
+        MethodKind::Stiff => sweep_run_with(&bogie, rtol, Rodas4::new),
+        MethodKind::Auto => sweep_run_with(&bogie, rtol, Auto::new),
+    });
+    println!(
+        "sweep only, {}, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, x_end[0] {:.17e}",
+        kind.name(),
+        x[0]
+    );
+}
+
 fn main() {
-    let repeats = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5);
-    if std::env::args().nth(2).as_deref() == Some("segments") {
-        let file = std::env::args()
-            .nth(3)
-            .unwrap_or("bogie_segments.csv".into());
-        segments(repeats, &file);
-        return;
+    let args: Vec<String> = std::env::args().collect();
+    let repeats = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(5);
+    match args.get(2).map(String::as_str) {
+        Some("segments") => {
+            let file = args.get(3).map_or("bogie_segments.csv", String::as_str);
+            segments(repeats, file, args.get(4).map(String::as_str));
+        }
+        Some("sweep") => {
+            let rtol = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1e-8);
+            let kind = args
+                .get(4)
+                .map_or(Some(MethodKind::Dop853), |s| MethodKind::parse(s))
+                .expect("METHOD: verner65, dop853, stiff or auto");
+            sweep_only(repeats, rtol, kind);
+        }
+        _ => {
+            simulation(repeats);
+            sweep(repeats);
+            rhs_costs(repeats);
+        }
     }
-    if std::env::args().nth(2).as_deref() == Some("sweep") {
-        let rtol = std::env::args()
-            .nth(3)
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(1e-8);
-        let bogie = Bogie::from_set(BogieSet::S);
-        let (min, med, x) = timed(repeats, || sweep_run(&bogie, rtol));
-        println!(
-            "sweep only, rtol {rtol:e}: cpu min {min:.2} ms, median {med:.2} ms, x_end[0] {:.17e}",
-            x[0]
-        );
-        return;
-    }
-    simulation(repeats);
-    sweep(repeats);
-    rhs_costs(repeats);
 }

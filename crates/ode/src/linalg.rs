@@ -24,19 +24,18 @@ pub fn zero_matrix<const N: usize>() -> Box<[[f64; N]; N]> {
 
 /// Factorises `a` in place into `P A = L U` with partial pivoting; `perm[i]` is the row of `A`
 /// that became row `i`. `false` (and `a` partly overwritten) if a pivot is zero or not finite.
+///
+/// Right-looking elimination: at column `k` the first row with the largest `|a_ik|`, `i >= k`,
+/// becomes the pivot row, and every row below it is updated by `a_ij -= l_i a_kj`,
+/// `l_i = a_ik / a_kk`, `j > k`. The loops run over row slices (no index bounds checks, the
+/// `j` loop vectorised); each entry receives the same operations in the same order as the
+/// textbook triple loop, so the factors are the same bit for bit.
 pub fn lu_in_place<const N: usize>(lu: &mut [[f64; N]; N], perm: &mut [usize; N]) -> bool {
     for (i, p) in perm.iter_mut().enumerate() {
         *p = i;
     }
     for k in 0..N {
-        let mut p = k;
-        let mut best = lu[k][k].abs();
-        for i in k + 1..N {
-            if lu[i][k].abs() > best {
-                best = lu[i][k].abs();
-                p = i;
-            }
-        }
+        let (p, best) = pivot_row(lu, k);
         if best == 0.0 || !best.is_finite() {
             return false;
         }
@@ -44,36 +43,77 @@ pub fn lu_in_place<const N: usize>(lu: &mut [[f64; N]; N], perm: &mut [usize; N]
             lu.swap(p, k);
             perm.swap(p, k);
         }
-        let piv = lu[k][k];
-        for i in k + 1..N {
-            let l = lu[i][k] / piv;
-            lu[i][k] = l;
-            for j in k + 1..N {
-                lu[i][j] -= l * lu[k][j];
-            }
-        }
+        let (top, below) = lu.split_at_mut(k + 1);
+        eliminate_below(&top[k], below, k);
     }
     true
 }
 
-/// Solves `A x = b` with the factorisation of [`lu_in_place`].
+/// The first row `p >= k` with the largest `|a_pk|`, and that magnitude.
+#[inline]
+fn pivot_row<const N: usize>(lu: &[[f64; N]; N], k: usize) -> (usize, f64) {
+    let mut p = k;
+    let mut best = lu[k][k].abs();
+    for (i, row) in lu.iter().enumerate().skip(k + 1) {
+        let v = row[k].abs();
+        if v > best {
+            best = v;
+            p = i;
+        }
+    }
+    (p, best)
+}
+
+/// One elimination step with pivot row `pivot` at column `k`: for every row of `below`,
+/// `l = a_ik / a_kk` is stored at column `k` and `l` times the pivot row is subtracted from
+/// the columns after `k`.
+#[inline]
+fn eliminate_below<const N: usize>(pivot: &[f64; N], below: &mut [[f64; N]], k: usize) {
+    let piv = pivot[k];
+    let tail = &pivot[k + 1..];
+    for row in below {
+        let l = row[k] / piv;
+        row[k] = l;
+        subtract_scaled(&mut row[k + 1..], l, tail);
+    }
+}
+
+/// `a_j -= l u_j` for every `j`, two components at a time (packed SSE2 operations; each
+/// component's arithmetic is unchanged).
+#[inline]
+fn subtract_scaled(a: &mut [f64], l: f64, u: &[f64]) {
+    let mut pairs = a.chunks_exact_mut(2);
+    let mut upairs = u.chunks_exact(2);
+    for (a, u) in (&mut pairs).zip(&mut upairs) {
+        a[0] -= l * u[0];
+        a[1] -= l * u[1];
+    }
+    for (a, u) in pairs.into_remainder().iter_mut().zip(upairs.remainder()) {
+        *a -= l * u;
+    }
+}
+
+/// Solves `A x = b` with the factorisation of [`lu_in_place`]: forward substitution
+/// `y_i = b_(perm i) - sum_(j<i) l_ij y_j`, then back substitution
+/// `x_i = (y_i - sum_(j>i) u_ij x_j) / u_ii`, each sum subtracted term by term in increasing
+/// `j` (over row slices: no index bounds checks).
 pub fn lu_solve<const N: usize>(lu: &[[f64; N]; N], perm: &[usize; N], b: &[f64; N]) -> [f64; N] {
     let mut y = [0.0; N];
     for i in 0..N {
-        let mut s = b[perm[i]];
-        for j in 0..i {
-            s -= lu[i][j] * y[j];
-        }
-        y[i] = s;
+        let (done, _) = y.split_at(i);
+        y[i] = subtract_dot(b[perm[i]], &lu[i][..i], done);
     }
     for i in (0..N).rev() {
-        let mut s = y[i];
-        for j in i + 1..N {
-            s -= lu[i][j] * y[j];
-        }
-        y[i] = s / lu[i][i];
+        let (head, tail) = y.split_at(i + 1);
+        y[i] = subtract_dot(head[i], &lu[i][i + 1..], tail) / lu[i][i];
     }
     y
+}
+
+/// `s - a_0 b_0 - a_1 b_1 - ...`, the terms subtracted one by one in order.
+#[inline]
+fn subtract_dot(s: f64, a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(s, |s, (a, b)| s - a * b)
 }
 
 /// An LU factorisation `P A = L U` of an `N x N` matrix, stored in place.

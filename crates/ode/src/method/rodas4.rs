@@ -403,6 +403,18 @@ impl<const N: usize> Rodas4<N> {
     }
 }
 
+/// `acc_i += c v_i` for every component: the stage sums `x0 + sum_j a_ij u_j`,
+/// `f + h d_i f_t + sum_j (c_ij / h) u_j` and the dense coefficients are accumulated one term
+/// `j` at a time over all components (a fixed-length loop the compiler unrolls and
+/// vectorises), which adds each component's terms in the same order as a sum over `j` per
+/// component: the same result bit for bit.
+#[inline]
+fn add_scaled<const N: usize>(acc: &mut [f64; N], c: f64, v: &[f64; N]) {
+    for (a, v) in acc.iter_mut().zip(v) {
+        *a += c * v;
+    }
+}
+
 impl<const N: usize> Method<N> for Rodas4<N> {
     fn name(&self) -> &'static str {
         "rodas4"
@@ -426,23 +438,17 @@ impl<const N: usize> Method<N> for Rodas4<N> {
         let mut f = *fx;
         for s in 0..6 {
             if s > 0 {
-                for i in 0..N {
-                    let mut acc = x[i];
-                    for j in 0..s {
-                        acc += A[s][j] * u[j][i];
-                    }
-                    y[i] = acc;
+                y = *x;
+                for (a, uj) in A[s][..s].iter().zip(&u) {
+                    add_scaled(&mut y, *a, uj);
                 }
                 sys.rhs(t + C[s] * h, &y, &mut f);
                 self.evals.rhs += 1;
             }
-            let mut b = [0.0; N];
-            for i in 0..N {
-                let mut acc = f[i] + h * D[s] * self.ft[i];
-                for j in 0..s {
-                    acc += CC[s][j] * inv_h * u[j][i];
-                }
-                b[i] = acc;
+            let mut b = f;
+            add_scaled(&mut b, h * D[s], &self.ft);
+            for (c, uj) in CC[s][..s].iter().zip(&u) {
+                add_scaled(&mut b, c * inv_h, uj);
             }
             u[s] = self.solve(&b);
         }
@@ -461,13 +467,10 @@ impl<const N: usize> Method<N> for Rodas4<N> {
         if !error.is_finite() || !f1.iter().all(|v| v.is_finite()) {
             return Err(AttemptFailure::NonFinite);
         }
-        for (k, dk) in DENSE.iter().enumerate() {
-            for i in 0..N {
-                let mut acc = 0.0;
-                for j in 0..5 {
-                    acc += dk[j] * u[j][i];
-                }
-                self.q[k][i] = acc;
+        for (q, dk) in self.q.iter_mut().zip(&DENSE) {
+            *q = [0.0; N];
+            for (d, uj) in dk.iter().zip(&u) {
+                add_scaled(q, *d, uj);
             }
         }
         self.x0 = *x;

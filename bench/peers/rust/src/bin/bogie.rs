@@ -1,5 +1,6 @@
 //! Peer benchmark of the bogie (`shared/reference/bogie-model.md`, 14 states) with the crate
-//! `differential-equations` 0.7 DOP853: one simulation, and a sweep of speeds.
+//! `differential-equations` 0.7 (DOP853, or Radau5): one simulation, a sweep of speeds, and
+//! the sweep's segments.
 //!
 //! **Simulation** (default): set `--set` (S) at `--speed` (31.2928 m/s = 70 mph) from
 //! `q1(0) = --q1` (0.005 m, the rest 0) over `--duration` (100 s) at `--rtol` (1e-10, atol
@@ -19,28 +20,71 @@
 //! `--duration` seconds from its start, and the largest max-norm error of an end state is
 //! printed with the CPU time of all segments (minimum and median of `--repeats`). With
 //! `--target E` the tolerances are divided by 10^(1/2) per try until that error is at most `E`
-//! (equal accuracy), and only that run is timed.
+//! (equal accuracy), and only that run is timed. With `--wp R1,R2,...` each tolerance is timed
+//! in turn and printed as a CSV row `method,rtol,cpu_ms,error,rhs,attempts,cpu_median_ms`
+//! (a work-precision line, the format of `bogie_bench`'s).
+//!
+//! **Method** (`--method`, every mode): `dop853` (the default, `ExplicitRungeKutta::dop853`) or
+//! `radau5` (`ImplicitRungeKutta::radau5`, Radau IIA of order 5 with Newton solves and the
+//! crate's default forward-difference Jacobian: `PeerBogie` has no analytic one), both at
+//! `atol = 1e-3 rtol`.
 //!
 //! Run from the repository root:
 //! `cargo run --release --manifest-path bench/peers/rust/Cargo.toml --bin bogie -- [options]`
 
-use differential_equations::prelude::{ExplicitRungeKutta, IVP};
+use differential_equations::prelude::{ExplicitRungeKutta, IVP, ImplicitRungeKutta};
 use wheelset_rust_peers::bogie::{BogieParams, PeerBogie};
 use wheelset_rust_peers::{cpu_ns, median};
 
 /// One run: x(T), accepted, rejected, RHS.
 type Outcome = Result<([f64; 14], u64, u64, u64), String>;
 
-fn run(sys: &PeerBogie, x0: [f64; 14], duration: f64, rtol: f64) -> Outcome {
-    let method = ExplicitRungeKutta::dop853()
-        .rtol(rtol)
-        .atol(1e-3 * rtol)
-        .max_steps(1_000_000_000);
-    let sol = IVP::ode(sys, 0.0, duration, x0)
-        .t_eval([duration])
-        .method(method)
-        .solve()
-        .map_err(|e| format!("{e:?}"))?;
+/// The peer's method (`--method`): DOP853 (the default) or Radau IIA of order 5 with its
+/// default forward-difference Jacobian (`PeerBogie` has no analytic one) and Newton solves.
+#[derive(Clone, Copy)]
+enum PeerMethod {
+    Dop853,
+    Radau5,
+}
+
+impl PeerMethod {
+    fn parse(name: &str) -> Self {
+        match name {
+            "dop853" => Self::Dop853,
+            "radau5" => Self::Radau5,
+            _ => panic!("--method dop853 or radau5"),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Dop853 => "de-dop853",
+            Self::Radau5 => "de-radau5",
+        }
+    }
+}
+
+fn run(sys: &PeerBogie, x0: [f64; 14], duration: f64, rtol: f64, m: PeerMethod) -> Outcome {
+    let ivp = IVP::ode(sys, 0.0, duration, x0).t_eval([duration]);
+    let sol = match m {
+        PeerMethod::Dop853 => ivp
+            .method(
+                ExplicitRungeKutta::dop853()
+                    .rtol(rtol)
+                    .atol(1e-3 * rtol)
+                    .max_steps(1_000_000_000),
+            )
+            .solve(),
+        PeerMethod::Radau5 => ivp
+            .method(
+                ImplicitRungeKutta::radau5()
+                    .rtol(rtol)
+                    .atol(1e-3 * rtol)
+                    .max_steps(1_000_000_000),
+            )
+            .solve(),
+    }
+    .map_err(|e| format!("{e:?}"))?;
     let x = *sol.y.last().ok_or("no output")?;
     Ok((
         x,
@@ -83,6 +127,81 @@ fn print_state(x: &[f64; 14]) -> String {
         .join(",")
 }
 
+/// The segments of `bogie_bench -- REPEATS segments FILE`, each a line `V, start (14), end (14)`.
+fn read_segments(file: &str) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(file).expect("a readable segment file");
+    text.lines()
+        .map(|l| l.split(',').map(|s| s.parse().expect("a number")).collect())
+        .collect()
+}
+
+/// Every segment integrated from its start at `rtol`: the largest max-norm error of an end
+/// state, the RHS evaluations and the step attempts of all segments.
+fn segments_error(
+    segs: &[Vec<f64>],
+    p: BogieParams,
+    duration: f64,
+    rtol: f64,
+    m: PeerMethod,
+) -> (f64, u64, u64) {
+    let (mut err, mut rhs, mut attempts) = (0.0f64, 0, 0);
+    for s in segs {
+        let sys = PeerBogie { p, v: s[0] };
+        let start: [f64; 14] = s[1..15].try_into().expect("14 numbers");
+        let (x, acc, rej, r) = run(&sys, start, duration, rtol, m).expect("integration");
+        rhs += r;
+        attempts += acc + rej;
+        for (a, b) in x.iter().zip(&s[15..29]) {
+            err = err.max((a - b).abs());
+        }
+    }
+    (err, rhs, attempts)
+}
+
+/// `--segments FILE`: the timed segments at `rtol` (after the `--target` search), or with
+/// `--wp R1,R2,...` one CSV row `method,rtol,cpu_ms,error,rhs,attempts,cpu_median_ms` per
+/// tolerance (the format of `bogie_bench`'s work-precision table).
+fn segments(
+    args: &[String],
+    file: &str,
+    (p, set): (BogieParams, &str),
+    duration: f64,
+    mut rtol: f64,
+    m: PeerMethod,
+) {
+    let segs = read_segments(file);
+    let repeats = num(args, "--repeats", 5.0) as usize;
+    if let Some(list) = arg(args, "--wp") {
+        println!("method,rtol,cpu_ms,error,rhs,attempts,cpu_median_ms");
+        for r in list.split(',') {
+            let r: f64 = r.parse().expect("--wp R1,R2,...");
+            let (min, med, (err, rhs, att)) =
+                timed(repeats, || segments_error(&segs, p, duration, r, m));
+            println!(
+                "{},{r:.4e},{min:.3},{err:.4e},{rhs},{att},{med:.3}",
+                m.name()
+            );
+        }
+        return;
+    }
+    if let Some(target) = arg(args, "--target") {
+        let target: f64 = target.parse().expect("--target E");
+        loop {
+            let (err, ..) = segments_error(&segs, p, duration, rtol, m);
+            println!("rtol {rtol:.3e}: max segment error {err:.3e}");
+            if err <= target || rtol < 1e-15 {
+                break;
+            }
+            rtol /= 10f64.sqrt();
+        }
+    }
+    let (min, med, (err, rhs, _)) = timed(repeats, || segments_error(&segs, p, duration, rtol, m));
+    println!(
+        "segments set {set} x {duration} s, {}, rtol {rtol:.4e}: cpu min {min:.2} ms, median {med:.2} ms, {rhs} RHS, max segment error {err:.3e}",
+        m.name()
+    );
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let set = arg(&args, "--set").unwrap_or("S");
@@ -91,43 +210,11 @@ fn main() {
     let duration = num(&args, "--duration", 100.0);
     let mut rtol = num(&args, "--rtol", 1e-10);
     let repeats = num(&args, "--repeats", 5.0) as usize;
+    let method = PeerMethod::parse(arg(&args, "--method").unwrap_or("dop853"));
     let mut x0 = [0.0; 14];
     x0[0] = num(&args, "--q1", 0.005);
     if let Some(file) = arg(&args, "--segments") {
-        let text = std::fs::read_to_string(file).expect("a readable segment file");
-        let segs: Vec<Vec<f64>> = text
-            .lines()
-            .map(|l| l.split(',').map(|s| s.parse().expect("a number")).collect())
-            .collect();
-        let sweep_error = |rtol: f64| {
-            let mut err: f64 = 0.0;
-            let mut rhs = 0;
-            for s in &segs {
-                let sys = PeerBogie { p, v: s[0] };
-                let start: [f64; 14] = s[1..15].try_into().expect("14 numbers");
-                let (x, _, _, r) = run(&sys, start, duration, rtol).expect("integration");
-                rhs += r;
-                for (a, b) in x.iter().zip(&s[15..29]) {
-                    err = err.max((a - b).abs());
-                }
-            }
-            (err, rhs)
-        };
-        if let Some(target) = arg(&args, "--target") {
-            let target: f64 = target.parse().expect("--target E");
-            loop {
-                let (err, _) = sweep_error(rtol);
-                println!("rtol {rtol:.3e}: max segment error {err:.3e}");
-                if err <= target || rtol < 1e-15 {
-                    break;
-                }
-                rtol /= 10f64.sqrt();
-            }
-        }
-        let (min, med, (err, rhs)) = timed(repeats, || sweep_error(rtol));
-        println!(
-            "segments set {set} x {duration} s, rtol {rtol:.4e}: cpu min {min:.2} ms, median {med:.2} ms, {rhs} RHS, max segment error {err:.3e}"
-        );
+        segments(&args, file, (p, set), duration, rtol, method);
         return;
     }
     if let Some(spec) = arg(&args, "--sweep") {
@@ -139,7 +226,7 @@ fn main() {
             for k in 0..n {
                 let vk = v[0] + (v[1] - v[0]) * k as f64 / (n - 1).max(1) as f64;
                 let sys = PeerBogie { p, v: vk };
-                let (x1, _, _, r) = run(&sys, x, duration, rtol).expect("integration");
+                let (x1, _, _, r) = run(&sys, x, duration, rtol, method).expect("integration");
                 x = x1;
                 rhs += r;
             }
@@ -156,7 +243,7 @@ fn main() {
         let reference: Vec<f64> = r.split(',').map(|s| s.parse().expect("number")).collect();
         let target: f64 = target.parse().expect("--target E");
         loop {
-            let (x, ..) = run(&sys, x0, duration, rtol).expect("integration");
+            let (x, ..) = run(&sys, x0, duration, rtol, method).expect("integration");
             let err = x
                 .iter()
                 .zip(&reference)
@@ -169,10 +256,11 @@ fn main() {
             rtol /= 10f64.sqrt();
         }
     }
-    let (min, med, out) = timed(repeats, || run(&sys, x0, duration, rtol));
+    let (min, med, out) = timed(repeats, || run(&sys, x0, duration, rtol, method));
     let (x, acc, rej, rhs) = out.expect("integration");
     println!(
-        "differential-equations 0.7 DOP853, set {set}, V = {speed} m/s, {duration} s, rtol {rtol:.3e}: cpu min {min:.2} ms, median {med:.2} ms, {acc} accepted, {rej} rejected, {rhs} RHS"
+        "differential-equations 0.7 {}, set {set}, V = {speed} m/s, {duration} s, rtol {rtol:.3e}: cpu min {min:.2} ms, median {med:.2} ms, {acc} accepted, {rej} rejected, {rhs} RHS",
+        method.name()
     );
     println!("x_end = {}", print_state(&x));
 }
