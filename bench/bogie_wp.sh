@@ -9,8 +9,9 @@
 #
 #   bash bench/bogie_wp.sh [OUTDIR] [REPEATS] [ROUNDS]    # default docs/wp, 5 repeats, 2 rounds
 #
-# Writes OUTDIR/wp-bogie-sweep-hunting-R.csv, -peer-R.csv (round R), wp-bogie-sweep.png, and
-# prints the ratio table of every round. Env: SKIP_BUILD=1.
+# Writes OUTDIR/wp-bogie-sweep-hunting-R.csv, -peer-R.csv (round R), their minima over the rounds
+# wp-bogie-sweep-hunting.csv and -peer.csv, the figure wp-bogie-sweep.png (of the minima), and
+# prints the ratio table of every round and of the minima. Env: SKIP_BUILD=1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-docs/wp}
@@ -37,7 +38,12 @@ for r in $(seq 1 "$rounds"); do
   } > "$out/wp-bogie-sweep-peer-$r.csv"
   python3 bench/bogie_wp_ratio.py "$out/wp-bogie-sweep-hunting-$r.csv" "$out/wp-bogie-sweep-peer-$r.csv"
 done
+for side in hunting peer; do
+  python3 bench/bogie_wp_ratio.py --min "$out/wp-bogie-sweep-$side.csv" "$out"/wp-bogie-sweep-$side-[0-9]*.csv
+done
+echo "# the minima over $rounds rounds"
+python3 bench/bogie_wp_ratio.py "$out/wp-bogie-sweep-hunting.csv" "$out/wp-bogie-sweep-peer.csv"
 target/release/examples/wp_plot "$out/wp-bogie-sweep.png" \
-  "bogie set S, sweep 25:35 m/s, 50 segments x 20 s" \
+  "bogie set S, sweep 25:35 m/s, 50 segments x 20 s (minima of $rounds rounds)" \
   "log10 largest max-norm error of a segment end state" \
-  "$out/wp-bogie-sweep-hunting-$rounds.csv" "$out/wp-bogie-sweep-peer-$rounds.csv"
+  "$out/wp-bogie-sweep-hunting.csv" "$out/wp-bogie-sweep-peer.csv"
