@@ -46,20 +46,8 @@ use hunting_ode::{Integrator, Method, MethodKind, Options, Stats, System};
 mod cpu_time;
 use cpu_time::timed;
 
-/// `x(t_end)` and the accepted and rejected steps of `method` from `x0`.
+/// `x(t_end)` of `method` from `x0` and the integrator's counters, `atol = 1e-3 rtol`.
 fn integrate<M: Method<14>>(
-    sys: &Bogie,
-    method: M,
-    x0: [f64; 14],
-    t_end: f64,
-    rtol: f64,
-) -> ([f64; 14], u64, u64) {
-    let (x, stats) = integrate_stats(sys, method, x0, t_end, rtol);
-    (x, stats.accepted, stats.rejected)
-}
-
-/// `x(t_end)` and the integrator's counters, `atol = 1e-3 rtol`.
-fn integrate_stats<M: Method<14>>(
     sys: &Bogie,
     method: M,
     x0: [f64; 14],
@@ -92,9 +80,10 @@ fn simulation(repeats: usize) {
         "reference bound (DOP853 against Verner65 at rtol 1e-14): {:.2e}",
         max_diff(&reference, &check)
     );
-    let (min, med, (x, acc, rej)) = timed(repeats, || {
+    let (min, med, (x, stats)) = timed(repeats, || {
         integrate(&bogie, Dop853::new(), x0, 100.0, 1e-10)
     });
+    let (acc, rej) = (stats.accepted, stats.rejected);
     println!(
         "hunting dop853, set S, 70 mph, 100 s, rtol 1e-10: cpu min {min:.2} ms, median {med:.2} ms, {acc} accepted, {rej} rejected, error {:.3e}",
         max_diff(&x, &reference)
@@ -165,7 +154,7 @@ fn run_segments<M: Method<14>>(
     };
     for (v, start, end) in segs {
         sys.set("V", *v).expect("a valid speed");
-        let (x, stats) = integrate_stats(&sys, method(), *start, 20.0, rtol);
+        let (x, stats) = integrate(&sys, method(), *start, 20.0, rtol);
         run.error = run.error.max(max_diff(&x, end));
         run.rhs += stats.rhs();
         run.attempts += stats.accepted + stats.rejected;
