@@ -27,7 +27,10 @@
 //!    tolerances (`atol = 1e-3 rtol`); stdout is CSV `method,rtol,cpu_ms,error,rhs,attempts,
 //!    cpu_median_ms` with `#` comments (the input of `hunting-report`'s `wp_plot`), and
 //!    `STATES`, if given, receives every run's 50 end states (`method,rtol,segment,x`, 17
-//!    digits: a bit-identity check of the integrators).
+//!    digits: a bit-identity check of the integrators; `-` for none). `PART` (after `STATES`)
+//!    takes `all` the segments (the default), those that start at `rest` (every component
+//!    below 1e-6) or the `moving` ones (hunting, or decaying from 5 mm): the two regimes whose
+//!    steps are held by stability and by accuracy; `FILE` then holds that part only.
 //!
 //! Usage: `nice cargo run --release -p hunting-analysis --example bogie_bench [-- REPEATS]`;
 //! `-- REPEATS sweep RTOL [METHOD]` runs only the sweep at `RTOL` with `METHOD` (`dop853`,
@@ -186,6 +189,36 @@ fn wp_grid() -> Vec<(MethodKind, Vec<f64>)> {
     ]
 }
 
+/// Which of the sweep's segments a run takes: all, those that start at rest (every state
+/// component below `1e-6` in magnitude: the trivial solution, where an explicit method's step
+/// is held by its stability region), or the others (hunting, or decaying from 5 mm).
+#[derive(Debug, Clone, Copy)]
+enum Part {
+    All,
+    Rest,
+    Moving,
+}
+
+impl Part {
+    fn parse(s: &str) -> Option<Self> {
+        match s {
+            "all" => Some(Self::All),
+            "rest" => Some(Self::Rest),
+            "moving" => Some(Self::Moving),
+            _ => None,
+        }
+    }
+
+    fn holds(self, (_, start, _): &Segment) -> bool {
+        let at_rest = start.iter().all(|x| x.abs() < 1e-6);
+        match self {
+            Self::All => true,
+            Self::Rest => at_rest,
+            Self::Moving => !at_rest,
+        }
+    }
+}
+
 /// Writes the reference segments to `file`, one line `V, start (14), end (14)` per speed.
 fn write_segments(segs: &[Segment], file: &str) {
     let lines: Vec<String> = segs
@@ -205,10 +238,14 @@ fn write_segments(segs: &[Segment], file: &str) {
 /// The segments' work-precision table as CSV on stdout (`method,rtol,cpu_ms,error,rhs,
 /// attempts,cpu_median_ms`, `#` comment lines, the format of `wp_plot`); with `states`, every
 /// run's end states are written there (`method,rtol,segment,x (14)`, for bit-identity checks).
-fn segments(repeats: usize, file: &str, states: Option<&str>) {
+fn segments(repeats: usize, file: &str, states: Option<&str>, part: Part) {
     let bogie = Bogie::from_set(BogieSet::S);
-    let segs = reference_segments(&bogie);
+    let segs: Vec<Segment> = reference_segments(&bogie)
+        .into_iter()
+        .filter(|seg| part.holds(seg))
+        .collect();
     write_segments(&segs, file);
+    println!("# part {part:?}: {} segments", segs.len());
     println!(
         "# segments written to {file}; reference bound (Verner65 at rtol 1e-14 on the same segments): {:.2e}",
         run_segments(&bogie, &segs, 1e-14, Verner65::new).error
@@ -231,7 +268,7 @@ fn segments(repeats: usize, file: &str, states: Option<&str>) {
             }
         }
     }
-    if let Some(path) = states {
+    if let Some(path) = states.filter(|p| *p != "-") {
         std::fs::write(path, out).expect("writable states file");
     }
 }
@@ -352,7 +389,11 @@ fn main() {
     match args.get(2).map(String::as_str) {
         Some("segments") => {
             let file = args.get(3).map_or("bogie_segments.csv", String::as_str);
-            segments(repeats, file, args.get(4).map(String::as_str));
+            let part = args
+                .get(5)
+                .map_or(Some(Part::All), |s| Part::parse(s))
+                .expect("PART: all, rest or moving");
+            segments(repeats, file, args.get(4).map(String::as_str), part);
         }
         Some("sweep") => {
             let rtol = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1e-8);
