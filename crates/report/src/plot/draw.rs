@@ -388,6 +388,12 @@ impl<'a, DB: DrawingBackend> Canvas<'a, DB> {
         })
     }
 
+    /// The height of the plotting area in pixels (the area less title, ticks, labels and
+    /// legend).
+    pub fn plot_height(&self) -> i32 {
+        self.px.1.end - self.px.1.start
+    }
+
     /// A length in pixels at the default size, scaled to this image.
     pub fn len(&self, v: f64) -> i32 {
         (v * self.s).round().max(1.0) as i32

@@ -29,9 +29,16 @@
 //!   (`labels` module); a label that finds no place is left out and reported.
 //! - Axes labelled `[m]` (`[rad]`) showing values below 0.1 are labelled in mm (mrad) by
 //!   default ([`AxisUnits`]); the data stay in SI units.
-//! - Coinciding series are drawn side by side ([`Overlap::Dodge`]): in a sweep the down
-//!   sweep's columns go beside the up sweep's, so that an up sweep under a down sweep stays
-//!   visible, in dense bands of single pixels too.
+//! - An up and a down sweep named as a [`SweepPair`] are drawn by coverage
+//!   ([`Overlap::Coverage`], the default): each pixel in the up sweep's colour where only the
+//!   up sweep reaches it, in the down sweep's where only the down sweep does, in the pair's
+//!   dark grey where both do, so that the hysteresis windows stand out; [`Overlap::Split`]
+//!   draws them in two columns of panels side by side instead. Other coinciding series are
+//!   drawn side by side ([`Overlap::Dodge`]; `overlap` module).
+//! - Stacked panels get heights by their content: the share of the plotting height of each
+//!   band grows with the cells of a 200 x 100 grid its points occupy, at least a fifth
+//!   (`panels` module), so that a band with structure gets the height and a thin level
+//!   stays readable.
 //! - PNGs carry a pHYs chunk of [`DEFAULT_DPI`] (or the plot's `dpi`).
 //! - Everything is clipped to the plotting area (points outside are dropped, lines are cut at
 //!   the frame with the Liang-Barsky algorithm, bands with Sutherland-Hodgman), because
@@ -90,6 +97,7 @@ mod heatmap;
 mod labels;
 mod legend;
 mod line;
+mod overlap;
 mod panels;
 mod range;
 mod scatter;
@@ -104,6 +112,7 @@ pub use branches::{BranchLine, BranchPlot, branches};
 pub use heatmap::{HeatClass, HeatMap, heatmap};
 pub use labels::{Rect, place_labels};
 pub use line::{Curve, LinePlot, line_xy};
+pub use overlap::{Overlap, SweepPair};
 pub use scatter::{ScatterPlot, Series, Zoom, scatter};
 pub use time_series::{TimeSeriesPlot, time_series};
 
@@ -222,21 +231,6 @@ pub enum AxisUnits {
     /// label has one of these units (or no label: a panel of a stack, which follows the
     /// whole plot); any other axis (speed \[m/s\], time \[s\]) as given.
     Milli,
-}
-
-/// How the points of different series that fall on the same device pixel are drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Overlap {
-    /// Series with the same marker that share pixels are drawn side by side. In a parameter
-    /// sweep (x values on a grid) the whole series is shifted, by one marker width per
-    /// series or, where the grid's columns are closer, by a fraction of their spacing (at
-    /// least one pixel), so that coinciding up and down sweeps interleave column by column
-    /// and both show, dense bands of single pixels included; elsewhere only the shared
-    /// points are shifted, by one marker width per series (the first series leftmost).
-    #[default]
-    Dodge,
-    /// Later series are painted over earlier ones.
-    Overdraw,
 }
 
 /// Whether a plot may be drawn as stacked panels sharing the x axis.

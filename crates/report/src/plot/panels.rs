@@ -19,6 +19,16 @@
 //! the run). The bands are then cut at such gaps; the streak's points are left out (the
 //! plot reports them as lying outside).
 //!
+//! The panels' heights follow their content. The content of a band is the number of cells
+//! of an `OCC_X` x `OCC_Y` grid over the plot's x range and the band's y range that hold a
+//! point: a flat level (the trivial solution x1 = 0 of figures 3 and 4) fills one row of
+//! cells, a curve about one cell per column, a chaotic band a whole area. The plotting height
+//! (the image's height less each panel's title, tick labels, axis label and legend) is shared
+//! in proportion to the counts, each panel getting at least `MIN_HEIGHT` of it, so that a
+//! thin band stays readable: the shares are s_i = max(`MIN_HEIGHT`, c_i K) with K chosen
+//! so that they sum to 1 (panels raised to the minimum are fixed, the others share the rest
+//! in proportion to their counts c_i).
+//!
 //! The follow diagram's cluster of
 //! bifurcations near the flange (saddle-node, period doubling and grazing points within
 //! a few tenths of a millimetre, above a branch that rises from 0) gets a zoomed panel the
@@ -47,6 +57,63 @@ const CROWD_WIDTH: f64 = 0.05;
 const CROWD: usize = 8;
 /// The half-width of the special-point cluster around its median, as a fraction of the y extent.
 const CLUSTER: f64 = 0.1;
+
+/// The columns of the content grid of a panel.
+const OCC_X: usize = 200;
+/// The rows of the content grid of a panel.
+const OCC_Y: usize = 100;
+/// The least share of the plotting height of a panel.
+const MIN_HEIGHT: f64 = 0.2;
+
+/// The content of the panel showing the x range `x` and the y range `y`: how many cells of
+/// the `OCC_X` x `OCC_Y` grid over it hold one of the `points` (see the module notes).
+pub(crate) fn content(
+    points: impl IntoIterator<Item = (f64, f64)>,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> usize {
+    let mut cells = vec![false; OCC_X * OCC_Y];
+    let cell = |v: f64, r: (f64, f64), n: usize| ((v - r.0) / (r.1 - r.0) * n as f64) as usize;
+    for (px, py) in points {
+        if px >= x.0 && px <= x.1 && py >= y.0 && py <= y.1 {
+            let (i, j) = (cell(px, x, OCC_X), cell(py, y, OCC_Y));
+            cells[j.min(OCC_Y - 1) * OCC_X + i.min(OCC_X - 1)] = true;
+        }
+    }
+    cells.iter().filter(|c| **c).count()
+}
+
+/// The shares of the plotting height of panels with the given contents: in proportion to
+/// the contents, each at least `MIN_HEIGHT` (equal shares when no panel has content, or when
+/// the minimum leaves nothing to share).
+pub(crate) fn height_shares(contents: &[usize]) -> Vec<f64> {
+    let n = contents.len();
+    let total: usize = contents.iter().sum();
+    if n == 0 || total == 0 || MIN_HEIGHT * n as f64 >= 1.0 {
+        return vec![1.0 / n as f64; n];
+    }
+    let mut fixed = vec![false; n];
+    loop {
+        let free: f64 = 1.0 - MIN_HEIGHT * fixed.iter().filter(|f| **f).count() as f64;
+        let rest: usize = (0..n).filter(|&i| !fixed[i]).map(|i| contents[i]).sum();
+        let share = |i: usize| {
+            if fixed[i] {
+                MIN_HEIGHT
+            } else {
+                free * contents[i] as f64 / rest.max(1) as f64
+            }
+        };
+        let low: Vec<usize> = (0..n)
+            .filter(|&i| !fixed[i] && share(i) < MIN_HEIGHT)
+            .collect();
+        if low.is_empty() {
+            return (0..n).map(share).collect();
+        }
+        for i in low {
+            fixed[i] = true;
+        }
+    }
+}
 
 /// The bands `(lo, hi)` of the values, highest first; one band (the extent) when there are
 /// no wide gaps, none when there are no finite values.
@@ -204,6 +271,34 @@ mod tests {
             v.extend(std::iter::repeat_n(0.5e-3 + 2e-4 * k as f64, 10));
         }
         assert_eq!(bands(v).len(), 1);
+    }
+
+    #[test]
+    fn a_flat_level_gets_less_height_than_a_band_with_spread() {
+        let x = (0.0, 1.0);
+        // A level at 0 over the whole x range, one cell row; a band filling its range.
+        let level: Vec<(f64, f64)> = (0..1000).map(|i| (i as f64 / 999.0, 0.0)).collect();
+        let band: Vec<(f64, f64)> = (0..20_000)
+            .map(|i| ((i % 997) as f64 / 996.0, (i % 101) as f64 / 100.0))
+            .collect();
+        let (c_level, c_band) = (content(level, x, (-1.0, 1.0)), content(band, x, (0.0, 1.0)));
+        assert_eq!(c_level, OCC_X);
+        assert!(c_band > 50 * OCC_X, "{c_band}");
+        let s = height_shares(&[c_band, c_level]);
+        assert!(
+            (s[1] - MIN_HEIGHT).abs() < 1e-12 && (s[0] - 0.8).abs() < 1e-12,
+            "{s:?}"
+        );
+        // In proportion above the minimum; equal without content.
+        let s = height_shares(&[300, 100, 100]);
+        assert!(
+            (s[0] - 0.6).abs() < 1e-12 && (s[1] - 0.2).abs() < 1e-12,
+            "{s:?}"
+        );
+        let s = height_shares(&[1000, 10, 500]);
+        assert!((s[1] - 0.2).abs() < 1e-12, "{s:?}");
+        assert!((s[0] - 0.8 * 1000.0 / 1500.0).abs() < 1e-12, "{s:?}");
+        assert_eq!(height_shares(&[0, 0]), vec![0.5, 0.5]);
     }
 
     #[test]

@@ -13,11 +13,12 @@ use super::draw::{
     Canvas, DrawFail, Frame, Glyph, REFERENCE_LINE, Stroke, axis_range, resolve_units, y_tick_width,
 };
 use super::legend::Entries;
-use super::panels::bands;
+use super::overlap::{Offset, coverage, dodge_shifts, near_distance};
+use super::panels::{bands, content, height_shares};
 use super::range::robust_range;
 use super::{
     AxisUnits, Colour, DEFAULT_DPI, DEFAULT_SIZE, Figure, Legend, Marker, Overlap, Panels,
-    PlotWarning, check_frame, empty_ranges, render,
+    PlotWarning, SweepPair, check_frame, empty_ranges, render,
 };
 use crate::ReportError;
 
@@ -83,8 +84,12 @@ pub struct ScatterPlot {
     pub diagonal: bool,
     /// Legend position; default below the plot, outside the data.
     pub legend: Legend,
-    /// How points of different series on one pixel are drawn; default side by side.
+    /// How points of different series on one pixel are drawn; default by coverage for the
+    /// `pairs`, side by side for the other series.
     pub overlap: Overlap,
+    /// The series that are one diagram swept up and down ([`Overlap::Coverage`] colours
+    /// their pixels by which sweep reaches them, [`Overlap::Split`] draws them in two columns).
+    pub pairs: Vec<SweepPair>,
     /// Whether y bands far apart get stacked panels of their own (see the `panels` module).
     pub panels: Panels,
     /// Units of the x tick labels; default mm for a `[m]` axis under 0.1 m.
@@ -115,7 +120,8 @@ impl Default for ScatterPlot {
             vlines: Vec::new(),
             diagonal: false,
             legend: Legend::Below,
-            overlap: Overlap::Dodge,
+            overlap: Overlap::Coverage,
+            pairs: Vec::new(),
             panels: Panels::Auto,
             zoom: None,
             x_units: AxisUnits::Auto,
@@ -127,9 +133,11 @@ impl Default for ScatterPlot {
 }
 
 /// How one of the stacked panels is laid out.
-struct Layout {
-    /// Whether the panel is the top one (with the title) and the bottom one (x label, legend).
-    ends: (bool, bool),
+struct Layout<'a> {
+    /// Whether the panel shows the title (the top one of a single column).
+    title: bool,
+    /// Whether the panel is the bottom one (x label, legend).
+    bottom: bool,
     /// The scale of the whole image.
     scale: f64,
     /// The width of the y tick labels shared by all panels.
@@ -142,6 +150,8 @@ struct Layout {
     legend: bool,
     /// A box (x range, y range) to outline: the region a detail panel shows.
     mark: Option<Zoom>,
+    /// Which series this panel's column shows.
+    shown: &'a [bool],
 }
 
 /// A detail region: (x range, y range).
@@ -174,45 +184,79 @@ impl ScatterPlot {
         self
     }
 
-    /// Draws the series, dodging coinciding series (see [`Overlap::Dodge`] and
-    /// [`dodge_shifts`]); returns how many points were drawn.
-    fn draw_series<DB: DrawingBackend>(&self, c: &Canvas<DB>) -> Result<usize, DrawFail> {
+    /// The same plot with the given up and down pairs of series.
+    pub fn with_pairs(mut self, pairs: Vec<SweepPair>) -> Self {
+        self.pairs = pairs;
+        self
+    }
+
+    /// Draws the `shown` series: the pairs by coverage ([`Overlap::Coverage`]), the others
+    /// dodging each other (see the `overlap` module); returns how many points were drawn.
+    fn draw_series<DB: DrawingBackend>(
+        &self,
+        c: &Canvas<DB>,
+        shown: &[bool],
+    ) -> Result<usize, DrawFail> {
         let pixels: Vec<Vec<(i32, i32)>> = self
             .series
             .iter()
-            .map(|s| {
+            .zip(shown)
+            .map(|(s, on)| {
                 let mut seen = std::collections::HashSet::new();
-                s.points
-                    .iter()
-                    .filter_map(|&p| c.pixel_of(p))
+                let pts = s.points.iter().filter(|_| *on);
+                pts.filter_map(|&p| c.pixel_of(p))
                     .filter(|q| seen.insert(*q))
                     .collect()
             })
             .collect();
         let markers: Vec<Marker> = self.series.iter().map(|s| s.marker).collect();
-        let shifts = match self.overlap {
-            Overlap::Dodge => dodge_shifts(&pixels, &markers, self.on_grid(), c.s),
-            Overlap::Overdraw => vec![Offset::None; pixels.len()],
-        };
-        let mut drawn = 0;
-        for ((s, px), shift) in self.series.iter().zip(&pixels).zip(&shifts) {
-            for &q in px {
-                let dx = match shift {
-                    Offset::None => 0,
-                    Offset::All(dx) => *dx,
-                    Offset::Shared(dx, shared) => {
-                        if shared.contains(&q) {
-                            *dx
-                        } else {
-                            0
-                        }
-                    }
-                };
-                c.marker_px((q.0 + dx, q.1), s.marker, s.colour.rgb())?;
+        // Per series, the colour of each pixel where it is not the series' own.
+        let mut both: Vec<Vec<Option<RGBColor>>> = vec![Vec::new(); pixels.len()];
+        if self.overlap == Overlap::Coverage {
+            for p in &self.pairs {
+                let r = near_distance(markers[p.up], markers[p.down], c.s);
+                let (u, d) = coverage(&pixels[p.up], &pixels[p.down], r);
+                let colour = p.colour.rgb();
+                both[p.up] = u.into_iter().map(|b| b.then_some(colour)).collect();
+                both[p.down] = d.into_iter().map(|b| b.then_some(colour)).collect();
             }
-            drawn += px.len();
         }
-        Ok(drawn)
+        let shifts = match self.overlap {
+            Overlap::Overdraw => vec![Offset::None; pixels.len()],
+            _ => {
+                // The pairs drawn by coverage take no part in the dodging.
+                let dodged: Vec<Vec<(i32, i32)>> = pixels
+                    .iter()
+                    .zip(&both)
+                    .map(|(px, b)| if b.is_empty() { px.clone() } else { Vec::new() })
+                    .collect();
+                dodge_shifts(&dodged, &markers, self.on_grid(), c.s)
+            }
+        };
+        for (k, (s, px)) in self.series.iter().zip(&pixels).enumerate() {
+            for (i, &q) in px.iter().enumerate() {
+                let colour = both[k].get(i).copied().flatten();
+                let q = (q.0 + shifts[k].of(q), q.1);
+                c.marker_px(q, s.marker, colour.unwrap_or_else(|| s.colour.rgb()))?;
+            }
+        }
+        Ok(pixels.iter().map(Vec::len).sum())
+    }
+
+    /// Which series each column of panels shows: the up sweeps of the pairs on the left and
+    /// the down sweeps on the right with [`Overlap::Split`] (the other series in both), every
+    /// series in one column otherwise.
+    fn columns(&self) -> Vec<Vec<bool>> {
+        let n = self.series.len();
+        if self.overlap != Overlap::Split || self.pairs.is_empty() {
+            return vec![vec![true; n]];
+        }
+        let side = |pick: fn(&SweepPair) -> usize| -> Vec<bool> {
+            (0..n)
+                .map(|k| !self.pairs.iter().any(|p| pick(p) == k))
+                .collect()
+        };
+        vec![side(|p| p.down), side(|p| p.up)]
     }
 
     /// Whether the x values lie on a grid, as the speeds of a parameter sweep: at least 100
@@ -249,92 +293,6 @@ fn centre_level(values: &[f64], r: (f64, f64)) -> (f64, f64) {
     (median - h, median + h)
 }
 
-/// The horizontal shift of one series' points, in device pixels.
-#[derive(Debug, Clone, PartialEq)]
-enum Offset {
-    /// Drawn where they are.
-    None,
-    /// Every point shifted.
-    All(i32),
-    /// The points on these pixels (shared with another series) shifted, the others not.
-    Shared(i32, std::collections::HashSet<(i32, i32)>),
-}
-
-/// The shifts of [`Overlap::Dodge`] for series drawn on the device pixels `pixels` with
-/// `markers` at scale `s`. The series of one marker that share a pixel with another series
-/// of that marker form a group of n; its k-th member (k = 0, ..., n - 1, in drawing order)
-/// is shifted by floor((k - (n - 1) / 2) d) pixels. On a grid of x values (`grid`: a sweep,
-/// whose columns are g pixels apart, g the median spacing of the occupied columns) the whole
-/// series is shifted, with d = min(marker width, floor(g / n)), at least 1: coinciding up
-/// and down sweeps then interleave, the down sweep's column beside the up sweep's, instead
-/// of the later one covering the earlier (with single pixels 2 px apart a shift of 1 px puts
-/// the down sweep into the free column between two speeds, where a centred shift of one
-/// pixel each way would land on the neighbouring speed's column). Off a grid only the shared
-/// pixels are shifted, by d = the marker width.
-fn dodge_shifts(pixels: &[Vec<(i32, i32)>], markers: &[Marker], grid: bool, s: f64) -> Vec<Offset> {
-    use std::collections::{HashMap, HashSet};
-    let mut owners: HashMap<((i32, i32), Marker), Vec<usize>> = HashMap::new();
-    for (k, (px, m)) in pixels.iter().zip(markers).enumerate() {
-        for q in px {
-            owners.entry((*q, *m)).or_default().push(k);
-        }
-    }
-    let mut shared: Vec<HashSet<(i32, i32)>> = vec![HashSet::new(); pixels.len()];
-    for ((q, _), ks) in &owners {
-        if ks.len() > 1 {
-            for &k in ks {
-                shared[k].insert(*q);
-            }
-        }
-    }
-    let gap = grid.then(|| column_spacing(pixels)).flatten();
-    let mut shifts = vec![Offset::None; pixels.len()];
-    let mut done: HashSet<Marker> = HashSet::new();
-    for m in markers {
-        if !done.insert(*m) {
-            continue;
-        }
-        let group: Vec<usize> = (0..pixels.len())
-            .filter(|&k| markers[k] == *m && !shared[k].is_empty())
-            .collect();
-        let n = group.len() as i32;
-        if n < 2 {
-            continue;
-        }
-        let width = match m {
-            Marker::Pixel => 1.0,
-            Marker::Dot(r)
-            | Marker::Ring(r)
-            | Marker::Cross(r)
-            | Marker::Square(r)
-            | Marker::Triangle(r) => (2 * r + 1) as f64 * s,
-        };
-        let d = match gap {
-            Some(g) => width.min((g / n).max(1) as f64),
-            None => width,
-        };
-        for (rank, &k) in group.iter().enumerate() {
-            let dx = ((rank as f64 - f64::from(n - 1) / 2.0) * d).floor() as i32;
-            shifts[k] = match gap {
-                Some(_) => Offset::All(dx),
-                None => Offset::Shared(dx, std::mem::take(&mut shared[k])),
-            };
-        }
-    }
-    shifts
-}
-
-/// The median spacing in pixels of the occupied pixel columns of all series (`None` with
-/// fewer than two columns).
-fn column_spacing(pixels: &[Vec<(i32, i32)>]) -> Option<i32> {
-    let mut cols: Vec<i32> = pixels.iter().flatten().map(|q| q.0).collect();
-    cols.sort_unstable();
-    cols.dedup();
-    let mut gaps: Vec<i32> = cols.windows(2).map(|w| w[1] - w[0]).collect();
-    gaps.sort_unstable();
-    gaps.get(gaps.len() / 2).copied()
-}
-
 impl Figure for ScatterPlot {
     fn size(&self) -> (u32, u32) {
         self.size
@@ -350,7 +308,8 @@ impl Figure for ScatterPlot {
             &zooms,
             &self.hlines,
             &self.vlines,
-        )
+        )?;
+        check_pairs(&self.pairs, self.series.len())
     }
 
     fn dpi(&self) -> u32 {
@@ -380,60 +339,8 @@ impl Figure for ScatterPlot {
             let y = robust_range(self.y_range, ys.iter().copied(), &refs).0;
             return self.draw_zoomed(root, (x, y), seen, z);
         }
-        let bands = match (self.y_range, self.panels_wanted()) {
-            (None, true) => bands(ys.iter().copied()),
-            _ => Vec::new(),
-        };
-        let mut ranges = Vec::new();
-        if bands.len() >= 2 {
-            for b in &bands {
-                let inside: Vec<f64> = ys
-                    .iter()
-                    .copied()
-                    .filter(|y| *y >= b.0 && *y <= b.1)
-                    .collect();
-                let r = robust_range(None, inside.iter().copied(), &refs).0;
-                ranges.push(centre_level(&inside, r));
-            }
-        } else {
-            ranges.push(robust_range(self.y_range, ys.iter().copied(), &refs).0);
-        }
-        let (w, h) = root.dim_in_pixel();
-        let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
-        let areas = if ranges.len() > 1 {
-            root.split_evenly((ranges.len(), 1))
-        } else {
-            vec![root.clone()]
-        };
-        let (mut drawn, mut warnings) = (0, Vec::new());
-        let last = ranges.len() - 1;
-        let hull = ranges
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
-                (a.0.min(r.0), a.1.max(r.1))
-            });
-        let units = resolve_units(self.y_units, &self.y_label, hull);
-        let mut tick_w = 0;
-        for (area, y) in areas.iter().zip(&ranges) {
-            let at = (*y, area.dim_in_pixel().1);
-            tick_w = tick_w.max(y_tick_width(root, at, units, &self.y_label, scale)?);
-        }
-        for (i, (area, y)) in areas.iter().zip(&ranges).enumerate() {
-            // A long y label fits one of three stacked panels only: the middle one.
-            let label = ranges.len() <= 2 || i == ranges.len() / 2;
-            let layout = Layout {
-                ends: (i == 0, i == last),
-                scale,
-                tick_w,
-                y_label: label,
-                units,
-                legend: true,
-                mark: None,
-            };
-            let (d, w) = self.panel(area, x, *y, &layout, seen)?;
-            drawn += d;
-            warnings.extend(w);
-        }
+        let ranges = self.row_ranges(&ys, &refs);
+        let (drawn, mut warnings) = self.draw_rows(root, x, &ranges, seen)?;
         warnings.extend(empty_ranges(seen, drawn > 0, self.x_range, self.y_range));
         let outside = ys
             .iter()
@@ -446,7 +353,182 @@ impl Figure for ScatterPlot {
     }
 }
 
+/// Checks the pairs of series: indices of existing series, two different ones, and no series
+/// in two pairs.
+fn check_pairs(pairs: &[SweepPair], n: usize) -> Result<(), String> {
+    let mut used = std::collections::HashSet::new();
+    for p in pairs {
+        if p.up >= n || p.down >= n || p.up == p.down {
+            return Err(format!(
+                "sweep pair ({}, {}) needs two different series of the {n}",
+                p.up, p.down
+            ));
+        }
+        if !used.insert(p.up) || !used.insert(p.down) {
+            return Err(format!("sweep pair ({}, {}) reuses a series", p.up, p.down));
+        }
+    }
+    Ok(())
+}
+
+/// `area` cut into rows of the given heights, top first (the last takes what is left).
+fn split_rows<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    heights: &[u32],
+) -> Vec<DrawingArea<DB, Shift>> {
+    let mut rows = Vec::new();
+    let mut rest = area.clone();
+    for h in &heights[..heights.len() - 1] {
+        let (row, below) = rest.split_vertically(*h);
+        rows.push(row);
+        rest = below;
+    }
+    rows.push(rest);
+    rows
+}
+
 impl ScatterPlot {
+    /// The y ranges of the stacked panels, top first: one per band far apart (see the
+    /// `panels` module), a level centred, or the one robust range.
+    fn row_ranges(&self, ys: &[f64], refs: &[f64]) -> Vec<(f64, f64)> {
+        let bands = match (self.y_range, self.panels_wanted()) {
+            (None, true) => bands(ys.iter().copied()),
+            _ => Vec::new(),
+        };
+        if bands.len() < 2 {
+            return vec![robust_range(self.y_range, ys.iter().copied(), refs).0];
+        }
+        bands
+            .iter()
+            .map(|b| {
+                let inside: Vec<f64> = ys
+                    .iter()
+                    .copied()
+                    .filter(|y| *y >= b.0 && *y <= b.1)
+                    .collect();
+                let r = robust_range(None, inside.iter().copied(), refs).0;
+                centre_level(&inside, r)
+            })
+            .collect()
+    }
+
+    /// Draws the panels of the y `ranges` stacked in one column, or in two side by side with
+    /// [`Overlap::Split`] (one title above both); returns the points drawn and the warnings.
+    fn draw_rows<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        x: (f64, f64),
+        ranges: &[(f64, f64)],
+        seen: bool,
+    ) -> Result<(usize, Vec<PlotWarning>), DrawFail> {
+        let (w, h) = root.dim_in_pixel();
+        let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
+        let columns = self.columns();
+        let split = columns.len() > 1;
+        root.fill(&WHITE)?;
+        let cols = if split {
+            self.titled(root, scale)?.split_evenly((1, 2))
+        } else {
+            vec![root.clone()]
+        };
+        let hull = ranges
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
+                (a.0.min(r.0), a.1.max(r.1))
+            });
+        let units = resolve_units(self.y_units, &self.y_label, hull);
+        let n = ranges.len();
+        let layout = |i: usize, column: usize, (tick_w, y_label): (u32, bool)| Layout {
+            title: !split && i == 0,
+            bottom: i == n - 1,
+            scale,
+            tick_w,
+            y_label: column == 0 && y_label,
+            units,
+            legend: true,
+            mark: None,
+            shown: &columns[column],
+        };
+        let layouts: Vec<Layout> = (0..n).map(|i| layout(i, 0, (0, false))).collect();
+        let heights = self.row_heights(&cols[0], x, ranges, &layouts)?;
+        let mut tick_w = 0;
+        for (y, rows) in ranges.iter().zip(&heights) {
+            let at = (*y, *rows);
+            tick_w = tick_w.max(y_tick_width(root, at, units, &self.y_label, scale)?);
+        }
+        // A long y label fits one of the stacked panels only: the tallest (the middle one of
+        // equal panels).
+        let tallest = (0..n)
+            .rev()
+            .max_by_key(|&i| (heights[i], i == n / 2))
+            .unwrap_or(0);
+        let (mut drawn, mut warnings) = (0, Vec::new());
+        for (column, area) in cols.iter().enumerate() {
+            for (i, (row, y)) in split_rows(area, &heights).iter().zip(ranges).enumerate() {
+                let l = layout(i, column, (tick_w, n == 1 || i == tallest));
+                let (d, w) = self.panel(row, x, *y, &l, seen)?;
+                drawn += d;
+                warnings.extend(w);
+            }
+        }
+        Ok((drawn, warnings))
+    }
+
+    /// The heights in pixels of the stacked panels of the y `ranges` in a column `area`: each
+    /// panel's frame (title, ticks, labels, legend; measured by laying the panel out on a
+    /// scratch image of the column's size) plus its share of the plotting height left, by
+    /// its content ([`height_shares`] of [`content`]).
+    fn row_heights<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        x: (f64, f64),
+        ranges: &[(f64, f64)],
+        layouts: &[Layout],
+    ) -> Result<Vec<u32>, DrawFail> {
+        let (w, h) = area.dim_in_pixel();
+        let n = ranges.len();
+        if n == 1 {
+            return Ok(vec![h]);
+        }
+        let mut buf = vec![0u8; w as usize * h as usize * 3];
+        let scratch = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let mut frames = Vec::new();
+        for (y, l) in ranges.iter().zip(layouts) {
+            let c = Canvas::new(&scratch, &self.frame(x, *y, l))?;
+            frames.push(h as i32 - c.plot_height());
+        }
+        let free = h as i32 - frames.iter().sum::<i32>();
+        let all = || self.series.iter().flat_map(|s| s.points.iter().copied());
+        let contents: Vec<usize> = ranges.iter().map(|y| content(all(), x, *y)).collect();
+        if free < 16 * n as i32 {
+            return Ok(vec![h / n as u32; n]);
+        }
+        let mut heights: Vec<u32> = height_shares(&contents)
+            .iter()
+            .zip(&frames)
+            .map(|(share, f)| (f + (share * free as f64).floor() as i32) as u32)
+            .collect();
+        let above: u32 = heights[..n - 1].iter().sum();
+        heights[n - 1] = h - above;
+        Ok(heights)
+    }
+
+    /// The area under the plot's title (`root` itself without one).
+    fn titled<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        scale: f64,
+    ) -> Result<DrawingArea<DB, Shift>, DrawFail> {
+        if self.title.is_empty() {
+            return Ok(root.clone());
+        }
+        let size = (28.0 * scale).round().max(1.0);
+        let top = (12.0 * scale).round() as i32;
+        Ok(root
+            .margin(top, 0, 0, 0)
+            .titled(&self.title, (crate::FONT_FAMILY, size))?)
+    }
+
     /// Draws the whole plot in a panel on the left (`full`: its x and y ranges) with the
     /// outline of `zoom`, and the region `zoom` in a detail panel on the right, under one
     /// title spanning both.
@@ -460,26 +542,22 @@ impl ScatterPlot {
         let (w, h) = root.dim_in_pixel();
         let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
         root.fill(&WHITE)?;
-        let body = if self.title.is_empty() {
-            root.clone()
-        } else {
-            let size = (28.0 * scale).round().max(1.0);
-            let top = (12.0 * scale).round() as i32;
-            root.margin(top, 0, 0, 0)
-                .titled(&self.title, (crate::FONT_FAMILY, size))?
-        };
+        let body = self.titled(root, scale)?;
         let (left, right) = body.split_horizontally((w as f64 * 0.56) as i32);
         let (mut drawn, mut warnings) = (0, Vec::new());
+        let shown = vec![true; self.series.len()];
         for (area, (x, y), main) in [(&left, full, true), (&right, zoom, false)] {
             let units = resolve_units(self.y_units, &self.y_label, y);
             let layout = Layout {
-                ends: (false, true),
+                title: false,
+                bottom: true,
                 scale,
                 tick_w: 0,
                 y_label: main,
                 units,
                 legend: main,
                 mark: main.then_some(zoom),
+                shown: &shown,
             };
             let (d, w) = self.panel(area, x, y, &layout, seen)?;
             drawn += d;
@@ -500,8 +578,51 @@ impl ScatterPlot {
         }
     }
 
-    /// Draws one panel (`ends`: whether it is the top one, with the title, and the bottom
-    /// one, with the x label and the legend); returns the points drawn and the warnings.
+    /// The frame of one panel: the title on the top one, the x label and the legend (the
+    /// series of its column, with the pixels of a pair both sweeps reach by coverage, and the
+    /// reference lines) on the bottom one.
+    fn frame(&self, x: (f64, f64), y: (f64, f64), layout: &Layout) -> Frame<'_> {
+        let mut entries = Entries::default();
+        // With a legend the reference lines are named there: a label at the end of a line
+        // would sit on the points of a dense diagram.
+        if layout.bottom && layout.legend {
+            for (k, s) in self.series.iter().enumerate() {
+                if !layout.shown[k] {
+                    continue;
+                }
+                entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
+                let last_of_pair = |p: &&SweepPair| p.up.max(p.down) == k;
+                if self.overlap == Overlap::Coverage {
+                    for p in self.pairs.iter().filter(last_of_pair) {
+                        entries.push(&p.label, Glyph::Marker(s.marker, p.colour.rgb()));
+                    }
+                }
+            }
+            let mut seen: Vec<&str> = Vec::new();
+            for (_, l) in self.hlines.iter().chain(&self.vlines) {
+                if self.legend != Legend::None && !seen.contains(&l.as_str()) {
+                    entries.push(l, Glyph::Line(REFERENCE_LINE));
+                    seen.push(l);
+                }
+            }
+        }
+        Frame {
+            title: if layout.title { &self.title } else { "" },
+            x_label: if layout.bottom { &self.x_label } else { "" },
+            y_label: if layout.y_label { &self.y_label } else { "" },
+            x,
+            y,
+            x_units: self.x_units,
+            y_units: layout.units,
+            legend: self.legend,
+            entries,
+            scale: Some(layout.scale),
+            y_tick_w: layout.tick_w,
+        }
+    }
+
+    /// Draws one panel (its frame by [`ScatterPlot::frame`]); returns the points drawn and
+    /// the warnings.
     fn panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
@@ -510,42 +631,11 @@ impl ScatterPlot {
         layout: &Layout,
         seen: bool,
     ) -> Result<(usize, Vec<PlotWarning>), DrawFail> {
-        let (top, bottom) = layout.ends;
-        let mut entries = Entries::default();
-        // With a legend the reference lines are named there: a label at the end of a line
-        // would sit on the points of a dense diagram.
-        let named = self.legend != Legend::None;
-        if bottom && layout.legend {
-            for s in &self.series {
-                entries.push(&s.label, Glyph::Marker(s.marker, s.colour.rgb()));
-            }
-            let mut seen: Vec<&str> = Vec::new();
-            for (_, l) in self.hlines.iter().chain(&self.vlines) {
-                if named && !seen.contains(&l.as_str()) {
-                    entries.push(l, Glyph::Line(REFERENCE_LINE));
-                    seen.push(l);
-                }
-            }
-        }
-        let mut c = Canvas::new(
-            area,
-            &Frame {
-                title: if top { &self.title } else { "" },
-                x_label: if bottom { &self.x_label } else { "" },
-                y_label: if layout.y_label { &self.y_label } else { "" },
-                x,
-                y,
-                x_units: self.x_units,
-                y_units: layout.units,
-                legend: self.legend,
-                entries,
-                scale: Some(layout.scale),
-                y_tick_w: layout.tick_w,
-            },
-        )?;
+        let mut c = Canvas::new(area, &self.frame(x, y, layout))?;
         if self.diagonal {
             c.diagonal()?;
         }
+        let named = self.legend != Legend::None;
         let text = |l: &str| if named { String::new() } else { l.to_string() };
         for (v, l) in &self.hlines {
             c.hline(*v, &text(l))?;
@@ -553,7 +643,7 @@ impl ScatterPlot {
         for (v, l) in &self.vlines {
             c.vline(*v, &text(l))?;
         }
-        let drawn = self.draw_series(&c)?;
+        let drawn = self.draw_series(&c, layout.shown)?;
         if let Some(((x0, x1), (y0, y1))) = layout.mark {
             let outline = Stroke {
                 colour: RGBColor(90, 90, 90),
@@ -586,32 +676,5 @@ mod tests {
         // A band spread over its range keeps its range.
         let spread: Vec<f64> = (0..1000).map(|i| 1e-6 * i as f64).collect();
         assert_eq!(centre_level(&spread, (0.0, 1e-3)), (0.0, 1e-3));
-    }
-
-    #[test]
-    fn sweeps_on_a_dense_grid_shift_into_the_free_columns() {
-        // Two identical series on columns 2 px apart, single pixels: the first is shifted one
-        // pixel left, the second stays, so each lands in a column of its own.
-        let px: Vec<(i32, i32)> = (0..50).map(|i| (100 + 2 * i, 10)).collect();
-        let pixels = vec![px.clone(), px];
-        let m = [Marker::Pixel, Marker::Pixel];
-        assert_eq!(
-            dodge_shifts(&pixels, &m, true, 1.0),
-            vec![Offset::All(-1), Offset::All(0)]
-        );
-        // Off a grid only the shared pixels move, by a marker width (3 px for Dot(1)).
-        let d = [Marker::Dot(1), Marker::Dot(1)];
-        let shifts = dodge_shifts(&pixels, &d, false, 1.0);
-        assert!(
-            matches!(&shifts[0], Offset::Shared(-2, s) if s.len() == 50),
-            "{shifts:?}"
-        );
-        assert!(matches!(&shifts[1], Offset::Shared(1, _)), "{shifts:?}");
-        // A series sharing no pixel is not moved.
-        let apart = vec![vec![(1, 1)], vec![(5, 5)]];
-        assert_eq!(
-            dodge_shifts(&apart, &m, true, 1.0),
-            vec![Offset::None, Offset::None]
-        );
     }
 }
