@@ -12,7 +12,7 @@ use anyhow::{Context, Result, bail};
 use clap::Id;
 use clap::builder::Resettable;
 use hunting_ode::{MethodKind, Options};
-use hunting_report::plot::{AxisUnits, PlotWarning};
+use hunting_report::plot::{AxisUnits, Overlap, PlotWarning};
 
 use crate::model::{ModelSpec, resolve_state};
 
@@ -328,6 +328,35 @@ pub enum PlotUnits {
     Mm,
     /// Metres and radians.
     M,
+}
+
+/// `--overlap` of the amplitude diagrams: how an up and a down sweep are drawn where they
+/// coincide and where they differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum PlotOverlap {
+    /// Each pixel coloured by which sweeps reach it: up only, down only, or both (dark grey,
+    /// "up and down" in the legend), so that the hysteresis windows stand out.
+    #[default]
+    Coverage,
+    /// The up sweep in panels on the left, the down sweep in panels on the right, with the
+    /// same y ranges.
+    Split,
+    /// The down sweep's pixel columns beside the up sweep's.
+    Dodge,
+    /// The down sweep painted over the up sweep.
+    Overdraw,
+}
+
+impl PlotOverlap {
+    /// The overlap rule of the report crate.
+    pub fn overlap(self) -> Overlap {
+        match self {
+            PlotOverlap::Coverage => Overlap::Coverage,
+            PlotOverlap::Split => Overlap::Split,
+            PlotOverlap::Dodge => Overlap::Dodge,
+            PlotOverlap::Overdraw => Overlap::Overdraw,
+        }
+    }
 }
 
 /// `--x-range`, `--y-range` and `--units` of every plotting command (ranges in the data's SI

@@ -1,5 +1,6 @@
 //! The plot options every plotting command shares (`--x-range`, `--y-range`, `--units`),
-//! `simulate`'s coordinate plots and phase portraits, the plot warnings (printed once) and
+//! `sweep --overlap` (up and down by coverage or in two columns), `simulate`'s coordinate plots
+//! and phase portraits, the plot warnings (printed once) and
 //! the plausibility warnings of models and start states.
 
 mod common;
@@ -44,6 +45,30 @@ fn simulate_plots_any_coordinate_and_a_phase_portrait() {
         &["simulate", "--plot", &plot, "--phase", "x1"],
         "is not A:B",
     );
+}
+
+#[test]
+fn sweep_draws_up_and_down_by_coverage_or_in_two_columns() {
+    let (csv, svg) = (temp("overlap.csv"), temp("overlap.svg"));
+    let sweep = |extra: &[&str]| {
+        let line = "sweep --speed 12:12.5 --points 2 --transient 2 --record 3 --direction both \
+                    --quiet --restart --out";
+        let mut args = words(line, &[&csv, "--plot", &svg]);
+        args.extend(extra.iter().map(|s| s.to_string()));
+        ok_stderr(&args);
+        std::fs::read_to_string(&svg).unwrap()
+    };
+    // By default the legend names the pixels both sweeps reach.
+    let coverage = sweep(&[]);
+    assert!(coverage.contains("maxima (up and down)"), "no shared entry");
+    // Split: each column's legend names its own sweep, and nothing is shared.
+    let split = sweep(&["--overlap", "split"]);
+    assert!(split.contains("maxima (up)") && split.contains("maxima (down)"));
+    assert!(
+        !split.contains("up and down"),
+        "split names a shared colour"
+    );
+    fails_with(&["sweep", "--overlap", "olive"], "invalid value 'olive'");
 }
 
 #[test]

@@ -10,8 +10,8 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use hunting_report::plot::{
-    BranchLine, BranchPlot, Colour, Curve, LinePlot, Marker, ScatterPlot, Series, TimeSeriesPlot,
-    branches, line_xy, scatter, time_series,
+    BranchLine, BranchPlot, Colour, Curve, LinePlot, Marker, ScatterPlot, Series, SweepPair,
+    TimeSeriesPlot, branches, line_xy, scatter, time_series,
 };
 
 const DELTA: f64 = 0.0091;
@@ -257,8 +257,8 @@ fn lyapunov_example(out: &dyn Fn(&str) -> PathBuf) -> Result<(), Box<dyn std::er
     Ok(())
 }
 
-/// An up and a down sweep that coincide except in a hysteresis loop (drawn side by side where
-/// they coincide), and a follow diagram with branch families and a cluster of special points
+/// An up and a down sweep that coincide except in a hysteresis loop (as a pair: dark grey where
+/// both reach a pixel, each sweep's colour in the loop), and a follow diagram with branch families and a cluster of special points
 /// near the flange (a zoomed panel, labels placed without overlap).
 fn hysteresis_and_families(
     out: &dyn Fn(&str) -> PathBuf,
@@ -290,6 +290,7 @@ fn hysteresis_and_families(
                 Series::new("maxima (down)", sweep(false)).colour(1),
             ],
             hlines: vec![(DELTA, "δ (flange)".into())],
+            pairs: vec![SweepPair::new(0, 1, "maxima (up and down)")],
             ..Default::default()
         },
     )?;

@@ -1,12 +1,13 @@
 //! Checks of the drawn figures by their pixels: legend swatches have the colours of their
-//! lines, coinciding series both show, the PNG carries its resolution, and an empty explicit
+//! lines, coinciding series both show, an up and down sweep's hysteresis window is drawn in
+//! one sweep's colour, split sweeps go in columns of their own, panel heights follow content, the PNG carries its resolution, and an empty explicit
 //! range is reported.
 
 use std::path::PathBuf;
 
 use hunting_report::plot::{
-    BranchLine, BranchPlot, Colour, DEFAULT_DPI, Marker, Overlap, PlotWarning, ScatterPlot, Series,
-    branches, scatter,
+    BranchLine, BranchPlot, Colour, DEFAULT_DPI, Marker, Overlap, Panels, PlotWarning, ScatterPlot,
+    Series, SweepPair, branches, scatter,
 };
 
 /// A fresh folder under the system temp dir, unique to this process and test.
@@ -133,7 +134,7 @@ fn up_and_down(points: Vec<(f64, f64)>, marker: Marker) -> ScatterPlot {
 fn coinciding_up_and_down_sweeps_both_show() {
     let dir = scratch("dodge");
     let path = dir.join("sweep.png");
-    scatter(&path, &sweeps(Overlap::default())).unwrap();
+    scatter(&path, &sweeps(Overlap::Dodge)).unwrap();
     let img = pixels(&path);
     let data = 0..(img.1 * 85 / 100);
     let (up, down) = (
@@ -148,16 +149,21 @@ fn coinciding_up_and_down_sweeps_both_show() {
     assert_eq!(count(&img, data, BLUE), 0);
 }
 
-/// A full-report sweep, as figure 7: 500 speeds from 13.5 to 14.2 m/s, `per` maxima each,
-/// up and down identical, on a periodic curve (the first 200 speeds) and a chaotic band.
-fn dense_sweeps(per: usize, marker: Marker) -> ScatterPlot {
-    let mut state = 12345u64;
-    let mut uniform = move || {
+/// A generator of uniform numbers in [0, 1) (a linear congruential generator).
+fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
         state = state
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    }
+}
+
+/// A full-report sweep, as figure 7: 500 speeds from 13.5 to 14.2 m/s, `per` maxima each,
+/// up and down identical, on a periodic curve (the first 200 speeds) and a chaotic band.
+fn dense_sweeps(per: usize, marker: Marker) -> ScatterPlot {
+    let mut uniform = uniform(12345);
     let points: Vec<(f64, f64)> = (0..500)
         .flat_map(|i| {
             let v = 13.5 + 0.7 * i as f64 / 499.0;
@@ -174,7 +180,7 @@ fn dense_sweeps(per: usize, marker: Marker) -> ScatterPlot {
                 .collect::<Vec<_>>()
         })
         .collect();
-    up_and_down(points, marker).with_panels(hunting_report::plot::Panels::Single)
+    up_and_down(points, marker).with_panels(Panels::Single)
 }
 
 #[test]
@@ -203,6 +209,159 @@ fn dense_coinciding_sweeps_interleave_column_by_column() {
         let img = pixels(&path);
         assert!(count(&img, data, BLUE) < up / 10, "{marker:?}");
     }
+}
+
+const DARK: [u8; 3] = [70, 20, 90];
+
+/// A sweep with a hysteresis window, 100 maxima per speed on 200 speeds from 10 to 12 m/s,
+/// up in blue, down in red, as one pair (both in `DARK`, a colour no anti-aliased text has): a chaotic band 8.8 to 9.2 mm that
+/// each sweep samples independently from 10 to 11 m/s; from 11 to 11.5 m/s the up sweep on
+/// a periodic orbit at 9.6 mm and the down sweep still on the band; from 11.5 to 12 m/s the
+/// down sweep alone.
+fn hysteresis(overlap: Overlap) -> ScatterPlot {
+    let mut u = uniform(777);
+    let (mut up, mut down) = (Vec::new(), Vec::new());
+    for i in 0..200 {
+        let v = 10.0 + 2.0 * i as f64 / 199.0;
+        for _ in 0..100 {
+            if v < 11.0 {
+                up.push((v, 8.8e-3 + 4e-4 * u()));
+            } else if v < 11.5 {
+                up.push((v, 9.6e-3));
+            }
+            down.push((v, 8.8e-3 + 4e-4 * u()));
+        }
+    }
+    let mut plot = up_and_down(Vec::new(), Marker::Pixel);
+    plot.series[0].points = up;
+    plot.series[1].points = down;
+    ScatterPlot {
+        pairs: vec![SweepPair {
+            colour: rgb(DARK),
+            ..SweepPair::new(0, 1, "maxima (up and down)")
+        }],
+        overlap,
+        panels: Panels::Single,
+        ..plot
+    }
+}
+
+/// The first and last column holding colour `c` in rows `rows` (`None`: no such pixel).
+fn columns_of(
+    img: &(usize, usize, Vec<[u8; 3]>),
+    rows: std::ops::Range<usize>,
+    c: [u8; 3],
+) -> Option<(usize, usize)> {
+    let (w, _, px) = img;
+    let cols: Vec<usize> = rows
+        .flat_map(|r| (0..*w).filter(move |&x| px[r * w + x] == c))
+        .collect();
+    Some((*cols.iter().min()?, *cols.iter().max()?))
+}
+
+#[test]
+fn coverage_shows_the_hysteresis_window_in_one_sweeps_colour() {
+    let dir = scratch("coverage");
+    let path = dir.join("coverage.png");
+    scatter(&path, &hysteresis(Overlap::Coverage)).unwrap();
+    let img = pixels(&path);
+    let data = 0..(img.1 * 85 / 100);
+    // The band both sweeps sample, 10 to 11 m/s: "both"; the down sweep's band 11 to 12 m/s:
+    // red, as wide again; the up sweep's orbit 11 to 11.5 m/s: blue, in the left half of it.
+    let both = columns_of(&img, data.clone(), DARK).expect("no pixel of both sweeps");
+    let down = columns_of(&img, data.clone(), RED).expect("no down-only pixel");
+    let (wb, wd) = (both.1 - both.0, down.1 - both.1);
+    assert!(wb * 10 > wd * 9 && wb * 10 < wd * 11, "{both:?} {down:?}");
+    let (w, px) = (img.0, &img.2);
+    let within = |cols: (usize, usize), c: [u8; 3]| {
+        data.clone()
+            .flat_map(|r| px[r * w + cols.0..=r * w + cols.1].iter())
+            .filter(|p| **p == c)
+            .count()
+    };
+    let mid = both.1 + wd / 2;
+    let window = (both.1 + 3, mid - 3);
+    assert!(within(window, BLUE) >= 40, "{window:?}: no up orbit");
+    assert_eq!(within(window, DARK), 0, "{window:?}");
+    assert!(within(window, RED) > 1000, "{window:?}: no down band");
+    assert_eq!(within((mid + 3, down.1), BLUE), 0);
+    // Independent samples of one band rarely share a pixel, yet the band is "both" (by
+    // nearness), not speckled with the sweeps' own colours.
+    let (dark, own) = (within(both, DARK), within(both, BLUE) + within(both, RED));
+    assert!(
+        dark > 2000 && own * 50 < dark,
+        "both {dark} px, own colours {own} px"
+    );
+    // The up sweep's orbit at 9.6 mm lies above every pixel of the band.
+    let rows_in = |cols: (usize, usize), c: [u8; 3]| -> Vec<usize> {
+        data.clone()
+            .filter(|&r| px[r * w + cols.0..=r * w + cols.1].contains(&c))
+            .collect()
+    };
+    let (orbit, band) = (rows_in(window, BLUE), rows_in(both, DARK));
+    assert!(orbit.last() < band.first(), "blue below the band");
+    // Dodged, no pixel has the colour of both (the check above can fail).
+    scatter(&path, &hysteresis(Overlap::Dodge)).unwrap();
+    assert_eq!(count(&pixels(&path), data, DARK), 0);
+}
+
+#[test]
+fn split_draws_each_sweep_in_its_own_column() {
+    let dir = scratch("split");
+    let path = dir.join("split.png");
+    scatter(&path, &hysteresis(Overlap::Split)).unwrap();
+    let img = pixels(&path);
+    let half = img.0 / 2;
+    let data = 0..(img.1 * 85 / 100);
+    let up = columns_of(&img, data.clone(), BLUE).expect("no up pixel");
+    let down = columns_of(&img, data.clone(), RED).expect("no down pixel");
+    assert!(up.1 < half && down.0 > half, "{up:?} {down:?}");
+    assert_eq!(count(&img, data, DARK), 0);
+    // Each column's legend names its own sweep.
+    let svg = dir.join("split.svg");
+    scatter(&svg, &hysteresis(Overlap::Split)).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("maxima (up)") && text.contains("maxima (down)"));
+    assert!(!text.contains("up and down"));
+}
+
+/// The rows of the horizontal frame lines (over half the width black), runs of adjacent
+/// rows merged: the top and bottom of each stacked panel.
+fn frame_rows(img: &(usize, usize, Vec<[u8; 3]>)) -> Vec<usize> {
+    let mut rows: Vec<usize> = (0..img.1)
+        .filter(|&r| 2 * count(img, r..r + 1, [0, 0, 0]) > img.0)
+        .collect();
+    rows.dedup_by(|b, a| *b == *a + 1);
+    rows
+}
+
+#[test]
+fn a_flat_level_gets_less_height_than_a_band_with_spread() {
+    // 300 speeds: the trivial solution at 0 all along, a chaotic band near 9 mm.
+    let mut u = uniform(99);
+    let points: Vec<(f64, f64)> = (0..300)
+        .flat_map(|i| {
+            let v = 10.0 + 0.01 * i as f64;
+            let band: Vec<(f64, f64)> = (0..20).map(|_| (v, 8.8e-3 + 4e-4 * u())).collect();
+            band.into_iter().chain(std::iter::repeat_n((v, 0.0), 20))
+        })
+        .collect();
+    let plot = ScatterPlot {
+        series: vec![Series::new("maxima", points).marker(Marker::Pixel)],
+        ..up_and_down(Vec::new(), Marker::Pixel)
+    };
+    let dir = scratch("heights");
+    let path = dir.join("heights.png");
+    scatter(&path, &plot).unwrap();
+    let rows = frame_rows(&pixels(&path));
+    assert_eq!(rows.len(), 4, "two panels: {rows:?}");
+    let (band, level) = (rows[1] - rows[0], rows[3] - rows[2]);
+    // The level's share of the plotting height is the minimum, a fifth.
+    let share = level as f64 / (band + level) as f64;
+    assert!(
+        (share - 0.2).abs() < 0.02,
+        "band {band} px, level {level} px"
+    );
 }
 
 #[test]

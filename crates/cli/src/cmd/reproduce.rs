@@ -15,7 +15,7 @@ use anyhow::{Context, Result, bail};
 use hunting_paper::reproduce::{FULL, QUICK, Stage, StageRun, document, stages};
 
 use super::Ctx;
-use crate::options::{PlotUnits, parse_figure_range};
+use crate::options::{PlotOverlap, PlotUnits, parse_figure_range};
 
 /// Arguments of `hunting reproduce`.
 #[derive(Debug, clap::Args)]
@@ -46,6 +46,11 @@ pub struct Args {
     /// Units of the axes in metres (radians) of every figure: auto (mm below 0.1 m), mm, m.
     #[arg(long, value_enum, default_value_t = PlotUnits::Auto)]
     units: PlotUnits,
+    /// How the up and down sweeps of the amplitude diagrams are drawn (`--overlap` of
+    /// `hunting sweep`): coverage (each pixel coloured by which sweeps reach it), split,
+    /// dodge, overdraw.
+    #[arg(long, value_enum, default_value_t = PlotOverlap::Coverage)]
+    overlap: PlotOverlap,
 }
 
 impl Args {
@@ -84,7 +89,7 @@ fn append_where_taken(stages: &mut [Stage], extra: &[String], only: Option<&str>
 }
 
 /// The plot options of the stages: `--units` on every figure that has axes in metres
-/// (radians), each `--x-range`/`--y-range` on its figure's stage. Errors: a figure id that is
+/// (radians), `--overlap` on every amplitude diagram, each `--x-range`/`--y-range` on its figure's stage. Errors: a figure id that is
 /// no stage, or a stage whose command draws no plot with that option.
 fn with_plot_options(mut stages: Vec<Stage>, a: &Args) -> Result<Vec<Stage>> {
     if a.units != PlotUnits::Auto {
@@ -93,6 +98,12 @@ fn with_plot_options(mut stages: Vec<Stage>, a: &Args) -> Result<Vec<Stage>> {
             _ => "m",
         };
         append_where_taken(&mut stages, &["--units".into(), units.into()], None);
+    }
+    if a.overlap != PlotOverlap::Coverage {
+        let value = clap::ValueEnum::to_possible_value(&a.overlap)
+            .map(|v| v.get_name().to_string())
+            .unwrap_or_default();
+        append_where_taken(&mut stages, &["--overlap".into(), value], None);
     }
     for (option, ranges) in [("--x-range", &a.x_range), ("--y-range", &a.y_range)] {
         for (fig, range) in ranges {

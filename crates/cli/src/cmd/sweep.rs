@@ -32,15 +32,15 @@ use hunting_analysis::sweep::{
     SweepMode, SweepOutcome, on_threads, sweep_shard,
 };
 use hunting_analysis::{AnalysisError, InvalidInput, RangeFault};
-use hunting_report::plot::{Colour, Marker, PlotWarning, ScatterPlot, Series, scatter};
+use hunting_report::plot::{Colour, Marker, PlotWarning, ScatterPlot, Series, SweepPair, scatter};
 use hunting_report::write::{Cell, Provenance, csv_table, csv_table_blocks, provenance_sidecar};
 use serde_json::json;
 
 use crate::model::{Laws, Loaded, ModelSpec, with_model};
 use crate::model_args::ModelArgs;
 use crate::options::{
-    Integration, IntegrationDefaults, Output, OutputDefaults, PlotAxes, Start, StartDefaults,
-    check_writable, non_negative, positive, report_plot_warnings,
+    Integration, IntegrationDefaults, Output, OutputDefaults, PlotAxes, PlotOverlap, Start,
+    StartDefaults, check_writable, non_negative, positive, report_plot_warnings,
 };
 use crate::resumable::{self, Resume, ResumeDefaults, Source};
 use crate::shard::{PartHeader, ShardSpec, Shardable, from_command, mark_done};
@@ -101,6 +101,11 @@ pub struct Args {
     /// minima): both members of a pair of asymmetric attractors appear, as in figure 4.
     #[arg(long)]
     mirror: bool,
+    /// How the up and down sweeps of `--direction both` are drawn: coverage (each pixel
+    /// coloured by which sweeps reach it: up only, down only, both in dark grey), split (up
+    /// and down in panels side by side), dodge (pixel columns interleaved), overdraw.
+    #[arg(long, value_enum, default_value_t = PlotOverlap::Coverage)]
+    overlap: PlotOverlap,
     #[command(flatten)]
     resume: Resume<SweepResume>,
 }
@@ -331,7 +336,7 @@ fn run_with<M: ModelSpec<N>, L: Laws, const N: usize, const D: usize>(
     provenance_sidecar(&classes_path, &prov)?;
     let mut drawn = Vec::new();
     for p in &a.output.plot {
-        let style = (a.minima, a.mirror, &a.axes);
+        let style = (a.minima, a.mirror, a.overlap, &a.axes);
         let w = plot_sweep::<M, N>(p, &outcome, &cfg, M::delta(&m.params), style)?;
         provenance_sidecar(p, &prov)?;
         drawn.push((p.clone(), w));
@@ -666,6 +671,18 @@ fn write_classes<M: ModelSpec<N>, const N: usize>(
     Ok(csv_table(path, &header, rows)?)
 }
 
+/// The up and down sweeps of the extremum `ext`, series `up` and `down`: their shared pixels
+/// "maxima (up and down)" in dark grey, the minima's in a lighter grey.
+fn sweep_pair(up: usize, down: usize, ext: Extremum) -> SweepPair {
+    match ext {
+        Extremum::Maximum => SweepPair::new(up, down, "maxima (up and down)"),
+        Extremum::Minimum => SweepPair {
+            colour: Colour::Rgb(120, 120, 120),
+            ..SweepPair::new(up, down, "minima (up and down)")
+        },
+    }
+}
+
 /// The number of points above which a pass is drawn in single pixels (`Marker::Pixel`).
 const DENSE: usize = 50_000;
 
@@ -674,7 +691,7 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
     outcome: &SweepOutcome<N>,
     cfg: &SweepConfig<N>,
     delta: f64,
-    (minima, mirror, axes): (bool, bool, &PlotAxes),
+    (minima, mirror, overlap, axes): (bool, bool, PlotOverlap, &PlotAxes),
 ) -> Result<Vec<PlotWarning>> {
     let (mx, sx) = M::plot_names();
     let measure = M::SECTION.measure;
@@ -711,10 +728,17 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
             );
         }
     }
+    // The series of the first pass (up) at each extremum, and the up and down pairs.
+    let mut first: Vec<(Extremum, usize)> = Vec::new();
+    let mut pairs = Vec::new();
     for (k, pass) in cfg.passes().into_iter().enumerate() {
         for ext in [Extremum::Maximum, Extremum::Minimum] {
             if ext == Extremum::Minimum && !minima {
                 continue;
+            }
+            match first.iter().find(|f| f.0 == ext) {
+                None => first.push((ext, series.len())),
+                Some(&(_, up)) => pairs.push(sweep_pair(up, series.len(), ext)),
             }
             let points = points_of(pass, ext, 1.0);
             let colour = match (k, ext) {
@@ -761,6 +785,8 @@ fn plot_sweep<M: ModelSpec<N>, const N: usize>(
         x_range: axes.x_range,
         y_range: axes.y_range,
         hlines,
+        pairs,
+        overlap: overlap.overlap(),
         ..ScatterPlot::default()
     }
     .with_units(axes.axis_units());

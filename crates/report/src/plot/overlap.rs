@@ -7,13 +7,17 @@
 //!
 //! - **Coverage** ([`Overlap::Coverage`], for the pairs of [`SweepPair`]): each device pixel
 //!   of the pair is coloured by which sweeps reach it. A pixel p of one sweep counts as
-//!   reached by both when the other sweep has a pixel q with |q_x - p_x| <= r and
-//!   |q_y - p_y| <= r, r = `NEAR` pixels (scaled with the image) plus the marker radius:
-//!   two samples of one chaotic attractor (300 maxima per speed each) do not hit the same
-//!   pixels, but they come within r of each other wherever the attractor's band is dense,
-//!   while two attractors that differ by more than r pixels stay apart. The relation is
-//!   symmetric, so a pixel of one sweep alone lies more than r from every pixel of the other:
-//!   a hysteresis window shows as a patch of one colour against the "both" colour.
+//!   reached by both when the other sweep has a pixel q with |q_x - p_x| <= r_x and
+//!   |q_y - p_y| <= r, r = `NEAR` pixels (scaled with the image) plus the marker radius, and
+//!   r_x = r, or on a grid of x values (a sweep's speeds, columns g pixels apart) the
+//!   neighbouring columns too, r_x = max(r, min(g, 3 r)): two samples of one chaotic
+//!   attractor (300 maxima per speed each) do not hit the same pixels, but they come within
+//!   r of each other wherever the attractor's band is dense (100 maxima in a band 300 px
+//!   high leave a pixel without the other sweep's point within r = 2 px in its own column
+//!   with probability (1 - 5/300)^100 = 0.19, in three columns 0.006), while two attractors
+//!   that differ by more than r pixels stay apart. The relation is symmetric, so a pixel of
+//!   one sweep alone lies farther from every pixel of the other: a hysteresis window shows
+//!   as a patch of one colour against the "both" colour.
 //! - **Dodge** ([`Overlap::Dodge`], and every series outside a pair): the series of one marker
 //!   that share a pixel with another series of that marker form a group of n; its k-th member
 //!   (k = 0, ..., n - 1, in drawing order) is shifted by floor((k - (n - 1) / 2) d) pixels. On
@@ -185,23 +189,37 @@ fn column_spacing(pixels: &[Vec<(i32, i32)>]) -> Option<i32> {
     gaps.get(gaps.len() / 2).copied()
 }
 
-/// The distance r of [`Overlap::Coverage`] for markers `a` and `b` at scale `s`: `NEAR`
-/// scaled, plus the larger marker's radius, in whole pixels (at least 1).
-pub(crate) fn near_distance(a: Marker, b: Marker, s: f64) -> i32 {
-    let radius = 0.5 * (marker_width(a, s).max(marker_width(b, s)) - 1.0);
-    (NEAR * s + radius).round().max(1.0) as i32
+/// The distances (r_x, r) of [`Overlap::Coverage`] for the pixels `a` and `b` of a pair
+/// drawn with markers `ma` and `mb` at scale `s`, `grid` when the x values lie on a grid
+/// (see the module notes), in whole pixels (at least 1).
+pub(crate) fn near_distance(
+    (a, ma): (&[(i32, i32)], Marker),
+    (b, mb): (&[(i32, i32)], Marker),
+    grid: bool,
+    s: f64,
+) -> (i32, i32) {
+    let radius = 0.5 * (marker_width(ma, s).max(marker_width(mb, s)) - 1.0);
+    let r = (NEAR * s + radius).round().max(1.0) as i32;
+    let gap = grid
+        .then(|| column_spacing(&[a.to_vec(), b.to_vec()]))
+        .flatten();
+    (gap.map_or(r, |g| r.max(g.min(3 * r))), r)
 }
 
 /// For the pixels `a` and `b` of the two sweeps of a pair: whether each pixel of `a`, and
-/// each of `b`, is reached by the other sweep within `r` pixels in x and in y (see the module
-/// notes).
-pub(crate) fn coverage(a: &[(i32, i32)], b: &[(i32, i32)], r: i32) -> (Vec<bool>, Vec<bool>) {
+/// each of `b`, is reached by the other sweep within `r.0` pixels in x and `r.1` in y (see
+/// the module notes).
+pub(crate) fn coverage(
+    a: &[(i32, i32)],
+    b: &[(i32, i32)],
+    r: (i32, i32),
+) -> (Vec<bool>, Vec<bool>) {
     (near_any(a, b, r), near_any(b, a, r))
 }
 
-/// Whether each pixel of `from` has a pixel of `to` within `r` in x and in y: `to` marked on
-/// a bitmap of its bounding box, each pixel of `from` looking at its (2r + 1)^2 neighbours.
-fn near_any(from: &[(i32, i32)], to: &[(i32, i32)], r: i32) -> Vec<bool> {
+/// Whether each pixel of `from` has a pixel of `to` within `rx` in x and `ry` in y: `to`
+/// marked on a bitmap of its bounding box, each pixel of `from` looking at its neighbours.
+fn near_any(from: &[(i32, i32)], to: &[(i32, i32)], (rx, ry): (i32, i32)) -> Vec<bool> {
     let Some((x0, y0, x1, y1)) = to.iter().fold(None, |b: Option<(i32, i32, i32, i32)>, q| {
         Some(b.map_or((q.0, q.1, q.0, q.1), |b| {
             (b.0.min(q.0), b.1.min(q.1), b.2.max(q.0), b.3.max(q.1))
@@ -218,7 +236,7 @@ fn near_any(from: &[(i32, i32)], to: &[(i32, i32)], r: i32) -> Vec<bool> {
         x >= x0 && x <= x1 && y >= y0 && y <= y1 && grid[(y - y0) as usize * w + (x - x0) as usize]
     };
     from.iter()
-        .map(|p| (-r..=r).any(|dy| (-r..=r).any(|dx| hit(p.0 + dx, p.1 + dy))))
+        .map(|p| (-ry..=ry).any(|dy| (-rx..=rx).any(|dx| hit(p.0 + dx, p.1 + dy))))
         .collect()
 }
 
@@ -259,7 +277,7 @@ mod tests {
         // within r = 2, the others belong to one sweep (column 3 is 2 columns from column 5).
         let up: Vec<(i32, i32)> = (0..10).map(|x| (x, 50)).collect();
         let down: Vec<(i32, i32)> = (5..15).map(|x| (x, 52)).collect();
-        let (u, d) = coverage(&up, &down, 2);
+        let (u, d) = coverage(&up, &down, (2, 2));
         let on = |v: &[bool], pts: &[(i32, i32)]| -> Vec<i32> {
             pts.iter()
                 .zip(v)
@@ -271,9 +289,23 @@ mod tests {
         assert_eq!(on(&d, &down), (5..12).collect::<Vec<_>>());
         // Three rows apart is not near; an empty sweep reaches nothing.
         let far: Vec<(i32, i32)> = up.iter().map(|q| (q.0, q.1 + 3)).collect();
-        assert!(coverage(&up, &far, 2).0.iter().all(|b| !b));
-        assert_eq!(coverage(&up, &[], 2).0, vec![false; 10]);
-        assert_eq!(near_distance(Marker::Pixel, Marker::Pixel, 1.0), 2);
-        assert_eq!(near_distance(Marker::Dot(1), Marker::Pixel, 1.0), 3);
+        assert!(coverage(&up, &far, (2, 2)).0.iter().all(|b| !b));
+        assert_eq!(coverage(&up, &[], (2, 2)).0, vec![false; 10]);
+        // Wider in x than in y: the neighbouring column 4 px away counts, 3 rows do not.
+        let next: Vec<(i32, i32)> = up.iter().map(|q| (q.0 + 4, q.1 + 2)).collect();
+        assert!(coverage(&up[..1], &next[..1], (4, 2)).0[0]);
+        assert!(!coverage(&up[..1], &far[..1], (4, 2)).0[0]);
+        // r = NEAR plus the marker radius; on a grid of columns 5 px apart r_x = 5, 20 px
+        // apart 3 r = 6.
+        let cols = |g: i32| -> Vec<(i32, i32)> { (0..10).map(|i| (g * i, 0)).collect() };
+        let px = Marker::Pixel;
+        let (c5, c20) = (cols(5), cols(20));
+        assert_eq!(near_distance((&c5, px), (&c5, px), false, 1.0), (2, 2));
+        assert_eq!(
+            near_distance((&c5, Marker::Dot(1)), (&c5, px), false, 1.0),
+            (3, 3)
+        );
+        assert_eq!(near_distance((&c5, px), (&c5, px), true, 1.0), (5, 2));
+        assert_eq!(near_distance((&c20, px), (&c20, px), true, 1.0), (6, 2));
     }
 }

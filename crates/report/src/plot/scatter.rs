@@ -214,7 +214,9 @@ impl ScatterPlot {
         let mut both: Vec<Vec<Option<RGBColor>>> = vec![Vec::new(); pixels.len()];
         if self.overlap == Overlap::Coverage {
             for p in &self.pairs {
-                let r = near_distance(markers[p.up], markers[p.down], c.s);
+                let (a, b) = (&pixels[p.up], &pixels[p.down]);
+                let sweeps = ((&a[..], markers[p.up]), (&b[..], markers[p.down]));
+                let r = near_distance(sweeps.0, sweeps.1, self.on_grid(), c.s);
                 let (u, d) = coverage(&pixels[p.up], &pixels[p.down], r);
                 let colour = p.colour.rgb();
                 both[p.up] = u.into_iter().map(|b| b.then_some(colour)).collect();
