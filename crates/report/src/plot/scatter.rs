@@ -210,14 +210,14 @@ impl ScatterPlot {
             })
             .collect();
         let markers: Vec<Marker> = self.series.iter().map(|s| s.marker).collect();
+        let grid = self.on_grid();
         // Per series, the colour of each pixel where it is not the series' own.
         let mut both: Vec<Vec<Option<RGBColor>>> = vec![Vec::new(); pixels.len()];
         if self.overlap == Overlap::Coverage {
             for p in &self.pairs {
-                let (a, b) = (&pixels[p.up], &pixels[p.down]);
-                let sweeps = ((&a[..], markers[p.up]), (&b[..], markers[p.down]));
-                let r = near_distance(sweeps.0, sweeps.1, self.on_grid(), c.s);
-                let (u, d) = coverage(&pixels[p.up], &pixels[p.down], r);
+                let (a, b) = (&pixels[p.up][..], &pixels[p.down][..]);
+                let r = near_distance((a, markers[p.up]), (b, markers[p.down]), grid, c.s);
+                let (u, d) = coverage(a, b, r);
                 let colour = p.colour.rgb();
                 both[p.up] = u.into_iter().map(|b| b.then_some(colour)).collect();
                 both[p.down] = d.into_iter().map(|b| b.then_some(colour)).collect();
@@ -232,7 +232,7 @@ impl ScatterPlot {
                     .zip(&both)
                     .map(|(px, b)| if b.is_empty() { px.clone() } else { Vec::new() })
                     .collect();
-                dodge_shifts(&dodged, &markers, self.on_grid(), c.s)
+                dodge_shifts(&dodged, &markers, grid, c.s)
             }
         };
         for (k, (s, px)) in self.series.iter().zip(&pixels).enumerate() {
@@ -427,8 +427,9 @@ impl ScatterPlot {
         let scale = (w as f64 / 1200.0).min(h as f64 / 800.0);
         let columns = self.columns();
         let split = columns.len() > 1;
-        root.fill(&WHITE)?;
+        // Each panel fills its own area; the title of two columns goes above both.
         let cols = if split {
+            root.fill(&WHITE)?;
             self.titled(root, scale)?.split_evenly((1, 2))
         } else {
             vec![root.clone()]
