@@ -130,13 +130,22 @@ fn up_and_down(points: Vec<(f64, f64)>, marker: Marker) -> ScatterPlot {
     }
 }
 
-#[test]
-fn coinciding_up_and_down_sweeps_both_show() {
-    let dir = scratch("dodge");
-    let path = dir.join("sweep.png");
-    scatter(&path, &sweeps(Overlap::Dodge)).unwrap();
+/// A decoded image: width, height and pixels row by row.
+type Image = (usize, usize, Vec<[u8; 3]>);
+
+/// Draws `plot` as a PNG in a fresh folder `name`; returns the file, its pixels and the rows
+/// above the legend (the top 85 %).
+fn drawn(name: &str, plot: &ScatterPlot) -> (PathBuf, Image, std::ops::Range<usize>) {
+    let path = scratch(name).join(format!("{name}.png"));
+    scatter(&path, plot).unwrap();
     let img = pixels(&path);
     let data = 0..(img.1 * 85 / 100);
+    (path, img, data)
+}
+
+#[test]
+fn coinciding_up_and_down_sweeps_both_show() {
+    let (path, img, data) = drawn("dodge", &sweeps(Overlap::Dodge));
     let (up, down) = (
         count(&img, data.clone(), BLUE),
         count(&img, data.clone(), RED),
@@ -247,11 +256,7 @@ fn hysteresis(overlap: Overlap) -> ScatterPlot {
 }
 
 /// The first and last column holding colour `c` in rows `rows` (`None`: no such pixel).
-fn columns_of(
-    img: &(usize, usize, Vec<[u8; 3]>),
-    rows: std::ops::Range<usize>,
-    c: [u8; 3],
-) -> Option<(usize, usize)> {
+fn columns_of(img: &Image, rows: std::ops::Range<usize>, c: [u8; 3]) -> Option<(usize, usize)> {
     let (w, _, px) = img;
     let cols: Vec<usize> = rows
         .flat_map(|r| (0..*w).filter(move |&x| px[r * w + x] == c))
@@ -261,11 +266,7 @@ fn columns_of(
 
 #[test]
 fn coverage_shows_the_hysteresis_window_in_one_sweeps_colour() {
-    let dir = scratch("coverage");
-    let path = dir.join("coverage.png");
-    scatter(&path, &hysteresis(Overlap::Coverage)).unwrap();
-    let img = pixels(&path);
-    let data = 0..(img.1 * 85 / 100);
+    let (path, img, data) = drawn("coverage", &hysteresis(Overlap::Coverage));
     // The band both sweeps sample, 10 to 11 m/s: "both"; the down sweep's band 11 to 12 m/s:
     // red, as wide again; the up sweep's orbit 11 to 11.5 m/s: blue, in the left half of it.
     let both = columns_of(&img, data.clone(), DARK).expect("no pixel of both sweeps");
@@ -307,18 +308,14 @@ fn coverage_shows_the_hysteresis_window_in_one_sweeps_colour() {
 
 #[test]
 fn split_draws_each_sweep_in_its_own_column() {
-    let dir = scratch("split");
-    let path = dir.join("split.png");
-    scatter(&path, &hysteresis(Overlap::Split)).unwrap();
-    let img = pixels(&path);
+    let (path, img, data) = drawn("split", &hysteresis(Overlap::Split));
     let half = img.0 / 2;
-    let data = 0..(img.1 * 85 / 100);
     let up = columns_of(&img, data.clone(), BLUE).expect("no up pixel");
     let down = columns_of(&img, data.clone(), RED).expect("no down pixel");
     assert!(up.1 < half && down.0 > half, "{up:?} {down:?}");
     assert_eq!(count(&img, data, DARK), 0);
     // Each column's legend names its own sweep.
-    let svg = dir.join("split.svg");
+    let svg = path.with_extension("svg");
     scatter(&svg, &hysteresis(Overlap::Split)).unwrap();
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.contains("maxima (up)") && text.contains("maxima (down)"));
@@ -327,7 +324,7 @@ fn split_draws_each_sweep_in_its_own_column() {
 
 /// The rows of the horizontal frame lines (over half the width black), runs of adjacent
 /// rows merged: the top and bottom of each stacked panel.
-fn frame_rows(img: &(usize, usize, Vec<[u8; 3]>)) -> Vec<usize> {
+fn frame_rows(img: &Image) -> Vec<usize> {
     let mut rows: Vec<usize> = (0..img.1)
         .filter(|&r| 2 * count(img, r..r + 1, [0, 0, 0]) > img.0)
         .collect();
@@ -350,10 +347,7 @@ fn a_flat_level_gets_less_height_than_a_band_with_spread() {
         series: vec![Series::new("maxima", points).marker(Marker::Pixel)],
         ..up_and_down(Vec::new(), Marker::Pixel)
     };
-    let dir = scratch("heights");
-    let path = dir.join("heights.png");
-    scatter(&path, &plot).unwrap();
-    let rows = frame_rows(&pixels(&path));
+    let rows = frame_rows(&drawn("heights", &plot).1);
     assert_eq!(rows.len(), 4, "two panels: {rows:?}");
     let (band, level) = (rows[1] - rows[0], rows[3] - rows[2]);
     // The level's share of the plotting height is the minimum, a fifth.
