@@ -89,8 +89,9 @@ fn append_where_taken(stages: &mut [Stage], extra: &[String], only: Option<&str>
 }
 
 /// The plot options of the stages: `--units` on every figure that has axes in metres
-/// (radians), `--overlap` on every amplitude diagram, each `--x-range`/`--y-range` on its figure's stage. Errors: a figure id that is
-/// no stage, or a stage whose command draws no plot with that option.
+/// (radians), `--overlap` on every amplitude diagram, each `--x-range`/`--y-range` on its
+/// figure's stage. Errors: a figure id that is no stage, or a stage whose command draws no
+/// plot with that option.
 fn with_plot_options(mut stages: Vec<Stage>, a: &Args) -> Result<Vec<Stage>> {
     if a.units != PlotUnits::Auto {
         let units = match a.units {
