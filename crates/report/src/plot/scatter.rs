@@ -453,17 +453,17 @@ impl ScatterPlot {
             shown: &columns[column],
         };
         let layouts: Vec<Layout> = (0..n).map(|i| layout(i, 0, (0, false))).collect();
-        let heights = self.row_heights(&cols[0], x, ranges, &layouts)?;
+        let (heights, plotting) = self.row_heights(&cols[0], x, ranges, &layouts)?;
         let mut tick_w = 0;
         for (y, rows) in ranges.iter().zip(&heights) {
             let at = (*y, *rows);
             tick_w = tick_w.max(y_tick_width(root, at, units, &self.y_label, scale)?);
         }
-        // A long y label fits one of the stacked panels only: the tallest (the middle one of
-        // equal panels).
+        // A long y label fits one of the stacked panels only: the one with the tallest
+        // plotting area (the middle one of equal panels).
         let tallest = (0..n)
             .rev()
-            .max_by_key(|&i| (heights[i], i == n / 2))
+            .max_by_key(|&i| (plotting[i], i == n / 2))
             .unwrap_or(0);
         let (mut drawn, mut warnings) = (0, Vec::new());
         for (column, area) in cols.iter().enumerate() {
@@ -480,18 +480,18 @@ impl ScatterPlot {
     /// The heights in pixels of the stacked panels of the y `ranges` in a column `area`: each
     /// panel's frame (title, ticks, labels, legend; measured by laying the panel out on a
     /// scratch image of the column's size) plus its share of the plotting height left, by
-    /// its content ([`height_shares`] of [`content`]).
+    /// its content ([`height_shares`] of [`content`]); and those shares in pixels.
     fn row_heights<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
         x: (f64, f64),
         ranges: &[(f64, f64)],
         layouts: &[Layout],
-    ) -> Result<Vec<u32>, DrawFail> {
+    ) -> Result<(Vec<u32>, Vec<u32>), DrawFail> {
         let (w, h) = area.dim_in_pixel();
         let n = ranges.len();
         if n == 1 {
-            return Ok(vec![h]);
+            return Ok((vec![h], vec![h]));
         }
         let mut buf = vec![0u8; w as usize * h as usize * 3];
         let scratch = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
@@ -504,16 +504,20 @@ impl ScatterPlot {
         let all = || self.series.iter().flat_map(|s| s.points.iter().copied());
         let contents: Vec<usize> = ranges.iter().map(|y| content(all(), x, *y)).collect();
         if free < 16 * n as i32 {
-            return Ok(vec![h / n as u32; n]);
+            return Ok((vec![h / n as u32; n], vec![h / n as u32; n]));
         }
-        let mut heights: Vec<u32> = height_shares(&contents)
+        let plotting: Vec<u32> = height_shares(&contents)
+            .iter()
+            .map(|share| (share * free as f64).floor() as u32)
+            .collect();
+        let mut heights: Vec<u32> = plotting
             .iter()
             .zip(&frames)
-            .map(|(share, f)| (f + (share * free as f64).floor() as i32) as u32)
+            .map(|(p, f)| p + *f as u32)
             .collect();
         let above: u32 = heights[..n - 1].iter().sum();
         heights[n - 1] = h - above;
-        Ok(heights)
+        Ok((heights, plotting))
     }
 
     /// The area under the plot's title (`root` itself without one).
