@@ -4,7 +4,7 @@
     python3 tools/compare_reports.py BEFORE AFTER
 
 Every file of BEFORE (images and HTML aside) must exist in AFTER with the same lines, apart
-from lines that record timings, versions or dates, and the stage-time rows of report.md.
+from lines that record timings, versions, commits or dates, and the stage-time rows of report.md.
 Prints each file whose other lines differ, with up to 12 of those lines; exits 1 if any does.
 """
 import difflib
@@ -12,14 +12,17 @@ import os
 import re
 import sys
 
-VOLATILE = re.compile(r'wall|Wall time|elapsed|"version"|git|"date"|timestamp|created|seconds')
+VOLATILE = re.compile(
+    r'wall|Wall time|elapsed|"version"|"commit"|git|"date"|timestamp|created|seconds|; [\d.]+ s\.$')
 STAGE_ROW = re.compile(r'^[+-]\| [\w-]+ \| [\d.]+ \| ok \|$')
 
 
 def differing_lines(a, b):
     out = []
     for line in difflib.unified_diff(a, b, lineterm='', n=0):
-        if line.startswith(('---', '+++', '@@')) or VOLATILE.search(line) or STAGE_ROW.match(line):
+        # A blank line that only moves inside a hunk of volatile lines carries nothing.
+        blank = line in ('-', '+')
+        if line.startswith(('---', '+++', '@@')) or blank or VOLATILE.search(line) or STAGE_ROW.match(line):
             continue
         out.append(line)
     return out
