@@ -75,6 +75,20 @@ impl Default for ClassifyOptions {
     }
 }
 
+impl ClassifyOptions {
+    /// The defaults for the section `x[index] = 0` recording the maxima of `x[measure]` (the
+    /// wheelset: `x2 = 0` and `x1`, the defaults; the bogie: `dq1 = 0` and `q1`). The section
+    /// component must be left out of the distances: it is zero on the section only up to
+    /// round-off, and scaled by its own largest value that round-off is of order one.
+    pub fn on_section(index: usize, measure: usize) -> Self {
+        Self {
+            section_index: index,
+            measure,
+            ..Self::default()
+        }
+    }
+}
+
 /// What kind of attractor the record shows.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case", tag = "class")]
@@ -340,6 +354,35 @@ mod tests {
             other => panic!("{other:?}"),
         }
         assert_eq!(classify(&Neg, &[], &o), Attractor::Equilibrium);
+    }
+
+    struct Neg3;
+    impl Symmetry<3> for Neg3 {
+        fn symmetry(&self, x: &[f64; 3]) -> [f64; 3] {
+            [-x[0], -x[1], -x[2]]
+        }
+    }
+
+    /// A periodic record whose section component (index 2, as the bogie's `dq1` at 7) is
+    /// zero only up to round-off: periodic when that component is left out, as
+    /// [`ClassifyOptions::on_section`] does, and not periodic when it is scaled by its own
+    /// largest value like the others (the default section index 1 leaves out another one).
+    #[test]
+    fn round_off_in_the_section_component_is_left_out() {
+        let returns: Vec<Return<3>> = (0..40)
+            .map(|n| Return {
+                index: n,
+                extremum: Extremum::Maximum,
+                t: n as f64,
+                // Round-off that never repeats: no period fits it.
+                x: [0.0097, 3.5e-4, 1e-18 * (1.7 * n as f64).sin()],
+                contacts: ContactWord::empty(),
+            })
+            .collect();
+        let on = ClassifyOptions::on_section(2, 0);
+        assert_eq!(classify(&Neg3, &returns, &on).name(), "periodic");
+        let off = ClassifyOptions::default();
+        assert_eq!(classify(&Neg3, &returns, &off).name(), "not-periodic");
     }
 
     #[test]

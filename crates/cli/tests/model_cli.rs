@@ -239,6 +239,42 @@ fn sweep_runs_for_the_bogie() {
     says_reconstruction(&out, "L");
 }
 
+/// Set S hunts at 33.5 and 34 m/s on periodic orbits whose maxima repeat to 1e-13; the classifier
+/// must leave out the bogie's section component `dq1` (index 7), whose round-off on the
+/// section made the orbit at 34 m/s "not-periodic" while the wheelset's index 1 was left out instead.
+#[test]
+fn sweep_classifies_the_bogies_hunting_orbit_as_periodic() {
+    let out = temp("sweep-S34.csv");
+    ok(&[
+        "sweep",
+        "--model",
+        "bogie",
+        "--set-name",
+        "S",
+        "--speed",
+        "33.5:34",
+        "--points",
+        "2",
+        "--mode",
+        "fresh",
+        "--x0",
+        "q1=0.005",
+        "--transient",
+        "1000",
+        "--record",
+        "300",
+        "--quiet",
+        "--out",
+        &out,
+    ]);
+    let classes = std::fs::read_to_string(temp("sweep-S34.classes.csv")).unwrap();
+    assert_eq!(classes.lines().count(), 3, "{classes}");
+    for line in classes.lines().skip(1) {
+        let row: Vec<&str> = line.split(',').collect();
+        assert_eq!((row[2], row[3]), ("periodic", "1"), "{classes}");
+    }
+}
+
 #[test]
 fn lyapunov_runs_for_the_bogie() {
     // Below the fold of the periodic branch (about 52.9 m/s for set L): the equilibrium

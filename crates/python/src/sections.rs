@@ -49,7 +49,11 @@ fn record<S: Model<N>, const N: usize>(m: &S, py: Python<'_>, s: Setup) -> PyRes
         let start = Instant::now();
         let sec =
             poincare_section(&m, x0, s.method, s.opts, &ro, &rule).map_err(errors::analysis)?;
-        let attractor = classify(&m, &sec.returns, &ClassifyOptions::default());
+        let attractor = classify(
+            &m,
+            &sec.returns,
+            &ClassifyOptions::on_section(vehicle::section_index::<N>(), 0),
+        );
         Ok((sec, attractor, start.elapsed().as_secs_f64()))
     })
 }

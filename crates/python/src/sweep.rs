@@ -65,7 +65,7 @@ fn config<const N: usize>(s: &Setup) -> PyResult<SweepConfig<N>> {
         classify: ClassifyOptions {
             tol: s.class_tol,
             floor: (1e3 * s.opts.tol.atol).max(ClassifyOptions::default().floor),
-            ..ClassifyOptions::default()
+            ..ClassifyOptions::on_section(vehicle::section_index::<N>(), 0)
         },
     };
     cfg.validate().map_err(errors::analysis)?;

@@ -102,7 +102,11 @@ pub fn record<M: ModelSpec<N>, L: Laws, D: PointsHelp, const N: usize>(
     .with_context(|| format!("{what} at V = {} m/s", run.speed))?;
     drop(busy);
     let wall = clock.elapsed().as_secs_f64();
-    let attractor = classify(&m.model, &sec.returns, &ClassifyOptions::default());
+    let attractor = classify(
+        &m.model,
+        &sec.returns,
+        &ClassifyOptions::on_section(M::SECTION.index, M::SECTION.measure),
+    );
     Ok(Recorded {
         m,
         x0,

@@ -478,7 +478,7 @@ fn config<M: ModelSpec<N>, const N: usize>(
         classify: ClassifyOptions {
             tol: a.class_tol,
             floor: (1e3 * a.integration.atol).max(ClassifyOptions::default().floor),
-            ..ClassifyOptions::default()
+            ..ClassifyOptions::on_section(M::SECTION.index, M::SECTION.measure)
         },
     })
 }
